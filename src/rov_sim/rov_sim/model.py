@@ -1,0 +1,153 @@
+"""The ROV surge/sway/yaw model of the paper, equations (1)-(3).
+
+One implementation shared by the simulator, the controller and the observer: the
+controller and the SMO (6) import `ModelParameters`, `inertia_matrix`, `drift` and
+`effectiveness_matrix` from here, never copy them.
+
+States (2): x1 = [x, y, psi] (world pose), x2 = [x_dot, y_dot, psi_dot] (world-frame
+velocities, the time derivatives of x1). Inputs: tau = [T_x, T_y, M_z] in the world frame.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rov_msgs_py.param_file import params_for_node, section
+
+NULL_SPACE_BASIS = np.array([1.0, -1.0, -1.0, 1.0])
+"""[1, -1, -1, 1]^T spans null(B_alpha), hence null(B(psi)) for every psi (11)."""
+
+DEFAULT_VEHICLE_FILE = Path(__file__).with_name('config') / 'vehicle.yaml'
+
+
+@dataclass(frozen=True)
+class MarineCurrent:
+    """Current velocity in the world frame (V_cx, V_cy) in m/s; psi_c is its direction."""
+
+    vx: float
+    vy: float
+
+    @property
+    def direction(self) -> float:
+        """psi_c of (1): the angle between the X axis and the current velocity, rad."""
+        return math.atan2(self.vy, self.vx)
+
+    @property
+    def speed_squared(self) -> float:
+        return self.vx * self.vx + self.vy * self.vy
+
+
+@dataclass(frozen=True)
+class ModelParameters:
+    """p1..p9 of (1) and the thruster geometry of (3) (alpha, l_x, l_y)."""
+
+    p1: float
+    p2: float
+    p3: float
+    p4: float
+    p5: float
+    p6: float
+    p7: float
+    p8: float
+    p9: float
+    alpha: float
+    l_x: float
+    l_y: float
+
+    def __post_init__(self) -> None:
+        for name in ('p1', 'p6'):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"vehicle.{name} must be > 0 (an inertia), got {getattr(self, name)}")
+        for name, value in self.__dict__.items():
+            if not math.isfinite(value):
+                raise ValueError(f"vehicle.{name} must be finite, got {value}")
+
+    @property
+    def moment_arm(self) -> float:
+        """l_alpha = l_y cos(alpha) + l_x sin(alpha) of (3), m."""
+        return self.l_y * math.cos(self.alpha) + self.l_x * math.sin(self.alpha)
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> 'ModelParameters':
+        names = [f.name for f in cls.__dataclass_fields__.values()]
+        missing = [n for n in names if n not in values]
+        unknown = [n for n in values if n not in names]
+        if missing or unknown:
+            raise ValueError(f"vehicle parameters: missing {missing}, unknown {unknown}")
+        return cls(**{n: float(values[n]) for n in names})
+
+    @classmethod
+    def from_yaml(cls, path: str | Path = DEFAULT_VEHICLE_FILE) -> 'ModelParameters':
+        """Read the `vehicle.*` parameters of a ROS 2 parameter file."""
+        return cls.from_dict(section(params_for_node(path), 'vehicle'))
+
+
+def inertia_matrix(params: ModelParameters) -> np.ndarray:
+    """M = diag(p1, p1, p6) of (2)."""
+    return np.diag([params.p1, params.p1, params.p6])
+
+
+def rotation(psi: float) -> np.ndarray:
+    """B_psi(psi) of (3): body-to-world rotation about Z."""
+    c, s = math.cos(psi), math.sin(psi)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def thruster_geometry(params: ModelParameters) -> np.ndarray:
+    """B_alpha of (3): columns are thrusters 1..4 of Fig. 2 in the body frame."""
+    c, s, l = math.cos(params.alpha), math.sin(params.alpha), params.moment_arm
+    return np.array([[c, c, c, c], [-s, -s, s, s], [-l, l, -l, l]])
+
+
+def effectiveness_matrix(psi: float, params: ModelParameters) -> np.ndarray:
+    """B(psi) = B_psi(psi) B_alpha of (3), world-frame generalized force per thruster newton."""
+    return rotation(psi) @ thruster_geometry(params)
+
+
+def generalized_force(psi: float, w: np.ndarray, u: np.ndarray, d: np.ndarray,
+                      params: ModelParameters) -> np.ndarray:
+    """tau = B(psi) W u + d of (3), W = diag(w)."""
+    return effectiveness_matrix(psi, params) @ (np.asarray(w) * np.asarray(u)) + np.asarray(d)
+
+
+def null_space_direction(w_hat: np.ndarray) -> np.ndarray:
+    """n_aux = W_hat^{-1} [1, -1, -1, 1]^T of (11), a basis of null(B(psi) W_hat); needs w_hat > 0."""
+    w_hat = np.asarray(w_hat, dtype=float)
+    if w_hat.shape != (4,) or not np.all(w_hat > 0.0):
+        raise ValueError(f"null_space_direction needs 4 positive health values, got {w_hat}")
+    return NULL_SPACE_BASIS / w_hat
+
+
+def drift(x1: np.ndarray, x2: np.ndarray, current: MarineCurrent, params: ModelParameters) -> np.ndarray:
+    """f(x1, x2, V_cx, V_cy, psi_c) of (2): the acceleration of (1) with tau = 0.
+
+    From (1), solved for the accelerations:
+        p1 xdd = (p2|cos psi| + p3|sin psi|)(V_cx - xd)|V_r| - p4 x + p5 V_cx |V_c| + T_x
+        p1 ydd = (p2|sin psi| + p3|cos psi|)(V_cy - yd)|V_r| - p4 y + p5 V_cy |V_c| + T_y
+        p6 psidd = -p7 psid|psid| - p8 |V_c|^2 sin((psi - psi_c)/2) - p9 + M_z
+    with V_r = (V_cx - xd, V_cy - yd) the current relative to the vehicle.
+    """
+    p = params
+    x, y, psi = float(x1[0]), float(x1[1]), float(x1[2])
+    xd, yd, psid = float(x2[0]), float(x2[1]), float(x2[2])
+    vcx, vcy = current.vx, current.vy
+    rx, ry = vcx - xd, vcy - yd
+    rel = math.sqrt(rx * rx + ry * ry)
+    vc = math.sqrt(vcx * vcx + vcy * vcy)
+    ac, as_ = abs(math.cos(psi)), abs(math.sin(psi))
+    fx = ((p.p2 * ac + p.p3 * as_) * rx * rel - p.p4 * x + p.p5 * vcx * vc) / p.p1
+    fy = ((p.p2 * as_ + p.p3 * ac) * ry * rel - p.p4 * y + p.p5 * vcy * vc) / p.p1
+    fpsi = (-p.p7 * psid * abs(psid) - p.p8 * (vcx * vcx + vcy * vcy) * math.sin((psi - current.direction) / 2.0)
+            - p.p9) / p.p6
+    return np.array([fx, fy, fpsi])
+
+
+def acceleration(x1: np.ndarray, x2: np.ndarray, tau: np.ndarray, current: MarineCurrent,
+                 params: ModelParameters) -> np.ndarray:
+    """x2_dot = f(x1, x2, current) + M^-1 tau, the compact form (2) of (1)."""
+    tau = np.asarray(tau, dtype=float)
+    return drift(x1, x2, current, params) + tau / np.array([params.p1, params.p1, params.p6])
