@@ -1,4 +1,10 @@
 #!/usr/bin/env bash
-# Starts the whole node graph on a scenario (see README). Filled in by the graph issue.
-echo "run_graph: not yet available (the whole-graph run lands with the graph issue)" >&2
-exit 2
+# Start the whole node graph on a scenario (options: scripts/run_graph.sh --help).
+# Uses ros2 run where ROS 2 is sourced, the venv's console scripts otherwise.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ ! -x .venv/bin/python ]; then
+  echo "run_graph: no .venv; run scripts/setup.sh first" >&2
+  exit 2
+fi
+exec .venv/bin/python scripts/run_graph.py "$@"

@@ -1,0 +1,242 @@
+#!/usr/bin/env python3
+"""Run the whole node graph on a scenario and write summary.json, figures, Table 2 and an MCAP.
+
+Multi-process by default (every node its own process: `ros2 run` where ROS 2 is sourced, the
+console scripts otherwise), or all nodes in one process on one executor (`--in-process`).
+`--no-sim` leaves the vehicle side to a real driver (or a simulator started elsewhere) that
+honours the topic contract. The recorder runs in this process. See README.md.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+NODES = (  # (package, executable, parameter file inside the package)
+    ('rov_sim', 'sim_node', 'rov_sim/config/sim.yaml'),
+    ('rov_control', 'controller_node', 'rov_control/config/controller.yaml'),
+    ('rov_fdd', 'detector_node', 'rov_fdd/config/fdd.yaml'),
+    ('rov_fdd', 'isolator_node', 'rov_fdd/config/fdd.yaml'),
+    ('rov_fdd', 'supervisor_node', 'rov_fdd/config/fdd.yaml'),
+)
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog='run_graph.sh', description=__doc__.splitlines()[0])
+    p.add_argument('--scenario', default='paper', help='bundled scenario name or a YAML path (default: paper)')
+    p.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep')
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--out', type=Path, default=None, help='output folder (default: results/<scenario>)')
+    p.add_argument('--domain', type=int, default=None, help='ROS_DOMAIN_ID (default: inherited, else 0)')
+    p.add_argument('--in-process', action='store_true', help='all nodes in one process, one executor')
+    p.add_argument('--no-sim', action='store_true', help='no simulator: a vehicle driver provides /rov/odom')
+    p.add_argument('--duration', type=float, default=None, help='stop after this much time (default: scenario)')
+    p.add_argument('--no-mcap', action='store_true', help='do not write the MCAP recording')
+    p.add_argument('--no-figures', action='store_true', help='do not draw the PNG figures')
+    p.add_argument('--quiet', action='store_true')
+    a = p.parse_args(argv)
+    if a.domain is not None and not 0 <= a.domain <= 232:
+        p.error(f'--domain must be in 0..232, got {a.domain}')
+    return a
+
+
+def scenario_label(scenario: str) -> str:
+    return Path(scenario).stem if scenario.endswith(('.yaml', '.yml')) else scenario
+
+
+def config_path(package: str, relative: str) -> str:
+    """A package's bundled parameter file (source tree or installed package)."""
+    import importlib
+    mod = importlib.import_module(package)
+    return str(Path(mod.__file__).resolve().parent.parent / relative)
+
+
+def node_arguments(package: str, executable: str, params_file: str, a: argparse.Namespace,
+                   use_sim_time: bool) -> list[str]:
+    args = ['--ros-args', '--params-file', params_file]
+    if executable == 'sim_node':
+        args += ['-p', f'scenario:={a.scenario}', '-p', f'seed:={a.seed}', '-p', f'mode:={a.mode}']
+    else:
+        args += ['-p', f'use_sim_time:={"true" if use_sim_time else "false"}']
+    if executable == 'controller_node':
+        args += ['-p', f'scenario:={a.scenario}', '-p', f'mode:={a.mode}']
+    return args
+
+
+def ros2_available() -> bool:
+    return bool(os.environ.get('ROS_DISTRO')) and shutil.which('ros2') is not None \
+        and os.environ.get('ROV_ROS_BACKEND', 'auto') != 'dds'
+
+
+def node_command(package: str, executable: str, args: list[str]) -> list[str]:
+    if ros2_available():
+        return ['ros2', 'run', package, executable, *args]
+    exe = Path(sys.executable).parent / executable
+    if not exe.exists():
+        raise SystemExit(f'run_graph: {executable} not found next to {sys.executable}; run scripts/setup.sh')
+    return [str(exe), *args]
+
+
+class Progress:
+    def __init__(self, duration: float, quiet: bool):
+        self.duration, self.quiet = duration, quiet
+        self.wall0 = time.monotonic()
+        self._next = 0.0
+
+    def status(self, line: str) -> None:
+        if not self.quiet:
+            print(f'  [fdd] {line}', flush=True)
+
+    def tick(self, sim_t: float) -> None:
+        if self.quiet or sim_t < self._next:
+            return
+        wall = time.monotonic() - self.wall0
+        print(f'  sim {sim_t:6.1f} / {self.duration:.0f} s   wall {wall:6.1f} s   '
+              f'x{sim_t / max(wall, 1e-9):5.1f} real time', flush=True)
+        self._next = sim_t + 10.0
+
+
+def run(a: argparse.Namespace) -> int:
+    from rov_msgs_py import ros
+    from rov_sim.model import ModelParameters, inertia_matrix
+    from rov_sim.recorder import GraphRecorder
+    from rov_sim.report import write_figures, write_summary, write_table2, write_timeseries
+    from rov_sim.scenario import ScenarioError, load_scenario
+
+    try:
+        scenario = load_scenario(a.scenario)
+    except ScenarioError as exc:
+        print(f'run_graph: {exc}', file=sys.stderr)
+        return 2
+    duration = a.duration if a.duration is not None else scenario.duration_s
+    out = a.out or ROOT / 'results' / scenario_label(a.scenario)
+    out.mkdir(parents=True, exist_ok=True)
+    if a.domain is not None:
+        os.environ['ROS_DOMAIN_ID'] = str(a.domain)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    from rov_msgs_py.param_file import params_for_node
+    fdd_file = config_path('rov_fdd', 'rov_fdd/config/fdd.yaml')
+    c3 = float(params_for_node(fdd_file).get('isolation.c3', float('nan')))
+    mass = inertia_matrix(ModelParameters.from_yaml()).diagonal()
+
+    label = 'in one process' if a.in_process else 'multi-process'
+    if not a.quiet:
+        print(f'run_graph: scenario {scenario_label(a.scenario)} ({duration:.0f} s), {a.mode}, seed {a.seed}, '
+              f'{label}, backend {ros.BACKEND}, domain {os.environ.get("ROS_DOMAIN_ID", "0")}', flush=True)
+    progress = Progress(duration, a.quiet)
+    ros.init(args=None)
+    use_sim_time = a.mode == 'lockstep' or not a.no_sim
+    recorder = GraphRecorder(None if a.no_mcap else out / 'recording.mcap', on_status=progress.status,
+                             record_truth=not a.no_sim)
+    executor = ros.executors.SingleThreadedExecutor()
+    executor.add_node(recorder)
+    procs: list[tuple[str, subprocess.Popen]] = []
+    nodes = []
+    failed = []
+    wall0 = time.monotonic()
+    try:
+        selected = [n for n in NODES if not (a.no_sim and n[1] == 'sim_node')]
+        if a.in_process:
+            nodes = build_in_process_nodes(selected, a, use_sim_time)
+            for n in nodes:
+                executor.add_node(n)
+        else:
+            for package, executable, rel in selected:
+                cmd = node_command(package, executable,
+                                   node_arguments(package, executable, config_path(package, rel), a, use_sim_time))
+                procs.append((executable, subprocess.Popen(cmd, start_new_session=True)))
+        while ros.ok():
+            executor.spin_once(timeout_sec=0.05)
+            progress.tick(recorder.sim_time)
+            if recorder.sim_time >= duration - 1e-9:
+                break
+            for name, proc in procs:
+                if proc.poll() is not None:
+                    if proc.returncode != 0 or name != 'sim_node':
+                        failed.append(f'{name} exited with status {proc.returncode}')
+            if failed or any(p.poll() is not None for _, p in procs):
+                break
+            if a.in_process and any(getattr(n, 'finished', False) for n in nodes):
+                break
+        for _ in range(40):  # drain what is in flight
+            executor.spin_once(timeout_sec=0.005)
+    except KeyboardInterrupt:
+        print('run_graph: interrupted', file=sys.stderr)
+        failed.append('interrupted')
+    finally:
+        wall = time.monotonic() - wall0
+        stop_processes(procs, failed)
+        for n in nodes:
+            executor.remove_node(n)
+            n.destroy_node()
+        recorder.close()
+    record = recorder.record(scenario_label(a.scenario), wall, c3, mass)
+    executor.remove_node(recorder)
+    recorder.destroy_node()
+    ros.try_shutdown()
+    summary = write_summary(record, out)
+    write_table2(summary, c3, out)
+    write_timeseries(record, out)
+    if not a.no_figures:
+        write_figures(record, summary, out)
+    if not a.quiet:
+        print(json.dumps({k: summary[k] for k in ('sim_time_s', 'wall_time_s', 'tracking_rmse_m')}))
+        for i, ph in enumerate(summary['afd_phases'], 1):
+            print(f"  AFD {i}: detect {ph['t_detect']:.2f} s, {ph['decision']}, r={ph['r']}, "
+                  f"thruster {ph['isolated_thruster']}, w_hat={ph['w_hat']}")
+        print(f'run_graph: results in {out}')
+    if failed:
+        print('run_graph: ' + '; '.join(failed), file=sys.stderr)
+        return 1
+    return 0
+
+
+def build_in_process_nodes(selected, a: argparse.Namespace, use_sim_time: bool) -> list:
+    """Instantiate the graph's node classes with the same arguments the processes get."""
+    import importlib
+    classes = {'sim_node': ('rov_sim.sim_node', 'SimNode'),
+               'controller_node': ('rov_control.controller_node', 'ControllerNode'),
+               'detector_node': ('rov_fdd.detector_node', 'DetectorNode'),
+               'isolator_node': ('rov_fdd.isolator_node', 'IsolatorNode'),
+               'supervisor_node': ('rov_fdd.supervisor_node', 'SupervisorNode')}
+    nodes = []
+    for package, executable, rel in selected:
+        module, cls = classes[executable]
+        node_cls = getattr(importlib.import_module(module), cls)
+        nodes.append(node_cls(cli_args=node_arguments(package, executable, config_path(package, rel), a,
+                                                      use_sim_time)))
+    return nodes
+
+
+def stop_processes(procs, failed: list) -> None:
+    """SIGINT every node, then SIGTERM/SIGKILL the ones that do not stop: no orphans."""
+    for _, proc in procs:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGINT)
+    deadline = time.monotonic() + 5.0
+    for name, proc in procs:
+        try:
+            proc.wait(timeout=max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGTERM)
+            try:
+                proc.wait(timeout=2.0)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+            failed.append(f'{name} did not stop on SIGINT')
+
+
+def main(argv=None) -> int:
+    return run(parse_args(argv))
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,250 @@
+"""Evaluation of a graph run: summary.json, the paper's figures 5-10 and Table 2.
+
+Pure functions on a `RunRecord` (arrays gathered by the recorder node or by any other
+source); no middleware. AFD phases are reconstructed from the supervisor's per-step
+command (FDD_COMMAND_LAYOUT: hold onset = detection, AFD t0 = injection start) and the
+isolator's results (ISOLATION_LAYOUT), so the report does not depend on status wording.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+SUMMARY_KEYS = ('scenario', 'sim_time_s', 'wall_time_s', 'afd_phases', 'w_hat_final',
+                'w_true_final', 'tracking_rmse_m', 'max_tracking_error_m')
+PHASE_KEYS = ('t_detect', 't_start', 't_end', 'decision', 'r', 'isolated_thruster', 'w_hat')
+
+
+@dataclass
+class Series:
+    """A time series: t (n,) and values (n, k)."""
+
+    t: np.ndarray
+    v: np.ndarray
+
+    @classmethod
+    def from_rows(cls, rows: list, width: int) -> 'Series':
+        if not rows:
+            return cls(np.zeros(0), np.zeros((0, width)))
+        a = np.asarray(rows, dtype=float)
+        return cls(a[:, 0].copy(), a[:, 1:].copy())
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+@dataclass
+class RunRecord:
+    """Everything a run's report needs (each Series' first column is time in s)."""
+
+    scenario: str
+    wall_time_s: float
+    odom: Series            # x, y, psi, x_dot, y_dot, psi_dot (measured)
+    reference: Series       # x_ref, y_ref, psi_ref
+    thrust: Series          # u1..u4 commanded
+    residual: Series        # xi_eq (3), norm, threshold
+    command: Series         # hold, afd_active, t0, a, f, duration
+    isolation: Series       # afd_t0, decision, r1..r3, thruster, w1..w4, valid
+    w_hat: Series           # w1..w4 as published
+    truth: Optional[Series] = None   # x1, x2, w (4), d (3), current (2); None without the simulator
+    c3: float = float('nan')
+    mass_matrix_diag: tuple = (1.0, 1.0, 1.0)
+    extra: dict = field(default_factory=dict)
+
+
+def afd_phases(rec: RunRecord) -> list[dict]:
+    """The AFD phases of a run, in the summary.json form."""
+    phases: list[dict] = []
+    cmd = rec.command
+    if len(cmd) == 0:
+        return phases
+    hold = cmd.v[:, 0] > 0.5
+    onsets = np.flatnonzero(hold & ~np.concatenate(([False], hold[:-1])))
+    for i in onsets:
+        t_detect = float(cmd.t[i])
+        after = np.flatnonzero((cmd.t >= t_detect) & (cmd.v[:, 1] > 0.5))
+        t_start = float(cmd.v[after[0], 2]) if len(after) else None
+        duration = float(cmd.v[after[0], 5]) if len(after) else None
+        result, t_result = None, t_detect
+        if t_start is not None and len(rec.isolation):
+            match = np.flatnonzero(np.isclose(rec.isolation.v[:, 0], t_start, atol=1e-6))
+            if len(match):
+                result, t_result = rec.isolation.v[match[0]], float(rec.isolation.t[match[0]])
+        w_after = _w_hat_after(rec, t_result)
+        phases.append({
+            't_detect': t_detect,
+            't_start': t_start,
+            't_end': (t_start + duration) if t_start is not None else None,
+            'decision': None if result is None else ('fault' if result[1] > 0.5 else 'disturbance'),
+            'r': None if result is None else [float(x) for x in result[2:5]],
+            'isolated_thruster': None if result is None or result[5] < 0.5 else int(round(result[5])),
+            'w_hat': w_after,
+        })
+    return phases
+
+
+def _w_hat_after(rec: RunRecord, t: float) -> list[float]:
+    """The W_hat in force just after time t (the last published at or before t + 1 s)."""
+    w = rec.w_hat
+    if len(w) == 0:
+        return [1.0, 1.0, 1.0, 1.0]
+    idx = np.flatnonzero(w.t <= t + 1.0)
+    row = w.v[idx[-1]] if len(idx) else w.v[0]
+    return [float(x) for x in row]
+
+
+def tracking_error(rec: RunRecord) -> Series:
+    """Position error norm between the vehicle (true state if known, else odometry) and the reference."""
+    src = rec.truth if rec.truth is not None and len(rec.truth) else rec.odom
+    if len(src) == 0 or len(rec.reference) == 0:
+        return Series(np.zeros(0), np.zeros((0, 3)))
+    ref_x = np.interp(src.t, rec.reference.t, rec.reference.v[:, 0])
+    ref_y = np.interp(src.t, rec.reference.t, rec.reference.v[:, 1])
+    ref_psi = np.interp(src.t, rec.reference.t, np.unwrap(rec.reference.v[:, 2]))
+    ex, ey = src.v[:, 0] - ref_x, src.v[:, 1] - ref_y
+    epsi = np.angle(np.exp(1j * (src.v[:, 2] - ref_psi)))
+    return Series(src.t, np.column_stack([ex, ey, epsi]))
+
+
+def build_summary(rec: RunRecord) -> dict:
+    """summary.json with exactly SUMMARY_KEYS."""
+    err = tracking_error(rec)
+    pos = np.hypot(err.v[:, 0], err.v[:, 1]) if len(err) else np.zeros(0)
+    sim_t = float(max((s.t[-1] for s in (rec.odom, rec.thrust) if len(s)), default=0.0))
+    w_true = None
+    if rec.truth is not None and len(rec.truth):
+        w_true = [float(x) for x in rec.truth.v[-1, 6:10]]
+    summary = {
+        'scenario': rec.scenario,
+        'sim_time_s': sim_t,
+        'wall_time_s': float(rec.wall_time_s),
+        'afd_phases': afd_phases(rec),
+        'w_hat_final': [float(x) for x in (rec.w_hat.v[-1] if len(rec.w_hat) else np.ones(4))],
+        'w_true_final': w_true,
+        'tracking_rmse_m': float(math.sqrt(np.mean(pos ** 2))) if len(pos) else None,
+        'max_tracking_error_m': float(np.max(pos)) if len(pos) else None,
+    }
+    assert tuple(summary) == SUMMARY_KEYS
+    return summary
+
+
+def write_summary(rec: RunRecord, out: Path) -> dict:
+    summary = build_summary(rec)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
+    return summary
+
+
+def write_timeseries(rec: RunRecord, out: Path) -> None:
+    """timeseries.npz: the tracking error (t, e_x, e_y, e_psi) for post-run analysis."""
+    err = tracking_error(rec)
+    np.savez_compressed(out / 'timeseries.npz', tracking_t=err.t, tracking_error=err.v)
+
+
+def write_table2(summary: dict, c3: float, out: Path) -> None:
+    """Table 2 of the paper: r at f for each AFD phase, values above c3 marked."""
+    rows = [(i + 1, p) for i, p in enumerate(summary['afd_phases'])]
+    with open(out / 'table2.csv', 'w', newline='') as fh:
+        w = csv.writer(fh)
+        w.writerow(['phase', 't_start_s', 'decision', 'r1', 'r2', 'r3', 'r1_above_c3', 'r2_above_c3',
+                    'r3_above_c3', 'isolated_thruster'])
+        for i, p in rows:
+            r = p['r'] or [float('nan')] * 3
+            w.writerow([i, p['t_start'], p['decision'], *r, *[int(x > c3) for x in r],
+                        p['isolated_thruster'] or ''])
+    lines = [f'# Table 2: DFT of r at f (c3 = {c3:g}; **bold** = above c3)', '',
+             '| phase | t_start (s) | r1 | r2 | r3 | decision | isolated thruster |', '|---|---|---|---|---|---|---|']
+    for i, p in rows:
+        r = p['r'] or [float('nan')] * 3
+        cells = [f'**{x:.4e}**' if x > c3 else f'{x:.4e}' for x in r]
+        lines.append(f"| {i} | {p['t_start']:.2f} | {' | '.join(cells)} | {p['decision']} | "
+                     f"{p['isolated_thruster'] or '-'} |")
+    (out / 'table2.md').write_text('\n'.join(lines) + '\n')
+
+
+def write_figures(rec: RunRecord, summary: dict, out: Path) -> list[Path]:
+    """The paper's Figs. 5-10 as PNG files."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    files: list[Path] = []
+    starts = [p['t_start'] for p in summary['afd_phases'] if p['t_start'] is not None]
+    vehicle = rec.truth if rec.truth is not None and len(rec.truth) else rec.odom
+
+    def mark(ax):
+        for t in starts:
+            ax.axvline(t, color='k', ls='-.', lw=0.8)
+
+    def save(fig, name):
+        path = out / name
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        files.append(path)
+
+    fig, ax = plt.subplots(figsize=(6, 5))
+    ax.plot(rec.reference.v[:, 0], rec.reference.v[:, 1], 'r:', label='reference')
+    ax.plot(vehicle.v[:, 0], vehicle.v[:, 1], 'k-', lw=1, label='ROV')
+    if len(vehicle):
+        ax.plot(vehicle.v[0, 0], vehicle.v[0, 1], 'ko', mfc='none')
+    ax.set_xlabel('x (m)'), ax.set_ylabel('y (m)'), ax.axis('equal'), ax.legend()
+    ax.set_title('Fig. 5: reference trajectory and ROV position')
+    save(fig, 'fig5_trajectory.png')
+
+    fig, axs = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    axs[0].plot(rec.residual.t, rec.residual.v[:, 3], 'k', lw=0.8, label=r'$\|\Xi\xi_{eq}\|$')
+    axs[0].plot(rec.residual.t, rec.residual.v[:, 4], 'b', lw=0.8, label='threshold (10)')
+    axs[0].set_ylabel('N'), axs[0].legend(), mark(axs[0])
+    m = np.asarray(rec.mass_matrix_diag)
+    for k, (c, lab) in enumerate(zip('kbr', ('$T_x$ (N)', '$T_y$ (N)', '$M_z$ (N m)'))):
+        axs[1].plot(rec.residual.t, rec.residual.v[:, k] * m[k], c, lw=0.8, label=lab)
+    axs[1].set_ylabel(r'$\Xi\xi_{eq}$'), axs[1].set_xlabel('t (s)'), axs[1].legend(), mark(axs[1])
+    axs[0].set_title('Fig. 6: detection residual and adaptive threshold; fault estimation')
+    save(fig, 'fig6_residual.png')
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for k in range(4):
+        ax.plot(rec.thrust.t, rec.thrust.v[:, k], lw=0.7, label=f'$u_{k + 1}$')
+    ax.set_xlabel('t (s)'), ax.set_ylabel('N'), ax.legend(ncol=4), mark(ax)
+    ax.set_title('Fig. 7: control inputs')
+    save(fig, 'fig7_thrusters.png')
+
+    fig, axs = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    for k, lab in enumerate(('x (m)', 'y (m)', r'$\psi$ (rad)')):
+        ref = np.unwrap(rec.reference.v[:, k]) if k == 2 else rec.reference.v[:, k]
+        st = np.unwrap(vehicle.v[:, k]) if k == 2 else vehicle.v[:, k]
+        axs[k].plot(rec.reference.t, ref, 'r:', label='reference')
+        axs[k].plot(vehicle.t, st, 'k', lw=0.8, label='state')
+        axs[k].set_ylabel(lab), mark(axs[k])
+    axs[0].legend(), axs[2].set_xlabel('t (s)')
+    axs[0].set_title('Fig. 8: actual reference (with FDD stops) and ROV state')
+    save(fig, 'fig8_references.png')
+
+    err = tracking_error(rec)
+    fig, axs = plt.subplots(3, 1, figsize=(8, 6), sharex=True)
+    for k, lab in enumerate(('$e_x$ (m)', '$e_y$ (m)', r'$e_\psi$ (rad)')):
+        axs[k].plot(err.t, err.v[:, k], 'k', lw=0.7)
+        axs[k].set_ylabel(lab), mark(axs[k])
+    axs[2].set_xlabel('t (s)'), axs[0].set_title('Fig. 9: tracking errors')
+    save(fig, 'fig9_tracking_errors.png')
+
+    fig, axs = plt.subplots(4, 1, figsize=(8, 7), sharex=True)
+    for k in range(4):
+        if rec.truth is not None and len(rec.truth):
+            axs[k].plot(rec.truth.t, rec.truth.v[:, 6 + k], 'k', lw=1, label='true')
+        if len(rec.w_hat):
+            t_end = max(vehicle.t[-1] if len(vehicle) else rec.w_hat.t[-1], rec.w_hat.t[-1])
+            axs[k].step(np.append(rec.w_hat.t, t_end), np.append(rec.w_hat.v[:, k], rec.w_hat.v[-1, k]),
+                        'r--', where='post', label='estimate')
+        axs[k].set_ylabel(f'$w_{k + 1}$'), axs[k].set_ylim(-0.05, 1.1), mark(axs[k])
+    axs[0].legend(), axs[3].set_xlabel('t (s)')
+    axs[0].set_title('Fig. 10: actuator health and its estimation')
+    save(fig, 'fig10_health.png')
+    return files

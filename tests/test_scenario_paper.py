@@ -1,0 +1,117 @@
+"""Scenario acceptance (issue 6): the paper's C1-C3 through the whole graph.
+
+Runs scripts/run_graph.py in separate processes (each with its own ROS_DOMAIN_ID and
+localhost-only discovery) and checks summary.json against the paper's results.
+"""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+RUN_GRAPH = ROOT / 'scripts' / 'run_graph.py'
+TOL = 0.05
+_domains = iter(range(170, 200))
+
+
+def run_graph(tmp_path_factory, *extra: str, name: str) -> dict:
+    out = tmp_path_factory.mktemp(name)
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    env.pop('ROS_LOCALHOST_ONLY', None)
+    cmd = [sys.executable, str(RUN_GRAPH), '--out', str(out), '--domain', str(next(_domains)),
+           '--quiet', '--no-figures', *extra]
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, f'{cmd} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}'
+    summary = json.loads((out / 'summary.json').read_text())
+    summary['_out'] = out
+    return summary
+
+
+@pytest.fixture(scope='module')
+def paper_in_process(tmp_path_factory):
+    return run_graph(tmp_path_factory, '--scenario', 'paper', '--in-process', '--seed', '0', name='paper_inproc')
+
+
+@pytest.fixture(scope='module')
+def nominal_in_process(tmp_path_factory):
+    return run_graph(tmp_path_factory, '--scenario', 'nominal', '--in-process', '--seed', '0',
+                     '--no-mcap', name='nominal_inproc')
+
+
+@pytest.fixture(scope='module')
+def paper_multi_process(tmp_path_factory):
+    return run_graph(tmp_path_factory, '--scenario', 'paper', '--seed', '0', name='paper_multiproc')
+
+
+def decisions(summary: dict) -> list:
+    return [(p['decision'], p['isolated_thruster']) for p in summary['afd_phases']]
+
+
+def check_paper(summary: dict) -> None:
+    phases = summary['afd_phases']
+    assert len(phases) == 3, f'expected 3 AFD phases, got {json.dumps(phases, indent=1)}'
+    c1, c2, c3 = phases
+    assert 30.0 <= c1['t_start'] <= 60.0
+    assert c1['decision'] == 'disturbance' and c1['isolated_thruster'] is None
+    assert c1['w_hat'] == pytest.approx([1.0, 1.0, 1.0, 1.0])
+    assert c2['decision'] == 'fault' and c2['isolated_thruster'] == 3
+    assert c2['t_detect'] >= 70.0 and c3['t_detect'] >= 110.0
+    assert abs(c2['w_hat'][2] - 0.7) <= TOL
+    assert c3['decision'] == 'fault' and c3['isolated_thruster'] == 2
+    final = summary['w_hat_final']
+    assert abs(final[1] - 0.4) <= TOL and abs(final[2] - 0.7) <= TOL
+    assert abs(final[0] - 1.0) <= TOL and abs(final[3] - 1.0) <= TOL
+
+
+def check_table2_pattern(summary: dict, c3: float) -> None:
+    r1, r2, r3 = (p['r'] for p in summary['afd_phases'])
+    assert max(r1) < c3, f'C1 r {r1} must stay under c3 = {c3}'
+    assert max(r2) > c3 and max(r3) > c3
+    assert max(r3) > max(r2)
+
+
+def fdd_c3() -> float:
+    from rov_msgs_py.param_file import params_for_node
+    return float(params_for_node(ROOT / 'src/rov_fdd/rov_fdd/config/fdd.yaml')['isolation.c3'])
+
+
+def test_paper_in_process_reproduces_c1_c2_c3(paper_in_process):
+    check_paper(paper_in_process)
+    check_table2_pattern(paper_in_process, fdd_c3())
+    assert paper_in_process['w_true_final'] == pytest.approx([1.0, 0.4, 0.7, 1.0])
+
+
+def test_paper_multi_process_same_decisions(paper_multi_process, paper_in_process):
+    check_paper(paper_multi_process)
+    assert decisions(paper_multi_process) == decisions(paper_in_process)
+
+
+def test_nominal_has_no_afd_phase(nominal_in_process):
+    assert nominal_in_process['afd_phases'] == []
+    assert nominal_in_process['w_hat_final'] == pytest.approx([1.0] * 4)
+
+
+def _rms_after(summary: dict, t_from: float) -> float:
+    import numpy as np
+    data = np.load(summary['_out'] / 'timeseries.npz')
+    t, e = data['tracking_t'], data['tracking_error']
+    sel = t >= t_from
+    assert sel.sum() > 100, 'too few samples after the last identification'
+    return float(np.sqrt(np.mean(e[sel, 0] ** 2 + e[sel, 1] ** 2)))
+
+
+def test_tracking_recovers_after_last_identification(paper_in_process, nominal_in_process):
+    t_resume = paper_in_process['afd_phases'][-1]['t_end'] + 5.0
+    faulty = _rms_after(paper_in_process, t_resume)
+    fault_free = _rms_after(nominal_in_process, t_resume)
+    assert faulty <= 2.0 * fault_free, f'post-identification RMS {faulty:.4f} m vs fault-free {fault_free:.4f} m'
+
+
+@pytest.mark.parametrize('seed', [1, 2])
+def test_decisions_identical_across_seeds(tmp_path_factory, paper_in_process, seed):
+    other = run_graph(tmp_path_factory, '--scenario', 'paper', '--in-process', '--seed', str(seed),
+                      '--no-mcap', name=f'paper_seed{seed}')
+    assert decisions(other) == decisions(paper_in_process)
