@@ -122,28 +122,52 @@ def null_space_direction(w_hat: np.ndarray) -> np.ndarray:
     return NULL_SPACE_BASIS / w_hat
 
 
-def drift(x1: np.ndarray, x2: np.ndarray, current: MarineCurrent, params: ModelParameters) -> np.ndarray:
-    """f(x1, x2, V_cx, V_cy, psi_c) of (2): the acceleration of (1) with tau = 0.
+def drift_components(x: float, y: float, psi: float, xd: float, yd: float, psid: float,
+                     vcx: float, vcy: float, params: ModelParameters) -> tuple[float, float, float]:
+    """f(x1, x2, V_cx, V_cy, psi_c) of (2) on plain floats: the acceleration of (1) with tau = 0.
 
     From (1), solved for the accelerations:
         p1 xdd = (p2|cos psi| + p3|sin psi|)(V_cx - xd)|V_r| - p4 x + p5 V_cx |V_c| + T_x
         p1 ydd = (p2|sin psi| + p3|cos psi|)(V_cy - yd)|V_r| - p4 y + p5 V_cy |V_c| + T_y
         p6 psidd = -p7 psid|psid| - p8 |V_c|^2 sin((psi - psi_c)/2) - p9 + M_z
-    with V_r = (V_cx - xd, V_cy - yd) the current relative to the vehicle.
+    with V_r = (V_cx - xd, V_cy - yd) the current relative to the vehicle and
+    psi_c = atan2(V_cy, V_cx). This scalar form is the one implementation: `drift` wraps it,
+    and the simulator calls it directly because numpy's per-call overhead would dominate
+    a 3-element computation done four times per RK4 step.
     """
     p = params
-    x, y, psi = float(x1[0]), float(x1[1]), float(x1[2])
-    xd, yd, psid = float(x2[0]), float(x2[1]), float(x2[2])
-    vcx, vcy = current.vx, current.vy
     rx, ry = vcx - xd, vcy - yd
     rel = math.sqrt(rx * rx + ry * ry)
-    vc = math.sqrt(vcx * vcx + vcy * vcy)
+    vc2 = vcx * vcx + vcy * vcy
+    vc = math.sqrt(vc2)
     ac, as_ = abs(math.cos(psi)), abs(math.sin(psi))
     fx = ((p.p2 * ac + p.p3 * as_) * rx * rel - p.p4 * x + p.p5 * vcx * vc) / p.p1
     fy = ((p.p2 * as_ + p.p3 * ac) * ry * rel - p.p4 * y + p.p5 * vcy * vc) / p.p1
-    fpsi = (-p.p7 * psid * abs(psid) - p.p8 * (vcx * vcx + vcy * vcy) * math.sin((psi - current.direction) / 2.0)
+    fpsi = (-p.p7 * psid * abs(psid) - p.p8 * vc2 * math.sin((psi - math.atan2(vcy, vcx)) / 2.0)
             - p.p9) / p.p6
-    return np.array([fx, fy, fpsi])
+    return fx, fy, fpsi
+
+
+def drift(x1: np.ndarray, x2: np.ndarray, current: MarineCurrent, params: ModelParameters) -> np.ndarray:
+    """f(x1, x2, V_cx, V_cy, psi_c) of (2): the acceleration of (1) with tau = 0 (see `drift_components`)."""
+    return np.array(drift_components(float(x1[0]), float(x1[1]), float(x1[2]),
+                                     float(x2[0]), float(x2[1]), float(x2[2]),
+                                     current.vx, current.vy, params))
+
+
+def generalized_force_components(psi: float, g1: float, g2: float, g3: float, g4: float,
+                                 params: ModelParameters) -> tuple[float, float, float]:
+    """B(psi) g of (3) on plain floats, g = W u the delivered thruster forces (N): (T_x, T_y, M_z).
+
+    Same matrix as `effectiveness_matrix` written out (B_alpha g in the body frame, then
+    B_psi), for the simulator's inner loop.
+    """
+    ca, sa, la = math.cos(params.alpha), math.sin(params.alpha), params.moment_arm
+    fxb = ca * (g1 + g2 + g3 + g4)
+    fyb = sa * (-g1 - g2 + g3 + g4)
+    mz = la * (-g1 + g2 - g3 + g4)
+    c, s = math.cos(psi), math.sin(psi)
+    return c * fxb - s * fyb, s * fxb + c * fyb, mz
 
 
 def acceleration(x1: np.ndarray, x2: np.ndarray, tau: np.ndarray, current: MarineCurrent,
