@@ -1,0 +1,37 @@
+# Simulator node `rov_sim` (sim_node) and its sensor-noise model, ROS 2 parameter format.
+# Every value is CHOSEN, NOT FROM THE PAPER unless a source is named. Integer-looking double
+# values carry a decimal point (rclpy rejects an int for a double parameter).
+/**:
+  ros__parameters:
+    scenario: paper            # bundled scenario name (rov_sim/scenarios/*.yaml) or a YAML path
+    seed: 0                    # int; seeds the sensor noise (reproducible runs)
+    mode: lockstep             # lockstep | realtime (DESIGN.md run modes)
+    rate_hz: 200.0             # Hz; sample rate, the paper's 200 Hz (5.1)
+    vehicle_file: ''           # ROS param file with vehicle.* and thrusters.*; '' = bundled config/vehicle.yaml
+    substeps: 1                # RK4 steps per sample (1 at 200 Hz: error ~1e-10 m per step, see tests)
+    lockstep_timeout_s: 5.0    # s wall; no new command this long after odom_k -> log, hold the last command, step.
+                               # Long enough that a loaded CI machine never hits it: a timeout means a node stalled.
+    startup_republish_s: 0.5   # s wall; before the first command, re-publish step 0 this often (DESIGN lockstep step 1)
+    exit_on_complete: true     # stop spinning (and exit the process) at the scenario's duration_s
+    # Sensor noise on the measured state (/rov/odom), zero-mean white Gaussian per 200 Hz sample,
+    # times the scenario's noise scale. Reference sensor: InvenSense MPU-9250 (Product Specification
+    # PS-MPU-9250A-01 rev 1.1): gyro rate noise spectral density 0.01 deg/s/sqrt(Hz),
+    # accelerometer noise spectral density 300 ug/sqrt(Hz). The paper (5.1) only says the noise is
+    # "comparable to a low cost MPU-9250 IMU operating at 200Hz" and assumes x1, x2 "directly measured
+    # or properly estimated" (2.1); the pose and velocity figures below are those of such an estimator.
+    noise:
+      # rad/s; gyro: 0.01 deg/s/sqrt(Hz) over the 100 Hz Nyquist band of 200 Hz sampling:
+      # 0.01 * sqrt(100) = 0.1 deg/s = 1.745e-3 rad/s (datasheet: 0.1 deg/s rms total at 92 Hz DLPF).
+      yaw_rate_sigma_rad_s: 1.745e-3
+      # m/s; world velocity estimate of a DVL-aided strapdown filter: accelerometer velocity random walk
+      # 300e-6 * 9.81 = 2.94e-3 m/s/sqrt(s) through a complementary filter of time constant 0.25 s:
+      # 2.94e-3 * sqrt(0.25 / 2) = 1.04e-3 m/s. Chosen, not from the paper; small enough that the
+      # 4 s Goertzel DFT noise floor (~2 sigma / sqrt(800) ~ 7e-5) sits below Table 2's C1 values.
+      velocity_sigma_m_s: 1.0e-3
+      # m; white part of a USBL/DVL-aided position estimate (USBL fix noise is slow and mostly
+      # filtered out; this is a conservative white stand-in). Chosen, not from the paper.
+      position_sigma_m: 0.01
+      # rad; heading of a gyro/magnetometer complementary filter: 1 deg rms magnetometer heading
+      # (AK8963 in the MPU-9250, calibrated) low-passed at a 0.1 Hz crossover: 1 deg * sqrt(0.157 / 100)
+      # = 0.04 deg = 6.9e-4 rad, rounded up to 1.0e-3 rad. Chosen, not from the paper.
+      heading_sigma_rad: 1.0e-3

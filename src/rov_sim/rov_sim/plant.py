@@ -1,0 +1,227 @@
+"""The simulated ROV of Sections 2 and 5.1 of the paper: model (1)-(3) with thruster lag,
+saturation, health W(t), marine current, additive disturbances d(t) and sensor noise.
+
+Per sample k (t_k = k dt), `Plant.step(u_cmd)`:
+  - saturates the 4 commanded forces, |u_i| <= u_max, and holds them over [t_k, t_k + dt);
+  - delivered thrust f_i follows the first-order lag T f_i' = u_i - f_i (paper 5.1: "first order
+    stable systems"), integrated exactly (exponential) at every RK4 stage time;
+  - tau = B(psi) W f + d (3), with W, d and the true current sampled at t_k and held (they switch on
+    at the exact sample, like the command);
+  - x1' = x2, x2' = f(x1, x2, V_c) + M^-1 tau (2), f of (1) from `rov_sim.model`, by classic RK4
+    (`substeps` RK4 steps per sample; B(psi) and f are re-evaluated at each stage's psi).
+`Plant.measure()` adds the seeded white noise of `rov_sim.noise`; `Plant.truth()` is the exact state.
+
+Pure Python floats in the inner loop: numpy's per-call overhead on 3-vectors would be several
+times the arithmetic (target >= 50,000 steps/s, see scripts/bench_plant.py).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from rov_msgs_py.param_file import params_for_node, section
+from rov_sim.model import (DEFAULT_VEHICLE_FILE, MarineCurrent, ModelParameters, drift_components,
+                           generalized_force_components)
+from rov_sim.noise import NoiseParameters, SensorNoise
+from rov_sim.scenario import TIME_EPS, Scenario
+
+__all__ = ['Plant', 'ThrusterParameters', 'Measurement', 'Truth', 'NoiseParameters']
+
+
+@dataclass(frozen=True)
+class ThrusterParameters:
+    """Horizontal thrusters 1..4 of Fig. 2: saturation u_max (N) and first-order lag time constant (s)."""
+
+    u_max: float
+    time_constant: float
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.u_max) and self.u_max > 0.0):
+            raise ValueError(f"thrusters.u_max must be a finite force > 0 N, got {self.u_max}")
+        if not (math.isfinite(self.time_constant) and self.time_constant >= 0.0):
+            raise ValueError(f"thrusters.time_constant must be finite and >= 0 s, got {self.time_constant}")
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> 'ThrusterParameters':
+        names = list(cls.__dataclass_fields__)
+        missing = [n for n in names if n not in values]
+        unknown = [n for n in values if n not in names]
+        if missing or unknown:
+            raise ValueError(f"thruster parameters: missing {missing}, unknown {unknown}")
+        for n in names:
+            if isinstance(values[n], bool) or not isinstance(values[n], (int, float)):
+                raise ValueError(f"thrusters.{n} must be a number, got {values[n]!r}")
+        return cls(**{n: float(values[n]) for n in names})
+
+    @classmethod
+    def from_yaml(cls, path: str | Path = DEFAULT_VEHICLE_FILE) -> 'ThrusterParameters':
+        """Read the `thrusters.*` parameters of a ROS 2 parameter file (default: bundled vehicle.yaml)."""
+        return cls.from_dict(section(params_for_node(path), 'thrusters'))
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """Measured state at time t: x1 = [x, y, psi] (psi continuous, not wrapped), x2 = world-frame rates."""
+
+    t: float
+    x1: np.ndarray
+    x2: np.ndarray
+
+
+@dataclass(frozen=True)
+class Truth:
+    """Exact state and exogenous inputs in effect on [t, t + dt): W diagonal, d (N, N, N m), true
+    current, and the thrust being delivered at t (N, before W)."""
+
+    t: float
+    x1: np.ndarray
+    x2: np.ndarray
+    w: np.ndarray
+    d: np.ndarray
+    current: MarineCurrent
+    thrust: np.ndarray
+
+
+class Plant:
+    """The ROV plant; see the module docstring. One instance per simulated run."""
+
+    def __init__(self, params: ModelParameters, thrusters: ThrusterParameters, scenario: Scenario,
+                 seed: int, dt: float = 1.0 / 200.0, noise: NoiseParameters | None = None,
+                 substeps: int = 1) -> None:
+        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"Plant dt must be a finite sample period > 0 s, got {dt!r}")
+        if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+            raise ValueError(f"Plant substeps must be an integer >= 1, got {substeps!r}")
+        self.params = params
+        self.thrusters = thrusters
+        self.scenario = scenario
+        self.dt = float(dt)
+        self.substeps = substeps
+        self.noise = noise if noise is not None else NoiseParameters.from_yaml()
+        self._sensor = SensorNoise(self.noise.sigmas * scenario.noise_scale, seed)
+        self._k = 0
+        self._x = list(scenario.initial_x1) + list(scenario.initial_x2)
+        self._f = [0.0, 0.0, 0.0, 0.0]
+        self._u = [0.0, 0.0, 0.0, 0.0]
+        h = self.dt / substeps
+        tc = thrusters.time_constant
+        self._lag_half = math.exp(-0.5 * h / tc) if tc > 0.0 else 0.0
+        self._lag_full = math.exp(-h / tc) if tc > 0.0 else 0.0
+        self._breakpoints = scenario.breakpoints()
+        self._varying = scenario.varying_intervals()
+        self._refresh_at = 0.0
+        self._refresh_inputs()
+
+    # ------------------------------------------------------------------ time and inputs
+    @property
+    def k(self) -> int:
+        """Sample index: the state is at t = k dt."""
+        return self._k
+
+    @property
+    def t(self) -> float:
+        """Simulation time of the current state, s (k dt, not an accumulated sum)."""
+        return self._k * self.dt
+
+    @property
+    def done(self) -> bool:
+        """True once t has reached the scenario's duration_s."""
+        return self.t >= self.scenario.duration_s - TIME_EPS
+
+    @property
+    def command(self) -> np.ndarray:
+        """The saturated command held over the last step, N."""
+        return np.array(self._u)
+
+    def _refresh_inputs(self) -> None:
+        """Sample W, d and the true current at t_k; find when they may next change."""
+        t = self.t
+        sc = self.scenario
+        self._w = sc.health_at(t)
+        self._d = sc.disturbance_at(t)
+        self._current = sc.current_at(t)
+        if any(a - TIME_EPS <= t < b - TIME_EPS for a, b in self._varying):
+            self._refresh_at = t
+            return
+        later = [b for b in self._breakpoints if b - TIME_EPS > t]
+        self._refresh_at = later[0] - TIME_EPS if later else math.inf
+
+    # ------------------------------------------------------------------ dynamics
+    def step(self, u_cmd: Sequence[float]) -> None:
+        """Advance one sample dt with the 4 commanded thruster forces (N) held; raises ValueError on
+        a command that is not 4 finite numbers (the state is then unchanged)."""
+        try:
+            u1, u2, u3, u4 = (float(v) for v in u_cmd)
+        except (TypeError, ValueError):
+            raise ValueError(f"thruster command must be 4 numbers (N), got {u_cmd!r}") from None
+        if not (math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3) and math.isfinite(u4)):
+            raise ValueError(f"thruster command must be finite, got {[u1, u2, u3, u4]}")
+        um = self.thrusters.u_max
+        u1 = um if u1 > um else (-um if u1 < -um else u1)
+        u2 = um if u2 > um else (-um if u2 < -um else u2)
+        u3 = um if u3 > um else (-um if u3 < -um else u3)
+        u4 = um if u4 > um else (-um if u4 < -um else u4)
+        self._u = [u1, u2, u3, u4]
+
+        p = self.params
+        inv_m, inv_j = 1.0 / p.p1, 1.0 / p.p6
+        w1, w2, w3, w4 = self._w
+        dx, dy, dm = self._d
+        vcx, vcy = self._current.vx, self._current.vy
+        eh, ef = self._lag_half, self._lag_full
+        h = self.dt / self.substeps
+        x, y, psi, xd, yd, psid = self._x
+        f1, f2, f3, f4 = self._f
+
+        def accel(x: float, y: float, psi: float, xd: float, yd: float, psid: float,
+                  g1: float, g2: float, g3: float, g4: float) -> tuple[float, float, float]:
+            ax, ay, apsi = drift_components(x, y, psi, xd, yd, psid, vcx, vcy, p)
+            tx, ty, mz = generalized_force_components(psi, g1, g2, g3, g4, p)
+            return ax + (tx + dx) * inv_m, ay + (ty + dy) * inv_m, apsi + (mz + dm) * inv_j
+
+        for _ in range(self.substeps):
+            # Delivered thrust W f at the stage times 0, h/2, h: f(s) = u + (f0 - u) e^{-s/T}.
+            e1, e2, e3, e4 = f1 - u1, f2 - u2, f3 - u3, f4 - u4
+            g0 = (w1 * f1, w2 * f2, w3 * f3, w4 * f4)
+            gh = (w1 * (u1 + e1 * eh), w2 * (u2 + e2 * eh), w3 * (u3 + e3 * eh), w4 * (u4 + e4 * eh))
+            f1, f2, f3, f4 = u1 + e1 * ef, u2 + e2 * ef, u3 + e3 * ef, u4 + e4 * ef
+            g1 = (w1 * f1, w2 * f2, w3 * f3, w4 * f4)
+            hh = 0.5 * h
+            a1x, a1y, a1p = accel(x, y, psi, xd, yd, psid, *g0)
+            v2x, v2y, v2p = xd + hh * a1x, yd + hh * a1y, psid + hh * a1p
+            a2x, a2y, a2p = accel(x + hh * xd, y + hh * yd, psi + hh * psid, v2x, v2y, v2p, *gh)
+            v3x, v3y, v3p = xd + hh * a2x, yd + hh * a2y, psid + hh * a2p
+            a3x, a3y, a3p = accel(x + hh * v2x, y + hh * v2y, psi + hh * v2p, v3x, v3y, v3p, *gh)
+            v4x, v4y, v4p = xd + h * a3x, yd + h * a3y, psid + h * a3p
+            a4x, a4y, a4p = accel(x + h * v3x, y + h * v3y, psi + h * v3p, v4x, v4y, v4p, *g1)
+            h6 = h / 6.0
+            x += h6 * (xd + 2.0 * v2x + 2.0 * v3x + v4x)
+            y += h6 * (yd + 2.0 * v2y + 2.0 * v3y + v4y)
+            psi += h6 * (psid + 2.0 * v2p + 2.0 * v3p + v4p)
+            xd += h6 * (a1x + 2.0 * a2x + 2.0 * a3x + a4x)
+            yd += h6 * (a1y + 2.0 * a2y + 2.0 * a3y + a4y)
+            psid += h6 * (a1p + 2.0 * a2p + 2.0 * a3p + a4p)
+
+        self._x = [x, y, psi, xd, yd, psid]
+        self._f = [f1, f2, f3, f4]
+        self._k += 1
+        if self.t >= self._refresh_at:
+            self._refresh_inputs()
+
+    # ------------------------------------------------------------------ outputs
+    def measure(self) -> Measurement:
+        """The noisy measured state at t (seeded: the same seed and sample give the same noise)."""
+        n = self._sensor.sample(self._k)
+        x = self._x
+        return Measurement(self.t, np.array([x[0] + n[0], x[1] + n[1], x[2] + n[2]]),
+                           np.array([x[3] + n[3], x[4] + n[4], x[5] + n[5]]))
+
+    def truth(self) -> Truth:
+        """The exact state at t and the inputs in effect over [t, t + dt)."""
+        x = self._x
+        return Truth(self.t, np.array(x[:3]), np.array(x[3:]), np.array(self._w), np.array(self._d),
+                     self._current, np.array(self._f))
