@@ -17,9 +17,9 @@
       p2: 1950.0        # N s^2/m^2; 0.5 rho Cd A_x, Cd = 1.0, A_x = 2.0 x 1.9 m^2 (surge drag)
       p3: 2920.0        # N s^2/m^2; 0.5 rho Cd A_y, Cd = 1.0, A_y = 3.0 x 1.9 m^2 (sway drag)
       p4: 2.0           # N/m; tether restoring stiffness towards the launch point (catenary estimate)
-      p5: 300.0         # N s^2/m^2; current drag on the exposed umbilical, 0.5 rho Cd d L, d = 0.025 m, L = 20 m
+      p5: 300.0         # N s^2/m^2; current drag on the exposed umbilical, 0.5 rho Cd d L, Cd = 1.2, d = 0.025 m, L = 20 m
       p6: 6000.0        # kg m^2; yaw inertia m (L^2+W^2)/12 = 4333 plus 40 % added inertia
-      p7: 2500.0        # N m s^2; yaw quadratic drag 0.5 rho Cd h L^4/32 x 2 (both faces), Cd = 1.0
+      p7: 2500.0        # N m s^2; yaw quadratic drag 0.5 rho Cd h L^4/32 (both halves), h = 1.9 m, L = 3.0 m, Cd = 1.0
       p8: 300.0         # N m s^2/m^2; current weathervane moment, 0.5 rho Cd A_y e, e = 0.1 m centre-of-pressure offset
       p9: 10.0          # N m; constant yaw moment bias (tether torque, asymmetry)
       alpha: 0.7853981633974483   # rad; thruster orientation, 45 deg (Fig. 2)
