@@ -1,0 +1,438 @@
+"""Constrained control allocation (4): u_c with B(psi) W_hat u_c = tau_c, |u_i| <= u_max.
+
+Formulation (prioritized / sequential least squares, the exact limit of Haerkegaard's QCAT `wls_alloc`
+for gamma -> infinity):
+
+  stage 1 (allocation error first):  e* = min_u ||W_v (B(psi) W_hat u - tau_c)||^2  s.t. |u_i| <= b_i
+  stage 2 (thrust effort):           min_u sum_i (q_i u_i)^2  s.t. stage-1 optimal, |u_i| <= b_i
+
+with W_v = diag(1, 1, k_m) (k_m: moment_error_weight, N per N m) and q the thrust weights. When tau_c is
+attainable, e* = 0 and stage 2 is the weighted minimum-norm solution of (4) inside the bounds.
+
+Conditioning. The problem is solved in the scaled variable v = W_hat u ("delivered thrust"):
+B(psi) W_hat u = B_psi(psi) B_alpha v with the *constant*, well-conditioned B_alpha, and the bounds become
+|v_i| <= w_hat_i b_i. A small w_hat_i therefore only shrinks thruster i's box; no inverse of a
+near-singular B W_hat is ever formed (the failure mode of pseudo-inverse allocators such as PX4's before
+its saturation handling), |u_i| = |v_i| / w_hat_i <= b_i always holds, and the demand that the weakened
+thruster can no longer deliver comes out as `unattained` = tau_c - B(psi) W_hat u_c (the lost authority).
+The stage-2 weights q_i^2 / w_hat_i^2 use max(w_hat_i, w_floor) so they stay finite.
+
+Two solvers behind one interface (`ControlAllocator.allocate(tau_c, psi, w_hat, bounds=None)`):
+ * `ActiveSetAllocator` (default): exact, hand-written. Attainable case in closed form: the equality set
+   is the line v = v_p + s n (v_p = B_alpha^+ B_psi^T tau_c, n = [1, -1, -1, 1] spanning null(B_alpha),
+   cf. (11)); the box gives an interval for s and stage 2 is a scalar quadratic. Otherwise a primal
+   active-set method on the 8 bounds solves stage 1 (a 4-variable box-constrained least squares whose
+   reduced Hessians are precomputed: at least one bound is active at the optimum, and any 3 columns of
+   B_alpha are independent), warm-started from the previous working set; stage 2 is then the same line
+   search along n. Plain-Python arithmetic on scalars: at this size numpy's per-call overhead (~1 us per
+   operation) would dominate the whole solve, which is what the 20 us target is about.
+ * `QpsolversAllocator`: the same problem through qpsolvers + OSQP (reference for tests and benchmarks):
+   stage 2 as an equality-constrained QP; if OSQP reports it primal infeasible, stage 1 as a box QP with a
+   1e-9 thrust-effort regularization (i.e. wls_alloc with gamma = 1e9 in normalized units).
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import warnings
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import scipy.sparse as sp
+
+from rov_sim.model import NULL_SPACE_BASIS, ModelParameters, thruster_geometry
+
+
+@dataclass(frozen=True)
+class AllocationResult:
+    """u_c (4, N); attained = B(psi) W_hat u_c and unattained = tau_c - attained (3, world frame, N, N, N m);
+    feasible: tau_c attainable within the bounds; iterations: active-set iterations (0: closed form);
+    status: 'attained', 'saturated' (lost authority), 'max_iterations' (active set stopped early, u_c within
+    bounds but not optimal) or, for the OSQP reference only, 'attained_inexact'."""
+
+    u_c: np.ndarray
+    attained: np.ndarray
+    unattained: np.ndarray
+    feasible: bool
+    iterations: int
+    status: str
+
+
+def validate_w_hat(w_hat: Sequence[float]) -> tuple[float, float, float, float]:
+    """diag(W_hat) as 4 floats; raises ValueError unless 4 finite values with 0 < w_i <= 1."""
+    try:
+        w = tuple(float(x) for x in w_hat)
+    except (TypeError, ValueError):
+        raise ValueError(f"w_hat must be 4 numbers in (0, 1], got {w_hat!r}") from None
+    if len(w) != 4 or not all(0.0 < x <= 1.0 for x in w):
+        raise ValueError(f"w_hat must be 4 numbers in (0, 1], got {list(w)}")
+    return w  # type: ignore[return-value]
+
+
+class ControlAllocator(ABC):
+    """Interface and shared set-up of the allocation problem (see module docstring)."""
+
+    def __init__(self, params: ModelParameters, u_max: float, thrust_weights: Sequence[float] = (1.0, 1.0, 1.0, 1.0),
+                 moment_error_weight: float = 1.0, w_floor: float = 1e-6) -> None:
+        if not (math.isfinite(u_max) and u_max > 0.0):
+            raise ValueError(f"u_max must be a finite force > 0 N, got {u_max}")
+        q = np.asarray(thrust_weights, dtype=float).reshape(-1)
+        if q.shape != (4,) or not np.all(np.isfinite(q)) or not np.all(q > 0.0):
+            raise ValueError(f"allocation.thrust_weights must be 4 positive numbers, got {thrust_weights!r}")
+        if not (math.isfinite(moment_error_weight) and moment_error_weight > 0.0):
+            raise ValueError(f"allocation.moment_error_weight must be > 0, got {moment_error_weight}")
+        if not (math.isfinite(w_floor) and 0.0 < w_floor < 1.0):
+            raise ValueError(f"allocation.w_floor must be in (0, 1), got {w_floor}")
+        b_alpha = thruster_geometry(params)
+        if np.linalg.matrix_rank(b_alpha) != 3 or not np.allclose(b_alpha @ NULL_SPACE_BASIS, 0.0, atol=1e-12):
+            raise ValueError("thruster geometry B_alpha must have rank 3 with null space [1, -1, -1, 1]")
+        self.params = params
+        self.u_max = float(u_max)
+        self.thrust_weights = q
+        self.moment_error_weight = float(moment_error_weight)
+        self.w_floor = float(w_floor)
+        self.b_alpha = b_alpha
+
+    def effectiveness(self, psi: float, w_hat: Sequence[float]) -> np.ndarray:
+        """B(psi) W_hat of (4)."""
+        c, s = math.cos(psi), math.sin(psi)
+        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        return rot @ self.b_alpha * np.asarray(w_hat, dtype=float)
+
+    def error_weights(self) -> np.ndarray:
+        """diag(W_v) of stage 1."""
+        return np.array([1.0, 1.0, self.moment_error_weight])
+
+    def _bounds(self, bounds: Sequence[float] | float | None) -> tuple[float, float, float, float]:
+        if bounds is None:
+            m = self.u_max
+            return m, m, m, m
+        if isinstance(bounds, (int, float)):
+            b = (float(bounds),) * 4
+        else:
+            b = tuple(float(x) for x in bounds)
+        if len(b) != 4 or not all(0.0 <= x <= self.u_max for x in b):
+            raise ValueError(f"allocation bounds must be 4 values in [0, u_max = {self.u_max}], got {bounds!r}")
+        return b  # type: ignore[return-value]
+
+    @abstractmethod
+    def allocate(self, tau_c: Sequence[float], psi: float, w_hat: Sequence[float],
+                 bounds: Sequence[float] | float | None = None) -> AllocationResult:
+        """u_c for the demand tau_c (world frame) at heading psi with health estimate w_hat."""
+
+    def reset(self) -> None:
+        """Forget any warm-start state."""
+
+
+class ActiveSetAllocator(ControlAllocator):
+    """Exact prioritized allocation: closed form when attainable, warm-started primal active set otherwise."""
+
+    def __init__(self, params: ModelParameters, u_max: float, thrust_weights: Sequence[float] = (1.0, 1.0, 1.0, 1.0),
+                 moment_error_weight: float = 1.0, w_floor: float = 1e-6, max_iterations: int = 20) -> None:
+        super().__init__(params, u_max, thrust_weights, moment_error_weight, w_floor)
+        if not (isinstance(max_iterations, int) and max_iterations >= 1):
+            raise ValueError(f"allocation.max_iterations must be an integer >= 1, got {max_iterations!r}")
+        self.max_iterations = max_iterations
+        ba = self.b_alpha
+        pinv = np.linalg.pinv(ba)
+        self._ba = tuple(tuple(float(x) for x in row) for row in ba)
+        self._pinv = tuple(tuple(float(x) for x in row) for row in pinv)
+        self._n = tuple(float(x) for x in NULL_SPACE_BASIS)
+        self._nn = float(NULL_SPACE_BASIS @ NULL_SPACE_BASIS)
+        self._q2 = tuple(float(x) ** 2 for x in self.thrust_weights)
+        wv2 = np.array([1.0, 1.0, self.moment_error_weight ** 2])
+        hess = ba.T @ (wv2[:, None] * ba)
+        self._wv2 = tuple(float(x) for x in wv2)
+        self._h = tuple(tuple(float(x) for x in row) for row in hess)
+        # Inverses of the reduced Hessians H_FF for every free set F with 1..3 members (H is rank 3, but any
+        # 3 columns of B_alpha are independent, so each H_FF is positive definite).
+        self._hinv: dict[tuple[int, ...], tuple[tuple[float, ...], ...]] = {}
+        for size in (1, 2, 3):
+            for free in itertools.combinations(range(4), size):
+                sub = hess[np.ix_(free, free)]
+                if np.linalg.cond(sub) > 1e10:
+                    raise ValueError(f"reduced allocation Hessian for thrusters {free} is singular")
+                self._hinv[free] = tuple(tuple(float(x) for x in row) for row in np.linalg.inv(sub))
+        self._warm: dict[int, float] = {}
+
+    def reset(self) -> None:
+        self._warm = {}
+
+    def allocate(self, tau_c: Sequence[float], psi: float, w_hat: Sequence[float],
+                 bounds: Sequence[float] | float | None = None) -> AllocationResult:
+        # Hand-unrolled scalar code on purpose (see the module docstring: numpy per-call overhead).
+        tx, ty, mz = _three(tau_c)
+        psi = float(psi)
+        if not (math.isfinite(tx) and math.isfinite(ty) and math.isfinite(mz) and math.isfinite(psi)):
+            raise ValueError(f"allocation needs a finite tau_c and psi, got {tau_c!r}, {psi!r}")
+        w = _four_w(w_hat)
+        w0, w1, w2, w3 = w
+        if bounds is None:
+            m = self.u_max
+            b = (m, m, m, m)
+            caps = (w0 * m, w1 * m, w2 * m, w3 * m)
+        else:
+            b = self._bounds(bounds)
+            caps = (w0 * b[0], w1 * b[1], w2 * b[2], w3 * b[3])
+        c, s = math.cos(psi), math.sin(psi)
+        bx, by = c * tx + s * ty, c * ty - s * tx
+        p0, p1, p2, p3 = self._pinv
+        vp = [p0[0] * bx + p0[1] * by + p0[2] * mz, p1[0] * bx + p1[1] * by + p1[2] * mz,
+              p2[0] * bx + p2[1] * by + p2[2] * mz, p3[0] * bx + p3[1] * by + p3[2] * mz]
+        n = self._n
+        iterations = 0
+        lo, hi = _interval(vp, n, caps)
+        if lo <= hi:
+            feasible = True
+            converged = True
+            v = vp
+        else:
+            feasible = False
+            v, iterations, converged = self._stage1(vp, n, lo, hi, caps, (bx, by, mz))
+            lo, hi = _interval(v, n, caps)
+            if lo > hi:  # roundoff: v is in the box up to ~1e-12 N, the segment is {v}
+                lo = hi = 0.0
+        # stage 2 along n: min sum omega_i (v_i + s n_i)^2, omega_i = q_i^2 / max(w_i, w_floor)^2
+        fl = self.w_floor
+        q0, q1, q2, q3 = self._q2
+        o0 = q0 / (w0 * w0 if w0 > fl else fl * fl)
+        o1 = q1 / (w1 * w1 if w1 > fl else fl * fl)
+        o2 = q2 / (w2 * w2 if w2 > fl else fl * fl)
+        o3 = q3 / (w3 * w3 if w3 > fl else fl * fl)
+        n0, n1, n2, n3 = n
+        st = -(o0 * v[0] * n0 + o1 * v[1] * n1 + o2 * v[2] * n2 + o3 * v[3] * n3) / (
+            o0 * n0 * n0 + o1 * n1 * n1 + o2 * n2 * n2 + o3 * n3 * n3)
+        st = lo if st < lo else (hi if st > hi else st)
+        d0, d1, d2, d3 = v[0] + st * n0, v[1] + st * n1, v[2] + st * n2, v[3] + st * n3
+        u0, u1, u2, u3 = d0 / w0, d1 / w1, d2 / w2, d3 / w3
+        b0, b1, b2, b3 = b
+        u0 = -b0 if u0 < -b0 else (b0 if u0 > b0 else u0)
+        u1 = -b1 if u1 < -b1 else (b1 if u1 > b1 else u1)
+        u2 = -b2 if u2 < -b2 else (b2 if u2 > b2 else u2)
+        u3 = -b3 if u3 < -b3 else (b3 if u3 > b3 else u3)
+        # attained = B_psi B_alpha W_hat u
+        d0, d1, d2, d3 = w0 * u0, w1 * u1, w2 * u2, w3 * u3
+        r0, r1, r2 = self._ba
+        ax_b = r0[0] * d0 + r0[1] * d1 + r0[2] * d2 + r0[3] * d3
+        ay_b = r1[0] * d0 + r1[1] * d1 + r1[2] * d2 + r1[3] * d3
+        az = r2[0] * d0 + r2[1] * d1 + r2[2] * d2 + r2[3] * d3
+        ax, ay = c * ax_b - s * ay_b, s * ax_b + c * ay_b
+        if feasible:
+            self._warm = {}
+            status = 'attained'
+        else:
+            status = 'saturated' if converged else 'max_iterations'
+        return AllocationResult(np.array((u0, u1, u2, u3)), np.array((ax, ay, az)),
+                                np.array((tx - ax, ty - ay, mz - az)), feasible, iterations, status)
+
+    def _stage1(self, vp: list[float], n: tuple[float, ...], lo: float, hi: float, caps: tuple[float, ...],
+                tau_b: tuple[float, float, float]) -> tuple[list[float], int, bool]:
+        """Primal active set for min ||W_v (B_alpha v - tau_b)||^2 s.t. |v_i| <= caps_i (stage 1).
+
+        Working set: sign[i] = +1 / -1 for v_i fixed at its upper / lower bound, 0 for free.
+        """
+        hmat = self._h
+        r0, r1, r2 = self._ba
+        wv2 = self._wv2
+        e0, e1, e2 = wv2[0] * tau_b[0], wv2[1] * tau_b[1], wv2[2] * tau_b[2]
+        g0 = [r0[i] * e0 + r1[i] * e1 + r2[i] * e2 for i in range(4)]  # B_alpha^T W_v^2 tau_b
+        sm = 0.5 * (lo + hi)
+        v = [0.0, 0.0, 0.0, 0.0]
+        sign = [0.0, 0.0, 0.0, 0.0]
+        for i in range(4):
+            vi = vp[i] + sm * n[i]
+            ci = caps[i]
+            if vi >= ci:
+                v[i], sign[i] = ci, 1.0
+            elif vi <= -ci:
+                v[i], sign[i] = -ci, -1.0
+            else:
+                v[i] = vi
+        for i, sg in self._warm.items():
+            v[i] = sg * caps[i]
+            sign[i] = sg
+        tol_mu = 1e-10 * (max(caps) + 1e-300)
+        hinv = self._hinv
+        converged = False
+        it = 0
+        while it < self.max_iterations:
+            it += 1
+            free = tuple(i for i in range(4) if sign[i] == 0.0)
+            nfree = len(free)
+            target = list(v)
+            if nfree == 4:
+                # zero-error solution line closest to v: v + B_alpha^+ (tau_b - B_alpha v)
+                proj = (v[0] * n[0] + v[1] * n[1] + v[2] * n[2] + v[3] * n[3]) / self._nn
+                target = [vp[0] + proj * n[0], vp[1] + proj * n[1], vp[2] + proj * n[2], vp[3] + proj * n[3]]
+            elif nfree:
+                # v_hat_F = H_FF^-1 (g0_F - H_FW v_W), the reduced Hessian inverses are precomputed
+                rhs = []
+                for i in free:
+                    hr = hmat[i]
+                    acc = g0[i]
+                    for j in range(4):
+                        if sign[j] != 0.0:
+                            acc -= hr[j] * v[j]
+                    rhs.append(acc)
+                inv = hinv[free]
+                for k in range(nfree):
+                    row = inv[k]
+                    acc = 0.0
+                    for m in range(nfree):
+                        acc += row[m] * rhs[m]
+                    target[free[k]] = acc
+            alpha = 1.0
+            block = -1
+            bsign = 0.0
+            for i in free:
+                pi = target[i] - v[i]
+                if pi > 0.0:
+                    if target[i] > caps[i]:
+                        a = (caps[i] - v[i]) / pi
+                        if a < alpha:
+                            alpha, block, bsign = a, i, 1.0
+                elif pi < 0.0 and target[i] < -caps[i]:
+                    a = (-caps[i] - v[i]) / pi
+                    if a < alpha:
+                        alpha, block, bsign = a, i, -1.0
+            if block >= 0:
+                for i in free:
+                    v[i] += alpha * (target[i] - v[i])
+                v[block] = bsign * caps[block]
+                sign[block] = bsign
+                continue
+            for i in free:
+                v[i] = target[i]
+            # multipliers mu_j = -sign_j grad_j, grad = H v - B_alpha^T W_v^2 tau_b; release the worst
+            worst = -tol_mu
+            release = -1
+            for j in range(4):
+                sg = sign[j]
+                if sg != 0.0:
+                    hj = hmat[j]
+                    mu = -sg * (hj[0] * v[0] + hj[1] * v[1] + hj[2] * v[2] + hj[3] * v[3] - g0[j])
+                    if mu < worst:
+                        worst, release = mu, j
+            if release < 0:
+                converged = True
+                break
+            sign[release] = 0.0
+        self._warm = {i: sign[i] for i in range(4) if sign[i] != 0.0}
+        for i in range(4):
+            ci = caps[i]
+            v[i] = -ci if v[i] < -ci else (ci if v[i] > ci else v[i])
+        return v, it, converged
+
+
+def _three(x: Sequence[float]) -> tuple[float, float, float]:
+    if isinstance(x, np.ndarray):
+        x = x.tolist()
+    try:
+        a, b, c = x
+        return float(a), float(b), float(c)
+    except (TypeError, ValueError):
+        raise ValueError(f"tau_c must be 3 numbers [T_x, T_y, M_z], got {x!r}") from None
+
+
+def _four_w(w_hat: Sequence[float]) -> tuple[float, float, float, float]:
+    """validate_w_hat's fast path for the allocator's hot loop."""
+    if isinstance(w_hat, np.ndarray):
+        w_hat = w_hat.tolist()
+    try:
+        a, b, c, d = w_hat
+        a, b, c, d = float(a), float(b), float(c), float(d)
+    except (TypeError, ValueError):
+        raise ValueError(f"w_hat must be 4 numbers in (0, 1], got {w_hat!r}") from None
+    if not (0.0 < a <= 1.0 and 0.0 < b <= 1.0 and 0.0 < c <= 1.0 and 0.0 < d <= 1.0):
+        raise ValueError(f"w_hat must be 4 numbers in (0, 1], got {[a, b, c, d]}")
+    return a, b, c, d
+
+
+def _interval(v: Sequence[float], n: tuple[float, ...], caps: tuple[float, ...]) -> tuple[float, float]:
+    """[lo, hi]: the s for which |v_i + s n_i| <= caps_i for all i (n_i != 0); empty when lo > hi."""
+    lo = -math.inf
+    hi = math.inf
+    for i in (0, 1, 2, 3):
+        ni = n[i]
+        vi = v[i]
+        ci = caps[i]
+        if ni > 0.0:
+            a, b = (-ci - vi) / ni, (ci - vi) / ni
+        else:
+            a, b = (ci - vi) / ni, (-ci - vi) / ni
+        if a > lo:
+            lo = a
+        if b < hi:
+            hi = b
+    return lo, hi
+
+
+class QpsolversAllocator(ControlAllocator):
+    """The same prioritized problem solved by qpsolvers + OSQP (reference; ~100x slower)."""
+
+    def __init__(self, params: ModelParameters, u_max: float, thrust_weights: Sequence[float] = (1.0, 1.0, 1.0, 1.0),
+                 moment_error_weight: float = 1.0, w_floor: float = 1e-6, eps: float = 1e-10,
+                 regularization: float = 1e-9, max_iter: int = 20000) -> None:
+        super().__init__(params, u_max, thrust_weights, moment_error_weight, w_floor)
+        import qpsolvers  # imported here: the default allocator must not need it
+        if 'osqp' not in qpsolvers.available_solvers:
+            raise ValueError("QpsolversAllocator needs the OSQP backend of qpsolvers (pip install osqp)")
+        self._qp = qpsolvers
+        self.eps = float(eps)
+        self.regularization = float(regularization)
+        self.max_iter = int(max_iter)
+        self._warm: np.ndarray | None = None
+
+    def reset(self) -> None:
+        self._warm = None
+
+    def _solve(self, p: np.ndarray, q: np.ndarray, a: np.ndarray | None, b: np.ndarray | None,
+               lb: np.ndarray, ub: np.ndarray):
+        problem = self._qp.Problem(sp.csc_matrix(p), q, None, None,
+                                   None if a is None else sp.csc_matrix(a), b, lb, ub)
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore')
+            return self._qp.solve_problem(problem, solver='osqp', initvals=self._warm, eps_abs=self.eps,
+                                          eps_rel=self.eps, polish=True, max_iter=self.max_iter, verbose=False)
+
+    def allocate(self, tau_c: Sequence[float], psi: float, w_hat: Sequence[float],
+                 bounds: Sequence[float] | float | None = None) -> AllocationResult:
+        tau = np.asarray(tau_c, dtype=float).reshape(-1)
+        if tau.shape != (3,) or not np.all(np.isfinite(tau)) or not math.isfinite(psi):
+            raise ValueError(f"allocation needs a finite tau_c (3) and psi, got {tau_c!r}, {psi!r}")
+        w = np.array(validate_w_hat(w_hat))
+        b = np.array(self._bounds(bounds))
+        scale = self.u_max  # decision variable x = u / u_max, demand in units of u_max
+        amat = self.effectiveness(psi, w)
+        lb, ub = -b / scale, b / scale
+        q2 = self.thrust_weights ** 2 / np.maximum(w, self.w_floor) ** 2 * w ** 2
+        # stage 2 (attainable): min sum (q_i u_i)^2 s.t. A u = tau_c, bounds
+        sol = self._solve(np.diag(self.thrust_weights ** 2), np.zeros(4), amat, tau / scale, lb, ub)
+        info = sol.extras.get('info') if isinstance(sol.extras, dict) else None
+        status = str(getattr(info, 'status', ''))
+        iterations = int(getattr(info, 'iter', 0))
+        feasible = bool(sol.found)
+        result_status = 'attained'
+        if not feasible:
+            # primal infeasible (or OSQP could not decide within max_iter: demands on the edge of the
+            # attainable set): stage 1, least allocation error, then decide attainability from its error
+            if not any(k in status for k in ('infeasible', 'maximum iterations', 'inaccurate')):
+                raise RuntimeError(f"OSQP failed on the allocation QP: {status}")
+            wv2 = self.error_weights() ** 2
+            p = amat.T @ (wv2[:, None] * amat) + self.regularization * np.diag(q2)
+            sol = self._solve(p, -amat.T @ (wv2 * tau / scale), None, None, lb, ub)
+            if not sol.found:
+                raise RuntimeError("OSQP failed on the least-error allocation QP")
+            info = sol.extras.get('info') if isinstance(sol.extras, dict) else None
+            iterations += int(getattr(info, 'iter', 0))
+            err = (amat @ np.asarray(sol.x) - tau / scale) * np.sqrt(wv2)
+            feasible = bool(np.linalg.norm(err) <= self.eps * 1e3)
+            # 'attained_inexact': OSQP did not converge on stage 2 but stage 1 found (almost) no error
+            result_status = 'attained_inexact' if feasible else 'saturated'
+        x = np.clip(np.asarray(sol.x, dtype=float), lb, ub)
+        self._warm = x
+        u = x * scale
+        attained = amat @ u
+        return AllocationResult(u, attained, tau - attained, feasible, iterations, result_status)

@@ -1,0 +1,107 @@
+"""Backstepping trajectory-tracking law for the compact model (2) (the paper cites Baldini et al. 2018a).
+
+Model (2): x1_dot = x2, x2_dot = f(x1, x2, V_c_hat) + M^-1 tau, with the nominal current estimate.
+
+Step 1: z1 = x1 - x_d (heading component wrapped to [-pi, pi)), virtual control
+        alpha = x_d_dot - K1 z1, so that z1_dot = -K1 z1 + z2 with z2 = x2 - alpha.
+Step 2: alpha_dot = x_d_ddot - K1 (x2 - x_d_dot) and
+        tau_c = M (alpha_dot - f(x1, x2, V_c_hat) - Lambda z1 - K2 z2),
+        giving z2_dot = -Lambda z1 - K2 z2.
+Lyapunov: V = 1/2 z1^T Lambda z1 + 1/2 z2^T z2 has V_dot = -z1^T Lambda K1 z1 - z2^T K2 z2 < 0 (the cross
+terms z1^T Lambda z2 cancel), hence exponential convergence, V(t) <= V(0) exp(-2 min(k1, k2) t).
+Per axis the error obeys e_ddot + (k1 + k2) e_dot + (k1 k2 + lambda) e = 0 (natural frequency
+sqrt(k1 k2 + lambda), damping (k1 + k2) / (2 sqrt(k1 k2 + lambda))). Lambda = I is the textbook law;
+Lambda is a gain here so that the closed-loop bandwidth can be set below 1 rad/s (see controller.yaml).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+from rov_sim.model import MarineCurrent, ModelParameters, drift, inertia_matrix
+
+from rov_control.reference import ReferenceSample, wrap_angle
+
+
+def _gain_vector(name: str, value: Any, allow_zero: bool = False) -> np.ndarray:
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    if arr.shape == (1,):
+        arr = np.repeat(arr, 3)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"gains.{name} must be 3 finite numbers [x, y, psi], got {value!r}")
+    if not (np.all(arr >= 0.0) if allow_zero else np.all(arr > 0.0)):
+        raise ValueError(f"gains.{name} must be {'>= 0' if allow_zero else '> 0'}, got {arr.tolist()}")
+    return arr
+
+
+@dataclass(frozen=True)
+class BacksteppingGains:
+    """K1 (1/s), K2 (1/s), Lambda (1/s^2): diagonal gains [x, y, psi] of the two-step law."""
+
+    k1: np.ndarray
+    k2: np.ndarray
+    lam: np.ndarray
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, 'k1', _gain_vector('k1', self.k1))
+        object.__setattr__(self, 'k2', _gain_vector('k2', self.k2))
+        object.__setattr__(self, 'lam', _gain_vector('lambda', self.lam))
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> 'BacksteppingGains':
+        """From the `gains` section: keys k1, k2, lambda (each 3 numbers or one)."""
+        unknown = sorted(set(d) - {'k1', 'k2', 'lambda'})
+        missing = sorted({'k1', 'k2', 'lambda'} - set(d))
+        if unknown or missing:
+            raise ValueError(f"gains: missing {missing}, unknown {unknown}")
+        return cls(k1=d['k1'], k2=d['k2'], lam=d['lambda'])
+
+    def natural_frequency(self) -> np.ndarray:
+        """sqrt(k1 k2 + lambda) per axis, rad/s."""
+        return np.sqrt(self.k1 * self.k2 + self.lam)
+
+    def damping(self) -> np.ndarray:
+        return (self.k1 + self.k2) / (2.0 * self.natural_frequency())
+
+    def lyapunov_rate(self) -> float:
+        """Guaranteed decay rate of sqrt(V): min over axes of min(k1, k2), 1/s."""
+        return float(min(np.min(self.k1), np.min(self.k2)))
+
+
+class BacksteppingController:
+    """tau_c of the two-step backstepping law above, in the world frame (N, N, N m)."""
+
+    def __init__(self, params: ModelParameters, gains: BacksteppingGains) -> None:
+        self.params = params
+        self.gains = gains
+        self._m = np.diag(inertia_matrix(params)).copy()
+
+    def errors(self, x1: Sequence[float], x2: Sequence[float], ref: ReferenceSample) -> tuple[np.ndarray, np.ndarray]:
+        """(z1, z2) of the law: tracking error and velocity error w.r.t. the virtual control alpha."""
+        x1 = np.asarray(x1, dtype=float)
+        x2 = np.asarray(x2, dtype=float)
+        z1 = x1 - ref.pos
+        z1[2] = wrap_angle(z1[2])
+        alpha = ref.vel - self.gains.k1 * z1
+        return z1, x2 - alpha
+
+    def lyapunov(self, x1: Sequence[float], x2: Sequence[float], ref: ReferenceSample) -> float:
+        """V = 1/2 z1^T Lambda z1 + 1/2 z2^T z2."""
+        z1, z2 = self.errors(x1, x2, ref)
+        return 0.5 * float(np.dot(self.gains.lam * z1, z1) + np.dot(z2, z2))
+
+    def wrench(self, x1: Sequence[float], x2: Sequence[float], ref: ReferenceSample,
+               current: MarineCurrent) -> np.ndarray:
+        """tau_c = M (x_d_ddot - K1 (x2 - x_d_dot) - f(x1, x2, V_c_hat) - Lambda z1 - K2 z2)."""
+        g = self.gains
+        x2 = np.asarray(x2, dtype=float)
+        z1, z2 = self.errors(x1, x2, ref)
+        alpha_dot = ref.acc - g.k1 * (x2 - ref.vel)
+        f = drift(x1, x2, current, self.params)
+        tau = self._m * (alpha_dot - f - g.lam * z1 - g.k2 * z2)
+        if not np.all(np.isfinite(tau)):
+            return np.full(3, math.nan)
+        return tau

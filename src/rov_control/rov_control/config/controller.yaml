@@ -1,0 +1,47 @@
+# Controller node parameters (rov_control), ROS 2 parameter format.
+#
+# Integer-looking values carry a decimal point: rclpy rejects an integer for a double parameter.
+/**:
+  ros__parameters:
+    mode: lockstep              # lockstep (event-driven on /rov/odom, simulation) | realtime (200 Hz timer)
+    realtime_rate_hz: 200.0     # Hz; control rate in realtime mode (paper 5.1: 200 Hz sampling)
+    wait_for_supervisor: true   # lockstep: wait for the supervisor's answer to step k-1 once one was seen
+    supervisor_timeout_s: 2.0   # s wall; chosen: then log and proceed with the last command
+    odom_timeout_s: 0.5         # s; odometry older than this -> zero thrust (issue 4, safety)
+    scenario: ''                # optional rov_sim scenario (name or path) whose `reference` block replaces ours
+    path_points: 400            # number of poses in the latched /rov/reference/path (plots, RViz); chosen
+    gains:
+      # Two-step backstepping law (backstepping.py); per axis [x, y, psi]. The tracking error obeys
+      # e'' + (k1 + k2) e' + (k1 k2 + lambda) e = 0: natural frequency sqrt(0.5 * 1.0 + 0.1) = 0.77 rad/s,
+      # damping 1.5 / (2 * 0.77) = 0.97, poles -0.75 +- 0.19j. Chosen, not from the paper:
+      #  * well below the thruster lag corner 1 / 0.15 s = 6.7 rad/s (phase lost at 0.77 rad/s: 6.6 deg),
+      #  * well below the AFD frequency 2 pi 0.5 Hz = 3.1 rad/s (Table 1), so the feedback does not cancel
+      #    the fault-induced ripple that the isolation (15) looks for in the velocities,
+      #  * thrust noise from the ~1e-3 m/s velocity noise: M (k1 + k2) 1e-3 = 6000 * 1.5e-3 = 9 N (plus the
+      #    drag slope of f), far below the 300 N detection floor c1 (Table 1);
+      #  * the unmodelled lag leaves ~ M * dtau/dt * 0.15 s / (k1 k2 + lambda) of error: ~1 cm on the ellipse.
+      k1: [0.5, 0.5, 0.5]       # 1/s; virtual-control gain K1 (z1 -> alpha)
+      k2: [1.0, 1.0, 1.0]       # 1/s; velocity-error gain K2
+      lambda: [0.1, 0.1, 0.1]   # 1/s^2; z1 coupling Lambda in step 2 (1 in the textbook law; Lyapunov weight)
+    current_estimate:
+      vx: 0.2                   # m/s; nominal current V_cx known to the controller (paper 5.1)
+      vy: 0.2                   # m/s; nominal current V_cy known to the controller (paper 5.1)
+    reference:
+      # Counter-clockwise ellipse of Fig. 5 (the paper gives no numbers; these are the team's paper scenario).
+      type: ellipse
+      center_x: 0.0             # m; chosen
+      center_y: 0.0             # m; chosen
+      semi_axis_x: 30.0         # m; chosen (ellipse 30 m x 20 m)
+      semi_axis_y: 20.0         # m; chosen
+      period_s: 120.0           # s; one lap, chosen
+      heading: tangent          # tangent (psi_d along the path velocity) | fixed
+      heading_rad: 0.0          # rad; used only with heading: fixed
+      ramp_s: 10.0              # s; smooth start from rest (quintic), chosen
+    hold:
+      resume_ramp_s: 10.0       # s; after a freeze the reference re-accelerates from rest over this time (Fig. 8), chosen
+    allocation:
+      solver: active_set        # active_set (exact, default) | qpsolvers (OSQP reference, ~100x slower)
+      thrust_weights: [1.0, 1.0, 1.0, 1.0]   # 1/N; q_i of the thrust-effort cost sum (q_i u_i)^2, equal: chosen
+      moment_error_weight: 1.0  # 1/m; k_m in W_v = diag(1, 1, k_m): 1 N m of yaw error costs as 1 N of force; chosen
+      w_floor: 1.0e-6           # -; w_hat floor inside the stage-2 cost weights only (keeps them finite); numerics
+      max_iterations: 20        # active-set iterations cap (4 variables, 8 bounds: typically 1-4 are needed)

@@ -1,0 +1,228 @@
+"""One controller step: reference -> backstepping tau -> allocation (4) -> u = u_c + u_aux (5).
+
+`ControllerCore` is what the controller node and the pure-Python closed loop call once per sample.
+
+Auxiliary input (11): u_aux = a n_aux sin(2 pi f (t - t0)) for t0 <= t <= t0 + Delta t, else 0, with
+n_aux = W_hat^-1 [1, -1, -1, 1]^T (`rov_sim.model.null_space_direction`), so B(psi) W_hat u_aux = 0.
+
+Saturation policy for u = u_c + u_aux (the injection only stays in null(B W_hat) if no thruster clips):
+ 1. during an AFD window, u_c is allocated inside reduced bounds b_i = max(u_max - a |n_aux,i|, 0): the
+    peak of the injection on thruster i is reserved for the whole window (a constant margin, not the
+    instantaneous |u_aux,i(t)|, so that u_c itself carries no component at the injection frequency f,
+    which would leak into the isolation DFT (15)); the tracking authority lost to the reservation is
+    reported in `unattained` like any other;
+ 2. if u_c + u_aux still exceeds u_max on a thruster (only possible when a |n_aux,i| > u_max, e.g. a
+    small w_hat_i), u is clipped to +-u_max and `injection_saturated` = True: the injection then has a
+    component outside the null space and the AFD must not trust that window.
+
+Wrench semantics: `ControlOutput.tau_demand` is the backstepping output; `ControlOutput.tau_c` is the
+wrench the allocation commands, B(psi) W_hat u_c, i.e. tau_c of (4). They are equal whenever the demand
+is attainable; otherwise `unattained` = tau_demand - tau_c. The detector compares the estimated force
+with `tau_c` (8), so saturation alone never looks like a fault.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from rov_sim.model import MarineCurrent, ModelParameters, null_space_direction
+
+from rov_control.allocation import (ActiveSetAllocator, AllocationResult, ControlAllocator, QpsolversAllocator,
+                                    validate_w_hat)
+from rov_control.backstepping import BacksteppingController, BacksteppingGains
+from rov_control.reference import EllipseReference, HoldableReference, Reference, ReferenceSample
+
+_ZERO4 = np.zeros(4)
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """One step's result. u: thruster command (4, N) = u_c + u_aux clipped to +-u_max; tau_c: B(psi) W_hat u_c
+    (world, N, N, N m); tau_demand: backstepping output; unattained = tau_demand - tau_c; valid False means
+    the law produced a non-finite demand and u = 0 was commanded."""
+
+    u: np.ndarray
+    u_c: np.ndarray
+    u_aux: np.ndarray
+    tau_c: np.ndarray
+    reference: ReferenceSample
+    unattained: np.ndarray
+    injection_saturated: bool
+    tau_demand: np.ndarray
+    afd_window: bool
+    valid: bool
+    allocation: AllocationResult | None
+
+
+@dataclass(frozen=True)
+class AfdCommand:
+    """Parameters of the auxiliary input (11): t0 (s), a (N), f (Hz), Delta t (s)."""
+
+    active: bool
+    t0: float
+    amplitude: float
+    frequency: float
+    duration: float
+
+    def window(self, t: float) -> bool:
+        return self.active and self.t0 <= t <= self.t0 + self.duration
+
+
+_AFD_OFF = AfdCommand(False, 0.0, 0.0, 0.0, 0.0)
+
+_CORE_SECTIONS = ('gains', 'current_estimate', 'reference', 'hold', 'allocation')
+
+
+def make_allocator(settings: dict[str, Any], params: ModelParameters, u_max: float) -> ControlAllocator:
+    """The allocator named by the `allocation` section (solver: active_set | qpsolvers)."""
+    known = {'solver', 'thrust_weights', 'moment_error_weight', 'w_floor', 'max_iterations'}
+    unknown = sorted(set(settings) - known)
+    if unknown:
+        raise ValueError(f"allocation: unknown keys {unknown}; expected some of {sorted(known)}")
+    solver = settings.get('solver', 'active_set')
+    common: dict[str, Any] = {}
+    for key in ('thrust_weights', 'moment_error_weight', 'w_floor'):
+        if key in settings:
+            common[key] = settings[key]
+    if solver == 'active_set':
+        if 'max_iterations' in settings:
+            common['max_iterations'] = settings['max_iterations']
+        return ActiveSetAllocator(params, u_max, **common)
+    if solver == 'qpsolvers':
+        return QpsolversAllocator(params, u_max, **common)
+    raise ValueError(f"allocation.solver must be 'active_set' or 'qpsolvers', got {solver!r}")
+
+
+class ControllerCore:
+    """Reference (with hold/release), backstepping law, allocation and AFD injection, middleware-free."""
+
+    def __init__(self, params: ModelParameters, u_max: float, gains: BacksteppingGains,
+                 reference: Reference, allocator: ControlAllocator | None = None,
+                 current_estimate: MarineCurrent = MarineCurrent(0.0, 0.0)) -> None:
+        if not (math.isfinite(u_max) and u_max > 0.0):
+            raise ValueError(f"u_max must be a finite force > 0 N, got {u_max}")
+        if allocator is None:
+            allocator = ActiveSetAllocator(params, u_max)
+        if abs(allocator.u_max - u_max) > 1e-9:
+            raise ValueError(f"allocator u_max {allocator.u_max} differs from the controller's {u_max}")
+        if not (math.isfinite(current_estimate.vx) and math.isfinite(current_estimate.vy)):
+            raise ValueError(f"current estimate must be finite, got {current_estimate}")
+        self.params = params
+        self.u_max = float(u_max)
+        self.law = BacksteppingController(params, gains)
+        self.reference = reference if isinstance(reference, HoldableReference) else HoldableReference(reference)
+        self.allocator = allocator
+        self.current_estimate = current_estimate
+        self._w_hat = np.ones(4)
+        self._afd = _AFD_OFF
+
+    @classmethod
+    def from_param_dict(cls, flat_params: dict[str, Any], params: ModelParameters, u_max: float,
+                        reference_dict: dict[str, Any] | None = None,
+                        current_estimate: MarineCurrent | None = None) -> 'ControllerCore':
+        """Build from the flat parameters of config/controller.yaml (`params_for_node`).
+
+        reference_dict (e.g. a scenario's `reference`) replaces the YAML `reference.*` block;
+        current_estimate (e.g. a scenario's nominal current) replaces `current_estimate.*`.
+        """
+        def sec(name: str) -> dict[str, Any]:
+            p = name + '.'
+            return {k[len(p):]: v for k, v in flat_params.items() if k.startswith(p)}
+
+        gains = BacksteppingGains.from_dict(sec('gains'))
+        if current_estimate is None:
+            ce = sec('current_estimate')
+            if set(ce) != {'vx', 'vy'}:
+                raise ValueError(f"current_estimate needs exactly vx and vy (m/s), got {sorted(ce)}")
+            current_estimate = MarineCurrent(float(ce['vx']), float(ce['vy']))
+        ref_block = dict(reference_dict) if reference_dict is not None else sec('reference')
+        base = EllipseReference.from_dict(ref_block)
+        hold = sec('hold')
+        unknown = sorted(set(hold) - {'resume_ramp_s'})
+        if unknown:
+            raise ValueError(f"hold: unknown keys {unknown}")
+        reference = HoldableReference(base, hold.get('resume_ramp_s'))
+        allocator = make_allocator(sec('allocation'), params, u_max)
+        return cls(params, u_max, gains, reference, allocator, current_estimate)
+
+    @property
+    def w_hat(self) -> np.ndarray:
+        return self._w_hat.copy()
+
+    def set_w_hat(self, w: Any) -> None:
+        """Use a new health estimate diag(W_hat) (4 values, 0 < w_i <= 1); raises ValueError otherwise."""
+        self._w_hat = np.array(validate_w_hat(w))
+        self.allocator.reset()
+
+    def hold(self, t: float, x1: Any) -> None:
+        """Freeze the reference at the vehicle's pose (Section 4)."""
+        self.reference.hold(t, x1)
+
+    def release(self, t: float) -> None:
+        """Resume the reference from where it stopped, without a jump (Fig. 8)."""
+        self.reference.release(t)
+
+    @property
+    def held(self) -> bool:
+        return self.reference.held
+
+    def set_afd(self, active: bool, t0: float = 0.0, amplitude: float = 0.0, frequency: float = 0.0,
+                duration: float = 0.0) -> None:
+        """Arm (active=True) or stop the auxiliary input (11): t0 (s), a (N), f (Hz), Delta t (s)."""
+        if not active:
+            self._afd = _AFD_OFF
+            return
+        values = {'t0': t0, 'amplitude': amplitude, 'frequency': frequency, 'duration': duration}
+        for name, value in values.items():
+            if not (isinstance(value, (int, float)) and math.isfinite(value)):
+                raise ValueError(f"AFD {name} must be a finite number, got {value!r}")
+        if amplitude < 0.0 or frequency <= 0.0 or duration <= 0.0:
+            raise ValueError(f"AFD needs amplitude >= 0 N, frequency > 0 Hz, duration > 0 s, got "
+                             f"a={amplitude}, f={frequency}, duration={duration}")
+        self._afd = AfdCommand(True, float(t0), float(amplitude), float(frequency), float(duration))
+
+    @property
+    def afd(self) -> AfdCommand:
+        return self._afd
+
+    def u_aux(self, t: float) -> np.ndarray:
+        """u_aux(t) of (11) for the current W_hat and AFD command."""
+        afd = self._afd
+        if not afd.window(t):
+            return _ZERO4.copy()
+        return afd.amplitude * null_space_direction(self._w_hat) * math.sin(2.0 * math.pi * afd.frequency * (t - afd.t0))
+
+    def step(self, t: float, x1: Any, x2: Any) -> ControlOutput:
+        """u for the measured state (x1, x2) at time t (s)."""
+        x1 = np.asarray(x1, dtype=float)
+        x2 = np.asarray(x2, dtype=float)
+        if x1.shape != (3,) or x2.shape != (3,) or not (np.all(np.isfinite(x1)) and np.all(np.isfinite(x2))):
+            raise ValueError(f"controller step needs finite x1 (3) and x2 (3), got {x1}, {x2}")
+        if not math.isfinite(t):
+            raise ValueError(f"controller step needs a finite time, got {t}")
+        ref = self.reference.sample(t)
+        tau_d = self.law.wrench(x1, x2, ref, self.current_estimate)
+        afd = self._afd
+        window = afd.window(t)
+        if not np.all(np.isfinite(tau_d)):
+            zero3 = np.zeros(3)
+            return ControlOutput(np.zeros(4), np.zeros(4), np.zeros(4), zero3, ref, zero3.copy(), False,
+                                 tau_d, window, False, None)
+        psi = float(x1[2])
+        if window:
+            n_aux = null_space_direction(self._w_hat)
+            bounds = np.maximum(self.u_max - afd.amplitude * np.abs(n_aux), 0.0)
+            alloc = self.allocator.allocate(tau_d, psi, self._w_hat, bounds)
+            u_aux = afd.amplitude * n_aux * math.sin(2.0 * math.pi * afd.frequency * (t - afd.t0))
+        else:
+            alloc = self.allocator.allocate(tau_d, psi, self._w_hat)
+            u_aux = _ZERO4.copy()
+        u = alloc.u_c + u_aux
+        saturated = bool(np.any(np.abs(u) > self.u_max))
+        if saturated:
+            u = np.clip(u, -self.u_max, self.u_max)
+        return ControlOutput(u, alloc.u_c, u_aux, alloc.attained, ref, alloc.unattained, saturated, tau_d,
+                             window, True, alloc)

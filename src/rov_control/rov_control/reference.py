@@ -1,0 +1,230 @@
+"""Reference generator: the counter-clockwise ellipse of Fig. 5 and the freeze/hold of Section 4 / Fig. 8.
+
+A reference is sampled as `ReferenceSample(pos, vel, acc)` in x1 coordinates [x, y, psi] of (2):
+the backstepping law needs x_d, x_d_dot and x_d_ddot.
+
+The ellipse is p(theta) = c + (a cos theta, b sin theta), traversed counter-clockwise from
+(c_x + a, c_y). The path parameter theta(t) starts at rest: its rate rises from 0 to 2 pi / T over
+`ramp_s` seconds with the quintic smoothstep s(u) = 10u^3 - 15u^4 + 6u^5 (s' = s'' = 0 at both ends),
+so x_d_ddot is continuous and the tangent-heading rate is smooth. The tangent heading is the
+direction of dp/dtheta, which exists even at rest; it is returned unwrapped (continuous).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class ReferenceSample:
+    """x_d, x_d_dot, x_d_ddot in x1 coordinates [x, y, psi] (m, rad; m/s, rad/s; m/s^2, rad/s^2)."""
+
+    pos: np.ndarray
+    vel: np.ndarray
+    acc: np.ndarray
+
+
+class Reference(Protocol):
+    """Anything sampled in time: x_d(t) and its first two derivatives."""
+
+    def sample(self, t: float) -> ReferenceSample: ...
+
+
+def smoothstep(u: float) -> tuple[float, float, float, float]:
+    """Quintic smoothstep: (integral S(u) = int_0^u s, s(u), s'(u), s''(u)), clamped to u in [0, 1]."""
+    if u <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    if u >= 1.0:
+        return 0.5 + (u - 1.0), 1.0, 0.0, 0.0
+    u2 = u * u
+    u3 = u2 * u
+    integral = u3 * u * (2.5 - 3.0 * u + u2)
+    s = u3 * (10.0 - 15.0 * u + 6.0 * u2)
+    ds = 30.0 * u2 * (1.0 - u) * (1.0 - u)
+    dds = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u)
+    return integral, s, ds, dds
+
+
+def wrap_angle(angle: float) -> float:
+    """Angle wrapped to [-pi, pi)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+_ELLIPSE_KEYS = ('type', 'center_x', 'center_y', 'semi_axis_x', 'semi_axis_y', 'period_s', 'heading',
+                 'heading_rad', 'ramp_s')
+
+
+@dataclass(frozen=True)
+class EllipseReference:
+    """Counter-clockwise elliptic trajectory of Fig. 5 with a smooth start.
+
+    heading 'tangent': psi_d = direction of the path velocity, unwrapped; 'fixed': psi_d = heading_rad.
+    """
+
+    center_x: float
+    center_y: float
+    semi_axis_x: float
+    semi_axis_y: float
+    period_s: float
+    heading: str = 'tangent'
+    heading_rad: float = 0.0
+    ramp_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ('center_x', 'center_y', 'semi_axis_x', 'semi_axis_y', 'period_s', 'heading_rad', 'ramp_s'):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+                raise ValueError(f"reference.{name} must be a finite number, got {value!r}")
+        for name in ('semi_axis_x', 'semi_axis_y', 'period_s'):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"reference.{name} must be > 0, got {getattr(self, name)}")
+        if self.ramp_s < 0.0:
+            raise ValueError(f"reference.ramp_s must be >= 0 s, got {self.ramp_s}")
+        if self.heading not in ('tangent', 'fixed'):
+            raise ValueError(f"reference.heading must be 'tangent' or 'fixed', got {self.heading!r}")
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> 'EllipseReference':
+        """Build from a `reference` block (controller.yaml section or a scenario's `reference`)."""
+        if not isinstance(d, dict):
+            raise ValueError(f"reference must be a mapping, got {type(d).__name__}")
+        unknown = sorted(k for k in d if k not in _ELLIPSE_KEYS)
+        if unknown:
+            raise ValueError(f"reference: unknown keys {unknown}; expected some of {list(_ELLIPSE_KEYS)}")
+        if d.get('type') != 'ellipse':
+            raise ValueError(f"reference.type must be 'ellipse', got {d.get('type')!r}")
+        required = ('center_x', 'center_y', 'semi_axis_x', 'semi_axis_y', 'period_s')
+        missing = [k for k in required if k not in d]
+        if missing:
+            raise ValueError(f"reference: missing keys {missing}")
+        kwargs: dict[str, Any] = {k: d[k] for k in required}
+        for key in ('heading', 'heading_rad', 'ramp_s'):
+            if key in d:
+                kwargs[key] = d[key]
+        for key, value in kwargs.items():
+            if key != 'heading' and isinstance(value, int) and not isinstance(value, bool):
+                kwargs[key] = float(value)
+        return cls(**kwargs)
+
+    @property
+    def rate(self) -> float:
+        """Nominal path-parameter rate 2 pi / T, rad/s."""
+        return 2.0 * math.pi / self.period_s
+
+    def path_parameter(self, t: float) -> tuple[float, float, float]:
+        """theta(t), theta_dot, theta_ddot: at rest for t <= 0, smooth ramp to 2 pi / T over ramp_s."""
+        w = self.rate
+        if t <= 0.0:
+            return 0.0, 0.0, 0.0
+        if self.ramp_s == 0.0:
+            return w * t, w, 0.0
+        r = self.ramp_s
+        integral, s, ds, _ = smoothstep(t / r)
+        return w * r * integral, w * s, w * ds / r
+
+    def sample(self, t: float) -> ReferenceSample:
+        """x_d(t), x_d_dot(t), x_d_ddot(t) (chain rule through theta(t))."""
+        a, b = self.semi_axis_x, self.semi_axis_y
+        th, thd, thdd = self.path_parameter(t)
+        c, s = math.cos(th), math.sin(th)
+        # p'(theta) = (-a s, b c), p''(theta) = (-a c, -b s)
+        dx, dy = -a * s, b * c
+        ddx, ddy = -a * c, -b * s
+        pos = [self.center_x + a * c, self.center_y + b * s, 0.0]
+        vel = [dx * thd, dy * thd, 0.0]
+        acc = [ddx * thd * thd + dx * thdd, ddy * thd * thd + dy * thdd, 0.0]
+        if self.heading == 'tangent':
+            # psi = pi/2 + theta + atan2((a - b) s c, b c^2 + a s^2): the angle of (-a s, b c), continuous in
+            # theta because b c^2 + a s^2 > 0. dpsi/dtheta = ab / D, D = a^2 s^2 + b^2 c^2;
+            # d2psi/dtheta2 = -2ab (a^2 - b^2) s c / D^2.
+            den = a * a * s * s + b * b * c * c
+            psi = 0.5 * math.pi + th + math.atan2((a - b) * s * c, b * c * c + a * s * s)
+            dpsi = a * b / den
+            ddpsi = -2.0 * a * b * (a * a - b * b) * s * c / (den * den)
+            pos[2] = psi
+            vel[2] = dpsi * thd
+            acc[2] = ddpsi * thd * thd + dpsi * thdd
+        else:
+            pos[2] = self.heading_rad
+        return ReferenceSample(np.array(pos), np.array(vel), np.array(acc))
+
+
+class HoldableReference:
+    """Freeze/hold of Section 4 ("the reference is frozen and the ROV is stabilized in the current
+    position") and resume as in Fig. 8.
+
+    Internally the base reference is evaluated at a re-timed clock tau(t). hold(t, x1) freezes the
+    output at the vehicle's pose x1 (heading taken as the equivalent of x1[2] nearest the reference
+    heading, so psi_d stays continuous) with zero velocity and acceleration. release(t) resumes the
+    base reference from tau_hold: tau advances at rate sigma(t) rising 0 -> 1 with the quintic
+    smoothstep over `resume_ramp_s`, and the offset delta = x1_hold - x_base(tau_hold) fades out
+    with 1 - s(u). At release: x_d = x1_hold and x_d_dot = 0 (no jump), x_d_ddot finite.
+    """
+
+    def __init__(self, reference: Reference, resume_ramp_s: float | None = None) -> None:
+        if resume_ramp_s is None:
+            resume_ramp_s = getattr(reference, 'ramp_s', 0.0)
+        if not (isinstance(resume_ramp_s, (int, float)) and math.isfinite(resume_ramp_s) and resume_ramp_s > 0.0):
+            raise ValueError(f"resume_ramp_s must be a finite number > 0 s, got {resume_ramp_s!r}")
+        self.base = reference
+        self.resume_ramp_s = float(resume_ramp_s)
+        # Segment since the last release: tau = tau0 + (t - t_release) after the ramp.
+        self._t_release = -math.inf
+        self._tau0 = 0.0
+        self._delta = np.zeros(3)
+        self._held: np.ndarray | None = None
+        self._tau_hold = 0.0
+
+    @property
+    def held(self) -> bool:
+        return self._held is not None
+
+    def _clock(self, t: float) -> tuple[float, float, float]:
+        """Re-timed clock tau(t), sigma = dtau/dt and dsigma/dt."""
+        if self._t_release == -math.inf:
+            return t, 1.0, 0.0
+        r = self.resume_ramp_s
+        integral, s, ds, _ = smoothstep((t - self._t_release) / r)
+        return self._tau0 + r * integral, s, ds / r
+
+    def sample(self, t: float) -> ReferenceSample:
+        if self._held is not None:
+            return ReferenceSample(self._held.copy(), np.zeros(3), np.zeros(3))
+        tau, sigma, dsigma = self._clock(t)
+        base = self.base.sample(tau)
+        pos = base.pos.copy()
+        vel = base.vel * sigma
+        acc = base.acc * (sigma * sigma) + base.vel * dsigma
+        if self._t_release != -math.inf:
+            r = self.resume_ramp_s
+            _, s, ds, dds = smoothstep((t - self._t_release) / r)
+            pos += self._delta * (1.0 - s)
+            vel -= self._delta * (ds / r)
+            acc -= self._delta * (dds / (r * r))
+        return ReferenceSample(pos, vel, acc)
+
+    def hold(self, t: float, x1: np.ndarray) -> None:
+        """Freeze at the vehicle's pose x1 = [x, y, psi] (station keeping); no-op when already held."""
+        if self._held is not None:
+            return
+        x1 = np.asarray(x1, dtype=float)
+        if x1.shape != (3,) or not np.all(np.isfinite(x1)):
+            raise ValueError(f"hold needs a finite pose [x, y, psi], got {x1}")
+        current = self.sample(t)
+        held = x1.copy()
+        held[2] = current.pos[2] + wrap_angle(x1[2] - current.pos[2])
+        self._tau_hold = self._clock(t)[0]
+        self._held = held
+
+    def release(self, t: float) -> None:
+        """Resume from where the reference stopped, re-timed, with no jump in x_d or x_d_dot."""
+        if self._held is None:
+            return
+        base = self.base.sample(self._tau_hold)
+        self._delta = self._held - base.pos
+        self._tau0 = self._tau_hold
+        self._t_release = float(t)
+        self._held = None
