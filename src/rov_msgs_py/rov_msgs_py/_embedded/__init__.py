@@ -1,0 +1,83 @@
+"""Embedded ROS 2-compatible runtime on Cyclone DDS (rclpy's API subset; see rov_msgs_py.ros).
+
+Module-level functions mirror rclpy's (Jazzy): init, shutdown, try_shutdown, ok, spin, spin_once,
+spin_until_future_complete, create_node, get_global_executor, get_default_context.
+"""
+from . import context, executors, logging, parameter, qos, task  # noqa: F401
+from . import time as _time_mod
+from .context import Context, SignalHandlerOptions, get_default_context, install_signal_handlers
+from .exceptions import *  # noqa: F401,F403
+from .executors import ExternalShutdownException, get_global_executor
+from .node import Node
+from .parameter import (FloatingPointRange, IntegerRange, Parameter, ParameterDescriptor, ParameterType,
+                        ParameterValue, SetParametersResult)
+from .time import Clock, ClockType, Duration, ROSClock, Time
+
+clock = _time_mod
+duration = _time_mod
+time = _time_mod
+
+
+def init(*, args=None, context=None, domain_id=None, signal_handler_options=None):
+    """rclpy.init (Jazzy): returns None."""
+    context = get_default_context() if context is None else context
+    context.init(args, domain_id=domain_id)
+    install_signal_handlers(SignalHandlerOptions.ALL if signal_handler_options is None else signal_handler_options)
+
+
+def shutdown(*, context=None, uninstall_handlers=None):
+    context = get_default_context() if context is None else context
+    context.shutdown()
+
+
+def try_shutdown(*, context=None, uninstall_handlers=None):
+    context = get_default_context() if context is None else context
+    context.try_shutdown()
+
+
+def ok(*, context=None):
+    context = get_default_context() if context is None else context
+    return context.ok()
+
+
+def create_node(node_name, *, context=None, cli_args=None, namespace=None, use_global_arguments=True,
+                enable_rosout=True, start_parameter_services=True, parameter_overrides=None,
+                allow_undeclared_parameters=False, automatically_declare_parameters_from_overrides=False,
+                enable_logger_service=False):
+    return Node(node_name, context=context, cli_args=cli_args, namespace=namespace,
+                use_global_arguments=use_global_arguments, enable_rosout=enable_rosout,
+                start_parameter_services=start_parameter_services, parameter_overrides=parameter_overrides,
+                allow_undeclared_parameters=allow_undeclared_parameters,
+                automatically_declare_parameters_from_overrides=automatically_declare_parameters_from_overrides,
+                enable_logger_service=enable_logger_service)
+
+
+def spin_once(node, *, executor=None, timeout_sec=None):
+    executor = get_global_executor() if executor is None else executor
+    try:
+        executor.add_node(node)
+        executor.spin_once(timeout_sec=timeout_sec)
+    finally:
+        executor.remove_node(node)
+
+
+def spin(node, executor=None):
+    executor = get_global_executor() if executor is None else executor
+    try:
+        executor.add_node(node)
+        while executor.context.ok():
+            executor.spin_once()
+    finally:
+        executor.remove_node(node)
+
+
+def spin_until_future_complete(node, future, executor=None, timeout_sec=None):
+    executor = get_global_executor() if executor is None else executor
+    try:
+        executor.add_node(node)
+        executor.spin_until_future_complete(future, timeout_sec)
+    finally:
+        executor.remove_node(node)
+
+
+from .task import Future  # noqa: E402,F401

@@ -1,0 +1,137 @@
+"""The one place where the embedded runtime creates Cyclone DDS entities.
+
+Every domain, participant, topic, reader, writer, guard condition and wait set of the runtime
+is made here, so that ROS graph features can hook in at one point:
+
+* ``QOS_HOOKS``: callables ``hook(kind, ros_topic, msg_type, dds_qos) -> dds_qos`` applied
+  before a reader ('reader') or writer ('writer') is created (e.g. to put the RIHS01 type hash
+  into USER_DATA as rmw_cyclonedds does);
+* ``ENDPOINT_HOOKS``: callables ``hook(kind, participant, ros_topic, msg_type, entity)`` called
+  after an endpoint exists (e.g. to publish ``ros_discovery_info``);
+* ``PARTICIPANT_HOOKS``: callables ``hook(participant)`` called after a participant exists.
+
+Discovery follows ROS 2 Jazzy's environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE
+(LOCALHOST: loopback only, unicast peers on 127.0.0.1, no multicast; SUBNET: Cyclone's default
+multicast discovery; OFF: loopback, no peers, so only this process), ROS_STATIC_PEERS and the
+deprecated ROS_LOCALHOST_ONLY=1 (= LOCALHOST when the range is unset).
+"""
+import os
+import threading
+
+from cyclonedds._clayer import ddspy_take, ddspy_write
+from cyclonedds.core import GuardCondition, InstanceState, ReadCondition, SampleState, ViewState, WaitSet
+from cyclonedds.domain import Domain, DomainParticipant
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+
+__all__ = ['QOS_HOOKS', 'ENDPOINT_HOOKS', 'PARTICIPANT_HOOKS', 'DdsParticipant', 'discovery_settings',
+           'cyclone_config', 'ros_topic_to_dds', 'ddspy_take', 'ddspy_write', 'TAKE_MASK']
+
+QOS_HOOKS = []
+ENDPOINT_HOOKS = []
+PARTICIPANT_HOOKS = []
+
+TAKE_MASK = SampleState.Any | ViewState.Any | InstanceState.Any
+_domains = {}          # domain id -> (Domain, config): a Cyclone domain is configured once per process
+_domains_lock = threading.Lock()
+
+
+def discovery_settings(env=None):
+    """(range, static_peers) from the ROS 2 Jazzy environment variables."""
+    env = os.environ if env is None else env
+    rng = env.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '').strip().upper()
+    if rng in ('', 'SYSTEM_DEFAULT'):
+        rng = 'LOCALHOST' if env.get('ROS_LOCALHOST_ONLY', '').strip() == '1' else 'SUBNET'
+    if rng not in ('LOCALHOST', 'SUBNET', 'OFF'):
+        raise ValueError(f"ROS_AUTOMATIC_DISCOVERY_RANGE={rng!r}: expected LOCALHOST, SUBNET, OFF or SYSTEM_DEFAULT")
+    peers = [p.strip() for p in env.get('ROS_STATIC_PEERS', '').replace(',', ';').split(';') if p.strip()]
+    return rng, peers
+
+
+def cyclone_config(rng, peers):
+    """The Cyclone DDS XML configuration for a discovery range (None = Cyclone's defaults)."""
+    if rng == 'SUBNET' and not peers:
+        return None
+    parts = ['<CycloneDDS><Domain Id="any">']
+    if rng in ('LOCALHOST', 'OFF'):
+        parts.append('<General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>'
+                     '<AllowMulticast>false</AllowMulticast></General>')
+    all_peers = list(peers)
+    if rng == 'LOCALHOST':
+        all_peers = ['127.0.0.1'] + all_peers
+    parts.append('<Discovery><ParticipantIndex>auto</ParticipantIndex>'
+                 '<MaxAutoParticipantIndex>100</MaxAutoParticipantIndex>')
+    if all_peers:
+        parts.append('<Peers>' + ''.join(f'<Peer address="{p}"/>' for p in all_peers) + '</Peers>')
+    parts.append('</Discovery></Domain></CycloneDDS>')
+    return ''.join(parts)
+
+
+def ros_topic_to_dds(name):
+    """ROS 2's topic mapping: '/a/b' -> 'rt/a/b'."""
+    return 'rt' + name
+
+
+def _domain(domain_id, config):
+    with _domains_lock:
+        if domain_id not in _domains:
+            _domains[domain_id] = (Domain(domain_id, config) if config is not None else None, config)
+        return _domains[domain_id]
+
+
+class DdsParticipant:
+    """One DDS participant (one per Context, as rmw does)."""
+
+    def __init__(self, domain_id, env=None):
+        rng, peers = discovery_settings(env)
+        self.domain_id = domain_id
+        self.discovery_range = rng
+        self.config = cyclone_config(rng, peers)
+        _domain(domain_id, self.config)
+        self.dp = DomainParticipant(domain_id)
+        self._topics = {}
+        self._lock = threading.Lock()
+        for hook in PARTICIPANT_HOOKS:
+            hook(self)
+
+    def topic(self, ros_topic, msg_type):
+        key = (ros_topic, msg_type)
+        with self._lock:
+            t = self._topics.get(key)
+            if t is None:
+                t = self._topics[key] = Topic(self.dp, ros_topic_to_dds(ros_topic), msg_type)
+            return t
+
+    def writer(self, ros_topic, msg_type, dds_qos):
+        for hook in QOS_HOOKS:
+            dds_qos = hook('writer', ros_topic, msg_type, dds_qos)
+        w = DataWriter(self.dp, self.topic(ros_topic, msg_type), dds_qos)
+        for hook in ENDPOINT_HOOKS:
+            hook('writer', self, ros_topic, msg_type, w)
+        return w
+
+    def reader(self, ros_topic, msg_type, dds_qos):
+        """(DataReader, ReadCondition on not-yet-read samples)."""
+        for hook in QOS_HOOKS:
+            dds_qos = hook('reader', ros_topic, msg_type, dds_qos)
+        r = DataReader(self.dp, self.topic(ros_topic, msg_type), dds_qos)
+        rc = ReadCondition(r, SampleState.NotRead | ViewState.Any | InstanceState.Any)
+        for hook in ENDPOINT_HOOKS:
+            hook('reader', self, ros_topic, msg_type, r)
+        return r, rc
+
+    def guard_condition(self):
+        return GuardCondition(self.dp)
+
+    def waitset(self):
+        return WaitSet(self.dp)
+
+    def close(self):
+        dp, self.dp = self.dp, None
+        self._topics.clear()
+        if dp is not None:
+            try:
+                dp.__del__()     # delete the participant and all its children now
+            except Exception:
+                pass

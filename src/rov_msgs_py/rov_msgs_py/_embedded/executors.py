@@ -1,0 +1,297 @@
+"""rclpy.executors for the embedded runtime.
+
+An executor waits on one Cyclone DDS WaitSet holding a ReadCondition per subscription and a
+guard condition (triggered by new entities, timer changes, tasks, wake() and context shutdown);
+the wait's timeout is the next timer deadline on a wall clock (none on sim time: /clock
+messages wake it). No polling: an idle executor sleeps in the WaitSet (in slices of at most
+0.5 s in the main thread, so that Python signal handlers run, as with rclpy's SIGINT handling).
+
+Ready work is dispatched in arrival order: samples of all ready subscriptions are taken,
+ordered by source timestamp and queued; due timers follow. spin_once() runs one callback, as
+rclpy does.
+"""
+import threading
+import time as _time
+from collections import deque
+
+from .context import get_default_context
+from .dds import TAKE_MASK, ddspy_take
+from .task import Future, Task
+
+__all__ = ['Executor', 'SingleThreadedExecutor', 'MultiThreadedExecutor', 'ExternalShutdownException',
+           'ShutdownException', 'TimeoutException']
+
+_MAIN_SLICE_NS = 500_000_000
+_TAKE_N = 1 << 16
+
+
+class ExternalShutdownException(Exception):
+    """Context has been shutdown."""
+
+
+class ShutdownException(Exception):
+    """Signal that executor was shut down."""
+
+
+class TimeoutException(Exception):
+    """Signal that a timeout occurred."""
+
+
+class ConditionReachedException(Exception):
+    """Future has been completed."""
+
+
+class Executor:
+    def __init__(self, *, context=None):
+        self._context = get_default_context() if context is None else context
+        self._nodes = []
+        self._lock = threading.RLock()
+        self._ready = deque()
+        self._tasks = []
+        self._is_shutdown = False
+        self._ws = None
+        self._guard = None
+        self._attached = {}
+        self._gens = None
+        self._on_shutdown_cb = self._context.on_shutdown(self.wake) if self._context.ok() else None
+
+    @property
+    def context(self):
+        return self._context
+
+    def _ensure_waitset(self):
+        if self._ws is None:
+            p = self._context.participant
+            self._ws = p.waitset()
+            self._guard = p.guard_condition()
+            self._ws.attach(self._guard)
+
+    def add_node(self, node):
+        with self._lock:
+            if node in self._nodes:
+                return False
+            self._nodes.append(node)
+            node._executor = self
+            self._gens = None
+        self.wake()
+        return True
+
+    def remove_node(self, node):
+        with self._lock:
+            if node not in self._nodes:
+                return
+            self._nodes.remove(node)
+            if node._executor is self:
+                node._executor = None
+            self._gens = None
+            for sub in list(node._subscriptions):
+                self._forget(sub)
+            self._ready = deque(w for w in self._ready if w[2] is not node)
+        self.wake()
+
+    def _forget(self, sub):
+        with self._lock:
+            cond = self._attached.pop(id(sub), None)
+            if cond is not None and self._ws is not None:
+                try:
+                    self._ws.detach(cond[1])
+                except Exception:
+                    pass
+            self._ready = deque(w for w in self._ready if w[1] is not sub)
+            self._gens = None
+
+    def get_nodes(self):
+        return list(self._nodes)
+
+    def wake(self):
+        g = self._guard
+        if g is not None:
+            try:
+                g.set(True)
+            except Exception:
+                pass
+
+    def create_task(self, callback, *args, **kwargs):
+        task = Task(callback, args, kwargs, executor=self)
+        with self._lock:
+            self._tasks.append(task)
+        self.wake()
+        return task
+
+    def shutdown(self, timeout_sec=None):
+        self._is_shutdown = True
+        self.wake()
+        with self._lock:
+            for node in list(self._nodes):
+                self.remove_node(node)
+        if self._on_shutdown_cb is not None:
+            self._context._remove_on_shutdown(self._on_shutdown_cb)
+        return True
+
+    def __del__(self):
+        pass
+
+    # --- spinning -------------------------------------------------------------------
+    def spin(self):
+        while self._context.ok() and not self._is_shutdown:
+            self.spin_once()
+
+    def spin_once(self, timeout_sec=None):
+        try:
+            work = self._wait_for_ready_callbacks(timeout_sec)
+        except (ShutdownException, TimeoutException, ConditionReachedException):
+            return
+        self._execute(work)
+
+    def spin_until_future_complete(self, future, timeout_sec=None):
+        future.add_done_callback(lambda f: self.wake())
+        if timeout_sec is None or timeout_sec < 0:
+            while self._context.ok() and not future.done() and not self._is_shutdown:
+                self._spin_once_until_future_complete(future, None)
+        else:
+            end = _time.monotonic() + timeout_sec
+            left = timeout_sec
+            while self._context.ok() and not future.done() and not self._is_shutdown and left > 0:
+                self._spin_once_until_future_complete(future, left)
+                left = end - _time.monotonic()
+
+    def _spin_once_until_future_complete(self, future, timeout_sec):
+        try:
+            work = self._wait_for_ready_callbacks(timeout_sec, future)
+        except (ShutdownException, TimeoutException, ConditionReachedException):
+            return
+        self._execute(work)
+
+    def spin_once_until_future_complete(self, future, timeout_sec=None):
+        future.add_done_callback(lambda f: self.wake())
+        self._spin_once_until_future_complete(future, timeout_sec)
+
+    def _execute(self, work):
+        kind, entity, node, arg = work
+        if kind == 's':
+            entity.callback(arg)
+        elif kind == 't':
+            entity._call_begin()
+            entity.callback()
+        else:
+            entity()
+
+    def _sync(self):
+        gens = tuple((id(n), n._generation) for n in self._nodes)
+        if gens == self._gens:
+            return
+        self._ensure_waitset()
+        want = {}
+        for n in self._nodes:
+            for s in n._subscriptions:
+                if s._condition is not None:
+                    want[id(s)] = (s, s._condition)
+        for k in list(self._attached):
+            if k not in want:
+                _s, c = self._attached.pop(k)
+                try:
+                    self._ws.detach(c)
+                except Exception:
+                    pass
+        for k, (s, c) in want.items():
+            if k not in self._attached:
+                self._ws.attach(c)
+                self._attached[k] = (s, c)
+        self._gens = gens
+
+    def _collect(self):
+        """Queue everything ready now; returns True if anything was queued."""
+        batch = []
+        for n in self._nodes:
+            for s in n._subscriptions:
+                ref = s._ref
+                if ref is None:
+                    continue
+                got = ddspy_take(ref, TAKE_MASK, _TAKE_N)
+                if type(got) is int or not got:
+                    continue
+                dec = s._decode
+                for data, info in got:
+                    if info.valid_data:
+                        batch.append((info.source_timestamp, len(batch), ('s', s, n, dec(data))))
+        if batch:
+            if len(batch) > 1:
+                batch.sort(key=lambda x: (x[0], x[1]))
+            self._ready.extend(b[2] for b in batch)
+        for n in self._nodes:
+            for t in n._timers:
+                if t.is_ready():
+                    self._ready.append(('t', t, n, None))
+        if self._tasks:
+            with self._lock:
+                tasks = [t for t in self._tasks if not t.done()]
+                self._tasks = []
+            for t in tasks:
+                self._ready.append(('k', t, None, None))
+        return bool(self._ready)
+
+    def _timer_timeout_ns(self):
+        best = None
+        for n in self._nodes:
+            for t in n._timers:
+                if t._canceled or t._clock._ros_time_active:
+                    continue
+                left = t._next_ns - t._clock._now_ns()
+                if best is None or left < best:
+                    best = left
+        return best
+
+    def _wait_for_ready_callbacks(self, timeout_sec=None, future=None):
+        if self._ready:
+            return self._ready.popleft()
+        end = None if timeout_sec is None or timeout_sec < 0 else _time.monotonic_ns() + int(timeout_sec * 1e9)
+        main = threading.current_thread() is threading.main_thread()
+        while True:
+            if self._is_shutdown:
+                raise ShutdownException()
+            if not self._context.ok():
+                raise ExternalShutdownException()
+            if future is not None and future.done():
+                raise ConditionReachedException()
+            with self._lock:
+                self._sync()
+                if self._collect():
+                    return self._ready.popleft()
+            now = _time.monotonic_ns()
+            if end is not None and now >= end:
+                raise TimeoutException()
+            wait = 2**62 if end is None else end - now
+            tt = self._timer_timeout_ns()
+            if tt is not None:
+                wait = min(wait, max(0, tt))
+            if main:
+                wait = min(wait, _MAIN_SLICE_NS)
+            if wait > 0:
+                self._ws.wait(wait)
+            self._guard.set(False)
+
+
+class SingleThreadedExecutor(Executor):
+    """Runs callbacks in the thread that spins."""
+
+
+class MultiThreadedExecutor(Executor):
+    """rclpy's MultiThreadedExecutor signature; callbacks run one at a time in the spinning
+    thread (each node's default callback group is mutually exclusive in rclpy as well)."""
+
+    def __init__(self, num_threads=None, *, context=None):
+        super().__init__(context=context)
+        self._num_threads = num_threads or 1
+
+
+_global_executor = None
+_global_lock = threading.Lock()
+
+
+def get_global_executor():
+    global _global_executor
+    with _global_lock:
+        if _global_executor is None or _global_executor._is_shutdown or \
+                _global_executor._context is not get_default_context() or not _global_executor._context.ok():
+            _global_executor = SingleThreadedExecutor()
+        return _global_executor

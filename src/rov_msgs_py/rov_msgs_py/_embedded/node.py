@@ -1,0 +1,770 @@
+"""rclpy.node.Node and its entities (Publisher, Subscription, Timer) for the embedded runtime."""
+import re
+import threading
+import time as _time
+
+from . import qos as _qos
+from .arguments import RosArguments, parse_ros_args, to_parameter_value
+from .context import get_default_context
+from .dds import ddspy_write
+from .exceptions import (InvalidNamespaceException, InvalidNodeNameException, InvalidParameterTypeException,
+                         InvalidParameterValueException, InvalidTopicNameException, NotInitializedException,
+                         ParameterAlreadyDeclaredException, ParameterImmutableException,
+                         ParameterNotDeclaredException, ParameterUninitializedException, RCLError)
+from .logging import RcutilsLogger, set_logger_level
+from .parameter import Parameter, ParameterDescriptor, SetParametersResult
+from .time import ClockType, Duration, ROSClock
+
+USE_SIM_TIME_NAME = 'use_sim_time'
+_NAME_RE = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*$')
+_TOKEN_RE = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*$|^\{[a-z]+\}$')
+
+
+def _validate_node_name(name):
+    if not name:
+        raise InvalidNodeNameException(name, 'node name must not be empty', 0)
+    if not _NAME_RE.match(name):
+        bad = next((i for i, c in enumerate(name) if not (c.isalnum() or c == '_')), 0)
+        raise InvalidNodeNameException(
+            name, 'node name must not contain characters other than alphanumerics or \'_\''
+            if not name[0].isdigit() else 'node name must not start with a number', bad)
+
+
+def _normalize_namespace(ns):
+    if not ns:
+        return '/'
+    if not ns.startswith('/'):
+        ns = '/' + ns
+    if ns != '/' and ns.endswith('/'):
+        raise InvalidNamespaceException(ns, "namespace must not end with a '/'", len(ns) - 1)
+    for tok in ns.split('/')[1:]:
+        if ns != '/' and not _NAME_RE.match(tok):
+            raise InvalidNamespaceException(ns, 'namespace tokens must be alphanumerics or \'_\' '
+                                            'and not start with a number', ns.find(tok))
+    return ns
+
+
+def _type_repr(t):
+    mod = getattr(t, '__module__', '')
+    return f"<class '{mod + '.' if mod else ''}{getattr(t, '__qualname__', t)}'>"
+
+
+class Publisher:
+    def __init__(self, node, msg_type, topic, qos_profile, writer):
+        self._node = node
+        self.msg_type = msg_type
+        self._encode = msg_type._cdr_encode
+        self.topic = topic
+        self.qos_profile = qos_profile
+        self._writer = writer
+        self._ref = writer._ref
+
+    @property
+    def topic_name(self):
+        return self.topic
+
+    def publish(self, msg):
+        if type(msg) is not self.msg_type and not isinstance(msg, (self.msg_type, bytes)):
+            raise TypeError(f'Expected {_type_repr(self.msg_type)}, got {_type_repr(type(msg))}')
+        data = msg if isinstance(msg, bytes) else self._encode(msg)
+        if self._ref is None:
+            raise RuntimeError('publisher was destroyed')
+        ret = ddspy_write(self._ref, data)
+        if ret < 0:
+            from cyclonedds.core import DDSException
+            raise DDSException(ret, f'Occurred while publishing on {self.topic}')
+
+    def get_subscription_count(self):
+        if self._writer is None:
+            return 0
+        return self._writer.get_publication_matched_status().current_count
+
+    def wait_for_all_acked(self, timeout=Duration(seconds=-1)):
+        ns = timeout.nanoseconds
+        try:
+            self._writer.wait_for_acks(ns if ns >= 0 else 2**63 - 1)
+            return True
+        except Exception:
+            return False
+
+    def assert_liveliness(self):
+        pass
+
+    @property
+    def handle(self):
+        return self
+
+    def destroy(self):
+        w, self._writer, self._ref = self._writer, None, None
+        if w is not None:
+            w.__del__()
+
+
+class Subscription:
+    def __init__(self, node, msg_type, topic, callback, qos_profile, reader, condition):
+        self._node = node
+        self.msg_type = msg_type
+        self._decode = msg_type._cdr_decode
+        self.topic = topic
+        self.callback = callback
+        self.qos_profile = qos_profile
+        self._reader = reader
+        self._ref = reader._ref
+        self._condition = condition
+        self.raw = False
+
+    @property
+    def topic_name(self):
+        return self.topic
+
+    def get_publisher_count(self):
+        if self._reader is None:
+            return 0
+        return self._reader.get_subscription_matched_status().current_count
+
+    @property
+    def handle(self):
+        return self
+
+    def destroy(self):
+        r, self._reader, self._ref = self._reader, None, None
+        c, self._condition = self._condition, None
+        if c is not None:
+            c.__del__()
+        if r is not None:
+            r.__del__()
+
+
+class Timer:
+    """rclpy.timer.Timer: fires on its clock (ROS time follows /clock when use_sim_time)."""
+
+    def __init__(self, callback, callback_group, timer_period_ns, clock, *, context=None, autostart=True):
+        self._clock = clock
+        self.callback = callback
+        self.callback_group = callback_group
+        self._period_ns = int(timer_period_ns)
+        self._canceled = not autostart
+        self._last_call_ns = clock._now_ns()
+        self._next_ns = self._last_call_ns + self._period_ns
+        self._wakers = []
+        self._executor_wake = None
+
+    @property
+    def clock(self):
+        return self._clock
+
+    @property
+    def timer_period_ns(self):
+        return self._period_ns
+
+    @timer_period_ns.setter
+    def timer_period_ns(self, value):
+        self._period_ns = int(value)
+        self.reset()
+
+    @property
+    def handle(self):
+        return self
+
+    def is_ready(self):
+        return not self._canceled and self._clock._now_ns() >= self._next_ns
+
+    def is_canceled(self):
+        return self._canceled
+
+    def cancel(self):
+        self._canceled = True
+
+    def reset(self):
+        self._canceled = False
+        self._last_call_ns = self._clock._now_ns()
+        self._next_ns = self._last_call_ns + self._period_ns
+        if self._executor_wake:
+            self._executor_wake()
+
+    def time_since_last_call(self):
+        return self._clock._now_ns() - self._last_call_ns
+
+    def time_until_next_call(self):
+        if self._canceled:
+            return None
+        return self._next_ns - self._clock._now_ns()
+
+    def _call_begin(self):
+        """rcl_timer_call: advance the deadline, skipping missed periods."""
+        now = self._clock._now_ns()
+        self._last_call_ns = now
+        nxt = self._next_ns + self._period_ns
+        if nxt <= now and self._period_ns > 0:
+            nxt = now + self._period_ns - ((now - self._next_ns) % self._period_ns)
+        elif self._period_ns == 0:
+            nxt = now
+        self._next_ns = nxt
+
+    def _on_clock_change(self, activated):
+        if activated:
+            self.reset()
+        elif self._executor_wake:
+            self._executor_wake()
+
+    def destroy(self):
+        self._canceled = True
+
+
+class Node:
+    """rclpy.node.Node (Jazzy signature and semantics, the subset the graph uses)."""
+
+    PARAM_REL_TOL = 1e-6
+
+    def __init__(self, node_name, *, context=None, cli_args=None, namespace=None, use_global_arguments=True,
+                 enable_rosout=True, start_parameter_services=True, parameter_overrides=None,
+                 allow_undeclared_parameters=False, automatically_declare_parameters_from_overrides=False,
+                 enable_logger_service=False):
+        self._context = get_default_context() if context is None else context
+        if not self._context.ok():
+            raise NotInitializedException('cannot create node')
+        args = RosArguments()
+        if use_global_arguments and self._context.ros_arguments is not None:
+            args.extend(self._context.ros_arguments)
+        if cli_args is not None:
+            local, _rest = parse_ros_args(list(cli_args))
+            args.extend(local)
+            for name, lvl in local.log_levels:
+                set_logger_level(name, lvl)
+        self._args = args
+        _validate_node_name(node_name)
+        ns = namespace or ''
+        orig_name = node_name
+        for rnode, src, dst in args.remaps:
+            if rnode not in (None, orig_name):
+                continue
+            if src in ('__node', '__name'):
+                node_name = dst
+            elif src == '__ns':
+                ns = dst
+        _validate_node_name(node_name)
+        self._name = node_name
+        self._namespace = _normalize_namespace(ns)
+        self._fqn = (self._namespace.rstrip('/') + '/' + self._name)
+        self._logger = RcutilsLogger(
+            (self._namespace.strip('/').replace('/', '.') + '.' if self._namespace != '/' else '') + self._name)
+        self._publishers, self._subscriptions, self._timers = [], [], []
+        self._guards = []
+        self._executor = None
+        self._generation = 0
+        self._destroyed = False
+        self._lock = threading.RLock()
+        self._allow_undeclared = allow_undeclared_parameters
+        self._parameters = {}
+        self._descriptors = {}
+        self._on_set_callbacks = []
+        self._pre_set_callbacks = []
+        self._post_set_callbacks = []
+        self._parameter_overrides = self._collect_overrides(args)
+        if parameter_overrides is not None:
+            for p in parameter_overrides:
+                if not isinstance(p, Parameter):
+                    raise TypeError('parameter_overrides must be a list of rclpy.parameter.Parameter')
+                self._parameter_overrides[p.name] = p
+        self._participant = self._context.participant
+        if automatically_declare_parameters_from_overrides:
+            self.declare_parameters('', [(name, p.value) for name, p in self._parameter_overrides.items()
+                                         if name not in self._parameters])
+        # clock and time source (rclpy's TimeSource: use_sim_time -> ROS time follows /clock)
+        self._clock = ROSClock()
+        self._clock_sub = None
+        if not self.has_parameter(USE_SIM_TIME_NAME):
+            self.declare_parameter(USE_SIM_TIME_NAME, False)
+        self._apply_use_sim_time(self.get_parameter(USE_SIM_TIME_NAME))
+
+    # --- names ------------------------------------------------------------------------
+    def get_name(self):
+        return self._name
+
+    def get_namespace(self):
+        return self._namespace
+
+    def get_fully_qualified_name(self):
+        return self._fqn
+
+    @property
+    def context(self):
+        return self._context
+
+    @property
+    def executor(self):
+        return self._executor
+
+    @executor.setter
+    def executor(self, new_executor):
+        if new_executor is self._executor:
+            return
+        if self._executor is not None:
+            self._executor.remove_node(self)
+        if new_executor is not None:
+            new_executor.add_node(self)
+        self._executor = new_executor
+
+    @property
+    def handle(self):
+        return self
+
+    @property
+    def publishers(self):
+        return iter(self._publishers)
+
+    @property
+    def subscriptions(self):
+        return iter(self._subscriptions)
+
+    @property
+    def timers(self):
+        return iter(self._timers)
+
+    @property
+    def guards(self):
+        return iter(self._guards)
+
+    @property
+    def clients(self):
+        return iter(())
+
+    @property
+    def services(self):
+        return iter(())
+
+    @property
+    def waitables(self):
+        return iter(())
+
+    def get_logger(self):
+        return self._logger
+
+    def get_clock(self):
+        return self._clock
+
+    def resolve_topic_name(self, topic, *, only_expand=False):
+        if not topic:
+            raise InvalidTopicNameException(topic, 'topic name must not be empty', 0)
+        if topic.startswith('~'):
+            name = self._fqn + topic[1:]
+        elif topic.startswith('/'):
+            name = topic
+        else:
+            name = self._namespace.rstrip('/') + '/' + topic
+        name = name.replace('{node}', self._name).replace('{ns}', self._namespace.rstrip('/'))
+        if name.endswith('/') or '//' in name:
+            raise InvalidTopicNameException(topic, "topic name must not end with '/' or contain '//'",
+                                            max(0, len(topic) - 1))
+        for tok in name.split('/')[1:]:
+            if not _NAME_RE.match(tok):
+                raise InvalidTopicNameException(topic, 'topic name tokens must be alphanumerics or \'_\' '
+                                                'and not start with a number', max(0, topic.find(tok)))
+        if only_expand:
+            return name
+        for rnode, src, dst in self._args.remaps:
+            if src.startswith('__') or rnode not in (None, self._name):
+                continue
+            try:
+                if self.resolve_topic_name(src, only_expand=True) == name:
+                    return self.resolve_topic_name(dst, only_expand=True)
+            except InvalidTopicNameException:
+                continue
+        return name
+
+    # --- entities -----------------------------------------------------------------------
+    def _changed(self):
+        self._generation += 1
+        ex = self._executor
+        if ex is not None:
+            ex.wake()
+
+    def _check_type(self, msg_type):
+        if not hasattr(msg_type, '_cdr_encode'):
+            raise TypeError(f'{msg_type!r} is not a message class of rov_msgs_py.msg '
+                            '(the embedded runtime only knows its own message classes)')
+
+    def create_publisher(self, msg_type, topic, qos_profile, *, callback_group=None, event_callbacks=None,
+                         qos_overriding_options=None, publisher_class=Publisher):
+        self._check_type(msg_type)
+        profile = _qos.as_profile(qos_profile)
+        name = self.resolve_topic_name(topic)
+        writer = self._participant.writer(name, msg_type, _qos.to_dds_qos(profile))
+        pub = publisher_class(self, msg_type, name, profile, writer)
+        with self._lock:
+            self._publishers.append(pub)
+        return pub
+
+    def create_subscription(self, msg_type, topic, callback, qos_profile, *, callback_group=None,
+                            event_callbacks=None, qos_overriding_options=None, raw=False):
+        self._check_type(msg_type)
+        if raw:
+            raise NotImplementedError('raw subscriptions are not supported by the embedded runtime')
+        profile = _qos.as_profile(qos_profile)
+        name = self.resolve_topic_name(topic)
+        reader, cond = self._participant.reader(name, msg_type, _qos.to_dds_qos(profile))
+        sub = Subscription(self, msg_type, name, callback, profile, reader, cond)
+        with self._lock:
+            self._subscriptions.append(sub)
+        self._changed()
+        return sub
+
+    def create_timer(self, timer_period_sec, callback, callback_group=None, clock=None, autostart=True):
+        timer_period_nsec = int(float(timer_period_sec) * 1e9)
+        clock = self._clock if clock is None else clock
+        timer = Timer(callback, callback_group, timer_period_nsec, clock, context=self._context,
+                      autostart=autostart)
+        timer._executor_wake = self._wake_executor
+        clock._listeners.append(self._wake_executor)
+        with self._lock:
+            self._timers.append(timer)
+        self._changed()
+        return timer
+
+    def _wake_executor(self):
+        ex = self._executor
+        if ex is not None:
+            ex.wake()
+
+    def create_guard_condition(self, callback, callback_group=None):
+        raise NotImplementedError('guard conditions are not supported by the embedded runtime')
+
+    def destroy_publisher(self, publisher):
+        with self._lock:
+            if publisher in self._publishers:
+                self._publishers.remove(publisher)
+                publisher.destroy()
+                return True
+        return False
+
+    def destroy_subscription(self, subscription):
+        with self._lock:
+            if subscription in self._subscriptions:
+                self._subscriptions.remove(subscription)
+                removed = True
+            else:
+                removed = False
+        if removed:
+            self._changed()
+            ex = self._executor
+            if ex is not None:
+                ex._forget(subscription)
+            subscription.destroy()
+        return removed
+
+    def destroy_timer(self, timer):
+        with self._lock:
+            if timer in self._timers:
+                self._timers.remove(timer)
+                timer.destroy()
+                try:
+                    timer.clock._listeners.remove(self._wake_executor)
+                except ValueError:
+                    pass
+                self._changed()
+                return True
+        return False
+
+    def destroy_node(self):
+        if self._destroyed:
+            return
+        self._destroyed = True
+        ex = self._executor
+        if ex is not None:
+            ex.remove_node(self)
+        for s in list(self._subscriptions):
+            self.destroy_subscription(s)
+        for p in list(self._publishers):
+            self.destroy_publisher(p)
+        for t in list(self._timers):
+            self.destroy_timer(t)
+
+    # --- graph ------------------------------------------------------------------------
+    def _count(self, builtin, topic_name):
+        from cyclonedds.builtin import BuiltinTopicDcpsPublication, BuiltinTopicDcpsSubscription
+        from cyclonedds.sub import DataReader
+        topic = BuiltinTopicDcpsPublication if builtin == 'pub' else BuiltinTopicDcpsSubscription
+        name = 'rt' + self.resolve_topic_name(topic_name)
+        reader = DataReader(self._participant.dp, topic)
+        try:
+            samples = reader.read(N=100000)
+            from cyclonedds.core import InstanceState
+            return sum(1 for s in samples if getattr(s, 'topic_name', None) == name and
+                       s.sample_info.instance_state == InstanceState.Alive)
+        finally:
+            reader.__del__()
+
+    def count_publishers(self, topic_name):
+        return self._count('pub', topic_name)
+
+    def count_subscribers(self, topic_name):
+        return self._count('sub', topic_name)
+
+    # --- parameters -----------------------------------------------------------------------
+    def _collect_overrides(self, args):
+        from ..param_file import ParamFileError, params_for_node
+        out = {}
+        for entry in args.params:
+            if entry[0] == 'f':
+                path = entry[1]
+                try:
+                    flat = params_for_node(path, self._fqn)
+                except ParamFileError as exc:
+                    raise RCLError(f"Couldn't parse params file: '--params-file {path}'. Error: {exc}") from None
+                for name, value in flat.items():
+                    out[name] = Parameter(name, value=to_parameter_value(value, f'{path}: {name}'))
+            else:
+                _, node, name, value = entry
+                if node is not None and node not in (self._name, self._fqn, self._fqn.lstrip('/')):
+                    continue
+                out[name] = Parameter(name, value=value)
+        return out
+
+    def declare_parameter(self, name, value=None, descriptor=None, ignore_override=False):
+        if value is None and descriptor is None:
+            args = (name,)
+        else:
+            descriptor = ParameterDescriptor() if descriptor is None else descriptor
+            args = (name, value, descriptor)
+        return self.declare_parameters('', [args], ignore_override)[0]
+
+    def declare_parameters(self, namespace, parameters, ignore_override=False):
+        parameter_list = []
+        descriptors = {}
+        for index, parameter_tuple in enumerate(parameters):
+            if len(parameter_tuple) < 1 or len(parameter_tuple) > 3:
+                raise TypeError('Invalid parameter tuple length at index {index} in parameters list: '
+                                '{parameter_tuple}; expecting length between 1 and 3'.format_map(locals()))
+            value = None
+            param_type = None
+            descriptor = ParameterDescriptor()
+            name = parameter_tuple[0]
+            if not isinstance(name, str):
+                raise TypeError('First element {name} at index {index} in parameters list is not a str.'
+                                .format_map(locals()))
+            if namespace:
+                name = f'{namespace}.{name}'
+            if len(parameter_tuple) == 1:
+                self._logger.warning(
+                    f"when declaring parameter named '{name}', declaring a parameter only providing its name "
+                    "is deprecated. You have to either:\n\t- Pass a name and a default value different to "
+                    "\"PARAMETER_NOT_SET\" (and optionally a descriptor).\n\t- Pass a name and a parameter type.\n"
+                    "\t- Pass a name and a descriptor with `dynamic_typing=True")
+                descriptor.dynamic_typing = True
+            if len(parameter_tuple) > 1:
+                second_arg = parameter_tuple[1]
+                if isinstance(second_arg, Parameter.Type):
+                    if second_arg == Parameter.Type.NOT_SET:
+                        raise ValueError(f'Cannot declare parameter {{{name}}} as statically typed of type NOT_SET')
+                    param_type = second_arg
+                else:
+                    value = second_arg
+                if len(parameter_tuple) > 2:
+                    descriptor = parameter_tuple[2]
+                    if not isinstance(descriptor, ParameterDescriptor):
+                        raise TypeError('Third element {descriptor} at index {index} in parameters list '
+                                        'is not a ParameterDescriptor.'.format_map(locals()))
+            if not ignore_override and name in self._parameter_overrides:
+                value = self._parameter_overrides[name].value
+            if value is None and param_type is None and not descriptor.dynamic_typing:
+                raise ValueError(f"Cannot declare parameter '{name}' without a value, a type or "
+                                 "dynamic_typing=True")
+            if not descriptor.dynamic_typing:
+                if param_type is None:
+                    # the declared type comes from the default value, as in rclpy
+                    default = parameter_tuple[1] if len(parameter_tuple) > 1 else None
+                    param_type = Parameter.Type.from_parameter_value(
+                        default if default is not None else value)
+                descriptor.type = param_type.value
+            else:
+                descriptor.type = Parameter.Type.from_parameter_value(value).value
+            descriptor.name = name
+            parameter_list.append(Parameter(name, value=value) if value is not None
+                                  else _Uninitialized(name, param_type))
+            descriptors[name] = descriptor
+
+        already = [p.name for p in parameter_list if p.name in self._parameters]
+        if already:
+            raise ParameterAlreadyDeclaredException(already)
+        for p in parameter_list:
+            d = descriptors[p.name]
+            if isinstance(p, _Uninitialized):
+                continue
+            if not d.dynamic_typing and d.type != p.type_.value:
+                raise InvalidParameterTypeException(p, Parameter.Type(d.type).name)
+            reason = self._check_range(p, d)
+            if reason:
+                raise InvalidParameterValueException(p.name, p.value, reason)
+        initialized = [p for p in parameter_list if not isinstance(p, _Uninitialized)]
+        result = self._call_set_callbacks(initialized)
+        if not result.successful:
+            raise InvalidParameterValueException(
+                initialized[0].name if initialized else '', initialized[0].value if initialized else None,
+                result.reason)
+        for p in parameter_list:
+            self._descriptors[p.name] = descriptors[p.name]
+            self._parameters[p.name] = p
+        for cb in self._post_set_callbacks:
+            cb(initialized)
+        return [self._parameters[p.name] for p in parameter_list]
+
+    def _check_range(self, p, d):
+        if d.floating_point_range and p.type_ == Parameter.Type.DOUBLE:
+            r = d.floating_point_range[0]
+            if not (r.from_value - 1e-12 <= p.value <= r.to_value + 1e-12):
+                return f'Parameter {p.name} out of range. Min: {r.from_value}, Max: {r.to_value}'
+        if d.integer_range and p.type_ == Parameter.Type.INTEGER:
+            r = d.integer_range[0]
+            if not (r.from_value <= p.value <= r.to_value):
+                return f'Parameter {p.name} out of range. Min: {r.from_value}, Max: {r.to_value}'
+        return None
+
+    def _call_set_callbacks(self, parameter_list):
+        for cb in self._on_set_callbacks:
+            result = cb(parameter_list)
+            if not isinstance(result, SetParametersResult) or not result.successful:
+                return result if isinstance(result, SetParametersResult) else SetParametersResult(
+                    successful=False, reason='on_set_parameters callback returned no SetParametersResult')
+        return SetParametersResult(successful=True)
+
+    def undeclare_parameter(self, name):
+        if self.has_parameter(name):
+            if self._descriptors[name].read_only:
+                raise ParameterImmutableException(name)
+            del self._parameters[name]
+            del self._descriptors[name]
+        else:
+            raise ParameterNotDeclaredException(name)
+
+    def has_parameter(self, name):
+        return name in self._parameters
+
+    def get_parameter_types(self, names):
+        return [self._parameters[n].type_ if n in self._parameters else Parameter.Type.NOT_SET for n in names]
+
+    def get_parameters(self, names):
+        if not all(isinstance(n, str) for n in names):
+            raise TypeError('All names must be instances of type str')
+        return [self.get_parameter(n) for n in names]
+
+    def get_parameter(self, name):
+        if name in self._parameters:
+            p = self._parameters[name]
+            if isinstance(p, _Uninitialized):
+                raise ParameterUninitializedException(name)
+            return p
+        if self._allow_undeclared:
+            return Parameter(name, Parameter.Type.NOT_SET, None)
+        raise ParameterNotDeclaredException(name)
+
+    def get_parameter_or(self, name, alternative_value=None):
+        if alternative_value is None:
+            alternative_value = Parameter(name, Parameter.Type.NOT_SET)
+        p = self._parameters.get(name)
+        if p is None or isinstance(p, _Uninitialized):
+            return alternative_value
+        return p
+
+    def get_parameters_by_prefix(self, prefix):
+        pre = prefix + '.' if prefix else ''
+        return {k[len(pre):]: v for k, v in self._parameters.items()
+                if k.startswith(pre) and not isinstance(v, _Uninitialized)}
+
+    def describe_parameter(self, name):
+        try:
+            return self._descriptors[name]
+        except KeyError:
+            if self._allow_undeclared:
+                return ParameterDescriptor()
+            raise ParameterNotDeclaredException(name) from None
+
+    def describe_parameters(self, names):
+        return [self.describe_parameter(n) for n in names]
+
+    def set_parameters(self, parameter_list):
+        return [self.set_parameters_atomically([p]) for p in parameter_list]
+
+    def set_parameters_atomically(self, parameter_list):
+        for p in parameter_list:
+            if p.name not in self._parameters and not self._allow_undeclared:
+                raise ParameterNotDeclaredException(p.name)
+        for cb in self._pre_set_callbacks:
+            parameter_list = cb(parameter_list)
+        for p in parameter_list:
+            d = self._descriptors.get(p.name)
+            if d is None:
+                continue
+            if d.read_only:
+                return SetParametersResult(successful=False,
+                                           reason='Trying to set a read-only parameter: {}.'.format(p.name))
+            if not d.dynamic_typing and p.type_ != Parameter.Type.NOT_SET and d.type != p.type_.value:
+                return SetParametersResult(
+                    successful=False,
+                    reason=f"Wrong parameter type, expected '{Parameter.Type(d.type)}' got '{p.type_}'")
+            reason = self._check_range(p, d)
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+        result = self._call_set_callbacks(parameter_list)
+        if not result.successful:
+            return result
+        for p in parameter_list:
+            if p.type_ == Parameter.Type.NOT_SET:
+                self._parameters.pop(p.name, None)
+                self._descriptors.pop(p.name, None)
+                continue
+            if p.name not in self._descriptors:
+                self._descriptors[p.name] = ParameterDescriptor(name=p.name, type=p.type_.value)
+            self._parameters[p.name] = p
+            if p.name == USE_SIM_TIME_NAME:
+                self._apply_use_sim_time(p)
+        for cb in self._post_set_callbacks:
+            cb(parameter_list)
+        return result
+
+    def add_on_set_parameters_callback(self, callback):
+        self._on_set_callbacks.insert(0, callback)
+        return callback
+
+    def remove_on_set_parameters_callback(self, callback):
+        self._on_set_callbacks.remove(callback)
+
+    def add_pre_set_parameters_callback(self, callback):
+        self._pre_set_callbacks.insert(0, callback)
+        return callback
+
+    def add_post_set_parameters_callback(self, callback):
+        self._post_set_callbacks.insert(0, callback)
+        return callback
+
+    # --- time source ----------------------------------------------------------------------
+    def _apply_use_sim_time(self, param):
+        if param.type_ != Parameter.Type.BOOL:
+            self._logger.error("Invalid type for parameter 'use_sim_time' {!r} should be bool"
+                               .format(param.type_))
+            return
+        active = bool(param.value)
+        if active and self._clock_sub is None:
+            from .msgs import rosgraph_msgs
+            from .qos import QoSProfile, ReliabilityPolicy
+            self._clock_sub = self.create_subscription(
+                rosgraph_msgs.Clock, '/clock', self._on_clock,
+                QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+        elif not active and self._clock_sub is not None:
+            self.destroy_subscription(self._clock_sub)
+            self._clock_sub = None
+        if self._clock.ros_time_is_active != active:
+            self._clock._set_ros_time_is_active(active)
+            for t in self._timers:
+                if t.clock is self._clock:
+                    t._on_clock_change(active)
+
+    def _on_clock(self, msg):
+        from .time import Time
+        self._clock.set_ros_time_override(Time.from_msg(msg.clock, clock_type=ClockType.ROS_TIME))
+
+
+class _Uninitialized(Parameter):
+    """A statically typed parameter declared without a value (get_parameter raises)."""
+
+    def __init__(self, name, type_):
+        self._name, self._type_, self._value = name, type_, None

@@ -1,0 +1,95 @@
+"""numpy <-> message conversion for the graph, valid for either backend's classes.
+
+State convention (DESIGN.md, REP 105): x1 = (x, y, psi) pose in ``world``; x2 = (x_dot, y_dot,
+psi_dot) world-frame rates. Odometry carries the pose in ``world`` and the twist in the child
+frame ``base_link``: v_body = R(psi)^T v_world, and the yaw rate is the same in both.
+"""
+import math
+
+import numpy as np
+
+from .msg import Float64MultiArray, MultiArrayDimension, Odometry, Quaternion, Time
+
+__all__ = ['yaw_to_quaternion', 'quaternion_to_yaw', 'sec_to_stamp', 'stamp_to_sec', 'odometry_to_state',
+           'state_to_odometry', 'array_msg', 'array_values']
+
+
+def yaw_to_quaternion(yaw: float) -> Quaternion:
+    """Rotation by ``yaw`` about z as a unit quaternion (x = y = 0)."""
+    half = 0.5 * float(yaw)
+    return Quaternion(x=0.0, y=0.0, z=math.sin(half), w=math.cos(half))
+
+
+def quaternion_to_yaw(q) -> float:
+    """The yaw (rotation about z, ZYX convention) of a quaternion, in (-pi, pi]."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def sec_to_stamp(t: float) -> Time:
+    """Seconds -> builtin_interfaces/Time (nanoseconds rounded, carried into sec)."""
+    ns = int(round(float(t) * 1e9))
+    sec, nanosec = divmod(ns, 1_000_000_000)
+    return Time(sec=int(sec), nanosec=int(nanosec))
+
+
+def stamp_to_sec(stamp) -> float:
+    return float(stamp.sec) + float(stamp.nanosec) * 1e-9
+
+
+def odometry_to_state(msg):
+    """Odometry -> (t, x1, x2): time (s), pose (x, y, psi) and world-frame rates."""
+    p = msg.pose.pose.position
+    psi = quaternion_to_yaw(msg.pose.pose.orientation)
+    v = msg.twist.twist.linear
+    c, s = math.cos(psi), math.sin(psi)
+    x_dot = c * v.x - s * v.y
+    y_dot = s * v.x + c * v.y
+    x1 = np.array([p.x, p.y, psi])
+    x2 = np.array([x_dot, y_dot, float(msg.twist.twist.angular.z)])
+    return stamp_to_sec(msg.header.stamp), x1, x2
+
+
+def state_to_odometry(t, x1, x2, frame_id='world', child_frame_id='base_link') -> Odometry:
+    """(t, x1, x2) -> Odometry with the pose in ``frame_id`` and the twist in ``child_frame_id``."""
+    x, y, psi = (float(v) for v in np.asarray(x1, dtype=float).reshape(3))
+    xd, yd, rd = (float(v) for v in np.asarray(x2, dtype=float).reshape(3))
+    msg = Odometry()
+    msg.header.stamp = sec_to_stamp(t)
+    msg.header.frame_id = frame_id
+    msg.child_frame_id = child_frame_id
+    msg.pose.pose.position.x = x
+    msg.pose.pose.position.y = y
+    msg.pose.pose.position.z = 0.0
+    msg.pose.pose.orientation = yaw_to_quaternion(psi)
+    c, s = math.cos(psi), math.sin(psi)
+    msg.twist.twist.linear.x = c * xd + s * yd
+    msg.twist.twist.linear.y = -s * xd + c * yd
+    msg.twist.twist.linear.z = 0.0
+    msg.twist.twist.angular.z = rd
+    return msg
+
+
+def array_msg(values, labels=None) -> Float64MultiArray:
+    """A Float64MultiArray of ``values`` (data as a list of floats, valid for rosidl), with the
+    element names joined by ',' in layout.dim[0].label."""
+    data = [float(v) for v in np.asarray(values, dtype=float).ravel()]
+    msg = Float64MultiArray()
+    label = ''
+    if labels is not None:
+        labels = list(labels)
+        if len(labels) != len(data):
+            raise ValueError(f'array_msg: {len(labels)} labels for {len(data)} values')
+        label = ','.join(labels)
+    msg.layout.dim = [MultiArrayDimension(label=label, size=len(data), stride=len(data))]
+    msg.layout.data_offset = 0
+    msg.data = data
+    return msg
+
+
+def array_values(msg, expected_len=None) -> np.ndarray:
+    """The data of a Float64MultiArray as a float ndarray (a copy); ValueError if its length is not
+    ``expected_len``."""
+    values = np.array(msg.data, dtype=float)
+    if expected_len is not None and values.size != expected_len:
+        raise ValueError(f'Float64MultiArray has {values.size} values, expected {expected_len}')
+    return values

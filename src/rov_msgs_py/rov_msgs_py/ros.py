@@ -1,0 +1,129 @@
+"""The middleware facade: rclpy where ROS 2 is sourced, else the embedded Cyclone DDS runtime.
+
+Node code imports only this module (and rov_msgs_py.msg)::
+
+    from rov_msgs_py import ros
+    from rov_msgs_py.msg import Odometry
+
+    def main(args=None):
+        ros.init(args=args)
+        node = MyNode()
+        try:
+            ros.spin(node)
+        except (KeyboardInterrupt, ros.ExternalShutdownException):
+            pass
+        finally:
+            node.destroy_node()
+            ros.try_shutdown()
+
+The names are rclpy's (Jazzy): init, shutdown, try_shutdown, ok, spin, spin_once,
+spin_until_future_complete, create_node, Node, Parameter, ParameterDescriptor,
+SetParametersResult, ParameterType, Time, Duration, Clock, ClockType, QoSProfile and the policy
+enums, qos_profile_sensor_data, ExternalShutdownException, InvalidParameterTypeException, and the
+submodules ``executors``, ``qos``, ``context``, ``task``, ``exceptions``, ``logging``.
+
+Backend: ``ROV_ROS_BACKEND=auto`` (default: rclpy if importable), ``rclpy`` or ``dds``.
+``BACKEND`` is 'rclpy' or 'dds'.
+"""
+import os
+import sys
+
+_choice = os.environ.get('ROV_ROS_BACKEND', 'auto').strip().lower() or 'auto'
+if _choice not in ('auto', 'rclpy', 'dds'):
+    raise ImportError(f"ROV_ROS_BACKEND={_choice!r}: expected auto, rclpy or dds")
+
+
+class BackendUnavailable(ImportError):
+    pass
+
+
+def _have_rclpy():
+    try:
+        import rclpy  # noqa: F401
+        import rclpy.node  # noqa: F401
+        return True
+    except ImportError:
+        return False
+
+
+if _choice == 'rclpy' and not _have_rclpy():
+    raise BackendUnavailable('ROV_ROS_BACKEND=rclpy but rclpy cannot be imported: source ROS 2 Jazzy '
+                             '(source /opt/ros/jazzy/setup.bash) or use ROV_ROS_BACKEND=dds')
+
+if _choice == 'rclpy' or (_choice == 'auto' and _have_rclpy()):
+    BACKEND = 'rclpy'
+    import rclpy as _r
+    import rclpy.clock as clock
+    import rclpy.context as context
+    import rclpy.exceptions as exceptions
+    import rclpy.executors as executors
+    import rclpy.logging as logging
+    import rclpy.parameter as parameter
+    import rclpy.qos as qos
+    import rclpy.task as task
+    from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
+                                    SetParametersResult)
+    from rclpy import create_node, init, ok, shutdown, spin, spin_once, spin_until_future_complete, try_shutdown
+    from rclpy.clock import Clock, ClockType, ROSClock
+    from rclpy.duration import Duration
+    from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
+                                  ParameterAlreadyDeclaredException, ParameterNotDeclaredException,
+                                  ParameterUninitializedException)
+    from rclpy.executors import (ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor,
+                                 get_global_executor)
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSDurabilityPolicy,
+                           QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy, ReliabilityPolicy,
+                           qos_profile_sensor_data, qos_profile_system_default)
+    from rclpy.task import Future
+    from rclpy.time import Time
+    from rclpy.utilities import get_default_context, remove_ros_args
+    try:
+        from rclpy.exceptions import UnknownROSArgsError
+    except ImportError:  # pragma: no cover
+        UnknownROSArgsError = Exception
+    try:
+        from rclpy._rclpy_pybind11 import RCLError
+    except ImportError:  # pragma: no cover
+        RCLError = RuntimeError
+else:
+    BACKEND = 'dds'
+    from ._embedded import (Clock, ClockType, Context, Duration, ExternalShutdownException, FloatingPointRange,
+                            Future, IntegerRange, InvalidParameterTypeException, InvalidParameterValueException,
+                            Node, Parameter, ParameterAlreadyDeclaredException, ParameterDescriptor,
+                            ParameterNotDeclaredException, ParameterType, ParameterUninitializedException,
+                            RCLError, ROSClock, SetParametersResult, Time, UnknownROSArgsError, create_node,
+                            get_default_context, get_global_executor, init, ok, shutdown, spin, spin_once,
+                            spin_until_future_complete, try_shutdown)
+    from ._embedded import context, exceptions, executors, logging, parameter, qos, task
+    from ._embedded import time as clock
+    from ._embedded.arguments import remove_ros_args
+    from ._embedded.executors import MultiThreadedExecutor, SingleThreadedExecutor
+    from ._embedded.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSDurabilityPolicy,
+                                QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy, ReliabilityPolicy,
+                                qos_profile_sensor_data, qos_profile_system_default)
+
+
+def main_guard(node_factory, args=None, executor=None):
+    """Run a node main with rclpy's idiom: init, spin until Ctrl-C / external shutdown, clean up.
+    Returns 0 (for console-script mains)."""
+    init(args=args)
+    node = None
+    try:
+        node = node_factory()
+        if executor is None:
+            spin(node)
+        else:
+            executor.add_node(node)
+            executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        try_shutdown()
+    return 0
+
+
+del os, sys
