@@ -135,3 +135,13 @@ def test_user_data_encoding_round_trip():
     for bad in ('RIHS02_' + rihs[7:], rihs[:-1], rihs.upper()):
         with pytest.raises(ValueError):
             th.parse_type_hash(bad)
+
+
+@pytest.mark.parametrize('rosidl_name', sorted(JAZZY_HASHES))
+def test_message_classes_of_rov_msgs_py_hash_as_jazzy(rosidl_name):
+    from rov_msgs_py import msg
+    package, _, name = rosidl_name.split('/')
+    cls = getattr(getattr(msg, package), name)
+    assert th.message_type_hash(cls) == JAZZY_HASHES[rosidl_name]
+    # the rosidl view of the same class (get_fields_and_field_types) must describe the same type
+    assert th.rosidl_type_hash(cls, th.resolve_message_class) == JAZZY_HASHES[rosidl_name]
