@@ -135,6 +135,8 @@ class ActiveSetAllocator(ControlAllocator):
         if not (isinstance(max_iterations, int) and max_iterations >= 1):
             raise ValueError(f"allocation.max_iterations must be an integer >= 1, got {max_iterations!r}")
         self.max_iterations = max_iterations
+        # attainability tolerance, N (and N m): roundoff level of the scalar arithmetic at u_max
+        self._tol = 1e-9 * self.u_max
         ba = self.b_alpha
         pinv = np.linalg.pinv(ba)
         self._ba = tuple(tuple(float(x) for x in row) for row in ba)
@@ -184,16 +186,24 @@ class ActiveSetAllocator(ControlAllocator):
         n = self._n
         iterations = 0
         lo, hi = _interval(vp, n, caps)
-        if lo <= hi:
+        tol = self._tol
+        if lo <= hi + tol:
             feasible = True
             converged = True
             v = vp
+            if lo > hi:  # attainable on the edge of the box, up to roundoff
+                lo = hi = 0.5 * (lo + hi)
         else:
-            feasible = False
             v, iterations, converged = self._stage1(vp, n, lo, hi, caps, (bx, by, mz))
             lo, hi = _interval(v, n, caps)
             if lo > hi:  # roundoff: v is in the box up to ~1e-12 N, the segment is {v}
                 lo = hi = 0.0
+            # attainable after all when stage 1 leaves no error (demand on the boundary, roundoff)
+            r0, r1, r2 = self._ba
+            ex = r0[0] * v[0] + r0[1] * v[1] + r0[2] * v[2] + r0[3] * v[3] - bx
+            ey = r1[0] * v[0] + r1[1] * v[1] + r1[2] * v[2] + r1[3] * v[3] - by
+            ez = r2[0] * v[0] + r2[1] * v[1] + r2[2] * v[2] + r2[3] * v[3] - mz
+            feasible = converged and abs(ex) <= tol and abs(ey) <= tol and abs(ez) <= tol
         # stage 2 along n: min sum omega_i (v_i + s n_i)^2, omega_i = q_i^2 / max(w_i, w_floor)^2
         fl = self.w_floor
         q0, q1, q2, q3 = self._q2
