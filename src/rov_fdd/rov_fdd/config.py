@@ -1,0 +1,93 @@
+"""Building the FDD chain from the flat parameters of config/fdd.yaml (ROS 2 parameter format).
+
+The nodes declare the same names as ROS parameters; scripts and tests read the file with
+rov_msgs_py.param_file. Every number comes from the file: this module has no defaults of its own.
+"""
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rov_fdd.detector import FaultDetector
+from rov_fdd.identification import FaultIdentifier
+from rov_fdd.isolation import ActiveFaultIsolator
+from rov_fdd.lowpass import FilterSpec, SosFilter, design_residual_filter
+from rov_fdd.observer import SlidingModeObserver
+from rov_fdd.supervisor import Supervisor
+from rov_msgs_py.param_file import params_for_node
+from rov_sim.model import MarineCurrent, ModelParameters
+
+DEFAULT_FDD_FILE = Path(__file__).with_name('config') / 'fdd.yaml'
+
+
+def load_fdd_params(path: str | Path = DEFAULT_FDD_FILE) -> dict[str, Any]:
+    """The flat FDD parameters (e.g. 'detection.c1') of a ROS 2 parameter file."""
+    return params_for_node(path)
+
+
+def _get(p: dict[str, Any], name: str) -> Any:
+    if name not in p:
+        raise ValueError(f"fdd parameters: missing '{name}'")
+    return p[name]
+
+
+def _float(p: dict[str, Any], name: str) -> float:
+    value = _get(p, name)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"fdd parameter '{name}' must be a number, got {value!r}")
+    return float(value)
+
+
+def _vector(p: dict[str, Any], name: str, n: int) -> np.ndarray:
+    value = _get(p, name)
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"fdd parameter '{name}' must be a list of {n} numbers, got {value!r}") from None
+    if arr.shape != (n,):
+        raise ValueError(f"fdd parameter '{name}' must be a list of {n} numbers, got {value!r}")
+    return arr
+
+
+def filter_spec(p: dict[str, Any]) -> FilterSpec:
+    return FilterSpec(sample_rate_hz=_float(p, 'fdd.rate_hz'), passband_hz=_float(p, 'lowpass.passband_hz'),
+                      stopband_hz=_float(p, 'lowpass.stopband_hz'),
+                      passband_attenuation_db=_float(p, 'lowpass.passband_attenuation_db'),
+                      stopband_attenuation_db=_float(p, 'lowpass.stopband_attenuation_db'))
+
+
+def build_detector(p: dict[str, Any], vehicle: ModelParameters) -> FaultDetector:
+    """SMO (6)-(7) + LPF (9) + threshold (10)."""
+    rate = _float(p, 'fdd.rate_hz')
+    current = _vector(p, 'fdd.current_estimate', 2)
+    observer = SlidingModeObserver(vehicle, MarineCurrent(float(current[0]), float(current[1])),
+                                   _vector(p, 'observer.k', 3), _float(p, 'observer.rho'),
+                                   _vector(p, 'observer.gamma', 3), 1.0 / rate)
+    sos, _order, _fc = design_residual_filter(filter_spec(p))
+    xi = _vector(p, 'detection.xi_gain', 3) * np.array([vehicle.p1, vehicle.p1, vehicle.p6])
+    return FaultDetector(observer, SosFilter(sos, 3), xi, _float(p, 'detection.c1'), _float(p, 'detection.c2'),
+                         _float(p, 'detection.warmup_s'), _float(p, 'detection.max_gap_s'))
+
+
+def build_identifier(p: dict[str, Any], vehicle: ModelParameters) -> FaultIdentifier:
+    sos, _order, _fc = design_residual_filter(filter_spec(p))
+    return FaultIdentifier(vehicle, sos, _float(p, 'fdd.rate_hz'), _float(p, 'afd.frequency_hz'),
+                           _float(p, 'identification.thruster_time_constant_s'), _float(p, 'identification.skip_s'),
+                           _float(p, 'identification.w_min'), _float(p, 'identification.min_fit'),
+                           _float(p, 'identification.min_response_n'))
+
+
+def build_isolator(p: dict[str, Any], vehicle: ModelParameters) -> ActiveFaultIsolator:
+    """Goertzel isolation (15) + identification, recording a pre-roll before each phase."""
+    max_phase = _float(p, 'supervisor.settle_s') + _float(p, 'afd.duration_s') + 1.0
+    return ActiveFaultIsolator(_float(p, 'fdd.rate_hz'), _float(p, 'afd.frequency_hz'), _float(p, 'isolation.window_s'),
+                               _vector(p, 'isolation.r_scale', 3), _float(p, 'isolation.c3'),
+                               build_identifier(p, vehicle), _float(p, 'identification.preroll_s'), max_phase)
+
+
+def build_supervisor(p: dict[str, Any]) -> Supervisor:
+    return Supervisor(_vector(p, 'supervisor.w_hat_initial', 4), _float(p, 'afd.amplitude_n'),
+                      _float(p, 'afd.frequency_hz'), _float(p, 'afd.duration_s'), _float(p, 'supervisor.settle_s'),
+                      _float(p, 'supervisor.identify_hold_s'), _float(p, 'supervisor.persistence_s'),
+                      _float(p, 'supervisor.rearm_s'), _float(p, 'supervisor.rearm_rise_n'),
+                      _float(p, 'supervisor.decision_timeout_s'))

@@ -1,0 +1,88 @@
+# Fault detection and diagnosis (rov_fdd): detector_node, isolator_node, supervisor_node.
+# ROS 2 parameter format. Equation, table and section numbers refer to the paper (Baldini et al.).
+# Each value states its unit and where it comes from: "Table 1", a paper section, a derivation
+# (written out here or in src/rov_fdd/README.md), or "chosen, not from the paper".
+# Integer-looking doubles carry a decimal point (rclpy rejects an int for a double parameter).
+/**:
+  ros__parameters:
+    fdd:
+      rate_hz: 200.0                 # Hz; sample rate of the SMO, LPF and Goertzel (paper 5.1: 200 Hz)
+      # m/s; the nominal marine current (V_cx, V_cy) available to the control law and the observer (paper 5.1)
+      current_estimate: [0.2, 0.2]
+    observer:
+      # 1/s; K = diag(k1, k3, k5) of the sliding surface s = e2 + K e1 (6)-(7). Chosen, not from the paper:
+      # on s = 0 the position error decays as exp(-k t) (1 s time constant) while the 0.01 m position
+      # noise enters s only as k * 0.01 m/s; h k = 0.005 << 2 keeps the discrete surface stable.
+      k: [1.0, 1.0, 1.0]
+      # m/s^2 (rad/s^2); rho >= ||M^-1 (tau - tau_c)|| (section 3). Derivation for our thrusters
+      # (README "rho"): tau - tau_c = B(psi) (W u_bar - W_hat u_c) + d with |u_i| <= u_max = 3500 N, so
+      # ||M^-1 B_alpha||_2 = 2 l_alpha / p6 = 4.24e-4 and ||W u_bar - W_hat u_c||_2 <= 4 u_max give 5.94;
+      # a current error of 0.2 m/s adds ~0.1. Rounded up: 6.0.
+      rho: 6.0
+      # m/s^2 (rad/s^2); gamma_1, gamma_3, gamma_5 > 0 of Gamma = diag(rho + gamma_i) (7). Chosen, not from
+      # the paper: the reaching margin, ||s|| decreases by at least h gamma per sample while not sliding.
+      gamma: [1.0, 1.0, 1.0]
+    lowpass:
+      # The LPF (9): minimum-order Butterworth (paper 5.1); scipy.signal.buttord gives order 8, fc = 0.661 Hz
+      passband_hz: 0.5               # Hz; passband edge (paper 5.1)
+      passband_attenuation_db: 0.05  # dB; maximum attenuation in the passband (paper 5.1)
+      stopband_hz: 5.0               # Hz; stopband edge (paper 5.1)
+      stopband_attenuation_db: 140.0 # dB; minimum attenuation in the stopband (paper 5.1)
+    detection:
+      # Xi = diag(xi_gain) M of (10); 1 = Xi = M as in Table 1, so ||Xi xi_eq|| ~ ||tau - tau_c|| in N
+      xi_gain: [1.0, 1.0, 1.0]
+      # N; c1 of (10), Table 1 (300). Kept: our vehicle was sized so that Table 1 applies (vehicle.yaml,
+      # kN-class thrusters, 6000 kg with added mass); see README "Detection threshold" for the check
+      # against the fault-free residual.
+      c1: 300.0
+      # 1 (N per N); c2 of (10), Table 1 (1/15): the threshold grows with ||tau_c|| by 6.7 %
+      c2: 0.06666666666666667
+      # s; detection is off for this long after start-up or a restart after bad input, while the
+      # observer and the LPF (8th order, ~3 s settling) settle. Chosen, not from the paper.
+      warmup_s: 5.0
+      # s; a gap between samples longer than this restarts the observer (10 missed samples at 200 Hz).
+      # Chosen, not from the paper.
+      max_gap_s: 0.05
+    afd:
+      amplitude_n: 500.0             # N; a of (11), Table 1
+      frequency_hz: 0.5              # Hz; f of (11), Table 1
+      duration_s: 10.0               # s; injection time Delta t (paper 5.1 and Fig. 4)
+    isolation:
+      window_s: 4.0                  # s; the last 4 s of the injection, 800 samples, 0.25 Hz resolution (paper 5.1)
+      r_scale: [1.0, 1.0, 1.0]       # R = I3 of (15), Table 1
+      # m/s (rad/s), amplitude of the velocity sinusoid at f; c3 of (15). Table 1's 1/1000 is for the
+      # paper's (unpublished) normalization and vehicle; ours is chosen from the measured noise floor of r
+      # in fault-free and disturbance-only runs (README "c3 and the false-alarm argument").
+      c3: 1.0e-3
+    identification:
+      # s; first-order thruster lag assumed by the identification regressor: the value of vehicle.yaml
+      # thrusters.time_constant (the plant's thruster model). 0.0 = ideal thrusters.
+      thruster_time_constant_s: 0.15
+      # s; injection start skipped by the identification DFT (the LPF's response to the start of the sinusoid
+      # and to the pre-fault past decays first). Chosen, not from the paper; leaves 8 s = 4 periods.
+      skip_s: 2.0
+      # s; samples kept before the phase so the regressor's filter starts settled. Chosen, not from the paper.
+      preroll_s: 10.0
+      w_min: 0.05                    # 1; lowest identified health (the paper assumes w_i > 0). Chosen
+      # 1; fraction of the fault response at f the best single-thruster hypothesis must explain. Chosen,
+      # not from the paper: below it the paper's assumption (no disturbance, one new fault) is violated.
+      min_fit: 0.8
+      # N; smallest force amplitude at f worth identifying (noise floor of the identification DFT is a few N).
+      # Chosen, not from the paper.
+      min_response_n: 20.0
+    supervisor:
+      w_hat_initial: [1.0, 1.0, 1.0, 1.0]  # 1; diag(W_hat) at start: healthy vehicle (paper 2.3)
+      # s; hold after detection before injecting: the frozen reference lets the vehicle stop (section 4).
+      # Chosen, not from the paper.
+      settle_s: 3.0
+      # s; hold after a new W_hat before resuming, while the allocation takes it in. Chosen, not from the paper.
+      identify_hold_s: 1.0
+      # s; (10) must hold this long before a detection (rejects single-sample spikes). Chosen, not from the paper.
+      persistence_s: 0.1
+      # s; the residual must stay under the threshold this long to re-arm detection. Chosen, not from the paper.
+      rearm_s: 1.0
+      # N; detection also re-arms when ||Xi xi_eq|| - threshold grows this much above its value at the end
+      # of the last phase (a new fault on top of a persistent disturbance). Chosen: c1 of Table 1.
+      rearm_rise_n: 300.0
+      # s (simulation time); give up on an isolation result this late after the injection ended. Chosen.
+      decision_timeout_s: 1.0

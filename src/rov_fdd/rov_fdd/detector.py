@@ -1,0 +1,120 @@
+"""Fault detection (8)-(10): SMO, equivalent injection through the LPF, adaptive threshold.
+
+    xi_eq ~ LPF(Gamma s/||s||)                     (9)
+    ||Xi xi_eq||_2 > c1 + c2 ||tau_c||_2          (10)   with Xi = M, so Xi xi_eq ~ tau - tau_c in N.
+
+Bad input (a non-finite value, time not advancing, or a gap longer than `max_gap_s`) never
+produces a detection: the sample is reported invalid, the observer and the filter are reset,
+and detection stays off for `warmup_s` after the next valid sample while the filter settles.
+"""
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rov_fdd.lowpass import SosFilter
+from rov_fdd.observer import SlidingModeObserver
+
+
+@dataclass
+class DetectorOutput:
+    """One residual sample: RESIDUAL_LAYOUT plus validity and the raw injection v of (7)."""
+
+    t: float
+    xi_eq: np.ndarray
+    norm: float
+    threshold: float
+    detected: bool
+    valid: bool
+    reason: str = ''
+    injection: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    def as_list(self) -> list[float]:
+        """Values in RESIDUAL_LAYOUT order: xi_eq (3), ||Xi xi_eq||, threshold, stamp."""
+        return [float(self.xi_eq[0]), float(self.xi_eq[1]), float(self.xi_eq[2]), float(self.norm),
+                float(self.threshold), float(self.t)]
+
+
+def _finite(values, n: int) -> bool:
+    try:
+        return len(values) == n and all(math.isfinite(float(v)) for v in values)
+    except (TypeError, ValueError):
+        return False
+
+
+class FaultDetector:
+    """SMO + LPF + threshold (10). `step(t, x1, x2, tau_c)` once per sample, in time order."""
+
+    def __init__(self, observer: SlidingModeObserver, lowpass: SosFilter, xi_scale, c1: float, c2: float,
+                 warmup_s: float, max_gap_s: float) -> None:
+        xi_scale = np.asarray(xi_scale, dtype=float)
+        if xi_scale.shape != (3,) or not np.all(xi_scale > 0.0):
+            raise ValueError(f"detector: Xi must be diagonal positive definite (3 values > 0), got {xi_scale}")
+        if not (c1 > 0.0 and c2 > 0.0):
+            raise ValueError(f"detector: c1, c2 of (10) must be > 0, got {c1}, {c2}")
+        if lowpass.channels != 3:
+            raise ValueError("detector: the LPF must have 3 channels")
+        if not (warmup_s >= 0.0 and max_gap_s > 0.0):
+            raise ValueError("detector: need warmup_s >= 0 and max_gap_s > 0")
+        self.observer = observer
+        self.lowpass = lowpass
+        self.xi_scale = tuple(float(v) for v in xi_scale)
+        self.c1 = float(c1)
+        self.c2 = float(c2)
+        self.warmup_s = float(warmup_s)
+        self.max_gap_s = float(max_gap_s)
+        self.reset()
+
+    def reset(self) -> None:
+        self.observer.reset()
+        self.lowpass.reset()
+        self._t_last: float | None = None
+        self._armed_at: float | None = None
+
+    def _invalid(self, t: float, reason: str) -> DetectorOutput:
+        self.observer.reset()
+        self.lowpass.reset()
+        self._armed_at = None
+        return DetectorOutput(t=t, xi_eq=np.full(3, math.nan), norm=math.nan, threshold=math.nan, detected=False,
+                              valid=False, reason=reason, injection=np.full(3, math.nan))
+
+    def step(self, t: float, x1, x2, tau_c, psi: float | None = None) -> DetectorOutput:
+        """One sample at time t (s): measured x1, x2 (world), tau_c (N, N, N m) applied from t on.
+
+        `psi` is accepted for interface symmetry with the isolator; the observer uses x1[2].
+        """
+        try:
+            t = float(t)
+        except (TypeError, ValueError):
+            t = math.nan
+        if not math.isfinite(t):
+            return self._invalid(t, 'non-finite time stamp')
+        if not (_finite(x1, 3) and _finite(x2, 3)):
+            self._t_last = None
+            return self._invalid(t, 'non-finite or malformed state')
+        if not _finite(tau_c, 3):
+            self._t_last = None
+            return self._invalid(t, 'non-finite or malformed tau_c')
+        restart = ''
+        if self._t_last is not None:
+            gap = t - self._t_last
+            if gap <= 0.0:
+                return DetectorOutput(t=t, xi_eq=np.full(3, math.nan), norm=math.nan, threshold=math.nan,
+                                      detected=False, valid=False, reason='time did not advance',
+                                      injection=np.full(3, math.nan))
+            if gap > self.max_gap_s:
+                self._invalid(t, 'gap')
+                restart = f'restarted after a {gap:.3f} s gap in the input'
+        self._t_last = t
+        if self._armed_at is None:
+            self._armed_at = t + self.warmup_s
+        v = self.observer.step(x1, x2, tau_c)
+        xi = self.lowpass.step(v)
+        sc = self.xi_scale
+        norm = math.sqrt((sc[0] * xi[0]) ** 2 + (sc[1] * xi[1]) ** 2 + (sc[2] * xi[2]) ** 2)
+        tc = math.sqrt(float(tau_c[0]) ** 2 + float(tau_c[1]) ** 2 + float(tau_c[2]) ** 2)
+        threshold = self.c1 + self.c2 * tc
+        detected = t >= self._armed_at and norm > threshold
+        return DetectorOutput(t=t, xi_eq=np.array(xi), norm=norm, threshold=threshold, detected=detected,
+                              valid=True, reason=restart or ('' if t >= self._armed_at else 'warming up'),
+                              injection=np.array(v))

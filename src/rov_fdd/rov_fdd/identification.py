@@ -1,0 +1,187 @@
+"""Fault identification after an isolated fault (the paper, 4.3, omits its method; this is ours).
+
+Model. With W = diag(w) the true health and u = u_c + u_aux the commanded thruster forces, the
+thrust actually delivered is u_bar = lag(u) (first-order thruster lag of time constant T), and
+(3), (8) give per sample
+
+    v_k+1 = M^-1 (B(psi_k) W u_bar_k + d_k - tau_c_k) = Phi_k w - c_k + M^-1 d_k,
+    Phi_k = M^-1 B(psi_k) diag(u_bar_k)  (3 x 4),   c_k = M^-1 tau_c_k,
+
+where v is the observer's implicit injection (observer.py: v_k+1 equals the mismatch of step k,
+hence the one-sample shift) and u_bar_k the lag output averaged over the step (exact for a
+zero-order-held u). The detector publishes xi_eq = LPF(v); the regressor is passed through the
+same LPF (9) so both sides see the same filter, transients included:
+
+    xi_eq_k+1 + LPF(c)_k = LPF(Phi)_k w + LPF(M^-1 d)_k.
+
+Estimator. The complex DFT at the injection frequency f over whole periods of the injection
+(Goertzel, goertzel.py) removes what is constant or slow in the window: a constant disturbance
+d, the hold's steady thrust and the observer's steady offsets. In the frequency domain, with
+Y = DFT(xi_eq + LPF(c)) and P_i = DFT(LPF(Phi)[:, i]) (3 complex values each, scaled by M to N):
+
+    R = Y - sum_i P_i w_hat_i = sum_i P_i (w_i - w_hat_i).
+
+The injection excites exactly the direction the hold's steady thrust cannot (the null space,
+along which all four w would otherwise be confounded). As the paper assumes one new abrupt
+fault per AFD phase, each single-thruster hypothesis i (w = w_hat + delta_i e_i) is fitted by
+least squares, delta_i = Re(P_i^H R) / ||P_i||^2, and the hypothesis with the smallest residual
+sum of squares wins: its thruster is the isolated one and w_hat_i + delta_i (clipped to
+[w_min, 1]) its new health. The four columns B(psi) e_i are pairwise independent, so the
+hypotheses are distinguishable whenever the fault response is above the noise.
+
+Assumptions, and what happens when they fail:
+- no disturbance varies at f during the window (the paper's assumption that a disturbance and
+  a fault do not coincide): a disturbance constant or slow over the window is rejected by the
+  DFT; one that is not shows up as a poor fit of the best hypothesis (fit < min_fit), and the
+  result is reported invalid: W_hat is then not updated;
+- a single new fault per phase: two simultaneous new faults give a poor fit too (same outcome);
+- the thruster lag model (time constant T) is known; T = 0 models ideal thrusters;
+- valid, uniformly sampled data over the pre-roll and the window: any non-finite value or a
+  missing sample makes the result invalid.
+"""
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.signal
+
+from rov_fdd.goertzel import goertzel
+from rov_sim.model import ModelParameters, effectiveness_matrix
+
+
+@dataclass
+class IdentificationResult:
+    """Outcome of one identification: isolated thruster (1..4, or None) and the new diag(W_hat)."""
+
+    valid: bool
+    thruster: int | None
+    w_hat: np.ndarray
+    delta: np.ndarray = field(default_factory=lambda: np.full(4, math.nan))
+    fit: np.ndarray = field(default_factory=lambda: np.full(4, math.nan))
+    response_n: float = math.nan
+    reason: str = ''
+
+
+def thrust_lag_average(u: np.ndarray, time_constant_s: float, dt: float) -> np.ndarray:
+    """Mean over each step of a first-order lag driven by zero-order-held u (n, 4), from steady state."""
+    u = np.asarray(u, dtype=float)
+    if time_constant_s <= 0.0:
+        return u.copy()
+    alpha = math.exp(-dt / time_constant_s)
+    beta = time_constant_s / dt * (1.0 - alpha)
+    out = np.empty_like(u)
+    state = u[0].copy()
+    for k in range(u.shape[0]):
+        out[k] = u[k] + (state - u[k]) * beta
+        state = alpha * state + (1.0 - alpha) * u[k]
+    return out
+
+
+class FaultIdentifier:
+    """Single-fault least squares on the DFT at f of xi_eq and of its regressor (module docstring)."""
+
+    def __init__(self, params: ModelParameters, sos: np.ndarray, sample_rate_hz: float, frequency_hz: float,
+                 thruster_time_constant_s: float, skip_s: float, w_min: float, min_fit: float,
+                 min_response_n: float) -> None:
+        if not (sample_rate_hz > 0.0 and 0.0 < frequency_hz < sample_rate_hz / 2.0):
+            raise ValueError("identification: need 0 < f < fs/2")
+        if not (thruster_time_constant_s >= 0.0 and skip_s >= 0.0):
+            raise ValueError("identification: thruster time constant and skip must be >= 0")
+        if not (0.0 < w_min < 1.0 and 0.0 < min_fit <= 1.0 and min_response_n >= 0.0):
+            raise ValueError("identification: need 0 < w_min < 1, 0 < min_fit <= 1, min_response_n >= 0")
+        self.params = params
+        self.sos = np.asarray(sos, dtype=float)
+        self.dt = 1.0 / sample_rate_hz
+        self.frequency_hz = float(frequency_hz)
+        self.time_constant_s = float(thruster_time_constant_s)
+        self.skip_s = float(skip_s)
+        self.w_min = float(w_min)
+        self.min_fit = float(min_fit)
+        self.min_response_n = float(min_response_n)
+        self._m = np.array([params.p1, params.p1, params.p6])
+
+    def regressor(self, psi: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Phi_k = M^-1 B(psi_k) diag(u_bar_k), shape (n, 3, 4)."""
+        u_bar = thrust_lag_average(u, self.time_constant_s, self.dt)
+        b = np.stack([effectiveness_matrix(float(p), self.params) for p in psi])
+        return b * u_bar[:, None, :] / self._m[None, :, None]
+
+    def identify(self, t: np.ndarray, psi: np.ndarray, u: np.ndarray, tau_c: np.ndarray, xi_eq: np.ndarray,
+                 w_hat, window_start_s: float, window_end_s: float) -> IdentificationResult:
+        """Identify from samples t (n), psi (n), u (n, 4), tau_c (n, 3), xi_eq (n, 3) recorded in time order
+        from before the injection (the pre-roll lets the regressor's filter settle) to its end.
+
+        The DFT uses the samples with window_start_s + skip_s <= t < window_end_s, cut to whole periods of f.
+        """
+        w_hat = np.asarray(w_hat, dtype=float)
+        t = np.asarray(t, dtype=float)
+        arrays = {'psi': np.asarray(psi, dtype=float), 'u': np.asarray(u, dtype=float),
+                  'tau_c': np.asarray(tau_c, dtype=float), 'xi_eq': np.asarray(xi_eq, dtype=float)}
+        n = t.shape[0]
+        shapes = {'psi': (n,), 'u': (n, 4), 'tau_c': (n, 3), 'xi_eq': (n, 3)}
+
+        def invalid(reason: str) -> IdentificationResult:
+            return IdentificationResult(valid=False, thruster=None, w_hat=w_hat.copy(), reason=reason)
+
+        if w_hat.shape != (4,) or not np.all(np.isfinite(w_hat)):
+            return invalid('w_hat is not 4 finite values')
+        for name, a in arrays.items():
+            if a.shape != shapes[name]:
+                return invalid(f'{name} has shape {a.shape}, expected {shapes[name]}')
+        if n < 3:
+            return invalid('fewer than 3 samples')
+        if not (np.all(np.isfinite(t)) and all(np.all(np.isfinite(a)) for a in arrays.values())):
+            return invalid('non-finite samples in the identification record')
+        steps = np.diff(t)
+        if np.any(np.abs(steps - self.dt) > 0.25 * self.dt):
+            return invalid('identification record is not uniformly sampled (missing or duplicate samples)')
+        period_samples = 1.0 / (self.frequency_hz * self.dt)
+        start = int(np.searchsorted(t, window_start_s + self.skip_s - 0.5 * self.dt))
+        stop = int(np.searchsorted(t, window_end_s - 0.5 * self.dt))
+        stop = min(stop, n - 1)
+        periods = int(math.floor((stop - start) / period_samples + 1e-9))
+        if start < 1 or periods < 1:
+            return invalid('identification window shorter than one period of f, or no pre-roll')
+        length = int(round(periods * period_samples))
+        stop = start + length
+
+        phi = self.regressor(arrays['psi'], arrays['u']).reshape(n, 12)
+        c = arrays['tau_c'] / self._m
+        raw = np.hstack([phi, c])
+        zi = scipy.signal.sosfilt_zi(self.sos)[:, :, None] * raw[0][None, None, :]
+        filtered, _ = scipy.signal.sosfilt(self.sos, raw, axis=0, zi=zi)
+        # xi_eq at k+1 answers the regressor at k (one-sample shift of the implicit SMO)
+        reg = filtered[start - 1:stop - 1]
+        y = arrays['xi_eq'][start:stop] + reg[:, 12:]
+        bins = periods
+        y_f = goertzel(y, bins) * self._m
+        p_f = goertzel(reg[:, :12], bins).reshape(3, 4) * self._m[:, None]
+        r = y_f - p_f @ w_hat
+        r_norm2 = float(np.real(np.vdot(r, r)))
+        scale = 2.0 / length
+        response = math.sqrt(r_norm2) * scale
+        delta = np.zeros(4)
+        fit = np.zeros(4)
+        rss = np.zeros(4)
+        for i in range(4):
+            col = p_f[:, i]
+            den = float(np.real(np.vdot(col, col)))
+            delta[i] = float(np.real(np.vdot(col, r))) / den if den > 0.0 else 0.0
+            res = r - col * delta[i]
+            rss[i] = float(np.real(np.vdot(res, res)))
+            fit[i] = 1.0 - rss[i] / r_norm2 if r_norm2 > 0.0 else 0.0
+        best = int(np.argmin(rss))
+        result = IdentificationResult(valid=True, thruster=best + 1, w_hat=w_hat.copy(), delta=delta, fit=fit,
+                                      response_n=response)
+        if response < self.min_response_n:
+            result.valid, result.thruster = False, None
+            result.reason = (f'fault response at f ({response:.1f} N) below min_response_n '
+                             f'({self.min_response_n:.1f} N): nothing to identify')
+            return result
+        if fit[best] < self.min_fit:
+            result.valid, result.thruster = False, None
+            result.reason = (f'best single-fault hypothesis (thruster {best + 1}) explains only {fit[best]:.2f} of '
+                             f'the response (min_fit {self.min_fit:.2f}): disturbance or several faults')
+            return result
+        result.w_hat[best] = min(1.0, max(self.w_min, w_hat[best] + delta[best]))
+        return result

@@ -1,0 +1,160 @@
+"""Active fault isolation (15) and the bookkeeping of one AFD phase.
+
+r is the DFT at the injection frequency f of the measured velocities x_dot, y_dot, psi_dot over
+the last `window_s` (4 s, 800 samples at 200 Hz) of the injection, computed sample by sample
+with the Goertzel recursion (goertzel.py), and normalized to the amplitude of the sinusoid:
+
+    r_i = 2 |X_i(f)| / N     (m/s, m/s, rad/s),
+
+exact for a sinusoid with a whole number of periods in the window (f = 0.5 Hz, 4 s: two
+periods, bin 2). Decision (15): fault if ||R r||_inf > c3, otherwise disturbance.
+
+The isolator also keeps a ring buffer of the last samples (t, psi, u, tau_c, xi_eq) so that the
+identification (identification.py) sees a pre-roll before the phase; at the first sample with
+t >= t0 + Delta t it returns the result. A window with a missing or non-finite velocity sample
+gives an invalid result (no decision); identification with invalid samples gives no new W_hat.
+"""
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rov_fdd.goertzel import Goertzel
+from rov_fdd.identification import FaultIdentifier, IdentificationResult
+
+
+@dataclass
+class IsolationResult:
+    """The result of one AFD phase (ISOLATION_LAYOUT)."""
+
+    stamp: float
+    t0: float
+    decision: str | None
+    r: np.ndarray
+    isolated_thruster: int | None
+    w_hat: np.ndarray
+    valid: bool
+    reason: str = ''
+    identification: IdentificationResult | None = None
+    velocities: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+
+    def as_list(self) -> list[float]:
+        """Values in ISOLATION_LAYOUT order."""
+        return [float(self.stamp), float(self.t0), 1.0 if self.decision == 'fault' else 0.0,
+                *[float(v) for v in self.r], float(self.isolated_thruster or 0),
+                *[float(v) for v in self.w_hat], 1.0 if self.valid else 0.0]
+
+
+@dataclass
+class _Phase:
+    t0: float
+    duration: float
+    w_hat: np.ndarray
+    goertzel: Goertzel
+    velocities: list = field(default_factory=list)
+    bad: str = ''
+
+
+class ActiveFaultIsolator:
+    """Goertzel residual r (15) on the velocities of an AFD phase, decision, then identification."""
+
+    def __init__(self, sample_rate_hz: float, frequency_hz: float, window_s: float, r_scale, c3: float,
+                 identifier: FaultIdentifier | None, preroll_s: float, max_phase_s: float) -> None:
+        r_scale = np.asarray(r_scale, dtype=float)
+        if r_scale.shape != (3,) or not np.all(r_scale > 0.0):
+            raise ValueError(f"isolation: R must be diagonal positive definite (3 values > 0), got {r_scale}")
+        if not c3 > 0.0:
+            raise ValueError(f"isolation: c3 of (15) must be > 0, got {c3}")
+        if not (sample_rate_hz > 0.0 and 0.0 < frequency_hz < sample_rate_hz / 2.0 and window_s > 0.0):
+            raise ValueError("isolation: need fs > 0, 0 < f < fs/2 and window_s > 0")
+        if not (preroll_s >= 0.0 and max_phase_s > 0.0):
+            raise ValueError("isolation: need preroll_s >= 0 and max_phase_s > 0")
+        self.sample_rate_hz = float(sample_rate_hz)
+        self.dt = 1.0 / self.sample_rate_hz
+        self.frequency_hz = float(frequency_hz)
+        self.window_s = float(window_s)
+        self.window_samples = int(round(window_s * sample_rate_hz))
+        self.r_scale = r_scale
+        self.c3 = float(c3)
+        self.identifier = identifier
+        self._buffer: deque = deque(maxlen=int(math.ceil((preroll_s + max_phase_s) * sample_rate_hz)) + 1)
+        self._phase: _Phase | None = None
+        self.last_result: IsolationResult | None = None
+
+    @property
+    def active(self) -> bool:
+        return self._phase is not None
+
+    def announce(self, t0: float, duration_s: float, w_hat) -> None:
+        """An AFD phase injecting from t0 for duration_s (s) with the health estimate w_hat (idempotent)."""
+        if self._phase is not None and self._phase.t0 == t0:
+            return
+        w_hat = np.asarray(w_hat, dtype=float)
+        if not (math.isfinite(t0) and duration_s >= self.window_s):
+            raise ValueError(f"isolation: phase t0 {t0} must be finite and Delta t {duration_s} >= window {self.window_s}")
+        self._phase = _Phase(t0=float(t0), duration=float(duration_s), w_hat=w_hat.copy(),
+                             goertzel=Goertzel.for_frequency(self.frequency_hz, self.sample_rate_hz, 3))
+
+    def cancel(self) -> None:
+        self._phase = None
+
+    def step(self, t: float, x2, psi: float = math.nan, u=None, tau_c=None, xi_eq=None) -> IsolationResult | None:
+        """One sample: measured world velocities x2 (3), heading psi, commanded u (4), tau_c (3), xi_eq (3).
+
+        Returns the phase's result at its first sample with t >= t0 + Delta t, else None.
+        """
+        nan3 = (math.nan, math.nan, math.nan)
+        u = (math.nan,) * 4 if u is None else u
+        self._buffer.append((float(t), float(psi), *[float(v) for v in u],
+                             *[float(v) for v in (nan3 if tau_c is None else tau_c)],
+                             *[float(v) for v in (nan3 if xi_eq is None else xi_eq)]))
+        ph = self._phase
+        if ph is None:
+            return None
+        half = 0.5 * self.dt
+        end = ph.t0 + ph.duration
+        if t >= end - half:
+            return self._finish(t)
+        if t >= end - self.window_s - half:
+            vel = [float(v) for v in x2]
+            if len(vel) != 3 or not all(math.isfinite(v) for v in vel):
+                ph.bad = ph.bad or f'non-finite velocity at t = {t:.3f} s'
+                vel = [0.0, 0.0, 0.0]
+            ph.goertzel.update(vel)
+            ph.velocities.append(vel)
+        return None
+
+    def _finish(self, t: float) -> IsolationResult:
+        ph = self._phase
+        self._phase = None
+        n = ph.goertzel.count
+        r = 2.0 * np.abs(ph.goertzel.value()) / max(n, 1)
+        velocities = np.array(ph.velocities).reshape(-1, 3)
+        reason = ph.bad
+        if not reason and n != self.window_samples:
+            reason = f'{n} velocity samples in the window instead of {self.window_samples}'
+        if reason:
+            result = IsolationResult(stamp=t, t0=ph.t0, decision=None, r=r, isolated_thruster=None,
+                                     w_hat=ph.w_hat.copy(), valid=False, reason=reason, velocities=velocities)
+            self.last_result = result
+            return result
+        fault = float(np.max(self.r_scale * r)) > self.c3
+        result = IsolationResult(stamp=t, t0=ph.t0, decision='fault' if fault else 'disturbance', r=r,
+                                 isolated_thruster=None, w_hat=ph.w_hat.copy(), valid=True, velocities=velocities)
+        if fault and self.identifier is not None:
+            ident = self._identify(ph)
+            result.identification = ident
+            if ident.valid:
+                result.isolated_thruster = ident.thruster
+                result.w_hat = ident.w_hat.copy()
+            else:
+                result.reason = f'fault isolated but not identified: {ident.reason}'
+        self.last_result = result
+        return result
+
+    def _identify(self, ph: _Phase) -> IdentificationResult:
+        rec = np.array(self._buffer)
+        t = rec[:, 0]
+        return self.identifier.identify(t, rec[:, 1], rec[:, 2:6], rec[:, 6:9], rec[:, 9:12], ph.w_hat,
+                                        ph.t0, ph.t0 + ph.duration)

@@ -1,0 +1,295 @@
+"""The FDD supervisor: the state machine around detection (10), AFD (11), isolation (15), identification.
+
+    NOMINAL --(10) holds for persistence_s, detection armed--> DETECTED     freeze the reference, settle
+    DETECTED --settle_s--> INJECTING                                         u_aux (11) for Delta t from t0
+    INJECTING --t >= t0 + Delta t--> DECIDING                                wait for the isolator's result
+    DECIDING --disturbance / invalid--> NOMINAL                              resume, W_hat unchanged
+    DECIDING --fault, identified--> IDENTIFYING                              publish the new W_hat, keep holding
+    IDENTIFYING --identify_hold_s--> NOMINAL                                 resume with the new allocation
+
+Detection re-arms only once the residual has stayed under the threshold for rearm_s (so a
+persistent disturbance gives one AFD phase, not a loop), or once the excess of the residual over
+the threshold has grown by more than rearm_rise_n over its level at the end of the phase (a new
+fault on top of a persistent disturbance). Invalid residual samples never trigger a detection.
+
+In the DECIDING phase the supervisor defers: `step` buffers the residual samples and returns no
+command until `on_isolation` delivers the result for that phase, then answers the buffered
+samples in order. A lockstep graph therefore waits for the decision deterministically.
+"""
+import enum
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+class Phase(enum.Enum):
+    NOMINAL = 'nominal'
+    DETECTED = 'detected'
+    INJECTING = 'injecting'
+    DECIDING = 'deciding'
+    IDENTIFYING = 'identifying'
+
+
+@dataclass(frozen=True)
+class FddCommand:
+    """The supervisor's per-step command (FDD_COMMAND_LAYOUT)."""
+
+    stamp: float
+    hold: bool
+    afd_active: bool
+    t0: float
+    amplitude: float
+    frequency: float
+    duration: float
+
+    def as_list(self) -> list[float]:
+        return [self.stamp, 1.0 if self.hold else 0.0, 1.0 if self.afd_active else 0.0, self.t0, self.amplitude,
+                self.frequency, self.duration]
+
+
+@dataclass
+class AfdPhaseRecord:
+    """One AFD phase as summary.json reports it."""
+
+    t_detect: float
+    t_start: float = math.nan
+    t_end: float = math.nan
+    decision: str | None = None
+    r: list[float] = field(default_factory=lambda: [math.nan] * 3)
+    isolated_thruster: int | None = None
+    w_hat: list[float] = field(default_factory=list)
+    t_resume: float = math.nan
+    reason: str = ''
+
+    def as_dict(self) -> dict:
+        return {'t_detect': self.t_detect, 't_start': self.t_start, 't_end': self.t_end, 'decision': self.decision,
+                'r': list(self.r), 'isolated_thruster': self.isolated_thruster, 'w_hat': list(self.w_hat)}
+
+
+@dataclass(frozen=True)
+class SupervisorEvent:
+    """A logged transition or notice: time (s), severity ('info' | 'warn' | 'error'), message."""
+
+    t: float
+    level: str
+    message: str
+
+
+class Supervisor:
+    """State machine of the module docstring. Feed residual samples in time order with `step`."""
+
+    def __init__(self, w_hat0, amplitude_n: float, frequency_hz: float, duration_s: float, settle_s: float,
+                 identify_hold_s: float, persistence_s: float, rearm_s: float, rearm_rise_n: float,
+                 decision_timeout_s: float) -> None:
+        w_hat0 = np.asarray(w_hat0, dtype=float)
+        if w_hat0.shape != (4,) or not np.all((w_hat0 > 0.0) & (w_hat0 <= 1.0)):
+            raise ValueError(f"supervisor: initial W_hat must be 4 values in (0, 1], got {w_hat0}")
+        for name, value in (('amplitude_n', amplitude_n), ('frequency_hz', frequency_hz),
+                            ('duration_s', duration_s), ('rearm_rise_n', rearm_rise_n),
+                            ('decision_timeout_s', decision_timeout_s)):
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"supervisor: {name} must be > 0, got {value}")
+        for name, value in (('settle_s', settle_s), ('identify_hold_s', identify_hold_s),
+                            ('persistence_s', persistence_s), ('rearm_s', rearm_s)):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"supervisor: {name} must be >= 0, got {value}")
+        self.w_hat = w_hat0.copy()
+        self.amplitude = float(amplitude_n)
+        self.frequency = float(frequency_hz)
+        self.duration = float(duration_s)
+        self.settle_s = float(settle_s)
+        self.identify_hold_s = float(identify_hold_s)
+        self.persistence_s = float(persistence_s)
+        self.rearm_s = float(rearm_s)
+        self.rearm_rise_n = float(rearm_rise_n)
+        self.decision_timeout_s = float(decision_timeout_s)
+        self.phase = Phase.NOMINAL
+        self.armed = True
+        self.phases: list[AfdPhaseRecord] = []
+        self.events: list[SupervisorEvent] = []
+        self.w_hat_changed = False
+        self.input_ok = True
+        self.last_decision: str | None = None
+        self.last_r = [math.nan] * 3
+        self.last_isolated: int | None = None
+        self._t_enter = 0.0
+        self._t0 = math.nan
+        self._exceed_since: float | None = None
+        self._below_since: float | None = None
+        self._excess_ref: float | None = None
+        self._pending: list[tuple[float, float, float, bool]] = []
+        self._last_t: float | None = None
+
+    # --- helpers ---
+    def _log(self, t: float, level: str, message: str) -> None:
+        self.events.append(SupervisorEvent(t, level, message))
+
+    def drain_events(self) -> list[SupervisorEvent]:
+        events, self.events = self.events, []
+        return events
+
+    def _enter(self, t: float, phase: Phase, why: str) -> None:
+        self._log(t, 'info', f'{self.phase.value} -> {phase.value} at t = {t:.3f} s: {why}')
+        self.phase = phase
+        self._t_enter = t
+
+    def _command(self, t: float) -> FddCommand:
+        hold = self.phase is not Phase.NOMINAL
+        active = self.phase is Phase.INJECTING
+        t0 = self._t0 if self.phase in (Phase.INJECTING, Phase.DECIDING, Phase.IDENTIFYING) else 0.0
+        return FddCommand(stamp=t, hold=hold, afd_active=active, t0=t0 if math.isfinite(t0) else 0.0,
+                          amplitude=self.amplitude if active else 0.0, frequency=self.frequency if active else 0.0,
+                          duration=self.duration if active else 0.0)
+
+    @property
+    def waiting_for_isolation(self) -> bool:
+        return self.phase is Phase.DECIDING
+
+    @property
+    def current_t0(self) -> float:
+        return self._t0
+
+    # --- inputs ---
+    def step(self, t: float, norm: float, threshold: float, valid: bool = True) -> list[FddCommand]:
+        """One residual sample (time s, ||Xi xi_eq|| N, threshold N, validity): the commands it answers.
+
+        Empty while deferring for the isolation result; the commands then come from `on_isolation`.
+        """
+        if self.phase is Phase.DECIDING:
+            self._pending.append((t, norm, threshold, valid, False))
+            if t - (self._t0 + self.duration) > self.decision_timeout_s:
+                self._log(t, 'error', f'no isolation result {self.decision_timeout_s:.3f} s after the injection '
+                                      f'ended: phase abandoned, no decision, W_hat unchanged')
+                self._close_phase(self._pending[0][0], None, [math.nan] * 3, None, 'isolation result timed out')
+                return self._flush()
+            return []
+        command = self._process(t, norm, threshold, valid)
+        if self.phase is Phase.DECIDING:
+            # the sample that ended the injection is answered with the decision (deferred)
+            self._pending.append((t, norm, threshold, valid, True))
+            return []
+        return [command]
+
+    def _flush(self) -> list[FddCommand]:
+        pending, self._pending = self._pending, []
+        return [self._command(p[0]) if p[4] else self._process(*p[:4]) for p in pending]
+
+    def _process(self, t: float, norm: float, threshold: float, valid: bool) -> FddCommand:
+        if self._last_t is not None and t <= self._last_t:
+            self._log(t, 'warn', f'residual sample at t = {t:.3f} s is not after the previous one; ignored')
+            return self._command(t)
+        self._last_t = t
+        valid = bool(valid) and math.isfinite(norm) and math.isfinite(threshold)
+        if not valid:
+            if self.input_ok:
+                self._log(t, 'error', 'invalid residual sample (non-finite or flagged by the detector): '
+                                      'detection suspended')
+            self.input_ok = False
+            self._exceed_since = None
+            self._below_since = None
+        elif not self.input_ok:
+            self.input_ok = True
+            self._log(t, 'info', 'residual valid again: detection resumed')
+        if self.phase is Phase.NOMINAL:
+            if valid:
+                self._nominal(t, norm, threshold)
+        elif self.phase is Phase.DETECTED:
+            if t - self._t_enter >= self.settle_s - 1e-9:
+                self._t0 = t
+                self.phases[-1].t_start = t
+                self._enter(t, Phase.INJECTING, f'vehicle settled; injecting u_aux (11) a = {self.amplitude:g} N, '
+                                                f'f = {self.frequency:g} Hz for {self.duration:g} s')
+        elif self.phase is Phase.INJECTING:
+            if t >= self._t0 + self.duration - 1e-9:
+                self.phases[-1].t_end = t
+                self._enter(t, Phase.DECIDING, 'injection over; waiting for the isolation result')
+        elif self.phase is Phase.IDENTIFYING:
+            if t - self._t_enter >= self.identify_hold_s - 1e-9:
+                self._resume(t, 'new W_hat in the allocation')
+        return self._command(t)
+
+    def _nominal(self, t: float, norm: float, threshold: float) -> None:
+        excess = norm - threshold
+        if not self.armed:
+            if self._excess_ref is None:
+                self._excess_ref = max(excess, 0.0)
+            if excess < 0.0:
+                self._below_since = t if self._below_since is None else self._below_since
+                if t - self._below_since >= self.rearm_s - 1e-9:
+                    self.armed = True
+                    self._log(t, 'info', f'detection re-armed at t = {t:.3f} s (residual under the threshold)')
+            else:
+                self._below_since = None
+                if excess > self._excess_ref + self.rearm_rise_n:
+                    self.armed = True
+                    self._log(t, 'info', f'detection re-armed at t = {t:.3f} s: residual excess {excess:.1f} N rose '
+                                         f'more than {self.rearm_rise_n:g} N above {self._excess_ref:.1f} N')
+            if not self.armed:
+                return
+        if excess > 0.0:
+            self._exceed_since = t if self._exceed_since is None else self._exceed_since
+            if t - self._exceed_since >= self.persistence_s - 1e-9:
+                self.phases.append(AfdPhaseRecord(t_detect=t))
+                self._exceed_since = None
+                self._enter(t, Phase.DETECTED, f'(10) ||Xi xi_eq|| = {norm:.1f} N > {threshold:.1f} N; '
+                                               f'reference frozen')
+        else:
+            self._exceed_since = None
+
+    def on_isolation(self, t0: float, decision: str | None, r, isolated_thruster: int | None, w_hat,
+                     valid: bool, reason: str = '') -> list[FddCommand]:
+        """The isolator's result for the phase that injected from t0; returns the deferred commands."""
+        if self.phase is not Phase.DECIDING or not math.isclose(t0, self._t0, abs_tol=1e-6):
+            self._log(self._last_t or 0.0, 'warn', f'isolation result for t0 = {t0:.3f} s ignored '
+                                                   f'(phase {self.phase.value}, current t0 = {self._t0:.3f} s)')
+            return []
+        t = self._pending[0][0] if self._pending else (self._last_t or t0 + self.duration)
+        r = [float(v) for v in r]
+        w_new = np.asarray(w_hat, dtype=float)
+        if not valid or decision not in ('fault', 'disturbance'):
+            self._log(t, 'error', f'isolation invalid ({reason or "no reason given"}): no decision, W_hat unchanged')
+            self._close_phase(t, None, r, None, reason or 'invalid isolation result')
+        elif decision == 'disturbance':
+            self._log(t, 'info', f'decision: disturbance (r = {r}); W_hat unchanged')
+            self._close_phase(t, 'disturbance', r, None, reason)
+        else:
+            ok = (isolated_thruster in (1, 2, 3, 4) and w_new.shape == (4,) and np.all(np.isfinite(w_new))
+                  and np.all((w_new > 0.0) & (w_new <= 1.0)))
+            if not ok:
+                self._log(t, 'error', f'decision: fault (r = {r}) but not identified ({reason or "no estimate"}): '
+                                      f'W_hat unchanged')
+                self._close_phase(t, 'fault', r, None, reason)
+            else:
+                self.w_hat = w_new.copy()
+                self.w_hat_changed = True
+                self.last_decision, self.last_r, self.last_isolated = 'fault', r, int(isolated_thruster)
+                rec = self.phases[-1]
+                rec.decision, rec.r, rec.isolated_thruster, rec.w_hat = 'fault', r, int(isolated_thruster), \
+                    self.w_hat.tolist()
+                self._enter(t, Phase.IDENTIFYING, f'decision: fault on thruster {isolated_thruster} (r = {r}); '
+                                                  f'W_hat = {np.round(self.w_hat, 4).tolist()}')
+        return self._flush()
+
+    def _close_phase(self, t: float, decision: str | None, r, isolated: int | None, reason: str) -> None:
+        rec = self.phases[-1]
+        rec.decision, rec.r, rec.isolated_thruster, rec.w_hat = decision, list(r), isolated, self.w_hat.tolist()
+        rec.reason = reason
+        self.last_decision, self.last_r, self.last_isolated = decision, list(r), isolated
+        self._resume(t, f'decision {decision}')
+
+    def _resume(self, t: float, why: str) -> None:
+        self.phases[-1].t_resume = t
+        self._enter(t, Phase.NOMINAL, f'{why}; reference released, detection re-arms when the residual is back '
+                                      f'under the threshold')
+        self.armed = False
+        self._below_since = None
+        self._exceed_since = None
+        self._excess_ref = None
+
+    def take_w_hat_update(self) -> np.ndarray | None:
+        """The new W_hat once after each identification (for publishing), else None."""
+        if self.w_hat_changed:
+            self.w_hat_changed = False
+            return self.w_hat.copy()
+        return None

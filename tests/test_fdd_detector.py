@@ -1,0 +1,67 @@
+"""Detection (10) and the detector's reaction to bad input."""
+import math
+
+import numpy as np
+import pytest
+
+from test_fdd_support import DT, FDD, VEHICLE, simulate
+from rov_fdd.config import build_detector
+
+NOISE = [0.01, 0.01, 1e-3, 1e-3, 1e-3, 1.745e-3]
+
+
+def run_detector(duration, **kwargs):
+    det = build_detector(FDD, VEHICLE)
+    outs = []
+    simulate(duration, noise=NOISE, on_sample=lambda k, t, x1, x2, tau_c, u: outs.append(det.step(t, x1, x2, tau_c)),
+             **kwargs)
+    return outs
+
+
+def test_no_detection_fault_free_and_a_detection_after_a_large_disturbance():
+    quiet = run_detector(20.0)
+    assert all(o.valid for o in quiet) and not any(o.detected for o in quiet)
+    assert max(o.norm for o in quiet[int(FDD['detection.warmup_s'] / DT):]) < FDD['detection.c1'] / 3
+    hit = run_detector(20.0, d_of_t=lambda t: [1500.0, -800.0, 400.0] if t >= 10.0 else [0.0, 0.0, 0.0])
+    first = next(o.t for o in hit if o.detected)
+    assert 10.0 < first < 12.0     # the 8th-order LPF delays by ~1 s
+    o = hit[-1]
+    assert o.threshold == pytest.approx(FDD['detection.c1'] + FDD['detection.c2'] * np.linalg.norm(
+        [1500.0, -800.0, 400.0]), rel=0.1)
+    assert o.as_list()[3:] == [o.norm, o.threshold, o.t]
+
+
+def test_nan_input_is_invalid_never_a_detection_and_restarts_with_warmup():
+    det = build_detector(FDD, VEHICLE)
+    outs = []
+    bad_at = int(12.0 / DT)
+
+    def on(k, t, x1, x2, tau_c, u):
+        if bad_at <= k < bad_at + 5:
+            x2 = x2.copy()
+            x2[1] = math.nan
+        outs.append(det.step(t, x1, x2, tau_c))
+    simulate(20.0, noise=NOISE, d_of_t=lambda t: [1500.0, -800.0, 400.0] if t >= 8.0 else [0.0, 0.0, 0.0],
+             on_sample=on)
+    assert outs[bad_at - 1].detected
+    for o in outs[bad_at:bad_at + 5]:
+        assert not o.valid and not o.detected and o.reason
+        assert all(math.isnan(v) for v in o.as_list()[:5])
+    after = outs[bad_at + 5:]
+    warm = [o for o in after if o.t < outs[bad_at + 5].t + FDD['detection.warmup_s']]
+    assert all(o.valid and not o.detected for o in warm)
+    assert any(o.detected for o in after[len(warm):])
+
+
+def test_time_not_advancing_and_gaps():
+    det = build_detector(FDD, VEHICLE)
+    x1, x2, tau = [0.0, 0.0, 0.3], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
+    assert det.step(0.0, x1, x2, tau).valid
+    assert det.step(0.005, x1, x2, tau).valid
+    stale = det.step(0.005, x1, x2, tau)
+    assert not stale.valid and not stale.detected
+    gap = det.step(1.0, x1, x2, tau)
+    assert gap.valid and 'gap' in gap.reason and not gap.detected
+    assert not det.step(1.005, x1, [0.0, 0.0], tau).valid
+    assert not det.step(math.nan, x1, x2, tau).valid
+    assert not det.step(1.01, x1, x2, ['a', 0.0, 0.0]).valid

@@ -1,0 +1,129 @@
+"""Isolation (15) and identification on the plant model: each thruster, disturbance-only, bad data."""
+import math
+
+import numpy as np
+import pytest
+
+from test_fdd_support import DT, FDD, VEHICLE, simulate
+from rov_fdd.config import build_detector, build_isolator
+from rov_fdd.identification import FaultIdentifier, thrust_lag_average
+from rov_fdd.lowpass import design_residual_filter
+
+NOISE = [0.01, 0.01, 1e-3, 1e-3, 1e-3, 1.745e-3]
+T0, DURATION = 15.0, 10.0
+LOAD = [600.0, -400.0, 200.0]      # N, N, N m: a steady force so that the thrusters carry load
+
+
+def afd_phase(w_of_t=None, d_of_t=lambda t: LOAD, w_hat=(1.0, 1.0, 1.0, 1.0), corrupt=None, seed=0):
+    det = build_detector(FDD, VEHICLE)
+    iso = build_isolator(FDD, VEHICLE)
+    results = []
+    start = int(round(T0 / DT))
+
+    def on(k, t, x1, x2, tau_c, u):
+        out = det.step(t, x1, x2, tau_c)
+        if k == start:
+            iso.announce(T0, DURATION, w_hat)
+        if corrupt is not None:
+            x2, xi = corrupt(k, x2, out.xi_eq)
+        else:
+            xi = out.xi_eq
+        res = iso.step(t, x2, x1[2], u, tau_c, xi)
+        if res is not None:
+            results.append(res)
+    simulate(T0 + DURATION + 0.5, w_of_t=w_of_t, d_of_t=d_of_t, noise=NOISE, seed=seed, w_hat=w_hat,
+             afd=(T0, FDD['afd.amplitude_n'], FDD['afd.frequency_hz'], DURATION), on_sample=on)
+    assert len(results) == 1
+    return results[0]
+
+
+@pytest.mark.parametrize('thruster,w_fault', [(1, 0.7), (2, 0.4), (3, 0.7), (4, 0.5)])
+def test_a_fault_on_each_thruster_is_isolated_and_identified_within_0p02(thruster, w_fault):
+    res = afd_phase(w_of_t=lambda t: [w_fault if (i == thruster - 1 and t >= 8.0) else 1.0 for i in range(4)])
+    assert res.valid and res.decision == 'fault'
+    assert np.max(res.r) > FDD['isolation.c3']
+    assert res.isolated_thruster == thruster
+    assert res.w_hat[thruster - 1] == pytest.approx(w_fault, abs=0.02)
+    others = [i for i in range(4) if i != thruster - 1]
+    assert np.all(res.w_hat[others] == 1.0)
+    assert res.velocities.shape == (800, 3)
+    layout = res.as_list()
+    assert layout[2] == 1.0 and layout[6] == float(thruster) and layout[-1] == 1.0
+
+
+def test_a_second_fault_with_a_previous_estimate_in_w_hat():
+    w_hat = (1.0, 1.0, 0.7, 1.0)
+    res = afd_phase(w_of_t=lambda t: [1.0, 0.4 if t >= 8.0 else 1.0, 0.7, 1.0], w_hat=w_hat)
+    assert res.decision == 'fault' and res.isolated_thruster == 2
+    assert res.w_hat[1] == pytest.approx(0.4, abs=0.02)
+    assert res.w_hat[2] == 0.7
+
+
+def test_disturbance_only_gives_r_under_c3_and_no_new_w_hat():
+    res = afd_phase(d_of_t=lambda t: LOAD if t >= 8.0 else [0.0, 0.0, 0.0])
+    assert res.valid and res.decision == 'disturbance'
+    assert np.max(res.r) < FDD['isolation.c3'] / 2
+    assert res.isolated_thruster is None and np.all(res.w_hat == 1.0)
+
+
+def test_invalid_velocity_samples_give_no_decision():
+    def corrupt(k, x2, xi):
+        if k == int(round((T0 + 8.0) / DT)):
+            x2 = x2.copy()
+            x2[0] = math.nan
+        return x2, xi
+    res = afd_phase(w_of_t=lambda t: [1.0, 1.0, 0.7 if t >= 8.0 else 1.0, 1.0], corrupt=corrupt)
+    assert not res.valid and res.decision is None and 'non-finite' in res.reason
+    assert np.all(res.w_hat == 1.0) and res.as_list()[-1] == 0.0
+
+
+def test_invalid_identification_samples_give_no_new_w_hat():
+    def corrupt(k, x2, xi):
+        if k == int(round((T0 + 5.0) / DT)):
+            xi = np.full(3, math.nan)
+        return x2, xi
+    res = afd_phase(w_of_t=lambda t: [1.0, 1.0, 0.7 if t >= 8.0 else 1.0, 1.0], corrupt=corrupt)
+    assert res.decision == 'fault'
+    assert res.isolated_thruster is None and np.all(res.w_hat == 1.0)
+    assert 'non-finite' in res.reason
+
+
+def test_a_disturbance_at_the_injection_frequency_during_a_fault_is_not_identified():
+    def d_of_t(t):
+        return [LOAD[0] + 400.0 * math.sin(2 * math.pi * 0.5 * t), LOAD[1], LOAD[2] + 300.0 * math.cos(math.pi * t)]
+    res = afd_phase(w_of_t=lambda t: [1.0, 1.0, 0.7 if t >= 8.0 else 1.0, 1.0], d_of_t=d_of_t)
+    assert res.decision == 'fault'
+    assert res.isolated_thruster is None and np.all(res.w_hat == 1.0)
+    assert 'explains only' in res.reason
+
+
+def test_thrust_lag_average_is_the_mean_of_the_exact_lag():
+    u = np.zeros((400, 4))
+    u[100:] = 1000.0
+    avg = thrust_lag_average(u, 0.15, DT)
+    # fine-grid reference
+    fine = 50
+    state, ref = 0.0, []
+    for k in range(400):
+        acc = 0.0
+        for _ in range(fine):
+            state += (u[k, 0] - state) * (1.0 - math.exp(-DT / fine / 0.15))
+            acc += state
+        ref.append(acc / fine)
+    np.testing.assert_allclose(avg[:, 0], ref, atol=2.0)
+    assert np.all(thrust_lag_average(u, 0.0, DT) == u)
+
+
+def test_identifier_rejects_bad_configuration_and_bad_records():
+    sos, _, _ = design_residual_filter()
+    with pytest.raises(ValueError):
+        FaultIdentifier(VEHICLE, sos, 200.0, 0.5, 0.15, 2.0, 1.5, 0.8, 20.0)
+    ident = FaultIdentifier(VEHICLE, sos, 200.0, 0.5, 0.15, 2.0, 0.05, 0.8, 20.0)
+    n = 100
+    t = np.arange(n) * DT
+    res = ident.identify(t, np.zeros(n), np.zeros((n, 4)), np.zeros((n, 3)), np.zeros((n, 3)), np.ones(4), 0.0, 0.4)
+    assert not res.valid and 'period' in res.reason
+    t_gap = t.copy()
+    t_gap[50:] += DT
+    res = ident.identify(t_gap, np.zeros(n), np.zeros((n, 4)), np.zeros((n, 3)), np.zeros((n, 3)), np.ones(4), 0.0, 0.4)
+    assert not res.valid and 'uniformly' in res.reason
