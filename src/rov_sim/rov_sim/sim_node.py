@@ -1,0 +1,210 @@
+"""Simulator node `rov_sim` (console script `sim_node`): the plant of rov_sim.plant on the graph.
+
+Publishes /clock, /rov/odom (measured state, DESIGN.md contract) and /rov/sim/truth
+(TRUTH_LAYOUT), subscribes /rov/thrusters/cmd. Parameters: config/sim.yaml.
+
+lockstep: publish /clock then /rov/odom for step k; integrate k -> k+1 (one `Plant.step`) when a
+  valid command arrives after odom_k. Until the first command, step 0 is re-published every
+  `startup_republish_s` wall seconds (start order does not matter); after that, no command for
+  `lockstep_timeout_s` wall seconds logs a warning and steps with the last command held.
+realtime: a wall-clock timer at `rate_hz` steps with the latest valid command.
+A command that is not 4 finite numbers is rejected (counted, logged throttled, previous command
+held) and never integrated. At the scenario's duration the node logs "scenario complete" and sets
+`finished`; `main` then stops spinning and exits 0.
+"""
+import math
+import sys
+import time
+from pathlib import Path
+
+from rov_msgs_py import ros
+from rov_msgs_py.convert import array_msg, sec_to_stamp, state_to_odometry
+from rov_msgs_py.msg import Clock, Float64MultiArray, Odometry
+from rov_msgs_py.param_file import params_for_node
+from rov_msgs_py.qos import COMMAND_QOS, sensor_qos
+from rov_msgs_py.topics import CLOCK, ODOM, SIM_TRUTH, THRUSTER_CMD, TRUTH_LAYOUT
+from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
+from rov_sim.noise import DEFAULT_SIM_FILE, NoiseParameters
+from rov_sim.plant import Plant, ThrusterParameters
+from rov_sim.scenario import load_scenario
+
+MODES = ('lockstep', 'realtime')
+NOISE_NAMES = ('position_sigma_m', 'heading_sigma_rad', 'velocity_sigma_m_s', 'yaw_rate_sigma_rad_s')
+DESCRIPTIONS = {
+    'scenario': "bundled scenario name (paper, nominal, ...) or a scenario YAML path",
+    'seed': "sensor-noise seed (int >= 0)",
+    'mode': "lockstep | realtime",
+    'rate_hz': "sample rate, Hz (plant dt = 1 / rate_hz)",
+    'vehicle_file': "ROS parameter file with vehicle.* and thrusters.*; '' = bundled vehicle.yaml",
+    'substeps': "RK4 steps per sample (int >= 1)",
+    'lockstep_timeout_s': "wall s without a command after odom_k before stepping with the held command",
+    'startup_republish_s': "wall s between re-publications of step 0 before the first command",
+    'exit_on_complete': "stop at the scenario's duration_s",
+    'exit_linger_s': "wall s main keeps spinning after completion so the last messages go out",
+    'log_throttle_s': "wall s between repeated warnings (rejected commands, lockstep timeouts)",
+    'noise.position_sigma_m': "white position noise sigma, m",
+    'noise.heading_sigma_rad': "white heading noise sigma, rad",
+    'noise.velocity_sigma_m_s': "white world-velocity noise sigma, m/s",
+    'noise.yaw_rate_sigma_rad_s': "white yaw-rate noise sigma, rad/s",
+}
+
+
+class SimNode(ros.Node):
+    """Thin node around `rov_sim.plant.Plant`; see the module docstring."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('rov_sim', **kwargs)
+        defaults = params_for_node(DEFAULT_SIM_FILE)
+        values = {}
+        for name, description in DESCRIPTIONS.items():
+            self.declare_parameter(name, defaults[name],
+                                   ros.ParameterDescriptor(description=description, read_only=True))
+            values[name] = self.get_parameter(name).value
+        self.mode = str(values['mode'])
+        if self.mode not in MODES:
+            raise ValueError(f"parameter mode: expected lockstep | realtime, got {self.mode!r}")
+        rate = float(values['rate_hz'])
+        if not (math.isfinite(rate) and rate > 0.0):
+            raise ValueError(f"parameter rate_hz: expected a rate > 0 Hz, got {rate!r}")
+        for name in ('lockstep_timeout_s', 'startup_republish_s', 'log_throttle_s'):
+            if not (math.isfinite(values[name]) and values[name] > 0.0):
+                raise ValueError(f"parameter {name}: expected a time > 0 s, got {values[name]!r}")
+        if not (math.isfinite(values['exit_linger_s']) and values['exit_linger_s'] >= 0.0):
+            raise ValueError(f"parameter exit_linger_s: expected a time >= 0 s, got {values['exit_linger_s']!r}")
+        vehicle = Path(values['vehicle_file']) if values['vehicle_file'] else DEFAULT_VEHICLE_FILE
+        self.scenario = load_scenario(values['scenario'])
+        noise = NoiseParameters.from_dict({n: values['noise.' + n] for n in NOISE_NAMES})
+        self.plant = Plant(ModelParameters.from_yaml(vehicle), ThrusterParameters.from_yaml(vehicle),
+                           self.scenario, seed=values['seed'], dt=1.0 / rate, noise=noise,
+                           substeps=values['substeps'])
+        self.lockstep_timeout_s = float(values['lockstep_timeout_s'])
+        self.exit_on_complete = bool(values['exit_on_complete'])
+        self.exit_linger_s = float(values['exit_linger_s'])
+        self.log_throttle_s = float(values['log_throttle_s'])
+
+        self.finished = False
+        self.rejected_commands = 0
+        self.timeouts = 0
+        self.commands_received = 0
+        self._command = [0.0, 0.0, 0.0, 0.0]
+        self._published_wall = time.monotonic()
+
+        self._clock_pub = self.create_publisher(Clock, CLOCK, COMMAND_QOS)
+        # Reliable sensor-data QoS: matches best-effort (driver-style) and reliable (lockstep) subscribers.
+        self._odom_pub = self.create_publisher(Odometry, ODOM, sensor_qos(lockstep=True))
+        self._truth_pub = self.create_publisher(Float64MultiArray, SIM_TRUTH, COMMAND_QOS)
+        self.create_subscription(Float64MultiArray, THRUSTER_CMD, self._on_command, COMMAND_QOS)
+        if self.mode == 'lockstep':
+            self._startup_timer = self.create_timer(float(values['startup_republish_s']), self._on_startup_timer)
+            # checked four times per timeout: a late step is at most a quarter timeout late
+            self._watchdog = self.create_timer(self.lockstep_timeout_s / 4.0, self._on_watchdog)
+        else:
+            self._step_timer = self.create_timer(1.0 / rate, self._on_realtime_tick)
+        self.get_logger().info(
+            f"scenario '{self.scenario.name}' ({self.scenario.duration_s:g} s, {self.scenario.source}), "
+            f"mode {self.mode}, {rate:g} Hz, seed {values['seed']}")
+        self._publish()
+
+    # ------------------------------------------------------------------ callbacks
+    def _on_command(self, msg) -> None:
+        if self.finished:
+            return
+        values = _forces(msg.data)
+        if values is None:
+            self.rejected_commands += 1
+            self.get_logger().warn(
+                f"rejected thruster command {list(msg.data)!r} (expected 4 finite forces, N); holding "
+                f"{self._command}; {self.rejected_commands} rejected so far",
+                throttle_duration_sec=self.log_throttle_s)
+            return
+        self._command = values
+        self.commands_received += 1
+        if self.mode == 'lockstep':
+            if self.commands_received == 1:
+                self._startup_timer.cancel()
+            self._advance()
+
+    def _on_startup_timer(self) -> None:
+        if self.commands_received == 0 and not self.finished:
+            self._publish()
+
+    def _on_watchdog(self) -> None:
+        if self.commands_received == 0 or self.finished:
+            return
+        if time.monotonic() - self._published_wall > self.lockstep_timeout_s:
+            self.timeouts += 1
+            self.get_logger().warn(
+                f"no thruster command for {self.lockstep_timeout_s:g} s after odom at t = {self.plant.t:.3f} s; "
+                f"stepping with the last command held ({self.timeouts} timeouts)",
+                throttle_duration_sec=self.log_throttle_s)
+            self._advance()
+
+    def _on_realtime_tick(self) -> None:
+        if not self.finished:
+            self._advance()
+
+    # ------------------------------------------------------------------ plant and outputs
+    def _advance(self) -> None:
+        if self.plant.done and self.exit_on_complete:
+            return
+        self.plant.step(self._command)
+        self._publish()
+
+    def _publish(self) -> None:
+        """/clock, then /rov/odom, then /rov/sim/truth for the current step."""
+        m = self.plant.measure()
+        tr = self.plant.truth()
+        self._clock_pub.publish(Clock(clock=sec_to_stamp(m.t)))
+        self._odom_pub.publish(state_to_odometry(m.t, m.x1, m.x2))
+        values = [*tr.x1.tolist(), *tr.x2.tolist(), *tr.w.tolist(), *tr.d.tolist(),
+                  tr.current.vx, tr.current.vy, tr.t]
+        self._truth_pub.publish(array_msg(values, TRUTH_LAYOUT))
+        self._published_wall = time.monotonic()
+        if self.plant.done and self.exit_on_complete and not self.finished:
+            self.finished = True
+            for name in ('_startup_timer', '_watchdog', '_step_timer'):
+                timer = getattr(self, name, None)
+                if timer is not None:
+                    timer.cancel()
+            self.get_logger().info(
+                f"scenario complete at t = {self.plant.t:.3f} s ({self.plant.k} steps, "
+                f"{self.rejected_commands} rejected commands, {self.timeouts} lockstep timeouts)")
+
+
+def _forces(data) -> list[float] | None:
+    """The 4 thruster forces of a command, or None if it is not 4 finite numbers."""
+    try:
+        values = [float(v) for v in data]
+    except (TypeError, ValueError):
+        return None
+    if len(values) != 4 or not all(math.isfinite(v) for v in values):
+        return None
+    return values
+
+
+def main(args=None) -> int:
+    """Console script `sim_node`: spin until the scenario is complete (exit 0) or interrupted."""
+    ros.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = SimNode()
+        while ros.ok() and not node.finished:
+            ros.spin_once(node, timeout_sec=0.1)
+        deadline = time.monotonic() + (node.exit_linger_s if node.finished else 0.0)
+        while ros.ok() and time.monotonic() < deadline:
+            ros.spin_once(node, timeout_sec=0.05)
+    except (KeyboardInterrupt, ros.executors.ExternalShutdownException):
+        pass
+    except ValueError as exc:
+        print(f"sim_node: {exc}", file=sys.stderr, flush=True)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        ros.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
