@@ -293,3 +293,15 @@ def test_invalid_plant_construction():
         ThrusterParameters.from_dict({'u_max': 1.0})
     with pytest.raises(ValueError, match='standard deviation'):
         NoiseParameters(-1.0, 0.0, 0.0, 0.0)
+
+
+def test_velocity_noise_floor_of_the_4s_dft_is_below_table_2_threshold():
+    """r = 2|X(f)|/N of (15) over 4 s at 200 Hz (N = 800, f = 0.5 Hz is bin 2) on noise alone:
+    rms 2 sigma / sqrt(N), about 7e-5 m/s for sigma_v = 1e-3 m/s, far below c3 = 1e-3 (Table 1)."""
+    n, windows = 800, 25
+    errors = _noise_errors(make({'noise': True}, seed=11), n * windows)
+    phasor = np.exp(-2j * np.pi * 2.0 * np.arange(n) / n)
+    r = np.array([2.0 * np.abs(phasor @ errors[i * n:(i + 1) * n, 3:]) / n for i in range(windows)])
+    rms = np.sqrt(np.mean(r ** 2, axis=0))
+    assert np.allclose(rms, 2.0 * NOISE.sigmas[3:] / math.sqrt(n), rtol=0.35)
+    assert r.max() < 1e-3

@@ -12,7 +12,7 @@
     lockstep_timeout_s: 5.0    # s wall; no new command this long after odom_k -> log, hold the last command, step.
                                # Long enough that a loaded CI machine never hits it: a timeout means a node stalled.
     startup_republish_s: 0.5   # s wall; before the first command, re-publish step 0 this often (DESIGN lockstep step 1)
-    exit_on_complete: true     # stop spinning (and exit the process) at the scenario's duration_s
+    exit_on_complete: true     # stop spinning (and exit the process) at the scenario's duration_s; false: keep stepping
     exit_linger_s: 0.2         # s wall; keep spinning this long after completion so the last messages go out
     log_throttle_s: 1.0        # s wall; minimum interval between repeated warnings (rejected commands, timeouts)
     # Sensor noise on the measured state (/rov/odom), zero-mean white Gaussian per 200 Hz sample,
