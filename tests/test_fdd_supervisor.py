@@ -163,6 +163,24 @@ def test_invalid_residual_never_detects_and_is_reported():
 
 def test_bad_configuration_is_rejected():
     with pytest.raises(ValueError):
-        Supervisor([1.0, 1.0, 0.0, 1.0], 500.0, 0.5, 10.0, 3.0, 1.0, 0.1, 1.0, 300.0, 1.0)
+        Supervisor([1.0, 1.0, 0.0, 1.0], 500.0, 0.5, 10.0, 3.0, 1.0, 0.1, 1.0, 10.0, 300.0, 1.0)
     with pytest.raises(ValueError):
-        Supervisor([1.0] * 4, 500.0, 0.5, -10.0, 3.0, 1.0, 0.1, 1.0, 300.0, 1.0)
+        Supervisor([1.0] * 4, 500.0, 0.5, -10.0, 3.0, 1.0, 0.1, 1.0, 10.0, 300.0, 1.0)
+
+
+def test_no_rearm_while_the_vehicle_re_accelerates_after_the_release():
+    """C1-like: the residual of a drag-borne disturbance vanishes while held and grows back with speed."""
+    sup = build_supervisor(FDD)
+    s = Script(sup)
+    t_resume = 10.0 + FDD['supervisor.persistence_s'] + SETTLE + DURATION
+    dip_end = t_resume + 0.8 * FDD['supervisor.rearm_delay_s']
+
+    def level(t):
+        if t < 10.0 or t >= 60.0:
+            return 100.0
+        if t < t_resume or t >= dip_end:
+            return 800.0
+        return 100.0          # held and re-accelerating: the disturbance is not visible
+    s.run(70.0, level, on_deciding=disturbance)
+    assert len(sup.phases) == 1
+    assert any('re-armed' in e.message and e.t > 60.0 for e in sup.drain_events())

@@ -89,5 +89,6 @@ def build_supervisor(p: dict[str, Any]) -> Supervisor:
     return Supervisor(_vector(p, 'supervisor.w_hat_initial', 4), _float(p, 'afd.amplitude_n'),
                       _float(p, 'afd.frequency_hz'), _float(p, 'afd.duration_s'), _float(p, 'supervisor.settle_s'),
                       _float(p, 'supervisor.identify_hold_s'), _float(p, 'supervisor.persistence_s'),
-                      _float(p, 'supervisor.rearm_s'), _float(p, 'supervisor.rearm_rise_n'),
+                      _float(p, 'supervisor.rearm_s'), _float(p, 'supervisor.rearm_delay_s'),
+                      _float(p, 'supervisor.rearm_rise_n'),
                       _float(p, 'supervisor.decision_timeout_s'))

@@ -9,8 +9,10 @@
 
 Detection re-arms only once the residual has stayed under the threshold for rearm_s (so a
 persistent disturbance gives one AFD phase, not a loop), or once the excess of the residual over
-the threshold has grown by more than rearm_rise_n over its level at the end of the phase (a new
-fault on top of a persistent disturbance). Invalid residual samples never trigger a detection.
+the threshold has grown by more than rearm_rise_n over its level when re-arming became possible
+(a new fault on top of a persistent disturbance). Both criteria are evaluated only from
+rearm_delay_s after the reference is released: while the vehicle re-accelerates from the stop, a
+velocity-dependent disturbance (a current error acts through the drag) looks smaller than it is. Invalid residual samples never trigger a detection.
 
 In the DECIDING phase the supervisor defers: `step` buffers the residual samples and returns no
 command until `on_isolation` delivers the result for that phase, then answers the buffered
@@ -80,8 +82,8 @@ class Supervisor:
     """State machine of the module docstring. Feed residual samples in time order with `step`."""
 
     def __init__(self, w_hat0, amplitude_n: float, frequency_hz: float, duration_s: float, settle_s: float,
-                 identify_hold_s: float, persistence_s: float, rearm_s: float, rearm_rise_n: float,
-                 decision_timeout_s: float) -> None:
+                 identify_hold_s: float, persistence_s: float, rearm_s: float, rearm_delay_s: float,
+                 rearm_rise_n: float, decision_timeout_s: float) -> None:
         w_hat0 = np.asarray(w_hat0, dtype=float)
         if w_hat0.shape != (4,) or not np.all((w_hat0 > 0.0) & (w_hat0 <= 1.0)):
             raise ValueError(f"supervisor: initial W_hat must be 4 values in (0, 1], got {w_hat0}")
@@ -91,7 +93,8 @@ class Supervisor:
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"supervisor: {name} must be > 0, got {value}")
         for name, value in (('settle_s', settle_s), ('identify_hold_s', identify_hold_s),
-                            ('persistence_s', persistence_s), ('rearm_s', rearm_s)):
+                            ('persistence_s', persistence_s), ('rearm_s', rearm_s),
+                            ('rearm_delay_s', rearm_delay_s)):
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"supervisor: {name} must be >= 0, got {value}")
         self.w_hat = w_hat0.copy()
@@ -102,6 +105,8 @@ class Supervisor:
         self.identify_hold_s = float(identify_hold_s)
         self.persistence_s = float(persistence_s)
         self.rearm_s = float(rearm_s)
+        self.rearm_delay_s = float(rearm_delay_s)
+        self._t_released = -math.inf
         self.rearm_rise_n = float(rearm_rise_n)
         self.decision_timeout_s = float(decision_timeout_s)
         self.phase = Phase.NOMINAL
@@ -212,6 +217,8 @@ class Supervisor:
     def _nominal(self, t: float, norm: float, threshold: float) -> None:
         excess = norm - threshold
         if not self.armed:
+            if t - self._t_released < self.rearm_delay_s - 1e-9:
+                return
             if self._excess_ref is None:
                 self._excess_ref = max(excess, 0.0)
             if excess < 0.0:
@@ -280,6 +287,7 @@ class Supervisor:
 
     def _resume(self, t: float, why: str) -> None:
         self.phases[-1].t_resume = t
+        self._t_released = t
         self._enter(t, Phase.NOMINAL, f'{why}; reference released, detection re-arms when the residual is back '
                                       f'under the threshold')
         self.armed = False

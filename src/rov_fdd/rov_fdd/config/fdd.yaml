@@ -74,13 +74,17 @@
       w_hat_initial: [1.0, 1.0, 1.0, 1.0]  # 1; diag(W_hat) at start: healthy vehicle (paper 2.3)
       # s; hold after detection before injecting: the frozen reference lets the vehicle stop (section 4).
       # Chosen, not from the paper.
-      settle_s: 3.0
+      settle_s: 8.0
       # s; hold after a new W_hat before resuming, while the allocation takes it in. Chosen, not from the paper.
       identify_hold_s: 1.0
       # s; (10) must hold this long before a detection (rejects single-sample spikes). Chosen, not from the paper.
       persistence_s: 0.1
       # s; the residual must stay under the threshold this long to re-arm detection. Chosen, not from the paper.
       rearm_s: 1.0
+      # s; re-arming is considered only this long after the reference is released: the controller's
+      # resume ramp (controller.yaml hold.resume_ramp_s = 10 s), during which the vehicle is slower than on
+      # the mission and a current error (acting through the drag) gives a smaller residual.
+      rearm_delay_s: 10.0
       # N; detection also re-arms when ||Xi xi_eq|| - threshold grows this much above its value at the end
       # of the last phase (a new fault on top of a persistent disturbance). Chosen: c1 of Table 1.
       rearm_rise_n: 300.0

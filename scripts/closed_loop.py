@@ -1,0 +1,178 @@
+#!/usr/bin/env python3
+"""Plant + controller + FDD chain in pure Python (no middleware), one scenario, deterministic.
+
+The same per-step data flow as the lockstep graph (README, DESIGN.md):
+  1. the plant's measurement at t_k (sim -> /rov/odom);
+  2. the controller applies the supervisor's command answering step k-1 (hold/release, AFD
+     window, a new W_hat), then computes u_k and tau_c_k (-> /rov/wrench/cmd, /rov/thrusters/cmd);
+  3. the detector pairs (t_k, x_k, tau_c_k) -> residual_k (-> /rov/fdd/residual);
+  4. the isolator records sample k (velocities, psi, u_k, tau_c_k, xi_eq_k) for the phase the
+     supervisor announced, and at the first t_k >= t0 + Delta t returns the isolation result;
+  5. the supervisor runs on residual_k (deferring in the deciding phase until the isolation
+     result) and answers with command_k (-> /rov/fdd/command), plus a new W_hat after a fault;
+  6. the plant integrates u_k over [t_k, t_k+1).
+
+Prints the AFD phases (t_detect, t_start, t_end, decision, r, isolated thruster, W_hat) and the
+tracking RMS. `--json` writes the same as summary.json's keys (plus per-phase details).
+
+    .venv/bin/python scripts/closed_loop.py --scenario paper --seed 0
+"""
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from rov_control.core import ControllerCore
+from rov_fdd.config import DEFAULT_FDD_FILE, build_detector, build_isolator, build_supervisor, load_fdd_params
+from rov_msgs_py.param_file import params_for_node
+from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
+from rov_sim.plant import Plant, ThrusterParameters
+from rov_sim.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+CONTROLLER_FILE = ROOT / 'src' / 'rov_control' / 'rov_control' / 'config' / 'controller.yaml'
+
+
+def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bool = False,
+        forced_afd: tuple[float, ...] = (), progress: bool = False) -> dict:
+    """Run one scenario; returns summary.json's keys (+ 'phases_detail', and 'trace' when record).
+
+    forced_afd: times at which an AFD phase is started regardless of (10) (noise-floor measurements
+    for c3 on fault-free and disturbance-only runs); detection is then disabled.
+    """
+    wall0 = time.perf_counter()
+    vehicle = ModelParameters.from_yaml(DEFAULT_VEHICLE_FILE)
+    thrusters = ThrusterParameters.from_yaml(DEFAULT_VEHICLE_FILE)
+    sc = load_scenario(scenario)
+    p = dict(load_fdd_params(DEFAULT_FDD_FILE)) if fdd_params is None else dict(fdd_params)
+    rate = float(p['fdd.rate_hz'])
+    dt = 1.0 / rate
+    plant = Plant(vehicle, thrusters, sc, seed, dt=dt)
+    core = ControllerCore.from_param_dict(params_for_node(CONTROLLER_FILE), vehicle, thrusters.u_max,
+                                          reference_dict=sc.reference, current_estimate=sc.nominal_current)
+    detector = build_detector(p, vehicle)
+    isolator = build_isolator(p, vehicle)
+    supervisor = build_supervisor(p)
+    forced = sorted(forced_afd)
+    if forced:
+        supervisor.persistence_s = math.inf
+    command = None
+    held = False
+    afd_t0 = None
+    results = {}
+    trace = {k: [] for k in ('t', 'x1', 'ref', 'norm', 'threshold', 'xi_eq', 'u', 'w', 'w_hat', 'phase')}
+    err2 = []
+    max_err = 0.0
+    n_steps = int(round(sc.duration_s / dt))
+    next_report = 10.0
+    for k in range(n_steps):
+        m = plant.measure()
+        t = m.t
+        # 2. the controller applies command_{k-1} and a new W_hat, then computes u_k
+        w_new = supervisor.take_w_hat_update()
+        if w_new is not None:
+            core.set_w_hat(w_new)
+        if command is not None:
+            if command.hold and not held:
+                core.hold(t, m.x1)
+                held = True
+            elif not command.hold and held:
+                core.release(t)
+                held = False
+            if command.afd_active and afd_t0 != command.t0:
+                core.set_afd(True, command.t0, command.amplitude, command.frequency, command.duration)
+                afd_t0 = command.t0
+                isolator.announce(command.t0, command.duration, supervisor.w_hat)
+            elif not command.afd_active and afd_t0 is not None:
+                core.set_afd(False)
+                afd_t0 = None
+        out = core.step(t, m.x1, m.x2)
+        # 3. detector
+        res = detector.step(t, m.x1, m.x2, out.tau_c)
+        # 4. isolator
+        iso = isolator.step(t, m.x2, float(m.x1[2]), out.u, out.tau_c, res.xi_eq)
+        if iso is not None:
+            results[iso.t0] = iso
+        # 5. supervisor
+        if forced and supervisor.phase.value == 'nominal' and forced[0] <= t:
+            forced.pop(0)
+            supervisor.armed = True
+            supervisor.persistence_s = 0.0
+            cmds = supervisor.step(t, 1.0e12, 0.0, True)
+            supervisor.persistence_s = math.inf
+        else:
+            cmds = supervisor.step(t, res.norm, res.threshold, res.valid)
+        if supervisor.waiting_for_isolation and supervisor.current_t0 in results:
+            r = results.pop(supervisor.current_t0)
+            cmds += supervisor.on_isolation(r.t0, r.decision, r.r, r.isolated_thruster, r.w_hat, r.valid, r.reason)
+        if cmds:
+            command = cmds[-1]
+        truth = plant.truth()
+        e = math.hypot(truth.x1[0] - out.reference.pos[0], truth.x1[1] - out.reference.pos[1])
+        err2.append(e * e)
+        max_err = max(max_err, e)
+        if record:
+            for name, val in (('t', t), ('x1', truth.x1), ('ref', out.reference.pos), ('norm', res.norm),
+                              ('threshold', res.threshold), ('xi_eq', res.xi_eq), ('u', out.u), ('w', truth.w),
+                              ('w_hat', core.w_hat), ('phase', supervisor.phase.value)):
+                trace[name].append(val)
+        if progress and t >= next_report:
+            print(f'  t = {t:6.1f} s  phase {supervisor.phase.value}', file=sys.stderr)
+            next_report += 10.0
+        # 6. plant
+        plant.step(out.u)
+    for ev in supervisor.drain_events():
+        if progress:
+            print(f'  [{ev.level}] {ev.message}', file=sys.stderr)
+    summary = {
+        'scenario': sc.name,
+        'sim_time_s': n_steps * dt,
+        'wall_time_s': time.perf_counter() - wall0,
+        'afd_phases': [ph.as_dict() for ph in supervisor.phases],
+        'w_hat_final': supervisor.w_hat.tolist(),
+        'w_true_final': plant.truth().w.tolist(),
+        'tracking_rmse_m': math.sqrt(sum(err2) / len(err2)),
+        'max_tracking_error_m': max_err,
+        'phases_detail': [{'t_resume': ph.t_resume, 'reason': ph.reason} for ph in supervisor.phases],
+    }
+    if record:
+        summary['trace'] = {k: np.array(v) for k, v in trace.items()}
+    return summary
+
+
+def format_summary(s: dict) -> str:
+    lines = [f"scenario {s['scenario']}: {s['sim_time_s']:.1f} s simulated in {s['wall_time_s']:.1f} s wall "
+             f"({s['sim_time_s'] / s['wall_time_s']:.1f}x real time)"]
+    for i, ph in enumerate(s['afd_phases'], 1):
+        r = ', '.join(f'{v:.3e}' for v in ph['r'])
+        w = ', '.join(f'{v:.3f}' for v in ph['w_hat'])
+        lines.append(f"  AFD {i}: t_detect {ph['t_detect']:7.2f}  t_start {ph['t_start']:7.2f}  t_end {ph['t_end']:7.2f}"
+                     f"  {str(ph['decision']):11s} r = [{r}]  thruster {ph['isolated_thruster']}  W_hat = [{w}]")
+    if not s['afd_phases']:
+        lines.append('  no AFD phase')
+    lines.append(f"  W_hat final {np.round(s['w_hat_final'], 3).tolist()}  W true final {s['w_true_final']}")
+    lines.append(f"  tracking RMS {s['tracking_rmse_m']:.3f} m, max {s['max_tracking_error_m']:.3f} m")
+    return '\n'.join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--scenario', default='paper', help='bundled scenario name or YAML path (default paper)')
+    ap.add_argument('--seed', type=int, default=0, help='sensor noise seed (default 0)')
+    ap.add_argument('--params', default=str(DEFAULT_FDD_FILE), help='FDD parameter file (default config/fdd.yaml)')
+    ap.add_argument('--json', help='write the summary (summary.json keys) to this file')
+    ap.add_argument('--quiet', action='store_true', help='no progress and transition log on stderr')
+    args = ap.parse_args(argv)
+    summary = run(args.scenario, args.seed, load_fdd_params(args.params), progress=not args.quiet)
+    print(format_summary(summary))
+    if args.json:
+        Path(args.json).write_text(json.dumps(summary, indent=2))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
