@@ -35,16 +35,18 @@ from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
 from .. import type_hash
+from .exceptions import RCLError
 
-__all__ = ['DISCOVERY_TOPIC', 'Gid', 'NodeEntitiesInfo', 'ParticipantEntitiesInfo', 'RosGraph',
-           'endpoint_qos', 'entity_gid', 'expand_topic_name', 'participant_qos',
-           'demangle_topic', 'demangle_type']
+__all__ = ['DISCOVERY_TOPIC', 'Gid', 'GraphQueries', 'NodeEntitiesInfo', 'NodeNameNonExistentError',
+           'ParticipantEntitiesInfo', 'RosGraph', 'demangle_topic', 'demangle_type', 'endpoint_qos',
+           'entity_gid', 'participant_qos', 'type_hash_qos_hook']
 
 DISCOVERY_TOPIC = 'ros_discovery_info'
 DEFAULT_ENCLAVE = '/'
 GID_SIZE = 16
 ROS_TOPIC_PREFIX = 'rt'
-# rmw_cyclonedds_cpp's max blocking time for reliable writers is the DDS default of 100 ms.
+# Max blocking time of the reliable discovery writer: writer-local (not part of QoS matching);
+# Cyclone DDS's default, chosen, not from rmw.
 _RELIABLE_MAX_BLOCKING = duration(milliseconds=100)
 
 
@@ -86,6 +88,15 @@ def endpoint_qos(qos: Qos, msg_type: type) -> Qos:
     return Qos(*[p for p in qos if not isinstance(p, Policy.Userdata)], Policy.Userdata(entry))
 
 
+def type_hash_qos_hook(kind: str, ros_topic: str, msg_type: type, dds_qos: Qos) -> Qos:
+    """dds.QOS_HOOKS entry: every runtime reader/writer gets its ``typehash=`` USER_DATA."""
+    return endpoint_qos(dds_qos, msg_type)
+
+
+class NodeNameNonExistentError(RCLError):
+    """rclpy's error for a by-node graph query naming a node that is not in the graph."""
+
+
 def entity_gid(entity) -> bytes:
     """rmw gid of a Cyclone DDS entity: its 16-byte GUID, as rmw_cyclonedds_cpp's get_entity_gid."""
     return entity.guid.bytes
@@ -107,29 +118,13 @@ def demangle_type(dds_type: str) -> str:
         return dds_type
 
 
-def expand_topic_name(topic: str, node_name: str, namespace: str) -> str:
-    """rcl's topic name expansion (no remapping): ``~`` and ``{node}``/``{ns}`` substitutions and
-    relative names; raises ValueError for an empty or malformed result."""
-    ns = namespace if namespace.startswith('/') else '/' + namespace
-    ns = ns.rstrip('/') or '/'
-    node_fq = (ns.rstrip('/') + '/' + node_name)
-    name = topic.replace('{node}', node_name).replace('{ns}', ns).replace('{namespace}', ns)
-    if name.startswith('~'):
-        name = node_fq + name[1:]
-    elif not name.startswith('/'):
-        name = ns.rstrip('/') + '/' + name
-    if not name or name == '/' or name.endswith('/') or '//' in name or '~' in name:
-        raise ValueError(f'invalid topic name {topic!r} (expanded to {name!r})')
-    return name
-
-
 @dataclass
 class _Endpoint:
     topic: str
     type_name: str
     participant: bytes
     is_reader: bool
-    type_hash: str
+    typehash: str
 
 
 @dataclass
@@ -153,8 +148,9 @@ class RosGraph:
         self._gid = entity_gid(participant)
         self._enclave = enclave
         self._lock = threading.RLock()
-        self._local: Dict[Tuple[str, str], _LocalNode] = {}
-        self._participants: Dict[bytes, str] = {}
+        self._local: List[_LocalNode] = []     # in creation order; duplicates allowed, as in rmw
+        self._alive: Set[bytes] = set()          # remote participants DCPSParticipant reports alive
+        self._participants: Dict[bytes, str] = {}  # their enclaves (ROS 2 participants only)
         self._remote_nodes: Dict[bytes, List[NodeEntitiesInfo]] = {}
         self._endpoints: Dict[bytes, _Endpoint] = {}
         self._closed = False
@@ -162,7 +158,8 @@ class RosGraph:
         common = [Policy.Reliability.Reliable(_RELIABLE_MAX_BLOCKING),
                   Policy.Durability.TransientLocal]
         self._writer = DataWriter(participant, topic, qos=endpoint_qos(Qos(
-            *common, Policy.History.KeepLast(1), Policy.WriterDataLifecycle(autodispose=False)),
+            *common, Policy.History.KeepLast(1), Policy.WriterDataLifecycle(autodispose=False),
+            Policy.DataRepresentation(use_cdrv0_representation=True)),
             ParticipantEntitiesInfo))
         self._reader = DataReader(participant, topic, qos=endpoint_qos(Qos(
             *common, Policy.History.KeepAll, Policy.IgnoreLocal.Participant),
@@ -181,13 +178,19 @@ class RosGraph:
 
     def add_node(self, name: str, namespace: str) -> None:
         with self._lock:
-            self._local.setdefault((namespace, name), _LocalNode(name, namespace))
+            self._local.append(_LocalNode(name, namespace))
             self._publish()
 
     def remove_node(self, name: str, namespace: str) -> None:
+        """Remove the first node of that name (rmw_dds_common's GraphCache does the same)."""
         with self._lock:
-            if self._local.pop((namespace, name), None) is not None:
+            node = self._find_local(name, namespace)
+            if node is not None:
+                self._local.remove(node)
                 self._publish()
+
+    def _find_local(self, name, namespace) -> Optional[_LocalNode]:
+        return next((n for n in self._local if n.name == name and n.namespace == namespace), None)
 
     def associate_writer(self, name: str, namespace: str, gid: bytes) -> None:
         self._associate(name, namespace, gid, writer=True, add=True)
@@ -205,8 +208,10 @@ class RosGraph:
         if len(gid) != GID_SIZE:
             raise ValueError(f'a gid has {GID_SIZE} bytes, got {len(gid)}')
         with self._lock:
-            node = self._local.get((namespace, name))
+            node = self._find_local(name, namespace)
             if node is None:
+                if not add:
+                    return
                 raise KeyError(f'node {namespace!r}/{name!r} is not registered with the graph')
             gids = node.writers if writer else node.readers
             if add and gid not in gids:
@@ -226,7 +231,7 @@ class RosGraph:
                     NodeEntitiesInfo(node_namespace=n.namespace, node_name=n.name,
                                      reader_gid_seq=[Gid(data=list(g)) for g in n.readers],
                                      writer_gid_seq=[Gid(data=list(g)) for g in n.writers])
-                    for n in self._local.values()])
+                    for n in self._local])
 
     def _publish(self):
         if not self._closed:
@@ -239,16 +244,22 @@ class RosGraph:
         with self._lock:
             if self._closed:
                 return
+            # A participant's data is delivered only after its DCPSParticipant sample, so taking
+            # ros_discovery_info first and participants second, a discovery sample whose
+            # participant is not alive afterwards is stale: that participant left meanwhile.
+            infos = [s for s in _take_all(self._reader) if s.sample_info.valid_data]
             for sample in _take_all(self._rd_participant):
                 gid = sample.key.bytes
                 if gid == self._gid:
                     continue
                 if sample.sample_info.instance_state != InstanceState.Alive:
+                    self._alive.discard(gid)
                     self._participants.pop(gid, None)
                     self._remote_nodes.pop(gid, None)
                     for key in [k for k, e in self._endpoints.items() if e.participant == gid]:
                         del self._endpoints[key]
                 elif sample.sample_info.valid_data:
+                    self._alive.add(gid)
                     user_data = _user_data(sample.qos)
                     if 'enclave' in user_data:
                         self._participants[gid] = user_data['enclave']
@@ -261,31 +272,56 @@ class RosGraph:
                         self._endpoints[gid] = _Endpoint(
                             sample.topic_name, sample.type_name, sample.participant_key.bytes,
                             is_reader, _user_data(sample.qos).get('typehash', ''))
-            for sample in _take_all(self._reader):
-                if sample.sample_info.valid_data:
-                    gid = bytes(sample.gid.data)
-                    if gid != self._gid:
-                        self._remote_nodes[gid] = list(sample.node_entities_info_seq)
+            for sample in infos:
+                gid = bytes(sample.gid.data)
+                if gid in self._alive:
+                    self._remote_nodes[gid] = list(sample.node_entities_info_seq)
+
+    def node_names_and_namespaces_with_enclaves(self) -> List[Tuple[str, str, str]]:
+        """(name, namespace, enclave) of every node in the graph, this participant's first."""
+        with self._lock:
+            self.refresh()
+            result = [(n.name, n.namespace, self._enclave) for n in self._local]
+            for gid in sorted(self._remote_nodes):
+                enclave = self._participants.get(gid, '')
+                result.extend((n.node_name, n.node_namespace, enclave) for n in self._remote_nodes[gid])
+            return result
 
     def node_names_and_namespaces(self) -> List[Tuple[str, str]]:
         """(name, namespace) of every node in the graph, this participant's first."""
-        with self._lock:
-            self.refresh()
-            result = [(n.name, n.namespace) for n in self._local.values()]
-            for gid in sorted(self._remote_nodes):
-                result.extend((n.node_name, n.node_namespace) for n in self._remote_nodes[gid])
-            return result
+        return [(name, ns) for name, ns, _ in self.node_names_and_namespaces_with_enclaves()]
 
-    def topic_names_and_types(self) -> List[Tuple[str, List[str]]]:
-        """(ROS topic, sorted ROS type names) of every ROS topic with an endpoint, sorted by name."""
+    def topic_names_and_types(self, no_demangle: bool = False) -> List[Tuple[str, List[str]]]:
+        """(topic, sorted type names) of every topic with an endpoint, sorted by topic.
+
+        ROS names (``/a/b``, ``pkg/msg/T``) of ROS topics only, or with ``no_demangle`` the DDS
+        names of all non-builtin topics (``rt/a/b``, ``pkg::msg::dds_::T_``, ``ros_discovery_info``).
+        """
         with self._lock:
             self.refresh()
-            topics: Dict[str, Set[str]] = {}
-            for endpoint in self._endpoints.values():
-                name = demangle_topic(endpoint.topic)
-                if name is not None:
-                    topics.setdefault(name, set()).add(demangle_type(endpoint.type_name))
-            return [(name, sorted(types)) for name, types in sorted(topics.items())]
+            return _names_and_types(self._endpoints.values(), no_demangle)
+
+    def names_and_types_by_node(self, name: str, namespace: str, readers: bool,
+                                no_demangle: bool = False) -> List[Tuple[str, List[str]]]:
+        """Topics and types of a node's subscriptions (``readers``) or publishers.
+
+        Raises NodeNameNonExistentError if no such node is in the graph.
+        """
+        with self._lock:
+            self.refresh()
+            local = self._find_local(name, namespace)
+            if local is not None:
+                gids = local.readers if readers else local.writers
+            else:
+                found = [n for nodes in self._remote_nodes.values() for n in nodes
+                         if n.node_name == name and n.node_namespace == namespace]
+                if not found:
+                    raise NodeNameNonExistentError(
+                        f"Node name not found: ns='{namespace}', name='{name}'")
+                gids = [bytes(g.data) for g in
+                        (found[0].reader_gid_seq if readers else found[0].writer_gid_seq)]
+            endpoints = [self._endpoints[g] for g in gids if g in self._endpoints]
+            return _names_and_types(endpoints, no_demangle)
 
     def count_publishers(self, fq_topic: str) -> int:
         """Number of DDS writers (any participant, this one included) on ROS topic ``fq_topic``."""
@@ -307,7 +343,7 @@ class RosGraph:
         with self._lock:
             self.refresh()
             endpoint = self._endpoints.get(gid)
-            return endpoint.type_hash if endpoint else ''
+            return endpoint.typehash if endpoint else ''
 
     def close(self) -> None:
         """Delete the discovery entities (the participant's deletion would do it as well)."""
@@ -317,7 +353,59 @@ class RosGraph:
             self._closed = True
             for entity in (self._writer, self._reader, self._rd_participant,
                            self._rd_publication, self._rd_subscription):
-                entity._delete()
+                entity.__del__()
+
+
+class GraphQueries:
+    """rclpy.node.Node's graph queries, answered by the context participant's :class:`RosGraph`.
+
+    Mixed into the embedded Node, which provides ``_participant.graph``, ``get_name()``,
+    ``get_namespace()`` and ``resolve_topic_name(topic, only_expand=True)``.
+    """
+
+    def get_node_names(self) -> List[str]:
+        return [name for name, _ in self._participant.graph.node_names_and_namespaces()]
+
+    def get_node_names_and_namespaces(self) -> List[Tuple[str, str]]:
+        return self._participant.graph.node_names_and_namespaces()
+
+    def get_node_names_and_namespaces_with_enclaves(self) -> List[Tuple[str, str, str]]:
+        return self._participant.graph.node_names_and_namespaces_with_enclaves()
+
+    def get_topic_names_and_types(self, no_demangle: bool = False) -> List[Tuple[str, List[str]]]:
+        return self._participant.graph.topic_names_and_types(no_demangle)
+
+    def get_publisher_names_and_types_by_node(self, node_name: str, node_namespace: str,
+                                              no_demangle: bool = False):
+        return self._participant.graph.names_and_types_by_node(
+            node_name, node_namespace, readers=False, no_demangle=no_demangle)
+
+    def get_subscriber_names_and_types_by_node(self, node_name: str, node_namespace: str,
+                                               no_demangle: bool = False):
+        return self._participant.graph.names_and_types_by_node(
+            node_name, node_namespace, readers=True, no_demangle=no_demangle)
+
+    def count_publishers(self, topic_name: str) -> int:
+        """Publishers on ``topic_name`` (expanded, not remapped, as rclpy does) in the graph."""
+        return self._participant.graph.count_publishers(
+            self.resolve_topic_name(topic_name, only_expand=True))
+
+    def count_subscribers(self, topic_name: str) -> int:
+        """Subscriptions on ``topic_name`` (expanded, not remapped, as rclpy does) in the graph."""
+        return self._participant.graph.count_subscribers(
+            self.resolve_topic_name(topic_name, only_expand=True))
+
+
+def _names_and_types(endpoints, no_demangle):
+    topics: Dict[str, Set[str]] = {}
+    for endpoint in endpoints:
+        if no_demangle:
+            topics.setdefault(endpoint.topic, set()).add(endpoint.type_name)
+            continue
+        name = demangle_topic(endpoint.topic)
+        if name is not None:
+            topics.setdefault(name, set()).add(demangle_type(endpoint.type_name))
+    return [(name, sorted(types)) for name, types in sorted(topics.items())]
 
 
 def _take_all(reader):
