@@ -234,6 +234,11 @@ def idl_type_hash(cls: type) -> str:
     return found
 
 
+def clear_hash_cache() -> None:
+    """Forget the cached hashes of :func:`idl_type_hash` (for benchmarks)."""
+    _IDL_HASH_CACHE.clear()
+
+
 def describe_rosidl_fields(type_name: str, fields_and_types: Iterable[Tuple[str, str]]
                            ) -> IndividualTypeDescription:
     """Description of one type from rosidl-style (field name, type string) pairs.

@@ -1,0 +1,84 @@
+#!/usr/bin/env python3
+"""Benchmark of the embedded runtime's ROS 2 graph support (issue 7); prints numbers, asserts nothing.
+
+- RIHS01 type hash computation of every message class (uncached);
+- publisher creation cost (USER_DATA type hash + ros_discovery_info republication);
+- graph query latency (node names, topic names and types, publisher count) with a populated graph;
+- discovery latency: a node created in a second context (its own DDS participant, same process)
+  until the first context lists it.
+
+Usage: .venv/bin/python scripts/bench_graph_discovery.py [--domain N] [--endpoints N] [--trials N]
+"""
+import argparse
+import os
+import statistics
+import time
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--domain', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '201')))
+    parser.add_argument('--endpoints', type=int, default=100, help='publishers in the graph')
+    parser.add_argument('--trials', type=int, default=20, help='discovery latency trials')
+    args = parser.parse_args()
+    os.environ['ROS_DOMAIN_ID'] = str(args.domain)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+
+    from rov_msgs_py import msg, ros, type_hash
+    if ros.BACKEND != 'dds':
+        raise SystemExit('this benchmarks the embedded runtime: set ROV_ROS_BACKEND=dds')
+
+    classes = [getattr(msg, n) for n in dir(msg) if isinstance(getattr(msg, n), type)
+               and hasattr(getattr(msg, n), '__idl_typename__')]
+    type_hash.clear_hash_cache()
+    t0 = time.perf_counter()
+    for cls in classes:
+        type_hash.idl_type_hash(cls)
+    t_hash = time.perf_counter() - t0
+    print(f'type hashes: {len(classes)} message classes in {t_hash * 1e3:.2f} ms '
+          f'({t_hash / len(classes) * 1e6:.0f} us each, uncached)')
+
+    ctx = ros.context.Context()
+    ros.init(args=[], context=ctx)
+    node = ros.create_node('bench_graph', context=ctx)
+    t0 = time.perf_counter()
+    for i in range(args.endpoints):
+        node.create_publisher(msg.Float64MultiArray, f'/bench/t{i}', 10)
+    t_pub = (time.perf_counter() - t0) / args.endpoints
+    print(f'create_publisher: {t_pub * 1e3:.3f} ms each ({args.endpoints} publishers, type hash '
+          'in USER_DATA, ros_discovery_info republished each time)')
+
+    for label, query in (('get_node_names_and_namespaces', node.get_node_names_and_namespaces),
+                         ('get_topic_names_and_types', node.get_topic_names_and_types),
+                         ('count_publishers', lambda: node.count_publishers('/bench/t0'))):
+        samples = []
+        for _ in range(200):
+            t0 = time.perf_counter()
+            query()
+            samples.append(time.perf_counter() - t0)
+        print(f'{label}: median {statistics.median(samples) * 1e6:.1f} us, '
+              f'max {max(samples) * 1e6:.1f} us ({args.endpoints} endpoints)')
+
+    latencies = []
+    for trial in range(args.trials):
+        other = ros.context.Context()
+        ros.init(args=[], context=other)
+        name = f'probe_{trial}'
+        t0 = time.perf_counter()
+        probe = ros.create_node(name, context=other)
+        while (name, '/') not in node.get_node_names_and_namespaces():
+            if time.perf_counter() - t0 > 10.0:
+                raise SystemExit(f'{name} not discovered within 10 s')
+            time.sleep(0.001)
+        latencies.append(time.perf_counter() - t0)
+        probe.destroy_node()
+        ros.try_shutdown(context=other)
+    print(f'discovery latency (new participant + node -> listed): median '
+          f'{statistics.median(latencies) * 1e3:.1f} ms, max {max(latencies) * 1e3:.1f} ms '
+          f'({args.trials} trials, localhost)')
+    node.destroy_node()
+    ros.try_shutdown(context=ctx)
+
+
+if __name__ == '__main__':
+    main()
