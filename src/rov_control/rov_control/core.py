@@ -118,6 +118,7 @@ class ControllerCore:
         self.current_estimate = current_estimate
         self._w_hat = np.ones(4)
         self._afd = _AFD_OFF
+        self._origin = 0.0
 
     @classmethod
     def from_param_dict(cls, flat_params: dict[str, Any], params: ModelParameters, u_max: float,
@@ -149,6 +150,18 @@ class ControllerCore:
         return cls(params, u_max, gains, reference, allocator, current_estimate)
 
     @property
+    def time_origin(self) -> float:
+        """t at which the reference starts (its t = 0), s; 0 in simulation (scenario time)."""
+        return self._origin
+
+    def set_time_origin(self, t0: float) -> None:
+        """Start the reference at time t0 (e.g. the first odometry stamp on wall time); AFD times are
+        not affected (they are absolute stamps from the supervisor)."""
+        if not (isinstance(t0, (int, float)) and math.isfinite(t0)):
+            raise ValueError(f"time origin must be a finite time, got {t0!r}")
+        self._origin = float(t0)
+
+    @property
     def w_hat(self) -> np.ndarray:
         return self._w_hat.copy()
 
@@ -159,11 +172,11 @@ class ControllerCore:
 
     def hold(self, t: float, x1: Any) -> None:
         """Freeze the reference at the vehicle's pose (Section 4)."""
-        self.reference.hold(t, x1)
+        self.reference.hold(t - self._origin, x1)
 
     def release(self, t: float) -> None:
         """Resume the reference from where it stopped, without a jump (Fig. 8)."""
-        self.reference.release(t)
+        self.reference.release(t - self._origin)
 
     @property
     def held(self) -> bool:
@@ -203,7 +216,7 @@ class ControllerCore:
             raise ValueError(f"controller step needs finite x1 (3) and x2 (3), got {x1}, {x2}")
         if not math.isfinite(t):
             raise ValueError(f"controller step needs a finite time, got {t}")
-        ref = self.reference.sample(t)
+        ref = self.reference.sample(t - self._origin)
         tau_d = self.law.wrench(x1, x2, ref, self.current_estimate)
         afd = self._afd
         window = afd.window(t)

@@ -10,6 +10,8 @@
     odom_timeout_s: 0.5         # s; odometry older than this -> zero thrust (issue 4, safety)
     scenario: ''                # optional rov_sim scenario (name or path) whose `reference` block replaces ours
     path_points: 400            # number of poses in the latched /rov/reference/path (plots, RViz); chosen
+    log_throttle_s: 1.0         # s wall; minimum interval between repeated error messages; chosen
+    vehicle_file: ''            # ROS parameter file with vehicle.* and thrusters.*; '' = rov_sim's bundled vehicle.yaml
     gains:
       # Two-step backstepping law (backstepping.py); per axis [x, y, psi]. The tracking error obeys
       # e'' + (k1 + k2) e' + (k1 k2 + lambda) e = 0: natural frequency sqrt(0.5 * 1.0 + 0.1) = 0.77 rad/s,

@@ -1,0 +1,357 @@
+"""Controller node `rov_control` (console script `controller_node`): ControllerCore on the graph.
+
+Subscribes /rov/odom, /rov/fdd/w_hat (transient local) and /rov/fdd/command (FDD_COMMAND_LAYOUT: hold
+the reference, AFD injection (11) parameters). Publishes /rov/thrusters/cmd (u = u_c + u_aux, 4 N),
+/rov/wrench/cmd (tau_c = B(psi) W_hat u_c in `world`, stamped with the odometry stamp), /rov/reference
+(PoseStamped), /rov/reference/path (Path, latched) and /rov/control/allocation (ALLOCATION_LAYOUT).
+Parameters: config/controller.yaml.
+
+lockstep: event-driven on odometry. On odom_k, once a supervisor command has ever been received and
+  `wait_for_supervisor` is true, the step waits (without blocking the executor) for the command
+  answering step k-1 (stamp_s >= t_{k-1}); after `supervisor_timeout_s` of wall time it logs and
+  proceeds with the last command.
+realtime: a `realtime_rate_hz` timer computes u from the latest odometry and command.
+Safety: odometry with NaN/inf or older than `odom_timeout_s` -> zero thrust and a throttled error
+until fresh valid odometry returns; an invalid W_hat is rejected (previous kept, logged); a non-finite
+tau_c never reaches the thrusters (zero thrust, logged); an invalid AFD command is rejected (logged).
+"""
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from rov_msgs_py import ros
+from rov_msgs_py.convert import array_msg, array_values, odometry_to_state, sec_to_stamp, yaw_to_quaternion
+from rov_msgs_py.msg import Float64MultiArray, Odometry, Path as PathMsg, PoseStamped, WrenchStamped
+from rov_msgs_py.param_file import params_for_node
+from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS
+from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, FDD_COMMAND, FDD_COMMAND_LAYOUT, FRAME_WORLD, ODOM,
+                                REFERENCE, REFERENCE_PATH, THRUSTER_CMD, W_HAT, WRENCH_CMD)
+from rov_sim.model import DEFAULT_VEHICLE_FILE, MarineCurrent, ModelParameters
+from rov_sim.plant import ThrusterParameters
+
+from rov_control.core import ControllerCore
+
+DEFAULT_CONTROLLER_FILE = Path(__file__).with_name('config') / 'controller.yaml'
+MODES = ('lockstep', 'realtime')
+THRUSTER_LABELS = ('u1', 'u2', 'u3', 'u4')
+STAMP_EPS = 1e-6  # s; stamps are integer nanoseconds, this absorbs float round trips
+DESCRIPTIONS = {
+    'mode': "lockstep (event-driven on /rov/odom) | realtime (timer at realtime_rate_hz)",
+    'realtime_rate_hz': "control rate in realtime mode, Hz",
+    'wait_for_supervisor': "lockstep: wait for the supervisor's command answering step k-1",
+    'supervisor_timeout_s': "wall s to wait for the supervisor before proceeding",
+    'odom_timeout_s': "odometry older than this (s) -> zero thrust",
+    'scenario': "rov_sim scenario (name or path) whose reference and nominal current replace ours; '' = none",
+    'path_points': "poses in the latched /rov/reference/path",
+    'log_throttle_s': "wall s between repeated error messages",
+    'vehicle_file': "ROS parameter file with vehicle.* and thrusters.*; '' = bundled vehicle.yaml",
+    'gains.k1': "backstepping K1 [x, y, psi], 1/s",
+    'gains.k2': "backstepping K2 [x, y, psi], 1/s",
+    'gains.lambda': "backstepping Lambda [x, y, psi], 1/s^2",
+    'current_estimate.vx': "nominal current estimate V_cx, m/s",
+    'current_estimate.vy': "nominal current estimate V_cy, m/s",
+    'reference.type': "reference type (ellipse)",
+    'reference.center_x': "ellipse centre x, m",
+    'reference.center_y': "ellipse centre y, m",
+    'reference.semi_axis_x': "ellipse semi-axis along x, m",
+    'reference.semi_axis_y': "ellipse semi-axis along y, m",
+    'reference.period_s': "one lap, s",
+    'reference.heading': "tangent | fixed",
+    'reference.heading_rad': "heading for heading: fixed, rad",
+    'reference.ramp_s': "smooth start from rest, s",
+    'hold.resume_ramp_s': "re-acceleration time after a freeze, s",
+    'allocation.solver': "active_set | qpsolvers",
+    'allocation.thrust_weights': "thrust-effort weights q_i, 1/N",
+    'allocation.moment_error_weight': "k_m of the allocation-error weight diag(1, 1, k_m), 1/m",
+    'allocation.w_floor': "w_hat floor in the stage-2 cost weights",
+    'allocation.max_iterations': "active-set iteration cap",
+}
+CORE_PREFIXES = ('gains.', 'current_estimate.', 'reference.', 'hold.', 'allocation.')
+
+
+class ControllerNode(ros.Node):
+    """Thin node around `rov_control.core.ControllerCore`; see the module docstring."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('rov_control', **kwargs)
+        defaults = params_for_node(DEFAULT_CONTROLLER_FILE)
+        values = {}
+        for name, description in DESCRIPTIONS.items():
+            self.declare_parameter(name, defaults[name],
+                                   ros.ParameterDescriptor(description=description, read_only=True))
+            values[name] = self.get_parameter(name).value
+        self.mode = str(values['mode'])
+        if self.mode not in MODES:
+            raise ValueError(f"parameter mode: expected lockstep | realtime, got {self.mode!r}")
+        for name in ('realtime_rate_hz', 'supervisor_timeout_s', 'odom_timeout_s', 'log_throttle_s'):
+            v = values[name]
+            if not (isinstance(v, float) and math.isfinite(v) and v > 0.0):
+                raise ValueError(f"parameter {name}: expected a number > 0, got {v!r}")
+        if not (isinstance(values['path_points'], int) and values['path_points'] >= 2):
+            raise ValueError(f"parameter path_points: expected an integer >= 2, got {values['path_points']!r}")
+        self.wait_for_supervisor = bool(values['wait_for_supervisor'])
+        self.supervisor_timeout_s = float(values['supervisor_timeout_s'])
+        self.odom_timeout_s = float(values['odom_timeout_s'])
+        self.log_throttle_s = float(values['log_throttle_s'])
+
+        vehicle = Path(values['vehicle_file']) if values['vehicle_file'] else DEFAULT_VEHICLE_FILE
+        params = ModelParameters.from_yaml(vehicle)
+        u_max = ThrusterParameters.from_yaml(vehicle).u_max
+        reference_dict, current = None, None
+        if values['scenario']:
+            from rov_sim.scenario import load_scenario
+            scenario = load_scenario(values['scenario'])
+            reference_dict = scenario.reference
+            current = MarineCurrent(scenario.nominal_current.vx, scenario.nominal_current.vy)
+        flat = {k: v for k, v in values.items() if k.startswith(CORE_PREFIXES)}
+        self.core = ControllerCore.from_param_dict(flat, params, u_max, reference_dict=reference_dict,
+                                                   current_estimate=current)
+
+        self.steps = 0
+        self.zero_thrust_steps = 0
+        self.rejected_w_hat = 0
+        self.rejected_commands = 0
+        self.supervisor_timeouts = 0
+        self._latest_odom = None   # (msg, t, x1, x2) of the last valid odometry (realtime)
+        self._pending = None       # lockstep: (msg, t, x1, x2, wall time) waiting for the supervisor
+        self._prev_t = None        # lockstep: t_{k-1} of the last computed step
+        self._command = None       # last valid FDD command values
+        self._command_stamp = -math.inf
+
+        self._thrust_pub = self.create_publisher(Float64MultiArray, THRUSTER_CMD, COMMAND_QOS)
+        self._wrench_pub = self.create_publisher(WrenchStamped, WRENCH_CMD, COMMAND_QOS)
+        self._reference_pub = self.create_publisher(PoseStamped, REFERENCE, COMMAND_QOS)
+        self._path_pub = self.create_publisher(PathMsg, REFERENCE_PATH, LATCHED_QOS)
+        self._allocation_pub = self.create_publisher(Float64MultiArray, ALLOCATION, COMMAND_QOS)
+        self.create_subscription(Odometry, ODOM, self._on_odom, ODOM_QOS)
+        self.create_subscription(Float64MultiArray, W_HAT, self._on_w_hat, LATCHED_QOS)
+        self.create_subscription(Float64MultiArray, FDD_COMMAND, self._on_command, COMMAND_QOS)
+        steady = ros.Clock(clock_type=ros.ClockType.STEADY_TIME)
+        if self.mode == 'lockstep':
+            # wall-clock watchdog: sim time does not advance while the step waits for the supervisor
+            self._watchdog = self.create_timer(self.supervisor_timeout_s / 4.0, self._on_watchdog, clock=steady)
+        else:
+            self._timer = self.create_timer(1.0 / float(values['realtime_rate_hz']), self._on_tick)
+        self._publish_path(int(values['path_points']))
+        ref = self.core.reference.base
+        self.get_logger().info(
+            f"mode {self.mode}, allocation {type(self.core.allocator).__name__}, reference "
+            f"{type(ref).__name__} from {'scenario ' + values['scenario'] if values['scenario'] else 'controller.yaml'}"
+            f", current estimate ({self.core.current_estimate.vx:g}, {self.core.current_estimate.vy:g}) m/s")
+
+    # ------------------------------------------------------------------ inputs
+    def _on_odom(self, msg) -> None:
+        state = self._valid_odometry(msg)
+        if state is None:
+            self._prev_t = None  # no residual will answer a step without valid odometry: do not wait for one
+            self._publish_zero(msg.header.stamp)
+            return
+        t, x1, x2 = state
+        if self.mode == 'realtime' and self._latest_odom is None:
+            self.core.set_time_origin(t)  # on wall time the reference starts at the first valid odometry
+            self.get_logger().info(f"reference started at t = {t:.3f} s")
+        self._latest_odom = (msg, t, x1, x2)
+        if self.mode != 'lockstep':
+            return
+        if self._pending is not None:
+            self.get_logger().warn("new odometry while the previous step still waited for the supervisor; "
+                                   "computing it now", throttle_duration_sec=self.log_throttle_s)
+            self._run_pending()
+        if self._must_wait():
+            self._pending = (msg, t, x1, x2, time.monotonic())
+            return
+        self._compute(msg, t, x1, x2)
+
+    def _on_w_hat(self, msg) -> None:
+        try:
+            self.core.set_w_hat(array_values(msg, 4))
+        except ValueError as exc:
+            self.rejected_w_hat += 1
+            self.get_logger().error(f"rejected W_hat {list(msg.data)!r}: {exc}; keeping {self.core.w_hat.tolist()}",
+                                    throttle_duration_sec=self.log_throttle_s)
+            return
+        self.get_logger().info(f"W_hat = {self.core.w_hat.tolist()}")
+
+    def _on_command(self, msg) -> None:
+        try:
+            values = array_values(msg, len(FDD_COMMAND_LAYOUT))
+            if not np.all(np.isfinite(values)):
+                raise ValueError(f"non-finite values {values.tolist()}")
+        except ValueError as exc:
+            self.rejected_commands += 1
+            self.get_logger().error(f"rejected FDD command: {exc}", throttle_duration_sec=self.log_throttle_s)
+            return
+        cmd = dict(zip(FDD_COMMAND_LAYOUT, values.tolist()))
+        self._command = cmd
+        self._command_stamp = max(self._command_stamp, cmd['stamp_s'])
+        if self._pending is not None and not self._must_wait():
+            self._run_pending()
+
+    def _on_watchdog(self) -> None:
+        if self._pending is None:
+            return
+        if time.monotonic() - self._pending[4] >= self.supervisor_timeout_s:
+            self.supervisor_timeouts += 1
+            self.get_logger().warn(
+                f"no supervisor command for step t = {self._prev_t:.3f} s within {self.supervisor_timeout_s:g} s; "
+                f"proceeding with the last one ({self.supervisor_timeouts} timeouts)",
+                throttle_duration_sec=self.log_throttle_s)
+            self._run_pending()
+
+    def _on_tick(self) -> None:
+        latest = self._latest_odom
+        if latest is None:
+            self.get_logger().error("no valid odometry yet: zero thrust", throttle_duration_sec=self.log_throttle_s)
+            self._publish_zero(sec_to_stamp(self._now()))
+            return
+        msg, t, x1, x2 = latest
+        self._compute(msg, t, x1, x2)
+
+    # ------------------------------------------------------------------ step
+    def _must_wait(self) -> bool:
+        return (self.wait_for_supervisor and self._command is not None and self._prev_t is not None
+                and self._command_stamp < self._prev_t - STAMP_EPS)
+
+    def _run_pending(self) -> None:
+        msg, t, x1, x2, _ = self._pending
+        self._pending = None
+        self._compute(msg, t, x1, x2)
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _valid_odometry(self, msg):
+        try:
+            t, x1, x2 = odometry_to_state(msg)
+        except (AttributeError, TypeError, ValueError) as exc:
+            self.get_logger().error(f"unreadable odometry ({exc}): zero thrust",
+                                    throttle_duration_sec=self.log_throttle_s)
+            return None
+        if not (math.isfinite(t) and np.all(np.isfinite(x1)) and np.all(np.isfinite(x2))):
+            self.get_logger().error(f"odometry with NaN/inf (x1 = {x1.tolist()}, x2 = {x2.tolist()}): zero thrust "
+                                    "until valid odometry returns", throttle_duration_sec=self.log_throttle_s)
+            return None
+        age = self._now() - t
+        if age > self.odom_timeout_s:
+            self.get_logger().error(f"stale odometry (stamp {t:.3f} s, {age:.3f} s old > {self.odom_timeout_s:g} s): "
+                                    "zero thrust", throttle_duration_sec=self.log_throttle_s)
+            return None
+        return t, x1, x2
+
+    def _apply_command(self, t: float, x1: np.ndarray) -> None:
+        cmd = self._command
+        if cmd is None:
+            return
+        if cmd['hold'] >= 0.5 and not self.core.held:
+            self.core.hold(t, x1)
+            self.get_logger().info(f"reference frozen at t = {t:.3f} s")
+        elif cmd['hold'] < 0.5 and self.core.held:
+            self.core.release(t)
+            self.get_logger().info(f"reference released at t = {t:.3f} s")
+        try:
+            if cmd['afd_active'] >= 0.5:
+                afd = self.core.afd
+                wanted = (cmd['afd_t0_s'], cmd['afd_amplitude_n'], cmd['afd_frequency_hz'], cmd['afd_duration_s'])
+                if not afd.active or (afd.t0, afd.amplitude, afd.frequency, afd.duration) != wanted:
+                    self.core.set_afd(True, *wanted)
+            elif self.core.afd.active:
+                self.core.set_afd(False)
+        except ValueError as exc:
+            self.rejected_commands += 1
+            self.get_logger().error(f"rejected AFD command: {exc}", throttle_duration_sec=self.log_throttle_s)
+
+    def _compute(self, msg, t: float, x1: np.ndarray, x2: np.ndarray) -> None:
+        age = self._now() - t
+        if self.mode == 'realtime' and age > self.odom_timeout_s:
+            self.get_logger().error(f"stale odometry ({age:.3f} s old > {self.odom_timeout_s:g} s): zero thrust "
+                                    "until fresh odometry returns", throttle_duration_sec=self.log_throttle_s)
+            self._publish_zero(sec_to_stamp(self._now()))
+            return
+        self._apply_command(t, x1)
+        try:
+            out = self.core.step(t, x1, x2)
+        except ValueError as exc:
+            self.get_logger().error(f"controller step failed ({exc}): zero thrust",
+                                    throttle_duration_sec=self.log_throttle_s)
+            self._publish_zero(msg.header.stamp)
+            return
+        self._prev_t = t
+        if not out.valid or not np.all(np.isfinite(out.u)):
+            self.get_logger().error(f"non-finite tau_c {out.tau_demand.tolist()} at t = {t:.3f} s: zero thrust",
+                                    throttle_duration_sec=self.log_throttle_s)
+            self._publish_zero(msg.header.stamp)
+            return
+        self.steps += 1
+        self._thrust_pub.publish(array_msg(out.u, THRUSTER_LABELS))
+        self._wrench_pub.publish(_wrench(msg.header.stamp, out.tau_c))
+        self._reference_pub.publish(_pose(msg.header.stamp, out.reference.pos))
+        values = [*out.u_c.tolist(), *out.u_aux.tolist(), *out.unattained.tolist(),
+                  1.0 if out.injection_saturated else 0.0, t]
+        self._allocation_pub.publish(array_msg(values, ALLOCATION_LAYOUT))
+
+    # ------------------------------------------------------------------ outputs
+    def _publish_zero(self, stamp) -> None:
+        self.zero_thrust_steps += 1
+        self._thrust_pub.publish(array_msg([0.0, 0.0, 0.0, 0.0], THRUSTER_LABELS))
+        self._wrench_pub.publish(_wrench(stamp, [0.0, 0.0, 0.0]))
+
+    def _publish_path(self, points: int) -> None:
+        base = self.core.reference.base
+        start = float(getattr(base, 'ramp_s', 0.0))
+        period = float(getattr(base, 'period_s', 0.0))
+        path = PathMsg()
+        path.header.frame_id = FRAME_WORLD
+        path.header.stamp = sec_to_stamp(max(self._now(), 0.0))
+        path.poses = [_pose(path.header.stamp, base.sample(start + period * k / (points - 1)).pos)
+                      for k in range(points)]
+        self._path_pub.publish(path)
+
+
+def _wrench(stamp, tau) -> WrenchStamped:
+    msg = WrenchStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = FRAME_WORLD
+    msg.wrench.force.x = float(tau[0])
+    msg.wrench.force.y = float(tau[1])
+    msg.wrench.force.z = 0.0
+    msg.wrench.torque.x = 0.0
+    msg.wrench.torque.y = 0.0
+    msg.wrench.torque.z = float(tau[2])
+    return msg
+
+
+def _pose(stamp, pos) -> PoseStamped:
+    msg = PoseStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = FRAME_WORLD
+    msg.pose.position.x = float(pos[0])
+    msg.pose.position.y = float(pos[1])
+    msg.pose.position.z = 0.0
+    msg.pose.orientation = yaw_to_quaternion(float(pos[2]))
+    return msg
+
+
+def main(args=None) -> int:
+    """Console script `controller_node`: spin until interrupted."""
+    ros.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = ControllerNode()
+        ros.spin(node)
+    except (KeyboardInterrupt, ros.executors.ExternalShutdownException):
+        pass
+    except ValueError as exc:
+        print(f"controller_node: {exc}", flush=True)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        ros.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

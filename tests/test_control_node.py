@@ -1,0 +1,227 @@
+"""Controller node in-process (one executor): safety on stale / NaN odometry, W_hat validation, lockstep wait
+for the supervisor, realtime timer, topics and stamps."""
+import math
+
+import numpy as np
+import pytest
+
+from rov_msgs_py import convert, msg, qos, ros
+from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, FDD_COMMAND, FDD_COMMAND_LAYOUT, ODOM, REFERENCE,
+                                REFERENCE_PATH, THRUSTER_CMD, W_HAT, WRENCH_CMD)
+
+from rov_control.controller_node import ControllerNode
+
+
+class Harness:
+    """The controller plus a driver node standing in for the simulator and the supervisor."""
+
+    def __init__(self, context, spin_until, spin_for, *params):
+        args = ['--ros-args']
+        for p in params:
+            args += ['-p', p]
+        self.node = ControllerNode(context=context, cli_args=args)
+        self.driver = ros.create_node('driver', context=context)
+        self.thrust, self.wrench, self.alloc, self.ref = [], [], [], []
+        d = self.driver
+        d.create_subscription(msg.Float64MultiArray, THRUSTER_CMD, lambda m: self.thrust.append(list(m.data)),
+                              qos.COMMAND_QOS)
+        d.create_subscription(msg.WrenchStamped, WRENCH_CMD, self.wrench.append, qos.COMMAND_QOS)
+        d.create_subscription(msg.Float64MultiArray, ALLOCATION, lambda m: self.alloc.append(list(m.data)),
+                              qos.COMMAND_QOS)
+        d.create_subscription(msg.PoseStamped, REFERENCE, self.ref.append, qos.COMMAND_QOS)
+        self.odom = d.create_publisher(msg.Odometry, ODOM, qos.ODOM_QOS)
+        self.w_hat = d.create_publisher(msg.Float64MultiArray, W_HAT, qos.LATCHED_QOS)
+        self.command = d.create_publisher(msg.Float64MultiArray, FDD_COMMAND, qos.COMMAND_QOS)
+        self.ex = ros.executors.SingleThreadedExecutor(context=context)
+        self.ex.add_node(self.node)
+        self.ex.add_node(d)
+        self.spin_until, self.spin_for = spin_until, spin_for
+        # wait for discovery of the controller's subscriptions and publishers
+        assert spin_until(self.ex, lambda: self.odom.get_subscription_count() >= 1
+                          and self.command.get_subscription_count() >= 1, timeout=10.0)
+        assert spin_until(self.ex, lambda: self.node._thrust_pub.get_subscription_count() >= 1, timeout=10.0)
+
+    def now(self):
+        return self.node.get_clock().now().nanoseconds * 1e-9
+
+    def send_odom(self, t, x1, x2):
+        self.odom.publish(convert.state_to_odometry(t, x1, x2))
+
+    def wait_thrust(self, n, timeout=5.0):
+        return self.spin_until(self.ex, lambda: len(self.thrust) >= n, timeout=timeout)
+
+    def close(self):
+        self.ex.shutdown()
+        self.node.destroy_node()
+        self.driver.destroy_node()
+
+
+@pytest.fixture
+def make(context, spin_until, spin_for):
+    made = []
+
+    def factory(*params):
+        h = Harness(context, spin_until, spin_for, *params)
+        made.append(h)
+        return h
+    yield factory
+    for h in made:
+        h.close()
+
+
+def on_track(h, tau):
+    s = h.node.core.reference.sample(tau)
+    return s.pos.copy(), s.vel.copy()
+
+
+def test_lockstep_step_publishes_thrust_wrench_reference_and_allocation(make):
+    h = make('mode:=lockstep')
+    t = h.now()
+    x1, x2 = on_track(h, t)
+    h.send_odom(t, x1, x2)
+    assert h.wait_thrust(1)
+    x1[0] += 0.2
+    h.send_odom(t, x1, x2)
+    assert h.wait_thrust(2)
+    assert h.spin_until(h.ex, lambda: len(h.wrench) == 2 and len(h.alloc) == 2 and h.ref)
+    u = np.array(h.thrust[1])
+    assert u.shape == (4,) and np.all(np.isfinite(u)) and np.any(np.abs(u) > 1.0)
+    w = h.wrench[1]
+    assert w.header.frame_id == 'world'
+    assert convert.stamp_to_sec(w.header.stamp) == pytest.approx(t, abs=1e-9)  # stamp = odometry stamp
+    # 0.2 m ahead in x: pulled back by M (lambda + k1 k2) 0.2 = 6000 * 0.6 * 0.2 N (plus the tether's p4 0.2)
+    pull = w.wrench.force.x - h.wrench[0].wrench.force.x
+    assert pull == pytest.approx(-6000.0 * 0.6 * 0.2 + 2.0 * 0.2, rel=1e-6)
+    assert len(h.alloc[1]) == len(ALLOCATION_LAYOUT) and h.alloc[1][-1] == pytest.approx(t, abs=1e-6)
+    np.testing.assert_allclose(h.alloc[1][:4], u)  # no AFD: u = u_c
+
+
+def test_nan_odometry_gives_zero_thrust_until_valid_odometry_returns(make):
+    h = make('mode:=lockstep')
+    t = h.now()
+    x1, x2 = on_track(h, t)
+    h.send_odom(t, x1 + [0.3, 0.0, 0.0], x2)
+    assert h.wait_thrust(1) and any(abs(v) > 1.0 for v in h.thrust[-1])
+    h.send_odom(t + 0.005, [math.nan, 0.0, 0.0], x2)
+    assert h.wait_thrust(2)
+    assert h.thrust[-1] == [0.0, 0.0, 0.0, 0.0]
+    h.send_odom(t + 0.01, x1, [0.0, math.inf, 0.0])
+    assert h.wait_thrust(3)
+    assert h.thrust[-1] == [0.0, 0.0, 0.0, 0.0]
+    h.send_odom(h.now(), x1 + [0.3, 0.0, 0.0], x2)
+    assert h.wait_thrust(4)
+    assert any(abs(v) > 1.0 for v in h.thrust[-1])
+    assert h.node.zero_thrust_steps == 2
+
+
+def test_stale_odometry_gives_zero_thrust(make):
+    h = make('mode:=lockstep', 'odom_timeout_s:=0.5')
+    t = h.now()
+    x1, x2 = on_track(h, t)
+    h.send_odom(t - 2.0, x1 + [0.3, 0.0, 0.0], x2)  # 2 s old
+    assert h.wait_thrust(1)
+    assert h.thrust[-1] == [0.0, 0.0, 0.0, 0.0]
+    h.send_odom(h.now(), x1 + [0.3, 0.0, 0.0], x2)
+    assert h.wait_thrust(2)
+    assert any(abs(v) > 1.0 for v in h.thrust[-1])
+
+
+def test_realtime_timer_zero_thrust_when_odometry_stops(make):
+    h = make('mode:=realtime', 'odom_timeout_s:=0.3', 'realtime_rate_hz:=50.0')
+    t = h.now()
+    x1, x2 = h.node.core.reference.sample(0.0).pos, np.zeros(3)
+    h.send_odom(t, x1 + [0.3, 0.0, 0.0], x2)
+    assert h.spin_until(h.ex, lambda: any(any(abs(v) > 1.0 for v in u) for u in h.thrust))
+    assert h.node.core.time_origin == pytest.approx(t, abs=1e-6)  # reference starts at the first odometry
+    n = len(h.thrust)
+    h.spin_for(h.ex, 0.8)  # no new odometry: after 0.3 s the timer commands zero thrust
+    assert len(h.thrust) > n + 10
+    assert h.thrust[-1] == [0.0, 0.0, 0.0, 0.0]
+    h.send_odom(h.now(), x1 + [0.3, 0.0, 0.0], x2)
+    assert h.spin_until(h.ex, lambda: any(abs(v) > 1.0 for v in h.thrust[-1]))
+
+
+def test_invalid_w_hat_is_rejected_and_the_previous_kept(make):
+    h = make('mode:=lockstep')
+    h.w_hat.publish(convert.array_msg([1.0, 0.5, 1.0, 1.0]))
+    assert h.spin_until(h.ex, lambda: h.node.core.w_hat[1] == 0.5)
+    for bad in ([0.0, 1.0, 1.0, 1.0], [1.0, 1.5, 1.0, 1.0], [1.0, 1.0, 1.0], [math.nan, 1.0, 1.0, 1.0]):
+        before = h.node.rejected_w_hat
+        h.w_hat.publish(convert.array_msg(bad))
+        assert h.spin_until(h.ex, lambda: h.node.rejected_w_hat == before + 1)
+        np.testing.assert_allclose(h.node.core.w_hat, [1.0, 0.5, 1.0, 1.0])
+
+
+def command(stamp, hold=0.0, afd=0.0, t0=0.0, a=0.0, f=0.0, dur=0.0):
+    return convert.array_msg([stamp, hold, afd, t0, a, f, dur], FDD_COMMAND_LAYOUT)
+
+
+def test_lockstep_waits_for_the_supervisor_answer_to_the_previous_step(make):
+    h = make('mode:=lockstep', 'supervisor_timeout_s:=0.6')
+    t = h.now()
+    dt = 0.005
+    x1, x2 = on_track(h, 0.0)
+    h.send_odom(t, x1, x2)                          # step 0: no command ever seen, no wait
+    assert h.wait_thrust(1)
+    h.command.publish(command(t))                   # supervisor answers step 0
+    assert h.spin_until(h.ex, lambda: h.node._command is not None)
+    h.send_odom(t + dt, x1, x2)                     # step 1: the answer to step 0 is there
+    assert h.wait_thrust(2)
+    h.send_odom(t + 2 * dt, x1, x2)                 # step 2: waits for the answer to step 1
+    h.spin_for(h.ex, 0.2)
+    assert len(h.thrust) == 2
+    h.command.publish(command(t + dt, hold=1.0))    # ... which also freezes the reference
+    assert h.wait_thrust(3)
+    assert h.node.core.held
+    # AFD command: u_aux synthesized from the command fields, in the null space
+    h.command.publish(command(t + 2 * dt, hold=1.0, afd=1.0, t0=t + 2 * dt, a=500.0, f=0.5, dur=10.0))
+    h.spin_for(h.ex, 0.05)
+    h.send_odom(t + 3 * dt + 0.5, x1, x2)           # step 3, t - t0 = 0.505 s
+    assert h.wait_thrust(4)
+    assert h.spin_until(h.ex, lambda: len(h.alloc) >= 4)
+    u_aux = np.array(h.alloc[-1][4:8])
+    np.testing.assert_allclose(u_aux, 500.0 * np.array([1, -1, -1, 1]) * math.sin(2 * math.pi * 0.5 * 0.505),
+                               rtol=1e-6)
+    # supervisor silent: proceeds after the timeout
+    h.send_odom(t + 4 * dt + 0.5, x1, x2)
+    h.spin_for(h.ex, 0.3)
+    assert len(h.thrust) == 4
+    assert h.wait_thrust(5, timeout=3.0)
+    assert h.node.supervisor_timeouts == 1
+    h.command.publish(command(t + 4 * dt + 0.5, hold=0.0))
+    assert h.spin_until(h.ex, lambda: h.node._command['hold'] == 0.0)
+    h.send_odom(t + 5 * dt + 0.5, x1, x2)
+    assert h.wait_thrust(6)
+    assert not h.node.core.held
+
+
+def test_reference_path_is_latched(make, context, spin_until):
+    h = make('mode:=lockstep', 'path_points:=50')
+    paths = []
+    late = ros.create_node('late_joiner', context=context)
+    late.create_subscription(msg.Path, REFERENCE_PATH, paths.append, qos.LATCHED_QOS)
+    h.ex.add_node(late)
+    assert spin_until(h.ex, lambda: paths, timeout=10.0)
+    p = paths[0]
+    assert p.header.frame_id == 'world' and len(p.poses) == 50
+    xs = [ps.pose.position.x for ps in p.poses]
+    assert max(xs) == pytest.approx(30.0, abs=0.1) and min(xs) == pytest.approx(-30.0, abs=0.1)
+    late.destroy_node()
+
+
+def test_bad_mode_is_a_clear_error(context):
+    with pytest.raises(ValueError, match='mode'):
+        ControllerNode(context=context, cli_args=['--ros-args', '-p', 'mode:=fast'])
+
+
+def test_scenario_reference_and_nominal_current_replace_the_yaml(context):
+    from rov_sim.scenario import load_scenario
+    scenario = load_scenario('nominal')
+    node = ControllerNode(context=context, cli_args=['--ros-args', '-p', 'scenario:=nominal',
+                                                     '-p', 'reference.semi_axis_x:=5.0'])
+    try:
+        base = node.core.reference.base
+        assert base.semi_axis_x == scenario.reference['semi_axis_x'] != 5.0
+        assert node.core.current_estimate.vx == scenario.nominal_current.vx
+    finally:
+        node.destroy_node()
