@@ -225,3 +225,24 @@ def test_scenario_reference_and_nominal_current_replace_the_yaml(context):
         assert node.core.current_estimate.vx == scenario.nominal_current.vx
     finally:
         node.destroy_node()
+
+
+def test_lockstep_with_the_simulator_node_tracks_the_ellipse(context, spin_until):
+    from rov_sim.sim_node import SimNode
+    sim = SimNode(context=context, cli_args=['--ros-args', '-p', 'scenario:=nominal', '-p', 'mode:=lockstep'])
+    ctl = ControllerNode(context=context, cli_args=['--ros-args', '-p', 'scenario:=nominal', '-p', 'mode:=lockstep',
+                                                    '-p', 'use_sim_time:=true'])
+    ex = ros.executors.SingleThreadedExecutor(context=context)
+    ex.add_node(sim)
+    ex.add_node(ctl)
+    try:
+        assert spin_until(ex, lambda: sim.plant.t >= 5.0, timeout=60.0)
+        truth = sim.plant.truth()
+        error = truth.x1 - ctl.core.reference.sample(truth.t).pos
+        assert np.max(np.abs(error[:2])) < 0.05
+        assert ctl.zero_thrust_steps == 0 and sim.rejected_commands == 0
+        assert ctl.steps >= int(round(truth.t / 0.005))  # one command per simulated step
+    finally:
+        ex.shutdown()
+        ctl.destroy_node()
+        sim.destroy_node()
