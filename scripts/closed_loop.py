@@ -69,6 +69,7 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
     max_err = 0.0
     n_steps = int(round(sc.duration_s / dt))
     next_report = 10.0
+    fdd_time = 0.0
     for k in range(n_steps):
         m = plant.measure()
         t = m.t
@@ -91,6 +92,7 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
                 core.set_afd(False)
                 afd_t0 = None
         out = core.step(t, m.x1, m.x2)
+        c0 = time.perf_counter()
         # 3. detector
         res = detector.step(t, m.x1, m.x2, out.tau_c)
         # 4. isolator
@@ -111,6 +113,7 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
             cmds += supervisor.on_isolation(r.t0, r.decision, r.r, r.isolated_thruster, r.w_hat, r.valid, r.reason)
         if cmds:
             command = cmds[-1]
+        fdd_time += time.perf_counter() - c0
         truth = plant.truth()
         e = math.hypot(truth.x1[0] - out.reference.pos[0], truth.x1[1] - out.reference.pos[1])
         err2.append(e * e)
@@ -137,6 +140,7 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
         'w_true_final': plant.truth().w.tolist(),
         'tracking_rmse_m': math.sqrt(sum(err2) / len(err2)),
         'max_tracking_error_m': max_err,
+        'fdd_us_per_sample': fdd_time / n_steps * 1e6,
         'phases_detail': [{'t_resume': ph.t_resume, 'reason': ph.reason} for ph in supervisor.phases],
     }
     if record:
@@ -159,6 +163,33 @@ def format_summary(s: dict) -> str:
     return '\n'.join(lines)
 
 
+NOISE_FLOOR_RUNS = (('nominal', (15.0, 40.0, 65.0, 90.0, 115.0)),
+                    ('disturbance_only', (32.0, 57.0, 82.0, 107.0)))
+"""Forced AFD phases for the noise floor of r: fault-free (nominal) and disturbance-only (C1 in [30, 60] s,
+so the phases at 32 s and 57 s inject while the current error acts), at different points of the ellipse."""
+
+
+def noise_floor(seeds, fdd_params: dict, false_alarm: float) -> dict:
+    """r of forced AFD phases without a fault; Rayleigh fit per component and the c3 it implies.
+
+    Without a fault, each component of the complex DFT is (to first order) zero-mean Gaussian noise, so
+    r_i = 2|X_i|/N is Rayleigh with scale s_i = sqrt(E[r_i^2] / 2) and P(r_i > c) = exp(-c^2 / (2 s_i^2)).
+    The decision (15) with R = I raises a false alarm when any of the 3 components exceeds c3, so
+    P_FA <= 3 exp(-c3^2 / (2 s_max^2)), i.e. c3 = s_max sqrt(2 ln(3 / P_FA)).
+    """
+    rows = []
+    for seed in seeds:
+        for scenario, times in NOISE_FLOOR_RUNS:
+            s = run(scenario, seed, fdd_params, forced_afd=times)
+            for ph in s['afd_phases']:
+                rows.append((scenario, seed, ph['t_start'], ph['r']))
+    r = np.array([row[3] for row in rows])
+    scale = np.sqrt(np.mean(r ** 2, axis=0) / 2.0)
+    c3 = float(np.max(scale) * math.sqrt(2.0 * math.log(3.0 / false_alarm)))
+    return {'rows': rows, 'rayleigh_scale': scale.tolist(), 'max': r.max(axis=0).tolist(), 'c3': c3,
+            'false_alarm': false_alarm, 'windows': len(rows)}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--scenario', default='paper', help='bundled scenario name or YAML path (default paper)')
@@ -166,7 +197,20 @@ def main(argv=None) -> int:
     ap.add_argument('--params', default=str(DEFAULT_FDD_FILE), help='FDD parameter file (default config/fdd.yaml)')
     ap.add_argument('--json', help='write the summary (summary.json keys) to this file')
     ap.add_argument('--quiet', action='store_true', help='no progress and transition log on stderr')
+    ap.add_argument('--noise-floor', type=int, metavar='SEEDS',
+                    help='instead: measure the noise floor of r over forced AFD phases without a fault on '
+                         'nominal and disturbance_only for seeds 0..SEEDS-1, and the c3 it implies')
+    ap.add_argument('--false-alarm', type=float, default=1e-6,
+                    help='per-phase false-alarm probability for --noise-floor (default 1e-6)')
     args = ap.parse_args(argv)
+    if args.noise_floor:
+        nf = noise_floor(range(args.noise_floor), load_fdd_params(args.params), args.false_alarm)
+        for scenario, seed, t0, r in nf['rows']:
+            print(f"  {scenario:16s} seed {seed}  t0 {t0:7.2f}  r = [{', '.join(f'{v:.2e}' for v in r)}]")
+        print(f"{nf['windows']} windows; max r = {np.array(nf['max']).round(7).tolist()}; Rayleigh scale s = "
+              f"{np.array(nf['rayleigh_scale']).round(7).tolist()}")
+        print(f"c3 for a per-phase false-alarm probability {nf['false_alarm']:g}: {nf['c3']:.3e}")
+        return 0
     summary = run(args.scenario, args.seed, load_fdd_params(args.params), progress=not args.quiet)
     print(format_summary(summary))
     if args.json:

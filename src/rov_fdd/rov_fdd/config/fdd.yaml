@@ -50,10 +50,14 @@
     isolation:
       window_s: 4.0                  # s; the last 4 s of the injection, 800 samples, 0.25 Hz resolution (paper 5.1)
       r_scale: [1.0, 1.0, 1.0]       # R = I3 of (15), Table 1
-      # m/s (rad/s), amplitude of the velocity sinusoid at f; c3 of (15). Table 1's 1/1000 is for the
-      # paper's (unpublished) normalization and vehicle; ours is chosen from the measured noise floor of r
-      # in fault-free and disturbance-only runs (README "c3 and the false-alarm argument").
-      c3: 1.0e-3
+      # m/s (rad/s), amplitude of the velocity sinusoid at f; c3 of (15). Not Table 1's 1/1000 (the paper's
+      # normalization of r is not given): chosen from the measured noise floor of r, by
+      # `scripts/closed_loop.py --noise-floor 10`: 90 forced AFD phases without a fault (nominal and
+      # disturbance_only, C1 active in 20 of them, seeds 0-9) give Rayleigh scales s = (1.22, 1.22, 1.00)e-4
+      # and a largest r of 3.5e-4. A false alarm needs one of 3 components over c3:
+      # P_FA <= 3 exp(-c3^2 / (2 s_max^2)); P_FA = 1e-6 per phase gives c3 = s_max sqrt(2 ln(3e6)) = 6.66e-4,
+      # rounded up to 7.0e-4 (README "c3 and the false-alarm argument").
+      c3: 7.0e-4
     identification:
       # s; first-order thruster lag assumed by the identification regressor: the value of vehicle.yaml
       # thrusters.time_constant (the plant's thruster model). 0.0 = ideal thrusters.

@@ -1,0 +1,57 @@
+"""The FDD chain in the pure-Python closed loop (plant + controller, lockstep data flow) on the paper's scenario.
+
+The acceptance of issue 6 (the same criteria through the node graph is the scenario test's job).
+"""
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'scripts'))
+import closed_loop  # noqa: E402
+
+from test_fdd_support import FDD  # noqa: E402
+
+C3 = FDD['isolation.c3']
+
+
+@pytest.fixture(scope='module')
+def paper_runs():
+    return {seed: closed_loop.run('paper', seed) for seed in (0, 1, 2)}
+
+
+def decisions(summary):
+    return [(ph['decision'], ph['isolated_thruster']) for ph in summary['afd_phases']]
+
+
+def test_paper_scenario_c1_c2_c3(paper_runs):
+    s = paper_runs[0]
+    phases = s['afd_phases']
+    assert len(phases) == 3
+    c1, c2, c3 = phases
+    assert 30.0 <= c1['t_start'] <= 60.0 and 30.0 <= c1['t_detect'] <= 60.0
+    assert c1['decision'] == 'disturbance' and c1['w_hat'] == [1.0, 1.0, 1.0, 1.0]
+    assert c2['t_detect'] > 70.0 and c2['decision'] == 'fault' and c2['isolated_thruster'] == 3
+    assert c2['w_hat'][2] == pytest.approx(0.7, abs=0.05)
+    assert c3['t_detect'] > 110.0 and c3['decision'] == 'fault' and c3['isolated_thruster'] == 2
+    assert c3['w_hat'][1] == pytest.approx(0.4, abs=0.05)
+    for i in (0, 3):
+        assert s['w_hat_final'][i] == pytest.approx(1.0, abs=0.05)
+    # Table 2's pattern
+    assert max(c1['r']) < C3
+    assert max(c2['r']) > C3 and max(c3['r']) > C3
+    assert max(c3['r']) > max(c2['r'])
+
+
+def test_same_decisions_for_three_seeds(paper_runs):
+    ref = decisions(paper_runs[0])
+    for seed in (1, 2):
+        assert decisions(paper_runs[seed]) == ref
+        np.testing.assert_allclose(paper_runs[seed]['w_hat_final'], paper_runs[0]['w_hat_final'], atol=0.02)
+
+
+def test_no_afd_phase_on_nominal():
+    s = closed_loop.run('nominal', 0)
+    assert s['afd_phases'] == []
+    assert s['w_hat_final'] == [1.0, 1.0, 1.0, 1.0]
