@@ -155,7 +155,7 @@ def test_injection_that_cannot_fit_is_clipped_and_reported(core):
 
 @pytest.mark.parametrize('args', [(True, 0.0, -1.0, 0.5, 10.0), (True, 0.0, 500.0, 0.0, 10.0),
                                   (True, 0.0, 500.0, 0.5, 0.0), (True, math.nan, 500.0, 0.5, 10.0),
-                                  (True, 0.0, math.inf, 0.5, 10.0)])
+                                  (True, 0.0, math.inf, 0.5, 10.0), (True, 0.0, 4000.0, 0.5, 10.0)])
 def test_invalid_afd_commands_are_rejected(core, args):
     core.set_afd(True, 1.0, 500.0, 0.5, 10.0)
     with pytest.raises(ValueError, match='AFD'):
@@ -189,3 +189,14 @@ def test_non_finite_demand_never_reaches_the_thrusters(core):
     assert not np.all(np.isfinite(out.tau_demand))
     np.testing.assert_array_equal(out.u, np.zeros(4))
     np.testing.assert_array_equal(out.tau_c, np.zeros(3))
+
+
+def test_injection_stays_finite_for_a_vanishing_w_hat(core):
+    core.set_w_hat([1.0, 5e-324, 1.0, 1.0])  # smallest positive double: 1 / w is inf
+    core.set_afd(True, 0.0, 500.0, 0.5, 10.0)
+    for t in (0.0, 0.5, 1.0):  # sin = 0, 1, 0
+        x1, x2 = on_track(core, t)
+        out = core.step(t, x1, x2)
+        assert np.all(np.isfinite(out.u)) and np.all(np.isfinite(out.u_aux))
+        assert np.all(np.abs(out.u) <= U_MAX + 1e-9)
+    assert out.valid

@@ -36,6 +36,8 @@ from rov_control.backstepping import BacksteppingController, BacksteppingGains
 from rov_control.reference import EllipseReference, HoldableReference, Reference, ReferenceSample
 
 _ZERO4 = np.zeros(4)
+N_AUX_W_FLOOR = 1e-9
+"""Numerical floor of w_hat inside n_aux only (keeps a / w_hat finite); not a tuning value."""
 
 
 @dataclass(frozen=True)
@@ -192,9 +194,9 @@ class ControllerCore:
         for name, value in values.items():
             if not (isinstance(value, (int, float)) and math.isfinite(value)):
                 raise ValueError(f"AFD {name} must be a finite number, got {value!r}")
-        if amplitude < 0.0 or frequency <= 0.0 or duration <= 0.0:
-            raise ValueError(f"AFD needs amplitude >= 0 N, frequency > 0 Hz, duration > 0 s, got "
-                             f"a={amplitude}, f={frequency}, duration={duration}")
+        if not 0.0 <= amplitude <= self.u_max or frequency <= 0.0 or duration <= 0.0:
+            raise ValueError(f"AFD needs 0 <= amplitude <= u_max = {self.u_max:g} N, frequency > 0 Hz, duration > 0 s,"
+                             f" got a={amplitude}, f={frequency}, duration={duration}")
         self._afd = AfdCommand(True, float(t0), float(amplitude), float(frequency), float(duration))
 
     @property
@@ -206,7 +208,13 @@ class ControllerCore:
         afd = self._afd
         if not afd.window(t):
             return _ZERO4.copy()
-        return afd.amplitude * null_space_direction(self._w_hat) * math.sin(2.0 * math.pi * afd.frequency * (t - afd.t0))
+        phase = 2.0 * math.pi * afd.frequency * (t - afd.t0)
+        return afd.amplitude * self._n_aux() * math.sin(phase)
+
+    def _n_aux(self) -> np.ndarray:
+        """n_aux of (11); w_hat below N_AUX_W_FLOOR is raised to it (a n_aux then exceeds u_max by orders
+        of magnitude and is clipped and flagged anyway), so that u_aux stays finite."""
+        return null_space_direction(np.maximum(self._w_hat, N_AUX_W_FLOOR))
 
     def step(self, t: float, x1: Any, x2: Any) -> ControlOutput:
         """u for the measured state (x1, x2) at time t (s)."""
@@ -226,7 +234,7 @@ class ControllerCore:
                                  tau_d, window, False, None)
         psi = float(x1[2])
         if window:
-            n_aux = null_space_direction(self._w_hat)
+            n_aux = self._n_aux()
             bounds = np.maximum(self.u_max - afd.amplitude * np.abs(n_aux), 0.0)
             alloc = self.allocator.allocate(tau_d, psi, self._w_hat, bounds)
             u_aux = afd.amplitude * n_aux * math.sin(2.0 * math.pi * afd.frequency * (t - afd.t0))
@@ -234,6 +242,10 @@ class ControllerCore:
             alloc = self.allocator.allocate(tau_d, psi, self._w_hat)
             u_aux = _ZERO4.copy()
         u = alloc.u_c + u_aux
+        if not np.all(np.isfinite(u)):  # cannot happen with validated inputs; never send it
+            zero3 = np.zeros(3)
+            return ControlOutput(np.zeros(4), alloc.u_c, u_aux, zero3, ref, zero3.copy(), True, tau_d, window,
+                                 False, alloc)
         saturated = bool(np.any(np.abs(u) > self.u_max))
         if saturated:
             u = np.clip(u, -self.u_max, self.u_max)
