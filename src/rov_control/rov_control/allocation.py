@@ -60,6 +60,15 @@ class AllocationResult:
     status: str
 
 
+def _number(name: str, value: object) -> float:
+    if isinstance(value, bool):
+        raise ValueError(f"{name} must be a number, got {value!r}")
+    try:
+        return float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+
+
 def validate_w_hat(w_hat: Sequence[float]) -> tuple[float, float, float, float]:
     """diag(W_hat) as 4 floats; raises ValueError unless 4 finite values with 0 < w_i <= 1."""
     try:
@@ -76,13 +85,19 @@ class ControlAllocator(ABC):
 
     def __init__(self, params: ModelParameters, u_max: float, thrust_weights: Sequence[float] = (1.0, 1.0, 1.0, 1.0),
                  moment_error_weight: float = 1.0, w_floor: float = 1e-6) -> None:
+        u_max = _number('u_max', u_max)
         if not (math.isfinite(u_max) and u_max > 0.0):
             raise ValueError(f"u_max must be a finite force > 0 N, got {u_max}")
-        q = np.asarray(thrust_weights, dtype=float).reshape(-1)
+        try:
+            q = np.asarray(thrust_weights, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            q = np.zeros(0)
         if q.shape != (4,) or not np.all(np.isfinite(q)) or not np.all(q > 0.0):
             raise ValueError(f"allocation.thrust_weights must be 4 positive numbers, got {thrust_weights!r}")
+        moment_error_weight = _number('allocation.moment_error_weight', moment_error_weight)
         if not (math.isfinite(moment_error_weight) and moment_error_weight > 0.0):
             raise ValueError(f"allocation.moment_error_weight must be > 0, got {moment_error_weight}")
+        w_floor = _number('allocation.w_floor', w_floor)
         if not (math.isfinite(w_floor) and 0.0 < w_floor < 1.0):
             raise ValueError(f"allocation.w_floor must be in (0, 1), got {w_floor}")
         b_alpha = thruster_geometry(params)

@@ -27,7 +27,10 @@ from rov_control.reference import ReferenceSample, wrap_angle
 
 
 def _gain_vector(name: str, value: Any, allow_zero: bool = False) -> np.ndarray:
-    arr = np.asarray(value, dtype=float).reshape(-1)
+    try:
+        arr = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ValueError(f"gains.{name} must be 3 finite numbers [x, y, psi], got {value!r}") from None
     if arr.shape == (1,):
         arr = np.repeat(arr, 3)
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):

@@ -140,7 +140,10 @@ class ControllerCore:
             ce = sec('current_estimate')
             if set(ce) != {'vx', 'vy'}:
                 raise ValueError(f"current_estimate needs exactly vx and vy (m/s), got {sorted(ce)}")
-            current_estimate = MarineCurrent(float(ce['vx']), float(ce['vy']))
+            try:
+                current_estimate = MarineCurrent(float(ce['vx']), float(ce['vy']))
+            except (TypeError, ValueError):
+                raise ValueError(f"current_estimate.vx/vy must be numbers (m/s), got {ce}") from None
         ref_block = dict(reference_dict) if reference_dict is not None else sec('reference')
         base = EllipseReference.from_dict(ref_block)
         hold = sec('hold')
