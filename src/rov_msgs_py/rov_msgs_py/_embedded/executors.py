@@ -14,6 +14,8 @@ import threading
 import time as _time
 from collections import deque
 
+from cyclonedds.core import DDSException
+
 from .context import get_default_context
 from .dds import TAKE_MASK, ddspy_take
 from .task import Future, Task
@@ -254,8 +256,14 @@ class Executor:
             if future is not None and future.done():
                 raise ConditionReachedException()
             with self._lock:
-                self._sync()
-                if self._collect():
+                try:
+                    self._sync()
+                    ready = self._collect()
+                except DDSException:
+                    if not self._context.ok():
+                        raise ExternalShutdownException() from None
+                    raise
+                if ready:
                     return self._ready.popleft()
             now = _time.monotonic_ns()
             if end is not None and now >= end:
@@ -266,9 +274,17 @@ class Executor:
                 wait = min(wait, max(0, tt))
             if main:
                 wait = min(wait, _MAIN_SLICE_NS)
-            if wait > 0:
-                self._ws.wait(wait)
-            self._guard.set(False)
+            try:
+                if wait > 0:
+                    self._ws.wait(wait)
+                self._guard.set(False)
+            except DDSException:
+                # the context was shut down (its participant deleted) while we waited
+                if self._is_shutdown:
+                    raise ShutdownException() from None
+                if not self._context.ok():
+                    raise ExternalShutdownException() from None
+                raise
 
 
 class SingleThreadedExecutor(Executor):

@@ -32,7 +32,7 @@ from collections import UserList, UserString
 from collections.abc import Sequence, Set
 
 import numpy as np
-from cyclonedds.idl import IdlStruct, make_idl_struct
+from cyclonedds.idl import IdlMeta, IdlStruct
 from cyclonedds.idl import types as _t
 
 __all__ = ['Field', 'RosMessage', 'define', 'PRIMITIVES']
@@ -101,8 +101,10 @@ class Field:
 _new = object.__new__
 
 
-class RosMessage(IdlStruct):
-    """Base of the embedded message classes (see the module docstring)."""
+class RosMessage:
+    """Mixin of the embedded message classes (see the module docstring). Deliberately not an
+    IdlStruct itself: an IdlStruct base would become an XTypes base type and change the type
+    information, and peers with the plain ROS 2 definition would not match."""
     _ROSIDL_NAME = ''
     _DDS_TYPENAME = ''
     _FIELDS = ()
@@ -725,8 +727,15 @@ def define(rosidl_name, fields, registry, constants=None):
         kind, typ, container, size = parse_type(tspec, registry)
         specs.append(Field(fname, kind, typ, container, size, default))
     dds_name = f'{pkg}::msg::dds_::{name}_'
-    cls = make_idl_struct(name, dds_name, {f.name: _annotation(f) for f in specs},
-                          dataclassify=False, bases=(RosMessage,))
+    # IdlStruct must be the first base: cyclonedds takes cls.__base__ as the XTypes base type
+    bases = (IdlStruct, RosMessage)
+    namespace = IdlMeta.__prepare__(name, bases, typename=dds_name)
+    for f in specs:
+        namespace['__annotations__'][f.name] = _annotation(f)
+    for attr in ('serialize', 'deserialize', '__init__', '__setattr__', '__eq__', '__repr__'):
+        namespace[attr] = RosMessage.__dict__[attr]
+    namespace['__hash__'] = None
+    cls = IdlMeta(name, bases, namespace)
     cls.__module__ = f'{pkg}.msg'
     cls.__qualname__ = name
     cls._ROSIDL_NAME = rosidl_name

@@ -480,25 +480,16 @@ class Node:
             self.destroy_timer(t)
 
     # --- graph ------------------------------------------------------------------------
-    def _count(self, builtin, topic_name):
-        from cyclonedds.builtin import BuiltinTopicDcpsPublication, BuiltinTopicDcpsSubscription
-        from cyclonedds.sub import DataReader
-        topic = BuiltinTopicDcpsPublication if builtin == 'pub' else BuiltinTopicDcpsSubscription
-        name = 'rt' + self.resolve_topic_name(topic_name)
-        reader = DataReader(self._participant.dp, topic)
-        try:
-            samples = reader.read(N=100000)
-            from cyclonedds.core import InstanceState
-            return sum(1 for s in samples if getattr(s, 'topic_name', None) == name and
-                       s.sample_info.instance_state == InstanceState.Alive)
-        finally:
-            reader.__del__()
-
     def count_publishers(self, topic_name):
-        return self._count('pub', topic_name)
+        """Not available: reading DDS builtin topics crashes cyclonedds-python 11.0.1. Use
+        ``subscription.get_publisher_count()`` / ``publisher.get_subscription_count()`` (the
+        matched endpoints of one's own reader/writer) instead."""
+        raise NotImplementedError('count_publishers is not supported by the embedded runtime; use '
+                                  'Subscription.get_publisher_count() (matched publishers)')
 
     def count_subscribers(self, topic_name):
-        return self._count('sub', topic_name)
+        raise NotImplementedError('count_subscribers is not supported by the embedded runtime; use '
+                                  'Publisher.get_subscription_count() (matched subscriptions)')
 
     # --- parameters -----------------------------------------------------------------------
     def _collect_overrides(self, args):

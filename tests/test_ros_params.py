@@ -1,0 +1,165 @@
+"""Parameters (typed as rclpy/rcl type them), --ros-args parsing, remapping."""
+import pytest
+
+from rov_msgs_py import msg, ros
+
+PARAMS_YAML = """\
+/**:
+  ros__parameters:
+    shared: 7
+/rov/controller:
+  ros__parameters:
+    gains:
+      k1: 2.0
+      k2: 0.5
+    mode: "lockstep"
+    limits: [1.0, 2.0, 3.0]
+    enabled: true
+    count: 3
+    wrong_double: 1
+other_node:
+  ros__parameters:
+    gains:
+      k1: 99.0
+"""
+
+
+def _node(context, args, name='controller', namespace='rov', **kw):
+    return ros.create_node(name, namespace=namespace, context=context, cli_args=args, **kw)
+
+
+def test_p_overrides_typed_like_rcl(context):
+    n = _node(context, ['--ros-args', '-p', 'k:=2.5', '-p', 'n:=3', '-p', 'flag:=true', '-p', 'name:=abc',
+                        '-p', 'v:=[1.0, 2.0]', '-p', 'iv:=[1, 2]', '-p', 'small:=1e-3'])
+    assert n.declare_parameter('k', 1.0).value == 2.5
+    assert n.declare_parameter('n', 1).value == 3
+    assert n.declare_parameter('flag', False).value is True
+    assert n.declare_parameter('name', 'x').value == 'abc'
+    assert n.declare_parameter('v', [0.0]).value == [1.0, 2.0]
+    assert n.declare_parameter('iv', [0]).value == [1, 2]
+    assert n.declare_parameter('small', 1.0).value == 0.001
+    assert n.declare_parameter('untouched', 4.5).value == 4.5
+    assert n.get_parameter('k').type_ == ros.Parameter.Type.DOUBLE
+
+
+def test_int_for_double_is_an_error_as_in_rclpy(context):
+    n = _node(context, ['--ros-args', '-p', 'gain:=1'])
+    with pytest.raises(ros.InvalidParameterTypeException) as exc:
+        n.declare_parameter('gain', 1.0)
+    assert "gain" in str(exc.value) and 'DOUBLE' in str(exc.value)
+    m = _node(context, ['--ros-args', '-p', 'gain:=abc'], name='other')
+    with pytest.raises(ros.InvalidParameterTypeException):
+        m.declare_parameter('gain', 1.0)
+
+
+def test_params_file_typed_and_node_matched(context, tmp_path):
+    f = tmp_path / 'controller.yaml'
+    f.write_text(PARAMS_YAML)
+    n = _node(context, ['--ros-args', '--params-file', str(f)])
+    got = n.declare_parameters('', [('gains.k1', 0.0), ('gains.k2', 0.0), ('mode', ''), ('limits', [0.0]),
+                                    ('enabled', False), ('count', 0), ('shared', 0)])
+    assert [p.value for p in got] == [2.0, 0.5, 'lockstep', [1.0, 2.0, 3.0], True, 3, 7]
+    assert n.get_parameters_by_prefix('gains')['k1'].value == 2.0
+    with pytest.raises(ros.InvalidParameterTypeException):
+        n.declare_parameter('wrong_double', 0.0)
+    # a node the file does not name gets only the wildcard entries
+    o = _node(context, ['--ros-args', '--params-file', str(f)], name='sim')
+    assert o.declare_parameter('gains.k1', 5.0).value == 5.0
+    assert o.declare_parameter('shared', 0).value == 7
+
+
+def test_p_after_params_file_wins(context, tmp_path):
+    f = tmp_path / 'p.yaml'
+    f.write_text('/**:\n  ros__parameters:\n    a: 1.0\n')
+    n = _node(context, ['--ros-args', '--params-file', str(f), '-p', 'a:=2.0'])
+    assert n.declare_parameter('a', 0.0).value == 2.0
+
+
+def test_descriptor_read_only_and_set_parameters(context):
+    n = _node(context, [])
+    ro = ros.ParameterDescriptor(read_only=True, description='fixed')
+    n.declare_parameter('fixed', 1.0, ro)
+    n.declare_parameter('free', 1.0)
+    r = n.set_parameters([ros.Parameter('fixed', value=2.0)])[0]
+    assert not r.successful and 'read-only' in r.reason
+    r = n.set_parameters([ros.Parameter('free', value=3)])[0]
+    assert not r.successful and n.get_parameter('free').value == 1.0
+    assert n.set_parameters([ros.Parameter('free', value=3.0)])[0].successful
+    assert n.get_parameter('free').value == 3.0
+    with pytest.raises(ros.ParameterNotDeclaredException):
+        n.get_parameter('nope')
+    with pytest.raises(ros.ParameterAlreadyDeclaredException):
+        n.declare_parameter('free', 0.0)
+    assert n.describe_parameter('fixed').description == 'fixed'
+
+
+def test_on_set_parameters_callback(context):
+    n = _node(context, [])
+    n.declare_parameter('threshold', 1.0)
+    seen = []
+
+    def cb(params):
+        seen.extend((p.name, p.value) for p in params)
+        ok = all(p.value > 0 for p in params)
+        return ros.SetParametersResult(successful=ok, reason='' if ok else 'must be positive')
+    n.add_on_set_parameters_callback(cb)
+    assert n.set_parameters([ros.Parameter('threshold', value=2.0)])[0].successful
+    r = n.set_parameters([ros.Parameter('threshold', value=-1.0)])[0]
+    assert not r.successful and r.reason == 'must be positive'
+    assert n.get_parameter('threshold').value == 2.0
+    assert seen == [('threshold', 2.0), ('threshold', -1.0)]
+
+
+def test_statically_typed_without_default(context):
+    n = _node(context, ['--ros-args', '-p', 'mass:=12.5'])
+    assert n.declare_parameter('mass', ros.Parameter.Type.DOUBLE).value == 12.5
+    n.declare_parameter('inertia', ros.Parameter.Type.DOUBLE)
+    with pytest.raises(ros.ParameterUninitializedException):
+        n.get_parameter('inertia')
+
+
+def test_remaps_ns_node_and_topics(context):
+    n = ros.create_node('controller', context=context,
+                        cli_args=['--ros-args', '-r', '__ns:=/vehicle', '-r', '__node:=ctl',
+                                  '-r', 'odom:=/rov/odom', '-r', '/in:=/out'])
+    assert n.get_name() == 'ctl' and n.get_namespace() == '/vehicle'
+    assert n.create_subscription(msg.Odometry, 'odom', lambda m: None, 1).topic_name == '/rov/odom'
+    assert n.create_publisher(msg.String, '/in', 1).topic_name == '/out'
+    assert n.create_publisher(msg.String, 'other', 1).topic_name == '/vehicle/other'
+
+
+def test_global_args_apply_to_nodes(make_context):
+    ctx = make_context(args=['prog', 'user_arg', '--ros-args', '-p', 'x:=4.0', '--log-level', 'warn', '--',
+                             'tail'])
+    n = ros.create_node('g', context=ctx)
+    assert n.declare_parameter('x', 0.0).value == 4.0
+    assert ros.remove_ros_args(['prog', '--ros-args', '-p', 'a:=1', '--', 'b']) == ['prog', 'b']
+    from rov_msgs_py._embedded.logging import set_logger_level, LoggingSeverity
+    set_logger_level('', LoggingSeverity.INFO)
+
+
+@pytest.mark.parametrize('args, match', [
+    (['--ros-args', '--bogus'], 'unknown ROS arguments'),
+    (['--ros-args', '-p', 'novalue'], "name:=value"),
+    (['--ros-args', '-p'], 'No value found'),
+    (['--ros-args', '-p', 'x:=[1, 2.0]'], 'one type'),
+    (['--ros-args', '-r', 'a'], "name:=value"),
+    (['--ros-args', '--log-level', 'loud'], 'log level'),
+    (['--ros-args', '--params-file', '/nonexistent/params.yaml'], 'params file'),
+])
+def test_invalid_ros_args_are_clear_errors(context, args, match):
+    with pytest.raises((ros.RCLError, ros.UnknownROSArgsError), match=f'(?i){match}'):
+        ros.create_node('bad', context=context, cli_args=args)
+
+
+def test_invalid_global_args_fail_in_init(ros_domain):
+    with pytest.raises(ros.UnknownROSArgsError, match='--nope'):
+        ros.init(args=['prog', '--ros-args', '--nope'], context=ros.context.Context())
+
+
+def test_allow_undeclared_and_auto_declare(context):
+    n = ros.create_node('auto', context=context, cli_args=['--ros-args', '-p', 'a:=1.5'],
+                        automatically_declare_parameters_from_overrides=True)
+    assert n.get_parameter('a').value == 1.5
+    u = ros.create_node('undeclared', context=context, allow_undeclared_parameters=True)
+    assert u.get_parameter('whatever').type_ == ros.Parameter.Type.NOT_SET
