@@ -86,7 +86,7 @@ def bench_allocation(n: int, seed: int) -> None:
     print(f"  accuracy: attainable, both solved ({len(both)}): max |u_mine - u_osqp| = {max(du):.3e} N,"
           f" median {statistics.median(du):.3e} N; max |B W u_mine - tau_c| = {max(eq_err):.3e}")
     print(f"  accuracy: not attainable ({len(neither)}): allocation error mine - osqp: max {max(derr):+.3e} N,"
-          f" min {min(derr):+.3e} N (<= 0: the exact solver is never worse)")
+          f" min {min(derr):+.3e} N (positive values at roundoff level only: never worse)")
     osqp_inexact = sum(1 for i in feasible if res_ref[i].status != 'attained')
     print(f"  OSQP did not converge on {osqp_inexact} attainable problems (edge of the attainable set)")
 
