@@ -223,3 +223,35 @@ def test_init_is_once_and_returns_none(ros_domain):
     ros.try_shutdown(context=ctx)
     with pytest.raises(RuntimeError):
         ros.shutdown(context=ctx)
+
+
+def test_module_spin_once_loses_no_messages(context):
+    # rclpy.spin_once(node) adds the node to the global executor and removes it again each call
+    n = ros.create_node('burst', context=context)
+    got = []
+    n.create_subscription(msg.String, 'burst', got.append, 50)
+    pub = n.create_publisher(msg.String, 'burst', 50)
+    for i in range(20):
+        pub.publish(msg.String(data=str(i)))
+    ex = ros.executors.SingleThreadedExecutor(context=context)
+    for _ in range(200):
+        if len(got) == 20:
+            break
+        ex.add_node(n)
+        ex.spin_once(timeout_sec=0.5)
+        ex.remove_node(n)
+    assert [m.data for m in got] == [str(i) for i in range(20)]
+
+
+def test_node_moves_between_executors(context, spin_until):
+    n = ros.create_node('mover', context=context)
+    got = []
+    n.create_subscription(msg.String, 'm', got.append, 10)
+    pub = n.create_publisher(msg.String, 'm', 10)
+    ex1 = ros.executors.SingleThreadedExecutor(context=context)
+    ex2 = ros.executors.MultiThreadedExecutor(context=context)
+    ex1.add_node(n)
+    ex2.add_node(n)                     # as rclpy: the node leaves ex1
+    assert n.executor is ex2 and ex1.get_nodes() == [] and ex2.get_nodes() == [n]
+    pub.publish(msg.String(data='x'))
+    assert spin_until(ex2, lambda: got)

@@ -134,8 +134,7 @@ def test_global_args_apply_to_nodes(make_context):
     n = ros.create_node('g', context=ctx)
     assert n.declare_parameter('x', 0.0).value == 4.0
     assert ros.remove_ros_args(['prog', '--ros-args', '-p', 'a:=1', '--', 'b']) == ['prog', 'b']
-    from rov_msgs_py._embedded.logging import set_logger_level, LoggingSeverity
-    set_logger_level('', LoggingSeverity.INFO)
+    ros.logging.set_logger_level('', ros.logging.LoggingSeverity.INFO)
 
 
 @pytest.mark.parametrize('args, match', [

@@ -144,3 +144,21 @@ def test_backend_selection():
     env['ROV_ROS_BACKEND'] = 'bogus'
     out = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True, text=True, timeout=60)
     assert out.returncode != 0 and 'expected auto, rclpy or dds' in out.stderr
+
+
+def test_discovery_range_configuration():
+    from rov_msgs_py._embedded import dds
+    pytest.importorskip('cyclonedds')
+    assert dds.discovery_settings({}) == ('SUBNET', [])
+    assert dds.discovery_settings({'ROS_LOCALHOST_ONLY': '1'}) == ('LOCALHOST', [])
+    assert dds.discovery_settings({'ROS_AUTOMATIC_DISCOVERY_RANGE': 'off', 'ROS_LOCALHOST_ONLY': '1'})[0] == 'OFF'
+    assert dds.discovery_settings({'ROS_STATIC_PEERS': 'peer-a.example; peer-b.example'}) == \
+        ('SUBNET', ['peer-a.example', 'peer-b.example'])
+    with pytest.raises(ValueError, match='LOCALHOST, SUBNET, OFF'):
+        dds.discovery_settings({'ROS_AUTOMATIC_DISCOVERY_RANGE': 'galaxy'})
+    assert dds.cyclone_config('SUBNET', []) is None          # Cyclone's defaults (multicast)
+    local = dds.cyclone_config('LOCALHOST', [])
+    assert '127.0.0.1' in local and '<AllowMulticast>false</AllowMulticast>' in local and '<Peer ' in local
+    off = dds.cyclone_config('OFF', [])
+    assert '<AllowMulticast>false</AllowMulticast>' in off and '<Peer ' not in off
+    assert dds.ros_topic_to_dds('/rov/odom') == 'rt/rov/odom'

@@ -69,12 +69,21 @@ class Executor:
             self._ws.attach(self._guard)
 
     def add_node(self, node):
+        old = node._executor
+        if old is not None and old is not self:
+            old.remove_node(node)
         with self._lock:
             if node in self._nodes:
                 return False
             self._nodes.append(node)
             node._executor = self
             self._gens = None
+            # work taken for this node by an executor it was removed from (e.g. rclpy.spin_once(node)
+            # adds and removes the node each call): it must not be lost
+            pending = getattr(node, '_orphaned_work', None)
+            if pending:
+                self._ready.extendleft(reversed(pending))
+                node._orphaned_work = []
         self.wake()
         return True
 
@@ -87,11 +96,14 @@ class Executor:
                 node._executor = None
             self._gens = None
             for sub in list(node._subscriptions):
-                self._forget(sub)
+                self._forget(sub, keep_work=True)
+            mine = [w for w in self._ready if w[2] is node and w[0] == 's']
+            if mine:
+                node._orphaned_work = getattr(node, '_orphaned_work', []) + mine
             self._ready = deque(w for w in self._ready if w[2] is not node)
         self.wake()
 
-    def _forget(self, sub):
+    def _forget(self, sub, keep_work=False):
         with self._lock:
             cond = self._attached.pop(id(sub), None)
             if cond is not None and self._ws is not None:
@@ -99,7 +111,8 @@ class Executor:
                     self._ws.detach(cond[1])
                 except Exception:
                     pass
-            self._ready = deque(w for w in self._ready if w[1] is not sub)
+            if not keep_work:
+                self._ready = deque(w for w in self._ready if w[1] is not sub)
             self._gens = None
 
     def get_nodes(self):

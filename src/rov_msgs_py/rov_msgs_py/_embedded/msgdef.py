@@ -293,7 +293,7 @@ def _make_check(f, cls_name):
             (len(v) == n if fixed else (not n or len(v) <= n)), \
             msg_prefix + (f"a set or sequence with length {n} and each value " if fixed
                           else "a set or sequence and each value ") + desc
-        return list(v)
+        return v            # stored as given, as rosidl does
     return check
 
 

@@ -251,6 +251,7 @@ class Node:
         self._publishers, self._subscriptions, self._timers = [], [], []
         self._guards = []
         self._executor = None
+        self._orphaned_work = []     # taken samples kept while the node is in no executor
         self._generation = 0
         self._destroyed = False
         self._lock = threading.RLock()
@@ -445,6 +446,7 @@ class Node:
             else:
                 removed = False
         if removed:
+            self._orphaned_work = [w for w in self._orphaned_work if w[1] is not subscription]
             self._changed()
             ex = self._executor
             if ex is not None:
