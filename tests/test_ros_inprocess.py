@@ -255,3 +255,43 @@ def test_node_moves_between_executors(context, spin_until):
     assert n.executor is ex2 and ex1.get_nodes() == [] and ex2.get_nodes() == [n]
     pub.publish(msg.String(data='x'))
     assert spin_until(ex2, lambda: got)
+
+
+def test_use_sim_time_from_ros_args_and_at_runtime(context, spin_until):
+    sim = ros.create_node('argsim', context=context, cli_args=['--ros-args', '-p', 'use_sim_time:=true'])
+    assert sim.get_clock().ros_time_is_active and sim.get_clock().now().nanoseconds == 0
+    wall = ros.create_node('wallnode', context=context)
+    assert not wall.get_clock().ros_time_is_active
+    assert wall.set_parameters([ros.Parameter('use_sim_time', value=True)])[0].successful
+    assert wall.get_clock().ros_time_is_active
+    pub = sim.create_publisher(msg.Clock, '/clock', qos.CLOCK_QOS)
+    ex = ros.executors.SingleThreadedExecutor(context=context)
+    ex.add_node(sim)
+    ex.add_node(wall)
+    pub.publish(msg.Clock(clock=msg.Time(sec=12, nanosec=5)))
+    assert spin_until(ex, lambda: wall.get_clock().now().nanoseconds == 12_000_000_005 and
+                      sim.get_clock().now().nanoseconds == 12_000_000_005)
+    assert wall.set_parameters([ros.Parameter('use_sim_time', value=False)])[0].successful
+    assert abs(wall.get_clock().now().nanoseconds / 1e9 - __import__('time').time()) < 5
+    with pytest.raises(ros.InvalidParameterTypeException):
+        ros.create_node('badsim', context=context, cli_args=['--ros-args', '-p', 'use_sim_time:=1'])
+
+
+def test_executor_spin_in_thread_and_shutdown(context, spin_until):
+    import threading
+    n = ros.create_node('threaded', context=context)
+    got = []
+    n.create_subscription(msg.String, 't', got.append, 10)
+    pub = n.create_publisher(msg.String, 't', 10)
+    ex = ros.executors.MultiThreadedExecutor(num_threads=2, context=context)
+    ex.add_node(n)
+    th = threading.Thread(target=ex.spin, daemon=True)
+    th.start()
+    pub.publish(msg.String(data='from main'))
+    end = __import__('time').monotonic() + 5
+    while not got and __import__('time').monotonic() < end:
+        th.join(0.01)
+    assert got and got[0].data == 'from main'
+    assert ex.shutdown()
+    th.join(5)
+    assert not th.is_alive()

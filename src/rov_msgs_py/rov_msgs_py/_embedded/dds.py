@@ -33,7 +33,7 @@ ENDPOINT_HOOKS = []
 PARTICIPANT_HOOKS = []
 
 TAKE_MASK = SampleState.Any | ViewState.Any | InstanceState.Any
-_domains = {}          # domain id -> (Domain, config): a Cyclone domain is configured once per process
+_domains = {}          # domain id -> [Domain, config, users]: a Cyclone domain is configured once per process
 _domains_lock = threading.Lock()
 
 
@@ -73,11 +73,32 @@ def ros_topic_to_dds(name):
     return 'rt' + name
 
 
-def _domain(domain_id, config):
+def _acquire_domain(domain_id, config):
+    """Configure the Cyclone domain once per process while participants use it (reference counted:
+    a configured domain keeps its threads and sockets until released)."""
     with _domains_lock:
-        if domain_id not in _domains:
-            _domains[domain_id] = (Domain(domain_id, config) if config is not None else None, config)
-        return _domains[domain_id]
+        entry = _domains.get(domain_id)
+        if entry is None:
+            dom = Domain(domain_id, config) if config is not None else None
+            entry = _domains[domain_id] = [dom, config, 0]
+        entry[2] += 1
+        return entry
+
+
+def _release_domain(domain_id):
+    with _domains_lock:
+        entry = _domains.get(domain_id)
+        if entry is None:
+            return
+        entry[2] -= 1
+        if entry[2] <= 0:
+            del _domains[domain_id]
+            dom = entry[0]
+            if dom is not None:
+                try:
+                    dom.__del__()
+                except Exception:
+                    pass
 
 
 class DdsParticipant:
@@ -88,8 +109,12 @@ class DdsParticipant:
         self.domain_id = domain_id
         self.discovery_range = rng
         self.config = cyclone_config(rng, peers)
-        _domain(domain_id, self.config)
-        self.dp = DomainParticipant(domain_id)
+        _acquire_domain(domain_id, self.config)
+        try:
+            self.dp = DomainParticipant(domain_id)
+        except Exception:
+            _release_domain(domain_id)
+            raise
         self._topics = {}
         self._lock = threading.Lock()
         for hook in PARTICIPANT_HOOKS:
@@ -135,3 +160,4 @@ class DdsParticipant:
                 dp.__del__()     # delete the participant and all its children now
             except Exception:
                 pass
+            _release_domain(self.domain_id)
