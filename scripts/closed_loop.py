@@ -73,13 +73,16 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
     for k in range(n_steps):
         m = plant.measure()
         t = m.t
+        # odometry carries the heading in (-pi, pi] (a quaternion): as the nodes see it
+        x1 = np.array([m.x1[0], m.x1[1], math.atan2(math.sin(m.x1[2]), math.cos(m.x1[2]))])
+        x2 = m.x2
         # 2. the controller applies command_{k-1} and a new W_hat, then computes u_k
         w_new = supervisor.take_w_hat_update()
         if w_new is not None:
             core.set_w_hat(w_new)
         if command is not None:
             if command.hold and not held:
-                core.hold(t, m.x1)
+                core.hold(t, x1)
                 held = True
             elif not command.hold and held:
                 core.release(t)
@@ -91,12 +94,12 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
             elif not command.afd_active and afd_t0 is not None:
                 core.set_afd(False)
                 afd_t0 = None
-        out = core.step(t, m.x1, m.x2)
+        out = core.step(t, x1, x2)
         c0 = time.perf_counter()
         # 3. detector
-        res = detector.step(t, m.x1, m.x2, out.tau_c)
+        res = detector.step(t, x1, x2, out.tau_c)
         # 4. isolator
-        iso = isolator.step(t, m.x2, float(m.x1[2]), out.u, out.tau_c, res.xi_eq)
+        iso = isolator.step(t, x2, float(x1[2]), out.u, out.tau_c, res.xi_eq)
         if iso is not None:
             results[iso.t0] = iso
         # 5. supervisor

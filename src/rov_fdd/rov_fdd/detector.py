@@ -3,6 +3,10 @@
     xi_eq ~ LPF(Gamma s/||s||)                     (9)
     ||Xi xi_eq||_2 > c1 + c2 ||tau_c||_2          (10)   with Xi = M, so Xi xi_eq ~ tau - tau_c in N.
 
+The heading is unwrapped (made continuous from the first sample) before the observer: odometry
+carries psi in (-pi, pi], while the yaw term p8 |V_c|^2 sin((psi - psi_c)/2) of (1) is not
+2 pi-periodic and the simulator integrates a continuous psi.
+
 Bad input (a non-finite value, time not advancing, or a gap longer than `max_gap_s`) never
 produces a detection: the sample is reported invalid, the observer and the filter are reset,
 and detection stays off for `warmup_s` after the next valid sample while the filter settles.
@@ -70,6 +74,14 @@ class FaultDetector:
         self.lowpass.reset()
         self._t_last: float | None = None
         self._armed_at: float | None = None
+        self._psi_last: float | None = None
+
+    def unwrap_heading(self, psi: float) -> float:
+        """psi made continuous with the previous sample's (the first one is taken as it is)."""
+        if self._psi_last is not None:
+            psi = self._psi_last + math.remainder(psi - self._psi_last, 2.0 * math.pi)
+        self._psi_last = psi
+        return psi
 
     def _invalid(self, t: float, reason: str) -> DetectorOutput:
         self.observer.reset()
@@ -108,6 +120,7 @@ class FaultDetector:
         self._t_last = t
         if self._armed_at is None:
             self._armed_at = t + self.warmup_s
+        x1 = (float(x1[0]), float(x1[1]), self.unwrap_heading(float(x1[2])))
         v = self.observer.step(x1, x2, tau_c)
         xi = self.lowpass.step(v)
         sc = self.xi_scale

@@ -119,7 +119,7 @@ class SlidingModeObserver:
         h = self.dt
         k = self.k_gain
         xh1, xh2 = self.x1_hat, self.x2_hat
-        e1 = (x1[0] - xh1[0], x1[1] - xh1[1], x1[2] - xh1[2])
+        e1 = (x1[0] - xh1[0], x1[1] - xh1[1], math.remainder(x1[2] - xh1[2], 2.0 * math.pi))
         e2 = (x2[0] - xh2[0], x2[1] - xh2[1], x2[2] - xh2[2])
         s = (e2[0] + k[0] * e1[0], e2[1] + k[1] * e1[1], e2[2] + k[2] * e1[2])
         n = implicit_unit_injection(s, self._h_gamma)

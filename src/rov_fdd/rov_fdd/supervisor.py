@@ -147,6 +147,10 @@ class Supervisor:
                           amplitude=self.amplitude if active else 0.0, frequency=self.frequency if active else 0.0,
                           duration=self.duration if active else 0.0)
 
+    def startup_command(self, stamp: float = -1.0) -> FddCommand:
+        """The command published before any residual (stamp -1: it answers no sample)."""
+        return self._command(stamp)
+
     @property
     def waiting_for_isolation(self) -> bool:
         return self.phase is Phase.DECIDING

@@ -1,0 +1,114 @@
+"""Detector node (console script `detector_node`): the SMO (6)-(7), LPF (9) and threshold (10) on the graph.
+
+Subscribes /rov/odom (x1, x2) and /rov/wrench/cmd (tau_c), pairs them by stamp (lockstep step 3) and
+publishes /rov/fdd/residual (RESIDUAL_LAYOUT: xi_eq, ||Xi xi_eq||, threshold, stamp) for every pair.
+Bad input (unreadable or non-finite values, stale odometry) gives a residual of NaN for that stamp,
+so the supervisor answers the step and reports it, never a detection; the observer restarts on the
+next valid sample (after `detection.warmup_s`). Parameters: config/fdd.yaml (+ `vehicle_file`).
+"""
+import math
+
+import numpy as np
+
+from rov_fdd.config import build_detector
+from rov_fdd.node_common import StampSync, declare_parameters, vehicle_model
+from rov_msgs_py import ros
+from rov_msgs_py.convert import array_msg, odometry_to_state, stamp_to_sec
+from rov_msgs_py.msg import Float64MultiArray, Odometry, WrenchStamped
+from rov_msgs_py.qos import COMMAND_QOS, ODOM_QOS
+from rov_msgs_py.topics import ODOM, RESIDUAL, RESIDUAL_LAYOUT, WRENCH_CMD
+
+PARAMETERS = ('fdd.rate_hz', 'fdd.current_estimate', 'observer.k', 'observer.rho', 'observer.gamma',
+              'lowpass.passband_hz', 'lowpass.passband_attenuation_db', 'lowpass.stopband_hz',
+              'lowpass.stopband_attenuation_db', 'detection.xi_gain', 'detection.c1', 'detection.c2',
+              'detection.warmup_s', 'detection.max_gap_s')
+
+
+class DetectorNode(ros.Node):
+    """Thin node around `rov_fdd.detector.FaultDetector`; see the module docstring."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('rov_fdd_detector', **kwargs)
+        values = declare_parameters(self, PARAMETERS)
+        vehicle, _ = vehicle_model(values)
+        self.detector = build_detector(values, vehicle)
+        self.stale_timeout_s = float(values['stale_timeout_s'])
+        self.log_throttle_s = float(values['log_throttle_s'])
+        self.sync = StampSync(('odom', 'wrench'))
+        self.samples = 0
+        self.invalid_samples = 0
+        self.detections = 0
+        self._pub = self.create_publisher(Float64MultiArray, RESIDUAL, COMMAND_QOS)
+        self.create_subscription(Odometry, ODOM, self._on_odom, ODOM_QOS)
+        self.create_subscription(WrenchStamped, WRENCH_CMD, self._on_wrench, COMMAND_QOS)
+        self.get_logger().info(f"SMO + order-{self.detector.lowpass.sos.shape[0] * 2} LPF, c1 = "
+                               f"{self.detector.c1:g} N, c2 = {self.detector.c2:g}")
+
+    def _error(self, text: str) -> None:
+        self.get_logger().error(text, throttle_duration_sec=self.log_throttle_s)
+
+    def _on_odom(self, msg) -> None:
+        try:
+            t, x1, x2 = odometry_to_state(msg)
+        except (AttributeError, TypeError, ValueError) as exc:
+            self._error(f"unreadable odometry ({exc}); sample dropped")
+            return
+        if not math.isfinite(t):
+            self._error("odometry with a non-finite stamp; sample dropped")
+            return
+        self._emit(self.sync.add('odom', t, (x1, x2)))
+
+    def _on_wrench(self, msg) -> None:
+        try:
+            t = stamp_to_sec(msg.header.stamp)
+            tau = np.array([msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z], dtype=float)
+        except (AttributeError, TypeError, ValueError) as exc:
+            self._error(f"unreadable wrench ({exc}); sample dropped")
+            return
+        self._emit(self.sync.add('wrench', t, tau))
+
+    def _emit(self, pairs) -> None:
+        for t, parts in pairs:
+            x1, x2 = parts['odom']
+            tau = parts['wrench']
+            age = self.get_clock().now().nanoseconds * 1e-9 - t
+            if age > self.stale_timeout_s:
+                self.detector.reset()
+                out = self.detector.step(math.nan, x1, x2, tau)
+                out.t = t
+                out.reason = f'stale input ({age:.3f} s old > {self.stale_timeout_s:g} s)'
+            else:
+                out = self.detector.step(t, x1, x2, tau)
+            self.samples += 1
+            if not out.valid:
+                self.invalid_samples += 1
+                self._error(f"invalid input at t = {t:.3f} s ({out.reason}): detection stopped, residual NaN")
+            elif out.reason.startswith('restarted'):
+                self.get_logger().warn(f"t = {t:.3f} s: observer {out.reason}", throttle_duration_sec=self.log_throttle_s)
+            if out.detected:
+                self.detections += 1
+            self._pub.publish(array_msg(out.as_list(), RESIDUAL_LAYOUT))
+
+
+def main(args=None) -> int:
+    """Console script `detector_node`: spin until interrupted."""
+    ros.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = DetectorNode()
+        ros.spin(node)
+    except (KeyboardInterrupt, ros.executors.ExternalShutdownException):
+        pass
+    except ValueError as exc:
+        print(f"detector_node: {exc}", flush=True)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        ros.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,125 @@
+"""What the three FDD nodes share: parameter declaration from config/fdd.yaml, the vehicle model,
+and pairing of messages by stamp. Node-side only (imports the middleware facade)."""
+import math
+from pathlib import Path
+
+from rov_fdd.config import DEFAULT_FDD_FILE, load_fdd_params
+from rov_msgs_py import ros
+from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
+from rov_sim.plant import ThrusterParameters
+
+DESCRIPTIONS = {
+    'fdd.rate_hz': 'sample rate of the SMO, LPF and Goertzel, Hz (paper 5.1)',
+    'fdd.current_estimate': 'nominal marine current (V_cx, V_cy) known to the observer, m/s (paper 5.1)',
+    'observer.k': 'SMO sliding-surface gains K = diag(k1, k3, k5) of (6)-(7), 1/s',
+    'observer.rho': 'bound rho >= ||M^-1 (tau - tau_c)|| of section 3, m/s^2',
+    'observer.gamma': 'gamma_i > 0 of Gamma = diag(rho + gamma_i) in (7), m/s^2',
+    'lowpass.passband_hz': 'LPF (9) passband edge, Hz (paper 5.1)',
+    'lowpass.passband_attenuation_db': 'LPF (9) maximum passband attenuation, dB (paper 5.1)',
+    'lowpass.stopband_hz': 'LPF (9) stopband edge, Hz (paper 5.1)',
+    'lowpass.stopband_attenuation_db': 'LPF (9) minimum stopband attenuation, dB (paper 5.1)',
+    'detection.xi_gain': 'Xi = diag(xi_gain) M of (10), dimensionless gains',
+    'detection.c1': 'c1 of (10), N (Table 1)',
+    'detection.c2': 'c2 of (10), N/N (Table 1)',
+    'detection.warmup_s': 'no detection this long after start-up or a restart, s',
+    'detection.max_gap_s': 'a gap between samples longer than this restarts the observer, s',
+    'afd.amplitude_n': 'a of (11), N (Table 1)',
+    'afd.frequency_hz': 'f of (11), Hz (Table 1)',
+    'afd.duration_s': 'injection time Delta t, s (paper 5.1)',
+    'isolation.window_s': 'DFT window at the end of the injection, s (paper 5.1)',
+    'isolation.r_scale': 'R = diag(r_scale) of (15) (Table 1: I3)',
+    'isolation.c3': 'c3 of (15), m/s (amplitude of the velocity sinusoid at f)',
+    'identification.thruster_time_constant_s': 'thruster lag assumed by the identification, s',
+    'identification.skip_s': 'start of the injection skipped by the identification DFT, s',
+    'identification.preroll_s': 'samples kept before a phase for the identification filter, s',
+    'identification.w_min': 'lowest identified health w_i',
+    'identification.min_fit': 'fraction of the fault response the best hypothesis must explain',
+    'identification.min_response_n': 'smallest force amplitude at f worth identifying, N',
+    'supervisor.w_hat_initial': 'diag(W_hat) at start-up',
+    'supervisor.settle_s': 'hold after detection before injecting, s',
+    'supervisor.identify_hold_s': 'hold after a new W_hat before resuming, s',
+    'supervisor.persistence_s': '(10) must hold this long before a detection, s',
+    'supervisor.rearm_s': 'residual under the threshold this long re-arms detection, s',
+    'supervisor.rearm_delay_s': 're-arming is considered only this long after a release, s',
+    'supervisor.rearm_rise_n': 'residual excess rise that re-arms detection during a persistent disturbance, N',
+    'supervisor.decision_timeout_s': 'simulation time to wait for an isolation result, s',
+}
+NODE_DESCRIPTIONS = {
+    'vehicle_file': "ROS parameter file with vehicle.* and thrusters.*; '' = bundled rov_sim vehicle.yaml",
+    'stale_timeout_s': 'input older than this (s, node clock) is stale: detection stops',
+    'log_throttle_s': 'wall s between repeated error messages',
+}
+NODE_DEFAULTS = {'vehicle_file': '', 'stale_timeout_s': 0.5, 'log_throttle_s': 2.0}
+
+
+def declare_parameters(node, names) -> dict:
+    """Declare the FDD parameters `names` (defaults from the bundled fdd.yaml) and the node ones; return values."""
+    defaults = load_fdd_params(DEFAULT_FDD_FILE)
+    values = {}
+    for name in names:
+        default = defaults[name]
+        if isinstance(default, list):
+            default = [float(v) for v in default]
+        node.declare_parameter(name, default, ros.ParameterDescriptor(description=DESCRIPTIONS[name],
+                                                                      read_only=True))
+        value = node.get_parameter(name).value
+        values[name] = list(value) if isinstance(value, (list, tuple)) or hasattr(value, 'tolist') else value
+    for name, description in NODE_DESCRIPTIONS.items():
+        node.declare_parameter(name, NODE_DEFAULTS[name], ros.ParameterDescriptor(description=description,
+                                                                                  read_only=True))
+        values[name] = node.get_parameter(name).value
+    for name in ('stale_timeout_s', 'log_throttle_s'):
+        v = values[name]
+        if not (isinstance(v, float) and math.isfinite(v) and v > 0.0):
+            raise ValueError(f"parameter {name}: expected a number > 0, got {v!r}")
+    return values
+
+
+def vehicle_model(values: dict) -> tuple[ModelParameters, ThrusterParameters]:
+    path = Path(values['vehicle_file']) if values['vehicle_file'] else DEFAULT_VEHICLE_FILE
+    return ModelParameters.from_yaml(path), ThrusterParameters.from_yaml(path)
+
+
+def stamp_key(t: float) -> int:
+    """Integer nanoseconds of a stamp in seconds: the pairing key (stamps are integer ns on the wire)."""
+    return int(round(t * 1e9))
+
+
+class StampSync:
+    """Pairs the messages of several topics by stamp; emits each complete set once, in stamp order.
+
+    A set older than the newest complete one can never be emitted any more (time order): it is
+    dropped and counted in `dropped`.
+    """
+
+    def __init__(self, names, max_pending: int = 400) -> None:
+        self.names = tuple(names)
+        self.max_pending = int(max_pending)
+        self._pending: dict[int, dict] = {}
+        self._last: int | None = None
+        self.dropped = 0
+
+    def add(self, name: str, t: float, value) -> list[tuple[float, dict]]:
+        key = stamp_key(t)
+        if self._last is not None and key <= self._last:
+            self.dropped += 1
+            return []
+        entry = self._pending.setdefault(key, {})
+        entry[name] = value
+        if len(entry) < len(self.names):
+            if len(self._pending) > self.max_pending:
+                oldest = min(self._pending)
+                del self._pending[oldest]
+                self.dropped += 1
+            return []
+        out = []
+        for k in sorted(self._pending):
+            if k > key:
+                break
+            e = self._pending.pop(k)
+            if k < key:
+                self.dropped += 1
+                continue
+            out.append((k * 1e-9, e))
+        self._last = key
+        return out

@@ -1,0 +1,218 @@
+"""Supervisor node (console script `supervisor_node`): the FDD state machine on the graph.
+
+Subscribes /rov/fdd/residual and /rov/fdd/isolation. Publishes /rov/fdd/command
+(FDD_COMMAND_LAYOUT, stamped with the residual sample it answers: one per residual sample, plus one
+at start-up with stamp -1; reliable, transient local, so late joiners get the last ones),
+/rov/fdd/w_hat (LATCHED_QOS: at start-up and after each identification) and /rov/fdd/status
+(DiagnosticArray: phase, decision, r, isolated thruster; on every transition and every
+`status_period_s` of residual time; level WARN on invalid input, ERROR on stale input or a failed
+phase). In the deciding phase the residual samples are deferred until the isolation result
+for the phase arrives (lockstep step 5); `isolation_timeout_wall_s` of wall time without it
+abandons the phase (no decision, W_hat unchanged). Parameters: config/fdd.yaml.
+"""
+import math
+import time
+
+import numpy as np
+
+from rov_fdd.config import build_supervisor
+from rov_fdd.node_common import declare_parameters
+from rov_msgs_py import ros
+from rov_msgs_py.convert import array_msg, array_values, sec_to_stamp
+from rov_msgs_py.msg import DiagnosticArray, DiagnosticStatus, Float64MultiArray, KeyValue
+from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS
+from rov_msgs_py.topics import (FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION, ISOLATION_LAYOUT, RESIDUAL,
+                                RESIDUAL_LAYOUT, STATUS, W_HAT)
+
+PARAMETERS = ('afd.amplitude_n', 'afd.frequency_hz', 'afd.duration_s', 'supervisor.w_hat_initial',
+              'supervisor.settle_s', 'supervisor.identify_hold_s', 'supervisor.persistence_s', 'supervisor.rearm_s',
+              'supervisor.rearm_delay_s', 'supervisor.rearm_rise_n', 'supervisor.decision_timeout_s')
+W_HAT_LABELS = ('w1', 'w2', 'w3', 'w4')
+COMMAND_LATCHED_QOS = ros.QoSProfile(history=ros.HistoryPolicy.KEEP_LAST, depth=10,
+                                     reliability=ros.ReliabilityPolicy.RELIABLE,
+                                     durability=ros.DurabilityPolicy.TRANSIENT_LOCAL)
+_ISO = {name: i for i, name in enumerate(ISOLATION_LAYOUT)}
+_RES = {name: i for i, name in enumerate(RESIDUAL_LAYOUT)}
+STATUS_NAME = 'rov_fdd: supervisor'
+
+
+class SupervisorNode(ros.Node):
+    """Thin node around `rov_fdd.supervisor.Supervisor`; see the module docstring."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('rov_fdd_supervisor', **kwargs)
+        values = declare_parameters(self, PARAMETERS)
+        for name, default, description in (
+                ('status_period_s', 1.0, 'residual time between periodic /rov/fdd/status messages, s'),
+                ('isolation_timeout_wall_s', 10.0, 'wall s to wait for an isolation result before abandoning')):
+            self.declare_parameter(name, default, ros.ParameterDescriptor(description=description, read_only=True))
+            values[name] = self.get_parameter(name).value
+            if not (isinstance(values[name], float) and values[name] > 0.0):
+                raise ValueError(f"parameter {name}: expected a number > 0, got {values[name]!r}")
+        self.supervisor = build_supervisor(values)
+        self.stale_timeout_s = float(values['stale_timeout_s'])
+        self.log_throttle_s = float(values['log_throttle_s'])
+        self.status_period_s = float(values['status_period_s'])
+        self.isolation_timeout_wall_s = float(values['isolation_timeout_wall_s'])
+        self._results: dict[float, tuple] = {}
+        self._last_status_t = -math.inf
+        self._last_residual_wall: float | None = None
+        self._deciding_since: float | None = None
+        self._level = DiagnosticStatus.OK
+        self._problem = ''
+        self.commands_sent = 0
+        self._cmd_pub = self.create_publisher(Float64MultiArray, FDD_COMMAND, COMMAND_LATCHED_QOS)
+        self._w_pub = self.create_publisher(Float64MultiArray, W_HAT, LATCHED_QOS)
+        self._status_pub = self.create_publisher(DiagnosticArray, STATUS, COMMAND_QOS)
+        self.create_subscription(Float64MultiArray, RESIDUAL, self._on_residual, COMMAND_QOS)
+        self.create_subscription(Float64MultiArray, ISOLATION, self._on_isolation, COMMAND_QOS)
+        steady = ros.Clock(clock_type=ros.ClockType.STEADY_TIME)
+        self.create_timer(0.25, self._on_watchdog, clock=steady)
+        self._w_pub.publish(array_msg(self.supervisor.w_hat, W_HAT_LABELS))
+        self._cmd_pub.publish(array_msg(self.supervisor.startup_command().as_list(), FDD_COMMAND_LAYOUT))
+        self._publish_status(0.0)
+
+    # ------------------------------------------------------------------ inputs
+    def _on_residual(self, msg) -> None:
+        self._last_residual_wall = time.monotonic()
+        try:
+            v = array_values(msg, len(RESIDUAL_LAYOUT))
+        except ValueError as exc:
+            self.get_logger().error(f"malformed residual ({exc}): sample dropped",
+                                    throttle_duration_sec=self.log_throttle_s)
+            self._set_problem(DiagnosticStatus.WARN, f'malformed residual: {exc}')
+            return
+        t = float(v[_RES['stamp_s']])
+        if not math.isfinite(t):
+            self.get_logger().error("residual without a finite stamp: sample dropped",
+                                    throttle_duration_sec=self.log_throttle_s)
+            self._set_problem(DiagnosticStatus.WARN, 'residual without a finite stamp')
+            return
+        norm, threshold = float(v[_RES['norm_Xi_xi_eq']]), float(v[_RES['threshold']])
+        valid = math.isfinite(norm) and math.isfinite(threshold) and bool(np.all(np.isfinite(v[:3])))
+        if not valid:
+            self._set_problem(DiagnosticStatus.WARN, f'invalid residual at t = {t:.3f} s: detection suspended')
+        elif self._level == DiagnosticStatus.WARN and self.supervisor.input_ok:
+            self._set_problem(DiagnosticStatus.OK, '')
+        was_deciding = self.supervisor.waiting_for_isolation
+        commands = self.supervisor.step(t, norm, threshold, valid)
+        if self.supervisor.waiting_for_isolation and not was_deciding:
+            self._deciding_since = time.monotonic()
+        commands += self._try_isolation()
+        self._publish(commands, t)
+
+    def _on_isolation(self, msg) -> None:
+        try:
+            v = array_values(msg, len(ISOLATION_LAYOUT))
+        except ValueError as exc:
+            self.get_logger().error(f"malformed isolation result ({exc}): ignored",
+                                    throttle_duration_sec=self.log_throttle_s)
+            return
+        t0 = float(v[_ISO['afd_t0_s']])
+        valid = v[_ISO['valid']] >= 0.5 and bool(np.all(np.isfinite(v)))
+        decision = ('fault' if v[_ISO['decision']] >= 0.5 else 'disturbance') if valid else None
+        thruster = int(v[_ISO['isolated_thruster']]) if valid and v[_ISO['isolated_thruster']] >= 1 else None
+        w = v[_ISO['w1']:_ISO['w4'] + 1]
+        r = v[_ISO['r1']:_ISO['r3'] + 1]
+        self._results[round(t0, 6)] = (t0, decision, r.tolist(), thruster, w, valid,
+                                       '' if valid else 'isolator reported invalid samples in the window')
+        self._publish(self._try_isolation(), None)
+
+    def _on_watchdog(self) -> None:
+        now = time.monotonic()
+        sup = self.supervisor
+        if sup.waiting_for_isolation and self._deciding_since is not None \
+                and now - self._deciding_since > self.isolation_timeout_wall_s:
+            t0 = sup.current_t0
+            self.get_logger().error(f"no isolation result for the phase t0 = {t0:.3f} s within "
+                                    f"{self.isolation_timeout_wall_s:g} s wall: phase abandoned, W_hat unchanged")
+            self._set_problem(DiagnosticStatus.ERROR, 'isolation result missing: phase abandoned')
+            self._publish(sup.on_isolation(t0, None, [math.nan] * 3, None, sup.w_hat, False,
+                                           'isolation result timed out (wall clock)'), None)
+        if self._last_residual_wall is not None and now - self._last_residual_wall > self.stale_timeout_s \
+                and not sup.waiting_for_isolation and self._level != DiagnosticStatus.ERROR:
+            self.get_logger().error(f"no residual for {now - self._last_residual_wall:.2f} s: detection stopped",
+                                    throttle_duration_sec=self.log_throttle_s)
+            self._set_problem(DiagnosticStatus.ERROR, 'stale residual: detection stopped')
+
+    # ------------------------------------------------------------------ outputs
+    def _try_isolation(self) -> list:
+        sup = self.supervisor
+        if not sup.waiting_for_isolation:
+            return []
+        key = round(sup.current_t0, 6)
+        if key not in self._results:
+            return []
+        t0, decision, r, thruster, w, valid, reason = self._results.pop(key)
+        self._deciding_since = None
+        out = sup.on_isolation(t0, decision, r, thruster, w, valid, reason)
+        if not valid or decision is None:
+            self._set_problem(DiagnosticStatus.ERROR, f'AFD phase t0 = {t0:.3f} s without a valid decision')
+        return out
+
+    def _set_problem(self, level, text: str) -> None:
+        if level != self._level or text != self._problem:
+            self._level, self._problem = level, text
+            self._publish_status(None)
+
+    def _publish(self, commands, t) -> None:
+        sup = self.supervisor
+        w_new = sup.take_w_hat_update()
+        if w_new is not None:
+            self._w_pub.publish(array_msg(w_new, W_HAT_LABELS))
+        for cmd in commands:
+            self._cmd_pub.publish(array_msg(cmd.as_list(), FDD_COMMAND_LAYOUT))
+            self.commands_sent += 1
+        events = sup.drain_events()
+        for ev in events:
+            log = {'info': self.get_logger().info, 'warn': self.get_logger().warn,
+                   'error': self.get_logger().error}[ev.level]
+            log(ev.message)
+        stamp = commands[-1].stamp if commands else t
+        if events or (stamp is not None and stamp - self._last_status_t >= self.status_period_s):
+            self._publish_status(stamp)
+
+    def _publish_status(self, t) -> None:
+        sup = self.supervisor
+        if t is not None:
+            self._last_status_t = t
+        st = DiagnosticStatus()
+        st.level = self._level
+        st.name = STATUS_NAME
+        st.hardware_id = 'rov'
+        st.message = self._problem or f'phase {sup.phase.value}'
+        r = sup.last_r
+        values = {'phase': sup.phase.value, 'decision': str(sup.last_decision),
+                  'r1': f'{r[0]:.6e}', 'r2': f'{r[1]:.6e}', 'r3': f'{r[2]:.6e}',
+                  'isolated_thruster': str(sup.last_isolated or 0),
+                  'w_hat': ','.join(f'{v:.4f}' for v in sup.w_hat), 'detection_armed': str(sup.armed),
+                  'afd_phases': str(len(sup.phases)), 'input_ok': str(sup.input_ok)}
+        st.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+        arr = DiagnosticArray()
+        arr.header.stamp = sec_to_stamp(max(t if t is not None else self._last_status_t, 0.0))
+        arr.status = [st]
+        self._status_pub.publish(arr)
+
+
+def main(args=None) -> int:
+    """Console script `supervisor_node`: spin until interrupted."""
+    ros.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = SupervisorNode()
+        ros.spin(node)
+    except (KeyboardInterrupt, ros.executors.ExternalShutdownException):
+        pass
+    except ValueError as exc:
+        print(f"supervisor_node: {exc}", flush=True)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        ros.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
