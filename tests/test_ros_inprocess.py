@@ -295,3 +295,52 @@ def test_executor_spin_in_thread_and_shutdown(context, spin_until):
     assert ex.shutdown()
     th.join(5)
     assert not th.is_alive()
+
+
+def test_graph_counts(context, spin_until):
+    n = ros.create_node('graph', context=context)
+    assert n.count_publishers('/g') == 0 and n.count_subscribers('g') == 0
+    p1 = n.create_publisher(msg.String, '/g', 1)
+    n.create_publisher(msg.String, 'g', 1)
+    n.create_subscription(msg.String, '/g', lambda m: None, 1)
+    ex = ros.executors.SingleThreadedExecutor(context=context)
+    ex.add_node(n)
+    assert spin_until(ex, lambda: n.count_publishers('/g') == 2 and n.count_subscribers('/g') == 1)
+    n.destroy_publisher(p1)
+    assert spin_until(ex, lambda: n.count_publishers('/g') == 1)
+
+
+def test_dds_hooks_see_nodes_and_endpoints(context):
+    from rov_msgs_py._embedded import dds
+    if ros.BACKEND != 'dds':
+        pytest.skip('embedded runtime only')
+    events = []
+
+    def qos_hook(kind, topic, msg_type, dds_qos):
+        events.append(('qos', kind, topic))
+        return dds_qos
+
+    def ep_hook(event, kind, participant, topic, msg_type, entity, owner):
+        events.append((event, kind, topic, msg_type._ROSIDL_NAME, owner.get_name()))
+
+    def node_hook(event, participant, node):
+        events.append((event, 'node', node.get_fully_qualified_name()))
+    dds.QOS_HOOKS.append(qos_hook)
+    dds.ENDPOINT_HOOKS.append(ep_hook)
+    dds.NODE_HOOKS.append(node_hook)
+    try:
+        n = ros.create_node('hooked', context=context)
+        p = n.create_publisher(msg.String, 'out', 1)
+        n.create_subscription(msg.Bool, 'in', lambda m: None, 1)
+        n.destroy_publisher(p)
+        n.destroy_node()
+    finally:
+        dds.QOS_HOOKS.remove(qos_hook)
+        dds.ENDPOINT_HOOKS.remove(ep_hook)
+        dds.NODE_HOOKS.remove(node_hook)
+    assert ('created', 'node', '/hooked') in events and ('destroyed', 'node', '/hooked') in events
+    assert ('qos', 'writer', '/out') in events
+    assert ('created', 'writer', '/out', 'std_msgs/msg/String', 'hooked') in events
+    assert ('created', 'reader', '/in', 'std_msgs/msg/Bool', 'hooked') in events
+    assert ('deleted', 'writer', '/out', 'std_msgs/msg/String', 'hooked') in events
+    assert ('deleted', 'reader', '/in', 'std_msgs/msg/Bool', 'hooked') in events

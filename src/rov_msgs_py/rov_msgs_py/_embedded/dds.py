@@ -6,9 +6,14 @@ is made here, so that ROS graph features can hook in at one point:
 * ``QOS_HOOKS``: callables ``hook(kind, ros_topic, msg_type, dds_qos) -> dds_qos`` applied
   before a reader ('reader') or writer ('writer') is created (e.g. to put the RIHS01 type hash
   into USER_DATA as rmw_cyclonedds does);
-* ``ENDPOINT_HOOKS``: callables ``hook(kind, participant, ros_topic, msg_type, entity)`` called
-  after an endpoint exists (e.g. to publish ``ros_discovery_info``);
-* ``PARTICIPANT_HOOKS``: callables ``hook(participant)`` called after a participant exists.
+* ``ENDPOINT_HOOKS``: callables ``hook(event, kind, participant, ros_topic, msg_type, entity, owner)``
+  with event 'created' (after the endpoint exists) or 'deleted' (before it is deleted); ``owner``
+  is the rov_msgs_py Node (or None) — e.g. to publish ``ros_discovery_info``;
+* ``NODE_HOOKS``: callables ``hook(event, participant, node)``, event 'created' / 'destroyed';
+* ``PARTICIPANT_HOOKS``: callables ``hook(event, participant)``, event 'created' (after the
+  DomainParticipant exists) / 'closing' (before it is deleted).
+
+``participant.dp`` is the cyclonedds DomainParticipant (``dp.guid`` its GUID).
 
 Discovery follows ROS 2 Jazzy's environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE
 (LOCALHOST: loopback only, unicast peers on 127.0.0.1, no multicast; SUBNET: Cyclone's default
@@ -25,11 +30,12 @@ from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 
-__all__ = ['QOS_HOOKS', 'ENDPOINT_HOOKS', 'PARTICIPANT_HOOKS', 'DdsParticipant', 'discovery_settings',
+__all__ = ['QOS_HOOKS', 'ENDPOINT_HOOKS', 'NODE_HOOKS', 'PARTICIPANT_HOOKS', 'DdsParticipant', 'discovery_settings',
            'cyclone_config', 'ros_topic_to_dds', 'ddspy_take', 'ddspy_write', 'TAKE_MASK']
 
 QOS_HOOKS = []
 ENDPOINT_HOOKS = []
+NODE_HOOKS = []
 PARTICIPANT_HOOKS = []
 
 TAKE_MASK = SampleState.Any | ViewState.Any | InstanceState.Any
@@ -118,7 +124,7 @@ class DdsParticipant:
         self._topics = {}
         self._lock = threading.Lock()
         for hook in PARTICIPANT_HOOKS:
-            hook(self)
+            hook('created', self)
 
     def topic(self, ros_topic, msg_type):
         key = (ros_topic, msg_type)
@@ -128,23 +134,57 @@ class DdsParticipant:
                 t = self._topics[key] = Topic(self.dp, ros_topic_to_dds(ros_topic), msg_type)
             return t
 
-    def writer(self, ros_topic, msg_type, dds_qos):
+    def writer(self, ros_topic, msg_type, dds_qos, owner=None):
         for hook in QOS_HOOKS:
             dds_qos = hook('writer', ros_topic, msg_type, dds_qos)
         w = DataWriter(self.dp, self.topic(ros_topic, msg_type), dds_qos)
+        w._rov_ros_topic, w._rov_msg_type = ros_topic, msg_type
         for hook in ENDPOINT_HOOKS:
-            hook('writer', self, ros_topic, msg_type, w)
+            hook('created', 'writer', self, ros_topic, msg_type, w, owner)
         return w
 
-    def reader(self, ros_topic, msg_type, dds_qos):
+    def reader(self, ros_topic, msg_type, dds_qos, owner=None):
         """(DataReader, ReadCondition on not-yet-read samples)."""
         for hook in QOS_HOOKS:
             dds_qos = hook('reader', ros_topic, msg_type, dds_qos)
         r = DataReader(self.dp, self.topic(ros_topic, msg_type), dds_qos)
+        r._rov_ros_topic, r._rov_msg_type = ros_topic, msg_type
         rc = ReadCondition(r, SampleState.NotRead | ViewState.Any | InstanceState.Any)
         for hook in ENDPOINT_HOOKS:
-            hook('reader', self, ros_topic, msg_type, r)
+            hook('created', 'reader', self, ros_topic, msg_type, r, owner)
         return r, rc
+
+    def delete(self, kind, entity, owner=None, condition=None):
+        """Delete a reader ('reader', with its read condition) or writer ('writer') now."""
+        if self.dp is not None:
+            for hook in ENDPOINT_HOOKS:
+                hook('deleted', kind, self, getattr(entity, '_rov_ros_topic', None),
+                     getattr(entity, '_rov_msg_type', None), entity, owner)
+        for e in (condition, entity):
+            if e is not None:
+                try:
+                    e.__del__()
+                except Exception:
+                    pass
+
+    def node_event(self, event, node):
+        for hook in NODE_HOOKS:
+            hook(event, self, node)
+
+    def endpoint_count(self, kind, ros_topic):
+        """Alive writers ('writer') or readers ('reader') on a ROS topic in the DDS graph (from the
+        builtin discovery topics; includes this participant's own endpoints)."""
+        from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication, BuiltinTopicDcpsSubscription
+        with self._lock:
+            readers = self.__dict__.setdefault('_builtin', {})
+            r = readers.get(kind)
+            if r is None:
+                topic = BuiltinTopicDcpsPublication if kind == 'writer' else BuiltinTopicDcpsSubscription
+                r = readers[kind] = BuiltinDataReader(self.dp, topic)
+        name = ros_topic_to_dds(ros_topic)
+        return sum(1 for smp in r.read(N=1 << 20)
+                   if getattr(smp, 'topic_name', None) == name and
+                   smp.sample_info.instance_state == InstanceState.Alive)
 
     def guard_condition(self):
         return GuardCondition(self.dp)
@@ -153,6 +193,13 @@ class DdsParticipant:
         return WaitSet(self.dp)
 
     def close(self):
+        if self.dp is not None:
+            for hook in PARTICIPANT_HOOKS:
+                try:
+                    hook('closing', self)
+                except Exception:
+                    pass
+        self.__dict__.pop('_builtin', None)
         dp, self.dp = self.dp, None
         self._topics.clear()
         if dp is not None:

@@ -97,7 +97,7 @@ class Publisher:
     def destroy(self):
         w, self._writer, self._ref = self._writer, None, None
         if w is not None:
-            w.__del__()
+            self._node._participant.delete('writer', w, self._node)
 
 
 class Subscription:
@@ -129,10 +129,8 @@ class Subscription:
     def destroy(self):
         r, self._reader, self._ref = self._reader, None, None
         c, self._condition = self._condition, None
-        if c is not None:
-            c.__del__()
         if r is not None:
-            r.__del__()
+            self._node._participant.delete('reader', r, self._node, condition=c)
 
 
 class Timer:
@@ -268,6 +266,7 @@ class Node:
                     raise TypeError('parameter_overrides must be a list of rclpy.parameter.Parameter')
                 self._parameter_overrides[p.name] = p
         self._participant = self._context.participant
+        self._participant.node_event('created', self)
         if automatically_declare_parameters_from_overrides:
             self.declare_parameters('', [(name, p.value) for name, p in self._parameter_overrides.items()
                                          if name not in self._parameters])
@@ -390,7 +389,7 @@ class Node:
         self._check_type(msg_type)
         profile = _qos.as_profile(qos_profile)
         name = self.resolve_topic_name(topic)
-        writer = self._participant.writer(name, msg_type, _qos.to_dds_qos(profile))
+        writer = self._participant.writer(name, msg_type, _qos.to_dds_qos(profile), owner=self)
         pub = publisher_class(self, msg_type, name, profile, writer)
         with self._lock:
             self._publishers.append(pub)
@@ -403,7 +402,7 @@ class Node:
             raise NotImplementedError('raw subscriptions are not supported by the embedded runtime')
         profile = _qos.as_profile(qos_profile)
         name = self.resolve_topic_name(topic)
-        reader, cond = self._participant.reader(name, msg_type, _qos.to_dds_qos(profile))
+        reader, cond = self._participant.reader(name, msg_type, _qos.to_dds_qos(profile), owner=self)
         sub = Subscription(self, msg_type, name, callback, profile, reader, cond)
         with self._lock:
             self._subscriptions.append(sub)
@@ -480,18 +479,17 @@ class Node:
             self.destroy_publisher(p)
         for t in list(self._timers):
             self.destroy_timer(t)
+        if self._participant.dp is not None:
+            self._participant.node_event('destroyed', self)
 
     # --- graph ------------------------------------------------------------------------
     def count_publishers(self, topic_name):
-        """Not available: reading DDS builtin topics crashes cyclonedds-python 11.0.1. Use
-        ``subscription.get_publisher_count()`` / ``publisher.get_subscription_count()`` (the
-        matched endpoints of one's own reader/writer) instead."""
-        raise NotImplementedError('count_publishers is not supported by the embedded runtime; use '
-                                  'Subscription.get_publisher_count() (matched publishers)')
+        """Publishers on the topic in the DDS graph (DDS discovery data, as rmw reports it)."""
+        return self._participant.endpoint_count('writer', self.resolve_topic_name(topic_name))
 
     def count_subscribers(self, topic_name):
-        raise NotImplementedError('count_subscribers is not supported by the embedded runtime; use '
-                                  'Publisher.get_subscription_count() (matched subscriptions)')
+        """Subscriptions on the topic in the DDS graph."""
+        return self._participant.endpoint_count('reader', self.resolve_topic_name(topic_name))
 
     # --- parameters -----------------------------------------------------------------------
     def _collect_overrides(self, args):
