@@ -196,8 +196,13 @@ class VehicleDriverNode(ros.Node):
         self.outputs_published += 1
 
     def _on_tick(self) -> None:
-        if self.watchdog.expired(time.monotonic()):
-            self._publish_neutral()
+        if not self.watchdog.expired(time.monotonic()):
+            return
+        self._publish_neutral()
+        if self.watchdog.last_feed is None:
+            self.get_logger().warn(f"no thruster command received yet on {THRUSTER_CMD}: neutral on every channel",
+                                   throttle_duration_sec=self.log_throttle_s)
+        else:
             self.get_logger().error(
                 f"no valid thruster command for {self.watchdog.timeout_s:g} s: neutral on every channel "
                 f"({self.watchdog.expirations} watchdog expirations)", throttle_duration_sec=self.log_throttle_s)
