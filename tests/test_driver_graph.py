@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from rov_msgs_py import convert, msg, qos, ros
+from rov_msgs_py import msg, qos, ros
 from rov_msgs_py.topics import THRUSTER_CMD
 from rov_control.controller_node import ControllerNode
 from rov_sim.vehicle_driver_node import VehicleDriverNode

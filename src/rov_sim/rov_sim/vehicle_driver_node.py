@@ -236,7 +236,8 @@ def main(args=None) -> int:
     """Console script `vehicle_driver_node`: spin until interrupted; neutral on the way out."""
     ros.init(args=args)
     # SIGINT/SIGTERM raise KeyboardInterrupt here instead of shutting the context down first (rclpy's
-    # handler does that), so destroy_node can still publish neutral on a live context.
+    # handler does that), so destroy_node can still publish neutral on a live context. The output
+    # timer wakes the executor every 1 / output_rate_hz, so the handler runs within one period.
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _interrupt)
     node = None

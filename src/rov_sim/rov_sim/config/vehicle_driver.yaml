@@ -8,7 +8,8 @@
   ros__parameters:
     # ---- navigation in, /rov/odom out
     nav_odom_topic: /odometry/filtered   # nav_msgs/Odometry of your EKF (robot_localization's default topic)
-    nav_frame_convention: enu    # enu (REP 103/105: z up, yaw CCW, body FLU) | ned (x north, z down, heading CW, body FRD)
+    nav_frame_convention: enu    # enu (REP 103/105: z up, yaw CCW, body FLU) |
+                                 # ned (x north, z down, heading clockwise from north, body FRD)
     nav_twist_frame: body        # body (nav_msgs/Odometry: twist in child_frame_id) | world (twist in the nav frame)
     max_odom_age_s: 0.5          # s; |wall now - stamp| beyond this -> sample rejected as stale (same as the
                                  # controller's odom_timeout_s, rov_control/config/controller.yaml); chosen
