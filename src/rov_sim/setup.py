@@ -25,6 +25,7 @@ setup(
     entry_points={
         'console_scripts': [
             'sim_node = rov_sim.sim_node:main',
+            'vehicle_driver_node = rov_sim.vehicle_driver_node:main',
         ],
     },
 )
