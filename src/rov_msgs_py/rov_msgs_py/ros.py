@@ -67,15 +67,20 @@ if _choice == 'rclpy' or (_choice == 'auto' and _have_rclpy()):
     from rclpy.clock import Clock, ClockType, ROSClock
     from rclpy.duration import Duration
     from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
-                                  ParameterAlreadyDeclaredException, ParameterNotDeclaredException,
-                                  ParameterUninitializedException)
-    from rclpy.executors import (ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor,
-                                 get_global_executor)
+                                  ParameterAlreadyDeclaredException, ParameterNotDeclaredException)
+    try:
+        from rclpy.exceptions import ParameterUninitializedException
+    except ImportError:  # pragma: no cover
+        ParameterUninitializedException = exceptions.ParameterException
+    from rclpy import get_global_executor
+    from rclpy.context import Context
+    from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
-    from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSDurabilityPolicy,
-                           QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy, ReliabilityPolicy,
-                           qos_profile_sensor_data, qos_profile_system_default)
+    from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile,
+                           QoSReliabilityPolicy, ReliabilityPolicy, qos_profile_sensor_data,
+                           qos_profile_system_default)
+    LivelinessPolicy = getattr(qos, 'LivelinessPolicy', None)
     from rclpy.task import Future
     from rclpy.time import Time
     from rclpy.utilities import get_default_context, remove_ros_args

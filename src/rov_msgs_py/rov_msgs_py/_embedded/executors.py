@@ -18,7 +18,7 @@ from cyclonedds.core import DDSException
 
 from .context import get_default_context
 from .dds import TAKE_MASK, ddspy_take
-from .task import Future, Task
+from .task import Task
 
 __all__ = ['Executor', 'SingleThreadedExecutor', 'MultiThreadedExecutor', 'ExternalShutdownException',
            'ShutdownException', 'TimeoutException']

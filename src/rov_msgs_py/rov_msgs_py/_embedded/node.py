@@ -1,7 +1,6 @@
 """rclpy.node.Node and its entities (Publisher, Subscription, Timer) for the embedded runtime."""
 import re
 import threading
-import time as _time
 
 from . import qos as _qos
 from .arguments import RosArguments, parse_ros_args, to_parameter_value
