@@ -6,7 +6,6 @@ sample on one core.
 
     .venv/bin/python scripts/bench_fdd.py
 """
-import math
 import sys
 import time
 from pathlib import Path

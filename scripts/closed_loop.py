@@ -59,7 +59,7 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
     supervisor = build_supervisor(p)
     forced = sorted(forced_afd)
     if forced:
-        supervisor.persistence_s = math.inf
+        supervisor.detection_enabled = False
     command = None
     held = False
     afd_t0 = None
@@ -104,13 +104,8 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
             results[iso.t0] = iso
         # 5. supervisor
         if forced and supervisor.phase.value == 'nominal' and forced[0] <= t:
-            forced.pop(0)
-            supervisor.armed = True
-            supervisor.persistence_s = 0.0
-            cmds = supervisor.step(t, 1.0e12, 0.0, True)
-            supervisor.persistence_s = math.inf
-        else:
-            cmds = supervisor.step(t, res.norm, res.threshold, res.valid)
+            supervisor.request_afd(forced.pop(0))
+        cmds = supervisor.step(t, res.norm, res.threshold, res.valid)
         if supervisor.waiting_for_isolation and supervisor.current_t0 in results:
             r = results.pop(supervisor.current_t0)
             cmds += supervisor.on_isolation(r.t0, r.decision, r.r, r.isolated_thruster, r.w_hat, r.valid, r.reason)

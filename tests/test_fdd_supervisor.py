@@ -184,3 +184,13 @@ def test_no_rearm_while_the_vehicle_re_accelerates_after_the_release():
     s.run(70.0, level, on_deciding=disturbance)
     assert len(sup.phases) == 1
     assert any('re-armed' in e.message and e.t > 60.0 for e in sup.drain_events())
+
+
+def test_requested_afd_phase_without_detection():
+    sup = build_supervisor(FDD)
+    sup.detection_enabled = False
+    sup.request_afd(3.0)
+    s = Script(sup)
+    s.run(3.0 + SETTLE + DURATION + 1.0, lambda t: 5000.0, on_deciding=disturbance)
+    assert len(sup.phases) == 1 and sup.phases[0].t_detect == pytest.approx(3.0)
+    assert sup.phases[0].decision == 'disturbance'

@@ -111,6 +111,8 @@ class Supervisor:
         self.decision_timeout_s = float(decision_timeout_s)
         self.phase = Phase.NOMINAL
         self.armed = True
+        self.detection_enabled = True
+        self._requested: float | None = None
         self.phases: list[AfdPhaseRecord] = []
         self.events: list[SupervisorEvent] = []
         self.w_hat_changed = False
@@ -146,6 +148,11 @@ class Supervisor:
         return FddCommand(stamp=t, hold=hold, afd_active=active, t0=t0 if math.isfinite(t0) else 0.0,
                           amplitude=self.amplitude if active else 0.0, frequency=self.frequency if active else 0.0,
                           duration=self.duration if active else 0.0)
+
+    def request_afd(self, t: float) -> None:
+        """Start an AFD phase at the first residual sample at or after t, whatever (10) says
+        (an operator's request; also how the noise floor of r is measured without a fault)."""
+        self._requested = float(t)
 
     def startup_command(self, stamp: float = -1.0) -> FddCommand:
         """The command published before any residual (stamp -1: it answers no sample)."""
@@ -201,7 +208,11 @@ class Supervisor:
             self.input_ok = True
             self._log(t, 'info', 'residual valid again: detection resumed')
         if self.phase is Phase.NOMINAL:
-            if valid:
+            if self._requested is not None and t >= self._requested - 1e-9:
+                self._requested = None
+                self.phases.append(AfdPhaseRecord(t_detect=t))
+                self._enter(t, Phase.DETECTED, 'AFD requested; reference frozen')
+            elif valid and self.detection_enabled:
                 self._nominal(t, norm, threshold)
         elif self.phase is Phase.DETECTED:
             if t - self._t_enter >= self.settle_s - 1e-9:
