@@ -13,6 +13,8 @@ PARAMS_YAML = """\
       k1: 2.0
       k2: 0.5
     mode: "lockstep"
+    tolerance: 1e-3
+    big: 1.0e6
     limits: [1.0, 2.0, 3.0]
     enabled: true
     count: 3
@@ -57,8 +59,9 @@ def test_params_file_typed_and_node_matched(context, tmp_path):
     f.write_text(PARAMS_YAML)
     n = _node(context, ['--ros-args', '--params-file', str(f)])
     got = n.declare_parameters('', [('gains.k1', 0.0), ('gains.k2', 0.0), ('mode', ''), ('limits', [0.0]),
-                                    ('enabled', False), ('count', 0), ('shared', 0)])
-    assert [p.value for p in got] == [2.0, 0.5, 'lockstep', [1.0, 2.0, 3.0], True, 3, 7]
+                                    ('enabled', False), ('count', 0), ('shared', 0), ('tolerance', 1.0),
+                                    ('big', 1.0)])
+    assert [p.value for p in got] == [2.0, 0.5, 'lockstep', [1.0, 2.0, 3.0], True, 3, 7, 0.001, 1e6]
     assert n.get_parameters_by_prefix('gains')['k1'].value == 2.0
     with pytest.raises(ros.InvalidParameterTypeException):
         n.declare_parameter('wrong_double', 0.0)

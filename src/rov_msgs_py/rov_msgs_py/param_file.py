@@ -19,6 +19,22 @@ from typing import Any
 import yaml
 
 
+class _RosYamlLoader(yaml.SafeLoader):
+    """SafeLoader that also reads ``1e-3``, ``1.0e6`` and ``5E+2`` as floats, as rcl's parameter
+    parser does (PyYAML's YAML 1.1 resolver needs a dot and a signed exponent)."""
+
+
+_RosYamlLoader.add_implicit_resolver(
+    'tag:yaml.org,2002:float',
+    re.compile(r'^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$'),
+    list('-+0123456789.'))
+
+
+def load_yaml(text: str) -> Any:
+    """YAML with rcl's scalar typing (see _RosYamlLoader)."""
+    return yaml.load(text, Loader=_RosYamlLoader)
+
+
 class ParamFileError(ValueError):
     """A parameter file that is missing, malformed or not in ROS 2 format."""
 
@@ -48,7 +64,7 @@ def read_param_file(path: str | Path) -> dict[str, dict[str, Any]]:
     except OSError as exc:
         raise ParamFileError(f"cannot read parameter file {path}: {exc.strerror}") from None
     try:
-        doc = yaml.safe_load(text)
+        doc = load_yaml(text)
     except yaml.YAMLError as exc:
         raise ParamFileError(f"{path}: malformed YAML: {exc}") from None
     if not isinstance(doc, dict):

@@ -7,15 +7,12 @@ double array), ``--params-file FILE`` (ROS 2 parameter YAML, see rov_msgs_py.par
 ``--log-level [name:=]LEVEL``, ``-e/--enclave X`` and the ``--enable/--disable-*-logs`` flags
 (accepted, no effect). Anything else is an error, as in rcl/rclpy.
 """
-import re
-
 import yaml
 
 from .exceptions import RCLError, UnknownROSArgsError
 
 _FLAGS_NO_VALUE = {'--enable-rosout-logs', '--disable-rosout-logs', '--enable-stdout-logs',
                    '--disable-stdout-logs', '--enable-external-lib-logs', '--disable-external-lib-logs'}
-_FLOAT_RE = re.compile(r'^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^[-+]?(\.inf|\.Inf|\.INF)$|^\.nan$')
 
 
 class RosArguments:
@@ -52,12 +49,11 @@ def to_parameter_value(value, where):
 
 
 def parse_yaml_value(text, where):
+    from ..param_file import load_yaml      # rcl's typing: 1e-3 is a double
     try:
-        v = yaml.safe_load(text) if text != '' else ''
+        v = load_yaml(text) if text != '' else ''
     except yaml.YAMLError as exc:
         raise RCLError(f"{where}: cannot parse value '{text}' as YAML: {exc}".replace('\n', ' ')) from None
-    if isinstance(v, str) and v == text and _FLOAT_RE.match(text.strip()):
-        v = float(text)     # rcl reads 1e-3 as a double, YAML 1.1 as a string
     return to_parameter_value(v, where)
 
 
