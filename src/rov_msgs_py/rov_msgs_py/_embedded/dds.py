@@ -3,6 +3,8 @@
 Every domain, participant, topic, reader, writer, guard condition and wait set of the runtime
 is made here, so that ROS graph features can hook in at one point:
 
+* ``PARTICIPANT_QOS_HOOKS``: callables ``hook(dds_qos_or_None) -> dds_qos_or_None`` applied before
+  a participant is created (e.g. USER_DATA ``enclave=/;`` as rmw_cyclonedds sets it);
 * ``QOS_HOOKS``: callables ``hook(kind, ros_topic, msg_type, dds_qos) -> dds_qos`` applied
   before a reader ('reader') or writer ('writer') is created (e.g. to put the RIHS01 type hash
   into USER_DATA as rmw_cyclonedds does);
@@ -30,9 +32,10 @@ from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 
-__all__ = ['QOS_HOOKS', 'ENDPOINT_HOOKS', 'NODE_HOOKS', 'PARTICIPANT_HOOKS', 'DdsParticipant', 'discovery_settings',
+__all__ = ['PARTICIPANT_QOS_HOOKS', 'QOS_HOOKS', 'ENDPOINT_HOOKS', 'NODE_HOOKS', 'PARTICIPANT_HOOKS', 'DdsParticipant', 'discovery_settings',
            'cyclone_config', 'ros_topic_to_dds', 'ddspy_take', 'ddspy_write', 'TAKE_MASK']
 
+PARTICIPANT_QOS_HOOKS = []
 QOS_HOOKS = []
 ENDPOINT_HOOKS = []
 NODE_HOOKS = []
@@ -116,8 +119,11 @@ class DdsParticipant:
         self.discovery_range = rng
         self.config = cyclone_config(rng, peers)
         _acquire_domain(domain_id, self.config)
+        pqos = None
+        for hook in PARTICIPANT_QOS_HOOKS:
+            pqos = hook(pqos)
         try:
-            self.dp = DomainParticipant(domain_id)
+            self.dp = DomainParticipant(domain_id, qos=pqos) if pqos is not None else DomainParticipant(domain_id)
         except Exception:
             _release_domain(domain_id)
             raise
