@@ -132,11 +132,14 @@ def run(a: argparse.Namespace) -> int:
               f'{label}, backend {ros.BACKEND}, domain {os.environ.get("ROS_DOMAIN_ID", "0")}', flush=True)
     progress = Progress(duration, a.quiet)
     ros.init(args=None)
-    use_sim_time = a.mode == 'lockstep' or not a.no_sim
     recorder = GraphRecorder(None if a.no_mcap else out / 'recording.mcap', on_status=progress.status,
                              record_truth=not a.no_sim)
     executor = ros.executors.SingleThreadedExecutor()
     executor.add_node(recorder)
+    use_sim_time = not a.no_sim or wait_for_clock(executor, recorder, CLOCK_WAIT_S)
+    if a.no_sim and not a.quiet:
+        print(f'run_graph: --no-sim: {"/clock found, nodes on its time" if use_sim_time else "no /clock, nodes on wall time"}',
+              flush=True)
     procs: list[tuple[str, subprocess.Popen]] = []
     nodes = []
     failed = []
@@ -152,18 +155,17 @@ def run(a: argparse.Namespace) -> int:
                 cmd = node_command(package, executable,
                                    node_arguments(package, executable, config_path(package, rel), a, use_sim_time))
                 procs.append((executable, subprocess.Popen(cmd, start_new_session=True)))
-        while ros.ok():
+        next_check = 0.0
+        while ros.ok() and recorder.elapsed < duration - 1e-9:
             executor.spin_once(timeout_sec=0.05)
-            progress.tick(recorder.sim_time)
-            if recorder.sim_time >= duration - 1e-9:
-                break
-            for name, proc in procs:
-                if proc.poll() is not None:
-                    if proc.returncode != 0 or name != 'sim_node':
-                        failed.append(f'{name} exited with status {proc.returncode}')
-            if failed or any(p.poll() is not None for _, p in procs):
-                break
-            if a.in_process and any(getattr(n, 'finished', False) for n in nodes):
+            now = time.monotonic()
+            if now < next_check:
+                continue
+            next_check = now + 0.1
+            progress.tick(recorder.elapsed)
+            exited = [(name, proc.returncode) for name, proc in procs if proc.poll() is not None]
+            failed += [f'{name} exited with status {rc}' for name, rc in exited if rc != 0 or name != 'sim_node']
+            if exited or (a.in_process and any(getattr(n, 'finished', False) for n in nodes)):
                 break
         for _ in range(40):  # drain what is in flight
             executor.spin_once(timeout_sec=0.005)
@@ -196,6 +198,17 @@ def run(a: argparse.Namespace) -> int:
         print('run_graph: ' + '; '.join(failed), file=sys.stderr)
         return 1
     return 0
+
+
+CLOCK_WAIT_S = 2.0
+"""How long --no-sim listens for a driver's /clock before choosing wall time, s."""
+
+
+def wait_for_clock(executor, recorder, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while not recorder.clock_seen and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    return recorder.clock_seen
 
 
 def build_in_process_nodes(selected, a: argparse.Namespace, use_sim_time: bool) -> list:
