@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -70,6 +71,11 @@ class ModelParameters:
     def moment_arm(self) -> float:
         """l_alpha = l_y cos(alpha) + l_x sin(alpha) of (3), m."""
         return self.l_y * math.cos(self.alpha) + self.l_x * math.sin(self.alpha)
+
+    @cached_property
+    def geometry_constants(self) -> tuple[float, float, float]:
+        """(cos(alpha), sin(alpha), l_alpha) of (3), computed once (the simulator's inner loop uses them)."""
+        return math.cos(self.alpha), math.sin(self.alpha), self.moment_arm
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> 'ModelParameters':
@@ -162,7 +168,7 @@ def generalized_force_components(psi: float, g1: float, g2: float, g3: float, g4
     Same matrix as `effectiveness_matrix` written out (B_alpha g in the body frame, then
     B_psi), for the simulator's inner loop.
     """
-    ca, sa, la = math.cos(params.alpha), math.sin(params.alpha), params.moment_arm
+    ca, sa, la = params.geometry_constants
     fxb = ca * (g1 + g2 + g3 + g4)
     fyb = sa * (-g1 - g2 + g3 + g4)
     mz = la * (-g1 + g2 - g3 + g4)
