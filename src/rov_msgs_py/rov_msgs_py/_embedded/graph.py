@@ -39,7 +39,7 @@ from .exceptions import RCLError
 
 __all__ = ['DISCOVERY_TOPIC', 'Gid', 'GraphQueries', 'NodeEntitiesInfo', 'NodeNameNonExistentError',
            'ParticipantEntitiesInfo', 'RosGraph', 'demangle_topic', 'demangle_type', 'endpoint_qos',
-           'entity_gid', 'participant_qos', 'type_hash_qos_hook']
+           'entity_gid', 'install', 'participant_qos', 'type_hash_qos_hook']
 
 DISCOVERY_TOPIC = 'ros_discovery_info'
 DEFAULT_ENCLAVE = '/'
@@ -354,6 +354,45 @@ class RosGraph:
             for entity in (self._writer, self._reader, self._rd_participant,
                            self._rd_publication, self._rd_subscription):
                 entity.__del__()
+
+
+def install() -> None:
+    """Register the graph hooks with the runtime's DDS layer (``dds``); idempotent.
+
+    participant created/closing -> ``participant.graph`` (a :class:`RosGraph`) made/closed; node
+    created/destroyed -> added to/removed from ``ros_discovery_info``; endpoint created/deleted ->
+    its gid (dis)associated with its owner node; every endpoint's QoS -> ``typehash=`` USER_DATA.
+    """
+    from . import dds
+    for hooks, hook in ((dds.QOS_HOOKS, type_hash_qos_hook), (dds.PARTICIPANT_HOOKS, _participant_hook),
+                        (dds.NODE_HOOKS, _node_hook), (dds.ENDPOINT_HOOKS, _endpoint_hook)):
+        if hook not in hooks:
+            hooks.append(hook)
+
+
+def _participant_hook(event, participant):
+    if event == 'created':
+        participant.graph = RosGraph(participant.dp)
+    elif event == 'closing':
+        participant.graph.close()
+
+
+def _node_hook(event, participant, node):
+    if event == 'created':
+        participant.graph.add_node(node.get_name(), node.get_namespace())
+    elif event == 'destroyed':
+        participant.graph.remove_node(node.get_name(), node.get_namespace())
+
+
+def _endpoint_hook(event, kind, participant, ros_topic, msg_type, entity, owner):
+    if owner is None:
+        return
+    graph, gid = participant.graph, entity_gid(entity)
+    name, namespace = owner.get_name(), owner.get_namespace()
+    if kind == 'writer':
+        (graph.associate_writer if event == 'created' else graph.dissociate_writer)(name, namespace, gid)
+    else:
+        (graph.associate_reader if event == 'created' else graph.dissociate_reader)(name, namespace, gid)
 
 
 class GraphQueries:
