@@ -95,6 +95,7 @@ def test_sigint_stops_a_spinning_node_cleanly():
         timer = node.create_timer(0.01, started)
         try:
             ros.spin(node)
+            print('stopped spin returned', flush=True)   # shut down between two waits
         except (KeyboardInterrupt, ros.ExternalShutdownException) as e:
             print('stopped', type(e).__name__, flush=True)
         finally:
@@ -116,7 +117,9 @@ def test_sigint_stops_a_spinning_node_cleanly():
         proc2.send_signal(signal.SIGTERM)
         out, err = proc2.communicate(timeout=15)
         assert proc2.returncode == 0, err
-        assert 'stopped ExternalShutdownException' in out
+        # the context is shut down: spin raises ExternalShutdownException if it was waiting, or
+        # returns when it next checks ok() (rclpy behaves the same)
+        assert 'stopped ExternalShutdownException' in out or 'stopped spin returned' in out, out
     finally:
         if proc.poll() is None:
             proc.kill()
