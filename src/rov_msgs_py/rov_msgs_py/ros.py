@@ -23,7 +23,19 @@ enums, qos_profile_sensor_data, ExternalShutdownException, InvalidParameterTypeE
 submodules ``executors``, ``qos``, ``context``, ``task``, ``exceptions``, ``logging``.
 
 Backend: ``ROV_ROS_BACKEND=auto`` (default: rclpy if importable), ``rclpy`` or ``dds``.
-``BACKEND`` is 'rclpy' or 'dds'.
+``BACKEND`` is 'rclpy' or 'dds'. Asking for rclpy where it cannot be imported raises ImportError
+with one line saying so.
+
+The embedded backend (``dds``, package ``rov_msgs_py._embedded``) is a ROS 2 participant on the
+wire (Cyclone DDS, topic ``rt/<name>``, type ``pkg::msg::dds_::T_``, XCDR1, ROS QoS mapped as
+rmw_cyclonedds_cpp maps it; one DDS participant per Context; ROS_DOMAIN_ID,
+ROS_AUTOMATIC_DISCOVERY_RANGE / ROS_LOCALHOST_ONLY / ROS_STATIC_PEERS). Where it differs:
+
+* no services, actions, parameter services, /rosout or /parameter_events; no raw subscriptions,
+  guard conditions or callback groups (MultiThreadedExecutor runs callbacks one at a time);
+* message classes are rov_msgs_py.msg's; rosidl's field checks apply (AssertionError);
+* Node.count_publishers/count_subscribers come from DDS discovery data;
+* logging goes to stderr only, in rcutils' default format.
 """
 import os
 import sys
