@@ -127,3 +127,12 @@ def test_identifier_rejects_bad_configuration_and_bad_records():
     t_gap[50:] += DT
     res = ident.identify(t_gap, np.zeros(n), np.zeros((n, 4)), np.zeros((n, 3)), np.zeros((n, 3)), np.ones(4), 0.0, 0.4)
     assert not res.valid and 'uniformly' in res.reason
+
+
+def test_two_new_faults_in_one_phase_are_identified_by_the_pair_fallback():
+    """E.g. the phase of an earlier fault was lost: W_hat still says healthy, two thrusters are degraded."""
+    res = afd_phase(w_of_t=lambda t: [1.0, 0.4 if t >= 8.0 else 1.0, 0.7 if t >= 8.0 else 1.0, 1.0])
+    assert res.decision == 'fault' and res.identification.valid
+    assert res.identification.thrusters == (2, 3) and res.isolated_thruster == 2
+    np.testing.assert_allclose(res.w_hat, [1.0, 0.4, 0.7, 1.0], atol=0.02)
+    assert 'together' in res.reason

@@ -39,11 +39,16 @@ class DetectorOutput:
                 float(self.threshold), float(self.t)]
 
 
-def _finite(values, n: int) -> bool:
+def _floats3(values) -> tuple[float, float, float] | None:
+    """Three finite floats, or None (wrong length, not numbers, NaN or inf)."""
     try:
-        return len(values) == n and all(math.isfinite(float(v)) for v in values)
+        if len(values) != 3:
+            return None
+        a, b, c = float(values[0]), float(values[1]), float(values[2])
     except (TypeError, ValueError):
-        return False
+        return None
+    # the sum is finite only if every term is (inf - inf is NaN)
+    return (a, b, c) if math.isfinite(a + b + c) else None
 
 
 class FaultDetector:
@@ -101,10 +106,11 @@ class FaultDetector:
             t = math.nan
         if not math.isfinite(t):
             return self._invalid(t, 'non-finite time stamp')
-        if not (_finite(x1, 3) and _finite(x2, 3)):
+        x1, x2, tau_c = _floats3(x1), _floats3(x2), _floats3(tau_c)
+        if x1 is None or x2 is None:
             self._t_last = None
             return self._invalid(t, 'non-finite or malformed state')
-        if not _finite(tau_c, 3):
+        if tau_c is None:
             self._t_last = None
             return self._invalid(t, 'non-finite or malformed tau_c')
         restart = ''
@@ -120,12 +126,12 @@ class FaultDetector:
         self._t_last = t
         if self._armed_at is None:
             self._armed_at = t + self.warmup_s
-        x1 = (float(x1[0]), float(x1[1]), self.unwrap_heading(float(x1[2])))
+        x1 = (x1[0], x1[1], self.unwrap_heading(x1[2]))
         v = self.observer.step(x1, x2, tau_c)
         xi = self.lowpass.step(v)
         sc = self.xi_scale
         norm = math.sqrt((sc[0] * xi[0]) ** 2 + (sc[1] * xi[1]) ** 2 + (sc[2] * xi[2]) ** 2)
-        tc = math.sqrt(float(tau_c[0]) ** 2 + float(tau_c[1]) ** 2 + float(tau_c[2]) ** 2)
+        tc = math.sqrt(tau_c[0] ** 2 + tau_c[1] ** 2 + tau_c[2] ** 2)
         threshold = self.c1 + self.c2 * tc
         detected = t >= self._armed_at and norm > threshold
         return DetectorOutput(t=t, xi_eq=np.array(xi), norm=norm, threshold=threshold, detected=detected,

@@ -1,6 +1,7 @@
 """Detector node (console script `detector_node`): the SMO (6)-(7), LPF (9) and threshold (10) on the graph.
 
-Subscribes /rov/odom (x1, x2) and /rov/wrench/cmd (tau_c), pairs them by stamp (lockstep step 3) and
+Subscribes /rov/odom (x1, x2) and /rov/wrench/cmd (tau_c), pairs them by stamp (lockstep step 3;
+`mode` lockstep: reliable inputs, realtime: sensor-data QoS on odometry) and
 publishes /rov/fdd/residual (RESIDUAL_LAYOUT: xi_eq, ||Xi xi_eq||, threshold, stamp) for every pair.
 Bad input (unreadable or non-finite values, stale odometry) gives a residual of NaN for that stamp,
 so the supervisor answers the step and reports it, never a detection; the observer restarts on the
@@ -11,11 +12,11 @@ import math
 import numpy as np
 
 from rov_fdd.config import build_detector
-from rov_fdd.node_common import StampSync, declare_parameters, vehicle_model
+from rov_fdd.node_common import StampSync, declare_parameters, input_qos, vehicle_model
 from rov_msgs_py import ros
 from rov_msgs_py.convert import array_msg, odometry_to_state, stamp_to_sec
 from rov_msgs_py.msg import Float64MultiArray, Odometry, WrenchStamped
-from rov_msgs_py.qos import COMMAND_QOS, ODOM_QOS
+from rov_msgs_py.qos import COMMAND_QOS
 from rov_msgs_py.topics import ODOM, RESIDUAL, RESIDUAL_LAYOUT, WRENCH_CMD
 
 PARAMETERS = ('fdd.rate_hz', 'fdd.current_estimate', 'observer.k', 'observer.rho', 'observer.gamma',
@@ -39,8 +40,9 @@ class DetectorNode(ros.Node):
         self.invalid_samples = 0
         self.detections = 0
         self._pub = self.create_publisher(Float64MultiArray, RESIDUAL, COMMAND_QOS)
-        self.create_subscription(Odometry, ODOM, self._on_odom, ODOM_QOS)
-        self.create_subscription(WrenchStamped, WRENCH_CMD, self._on_wrench, COMMAND_QOS)
+        mode = values['mode']
+        self.create_subscription(Odometry, ODOM, self._on_odom, input_qos(mode, values['queue_depth'], sensor=True))
+        self.create_subscription(WrenchStamped, WRENCH_CMD, self._on_wrench, input_qos(mode, values['queue_depth']))
         self.get_logger().info(f"SMO + order-{self.detector.lowpass.sos.shape[0] * 2} LPF, c1 = "
                                f"{self.detector.c1:g} N, c2 = {self.detector.c2:g}")
 

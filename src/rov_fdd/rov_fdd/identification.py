@@ -29,16 +29,22 @@ sum of squares wins: its thruster is the isolated one and w_hat_i + delta_i (cli
 [w_min, 1]) its new health. The four columns B(psi) e_i are pairwise independent, so the
 hypotheses are distinguishable whenever the fault response is above the noise.
 
+Fallback: when no single thruster explains the response (a fault whose phase was missed or
+invalid, then a new one), the six two-thruster hypotheses are fitted (2 real unknowns, 6 real
+equations); the best is accepted only if it explains min_fit of the response with physical
+health values (in [w_min - 0.05, 1.05]); the reported thruster is the one that changed most.
+
 Assumptions, and what happens when they fail:
 - no disturbance varies at f during the window (the paper's assumption that a disturbance and
   a fault do not coincide): a disturbance constant or slow over the window is rejected by the
   DFT; one that is not shows up as a poor fit of the best hypothesis (fit < min_fit), and the
   result is reported invalid: W_hat is then not updated;
-- a single new fault per phase: two simultaneous new faults give a poor fit too (same outcome);
+- one new fault per phase, or two (the fallback); more give a poor fit (same outcome as above);
 - the thruster lag model (time constant T) is known; T = 0 models ideal thrusters;
 - valid, uniformly sampled data over the pre-roll and the window: any non-finite value or a
   missing sample makes the result invalid.
 """
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -56,6 +62,7 @@ class IdentificationResult:
     valid: bool
     thruster: int | None
     w_hat: np.ndarray
+    thrusters: tuple[int, ...] = ()
     delta: np.ndarray = field(default_factory=lambda: np.full(4, math.nan))
     fit: np.ndarray = field(default_factory=lambda: np.full(4, math.nan))
     response_n: float = math.nan
@@ -178,10 +185,36 @@ class FaultIdentifier:
             result.reason = (f'fault response at f ({response:.1f} N) below min_response_n '
                              f'({self.min_response_n:.1f} N): nothing to identify')
             return result
-        if fit[best] < self.min_fit:
-            result.valid, result.thruster = False, None
-            result.reason = (f'best single-fault hypothesis (thruster {best + 1}) explains only {fit[best]:.2f} of '
-                             f'the response (min_fit {self.min_fit:.2f}): disturbance or several faults')
+        if fit[best] >= self.min_fit:
+            result.thrusters = (best + 1,)
+            result.w_hat[best] = min(1.0, max(self.w_min, w_hat[best] + delta[best]))
             return result
-        result.w_hat[best] = min(1.0, max(self.w_min, w_hat[best] + delta[best]))
+        pair = self._best_pair(p_f, r, r_norm2, w_hat)
+        if pair is not None:
+            (i, j), pair_fit, w_pair = pair
+            result.thrusters = (i + 1, j + 1)
+            result.thruster = (i if abs(w_pair[0] - w_hat[i]) >= abs(w_pair[1] - w_hat[j]) else j) + 1
+            result.w_hat[i] = min(1.0, max(self.w_min, w_pair[0]))
+            result.w_hat[j] = min(1.0, max(self.w_min, w_pair[1]))
+            result.reason = (f'no single thruster explains the response (best {fit[best]:.2f}); thrusters '
+                             f'{i + 1} and {j + 1} together explain {pair_fit:.2f}')
+            return result
+        result.valid, result.thruster = False, None
+        result.reason = (f'best single-fault hypothesis (thruster {best + 1}) explains only {fit[best]:.2f} of '
+                         f'the response, no pair explains {self.min_fit:.2f} with physical health values: '
+                         f'disturbance or several faults')
         return result
+
+    def _best_pair(self, p_f: np.ndarray, r: np.ndarray, r_norm2: float, w_hat: np.ndarray):
+        """The best two-thruster hypothesis ((i, j), fit, (w_i, w_j)) meeting min_fit with physical w, or None."""
+        b = np.concatenate([r.real, r.imag])
+        best = None
+        for i, j in itertools.combinations(range(4), 2):
+            a = np.column_stack([np.concatenate([p_f[:, k].real, p_f[:, k].imag]) for k in (i, j)])
+            x, *_ = np.linalg.lstsq(a, b, rcond=None)
+            fit = 1.0 - float(np.sum((a @ x - b) ** 2)) / r_norm2
+            w_pair = w_hat[[i, j]] + x
+            physical = bool(np.all((w_pair >= self.w_min - 0.05) & (w_pair <= 1.05)))
+            if physical and fit >= self.min_fit and (best is None or fit > best[1]):
+                best = ((i, j), fit, w_pair)
+        return best

@@ -148,6 +148,7 @@ class ActiveFaultIsolator:
             if ident.valid:
                 result.isolated_thruster = ident.thruster
                 result.w_hat = ident.w_hat.copy()
+                result.reason = ident.reason
             else:
                 result.reason = f'fault isolated but not identified: {ident.reason}'
         self.last_result = result

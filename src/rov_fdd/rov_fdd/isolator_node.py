@@ -12,11 +12,11 @@ import math
 import numpy as np
 
 from rov_fdd.config import build_isolator
-from rov_fdd.node_common import StampSync, declare_parameters, vehicle_model
+from rov_fdd.node_common import StampSync, declare_parameters, input_qos, vehicle_model
 from rov_msgs_py import ros
 from rov_msgs_py.convert import array_msg, array_values, odometry_to_state, stamp_to_sec
 from rov_msgs_py.msg import Float64MultiArray, Odometry, WrenchStamped
-from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS
+from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS
 from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION,
                                 ISOLATION_LAYOUT, ODOM, RESIDUAL, RESIDUAL_LAYOUT, W_HAT, WRENCH_CMD)
 
@@ -36,18 +36,21 @@ class IsolatorNode(ros.Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_fdd_isolator', **kwargs)
         values = declare_parameters(self, PARAMETERS)
+        depth = int(values['queue_depth_isolator'])
         vehicle, thrusters = vehicle_model(values)
         self.u_max = thrusters.u_max
         self.isolator = build_isolator(values, vehicle)
         self.log_throttle_s = float(values['log_throttle_s'])
         self.w_hat = np.array(values['supervisor.w_hat_initial'], dtype=float)
-        self.sync = StampSync(('odom', 'residual', 'allocation', 'wrench'))
+        self.sync = StampSync(('odom', 'residual', 'allocation', 'wrench'), max_pending=depth)
         self.results = []
         self._pub = self.create_publisher(Float64MultiArray, ISOLATION, COMMAND_QOS)
-        self.create_subscription(Odometry, ODOM, self._on_odom, ODOM_QOS)
-        self.create_subscription(Float64MultiArray, RESIDUAL, self._on_residual, COMMAND_QOS)
-        self.create_subscription(Float64MultiArray, ALLOCATION, self._on_allocation, COMMAND_QOS)
-        self.create_subscription(WrenchStamped, WRENCH_CMD, self._on_wrench, COMMAND_QOS)
+        # not in the lockstep chain: in lockstep it may fall behind, so its queues hold 10 s of samples
+        mode = values['mode']
+        self.create_subscription(Odometry, ODOM, self._on_odom, input_qos(mode, depth, sensor=True))
+        self.create_subscription(Float64MultiArray, RESIDUAL, self._on_residual, input_qos(mode, depth))
+        self.create_subscription(Float64MultiArray, ALLOCATION, self._on_allocation, input_qos(mode, depth))
+        self.create_subscription(WrenchStamped, WRENCH_CMD, self._on_wrench, input_qos(mode, depth))
         self.create_subscription(Float64MultiArray, FDD_COMMAND, self._on_command, LATCHED_QOS)
         self.create_subscription(Float64MultiArray, W_HAT, self._on_w_hat, LATCHED_QOS)
 

@@ -5,6 +5,7 @@ from pathlib import Path
 
 from rov_fdd.config import DEFAULT_FDD_FILE, load_fdd_params
 from rov_msgs_py import ros
+from rov_msgs_py.qos import COMMAND_QOS, ODOM_QOS
 from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
 from rov_sim.plant import ThrusterParameters
 
@@ -45,11 +46,17 @@ DESCRIPTIONS = {
     'supervisor.decision_timeout_s': 'simulation time to wait for an isolation result, s',
 }
 NODE_DESCRIPTIONS = {
+    'mode': "lockstep (simulation: reliable, deep input queues, no sample may be lost) | realtime "
+            "(a vehicle driver: sensor-data QoS on /rov/odom)",
     'vehicle_file': "ROS parameter file with vehicle.* and thrusters.*; '' = bundled rov_sim vehicle.yaml",
     'stale_timeout_s': 'input older than this (s, node clock) is stale: detection stops',
     'log_throttle_s': 'wall s between repeated error messages',
+    'queue_depth': 'history depth of lockstep inputs of the detector and the supervisor, samples',
+    'queue_depth_isolator': 'history depth of the lockstep inputs of the isolator, samples',
+    'status_period_s': 'residual time between periodic /rov/fdd/status messages, s',
+    'isolation_timeout_wall_s': 'wall s to wait for an isolation result before abandoning the phase',
 }
-NODE_DEFAULTS = {'vehicle_file': '', 'stale_timeout_s': 0.5, 'log_throttle_s': 2.0}
+MODES = ('lockstep', 'realtime')
 
 
 def declare_parameters(node, names) -> dict:
@@ -65,14 +72,30 @@ def declare_parameters(node, names) -> dict:
         value = node.get_parameter(name).value
         values[name] = list(value) if isinstance(value, (list, tuple)) or hasattr(value, 'tolist') else value
     for name, description in NODE_DESCRIPTIONS.items():
-        node.declare_parameter(name, NODE_DEFAULTS[name], ros.ParameterDescriptor(description=description,
-                                                                                  read_only=True))
+        node.declare_parameter(name, defaults[name], ros.ParameterDescriptor(description=description,
+                                                                             read_only=True))
         values[name] = node.get_parameter(name).value
-    for name in ('stale_timeout_s', 'log_throttle_s'):
+    if values['mode'] not in MODES:
+        raise ValueError(f"parameter mode: expected lockstep | realtime, got {values['mode']!r}")
+    for name in ('stale_timeout_s', 'log_throttle_s', 'status_period_s', 'isolation_timeout_wall_s'):
         v = values[name]
         if not (isinstance(v, float) and math.isfinite(v) and v > 0.0):
             raise ValueError(f"parameter {name}: expected a number > 0, got {v!r}")
+    for name in ('queue_depth', 'queue_depth_isolator'):
+        v = values[name]
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+            raise ValueError(f"parameter {name}: expected an integer >= 1, got {v!r}")
     return values
+
+
+def input_qos(mode: str, depth: int, sensor: bool = False):
+    """QoS of an input topic. lockstep: reliable with `depth` samples of history, so a node that falls
+    behind (the isolator is not in the lockstep chain) loses nothing. realtime: sensor-data QoS for
+    /rov/odom (`sensor`, matches a best-effort driver) and COMMAND_QOS otherwise."""
+    if mode == 'lockstep':
+        return ros.QoSProfile(history=ros.HistoryPolicy.KEEP_LAST, depth=depth,
+                              reliability=ros.ReliabilityPolicy.RELIABLE, durability=ros.DurabilityPolicy.VOLATILE)
+    return ODOM_QOS if sensor else COMMAND_QOS
 
 
 def vehicle_model(values: dict) -> tuple[ModelParameters, ThrusterParameters]:

@@ -38,7 +38,7 @@ import math
 
 import numpy as np
 
-from rov_sim.model import MarineCurrent, ModelParameters, drift
+from rov_sim.model import MarineCurrent, ModelParameters, drift_components
 
 
 def implicit_unit_injection(s: tuple[float, float, float], h_gamma: tuple[float, float, float],
@@ -127,10 +127,11 @@ class SlidingModeObserver:
         v = (g[0] * n[0], g[1] * n[1], g[2] * n[2])
         self.s = s
         self.s_post = (s[0] - h * v[0], s[1] - h * v[1], s[2] - h * v[2])
-        f = drift(x1, x2, self.current, self.params)
+        f = drift_components(x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], self.current.vx, self.current.vy,
+                             self.params)
         minv = self._minv
         for i in range(3):
             xh1[i] += h * xh2[i]
-            xh2[i] += h * (float(f[i]) + minv[i] * float(tau_c[i]) + k[i] * e2[i] + v[i])
+            xh2[i] += h * (f[i] + minv[i] * float(tau_c[i]) + k[i] * e2[i] + v[i])
         self.e1, self.e2 = e1, e2
         return v

@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from rov_fdd.config import build_supervisor
-from rov_fdd.node_common import declare_parameters
+from rov_fdd.node_common import declare_parameters, input_qos
 from rov_msgs_py import ros
 from rov_msgs_py.convert import array_msg, array_values, sec_to_stamp
 from rov_msgs_py.msg import DiagnosticArray, DiagnosticStatus, Float64MultiArray, KeyValue
@@ -42,13 +42,6 @@ class SupervisorNode(ros.Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_fdd_supervisor', **kwargs)
         values = declare_parameters(self, PARAMETERS)
-        for name, default, description in (
-                ('status_period_s', 1.0, 'residual time between periodic /rov/fdd/status messages, s'),
-                ('isolation_timeout_wall_s', 10.0, 'wall s to wait for an isolation result before abandoning')):
-            self.declare_parameter(name, default, ros.ParameterDescriptor(description=description, read_only=True))
-            values[name] = self.get_parameter(name).value
-            if not (isinstance(values[name], float) and values[name] > 0.0):
-                raise ValueError(f"parameter {name}: expected a number > 0, got {values[name]!r}")
         self.supervisor = build_supervisor(values)
         self.stale_timeout_s = float(values['stale_timeout_s'])
         self.log_throttle_s = float(values['log_throttle_s'])
@@ -64,7 +57,7 @@ class SupervisorNode(ros.Node):
         self._cmd_pub = self.create_publisher(Float64MultiArray, FDD_COMMAND, COMMAND_LATCHED_QOS)
         self._w_pub = self.create_publisher(Float64MultiArray, W_HAT, LATCHED_QOS)
         self._status_pub = self.create_publisher(DiagnosticArray, STATUS, COMMAND_QOS)
-        self.create_subscription(Float64MultiArray, RESIDUAL, self._on_residual, COMMAND_QOS)
+        self.create_subscription(Float64MultiArray, RESIDUAL, self._on_residual, input_qos(values['mode'], values['queue_depth']))
         self.create_subscription(Float64MultiArray, ISOLATION, self._on_isolation, COMMAND_QOS)
         steady = ros.Clock(clock_type=ros.ClockType.STEADY_TIME)
         self.create_timer(0.25, self._on_watchdog, clock=steady)

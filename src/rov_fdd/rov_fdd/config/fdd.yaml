@@ -5,6 +5,18 @@
 # Integer-looking doubles carry a decimal point (rclpy rejects an int for a double parameter).
 /**:
   ros__parameters:
+    # --- node settings (detector_node, isolator_node, supervisor_node) ---
+    mode: lockstep               # lockstep (simulation: reliable deep input queues) | realtime (vehicle driver: sensor-data QoS odometry)
+    vehicle_file: ''             # ROS parameter file with vehicle.* and thrusters.*; '' = the bundled rov_sim vehicle.yaml
+    stale_timeout_s: 0.5         # s (node clock); older input is stale: detection stops. Chosen: 100 samples at 200 Hz
+    log_throttle_s: 2.0          # s wall; between repeated error messages. Chosen
+    status_period_s: 1.0         # s (residual time); period of /rov/fdd/status besides transitions. Chosen
+    isolation_timeout_wall_s: 10.0   # s wall; supervisor gives up on a missing isolation result. Chosen
+    # samples of history on lockstep inputs: the isolator is not in the lockstep chain and may fall
+    # behind by up to this many samples (10 s at 200 Hz) without losing one; the detector and the
+    # supervisor are in the chain (at most a step behind) and use 50. Chosen, not from the paper.
+    queue_depth_isolator: 2000
+    queue_depth: 50
     fdd:
       rate_hz: 200.0                 # Hz; sample rate of the SMO, LPF and Goertzel (paper 5.1: 200 Hz)
       # m/s; the nominal marine current (V_cx, V_cy) available to the control law and the observer (paper 5.1)
