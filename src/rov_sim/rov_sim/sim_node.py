@@ -42,6 +42,7 @@ DESCRIPTIONS = {
     'exit_on_complete': "stop at the scenario's duration_s",
     'exit_linger_s': "wall s main keeps spinning after completion so the last messages go out",
     'log_throttle_s': "wall s between repeated warnings (rejected commands, lockstep timeouts)",
+    'lockstep_history_depth': "lockstep: samples kept by the reliable /rov/odom and /rov/sim/truth writers",
     'noise.position_sigma_m': "white position noise sigma, m",
     'noise.heading_sigma_rad': "white heading noise sigma, rad",
     'noise.velocity_sigma_m_s': "white world-velocity noise sigma, m/s",
@@ -69,6 +70,9 @@ class SimNode(ros.Node):
         for name in ('lockstep_timeout_s', 'startup_republish_s', 'log_throttle_s'):
             if not (math.isfinite(values[name]) and values[name] > 0.0):
                 raise ValueError(f"parameter {name}: expected a time > 0 s, got {values[name]!r}")
+        depth = values['lockstep_history_depth']
+        if isinstance(depth, bool) or not isinstance(depth, int) or depth < 1:
+            raise ValueError(f"parameter lockstep_history_depth: expected an integer >= 1, got {depth!r}")
         if not (math.isfinite(values['exit_linger_s']) and values['exit_linger_s'] >= 0.0):
             raise ValueError(f"parameter exit_linger_s: expected a time >= 0 s, got {values['exit_linger_s']!r}")
         vehicle = Path(values['vehicle_file']) if values['vehicle_file'] else DEFAULT_VEHICLE_FILE
@@ -89,10 +93,19 @@ class SimNode(ros.Node):
         self._command = [0.0, 0.0, 0.0, 0.0]
         self._published_wall = time.monotonic()
 
+        # Reliable publishers match best-effort (driver-style) and reliable (lockstep) subscribers. In
+        # lockstep the history is `lockstep_history_depth` deep so that a reader outside the lockstep
+        # chain (isolator, recorder) that falls behind loses no sample.
+        if self.mode == 'lockstep':
+            out_qos = ros.QoSProfile(history=ros.HistoryPolicy.KEEP_LAST, depth=values['lockstep_history_depth'],
+                                     reliability=ros.ReliabilityPolicy.RELIABLE,
+                                     durability=ros.DurabilityPolicy.VOLATILE)
+        else:
+            out_qos = sensor_qos(lockstep=True)
         self._clock_pub = self.create_publisher(Clock, CLOCK, COMMAND_QOS)
-        # Reliable sensor-data QoS: matches best-effort (driver-style) and reliable (lockstep) subscribers.
-        self._odom_pub = self.create_publisher(Odometry, ODOM, sensor_qos(lockstep=True))
-        self._truth_pub = self.create_publisher(Float64MultiArray, SIM_TRUTH, COMMAND_QOS)
+        self._odom_pub = self.create_publisher(Odometry, ODOM, out_qos)
+        self._truth_pub = self.create_publisher(Float64MultiArray, SIM_TRUTH,
+                                                out_qos if self.mode == 'lockstep' else COMMAND_QOS)
         self.create_subscription(Float64MultiArray, THRUSTER_CMD, self._on_command, COMMAND_QOS)
         if self.mode == 'lockstep':
             self._startup_timer = self.create_timer(float(values['startup_republish_s']), self._on_startup_timer)

@@ -14,6 +14,8 @@
     startup_republish_s: 0.5   # s wall; before the first command, re-publish step 0 this often (DESIGN lockstep step 1)
     exit_on_complete: true     # stop spinning (and exit the process) at the scenario's duration_s; false: keep stepping
     exit_linger_s: 0.2         # s wall; keep spinning this long after completion so the last messages go out
+    lockstep_history_depth: 400   # samples (2 s at 200 Hz) kept by the reliable odom/truth writers in lockstep,
+                                  # so a reader outside the lockstep chain (isolator, recorder) that lags loses none
     log_throttle_s: 1.0        # s wall; minimum interval between repeated warnings (rejected commands, timeouts)
     # Sensor noise on the measured state (/rov/odom), zero-mean white Gaussian per 200 Hz sample,
     # times the scenario's noise scale. Reference sensor: InvenSense MPU-9250 (Product Specification
