@@ -29,7 +29,7 @@ class Harness:
         d.create_subscription(msg.Float64MultiArray, ALLOCATION, lambda m: self.alloc.append(list(m.data)),
                               qos.COMMAND_QOS)
         d.create_subscription(msg.PoseStamped, REFERENCE, self.ref.append, qos.COMMAND_QOS)
-        self.odom = d.create_publisher(msg.Odometry, ODOM, qos.ODOM_QOS)
+        self.odom = d.create_publisher(msg.Odometry, ODOM, qos.sensor_qos(lockstep=True))  # as the simulator
         self.w_hat = d.create_publisher(msg.Float64MultiArray, W_HAT, qos.LATCHED_QOS)
         self.command = d.create_publisher(msg.Float64MultiArray, FDD_COMMAND, qos.COMMAND_QOS)
         self.ex = ros.executors.SingleThreadedExecutor(context=context)
@@ -96,6 +96,19 @@ def test_lockstep_step_publishes_thrust_wrench_reference_and_allocation(make):
     np.testing.assert_allclose(h.alloc[1][:4], u)  # no AFD: u = u_c
 
 
+def test_lockstep_answers_a_republished_step_once(make):
+    h = make('mode:=lockstep')
+    t = h.now()
+    x1, x2 = on_track(h, t)
+    h.send_odom(t, x1, x2)
+    assert h.wait_thrust(1)
+    h.send_odom(t, x1, x2)          # the simulator repeating step 0 until it hears the controller
+    h.spin_for(h.ex, 0.2)
+    assert len(h.thrust) == 1
+    h.send_odom(t + 0.005, x1, x2)  # the next step is answered
+    assert h.wait_thrust(2)
+
+
 def test_nan_odometry_gives_zero_thrust_until_valid_odometry_returns(make):
     h = make('mode:=lockstep')
     t = h.now()
@@ -157,14 +170,14 @@ def command(stamp, hold=0.0, afd=0.0, t0=0.0, a=0.0, f=0.0, dur=0.0):
 
 
 def test_lockstep_waits_for_the_supervisor_answer_to_the_previous_step(make):
-    h = make('mode:=lockstep', 'supervisor_timeout_s:=0.6')
+    h = make('mode:=lockstep', 'supervisor_timeout_s:=0.6', 'supervisor_lag_steps:=1')
     t = h.now()
     dt = 0.005
     x1, x2 = on_track(h, 0.0)
     h.send_odom(t, x1, x2)                          # step 0: no command ever seen, no wait
     assert h.wait_thrust(1)
     h.command.publish(command(t))                   # supervisor answers step 0
-    assert h.spin_until(h.ex, lambda: h.node._command is not None)
+    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t - 1e-9)
     h.send_odom(t + dt, x1, x2)                     # step 1: the answer to step 0 is there
     assert h.wait_thrust(2)
     h.send_odom(t + 2 * dt, x1, x2)                 # step 2: waits for the answer to step 1
@@ -189,10 +202,34 @@ def test_lockstep_waits_for_the_supervisor_answer_to_the_previous_step(make):
     assert h.wait_thrust(5, timeout=3.0)
     assert h.node.supervisor_timeouts == 1
     h.command.publish(command(t + 4 * dt + 0.5, hold=0.0))
-    assert h.spin_until(h.ex, lambda: h.node._command['hold'] == 0.0)
+    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + 4 * dt + 0.5 - 1e-9)
     h.send_odom(t + 5 * dt + 0.5, x1, x2)
     assert h.wait_thrust(6)
     assert not h.node.core.held
+
+
+def test_lockstep_lag_applies_the_answer_to_step_k_minus_l(make):
+    """With supervisor_lag_steps = L, step k applies the command answering step k-L, even when
+    the supervisor has already answered later steps (the pipeline may run ahead)."""
+    h = make('mode:=lockstep', 'supervisor_lag_steps:=3', 'supervisor_timeout_s:=0.6')
+    t = h.now()
+    dt = 0.005
+    x1, x2 = on_track(h, 0.0)
+    for k in range(3):                               # steps 0..2: fewer than L steps, no wait
+        h.send_odom(t + k * dt, x1, x2)
+        assert h.wait_thrust(k + 1)
+    h.command.publish(command(t))                    # answer to step 0: no hold
+    h.command.publish(command(t + dt, hold=1.0))     # answer to step 1: hold
+    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + dt - 1e-9)
+    h.send_odom(t + 3 * dt, x1, x2)                  # step 3 applies the answer to step 0
+    assert h.wait_thrust(4)
+    assert not h.node.core.held
+    h.send_odom(t + 4 * dt, x1, x2)                  # step 4 applies the answer to step 1
+    assert h.wait_thrust(5)
+    assert h.node.core.held
+    h.send_odom(t + 5 * dt, x1, x2)                  # step 5 waits for the answer to step 2
+    h.spin_for(h.ex, 0.2)
+    assert len(h.thrust) == 5
 
 
 def test_reference_path_is_latched(make, context, spin_until):

@@ -16,6 +16,7 @@ until fresh valid odometry returns; an invalid W_hat is rejected (previous kept,
 tau_c never reaches the thrusters (zero thrust, logged); an invalid AFD command is rejected (logged).
 """
 import math
+from collections import deque
 import time
 from pathlib import Path
 
@@ -25,10 +26,10 @@ from rov_msgs_py import ros
 from rov_msgs_py.convert import array_msg, array_values, odometry_to_state, sec_to_stamp, yaw_to_quaternion
 from rov_msgs_py.msg import Float64MultiArray, Odometry, Path as PathMsg, PoseStamped, WrenchStamped
 from rov_msgs_py.param_file import params_for_node
-from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS
+from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS, sensor_qos
 from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, FDD_COMMAND, FDD_COMMAND_LAYOUT, FRAME_WORLD, ODOM,
                                 REFERENCE, REFERENCE_PATH, THRUSTER_CMD, W_HAT, WRENCH_CMD)
-from rov_sim.model import DEFAULT_VEHICLE_FILE, MarineCurrent, ModelParameters
+from rov_sim.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, MarineCurrent, ModelParameters
 from rov_sim.plant import ThrusterParameters
 
 from rov_control.core import ControllerCore
@@ -42,6 +43,7 @@ DESCRIPTIONS = {
     'realtime_rate_hz': "control rate in realtime mode, Hz",
     'wait_for_supervisor': "lockstep: wait for the supervisor's command answering step k-1",
     'supervisor_timeout_s': "wall s to wait for the supervisor before proceeding",
+    'supervisor_lag_steps': "lockstep: step k applies the supervisor's command answering step k-L (L >= 1)",
     'odom_timeout_s': "odometry older than this (s) -> zero thrust",
     'scenario': "rov_sim scenario (name or path) whose reference and nominal current replace ours; '' = none",
     'path_points': "poses in the latched /rov/reference/path",
@@ -89,6 +91,9 @@ class ControllerNode(ros.Node):
             v = values[name]
             if not (isinstance(v, float) and math.isfinite(v) and v > 0.0):
                 raise ValueError(f"parameter {name}: expected a number > 0, got {v!r}")
+        lag = values['supervisor_lag_steps']
+        if not (isinstance(lag, int) and not isinstance(lag, bool) and 1 <= lag <= 100):
+            raise ValueError(f"parameter supervisor_lag_steps: expected an integer in 1..100, got {lag!r}")
         if not (isinstance(values['path_points'], int) and values['path_points'] >= 2):
             raise ValueError(f"parameter path_points: expected an integer >= 2, got {values['path_points']!r}")
         self.wait_for_supervisor = bool(values['wait_for_supervisor'])
@@ -116,8 +121,11 @@ class ControllerNode(ros.Node):
         self.supervisor_timeouts = 0
         self._latest_odom = None   # (msg, t, x1, x2) of the last valid odometry (realtime)
         self._pending = None       # lockstep: (msg, t, x1, x2, wall time) waiting for the supervisor
-        self._prev_t = None        # lockstep: t_{k-1} of the last computed step
-        self._command = None       # last valid FDD command values
+        self._recent_t = deque(maxlen=lag)  # lockstep: t_{k-L} .. t_{k-1} of the last computed steps
+        self._commands = deque()   # lockstep: (stamp, values) of received FDD commands, oldest first
+        self._command = None       # the FDD command in force
+        self._heading = ContinuousHeading()  # f(.) of (2) needs the continuous heading
+        self._last_sample = None   # lockstep: (t, x1, x2) last answered, to ignore re-published steps
         self._command_stamp = -math.inf
 
         self._thrust_pub = self.create_publisher(Float64MultiArray, THRUSTER_CMD, COMMAND_QOS)
@@ -125,7 +133,10 @@ class ControllerNode(ros.Node):
         self._reference_pub = self.create_publisher(PoseStamped, REFERENCE, COMMAND_QOS)
         self._path_pub = self.create_publisher(PathMsg, REFERENCE_PATH, LATCHED_QOS)
         self._allocation_pub = self.create_publisher(Float64MultiArray, ALLOCATION, COMMAND_QOS)
-        self.create_subscription(Odometry, ODOM, self._on_odom, ODOM_QOS)
+        # lockstep: reliable like the simulator's publisher (a lost sample would stall the run);
+        # realtime: sensor-data best effort, which also matches a vehicle driver's publisher
+        self.create_subscription(Odometry, ODOM, self._on_odom,
+                                 sensor_qos(lockstep=True) if self.mode == 'lockstep' else ODOM_QOS)
         self.create_subscription(Float64MultiArray, W_HAT, self._on_w_hat, LATCHED_QOS)
         self.create_subscription(Float64MultiArray, FDD_COMMAND, self._on_command, COMMAND_QOS)
         steady = ros.Clock(clock_type=ros.ClockType.STEADY_TIME)
@@ -145,10 +156,17 @@ class ControllerNode(ros.Node):
     def _on_odom(self, msg) -> None:
         state = self._valid_odometry(msg)
         if state is None:
-            self._prev_t = None  # no residual will answer a step without valid odometry: do not wait for one
+            self._recent_t.clear()  # no residual will answer a step without valid odometry: do not wait for one
             self._publish_zero(msg.header.stamp)
             return
         t, x1, x2 = state
+        if self.mode == 'lockstep':
+            last = self._last_sample
+            if last is not None and abs(t - last[0]) <= STAMP_EPS and np.array_equal(x1, last[1]) \
+                    and np.array_equal(x2, last[2]):
+                return  # the same step re-published (the simulator repeats step 0 until it hears us)
+            self._last_sample = (t, x1.copy(), x2.copy())
+        x1[2] = self._heading(x1[2])
         if self.mode == 'realtime' and self._latest_odom is None:
             self.core.set_time_origin(t)  # on wall time the reference starts at the first valid odometry
             self.get_logger().info(f"reference started at t = {t:.3f} s")
@@ -184,7 +202,10 @@ class ControllerNode(ros.Node):
             self.get_logger().error(f"rejected FDD command: {exc}", throttle_duration_sec=self.log_throttle_s)
             return
         cmd = dict(zip(FDD_COMMAND_LAYOUT, values.tolist()))
-        self._command = cmd
+        if self.mode == 'lockstep':
+            self._commands.append((cmd['stamp_s'], cmd))
+        else:
+            self._command = cmd
         self._command_stamp = max(self._command_stamp, cmd['stamp_s'])
         if self._pending is not None and not self._must_wait():
             self._run_pending()
@@ -195,7 +216,8 @@ class ControllerNode(ros.Node):
         if time.monotonic() - self._pending[4] >= self.supervisor_timeout_s:
             self.supervisor_timeouts += 1
             self.get_logger().warn(
-                f"no supervisor command for step t = {self._prev_t:.3f} s within {self.supervisor_timeout_s:g} s; "
+                f"no supervisor command for step t = {self._required_stamp():.3f} s within "
+                f"{self.supervisor_timeout_s:g} s; "
                 f"proceeding with the last one ({self.supervisor_timeouts} timeouts)",
                 throttle_duration_sec=self.log_throttle_s)
             self._run_pending()
@@ -210,9 +232,25 @@ class ControllerNode(ros.Node):
         self._compute(msg, t, x1, x2)
 
     # ------------------------------------------------------------------ step
+    def _required_stamp(self):
+        """t_{k-L}: the step whose supervisor answer step k applies (None until L steps ran)."""
+        return self._recent_t[0] if len(self._recent_t) == self._recent_t.maxlen else None
+
     def _must_wait(self) -> bool:
-        return (self.wait_for_supervisor and self._command is not None and self._prev_t is not None
-                and self._command_stamp < self._prev_t - STAMP_EPS)
+        required = self._required_stamp()
+        return (self.wait_for_supervisor and self._command_stamp > -math.inf and required is not None
+                and self._command_stamp < required - STAMP_EPS)
+
+    def _select_command(self) -> None:
+        """Lockstep: the command in force is the newest one answering a step <= t_{k-L}.
+
+        Commands answering later steps stay queued, so which command a step applies does
+        not depend on how far the FDD chain has run ahead (determinism with L > 1).
+        """
+        required = self._required_stamp()
+        limit = math.inf if required is None else required + STAMP_EPS
+        while self._commands and (self._commands[0][0] <= limit or self._command is None):
+            self._command = self._commands.popleft()[1]
 
     def _run_pending(self) -> None:
         msg, t, x1, x2, _ = self._pending
@@ -241,6 +279,8 @@ class ControllerNode(ros.Node):
         return t, x1, x2
 
     def _apply_command(self, t: float, x1: np.ndarray) -> None:
+        if self.mode == 'lockstep':
+            self._select_command()
         cmd = self._command
         if cmd is None:
             return
@@ -277,7 +317,7 @@ class ControllerNode(ros.Node):
                                     throttle_duration_sec=self.log_throttle_s)
             self._publish_zero(msg.header.stamp)
             return
-        self._prev_t = t
+        self._recent_t.append(t)
         if not out.valid or not np.all(np.isfinite(out.u)):
             self.get_logger().error(f"non-finite tau_c {out.tau_demand.tolist()} at t = {t:.3f} s: zero thrust",
                                     throttle_duration_sec=self.log_throttle_s)

@@ -181,3 +181,25 @@ def acceleration(x1: np.ndarray, x2: np.ndarray, tau: np.ndarray, current: Marin
     """x2_dot = f(x1, x2, current) + M^-1 tau, the compact form (2) of (1)."""
     tau = np.asarray(tau, dtype=float)
     return drift(x1, x2, current, params) + tau / np.array([params.p1, params.p1, params.p6])
+
+
+class ContinuousHeading:
+    """Makes a wrapped heading (odometry carries a quaternion) continuous again.
+
+    Model (1) is not 2 pi-periodic in psi: its term p8 |V_c|^2 sin((psi - psi_c)/2) changes
+    sign when psi gains 2 pi, and the plant integrates a continuous psi. Whoever evaluates
+    f(.) of (2) on measured headings must therefore use the continuous heading: each sample
+    is moved by a multiple of 2 pi to lie within pi of the previous one.
+    """
+
+    def __init__(self) -> None:
+        self._last: float | None = None
+
+    def reset(self) -> None:
+        self._last = None
+
+    def __call__(self, psi: float) -> float:
+        if self._last is not None:
+            psi = self._last + math.remainder(psi - self._last, 2.0 * math.pi)
+        self._last = psi
+        return psi

@@ -7,6 +7,7 @@
     realtime_rate_hz: 200.0     # Hz; control rate in realtime mode (paper 5.1: 200 Hz sampling)
     wait_for_supervisor: true   # lockstep: wait for the supervisor's answer to step k-1 once one was seen
     supervisor_timeout_s: 2.0   # s wall; chosen: then log and proceed with the last command
+    supervisor_lag_steps: 4   # steps; lockstep: step k applies the supervisor's answer to step k-L; chosen
     odom_timeout_s: 0.5         # s; odometry older than this -> zero thrust (issue 4, safety)
     scenario: ''                # optional rov_sim scenario (name or path) whose `reference` block replaces ours
     path_points: 400            # number of poses in the latched /rov/reference/path (plots, RViz); chosen
