@@ -89,7 +89,8 @@ def test_reduced_bounds_are_respected(psi, w, z, bound):
     r = ACTIVE.allocate(tau, psi, w, bound)
     assert np.all(np.abs(r.u_c) <= np.asarray(bound) + 1e-9)
     ref = REFERENCE.allocate(tau, psi, w, bound)
-    assert weighted_error(r) <= weighted_error(ref) + 1e-6
+    # OSQP's own accuracy is relative (eps 1e-10 on a problem scaled by |tau| ~ kN): compare with it
+    assert weighted_error(r) <= weighted_error(ref) + 1e-6 + 1e-8 * float(np.linalg.norm(tau))
 
 
 @HYP
