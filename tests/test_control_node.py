@@ -88,7 +88,7 @@ def test_lockstep_step_publishes_thrust_wrench_reference_and_allocation(make):
     assert u.shape == (4,) and np.all(np.isfinite(u)) and np.any(np.abs(u) > 1.0)
     w = h.wrench[1]
     assert w.header.frame_id == 'world'
-    assert convert.stamp_to_sec(w.header.stamp) == pytest.approx(t, abs=1e-9)  # stamp = odometry stamp
+    assert convert.stamp_to_sec(w.header.stamp) == pytest.approx(t, abs=1e-6)  # stamp = odometry stamp (ns, epoch-scale float)
     # 0.2 m ahead in x: pulled back by M (lambda + k1 k2) 0.2 = 6000 * 0.6 * 0.2 N (plus the tether's p4 0.2)
     pull = w.wrench.force.x - h.wrench[0].wrench.force.x
     assert pull == pytest.approx(-6000.0 * 0.6 * 0.2 + 2.0 * 0.2, rel=1e-6)
