@@ -3,7 +3,7 @@
 Module-level functions mirror rclpy's (Jazzy): init, shutdown, try_shutdown, ok, spin, spin_once,
 spin_until_future_complete, create_node, get_global_executor, get_default_context.
 """
-from . import context, executors, logging, parameter, qos, task  # noqa: F401
+from . import context, executors, graph, logging, parameter, qos, task  # noqa: F401
 from . import time as _time_mod
 from .context import Context, SignalHandlerOptions, get_default_context, install_signal_handlers
 from .exceptions import *  # noqa: F401,F403
@@ -12,6 +12,8 @@ from .node import Node
 from .parameter import (FloatingPointRange, IntegerRange, Parameter, ParameterDescriptor, ParameterType,
                         ParameterValue, SetParametersResult)
 from .time import Clock, ClockType, Duration, ROSClock, Time
+
+graph.install()     # ROS 2 graph visibility: ros_discovery_info, type hashes, graph queries
 
 clock = _time_mod
 duration = _time_mod

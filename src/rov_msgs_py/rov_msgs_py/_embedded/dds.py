@@ -177,21 +177,6 @@ class DdsParticipant:
         for hook in NODE_HOOKS:
             hook(event, self, node)
 
-    def endpoint_count(self, kind, ros_topic):
-        """Alive writers ('writer') or readers ('reader') on a ROS topic in the DDS graph (from the
-        builtin discovery topics; includes this participant's own endpoints)."""
-        from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication, BuiltinTopicDcpsSubscription
-        with self._lock:
-            readers = self.__dict__.setdefault('_builtin', {})
-            r = readers.get(kind)
-            if r is None:
-                topic = BuiltinTopicDcpsPublication if kind == 'writer' else BuiltinTopicDcpsSubscription
-                r = readers[kind] = BuiltinDataReader(self.dp, topic)
-        name = ros_topic_to_dds(ros_topic)
-        return sum(1 for smp in r.read(N=1 << 20)
-                   if getattr(smp, 'topic_name', None) == name and
-                   smp.sample_info.instance_state == InstanceState.Alive)
-
     def guard_condition(self):
         return GuardCondition(self.dp)
 
@@ -205,7 +190,6 @@ class DdsParticipant:
                     hook('closing', self)
                 except Exception:
                     pass
-        self.__dict__.pop('_builtin', None)
         dp, self.dp = self.dp, None
         self._topics.clear()
         if dp is not None:

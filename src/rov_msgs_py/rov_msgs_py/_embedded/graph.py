@@ -359,15 +359,21 @@ class RosGraph:
 def install() -> None:
     """Register the graph hooks with the runtime's DDS layer (``dds``); idempotent.
 
-    participant created/closing -> ``participant.graph`` (a :class:`RosGraph`) made/closed; node
+    participant QoS -> ``enclave=/;`` USER_DATA; participant created/closing -> ``participant.graph`` (a :class:`RosGraph`) made/closed; node
     created/destroyed -> added to/removed from ``ros_discovery_info``; endpoint created/deleted ->
     its gid (dis)associated with its owner node; every endpoint's QoS -> ``typehash=`` USER_DATA.
     """
     from . import dds
-    for hooks, hook in ((dds.QOS_HOOKS, type_hash_qos_hook), (dds.PARTICIPANT_HOOKS, _participant_hook),
+    for hooks, hook in ((dds.PARTICIPANT_QOS_HOOKS, _participant_qos_hook),
+                        (dds.QOS_HOOKS, type_hash_qos_hook), (dds.PARTICIPANT_HOOKS, _participant_hook),
                         (dds.NODE_HOOKS, _node_hook), (dds.ENDPOINT_HOOKS, _endpoint_hook)):
         if hook not in hooks:
             hooks.append(hook)
+
+
+def _participant_qos_hook(dds_qos: Optional[Qos]) -> Qos:
+    policies = [p for p in (dds_qos or ()) if not isinstance(p, Policy.Userdata)]
+    return Qos(*policies, *participant_qos())
 
 
 def _participant_hook(event, participant):

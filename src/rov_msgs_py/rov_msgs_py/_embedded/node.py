@@ -10,6 +10,7 @@ from .exceptions import (InvalidNamespaceException, InvalidNodeNameException, In
                          InvalidParameterValueException, InvalidTopicNameException, NotInitializedException,
                          ParameterAlreadyDeclaredException, ParameterImmutableException,
                          ParameterNotDeclaredException, ParameterUninitializedException, RCLError)
+from .graph import GraphQueries
 from .logging import RcutilsLogger, set_logger_level
 from .parameter import Parameter, ParameterDescriptor, SetParametersResult
 from .time import ClockType, Duration, ROSClock
@@ -208,7 +209,7 @@ class Timer:
         self._canceled = True
 
 
-class Node:
+class Node(GraphQueries):
     """rclpy.node.Node (Jazzy signature and semantics, the subset the graph uses)."""
 
     PARAM_REL_TOL = 1e-6
@@ -480,15 +481,6 @@ class Node:
             self.destroy_timer(t)
         if self._participant.dp is not None:
             self._participant.node_event('destroyed', self)
-
-    # --- graph ------------------------------------------------------------------------
-    def count_publishers(self, topic_name):
-        """Publishers on the topic in the DDS graph (DDS discovery data, as rmw reports it)."""
-        return self._participant.endpoint_count('writer', self.resolve_topic_name(topic_name))
-
-    def count_subscribers(self, topic_name):
-        """Subscriptions on the topic in the DDS graph."""
-        return self._participant.endpoint_count('reader', self.resolve_topic_name(topic_name))
 
     # --- parameters -----------------------------------------------------------------------
     def _collect_overrides(self, args):
