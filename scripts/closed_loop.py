@@ -3,8 +3,10 @@
 
 The same per-step data flow as the lockstep graph (README, DESIGN.md):
   1. the plant's measurement at t_k (sim -> /rov/odom);
-  2. the controller applies the supervisor's command answering step k-1 (hold/release, AFD
-     window, a new W_hat), then computes u_k and tau_c_k (-> /rov/wrench/cmd, /rov/thrusters/cmd);
+  2. the controller applies the supervisor's newest command answering a step <= k-L (hold/release,
+     AFD window, and the W_hat published with it), L = controller.yaml `supervisor_lag_steps` as the
+     controller node does (L = 1: the previous step), then computes u_k and tau_c_k
+     (-> /rov/wrench/cmd, /rov/thrusters/cmd);
   3. the detector pairs (t_k, x_k, tau_c_k) -> residual_k (-> /rov/fdd/residual);
   4. the isolator records sample k (velocities, psi, u_k, tau_c_k, xi_eq_k) for the phase the
      supervisor announced, and at the first t_k >= t0 + Delta t returns the isolation result;
@@ -22,6 +24,7 @@ import json
 import math
 import sys
 import time
+from collections import deque
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +32,7 @@ import numpy as np
 from rov_control.core import ControllerCore
 from rov_fdd.config import DEFAULT_FDD_FILE, build_detector, build_isolator, build_supervisor, load_fdd_params
 from rov_msgs_py.param_file import params_for_node
-from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
+from rov_sim.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, ModelParameters
 from rov_sim.plant import Plant, ThrusterParameters
 from rov_sim.scenario import load_scenario
 
@@ -38,7 +41,7 @@ CONTROLLER_FILE = ROOT / 'src' / 'rov_control' / 'rov_control' / 'config' / 'con
 
 
 def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bool = False,
-        forced_afd: tuple[float, ...] = (), progress: bool = False) -> dict:
+        forced_afd: tuple[float, ...] = (), progress: bool = False, supervisor_lag: int | None = None) -> dict:
     """Run one scenario; returns summary.json's keys (+ 'phases_detail', and 'trace' when record).
 
     forced_afd: times at which an AFD phase is started regardless of (10) (noise-floor measurements
@@ -52,8 +55,11 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
     rate = float(p['fdd.rate_hz'])
     dt = 1.0 / rate
     plant = Plant(vehicle, thrusters, sc, seed, dt=dt)
-    core = ControllerCore.from_param_dict(params_for_node(CONTROLLER_FILE), vehicle, thrusters.u_max,
+    controller_params = params_for_node(CONTROLLER_FILE)
+    core = ControllerCore.from_param_dict(controller_params, vehicle, thrusters.u_max,
                                           reference_dict=sc.reference, current_estimate=sc.nominal_current)
+    lag = int(controller_params.get('supervisor_lag_steps', 1)) if supervisor_lag is None else int(supervisor_lag)
+    heading = ContinuousHeading()
     detector = build_detector(p, vehicle)
     isolator = build_isolator(p, vehicle)
     supervisor = build_supervisor(p)
@@ -61,6 +67,8 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
     if forced:
         supervisor.detection_enabled = False
     command = None
+    queued = deque([(supervisor.startup_command(), None)])   # (command, W_hat published with it)
+    recent_t = deque(maxlen=lag)
     held = False
     afd_t0 = None
     results = {}
@@ -73,16 +81,20 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
     for k in range(n_steps):
         m = plant.measure()
         t = m.t
-        # odometry carries the heading in (-pi, pi] (a quaternion): as the nodes see it
+        # odometry carries the heading in (-pi, pi] (a quaternion); the controller node makes it
+        # continuous for f(.), the detector unwraps it itself
         x1 = np.array([m.x1[0], m.x1[1], math.atan2(math.sin(m.x1[2]), math.cos(m.x1[2]))])
+        x1_cont = np.array([x1[0], x1[1], heading(float(x1[2]))])
         x2 = m.x2
-        # 2. the controller applies command_{k-1} and a new W_hat, then computes u_k
-        w_new = supervisor.take_w_hat_update()
-        if w_new is not None:
-            core.set_w_hat(w_new)
+        # 2. the controller applies the newest command answering a step <= t_{k-L}, then computes u_k
+        limit = recent_t[0] + 1e-6 if len(recent_t) == lag else -math.inf
+        while queued and (queued[0][0].stamp <= limit or command is None):
+            command, w_new = queued.popleft()
+            if w_new is not None:
+                core.set_w_hat(w_new)
         if command is not None:
             if command.hold and not held:
-                core.hold(t, x1)
+                core.hold(t, x1_cont)
                 held = True
             elif not command.hold and held:
                 core.release(t)
@@ -90,11 +102,11 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
             if command.afd_active and afd_t0 != command.t0:
                 core.set_afd(True, command.t0, command.amplitude, command.frequency, command.duration)
                 afd_t0 = command.t0
-                isolator.announce(command.t0, command.duration, supervisor.w_hat)
             elif not command.afd_active and afd_t0 is not None:
                 core.set_afd(False)
                 afd_t0 = None
-        out = core.step(t, x1, x2)
+        out = core.step(t, x1_cont, x2)
+        recent_t.append(t)
         c0 = time.perf_counter()
         # 3. detector
         res = detector.step(t, x1, x2, out.tau_c)
@@ -109,8 +121,12 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
         if supervisor.waiting_for_isolation and supervisor.current_t0 in results:
             r = results.pop(supervisor.current_t0)
             cmds += supervisor.on_isolation(r.t0, r.decision, r.r, r.isolated_thruster, r.w_hat, r.valid, r.reason)
-        if cmds:
-            command = cmds[-1]
+        for c in cmds:
+            if c.afd_active:
+                isolator.announce(c.t0, c.duration, supervisor.w_hat)   # the isolator hears the command at once
+        w_new = supervisor.take_w_hat_update()
+        for i, c in enumerate(cmds):
+            queued.append((c, w_new if i == len(cmds) - 1 else None))
         fdd_time += time.perf_counter() - c0
         truth = plant.truth()
         e = math.hypot(truth.x1[0] - out.reference.pos[0], truth.x1[1] - out.reference.pos[1])

@@ -3,9 +3,9 @@
     xi_eq ~ LPF(Gamma s/||s||)                     (9)
     ||Xi xi_eq||_2 > c1 + c2 ||tau_c||_2          (10)   with Xi = M, so Xi xi_eq ~ tau - tau_c in N.
 
-The heading is unwrapped (made continuous from the first sample) before the observer: odometry
-carries psi in (-pi, pi], while the yaw term p8 |V_c|^2 sin((psi - psi_c)/2) of (1) is not
-2 pi-periodic and the simulator integrates a continuous psi.
+The heading is made continuous (rov_sim.model.ContinuousHeading, from the first sample) before
+the observer: odometry carries psi in (-pi, pi], while the yaw term p8 |V_c|^2 sin((psi - psi_c)/2)
+of (1) is not 2 pi-periodic and the simulator integrates a continuous psi.
 
 Bad input (a non-finite value, time not advancing, or a gap longer than `max_gap_s`) never
 produces a detection: the sample is reported invalid, the observer and the filter are reset,
@@ -18,6 +18,7 @@ import numpy as np
 
 from rov_fdd.lowpass import SosFilter
 from rov_fdd.observer import SlidingModeObserver
+from rov_sim.model import ContinuousHeading
 
 
 @dataclass
@@ -79,14 +80,7 @@ class FaultDetector:
         self.lowpass.reset()
         self._t_last: float | None = None
         self._armed_at: float | None = None
-        self._psi_last: float | None = None
-
-    def unwrap_heading(self, psi: float) -> float:
-        """psi made continuous with the previous sample's (the first one is taken as it is)."""
-        if self._psi_last is not None:
-            psi = self._psi_last + math.remainder(psi - self._psi_last, 2.0 * math.pi)
-        self._psi_last = psi
-        return psi
+        self.unwrap_heading = ContinuousHeading()
 
     def _invalid(self, t: float, reason: str) -> DetectorOutput:
         self.observer.reset()
