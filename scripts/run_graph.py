@@ -18,6 +18,8 @@ import sys
 import time
 from pathlib import Path
 
+from rov_msgs_py import topics
+
 ROOT = Path(__file__).resolve().parent.parent
 NODES = (  # (package, executable, parameter file inside the package)
     ('rov_sim', 'sim_node', 'rov_sim/config/sim.yaml'),
@@ -94,10 +96,10 @@ class Progress:
         if not self.quiet:
             print(f'  [fdd] {line}', flush=True)
 
-    def tick(self, sim_t: float) -> None:
+    def tick(self, sim_t: float, wall0=None) -> None:
         if self.quiet or sim_t < self._next:
             return
-        wall = time.monotonic() - self.wall0
+        wall = time.monotonic() - (wall0 or self.wall0)
         print(f'  sim {sim_t:6.1f} / {self.duration:.0f} s   wall {wall:6.1f} s   '
               f'x{sim_t / max(wall, 1e-9):5.1f} real time', flush=True)
         self._next = sim_t + 10.0
@@ -151,7 +153,15 @@ def run(a: argparse.Namespace) -> int:
             for n in nodes:
                 executor.add_node(n)
         else:
-            for package, executable, rel in selected:
+            # The simulator starts last, once every other node is discovered, so that no node
+            # misses the first lockstep steps.
+            for package, executable, rel in sorted(selected, key=lambda n: n[1] == 'sim_node'):
+                if executable == 'sim_node':
+                    for name, proc in procs:
+                        if not wait_for_publisher(executor, recorder, READY_TOPIC[name], proc, START_TIMEOUT_S):
+                            failed.append(f'{name} did not come up within {START_TIMEOUT_S:g} s')
+                    if failed:
+                        break
                 cmd = node_command(package, executable,
                                    node_arguments(package, executable, config_path(package, rel), a, use_sim_time))
                 procs.append((executable, subprocess.Popen(cmd, start_new_session=True)))
@@ -162,7 +172,7 @@ def run(a: argparse.Namespace) -> int:
             if now < next_check:
                 continue
             next_check = now + 0.1
-            progress.tick(recorder.elapsed)
+            progress.tick(recorder.elapsed, recorder.first_sample_wall)
             exited = [(name, proc.returncode) for name, proc in procs if proc.poll() is not None]
             failed += [f'{name} exited with status {rc}' for name, rc in exited if rc != 0 or name != 'sim_node']
             if exited or (a.in_process and any(getattr(n, 'finished', False) for n in nodes)):
@@ -173,7 +183,9 @@ def run(a: argparse.Namespace) -> int:
         print('run_graph: interrupted', file=sys.stderr)
         failed.append('interrupted')
     finally:
-        wall = time.monotonic() - wall0
+        end = time.monotonic()
+        total_wall = end - wall0
+        wall = end - (recorder.first_sample_wall or wall0)  # the scenario itself, without start-up
         stop_processes(procs, failed)
         for n in nodes:
             executor.remove_node(n)
@@ -193,11 +205,26 @@ def run(a: argparse.Namespace) -> int:
         for i, ph in enumerate(summary['afd_phases'], 1):
             print(f"  AFD {i}: detect {ph['t_detect']:.2f} s, {ph['decision']}, r={ph['r']}, "
                   f"thruster {ph['isolated_thruster']}, w_hat={ph['w_hat']}")
-        print(f'run_graph: results in {out}')
+        print(f'run_graph: results in {out} ({total_wall:.1f} s wall including start-up)')
     if failed:
         print('run_graph: ' + '; '.join(failed), file=sys.stderr)
         return 1
     return 0
+
+
+READY_TOPIC = {'supervisor_node': topics.FDD_COMMAND, 'isolator_node': topics.ISOLATION,
+               'detector_node': topics.RESIDUAL, 'controller_node': topics.THRUSTER_CMD}
+"""A node is up once its publisher on this topic is discovered."""
+START_TIMEOUT_S = 60.0
+
+
+def wait_for_publisher(executor, recorder, topic: str, proc, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while recorder.count_publishers(topic) < 1:
+        if time.monotonic() > deadline or proc.poll() is not None:
+            return False
+        executor.spin_once(timeout_sec=0.05)
+    return True
 
 
 CLOCK_WAIT_S = 2.0

@@ -115,3 +115,26 @@ def test_decisions_identical_across_seeds(tmp_path_factory, paper_in_process, se
     other = run_graph(tmp_path_factory, '--scenario', 'paper', '--in-process', '--seed', str(seed),
                       '--no-mcap', name=f'paper_seed{seed}')
     assert decisions(other) == decisions(paper_in_process)
+
+
+def test_no_sim_against_an_external_simulator(tmp_path_factory, paper_in_process):
+    """--no-sim: the simulator runs as a separate process standing in for a vehicle driver."""
+    domain = str(next(_domains))
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=domain)
+    env.pop('ROS_LOCALHOST_ONLY', None)
+    sim_exe = Path(sys.executable).parent / 'sim_node'
+    sim = subprocess.Popen([str(sim_exe), '--ros-args', '-p', 'scenario:=paper', '-p', 'seed:=0',
+                            '-p', 'mode:=lockstep'], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                           text=True)
+    try:
+        summary = run_graph(tmp_path_factory, '--scenario', 'paper', '--no-sim', '--mode', 'lockstep',
+                            '--domain', domain, name='paper_nosim')
+    finally:
+        try:
+            sim.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            sim.kill()
+            sim.wait()
+    assert summary['w_true_final'] is None
+    assert decisions(summary) == decisions(paper_in_process)
+    check_paper(summary)
