@@ -63,12 +63,13 @@ def config_path(package: str, relative: str) -> str:
 def node_arguments(package: str, executable: str, params_file: str, a: argparse.Namespace,
                    use_sim_time: bool) -> list[str]:
     args = ['--ros-args', '--params-file', params_file]
+    args += ['-p', f'mode:={a.mode}']
     if executable == 'sim_node':
-        args += ['-p', f'scenario:={a.scenario}', '-p', f'seed:={a.seed}', '-p', f'mode:={a.mode}']
+        args += ['-p', f'scenario:={a.scenario}', '-p', f'seed:={a.seed}']
     else:
         args += ['-p', f'use_sim_time:={"true" if use_sim_time else "false"}']
     if executable == 'controller_node':
-        args += ['-p', f'scenario:={a.scenario}', '-p', f'mode:={a.mode}']
+        args += ['-p', f'scenario:={a.scenario}']
     return args
 
 

@@ -10,18 +10,18 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import next_domain_id
 
 ROOT = Path(__file__).resolve().parent.parent
 RUN_GRAPH = ROOT / 'scripts' / 'run_graph.py'
 TOL = 0.05
-_domains = iter(range(170, 200))
 
 
 def run_graph(tmp_path_factory, *extra: str, name: str) -> dict:
     out = tmp_path_factory.mktemp(name)
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     env.pop('ROS_LOCALHOST_ONLY', None)
-    cmd = [sys.executable, str(RUN_GRAPH), '--out', str(out), '--domain', str(next(_domains)),
+    cmd = [sys.executable, str(RUN_GRAPH), '--out', str(out), '--domain', str(next_domain_id()),
            '--quiet', '--no-figures', *extra]
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, f'{cmd} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}'
@@ -119,7 +119,7 @@ def test_decisions_identical_across_seeds(tmp_path_factory, paper_in_process, se
 
 def test_no_sim_against_an_external_simulator(tmp_path_factory, paper_in_process):
     """--no-sim: the simulator runs as a separate process standing in for a vehicle driver."""
-    domain = str(next(_domains))
+    domain = str(next_domain_id())
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=domain)
     env.pop('ROS_LOCALHOST_ONLY', None)
     sim_exe = Path(sys.executable).parent / 'sim_node'

@@ -26,7 +26,8 @@ def generate_launch_description() -> LaunchDescription:
     mode = LaunchConfiguration('mode')
     seed = LaunchConfiguration('seed')
     use_sim_time = LaunchConfiguration('use_sim_time')
-    sim_time = {'use_sim_time': ParameterValue(use_sim_time, value_type=bool)}
+    sim_time = {'use_sim_time': ParameterValue(use_sim_time, value_type=bool),
+                'mode': ParameterValue(mode, value_type=str)}
     fdd = _config('rov_fdd', 'fdd.yaml')
     return LaunchDescription([
         DeclareLaunchArgument('scenario', default_value='paper', description='scenario name or YAML path'),
@@ -43,8 +44,7 @@ def generate_launch_description() -> LaunchDescription:
              on_exit=Shutdown(reason='scenario complete')),
         Node(package='rov_control', executable='controller_node', name='rov_control',
              parameters=[_config('rov_control', 'controller.yaml'), sim_time, {
-                 'scenario': ParameterValue(scenario, value_type=str),
-                 'mode': ParameterValue(mode, value_type=str)}]),
+                 'scenario': ParameterValue(scenario, value_type=str)}]),
         Node(package='rov_fdd', executable='detector_node', name='rov_detector', parameters=[fdd, sim_time]),
         Node(package='rov_fdd', executable='isolator_node', name='rov_isolator', parameters=[fdd, sim_time]),
         Node(package='rov_fdd', executable='supervisor_node', name='rov_supervisor', parameters=[fdd, sim_time]),

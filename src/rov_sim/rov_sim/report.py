@@ -163,7 +163,8 @@ def write_table2(summary: dict, c3: float, out: Path) -> None:
     for i, p in rows:
         r = p['r'] or [float('nan')] * 3
         cells = [f'**{x:.4e}**' if x > c3 else f'{x:.4e}' for x in r]
-        lines.append(f"| {i} | {p['t_start']:.2f} | {' | '.join(cells)} | {p['decision']} | "
+        t_start = '-' if p['t_start'] is None else f"{p['t_start']:.2f}"
+        lines.append(f"| {i} | {t_start} | {' | '.join(cells)} | {p['decision'] or 'none (invalid phase)'} | "
                      f"{p['isolated_thruster'] or '-'} |")
     (out / 'table2.md').write_text('\n'.join(lines) + '\n')
 
