@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from rov_msgs_py import ros
+from rov_msgs_py.node_main import run_node
 from rov_msgs_py.convert import array_msg, array_values, odometry_to_state, sec_to_stamp, yaw_to_quaternion
 from rov_msgs_py.msg import Float64MultiArray, Odometry, Path as PathMsg, PoseStamped, WrenchStamped
 from rov_msgs_py.param_file import params_for_node
@@ -375,22 +376,7 @@ def _pose(stamp, pos) -> PoseStamped:
 
 def main(args=None) -> int:
     """Console script `controller_node`: spin until interrupted."""
-    ros.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = ControllerNode()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.executors.ExternalShutdownException):
-        pass
-    except ValueError as exc:
-        print(f"controller_node: {exc}", flush=True)
-        code = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
-    return code
+    return run_node(ControllerNode, 'controller_node', args)
 
 
 if __name__ == '__main__':

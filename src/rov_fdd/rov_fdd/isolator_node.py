@@ -14,6 +14,7 @@ import numpy as np
 from rov_fdd.config import build_isolator
 from rov_fdd.node_common import StampSync, declare_parameters, input_qos, vehicle_model
 from rov_msgs_py import ros
+from rov_msgs_py.node_main import run_node
 from rov_msgs_py.convert import array_msg, array_values, odometry_to_state, stamp_to_sec
 from rov_msgs_py.msg import Float64MultiArray, Odometry, WrenchStamped
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS
@@ -138,22 +139,7 @@ class IsolatorNode(ros.Node):
 
 def main(args=None) -> int:
     """Console script `isolator_node`: spin until interrupted."""
-    ros.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = IsolatorNode()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.executors.ExternalShutdownException):
-        pass
-    except ValueError as exc:
-        print(f"isolator_node: {exc}", flush=True)
-        code = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
-    return code
+    return run_node(IsolatorNode, 'isolator_node', args)
 
 
 if __name__ == '__main__':

@@ -18,6 +18,7 @@ import numpy as np
 from rov_fdd.config import build_supervisor
 from rov_fdd.node_common import declare_parameters, input_qos
 from rov_msgs_py import ros
+from rov_msgs_py.node_main import run_node
 from rov_msgs_py.convert import array_msg, array_values, sec_to_stamp
 from rov_msgs_py.msg import DiagnosticArray, DiagnosticStatus, Float64MultiArray, KeyValue
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS
@@ -189,22 +190,7 @@ class SupervisorNode(ros.Node):
 
 def main(args=None) -> int:
     """Console script `supervisor_node`: spin until interrupted."""
-    ros.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = SupervisorNode()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.executors.ExternalShutdownException):
-        pass
-    except ValueError as exc:
-        print(f"supervisor_node: {exc}", flush=True)
-        code = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
-    return code
+    return run_node(SupervisorNode, 'supervisor_node', args)
 
 
 if __name__ == '__main__':
