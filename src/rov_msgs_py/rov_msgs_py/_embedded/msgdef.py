@@ -195,6 +195,9 @@ def _default(f):
 
 # --- rosidl-like setter checks ------------------------------------------------------
 
+_LIST_TUPLE = (list, tuple)
+
+
 def _seq_like(value):
     return ((isinstance(value, (Sequence, Set, UserList))) and not isinstance(value, (str, UserString)))
 
@@ -207,9 +210,13 @@ def _make_check(f, cls_name):
         kind = PRIMITIVES[prim][3]
         if kind == 'float':
             lim = _FLOAT_MAX[prim]
-
-            def ok(v):
-                return isinstance(v, float) and (-lim <= v <= lim or math.isinf(v) or math.isnan(v))
+            if prim == 'float64':
+                # every Python float is in [-max, max], inf or nan: the range test is the type test
+                def ok(v):
+                    return isinstance(v, float)
+            else:
+                def ok(v):
+                    return isinstance(v, float) and (-lim <= v <= lim or math.isinf(v) or math.isnan(v))
             desc = f"of type 'float' and in [{-lim}, {lim}]"
         elif kind == 'int':
             lo, hi = _INT_RANGE[prim]
@@ -263,8 +270,12 @@ def _make_check(f, cls_name):
             return check
         typecode = _ARRAY_TYPECODE.get(f.type)
         bound = f.size
+        plain = {float} if f.type == 'float64' else None
 
         def check(v):
+            if plain is not None and type(v) in _LIST_TUPLE and (not bound or len(v) <= bound) \
+                    and set(map(type, v)) <= plain:
+                return array.array(typecode, v)     # fast path, same result as the general one
             if typecode is not None and isinstance(v, array.array):
                 assert v.typecode == typecode, \
                     msg_prefix + f"an array.array with typecode '{typecode}'"
@@ -680,6 +691,49 @@ def _build_codec(cls):
     cls._cdr_source = code
 
 
+def _default_expr(f, consts):
+    """Source of an expression that makes a fresh default value of field ``f`` (as ``_default``)."""
+    def const(value):
+        name = f'_I{len(consts)}'
+        consts[name] = value
+        return name
+    d = f.default
+    if f.container == 'array':
+        if f.kind == 'prim' and f.type in _NP_DTYPE:
+            return f'{const(_default(f))}.copy()'
+        if f.kind == 'msg':
+            return f'[{const(f.type)}() for _ in range({f.size})]'
+        return f'list({const(_default(f))})'
+    if f.container == 'sequence':
+        if f.kind == 'prim' and f.type in _ARRAY_TYPECODE:
+            return f'{const(_default(f))}[:]'
+        return f'list({const(tuple(d or ()))})'
+    if f.kind == 'msg':
+        return f'{const(f.type)}()'
+    return const(_default(f))       # immutable scalar or string
+
+
+def _build_init(cls):
+    """A straight-line ``__init__`` for ``cls`` with RosMessage.__init__'s semantics (keyword
+    values checked by the field setters, rosidl defaults for the others), generated because the
+    generic loop dominated message construction in the node callbacks."""
+    consts = {'_CHECKS': cls._CHECKS, '_NAMES': cls._FIELD_NAMES}
+    plain, keyed = [], []
+    for f in cls._FIELDS:
+        expr = _default_expr(f, consts)
+        plain.append(f'{f.name!r}: {expr}')
+        keyed.append(f'    d[{f.name!r}] = _CHECKS[{f.name!r}](kw[{f.name!r}]) if {f.name!r} in kw else {expr}')
+    src = ('def __init__(self, **kw):\n'
+           '    if not kw:\n'
+           f'        self.__dict__.update({{{", ".join(plain)}}})\n'
+           '        return\n'
+           "    assert _NAMES.issuperset(kw), 'Invalid arguments passed to constructor: %s' % ', '.join(\n"
+           '        sorted(k for k in kw if k not in _NAMES))\n'
+           '    d = self.__dict__\n' + '\n'.join(keyed) + '\n')
+    exec(compile(src, f'<init {cls._ROSIDL_NAME}>', 'exec'), consts)
+    return consts['__init__']
+
+
 def _annotation(f):
     if f.kind == 'msg':
         base = f.type
@@ -746,6 +800,7 @@ def define(rosidl_name, fields, registry, constants=None):
     cls._CONSTANTS = dict(constants or {})
     for cname, (_ctype, value) in cls._CONSTANTS.items():
         type.__setattr__(cls, cname, value)
+    type.__setattr__(cls, '__init__', _build_init(cls))
     _build_codec(cls)
     registry[f'{pkg}/{name}'] = cls
     return cls
