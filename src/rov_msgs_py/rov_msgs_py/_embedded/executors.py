@@ -55,6 +55,7 @@ class Executor:
         self._guard = None
         self._attached = {}
         self._gens = None
+        self._waiters = 0       # threads inside _wait_for_ready_callbacks (wake() only matters to them)
         self._on_shutdown_cb = self._context.on_shutdown(self.wake) if self._context.ok() else None
 
     @property
@@ -94,9 +95,10 @@ class Executor:
             self._nodes.remove(node)
             if node._executor is self:
                 node._executor = None
+            # the node's read conditions stay attached until the next _sync() (which detaches what
+            # no node wants any more): rclpy.spin_once(node) removes and re-adds the node on every
+            # call, and a detach + attach per callback was a large part of the simulator's loop
             self._gens = None
-            for sub in list(node._subscriptions):
-                self._forget(sub, keep_work=True)
             mine = [w for w in self._ready if w[2] is node and w[0] == 's']
             if mine:
                 node._orphaned_work = getattr(node, '_orphaned_work', []) + mine
@@ -119,8 +121,11 @@ class Executor:
         return list(self._nodes)
 
     def wake(self):
+        """Make a thread waiting in this executor re-check its work. Nobody waiting: nothing to do,
+        the next wait starts by collecting the current state (saves a spurious wake-up per
+        rclpy.spin_once(node), which adds and removes the node)."""
         g = self._guard
-        if g is not None:
+        if g is not None and self._waiters:
             try:
                 g.set(True)
             except Exception:
@@ -259,6 +264,15 @@ class Executor:
     def _wait_for_ready_callbacks(self, timeout_sec=None, future=None):
         if self._ready:
             return self._ready.popleft()
+        with self._lock:
+            self._waiters += 1
+        try:
+            return self._wait_loop(timeout_sec, future)
+        finally:
+            with self._lock:
+                self._waiters -= 1
+
+    def _wait_loop(self, timeout_sec, future):
         end = None if timeout_sec is None or timeout_sec < 0 else _time.monotonic_ns() + int(timeout_sec * 1e9)
         main = threading.current_thread() is threading.main_thread()
         while True:
