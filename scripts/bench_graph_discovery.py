@@ -47,6 +47,20 @@ def main():
     t_pub = (time.perf_counter() - t0) / args.endpoints
     print(f'create_publisher: {t_pub * 1e3:.3f} ms each ({args.endpoints} publishers, type hash '
           'in USER_DATA, ros_discovery_info republished each time)')
+    from rov_msgs_py._embedded import dds, graph
+    qos_hooks, endpoint_hooks = list(dds.QOS_HOOKS), list(dds.ENDPOINT_HOOKS)
+    dds.QOS_HOOKS.remove(graph.type_hash_qos_hook)
+    dds.ENDPOINT_HOOKS.remove(graph._endpoint_hook)
+    try:
+        t0 = time.perf_counter()
+        bare = [node.create_publisher(msg.Float64MultiArray, f'/bench/bare{i}', 10)
+                for i in range(args.endpoints)]
+        t_bare = (time.perf_counter() - t0) / args.endpoints
+        for pub in bare:
+            node.destroy_publisher(pub)
+    finally:
+        dds.QOS_HOOKS[:], dds.ENDPOINT_HOOKS[:] = qos_hooks, endpoint_hooks
+    print(f'create_publisher without the graph hooks: {t_bare * 1e3:.3f} ms each (for comparison)')
 
     for label, query in (('get_node_names_and_namespaces', node.get_node_names_and_namespaces),
                          ('get_topic_names_and_types', node.get_topic_names_and_types),
