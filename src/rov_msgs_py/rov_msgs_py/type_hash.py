@@ -58,6 +58,8 @@ FIELD_TYPE_FIXED_WSTRING = 20
 FIELD_TYPE_BOUNDED_STRING = 21
 FIELD_TYPE_BOUNDED_WSTRING = 22
 # A container of value type v has id v + offset (FieldType.msg: *_ARRAY = 48 + v, ...).
+# Capacity: the array size, or the bound of a bounded sequence, as the Jazzy generator (4.6)
+# writes it (its field_type_capacity uses maximum_size when the type has one).
 ARRAY_OFFSET = 48
 BOUNDED_SEQUENCE_OFFSET = 96
 UNBOUNDED_SEQUENCE_OFFSET = 144
