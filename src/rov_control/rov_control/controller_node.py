@@ -23,10 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from rov_msgs_py import ros
-from rov_msgs_py.node_main import run_node
+from rov_msgs_py.node_main import declare_from_file, run_node
 from rov_msgs_py.convert import array_msg, array_values, odometry_to_state, sec_to_stamp, yaw_to_quaternion
 from rov_msgs_py.msg import Float64MultiArray, Odometry, Path as PathMsg, PoseStamped, WrenchStamped
-from rov_msgs_py.param_file import params_for_node
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS, sensor_qos
 from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, FDD_COMMAND, FDD_COMMAND_LAYOUT, FRAME_WORLD, ODOM,
                                 REFERENCE, REFERENCE_PATH, THRUSTER_CMD, W_HAT, WRENCH_CMD)
@@ -79,12 +78,7 @@ class ControllerNode(ros.Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_control', **kwargs)
-        defaults = params_for_node(DEFAULT_CONTROLLER_FILE)
-        values = {}
-        for name, description in DESCRIPTIONS.items():
-            self.declare_parameter(name, defaults[name],
-                                   ros.ParameterDescriptor(description=description, read_only=True))
-            values[name] = self.get_parameter(name).value
+        values = declare_from_file(self, DESCRIPTIONS, DEFAULT_CONTROLLER_FILE)
         self.mode = str(values['mode'])
         if self.mode not in MODES:
             raise ValueError(f"parameter mode: expected lockstep | realtime, got {self.mode!r}")

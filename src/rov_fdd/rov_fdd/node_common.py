@@ -3,8 +3,9 @@ and pairing of messages by stamp. Node-side only (imports the middleware facade)
 import math
 from pathlib import Path
 
-from rov_fdd.config import DEFAULT_FDD_FILE, load_fdd_params
+from rov_fdd.config import DEFAULT_FDD_FILE
 from rov_msgs_py import ros
+from rov_msgs_py.node_main import declare_from_file
 from rov_msgs_py.qos import COMMAND_QOS, ODOM_QOS
 from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
 from rov_sim.plant import ThrusterParameters
@@ -61,20 +62,8 @@ MODES = ('lockstep', 'realtime')
 
 def declare_parameters(node, names) -> dict:
     """Declare the FDD parameters `names` (defaults from the bundled fdd.yaml) and the node ones; return values."""
-    defaults = load_fdd_params(DEFAULT_FDD_FILE)
-    values = {}
-    for name in names:
-        default = defaults[name]
-        if isinstance(default, list):
-            default = [float(v) for v in default]
-        node.declare_parameter(name, default, ros.ParameterDescriptor(description=DESCRIPTIONS[name],
-                                                                      read_only=True))
-        value = node.get_parameter(name).value
-        values[name] = list(value) if isinstance(value, (list, tuple)) or hasattr(value, 'tolist') else value
-    for name, description in NODE_DESCRIPTIONS.items():
-        node.declare_parameter(name, defaults[name], ros.ParameterDescriptor(description=description,
-                                                                             read_only=True))
-        values[name] = node.get_parameter(name).value
+    values = declare_from_file(node, {name: DESCRIPTIONS[name] for name in names}, DEFAULT_FDD_FILE)
+    values.update(declare_from_file(node, NODE_DESCRIPTIONS, DEFAULT_FDD_FILE))
     if values['mode'] not in MODES:
         raise ValueError(f"parameter mode: expected lockstep | realtime, got {values['mode']!r}")
     for name in ('stale_timeout_s', 'log_throttle_s', 'status_period_s', 'isolation_timeout_wall_s'):

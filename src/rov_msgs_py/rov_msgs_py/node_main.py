@@ -41,3 +41,26 @@ def run_node(node_factory: Callable[[], 'ros.Node'], executable: str, args=None,
             node.destroy_node()
         ros.try_shutdown()
     return code
+
+
+def declare_from_file(node: 'ros.Node', descriptions: dict, param_file) -> dict:
+    """Declare read-only parameters `descriptions` ({name: text}) with their defaults from the
+    package's bundled ROS parameter file; return {name: value} (arrays as lists).
+
+    Overrides (`-p`, `--params-file`, launch `parameters=`) apply as in rclpy; a value of the
+    wrong type is rclpy's InvalidParameterTypeException.
+    """
+    from .param_file import params_for_node
+    defaults = params_for_node(param_file)
+    values = {}
+    for name, description in descriptions.items():
+        if name not in defaults:
+            raise ValueError(f'{param_file}: no default for parameter {name!r}')
+        default = defaults[name]
+        if isinstance(default, list) and default and all(isinstance(v, (int, float)) for v in default) \
+                and any(isinstance(v, float) for v in default):
+            default = [float(v) for v in default]
+        node.declare_parameter(name, default, ros.ParameterDescriptor(description=description, read_only=True))
+        value = node.get_parameter(name).value
+        values[name] = list(value) if isinstance(value, (list, tuple)) or hasattr(value, 'tolist') else value
+    return values

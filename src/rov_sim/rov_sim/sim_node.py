@@ -18,9 +18,9 @@ import time
 from pathlib import Path
 
 from rov_msgs_py import ros
+from rov_msgs_py.node_main import declare_from_file
 from rov_msgs_py.convert import array_msg, sec_to_stamp, state_to_odometry
 from rov_msgs_py.msg import Clock, Float64MultiArray, Odometry
-from rov_msgs_py.param_file import params_for_node
 from rov_msgs_py.qos import COMMAND_QOS, sensor_qos
 from rov_msgs_py.topics import CLOCK, ODOM, SIM_TRUTH, THRUSTER_CMD, TRUTH_LAYOUT
 from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
@@ -55,12 +55,7 @@ class SimNode(ros.Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_sim', **kwargs)
-        defaults = params_for_node(DEFAULT_SIM_FILE)
-        values = {}
-        for name, description in DESCRIPTIONS.items():
-            self.declare_parameter(name, defaults[name],
-                                   ros.ParameterDescriptor(description=description, read_only=True))
-            values[name] = self.get_parameter(name).value
+        values = declare_from_file(self, DESCRIPTIONS, DEFAULT_SIM_FILE)
         self.mode = str(values['mode'])
         if self.mode not in MODES:
             raise ValueError(f"parameter mode: expected lockstep | realtime, got {self.mode!r}")
