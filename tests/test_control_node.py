@@ -232,6 +232,29 @@ def test_lockstep_lag_applies_the_answer_to_step_k_minus_l(make):
     assert len(h.thrust) == 5
 
 
+def test_lockstep_w_hat_takes_effect_with_the_next_supervisor_command(make):
+    """In lockstep a new W_hat is applied with the supervisor command that follows it (the step is
+    deterministic), not whenever it happens to arrive."""
+    h = make('mode:=lockstep', 'supervisor_lag_steps:=1', 'supervisor_timeout_s:=0.6')
+    t = h.now()
+    dt = 0.005
+    x1, x2 = on_track(h, 0.0)
+    h.send_odom(t, x1, x2)
+    assert h.wait_thrust(1)
+    h.command.publish(command(t))
+    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t - 1e-9)
+    h.w_hat.publish(convert.array_msg([1.0, 1.0, 0.7, 1.0]))
+    assert h.spin_until(h.ex, lambda: len(h.node._pending_w_hat) == 1)
+    assert h.node.core.w_hat.tolist() == [1.0, 1.0, 1.0, 1.0]
+    h.send_odom(t + dt, x1, x2)                      # applies the answer to step 0: W_hat still pending
+    assert h.wait_thrust(2)
+    assert h.node.core.w_hat.tolist() == [1.0, 1.0, 1.0, 1.0]
+    h.command.publish(command(t + dt))               # the command sent with the new W_hat
+    h.send_odom(t + 2 * dt, x1, x2)
+    assert h.wait_thrust(3)
+    assert h.node.core.w_hat.tolist() == pytest.approx([1.0, 1.0, 0.7, 1.0])
+
+
 def test_reference_path_is_latched(make, context, spin_until):
     h = make('mode:=lockstep', 'path_points:=50')
     paths = []

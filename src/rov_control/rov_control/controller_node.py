@@ -32,6 +32,7 @@ from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, FDD_COMMAND, FDD_
 from rov_sim.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, MarineCurrent, ModelParameters
 from rov_sim.plant import ThrusterParameters
 
+from rov_control.allocation import validate_w_hat
 from rov_control.core import ControllerCore
 
 DEFAULT_CONTROLLER_FILE = Path(__file__).with_name('config') / 'controller.yaml'
@@ -118,6 +119,7 @@ class ControllerNode(ros.Node):
         self._pending = None       # lockstep: (msg, t, x1, x2, wall time) waiting for the supervisor
         self._recent_t = deque(maxlen=lag)  # lockstep: t_{k-L} .. t_{k-1} of the last computed steps
         self._commands = deque()   # lockstep: (stamp, values) of received FDD commands, oldest first
+        self._pending_w_hat = deque()  # lockstep: (newest command stamp at arrival, W_hat) not yet applied
         self._command = None       # the FDD command in force
         self._heading = ContinuousHeading()  # f(.) of (2) needs the continuous heading
         self._last_sample = None   # lockstep: (t, x1, x2) last answered, to ignore re-published steps
@@ -179,12 +181,21 @@ class ControllerNode(ros.Node):
 
     def _on_w_hat(self, msg) -> None:
         try:
-            self.core.set_w_hat(array_values(msg, 4))
+            w = validate_w_hat(array_values(msg, 4))
         except ValueError as exc:
             self.rejected_w_hat += 1
             self.get_logger().error(f"rejected W_hat {list(msg.data)!r}: {exc}; keeping {self.core.w_hat.tolist()}",
                                     throttle_duration_sec=self.log_throttle_s)
             return
+        if self.mode == 'lockstep' and self._command_stamp > -math.inf:
+            # the supervisor publishes a new W_hat just before the command of the same step: apply it
+            # with that command (not on arrival), so the step it takes effect at is deterministic
+            self._pending_w_hat.append((self._command_stamp, w))
+            return
+        self._set_w_hat(w)
+
+    def _set_w_hat(self, w) -> None:
+        self.core.set_w_hat(w)
         self.get_logger().info(f"W_hat = {self.core.w_hat.tolist()}")
 
     def _on_command(self, msg) -> None:
@@ -246,6 +257,9 @@ class ControllerNode(ros.Node):
         limit = math.inf if required is None else required + STAMP_EPS
         while self._commands and (self._commands[0][0] <= limit or self._command is None):
             self._command = self._commands.popleft()[1]
+        in_force = -math.inf if self._command is None else self._command['stamp_s']
+        while self._pending_w_hat and self._pending_w_hat[0][0] < in_force - STAMP_EPS:
+            self._set_w_hat(self._pending_w_hat.popleft()[1])
 
     def _run_pending(self) -> None:
         msg, t, x1, x2, _ = self._pending
