@@ -138,3 +138,33 @@ def test_no_sim_against_an_external_simulator(tmp_path_factory, paper_in_process
     assert summary['w_true_final'] is None
     assert decisions(summary) == decisions(paper_in_process)
     check_paper(summary)
+
+
+def test_mcap_recording_decodes_as_ros2(paper_in_process):
+    """The recording is a ros2-profile MCAP whose CDR messages decode with their ros2msg schemas
+    (what Foxglove and `ros2 bag` do)."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    counts, odom_stamps = {}, []
+    with open(paper_in_process['_out'] / 'recording.mcap', 'rb') as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        assert reader.get_header().profile == 'ros2'
+        for schema, channel, message in reader.iter_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+        fh.seek(0)
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        for schema, channel, message, decoded in reader.iter_decoded_messages(
+                topics=['/rov/odom', '/rov/fdd/status', '/rov/fdd/w_hat']):
+            if channel.topic == '/rov/odom':
+                assert schema.name == 'nav_msgs/msg/Odometry'
+                assert decoded.header.frame_id == 'world' and decoded.child_frame_id == 'base_link'
+                odom_stamps.append(decoded.header.stamp.sec + 1e-9 * decoded.header.stamp.nanosec)
+            elif channel.topic == '/rov/fdd/w_hat':
+                assert len(decoded.data) == 4
+            else:
+                assert decoded.status[0].values
+    for topic in ('/rov/odom', '/rov/thrusters/cmd', '/rov/wrench/cmd', '/rov/fdd/residual', '/rov/fdd/status',
+                  '/rov/fdd/w_hat', '/clock', '/rov/reference'):
+        assert counts.get(topic, 0) > 0, f'{topic} missing from the recording: {counts}'
+    assert counts['/rov/odom'] >= 150 * 200
+    assert odom_stamps == sorted(odom_stamps)
