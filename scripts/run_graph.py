@@ -74,8 +74,13 @@ def node_arguments(package: str, executable: str, params_file: str, a: argparse.
 
 
 def ros2_available() -> bool:
-    return bool(os.environ.get('ROS_DISTRO')) and shutil.which('ros2') is not None \
-        and os.environ.get('ROV_ROS_BACKEND', 'auto') != 'dds'
+    """ROS 2 is sourced, rclpy is the backend, and the colcon workspace with our packages is sourced."""
+    if not os.environ.get('ROS_DISTRO') or shutil.which('ros2') is None \
+            or os.environ.get('ROV_ROS_BACKEND', 'auto') == 'dds':
+        return False
+    prefixes = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+    marker = Path('share', 'ament_index', 'resource_index', 'packages')
+    return all(any((Path(p) / marker / pkg).exists() for p in prefixes) for pkg in ('rov_sim', 'rov_control', 'rov_fdd'))
 
 
 def node_command(package: str, executable: str, args: list[str]) -> list[str]:
