@@ -5,9 +5,12 @@
    /bench/ping, an echo node in a child process republishes it on /bench/pong), p50/p99;
 2. the same exchange with raw ``cyclonedds`` (own IdlStruct Odometry, DataWriter/DataReader,
    WaitSet; no rov_msgs_py at all), in the same run, same domain settings (loopback, unicast);
-3. in-process publish-to-callback cost: two nodes in one SingleThreadedExecutor.
+3. in-process publish-to-callback cost: two nodes in one SingleThreadedExecutor (also with idle
+   subscriptions in the executor, as the whole graph in one process has ~30);
+4. with --write-cost: the wall time of one reliable Odometry publish() against 0..N reader
+   processes (the cost a lockstep step pays per remote subscriber of each topic).
 
-Usage: .venv/bin/python scripts/bench_runtime.py [--n 2000] [--inproc-n 20000] [--json out.json]
+Usage: .venv/bin/python scripts/bench_runtime.py [--n 2000] [--inproc-n 20000] [--write-cost 4] [--json out.json]
 Targets (issue 2): runtime RTT <= 1.3 x raw RTT; in-process < 30 us per message.
 """
 import argparse
@@ -175,6 +178,65 @@ def runtime_echo(domain):
     ros.try_shutdown()
 
 
+def runtime_reader(domain):
+    """A reader process for --write-cost: subscribes /bench/wcost and spins until killed."""
+    os.environ['ROS_DOMAIN_ID'] = str(domain)
+    from rov_msgs_py import msg, qos, ros
+    ros.init(args=[])
+    node = ros.create_node(f'bench_reader_{os.getpid()}')
+    node.create_subscription(msg.Odometry, '/bench/wcost', lambda m: None, qos.COMMAND_QOS)
+    print('ready', flush=True)
+    try:
+        ros.spin(node)
+    except (KeyboardInterrupt, ros.executors.ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        ros.try_shutdown()
+
+
+def write_cost(domain, max_readers, n=3000, period_s=0.0005):
+    """{readers: p50 publish() wall time in us}, for 0..max_readers reader processes."""
+    os.environ['ROS_DOMAIN_ID'] = str(domain)
+    from rov_msgs_py import msg, qos, ros
+    ctx = ros.context.Context()
+    ros.init(args=[], context=ctx)
+    node = ros.create_node('bench_writer', context=ctx)
+    pub = node.create_publisher(msg.Odometry, '/bench/wcost', qos.COMMAND_QOS)
+    m = msg.Odometry()
+    m.header.frame_id = 'world'
+    out, children = {}, []
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    try:
+        for k in range(max_readers + 1):
+            if k:
+                child = subprocess.Popen([sys.executable, os.path.abspath(__file__), '--reader', '--domain', str(domain)],
+                                         stdout=subprocess.PIPE, text=True, env=env)
+                children.append(child)
+                if child.stdout.readline().strip() != 'ready':
+                    raise RuntimeError('reader process did not start')
+                _wait_match(lambda: pub.get_subscription_count() >= k)
+                time.sleep(0.3)
+            times = []
+            for _ in range(n):
+                t0 = time.perf_counter()
+                pub.publish(m)
+                times.append(time.perf_counter() - t0)
+                time.sleep(period_s)
+            out[k] = statistics.median(times[n // 5:]) * 1e6
+    finally:
+        for child in children:
+            child.terminate()
+        for child in children:
+            try:
+                child.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                child.kill()
+        node.destroy_node()
+        ros.shutdown(context=ctx)
+    return out
+
+
 def runtime_client(domain, n, warmup):
     os.environ['ROS_DOMAIN_ID'] = str(domain)
     from rov_msgs_py import msg, qos, ros
@@ -209,7 +271,9 @@ def runtime_client(domain, n, warmup):
     return rtts
 
 
-def inprocess_cost(domain, n):
+def inprocess_cost(domain, n, idle_subscriptions=0):
+    """Best-of-5 mean publish -> callback time in one executor; ``idle_subscriptions`` more
+    subscriptions (on topics nobody publishes) measure the executor's cost per ready check."""
     os.environ['ROS_DOMAIN_ID'] = str(domain)
     from rov_msgs_py import msg, qos, ros
     ctx = ros.context.Context()
@@ -221,6 +285,8 @@ def inprocess_cost(domain, n):
     def cb(m):
         count[0] += 1
     b.create_subscription(msg.Odometry, '/bench/inproc', cb, qos.COMMAND_QOS)
+    for i in range(idle_subscriptions):
+        b.create_subscription(msg.Float64MultiArray, f'/bench/idle{i}', cb, qos.COMMAND_QOS)
     pub = a.create_publisher(msg.Odometry, '/bench/inproc', qos.COMMAND_QOS)
     ex = ros.executors.SingleThreadedExecutor(context=ctx)
     ex.add_node(a)
@@ -280,8 +346,13 @@ def main(argv=None):
     ap.add_argument('--n', type=int, default=2000, help='round trips per variant')
     ap.add_argument('--warmup', type=int, default=200)
     ap.add_argument('--inproc-n', type=int, default=20000)
+    ap.add_argument('--inproc-idle', type=int, default=30,
+                    help='idle subscriptions in the second in-process variant (the graph has ~30)')
     ap.add_argument('--domain', type=int, default=None)
+    ap.add_argument('--write-cost', type=int, default=0, metavar='N',
+                    help='also time publish() against 0..N reader processes')
     ap.add_argument('--echo', choices=['raw', 'runtime'], help=argparse.SUPPRESS)
+    ap.add_argument('--reader', action='store_true', help=argparse.SUPPRESS)
     ap.add_argument('--json', help='write the numbers to this file')
     args = ap.parse_args(argv)
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -290,6 +361,8 @@ def main(argv=None):
         return raw_echo(domain)
     if args.echo == 'runtime':
         return runtime_echo(domain)
+    if args.reader:
+        return runtime_reader(domain)
     # raw and runtime alternate in one run, each in its own domain pair, so drift hits both
     results = {}
     for kind, dom in (('raw', domain), ('runtime', domain + 1)):
@@ -298,12 +371,21 @@ def main(argv=None):
                          'mean_ms': statistics.fmean(rtts) * 1e3, 'n': len(rtts)}
     results['runtime_over_raw_p50'] = results['runtime']['p50_ms'] / results['raw']['p50_ms']
     results['inprocess_us_per_msg'] = inprocess_cost(domain + 2, args.inproc_n) * 1e6
+    results['inprocess_idle_subs'] = args.inproc_idle
+    results['inprocess_us_per_msg_with_idle'] = inprocess_cost(domain + 3, args.inproc_n, args.inproc_idle) * 1e6
     print(f"Odometry round trip, 2 processes, loopback ({args.n} after {args.warmup} warm-up):")
     for kind in ('raw', 'runtime'):
         r = results[kind]
         print(f"  {kind:8s} p50 {r['p50_ms']:.3f} ms   p99 {r['p99_ms']:.3f} ms   mean {r['mean_ms']:.3f} ms")
     print(f"  runtime / raw (p50): {results['runtime_over_raw_p50']:.2f}  (target <= 1.30)")
     print(f"in-process publish -> callback: {results['inprocess_us_per_msg']:.1f} us/message (target < 30)")
+    print(f"  with {args.inproc_idle} idle subscriptions in the executor: "
+          f"{results['inprocess_us_per_msg_with_idle']:.1f} us/message")
+    if args.write_cost:
+        results['publish_us_by_readers'] = write_cost(domain + 4, args.write_cost)
+        print('reliable Odometry publish() (p50 wall time, 2 kHz) by number of reader processes:')
+        for k, us in results['publish_us_by_readers'].items():
+            print(f'  {k} readers: {us:6.1f} us')
     if args.json:
         with open(args.json, 'w') as f:
             json.dump(results, f, indent=2)

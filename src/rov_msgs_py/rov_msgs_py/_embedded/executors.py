@@ -7,9 +7,13 @@ messages wake it). No polling: an idle executor sleeps in the WaitSet (in slices
 0.5 s in the main thread, so that Python signal handlers run, as with rclpy's SIGINT handling).
 
 Ready work is dispatched in arrival order: samples of all ready subscriptions are taken,
-ordered by source timestamp and queued; due timers follow. spin_once() runs one callback, as
+ordered by source timestamp and queued; due timers follow. A wait starts with a take on every
+subscription (an empty take costs ~0.2 us, less than asking the wait set); after a blocking
+wait, the wait set's answer (the triggered read conditions, each attached with its
+subscription's id) says which readers to take from. spin_once() runs one callback, as
 rclpy does.
 """
+import ctypes
 import threading
 import time as _time
 from collections import deque
@@ -55,6 +59,7 @@ class Executor:
         self._guard = None
         self._attached = {}
         self._gens = None
+        self._xs = None
         self._waiters = 0       # threads inside _wait_for_ready_callbacks (wake() only matters to them)
         self._on_shutdown_cb = self._context.on_shutdown(self.wake) if self._context.ok() else None
 
@@ -109,10 +114,7 @@ class Executor:
         with self._lock:
             cond = self._attached.pop(id(sub), None)
             if cond is not None and self._ws is not None:
-                try:
-                    self._ws.detach(cond[1])
-                except Exception:
-                    pass
+                self._detach(cond[1])
             if not keep_work:
                 self._ready = deque(w for w in self._ready if w[1] is not sub)
             self._gens = None
@@ -196,6 +198,12 @@ class Executor:
         else:
             entity()
 
+    def _detach(self, cond):
+        try:
+            self._ws._waitset_detach(self._ws._ref, cond._ref)
+        except Exception:
+            pass
+
     def _sync(self):
         gens = tuple((id(n), n._generation) for n in self._nodes)
         if gens == self._gens:
@@ -209,23 +217,37 @@ class Executor:
         for k in list(self._attached):
             if k not in want:
                 _s, c = self._attached.pop(k)
-                try:
-                    self._ws.detach(c)
-                except Exception:
-                    pass
+                self._detach(c)
+        ws = self._ws
         for k, (s, c) in want.items():
             if k not in self._attached:
-                self._ws.attach(c)
+                # attach argument = id(subscription): the wait reports which readers have data
+                ret = ws._waitset_attach(ws._ref, c._ref, k)
+                if ret < 0:
+                    raise DDSException(ret, f'Occurred when attaching the read condition of {s.topic}')
                 self._attached[k] = (s, c)
+        self._xs = (ctypes.c_void_p * (len(self._attached) + 2))()
         self._gens = gens
 
-    def _collect(self):
-        """Queue everything ready now; returns True if anything was queued."""
+    def _triggered(self, timeout_ns):
+        """Wait on the wait set; the ids of the subscriptions whose read condition is triggered,
+        or None when more entities triggered than the array holds (then take from all)."""
+        ws, xs = self._ws, self._xs
+        n = ws._waitset_wait(ws._ref, xs, len(xs), timeout_ns)
+        if n < 0:
+            raise DDSException(n, f'Occurred while waiting in {ws!r}')
+        if n > len(xs):
+            return None
+        return {xs[i] for i in range(n)}
+
+    def _collect(self, triggered=None):
+        """Queue everything ready now (only from the subscriptions in ``triggered`` unless it is
+        None); returns True if anything was queued."""
         batch = []
         for n in self._nodes:
             for s in n._subscriptions:
                 ref = s._ref
-                if ref is None:
+                if ref is None or (triggered is not None and id(s) not in triggered):
                     continue
                 got = ddspy_take(ref, TAKE_MASK, _TAKE_N)
                 if type(got) is int or not got:
@@ -275,6 +297,7 @@ class Executor:
     def _wait_loop(self, timeout_sec, future):
         end = None if timeout_sec is None or timeout_sec < 0 else _time.monotonic_ns() + int(timeout_sec * 1e9)
         main = threading.current_thread() is threading.main_thread()
+        triggered = None
         while True:
             if self._is_shutdown:
                 raise ShutdownException()
@@ -285,7 +308,7 @@ class Executor:
             with self._lock:
                 try:
                     self._sync()
-                    ready = self._collect()
+                    ready = self._collect(triggered)
                 except DDSException:
                     if not self._context.ok():
                         raise ExternalShutdownException() from None
@@ -302,8 +325,7 @@ class Executor:
             if main:
                 wait = min(wait, _MAIN_SLICE_NS)
             try:
-                if wait > 0:
-                    self._ws.wait(wait)
+                triggered = self._triggered(wait) if wait > 0 else None
                 self._guard.set(False)
             except DDSException:
                 # the context was shut down (its participant deleted) while we waited
