@@ -199,6 +199,8 @@ _LIST_TUPLE = (list, tuple)
 
 
 def _seq_like(value):
+    if type(value) in _LIST_TUPLE:      # the common case, without the slower ABC checks
+        return True
     return ((isinstance(value, (Sequence, Set, UserList))) and not isinstance(value, (str, UserString)))
 
 
