@@ -14,7 +14,8 @@ T0, DURATION = 15.0, 10.0
 LOAD = [600.0, -400.0, 200.0]      # N, N, N m: a steady force so that the thrusters carry load
 
 
-def afd_phase(w_of_t=None, d_of_t=lambda t: LOAD, w_hat=(1.0, 1.0, 1.0, 1.0), corrupt=None, seed=0):
+def afd_phase(w_of_t=None, d_of_t=lambda t: LOAD, w_hat=(1.0, 1.0, 1.0, 1.0), corrupt=None, seed=0,
+              late_announcements=False):
     det = build_detector(FDD, VEHICLE)
     iso = build_isolator(FDD, VEHICLE)
     results = []
@@ -22,8 +23,8 @@ def afd_phase(w_of_t=None, d_of_t=lambda t: LOAD, w_hat=(1.0, 1.0, 1.0, 1.0), co
 
     def on(k, t, x1, x2, tau_c, u):
         out = det.step(t, x1, x2, tau_c)
-        if k == start:
-            iso.announce(T0, DURATION, w_hat)
+        if k == start or (late_announcements and results):
+            iso.announce(T0, DURATION, w_hat)   # late: supervisor commands still arriving after the decision
         if corrupt is not None:
             x2, xi = corrupt(k, x2, out.xi_eq)
         else:
@@ -49,6 +50,11 @@ def test_a_fault_on_each_thruster_is_isolated_and_identified_within_0p02(thruste
     assert res.velocities.shape == (800, 3)
     layout = res.as_list()
     assert layout[2] == 1.0 and layout[6] == float(thruster) and layout[-1] == 1.0
+
+
+def test_a_decided_phase_announced_again_gives_no_second_result():
+    res = afd_phase(w_of_t=lambda t: (1.0, 1.0, 0.7, 1.0), late_announcements=True)
+    assert res.decision == 'fault' and res.isolated_thruster == 3
 
 
 def test_a_second_fault_with_a_previous_estimate_in_w_hat():

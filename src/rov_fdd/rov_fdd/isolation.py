@@ -90,6 +90,8 @@ class ActiveFaultIsolator:
         """An AFD phase injecting from t0 for duration_s (s) with the health estimate w_hat (idempotent)."""
         if self._phase is not None and self._phase.t0 == t0:
             return
+        if self.last_result is not None and self.last_result.t0 == t0:
+            return  # that phase is decided already (its commands may still be arriving)
         w_hat = np.asarray(w_hat, dtype=float)
         if not (math.isfinite(t0) and duration_s >= self.window_s):
             raise ValueError(f"isolation: phase t0 {t0} must be finite and Delta t {duration_s} >= window {self.window_s}")
