@@ -13,6 +13,8 @@ BIN = Path(sys.executable).parent
     ('detector_node', ['--ros-args', '-p'], '-p'),
     ('supervisor_node', ['--ros-args', '--params-file', 'no/such/file.yaml'], 'file.yaml'),
     ('isolator_node', ['--ros-args', '-p', 'mode:=sideways'], 'mode'),
+    ('sim_node', ['--ros-args', '-p', 'seed:=1.5'], "parameter 'seed'"),
+    ('vehicle_driver_node', ['--ros-args', '-p', 'nav_frame_convention:=up'], 'nav_frame_convention'),
 ])
 def test_bad_start_up_input_is_one_clear_line(executable, args, needle):
     proc = subprocess.run([str(BIN / executable), *args], capture_output=True, text=True, timeout=60)

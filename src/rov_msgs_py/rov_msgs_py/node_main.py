@@ -5,6 +5,7 @@ of range, a bad parameter file) are one line on stderr and exit status 2, never 
 Ctrl-C and an external shutdown end the node cleanly with status 0.
 """
 import sys
+import time
 from typing import Callable, Optional
 
 from . import ros
@@ -15,8 +16,10 @@ USER_ERRORS = (ValueError, ParamFileError, ros.InvalidParameterTypeException,
 
 
 def run_node(node_factory: Callable[[], 'ros.Node'], executable: str, args=None,
-             until: Optional[Callable[['ros.Node'], bool]] = None) -> int:
-    """init, build the node, spin until interrupted (or until `until(node)` is true), clean up."""
+             until: Optional[Callable[['ros.Node'], bool]] = None,
+             linger_s: Callable[['ros.Node'], float] = lambda node: 0.0) -> int:
+    """init, build the node, spin until interrupted (or until `until(node)` is true, then for
+    `linger_s(node)` more seconds so its last messages go out), clean up."""
     try:
         ros.init(args=args)
     except USER_ERRORS as exc:
@@ -31,6 +34,9 @@ def run_node(node_factory: Callable[[], 'ros.Node'], executable: str, args=None,
         else:
             while ros.ok() and not until(node):
                 ros.spin_once(node, timeout_sec=0.1)
+            deadline = time.monotonic() + linger_s(node)
+            while ros.ok() and time.monotonic() < deadline:
+                ros.spin_once(node, timeout_sec=0.05)
     except (KeyboardInterrupt, ros.executors.ExternalShutdownException):
         pass
     except USER_ERRORS as exc:

@@ -13,12 +13,11 @@ held) and never integrated. At the scenario's duration the node logs "scenario c
 `finished`; `main` then stops spinning and exits 0.
 """
 import math
-import sys
 import time
 from pathlib import Path
 
 from rov_msgs_py import ros
-from rov_msgs_py.node_main import declare_from_file
+from rov_msgs_py.node_main import declare_from_file, run_node
 from rov_msgs_py.convert import array_msg, sec_to_stamp, state_to_odometry
 from rov_msgs_py.msg import Clock, Float64MultiArray, Odometry
 from rov_msgs_py.qos import COMMAND_QOS, sensor_qos
@@ -192,26 +191,8 @@ def _forces(data) -> list[float] | None:
 
 def main(args=None) -> int:
     """Console script `sim_node`: spin until the scenario is complete (exit 0) or interrupted."""
-    ros.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = SimNode()
-        while ros.ok() and not node.finished:
-            ros.spin_once(node, timeout_sec=0.1)
-        deadline = time.monotonic() + (node.exit_linger_s if node.finished else 0.0)
-        while ros.ok() and time.monotonic() < deadline:
-            ros.spin_once(node, timeout_sec=0.05)
-    except (KeyboardInterrupt, ros.executors.ExternalShutdownException):
-        pass
-    except ValueError as exc:
-        print(f"sim_node: {exc}", file=sys.stderr, flush=True)
-        code = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
-    return code
+    return run_node(SimNode, 'sim_node', args, until=lambda node: node.finished,
+                    linger_s=lambda node: node.exit_linger_s if node.finished else 0.0)
 
 
 if __name__ == '__main__':

@@ -16,11 +16,11 @@ Parameters: config/vehicle_driver.yaml.
 """
 import math
 import signal
-import sys
 import time
 from pathlib import Path
 
 from rov_msgs_py import ros
+from rov_msgs_py.node_main import run_node
 from rov_msgs_py.convert import array_msg, stamp_to_sec, yaw_to_quaternion
 from rov_msgs_py.msg import Float64MultiArray, Odometry
 from rov_msgs_py.param_file import params_for_node
@@ -232,29 +232,19 @@ def _interrupt(signum, frame) -> None:
     raise KeyboardInterrupt(signal.Signals(signum).name)
 
 
-def main(args=None) -> int:
-    """Console script `vehicle_driver_node`: spin until interrupted; neutral on the way out."""
-    ros.init(args=args)
+def _driver_with_own_signal_handlers() -> 'VehicleDriverNode':
     # SIGINT/SIGTERM raise KeyboardInterrupt here instead of shutting the context down first (rclpy's
-    # handler does that), so destroy_node can still publish neutral on a live context. The output
-    # timer wakes the executor every 1 / output_rate_hz, so the handler runs within one period.
+    # handler, installed by init, does that), so destroy_node can still publish neutral on a live
+    # context. The output timer wakes the executor every 1 / output_rate_hz, so the handler runs
+    # within one period.
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _interrupt)
-    node = None
-    code = 0
-    try:
-        node = VehicleDriverNode()
-        ros.spin(node)
-    except (KeyboardInterrupt, ros.executors.ExternalShutdownException):
-        pass
-    except (ValueError, ros.InvalidParameterTypeException, ros.InvalidParameterValueException) as exc:
-        print(f"vehicle_driver_node: {exc}", file=sys.stderr, flush=True)
-        code = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
-    return code
+    return VehicleDriverNode()
+
+
+def main(args=None) -> int:
+    """Console script `vehicle_driver_node`: spin until interrupted; neutral on the way out."""
+    return run_node(_driver_with_own_signal_handlers, 'vehicle_driver_node', args)
 
 
 if __name__ == '__main__':
