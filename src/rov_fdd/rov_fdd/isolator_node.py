@@ -12,10 +12,10 @@ import math
 import numpy as np
 
 from rov_fdd.config import build_isolator
-from rov_fdd.node_common import StampSync, declare_parameters, input_qos, vehicle_model
+from rov_fdd.node_common import StampSync, declare_parameters, input_qos, read_wrench, vehicle_model
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node
-from rov_msgs_py.convert import array_msg, array_values, odometry_to_state, stamp_to_sec
+from rov_msgs_py.convert import array_msg, array_values, odometry_to_state
 from rov_msgs_py.msg import Float64MultiArray, Odometry, WrenchStamped
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS
 from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION,
@@ -88,10 +88,9 @@ class IsolatorNode(ros.Node):
 
     def _on_wrench(self, msg) -> None:
         try:
-            t = stamp_to_sec(msg.header.stamp)
-            tau = np.array([msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z], dtype=float)
-        except (AttributeError, TypeError, ValueError) as exc:
-            self._error(f"unreadable wrench ({exc}); sample dropped")
+            t, tau = read_wrench(msg)
+        except ValueError as exc:
+            self._error(f"{exc}; sample dropped")
             return
         self._emit(self.sync.add('wrench', t, tau))
 

@@ -3,8 +3,11 @@ and pairing of messages by stamp. Node-side only (imports the middleware facade)
 import math
 from pathlib import Path
 
+import numpy as np
+
 from rov_fdd.config import DEFAULT_FDD_FILE
 from rov_msgs_py import ros
+from rov_msgs_py.convert import stamp_to_sec
 from rov_msgs_py.node_main import declare_from_file
 from rov_msgs_py.qos import COMMAND_QOS, ODOM_QOS
 from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
@@ -135,3 +138,13 @@ class StampSync:
             out.append((k * 1e-9, e))
         self._last = key
         return out
+
+
+def read_wrench(msg):
+    """/rov/wrench/cmd -> (stamp s, tau_c = [T_x, T_y, M_z]); raises ValueError if unreadable."""
+    try:
+        t = stamp_to_sec(msg.header.stamp)
+        tau = np.array([msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z], dtype=float)
+    except (AttributeError, TypeError, ValueError) as exc:
+        raise ValueError(f"unreadable wrench ({exc})") from None
+    return t, tau
