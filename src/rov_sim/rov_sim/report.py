@@ -18,7 +18,6 @@ import numpy as np
 
 SUMMARY_KEYS = ('scenario', 'sim_time_s', 'wall_time_s', 'afd_phases', 'w_hat_final',
                 'w_true_final', 'tracking_rmse_m', 'max_tracking_error_m')
-PHASE_KEYS = ('t_detect', 't_start', 't_end', 'decision', 'r', 'isolated_thruster', 'w_hat')
 
 
 @dataclass
