@@ -32,6 +32,8 @@ from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 
+from .intraprocess import LocalBus
+
 __all__ = ['PARTICIPANT_QOS_HOOKS', 'QOS_HOOKS', 'ENDPOINT_HOOKS', 'NODE_HOOKS', 'PARTICIPANT_HOOKS', 'DdsParticipant', 'discovery_settings',
            'cyclone_config', 'ros_topic_to_dds', 'ddspy_take', 'ddspy_write', 'TAKE_MASK']
 
@@ -129,6 +131,7 @@ class DdsParticipant:
             raise
         self._topics = {}
         self._lock = threading.Lock()
+        self.local = LocalBus()     # intra-process delivery between this participant's nodes
         for hook in PARTICIPANT_HOOKS:
             hook('created', self)
 

@@ -7,11 +7,13 @@ messages wake it). No polling: an idle executor sleeps in the WaitSet (in slices
 0.5 s in the main thread, so that Python signal handlers run, as with rclpy's SIGINT handling).
 
 Ready work is dispatched in arrival order: samples of all ready subscriptions are taken,
-ordered by source timestamp and queued; due timers follow. A wait starts with a take on every
-subscription (an empty take costs ~0.2 us, less than asking the wait set); after a blocking
-wait, the wait set's answer (the triggered read conditions, each attached with its
-subscription's id) says which readers to take from. spin_once() runs one callback, as
-rclpy does.
+ordered by source timestamp and queued; due timers follow. Samples published in this Context
+arrive through intraprocess.LocalBus (Subscription._push marks the subscription in
+``_local_pending``) and are taken without DDS. A wait starts with a take on every DDS reader
+when there are few (an empty take costs ~0.2 us), else with a zero-timeout wait that says which
+readers have data; after a blocking wait, the wait set's answer (the triggered read conditions,
+each attached with its subscription's id) says which readers to take from. spin_once() runs
+one callback, as rclpy does.
 """
 import ctypes
 import threading
@@ -29,6 +31,8 @@ __all__ = ['Executor', 'SingleThreadedExecutor', 'MultiThreadedExecutor', 'Exter
 
 _MAIN_SLICE_NS = 500_000_000
 _TAKE_N = 1 << 16
+_TAKE_ALL_MAX = 8               # readers up to which a take on each is cheaper than asking the wait set
+_DDS_PERIOD_NS = 1_000_000      # DDS readers are looked at at least this often during local work
 
 
 class ExternalShutdownException(Exception):
@@ -53,6 +57,8 @@ class Executor:
         self._nodes = []
         self._lock = threading.RLock()
         self._ready = deque()
+        self._local_pending = deque()   # subscriptions with samples from this Context (intraprocess)
+        self._dds_checked_ns = 0
         self._tasks = []
         self._is_shutdown = False
         self._ws = None
@@ -90,6 +96,7 @@ class Executor:
             if pending:
                 self._ready.extendleft(reversed(pending))
                 node._orphaned_work = []
+            self._local_pending.extend(s for s in node._subscriptions if s._local)
         self.wake()
         return True
 
@@ -132,6 +139,12 @@ class Executor:
                 g.set(True)
             except Exception:
                 pass
+
+    def _local_ready(self, sub):
+        """``sub`` got a sample from a publisher of this Context (Subscription._push)."""
+        self._local_pending.append(sub)
+        if self._waiters:
+            self.wake()
 
     def create_task(self, callback, *args, **kwargs):
         task = Task(callback, args, kwargs, executor=self)
@@ -241,21 +254,43 @@ class Executor:
         return {xs[i] for i in range(n)}
 
     def _collect(self, triggered=None):
-        """Queue everything ready now (only from the subscriptions in ``triggered`` unless it is
-        None); returns True if anything was queued."""
+        """Queue everything ready now (from DDS only the subscriptions in ``triggered`` unless it
+        is None); returns True if anything was queued.
+
+        Samples from this Context's publishers come first; DDS readers are looked at when there
+        are none, or at least every _DDS_PERIOD_NS while a local chain keeps going (lockstep in
+        one process), so remote samples are never starved. With many readers, one zero-timeout
+        wait says which readers have data, instead of a take on each."""
         batch = []
-        for n in self._nodes:
-            for s in n._subscriptions:
-                ref = s._ref
-                if ref is None or (triggered is not None and id(s) not in triggered):
-                    continue
-                got = ddspy_take(ref, TAKE_MASK, _TAKE_N)
-                if type(got) is int or not got:
-                    continue
-                dec = s._decode
-                for data, info in got:
-                    if info.valid_data:
-                        batch.append((info.source_timestamp, len(batch), ('s', s, n, dec(data))))
+        pending = self._local_pending
+        local = bool(pending)
+        while pending:
+            s = pending.popleft()
+            q, n = s._local, s._node
+            if not q or n._executor is not self:
+                continue
+            dec = None if s.raw else s._decode
+            while q:
+                stamp, data = q.popleft()
+                batch.append((stamp, len(batch), ('s', s, n, data if dec is None else dec(data))))
+        now = _time.monotonic_ns()
+        if not local or triggered is not None or now - self._dds_checked_ns >= _DDS_PERIOD_NS:
+            self._dds_checked_ns = now
+            if triggered is None and len(self._attached) > _TAKE_ALL_MAX and self._ws is not None:
+                triggered = self._triggered(0)
+            for n in self._nodes:
+                for s in n._subscriptions:
+                    ref = s._ref
+                    if ref is None or (triggered is not None and id(s) not in triggered):
+                        continue
+                    got = ddspy_take(ref, TAKE_MASK, _TAKE_N)
+                    if type(got) is int or not got:
+                        continue
+                    dec = None if s.raw else s._decode
+                    for data, info in got:
+                        if info.valid_data:
+                            batch.append((info.source_timestamp, len(batch),
+                                          ('s', s, n, data if dec is None else dec(data))))
         if batch:
             if len(batch) > 1:
                 batch.sort(key=lambda x: (x[0], x[1]))

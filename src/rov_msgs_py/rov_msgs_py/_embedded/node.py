@@ -1,11 +1,13 @@
 """rclpy.node.Node and its entities (Publisher, Subscription, Timer) for the embedded runtime."""
 import re
 import threading
+from collections import deque
 
 from . import qos as _qos
 from .arguments import RosArguments, parse_ros_args, to_parameter_value
 from .context import get_default_context
 from .dds import ddspy_write
+from .intraprocess import history_depth, new_queue, now_ns
 from .exceptions import (InvalidNamespaceException, InvalidNodeNameException, InvalidParameterTypeException,
                          InvalidParameterValueException, InvalidTopicNameException, NotInitializedException,
                          ParameterAlreadyDeclaredException, ParameterImmutableException,
@@ -58,6 +60,9 @@ class Publisher:
         self.qos_profile = qos_profile
         self._writer = writer
         self._ref = writer._ref
+        self._local_subs = ()        # matched subscriptions of this Context (intraprocess.LocalBus)
+        self._history = (deque(maxlen=history_depth(qos_profile))
+                         if qos_profile.durability == _qos.DurabilityPolicy.TRANSIENT_LOCAL else None)
 
     @property
     def topic_name(self):
@@ -73,11 +78,17 @@ class Publisher:
         if ret < 0:
             from cyclonedds.core import DDSException
             raise DDSException(ret, f'Occurred while publishing on {self.topic}')
+        if self._local_subs or self._history is not None:
+            stamp = now_ns()
+            if self._history is not None:
+                self._history.append((stamp, data))
+            for sub in self._local_subs:
+                sub._push(stamp, data)
 
     def get_subscription_count(self):
         if self._writer is None:
             return 0
-        return self._writer.get_publication_matched_status().current_count
+        return self._writer.get_publication_matched_status().current_count + len(self._local_subs)
 
     def wait_for_all_acked(self, timeout=Duration(seconds=-1)):
         ns = timeout.nanoseconds
@@ -97,11 +108,12 @@ class Publisher:
     def destroy(self):
         w, self._writer, self._ref = self._writer, None, None
         if w is not None:
+            self._node._participant.local.remove_publisher(self)
             self._node._participant.delete('writer', w, self._node)
 
 
 class Subscription:
-    def __init__(self, node, msg_type, topic, callback, qos_profile, reader, condition):
+    def __init__(self, node, msg_type, topic, callback, qos_profile, reader, condition, raw=False):
         self._node = node
         self.msg_type = msg_type
         self._decode = msg_type._cdr_decode
@@ -111,7 +123,8 @@ class Subscription:
         self._reader = reader
         self._ref = reader._ref
         self._condition = condition
-        self.raw = False
+        self.raw = raw
+        self._local = new_queue(qos_profile)    # (source timestamp ns, CDR bytes) from this Context
 
     @property
     def topic_name(self):
@@ -120,16 +133,26 @@ class Subscription:
     def get_publisher_count(self):
         if self._reader is None:
             return 0
-        return self._reader.get_subscription_matched_status().current_count
+        return self._reader.get_subscription_matched_status().current_count + \
+            self._node._participant.local.publisher_count(self)
 
     @property
     def handle(self):
         return self
 
+    def _push(self, stamp, data):
+        """A sample from a publisher of this Context (intraprocess.LocalBus)."""
+        self._local.append((stamp, data))
+        ex = self._node._executor
+        if ex is not None:
+            ex._local_ready(self)
+
     def destroy(self):
         r, self._reader, self._ref = self._reader, None, None
         c, self._condition = self._condition, None
         if r is not None:
+            self._node._participant.local.remove_subscription(self)
+            self._local.clear()
             self._node._participant.delete('reader', r, self._node, condition=c)
 
 
@@ -389,23 +412,24 @@ class Node(GraphQueries):
         self._check_type(msg_type)
         profile = _qos.as_profile(qos_profile)
         name = self.resolve_topic_name(topic)
-        writer = self._participant.writer(name, msg_type, _qos.to_dds_qos(profile), owner=self)
+        writer = self._participant.writer(name, msg_type, _qos.to_dds_qos(profile, ignore_local=True), owner=self)
         pub = publisher_class(self, msg_type, name, profile, writer)
         with self._lock:
             self._publishers.append(pub)
+        self._participant.local.add_publisher(pub)
         return pub
 
     def create_subscription(self, msg_type, topic, callback, qos_profile, *, callback_group=None,
                             event_callbacks=None, qos_overriding_options=None, raw=False):
         self._check_type(msg_type)
-        if raw:
-            raise NotImplementedError('raw subscriptions are not supported by the embedded runtime')
         profile = _qos.as_profile(qos_profile)
         name = self.resolve_topic_name(topic)
-        reader, cond = self._participant.reader(name, msg_type, _qos.to_dds_qos(profile), owner=self)
-        sub = Subscription(self, msg_type, name, callback, profile, reader, cond)
+        reader, cond = self._participant.reader(name, msg_type, _qos.to_dds_qos(profile, ignore_local=True),
+                                                owner=self)
+        sub = Subscription(self, msg_type, name, callback, profile, reader, cond, raw=bool(raw))
         with self._lock:
             self._subscriptions.append(sub)
+        self._participant.local.add_subscription(sub)
         self._changed()
         return sub
 

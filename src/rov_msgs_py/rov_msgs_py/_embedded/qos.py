@@ -158,10 +158,11 @@ def as_profile(qos_or_depth):
     raise TypeError('Expected QoSProfile or int, but received {!r}'.format(type(qos_or_depth)))
 
 
-def to_dds_qos(profile):
+def to_dds_qos(profile, ignore_local=False):
     """ROS QoS -> a cyclonedds Qos, as rmw_cyclonedds_cpp maps it (reliability with a max
     blocking time of 100 ms, durability, history; system defaults = reliable/volatile/keep last 1
-    at depth 0, as rmw's defaults; deadline/lifespan/liveliness are applied when set)."""
+    at depth 0, as rmw's defaults; deadline/lifespan/liveliness are applied when set).
+    ignore_local: no DDS matching inside the participant (node endpoints: see intraprocess.py)."""
     from cyclonedds.core import Policy, Qos
     from cyclonedds.util import duration
     pol = []
@@ -181,4 +182,6 @@ def to_dds_qos(profile):
         pol.append(Policy.Lifespan(profile.lifespan.nanoseconds))
     if profile.deadline.nanoseconds > 0:
         pol.append(Policy.Deadline(profile.deadline.nanoseconds))
+    if ignore_local:
+        pol.append(Policy.IgnoreLocal.Participant)
     return Qos(*pol)
