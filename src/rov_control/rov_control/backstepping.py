@@ -21,7 +21,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from rov_sim.model import MarineCurrent, ModelParameters, drift, inertia_matrix
+from rov_sim.model import MarineCurrent, ModelParameters, drift_components, inertia_matrix
 
 from rov_control.reference import ReferenceSample, wrap_angle
 
@@ -81,6 +81,10 @@ class BacksteppingController:
         self.params = params
         self.gains = gains
         self._m = np.diag(inertia_matrix(params)).copy()
+        self._m_values = tuple(self._m.tolist())
+        self._k1 = tuple(gains.k1.tolist())
+        self._k2 = tuple(gains.k2.tolist())
+        self._lam = tuple(gains.lam.tolist())
 
     def errors(self, x1: Sequence[float], x2: Sequence[float], ref: ReferenceSample) -> tuple[np.ndarray, np.ndarray]:
         """(z1, z2) of the law: tracking error and velocity error w.r.t. the virtual control alpha."""
@@ -99,12 +103,35 @@ class BacksteppingController:
     def wrench(self, x1: Sequence[float], x2: Sequence[float], ref: ReferenceSample,
                current: MarineCurrent) -> np.ndarray:
         """tau_c = M (x_d_ddot - K1 (x2 - x_d_dot) - f(x1, x2, V_c_hat) - Lambda z1 - K2 z2)."""
-        g = self.gains
-        x2 = np.asarray(x2, dtype=float)
-        z1, z2 = self.errors(x1, x2, ref)
-        alpha_dot = ref.acc - g.k1 * (x2 - ref.vel)
-        f = drift(x1, x2, current, self.params)
-        tau = self._m * (alpha_dot - f - g.lam * z1 - g.k2 * z2)
-        if not np.all(np.isfinite(tau)):
+        tau = self.wrench_components(np.asarray(x1, dtype=float).tolist(), np.asarray(x2, dtype=float).tolist(),
+                                     np.asarray(ref.pos, dtype=float).tolist(),
+                                     np.asarray(ref.vel, dtype=float).tolist(),
+                                     np.asarray(ref.acc, dtype=float).tolist(), current)
+        if tau is None:
             return np.full(3, math.nan)
-        return tau
+        return np.array(tau)
+
+    def wrench_components(self, x1: Sequence[float], x2: Sequence[float], pos: Sequence[float],
+                          vel: Sequence[float], acc: Sequence[float],
+                          current: MarineCurrent) -> tuple[float, float, float] | None:
+        """`wrench` on plain floats (x1, x2 and the reference's pos, vel, acc, 3 each): tau_c as 3 floats,
+        or None when the law gives a non-finite value. The controller's per-step path: the same
+        operations in the same order as the vector form, without numpy's per-call overhead."""
+        x, y, psi = x1
+        xd, yd, psid = x2
+        k10, k11, k12 = self._k1
+        k20, k21, k22 = self._k2
+        l0, l1, l2 = self._lam
+        m0, m1, m2 = self._m_values
+        # z1 = x1 - x_d (heading wrapped), z2 = x2 - alpha, alpha = x_d_dot - K1 z1
+        z10, z11, z12 = x - pos[0], y - pos[1], wrap_angle(psi - pos[2])
+        z20, z21, z22 = xd - (vel[0] - k10 * z10), yd - (vel[1] - k11 * z11), psid - (vel[2] - k12 * z12)
+        # alpha_dot = x_d_ddot - K1 (x2 - x_d_dot)
+        ad0, ad1, ad2 = acc[0] - k10 * (xd - vel[0]), acc[1] - k11 * (yd - vel[1]), acc[2] - k12 * (psid - vel[2])
+        f0, f1, f2 = drift_components(x, y, psi, xd, yd, psid, current.vx, current.vy, self.params)
+        t0 = m0 * (ad0 - f0 - l0 * z10 - k20 * z20)
+        t1 = m1 * (ad1 - f1 - l1 * z11 - k21 * z21)
+        t2 = m2 * (ad2 - f2 - l2 * z12 - k22 * z22)
+        if not (math.isfinite(t0) and math.isfinite(t1) and math.isfinite(t2)):
+            return None
+        return t0, t1, t2

@@ -119,7 +119,10 @@ class ControllerCore:
         self.allocator = allocator
         self.current_estimate = current_estimate
         self._w_hat = np.ones(4)
+        self._w_values = (1.0, 1.0, 1.0, 1.0)
         self._afd = _AFD_OFF
+        self._afd_cache_key: tuple | None = None
+        self._afd_cache: tuple[tuple[float, ...], tuple[float, ...]] = ((), ())
         self._origin = 0.0
 
     @classmethod
@@ -172,7 +175,8 @@ class ControllerCore:
 
     def set_w_hat(self, w: Any) -> None:
         """Use a new health estimate diag(W_hat) (4 values, 0 < w_i <= 1); raises ValueError otherwise."""
-        self._w_hat = np.array(validate_w_hat(w))
+        self._w_values = validate_w_hat(w)
+        self._w_hat = np.array(self._w_values)
         self.allocator.reset()
 
     def hold(self, t: float, x1: Any) -> None:
@@ -219,38 +223,65 @@ class ControllerCore:
         of magnitude and is clipped and flagged anyway), so that u_aux stays finite."""
         return null_space_direction(np.maximum(self._w_hat, N_AUX_W_FLOOR))
 
+    def _afd_constants(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """(bounds b_i = max(u_max - a |n_aux,i|, 0), a n_aux) for the current W_hat and AFD command,
+        computed once per (W_hat, command): the per-step u_aux is a n_aux sin(2 pi f (t - t0))."""
+        key = (self._w_values, self._afd)
+        if self._afd_cache_key != key:
+            afd = self._afd
+            n_aux = self._n_aux()
+            bounds = np.maximum(self.u_max - afd.amplitude * np.abs(n_aux), 0.0)
+            self._afd_cache = (tuple(bounds.tolist()), tuple((afd.amplitude * n_aux).tolist()))
+            self._afd_cache_key = key
+        return self._afd_cache
+
     def step(self, t: float, x1: Any, x2: Any) -> ControlOutput:
         """u for the measured state (x1, x2) at time t (s)."""
         x1 = np.asarray(x1, dtype=float)
         x2 = np.asarray(x2, dtype=float)
-        if x1.shape != (3,) or x2.shape != (3,) or not (np.all(np.isfinite(x1)) and np.all(np.isfinite(x2))):
+        if x1.shape != (3,) or x2.shape != (3,):
+            raise ValueError(f"controller step needs finite x1 (3) and x2 (3), got {x1}, {x2}")
+        p = x1.tolist()
+        v = x2.tolist()
+        if not (math.isfinite(p[0]) and math.isfinite(p[1]) and math.isfinite(p[2]) and math.isfinite(v[0])
+                and math.isfinite(v[1]) and math.isfinite(v[2])):
             raise ValueError(f"controller step needs finite x1 (3) and x2 (3), got {x1}, {x2}")
         if not math.isfinite(t):
             raise ValueError(f"controller step needs a finite time, got {t}")
-        ref = self.reference.sample(t - self._origin)
-        tau_d = self.law.wrench(x1, x2, ref, self.current_estimate)
+        pos, vel, acc = self.reference.sample_components(t - self._origin)
+        ref = ReferenceSample(np.array(pos), np.array(vel), np.array(acc))
+        tau = self.law.wrench_components(p, v, pos, vel, acc, self.current_estimate)
         afd = self._afd
-        window = afd.window(t)
-        if not np.all(np.isfinite(tau_d)):
+        window = afd.active and afd.t0 <= t <= afd.t0 + afd.duration
+        if tau is None:
             zero3 = np.zeros(3)
             return ControlOutput(np.zeros(4), np.zeros(4), np.zeros(4), zero3, ref, zero3.copy(), False,
-                                 tau_d, window, False, None)
-        psi = float(x1[2])
+                                 np.full(3, math.nan), window, False, None)
+        tau_d = np.array(tau)
+        psi = p[2]
         if window:
-            n_aux = self._n_aux()
-            bounds = np.maximum(self.u_max - afd.amplitude * np.abs(n_aux), 0.0)
-            alloc = self.allocator.allocate(tau_d, psi, self._w_hat, bounds)
-            u_aux = afd.amplitude * n_aux * math.sin(2.0 * math.pi * afd.frequency * (t - afd.t0))
+            bounds, a_n_aux = self._afd_constants()
+            alloc = self.allocator.allocate(tau, psi, self._w_values, bounds)
+            sin_phase = math.sin(2.0 * math.pi * afd.frequency * (t - afd.t0))
+            ua = (a_n_aux[0] * sin_phase, a_n_aux[1] * sin_phase, a_n_aux[2] * sin_phase, a_n_aux[3] * sin_phase)
+            u_aux = np.array(ua)
         else:
-            alloc = self.allocator.allocate(tau_d, psi, self._w_hat)
+            alloc = self.allocator.allocate(tau, psi, self._w_values)
+            ua = (0.0, 0.0, 0.0, 0.0)
             u_aux = _ZERO4.copy()
-        u = alloc.u_c + u_aux
-        if not np.all(np.isfinite(u)):  # cannot happen with validated inputs; never send it
+        uc = alloc.u_c.tolist()
+        u0, u1, u2, u3 = uc[0] + ua[0], uc[1] + ua[1], uc[2] + ua[2], uc[3] + ua[3]
+        if not (math.isfinite(u0) and math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3)):
+            # cannot happen with validated inputs; never send it
             zero3 = np.zeros(3)
             return ControlOutput(np.zeros(4), alloc.u_c, u_aux, zero3, ref, zero3.copy(), True, tau_d, window,
                                  False, alloc)
-        saturated = bool(np.any(np.abs(u) > self.u_max))
+        m = self.u_max
+        saturated = abs(u0) > m or abs(u1) > m or abs(u2) > m or abs(u3) > m
         if saturated:
-            u = np.clip(u, -self.u_max, self.u_max)
-        return ControlOutput(u, alloc.u_c, u_aux, alloc.attained, ref, alloc.unattained, saturated, tau_d,
-                             window, True, alloc)
+            u0 = -m if u0 < -m else (m if u0 > m else u0)
+            u1 = -m if u1 < -m else (m if u1 > m else u1)
+            u2 = -m if u2 < -m else (m if u2 > m else u2)
+            u3 = -m if u3 < -m else (m if u3 > m else u3)
+        return ControlOutput(np.array((u0, u1, u2, u3)), alloc.u_c, u_aux, alloc.attained, ref, alloc.unattained,
+                             saturated, tau_d, window, True, alloc)

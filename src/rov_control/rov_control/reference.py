@@ -127,15 +127,21 @@ class EllipseReference:
 
     def sample(self, t: float) -> ReferenceSample:
         """x_d(t), x_d_dot(t), x_d_ddot(t) (chain rule through theta(t))."""
+        pos, vel, acc = self.sample_components(t)
+        return ReferenceSample(np.array(pos), np.array(vel), np.array(acc))
+
+    def sample_components(self, t: float) -> tuple[tuple[float, float, float], tuple[float, float, float],
+                                                   tuple[float, float, float]]:
+        """`sample` as three tuples of floats (pos, vel, acc): the controller's per-step path."""
         a, b = self.semi_axis_x, self.semi_axis_y
         th, thd, thdd = self.path_parameter(t)
         c, s = math.cos(th), math.sin(th)
         # p'(theta) = (-a s, b c), p''(theta) = (-a c, -b s)
         dx, dy = -a * s, b * c
         ddx, ddy = -a * c, -b * s
-        pos = [self.center_x + a * c, self.center_y + b * s, 0.0]
-        vel = [dx * thd, dy * thd, 0.0]
-        acc = [ddx * thd * thd + dx * thdd, ddy * thd * thd + dy * thdd, 0.0]
+        px, py = self.center_x + a * c, self.center_y + b * s
+        vx, vy = dx * thd, dy * thd
+        ax, ay = ddx * thd * thd + dx * thdd, ddy * thd * thd + dy * thdd
         if self.heading == 'tangent':
             # psi = pi/2 + theta + atan2((a - b) s c, b c^2 + a s^2): the angle of (-a s, b c), continuous in
             # theta because b c^2 + a s^2 > 0. dpsi/dtheta = ab / D, D = a^2 s^2 + b^2 c^2;
@@ -144,12 +150,8 @@ class EllipseReference:
             psi = 0.5 * math.pi + th + math.atan2((a - b) * s * c, b * c * c + a * s * s)
             dpsi = a * b / den
             ddpsi = -2.0 * a * b * (a * a - b * b) * s * c / (den * den)
-            pos[2] = psi
-            vel[2] = dpsi * thd
-            acc[2] = ddpsi * thd * thd + dpsi * thdd
-        else:
-            pos[2] = self.heading_rad
-        return ReferenceSample(np.array(pos), np.array(vel), np.array(acc))
+            return (px, py, psi), (vx, vy, dpsi * thd), (ax, ay, ddpsi * thd * thd + dpsi * thdd)
+        return (px, py, self.heading_rad), (vx, vy, 0.0), (ax, ay, 0.0)
 
 
 class HoldableReference:
@@ -171,12 +173,22 @@ class HoldableReference:
             raise ValueError(f"resume_ramp_s must be a finite number > 0 s, got {resume_ramp_s!r}")
         self.base = reference
         self.resume_ramp_s = float(resume_ramp_s)
+        components = getattr(reference, 'sample_components', None)
+        self._base_components = components if components is not None else self._sampled_components
         # Segment since the last release: tau = tau0 + (t - t_release) after the ramp.
         self._t_release = -math.inf
         self._tau0 = 0.0
         self._delta = np.zeros(3)
+        self._delta_values = (0.0, 0.0, 0.0)
         self._held: np.ndarray | None = None
+        self._held_pos = (0.0, 0.0, 0.0)
         self._tau_hold = 0.0
+
+    def _sampled_components(self, t: float) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+        """`sample_components` of a base reference that only has `sample`."""
+        base = self.base.sample(t)
+        return (tuple(np.asarray(base.pos, dtype=float).tolist()), tuple(np.asarray(base.vel, dtype=float).tolist()),
+                tuple(np.asarray(base.acc, dtype=float).tolist()))
 
     @property
     def held(self) -> bool:
@@ -191,20 +203,32 @@ class HoldableReference:
         return self._tau0 + r * integral, s, ds / r
 
     def sample(self, t: float) -> ReferenceSample:
+        pos, vel, acc = self.sample_components(t)
+        return ReferenceSample(np.array(pos), np.array(vel), np.array(acc))
+
+    def sample_components(self, t: float) -> tuple[tuple[float, float, float], tuple[float, float, float],
+                                                   tuple[float, float, float]]:
+        """`sample` as three tuples of floats (pos, vel, acc): the controller's per-step path."""
         if self._held is not None:
-            return ReferenceSample(self._held.copy(), np.zeros(3), np.zeros(3))
-        tau, sigma, dsigma = self._clock(t)
-        base = self.base.sample(tau)
-        pos = base.pos.copy()
-        vel = base.vel * sigma
-        acc = base.acc * (sigma * sigma) + base.vel * dsigma
-        if self._t_release != -math.inf:
+            return self._held_pos, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+        if self._t_release == -math.inf:
+            tau, sigma, dsigma = t, 1.0, 0.0
+        else:
             r = self.resume_ramp_s
-            _, s, ds, dds = smoothstep((t - self._t_release) / r)
-            pos += self._delta * (1.0 - s)
-            vel -= self._delta * (ds / r)
-            acc -= self._delta * (dds / (r * r))
-        return ReferenceSample(pos, vel, acc)
+            integral, s, ds, dds = smoothstep((t - self._t_release) / r)
+            tau, sigma, dsigma = self._tau0 + r * integral, s, ds / r
+        (p0, p1, p2), (v0, v1, v2), (a0, a1, a2) = self._base_components(tau)
+        ss = sigma * sigma
+        pos = (p0, p1, p2)
+        vel = (v0 * sigma, v1 * sigma, v2 * sigma)
+        acc = (a0 * ss + v0 * dsigma, a1 * ss + v1 * dsigma, a2 * ss + v2 * dsigma)
+        if self._t_release != -math.inf:
+            d0, d1, d2 = self._delta_values
+            fade, dfade, ddfade = 1.0 - s, ds / r, dds / (r * r)
+            pos = (p0 + d0 * fade, p1 + d1 * fade, p2 + d2 * fade)
+            vel = (vel[0] - d0 * dfade, vel[1] - d1 * dfade, vel[2] - d2 * dfade)
+            acc = (acc[0] - d0 * ddfade, acc[1] - d1 * ddfade, acc[2] - d2 * ddfade)
+        return pos, vel, acc
 
     def hold(self, t: float, x1: np.ndarray) -> None:
         """Freeze at the vehicle's pose x1 = [x, y, psi] (station keeping); no-op when already held."""
@@ -218,6 +242,7 @@ class HoldableReference:
         held[2] = current.pos[2] + wrap_angle(x1[2] - current.pos[2])
         self._tau_hold = self._clock(t)[0]
         self._held = held
+        self._held_pos = tuple(held.tolist())
 
     def release(self, t: float) -> None:
         """Resume from where the reference stopped, re-timed, with no jump in x_d or x_d_dot."""
@@ -225,6 +250,7 @@ class HoldableReference:
             return
         base = self.base.sample(self._tau_hold)
         self._delta = self._held - base.pos
+        self._delta_values = tuple(self._delta.tolist())
         self._tau0 = self._tau_hold
         self._t_release = float(t)
         self._held = None
