@@ -173,6 +173,24 @@ class ActiveSetAllocator(ControlAllocator):
                     raise ValueError(f"reduced allocation Hessian for thrusters {free} is singular")
                 self._hinv[free] = tuple(tuple(float(x) for x in row) for row in np.linalg.inv(sub))
         self._warm: dict[int, float] = {}
+        m = self.u_max
+        self._full_bounds = (m, m, m, m)
+        self._setup_key: tuple | None = None
+
+    def _setup(self, w: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> None:
+        """What depends only on (W_hat, bounds), computed when they change: the box caps_i = w_i b_i of the
+        scaled variable v = W_hat u, the stage-2 weights omega_i and sum omega_i n_i^2."""
+        self._caps = (w[0] * b[0], w[1] * b[1], w[2] * b[2], w[3] * b[3])
+        fl = self.w_floor
+        q0, q1, q2, q3 = self._q2
+        w0, w1, w2, w3 = w
+        o0 = q0 / (w0 * w0 if w0 > fl else fl * fl)
+        o1 = q1 / (w1 * w1 if w1 > fl else fl * fl)
+        o2 = q2 / (w2 * w2 if w2 > fl else fl * fl)
+        o3 = q3 / (w3 * w3 if w3 > fl else fl * fl)
+        n0, n1, n2, n3 = self._n
+        self._omega = (o0, o1, o2, o3)
+        self._omega_nn = o0 * n0 * n0 + o1 * n1 * n1 + o2 * n2 * n2 + o3 * n3 * n3
 
     def reset(self) -> None:
         self._warm = {}
@@ -186,19 +204,19 @@ class ActiveSetAllocator(ControlAllocator):
             raise ValueError(f"allocation needs a finite tau_c and psi, got {tau_c!r}, {psi!r}")
         w = _four_w(w_hat)
         w0, w1, w2, w3 = w
-        if bounds is None:
-            m = self.u_max
-            b = (m, m, m, m)
-            caps = (w0 * m, w1 * m, w2 * m, w3 * m)
-        else:
-            b = self._bounds(bounds)
-            caps = (w0 * b[0], w1 * b[1], w2 * b[2], w3 * b[3])
+        b = self._full_bounds if bounds is None else self._bounds(bounds)
+        key = (w, b)
+        if key != self._setup_key:
+            self._setup(w, b)
+            self._setup_key = key
+        caps = self._caps
         c, s = math.cos(psi), math.sin(psi)
         bx, by = c * tx + s * ty, c * ty - s * tx
-        p0, p1, p2, p3 = self._pinv
-        vp = [p0[0] * bx + p0[1] * by + p0[2] * mz, p1[0] * bx + p1[1] * by + p1[2] * mz,
-              p2[0] * bx + p2[1] * by + p2[2] * mz, p3[0] * bx + p3[1] * by + p3[2] * mz]
+        (p00, p01, p02), (p10, p11, p12), (p20, p21, p22), (p30, p31, p32) = self._pinv
+        vp = [p00 * bx + p01 * by + p02 * mz, p10 * bx + p11 * by + p12 * mz,
+              p20 * bx + p21 * by + p22 * mz, p30 * bx + p31 * by + p32 * mz]
         n = self._n
+        n0, n1, n2, n3 = n
         iterations = 0
         lo, hi = _interval(vp, n, caps)
         tol = self._tol
@@ -220,17 +238,11 @@ class ActiveSetAllocator(ControlAllocator):
             ez = r2[0] * v[0] + r2[1] * v[1] + r2[2] * v[2] + r2[3] * v[3] - mz
             feasible = converged and abs(ex) <= tol and abs(ey) <= tol and abs(ez) <= tol
         # stage 2 along n: min sum omega_i (v_i + s n_i)^2, omega_i = q_i^2 / max(w_i, w_floor)^2
-        fl = self.w_floor
-        q0, q1, q2, q3 = self._q2
-        o0 = q0 / (w0 * w0 if w0 > fl else fl * fl)
-        o1 = q1 / (w1 * w1 if w1 > fl else fl * fl)
-        o2 = q2 / (w2 * w2 if w2 > fl else fl * fl)
-        o3 = q3 / (w3 * w3 if w3 > fl else fl * fl)
-        n0, n1, n2, n3 = n
-        st = -(o0 * v[0] * n0 + o1 * v[1] * n1 + o2 * v[2] * n2 + o3 * v[3] * n3) / (
-            o0 * n0 * n0 + o1 * n1 * n1 + o2 * n2 * n2 + o3 * n3 * n3)
+        o0, o1, o2, o3 = self._omega
+        v0, v1, v2, v3 = v
+        st = -(o0 * v0 * n0 + o1 * v1 * n1 + o2 * v2 * n2 + o3 * v3 * n3) / self._omega_nn
         st = lo if st < lo else (hi if st > hi else st)
-        d0, d1, d2, d3 = v[0] + st * n0, v[1] + st * n1, v[2] + st * n2, v[3] + st * n3
+        d0, d1, d2, d3 = v0 + st * n0, v1 + st * n1, v2 + st * n2, v3 + st * n3
         u0, u1, u2, u3 = d0 / w0, d1 / w1, d2 / w2, d3 / w3
         b0, b1, b2, b3 = b
         u0 = -b0 if u0 < -b0 else (b0 if u0 > b0 else u0)
