@@ -173,7 +173,14 @@ def run(a: argparse.Namespace) -> int:
                 procs.append((executable, subprocess.Popen(cmd, start_new_session=True)))
         next_check = 0.0
         while ros.ok() and recorder.elapsed < duration - 1e-9:
-            executor.spin_once(timeout_sec=0.05)
+            if a.in_process:
+                executor.spin_once(timeout_sec=0.05)
+            else:
+                # The recorder is not in the lockstep chain: let its samples queue up and take them
+                # in batches, so that this process wakes ~1/RECORDER_BATCH_S times a second instead
+                # of once per sample (each wake-up costs ~100 us of CPU that the graph needs).
+                drain(executor, recorder)
+                time.sleep(RECORDER_BATCH_S)
             now = time.monotonic()
             if now < next_check:
                 continue
@@ -183,8 +190,7 @@ def run(a: argparse.Namespace) -> int:
             failed += [f'{name} exited with status {rc}' for name, rc in exited if rc != 0 or name != 'sim_node']
             if exited or (a.in_process and any(getattr(n, 'finished', False) for n in nodes)):
                 break
-        for _ in range(40):  # drain what is in flight
-            executor.spin_once(timeout_sec=0.005)
+        drain(executor, recorder, quiet_s=0.1)    # what is in flight
     except KeyboardInterrupt:
         print('run_graph: interrupted', file=sys.stderr)
         failed.append('interrupted')
@@ -231,6 +237,25 @@ def wait_for_publisher(executor, recorder, topic: str, proc, timeout_s: float) -
             return False
         executor.spin_once(timeout_sec=0.05)
     return True
+
+
+RECORDER_BATCH_S = 0.02
+"""Multi-process: the recorder takes its queued samples every this much wall time, s (its queues
+hold RECORDER_DEPTH = 1000 samples a topic: 0.5 s of a 2000 steps/s graph)."""
+DRAIN_MAX_S = 5.0
+
+
+def drain(executor, recorder, quiet_s: float = 0.0) -> None:
+    """Run the recorder's callbacks until none is ready (and none came for quiet_s seconds)."""
+    deadline = time.monotonic() + DRAIN_MAX_S
+    last = time.monotonic()
+    while time.monotonic() < deadline:
+        before = recorder.samples
+        executor.spin_once(timeout_sec=0.0 if quiet_s <= 0.0 else quiet_s / 4.0)
+        if recorder.samples != before:
+            last = time.monotonic()
+        elif time.monotonic() - last >= quiet_s:
+            return
 
 
 CLOCK_WAIT_S = 2.0

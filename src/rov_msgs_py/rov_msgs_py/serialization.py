@@ -15,15 +15,24 @@ _IDL_TO_MSG = {'double': 'float64', 'float': 'float32', 'long double': 'float64'
                'wstring': 'wstring'}
 
 if ros.BACKEND == 'rclpy':
+    from rclpy.serialization import deserialize_message as _rclpy_deserialize
     from rclpy.serialization import serialize_message as _rclpy_serialize
 
     def serialize_message(msg) -> bytes:
         """CDR bytes of a message (rclpy.serialization.serialize_message)."""
         return _rclpy_serialize(msg)
+
+    def deserialize_message(data: bytes, msg_type: type):
+        """The message of CDR bytes, e.g. from a raw subscription (rclpy.serialization.deserialize_message)."""
+        return _rclpy_deserialize(data, msg_type)
 else:
     def serialize_message(msg) -> bytes:
         """CDR bytes of a message (the embedded XCDR1 codec, as rmw_cyclonedds writes it)."""
         return type(msg)._cdr_encode(msg)
+
+    def deserialize_message(data: bytes, msg_type: type):
+        """The message of CDR bytes, e.g. from a raw subscription (the embedded codec)."""
+        return msg_type._cdr_decode(data)
 
 
 def type_name(msg_type: type) -> str:

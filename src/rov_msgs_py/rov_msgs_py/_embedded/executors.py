@@ -9,11 +9,10 @@ messages wake it). No polling: an idle executor sleeps in the WaitSet (in slices
 Ready work is dispatched in arrival order: samples of all ready subscriptions are taken,
 ordered by source timestamp and queued; due timers follow. Samples published in this Context
 arrive through intraprocess.LocalBus (Subscription._push marks the subscription in
-``_local_pending``) and are taken without DDS. A wait starts with a take on every DDS reader
-when there are few (an empty take costs ~0.2 us), else with a zero-timeout wait that says which
-readers have data; after a blocking wait, the wait set's answer (the triggered read conditions,
-each attached with its subscription's id) says which readers to take from. spin_once() runs
-one callback, as rclpy does.
+``_local_pending``) and are taken without DDS. DDS readers are taken from only after a wait (a
+zero-timeout one when no time is left): the wait set's answer (the triggered read conditions,
+each attached with its subscription's id) says which readers have data, so a sample costs one
+wait and one take. spin_once() runs one callback, as rclpy does.
 """
 import ctypes
 import threading
@@ -31,7 +30,8 @@ __all__ = ['Executor', 'SingleThreadedExecutor', 'MultiThreadedExecutor', 'Exter
 
 _MAIN_SLICE_NS = 500_000_000
 _TAKE_N = 1 << 16
-_TAKE_ALL_MAX = 8               # readers up to which a take on each is cheaper than asking the wait set
+_GUARD_ARG = 1                  # the guard's attach argument (subscriptions are attached with their id())
+_NOT_WAITED = object()          # _collect before the first wait of a spin: no DDS take
 _DDS_PERIOD_NS = 1_000_000      # DDS readers are looked at at least this often during local work
 
 
@@ -78,7 +78,9 @@ class Executor:
             p = self._context.participant
             self._ws = p.waitset()
             self._guard = p.guard_condition()
-            self._ws.attach(self._guard)
+            ret = self._ws._waitset_attach(self._ws._ref, self._guard._ref, _GUARD_ARG)
+            if ret < 0:
+                raise DDSException(ret, 'Occurred when attaching the executor\'s guard condition')
 
     def add_node(self, node):
         old = node._executor
@@ -254,13 +256,14 @@ class Executor:
         return {xs[i] for i in range(n)}
 
     def _collect(self, triggered=None):
-        """Queue everything ready now (from DDS only the subscriptions in ``triggered`` unless it
-        is None); returns True if anything was queued.
+        """Queue everything ready now; returns True if anything was queued. ``triggered``: the
+        ids of the DDS readers to take from (a wait's answer), None for all of them, or
+        _NOT_WAITED before the first wait of a spin (then no DDS take: the wait that follows
+        returns at once if a reader has data).
 
-        Samples from this Context's publishers come first; DDS readers are looked at when there
-        are none, or at least every _DDS_PERIOD_NS while a local chain keeps going (lockstep in
-        one process), so remote samples are never starved. With many readers, one zero-timeout
-        wait says which readers have data, instead of a take on each."""
+        Samples from this Context's publishers (intraprocess.LocalBus) are queued first. While a
+        local chain keeps going (lockstep in one process) no wait happens, so the DDS readers are
+        polled at least every _DDS_PERIOD_NS: remote samples are never starved."""
         batch = []
         pending = self._local_pending
         local = bool(pending)
@@ -273,11 +276,14 @@ class Executor:
             while q:
                 stamp, data = q.popleft()
                 batch.append((stamp, len(batch), ('s', s, n, data if dec is None else dec(data))))
-        now = _time.monotonic_ns()
-        if not local or triggered is not None or now - self._dds_checked_ns >= _DDS_PERIOD_NS:
-            self._dds_checked_ns = now
-            if triggered is None and len(self._attached) > _TAKE_ALL_MAX and self._ws is not None:
+        if triggered is _NOT_WAITED:
+            now = _time.monotonic_ns()
+            if local and now - self._dds_checked_ns >= _DDS_PERIOD_NS and self._attached:
+                self._dds_checked_ns = now
                 triggered = self._triggered(0)
+        else:
+            self._dds_checked_ns = _time.monotonic_ns()
+        if triggered is not _NOT_WAITED:
             for n in self._nodes:
                 for s in n._subscriptions:
                     ref = s._ref
@@ -332,7 +338,7 @@ class Executor:
     def _wait_loop(self, timeout_sec, future):
         end = None if timeout_sec is None or timeout_sec < 0 else _time.monotonic_ns() + int(timeout_sec * 1e9)
         main = threading.current_thread() is threading.main_thread()
-        triggered = None
+        triggered = _NOT_WAITED
         while True:
             if self._is_shutdown:
                 raise ShutdownException()
@@ -351,17 +357,18 @@ class Executor:
                 if ready:
                     return self._ready.popleft()
             now = _time.monotonic_ns()
-            if end is not None and now >= end:
+            if end is not None and now >= end and triggered is not _NOT_WAITED:
                 raise TimeoutException()
-            wait = 2**62 if end is None else end - now
+            wait = 2**62 if end is None else max(0, end - now)
             tt = self._timer_timeout_ns()
             if tt is not None:
                 wait = min(wait, max(0, tt))
             if main:
                 wait = min(wait, _MAIN_SLICE_NS)
             try:
-                triggered = self._triggered(wait) if wait > 0 else None
-                self._guard.set(False)
+                triggered = self._triggered(wait)
+                if triggered is None or _GUARD_ARG in triggered:
+                    self._guard.set(False)
             except DDSException:
                 # the context was shut down (its participant deleted) while we waited
                 if self._is_shutdown:
