@@ -167,3 +167,41 @@ def test_console_script_reports_bad_scenario_without_traceback(tmp_path):
     assert proc.returncode == 2
     out = proc.stdout + proc.stderr
     assert 'duration_s' in out and str(bad) in out and 'Traceback' not in out
+
+
+@pytest.mark.parametrize('period, steps', [(0.0, list(range(21))), (0.03, [0, 6, 12, 18, 20]),
+                                           (0.05, [0, 10, 20])])
+def test_lockstep_clock_every_nth_step_with_step_zero_and_the_final_step(context, short_scenario, spin_until,
+                                                                        period, steps):
+    """clock_period_s decimates /clock in lockstep (rounded to whole steps); step 0 and the final step always
+    have one, odometry keeps every step, and a node on sim time ends at the final time."""
+    sim = SimNode(context=context, cli_args=sim_args(short_scenario, '-p', f'clock_period_s:={period}'))
+    ctl = FakeController(context)
+    reliable = []
+    ctl.node.create_subscription(msg.Clock, CLOCK, lambda m: reliable.append(convert.stamp_to_sec(m.clock)),
+                                 qos.COMMAND_QOS)
+    follower = ros.create_node('sim_time_follower', context=context,
+                               cli_args=['--ros-args', '-p', 'use_sim_time:=true'])
+    ex = executor_with(context, sim, ctl.node, follower)
+    assert spin_until(ex, lambda: sim.finished and len(ctl.truth) >= 21, timeout=20.0)
+    assert spin_until(ex, lambda: reliable and reliable[-1] == pytest.approx(0.1)
+                      and follower.get_clock().now().nanoseconds == 100_000_000, timeout=5.0)
+    assert sorted({round(c / DT) for c in reliable}) == steps
+    # step 0 is published at construction (before these subscriptions) and re-published until the first
+    # command; every other step of the list exactly once
+    assert len(reliable) - reliable.count(0.0) == len(steps) - 1
+    assert sim.clock_published - reliable.count(0.0) - 1 == len(steps) - 1
+    assert sorted({round(o[0] / DT) for o in ctl.odom}) == list(range(21))
+
+
+def test_realtime_clock_every_step(context, short_scenario, spin_until):
+    sim = SimNode(context=context, cli_args=sim_args(short_scenario, '-p', 'mode:=realtime',
+                                                     '-p', 'clock_period_s:=0.05'))
+    ex = executor_with(context, sim)
+    assert spin_until(ex, lambda: sim.finished, timeout=10.0)
+    assert sim.clock_every == 1 and sim.clock_published == 21
+
+
+def test_negative_clock_period_is_rejected(context, short_scenario):
+    with pytest.raises(ValueError, match='clock_period_s'):
+        SimNode(context=context, cli_args=sim_args(short_scenario, '-p', 'clock_period_s:=-0.1'))

@@ -3,11 +3,16 @@
 Publishes /clock, /rov/odom (measured state, DESIGN.md contract) and /rov/sim/truth
 (TRUTH_LAYOUT), subscribes /rov/thrusters/cmd. Parameters: config/sim.yaml.
 
-lockstep: publish /clock then /rov/odom for step k; integrate k -> k+1 (one `Plant.step`) when a
-  valid command arrives after odom_k. Until the first command, step 0 is re-published every
+lockstep: publish /rov/odom for step k (preceded by /clock on every `clock_period_s`-th step, on
+  step 0 and on the final step); integrate k -> k+1 (one `Plant.step`) when a valid command arrives
+  after odom_k. Until the first command, step 0 is re-published every
   `startup_republish_s` wall seconds (start order does not matter); after that, no command for
   `lockstep_timeout_s` wall seconds logs a warning and steps with the last command held.
-realtime: a wall-clock timer at `rate_hz` steps with the latest valid command.
+realtime: a wall-clock timer at `rate_hz` steps with the latest valid command; /clock every step.
+The per-step sim time travels in the odometry stamp (every header stamp in the graph is copied from
+it); in lockstep /clock only keeps the nodes' ROS time current to within `clock_period_s`: a node's
+now() is then at most, never more than, what it would be with a per-step /clock, so an input
+staleness check (now - stamp > timeout) sees a sample as younger or equally old, never older.
 A command that is not 4 finite numbers is rejected (counted, logged throttled, previous command
 held) and never integrated. At the scenario's duration the node logs "scenario complete" and sets
 `finished`; `main` then stops spinning and exits 0.
@@ -42,6 +47,8 @@ DESCRIPTIONS = {
     'exit_linger_s': "wall s main keeps spinning after completion so the last messages go out",
     'log_throttle_s': "wall s between repeated warnings (rejected commands, lockstep timeouts)",
     'lockstep_history_depth': "lockstep: samples kept by the reliable /rov/odom and /rov/sim/truth writers",
+    'clock_period_s': "lockstep: sim s between /clock messages (rounded to whole steps; 0 = every step); "
+                      "step 0 and the final step always; realtime: every step",
     'noise.position_sigma_m': "white position noise sigma, m",
     'noise.heading_sigma_rad': "white heading noise sigma, rad",
     'noise.velocity_sigma_m_s': "white world-velocity noise sigma, m/s",
@@ -67,6 +74,9 @@ class SimNode(ros.Node):
         depth = values['lockstep_history_depth']
         if isinstance(depth, bool) or not isinstance(depth, int) or depth < 1:
             raise ValueError(f"parameter lockstep_history_depth: expected an integer >= 1, got {depth!r}")
+        period = values['clock_period_s']
+        if not (isinstance(period, float) and math.isfinite(period) and period >= 0.0):
+            raise ValueError(f"parameter clock_period_s: expected a time >= 0 s, got {period!r}")
         if not (math.isfinite(values['exit_linger_s']) and values['exit_linger_s'] >= 0.0):
             raise ValueError(f"parameter exit_linger_s: expected a time >= 0 s, got {values['exit_linger_s']!r}")
         vehicle = Path(values['vehicle_file']) if values['vehicle_file'] else DEFAULT_VEHICLE_FILE
@@ -86,6 +96,10 @@ class SimNode(ros.Node):
         self.commands_received = 0
         self._command = [0.0, 0.0, 0.0, 0.0]
         self._published_wall = time.monotonic()
+        # lockstep: /clock on every clock_every-th step (and on step 0 and the final one); realtime: every step
+        self.clock_every = max(1, int(round(period * rate))) if self.mode == 'lockstep' else 1
+        self.clock_published = 0
+        self._final_clock_sent = False
 
         # Reliable publishers match best-effort (driver-style) and reliable (lockstep) subscribers. In
         # lockstep the history is `lockstep_history_depth` deep so that a reader outside the lockstep
@@ -158,10 +172,14 @@ class SimNode(ros.Node):
         self._publish()
 
     def _publish(self) -> None:
-        """/clock, then /rov/odom, then /rov/sim/truth for the current step."""
+        """/clock (on its steps), then /rov/odom, then /rov/sim/truth for the current step."""
         m = self.plant.measure()
         tr = self.plant.truth()
-        self._clock_pub.publish(Clock(clock=sec_to_stamp(m.t)))
+        final = self.plant.done and not self._final_clock_sent
+        if final or self.plant.k % self.clock_every == 0:
+            self._final_clock_sent = self._final_clock_sent or final
+            self.clock_published += 1
+            self._clock_pub.publish(Clock(clock=sec_to_stamp(m.t)))
         self._odom_pub.publish(state_to_odometry(m.t, m.x1, m.x2))
         values = [*tr.x1.tolist(), *tr.x2.tolist(), *tr.w.tolist(), *tr.d.tolist(),
                   tr.current.vx, tr.current.vy, tr.t]
