@@ -137,20 +137,38 @@ def drift_components(x: float, y: float, psi: float, xd: float, yd: float, psid:
         p1 ydd = (p2|sin psi| + p3|cos psi|)(V_cy - yd)|V_r| - p4 y + p5 V_cy |V_c| + T_y
         p6 psidd = -p7 psid|psid| - p8 |V_c|^2 sin((psi - psi_c)/2) - p9 + M_z
     with V_r = (V_cx - xd, V_cy - yd) the current relative to the vehicle and
-    psi_c = atan2(V_cy, V_cx). This scalar form is the one implementation: `drift` wraps it,
-    and the simulator calls it directly because numpy's per-call overhead would dominate
-    a 3-element computation done four times per RK4 step.
+    psi_c = atan2(V_cy, V_cx). This scalar form is the one implementation (`drift_trig` with the
+    current's `drift_terms`): `drift` wraps it, and the simulator, the controller and the observer
+    call it directly because numpy's per-call overhead would dominate a 3-element computation.
     """
+    return drift_trig(x, y, psi, xd, yd, psid, math.cos(psi), math.sin(psi), drift_terms(vcx, vcy, params))
+
+
+DriftTerms = tuple[float, float, float, float, float, float, float, float, float, float, float, float, float]
+"""(V_cx, V_cy, p1, p2, p3, p4, p6, -p7, p9, p5 V_cx |V_c|, p5 V_cy |V_c|, p8 |V_c|^2, psi_c): see `drift_terms`."""
+
+
+def drift_terms(vcx: float, vcy: float, params: ModelParameters) -> DriftTerms:
+    """The factors of f(.) of (2) that depend only on the parameters and the current (V_cx, V_cy), computed
+    once per current for `drift_trig` (each product in the order `drift_components` evaluates it)."""
     p = params
-    rx, ry = vcx - xd, vcy - yd
-    rel = math.sqrt(rx * rx + ry * ry)
     vc2 = vcx * vcx + vcy * vcy
     vc = math.sqrt(vc2)
-    ac, as_ = abs(math.cos(psi)), abs(math.sin(psi))
-    fx = ((p.p2 * ac + p.p3 * as_) * rx * rel - p.p4 * x + p.p5 * vcx * vc) / p.p1
-    fy = ((p.p2 * as_ + p.p3 * ac) * ry * rel - p.p4 * y + p.p5 * vcy * vc) / p.p1
-    fpsi = (-p.p7 * psid * abs(psid) - p.p8 * vc2 * math.sin((psi - math.atan2(vcy, vcx)) / 2.0)
-            - p.p9) / p.p6
+    return (vcx, vcy, p.p1, p.p2, p.p3, p.p4, p.p6, -p.p7, p.p9, p.p5 * vcx * vc, p.p5 * vcy * vc, p.p8 * vc2,
+            math.atan2(vcy, vcx))
+
+
+def drift_trig(x: float, y: float, psi: float, xd: float, yd: float, psid: float, cos_psi: float, sin_psi: float,
+               terms: DriftTerms) -> tuple[float, float, float]:
+    """`drift_components` with cos(psi), sin(psi) and the current's `drift_terms` given (the simulator's RK4
+    stages share the trigonometry with B(psi) of (3))."""
+    vcx, vcy, p1, p2, p3, p4, p6, neg_p7, p9, cx, cy, cpsi, psi_c = terms
+    rx, ry = vcx - xd, vcy - yd
+    rel = math.sqrt(rx * rx + ry * ry)
+    ac, as_ = abs(cos_psi), abs(sin_psi)
+    fx = ((p2 * ac + p3 * as_) * rx * rel - p4 * x + cx) / p1
+    fy = ((p2 * as_ + p3 * ac) * ry * rel - p4 * y + cy) / p1
+    fpsi = (neg_p7 * psid * abs(psid) - cpsi * math.sin((psi - psi_c) / 2.0) - p9) / p6
     return fx, fy, fpsi
 
 
@@ -168,12 +186,17 @@ def generalized_force_components(psi: float, g1: float, g2: float, g3: float, g4
     Same matrix as `effectiveness_matrix` written out (B_alpha g in the body frame, then
     B_psi), for the simulator's inner loop.
     """
-    ca, sa, la = params.geometry_constants
+    return generalized_force_trig(math.cos(psi), math.sin(psi), g1, g2, g3, g4, params.geometry_constants)
+
+
+def generalized_force_trig(cos_psi: float, sin_psi: float, g1: float, g2: float, g3: float, g4: float,
+                           geometry: tuple[float, float, float]) -> tuple[float, float, float]:
+    """`generalized_force_components` with cos(psi), sin(psi) and `ModelParameters.geometry_constants` given."""
+    ca, sa, la = geometry
     fxb = ca * (g1 + g2 + g3 + g4)
     fyb = sa * (-g1 - g2 + g3 + g4)
     mz = la * (-g1 + g2 - g3 + g4)
-    c, s = math.cos(psi), math.sin(psi)
-    return c * fxb - s * fyb, s * fxb + c * fyb, mz
+    return cos_psi * fxb - sin_psi * fyb, sin_psi * fxb + cos_psi * fyb, mz
 
 
 def acceleration(x1: np.ndarray, x2: np.ndarray, tau: np.ndarray, current: MarineCurrent,

@@ -24,8 +24,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from rov_msgs_py.param_file import params_for_node, section
-from rov_sim.model import (DEFAULT_VEHICLE_FILE, MarineCurrent, ModelParameters, drift_components,
-                           generalized_force_components)
+from rov_sim.model import (DEFAULT_VEHICLE_FILE, MarineCurrent, ModelParameters, drift_terms, drift_trig,
+                           generalized_force_trig)
 from rov_sim.noise import NoiseParameters, SensorNoise
 from rov_sim.scenario import TIME_EPS, Scenario
 
@@ -144,6 +144,7 @@ class Plant:
         self._w = sc.health_at(t)
         self._d = sc.disturbance_at(t)
         self._current = sc.current_at(t)
+        self._drift_terms = drift_terms(self._current.vx, self._current.vy, self.params)
         if any(a - TIME_EPS <= t < b - TIME_EPS for a, b in self._varying):
             self._refresh_at = t
             return
@@ -171,7 +172,9 @@ class Plant:
         inv_m, inv_j = 1.0 / p.p1, 1.0 / p.p6
         w1, w2, w3, w4 = self._w
         dx, dy, dm = self._d
-        vcx, vcy = self._current.vx, self._current.vy
+        terms = self._drift_terms
+        geometry = p.geometry_constants
+        cos, sin = math.cos, math.sin
         eh, ef = self._lag_half, self._lag_full
         h = self.dt / self.substeps
         x, y, psi, xd, yd, psid = self._x
@@ -179,8 +182,9 @@ class Plant:
 
         def accel(x: float, y: float, psi: float, xd: float, yd: float, psid: float,
                   g1: float, g2: float, g3: float, g4: float) -> tuple[float, float, float]:
-            ax, ay, apsi = drift_components(x, y, psi, xd, yd, psid, vcx, vcy, p)
-            tx, ty, mz = generalized_force_components(psi, g1, g2, g3, g4, p)
+            c, s = cos(psi), sin(psi)
+            ax, ay, apsi = drift_trig(x, y, psi, xd, yd, psid, c, s, terms)
+            tx, ty, mz = generalized_force_trig(c, s, g1, g2, g3, g4, geometry)
             return ax + (tx + dx) * inv_m, ay + (ty + dy) * inv_m, apsi + (mz + dm) * inv_j
 
         for _ in range(self.substeps):
