@@ -21,7 +21,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from rov_sim.model import MarineCurrent, ModelParameters, drift_components, inertia_matrix
+from rov_sim.model import MarineCurrent, ModelParameters, drift_terms, drift_trig, inertia_matrix
 
 from rov_control.reference import ReferenceSample, wrap_angle
 
@@ -85,6 +85,10 @@ class BacksteppingController:
         self._k1 = tuple(gains.k1.tolist())
         self._k2 = tuple(gains.k2.tolist())
         self._lam = tuple(gains.lam.tolist())
+        # drift_terms of the last current estimate (f(.) of (2) is evaluated once per step with it)
+        self._terms_current: MarineCurrent | None = None
+        self._terms_params = params
+        self._terms = drift_terms(0.0, 0.0, params)
 
     def errors(self, x1: Sequence[float], x2: Sequence[float], ref: ReferenceSample) -> tuple[np.ndarray, np.ndarray]:
         """(z1, z2) of the law: tracking error and velocity error w.r.t. the virtual control alpha."""
@@ -128,7 +132,10 @@ class BacksteppingController:
         z20, z21, z22 = xd - (vel[0] - k10 * z10), yd - (vel[1] - k11 * z11), psid - (vel[2] - k12 * z12)
         # alpha_dot = x_d_ddot - K1 (x2 - x_d_dot)
         ad0, ad1, ad2 = acc[0] - k10 * (xd - vel[0]), acc[1] - k11 * (yd - vel[1]), acc[2] - k12 * (psid - vel[2])
-        f0, f1, f2 = drift_components(x, y, psi, xd, yd, psid, current.vx, current.vy, self.params)
+        if current is not self._terms_current or self.params is not self._terms_params:
+            self._terms = drift_terms(current.vx, current.vy, self.params)
+            self._terms_current, self._terms_params = current, self.params
+        f0, f1, f2 = drift_trig(x, y, psi, xd, yd, psid, math.cos(psi), math.sin(psi), self._terms)
         t0 = m0 * (ad0 - f0 - l0 * z10 - k20 * z20)
         t1 = m1 * (ad1 - f1 - l1 * z11 - k21 * z21)
         t2 = m2 * (ad2 - f2 - l2 * z12 - k22 * z22)
