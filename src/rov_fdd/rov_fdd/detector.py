@@ -43,6 +43,8 @@ class DetectorOutput:
 def _floats3(values) -> tuple[float, float, float] | None:
     """Three finite floats, or None (wrong length, not numbers, NaN or inf)."""
     try:
+        if type(values) is np.ndarray and values.ndim == 1:
+            values = values.tolist()
         if len(values) != 3:
             return None
         a, b, c = float(values[0]), float(values[1]), float(values[2])
@@ -120,14 +122,13 @@ class FaultDetector:
         self._t_last = t
         if self._armed_at is None:
             self._armed_at = t + self.warmup_s
-        x1 = (x1[0], x1[1], self.unwrap_heading(x1[2]))
-        v = self.observer.step(x1, x2, tau_c)
+        v = self.observer.step_values(x1[0], x1[1], self.unwrap_heading(x1[2]), x2[0], x2[1], x2[2],
+                                      tau_c[0], tau_c[1], tau_c[2])
         xi = self.lowpass.step(v)
         sc = self.xi_scale
         norm = math.sqrt((sc[0] * xi[0]) ** 2 + (sc[1] * xi[1]) ** 2 + (sc[2] * xi[2]) ** 2)
         tc = math.sqrt(tau_c[0] ** 2 + tau_c[1] ** 2 + tau_c[2] ** 2)
         threshold = self.c1 + self.c2 * tc
         detected = t >= self._armed_at and norm > threshold
-        return DetectorOutput(t=t, xi_eq=np.array(xi), norm=norm, threshold=threshold, detected=detected,
-                              valid=True, reason=restart or ('' if t >= self._armed_at else 'warming up'),
-                              injection=np.array(v))
+        return DetectorOutput(t, np.array(xi), norm, threshold, detected, True,
+                              restart or ('' if t >= self._armed_at else 'warming up'), np.array(v))

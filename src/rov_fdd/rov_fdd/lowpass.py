@@ -70,6 +70,7 @@ class SosFilter:
         self.sos = sos
         self.channels = int(channels)
         self._coef = [tuple(float(c) for c in row) for row in sos]
+        self._b_a = [(b0, b1, b2, a1, a2) for b0, b1, b2, _a0, a1, a2 in self._coef]
         self._zi_unit = scipy.signal.sosfilt_zi(sos)
         self.reset()
 
@@ -84,13 +85,15 @@ class SosFilter:
 
     def step(self, x) -> list[float]:
         """Filter one sample (a sequence of `channels` floats); returns the filtered sample."""
+        if self.channels == 3:
+            return self._step3(float(x[0]), float(x[1]), float(x[2]))
         out = []
-        coef = self._coef
+        b_a = self._b_a
         for ch in range(self.channels):
             z = self._z[ch]
             v = float(x[ch])
             j = 0
-            for b0, b1, b2, _a0, a1, a2 in coef:
+            for b0, b1, b2, a1, a2 in b_a:
                 y = b0 * v + z[j]
                 z[j] = b1 * v - a1 * y + z[j + 1]
                 z[j + 1] = b2 * v - a2 * y
@@ -98,6 +101,27 @@ class SosFilter:
                 j += 2
             out.append(v)
         return out
+
+    def _step3(self, v0: float, v1: float, v2: float) -> list[float]:
+        """`step` for three channels (the detector's xi_eq), the channels side by side in each section."""
+        za, zb, zc = self._z
+        j = 0
+        for b0, b1, b2, a1, a2 in self._b_a:
+            k = j + 1
+            y = b0 * v0 + za[j]
+            za[j] = b1 * v0 - a1 * y + za[k]
+            za[k] = b2 * v0 - a2 * y
+            v0 = y
+            y = b0 * v1 + zb[j]
+            zb[j] = b1 * v1 - a1 * y + zb[k]
+            zb[k] = b2 * v1 - a2 * y
+            v1 = y
+            y = b0 * v2 + zc[j]
+            zc[j] = b1 * v2 - a1 * y + zc[k]
+            zc[k] = b2 * v2 - a2 * y
+            v2 = y
+            j += 2
+        return [v0, v1, v2]
 
     def filter_block(self, x: np.ndarray) -> np.ndarray:
         """Filter samples x of shape (n, channels), continuing from (and updating) the state."""

@@ -38,7 +38,7 @@ import math
 
 import numpy as np
 
-from rov_sim.model import MarineCurrent, ModelParameters, drift_components
+from rov_sim.model import MarineCurrent, ModelParameters, drift_terms, drift_trig
 
 
 def implicit_unit_injection(s: tuple[float, float, float], h_gamma: tuple[float, float, float],
@@ -94,6 +94,10 @@ class SlidingModeObserver:
         self.gamma_diag = tuple(float(rho + g) for g in gamma)
         self._h_gamma = tuple(self.dt * g for g in self.gamma_diag)
         self._minv = (1.0 / params.p1, 1.0 / params.p1, 1.0 / params.p6)
+        # drift_terms of the current estimate (f(.) of (2) is evaluated once per step with it)
+        self._terms_current: MarineCurrent | None = None
+        self._terms_params = params
+        self._terms = drift_terms(0.0, 0.0, params)
         self.reset()
 
     def reset(self, x1_hat=None, x2_hat=None) -> None:
@@ -111,27 +115,37 @@ class SlidingModeObserver:
 
     def step(self, x1, x2, tau_c) -> tuple[float, float, float]:
         """One sample: errors at t_k, v_k, and the prediction of x_hat at t_k+1. Inputs must be finite."""
-        x1 = (float(x1[0]), float(x1[1]), float(x1[2]))
-        x2 = (float(x2[0]), float(x2[1]), float(x2[2]))
+        return self.step_values(float(x1[0]), float(x1[1]), float(x1[2]), float(x2[0]), float(x2[1]),
+                                float(x2[2]), float(tau_c[0]), float(tau_c[1]), float(tau_c[2]))
+
+    def step_values(self, x: float, y: float, psi: float, xd: float, yd: float, psid: float,
+                    tx: float, ty: float, mz: float) -> tuple[float, float, float]:
+        """`step` on plain floats x1 = (x, y, psi), x2 = (xd, yd, psid), tau_c = (tx, ty, mz) (the detector's path)."""
         if self.x1_hat is None:
-            self.x1_hat = list(x1)
-            self.x2_hat = list(x2)
+            self.x1_hat = [x, y, psi]
+            self.x2_hat = [xd, yd, psid]
         h = self.dt
-        k = self.k_gain
+        k0, k1, k2 = self.k_gain
         xh1, xh2 = self.x1_hat, self.x2_hat
-        e1 = (x1[0] - xh1[0], x1[1] - xh1[1], math.remainder(x1[2] - xh1[2], 2.0 * math.pi))
-        e2 = (x2[0] - xh2[0], x2[1] - xh2[1], x2[2] - xh2[2])
-        s = (e2[0] + k[0] * e1[0], e2[1] + k[1] * e1[1], e2[2] + k[2] * e1[2])
-        n = implicit_unit_injection(s, self._h_gamma)
-        g = self.gamma_diag
-        v = (g[0] * n[0], g[1] * n[1], g[2] * n[2])
+        e1 = (x - xh1[0], y - xh1[1], math.remainder(psi - xh1[2], 2.0 * math.pi))
+        e2 = (xd - xh2[0], yd - xh2[1], psid - xh2[2])
+        s = (e2[0] + k0 * e1[0], e2[1] + k1 * e1[1], e2[2] + k2 * e1[2])
+        n0, n1, n2 = implicit_unit_injection(s, self._h_gamma)
+        g0, g1, g2 = self.gamma_diag
+        v = (g0 * n0, g1 * n1, g2 * n2)
         self.s = s
         self.s_post = (s[0] - h * v[0], s[1] - h * v[1], s[2] - h * v[2])
-        f = drift_components(x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], self.current.vx, self.current.vy,
-                             self.params)
-        minv = self._minv
-        for i in range(3):
-            xh1[i] += h * xh2[i]
-            xh2[i] += h * (f[i] + minv[i] * float(tau_c[i]) + k[i] * e2[i] + v[i])
+        current, params = self.current, self.params
+        if current is not self._terms_current or params is not self._terms_params:
+            self._terms = drift_terms(current.vx, current.vy, params)
+            self._terms_current, self._terms_params = current, params
+        f0, f1, f2 = drift_trig(x, y, psi, xd, yd, psid, math.cos(psi), math.sin(psi), self._terms)
+        m0, m1, m2 = self._minv
+        xh1[0] += h * xh2[0]
+        xh2[0] += h * (f0 + m0 * tx + k0 * e2[0] + v[0])
+        xh1[1] += h * xh2[1]
+        xh2[1] += h * (f1 + m1 * ty + k1 * e2[1] + v[1])
+        xh1[2] += h * xh2[2]
+        xh2[2] += h * (f2 + m2 * mz + k2 * e2[2] + v[2])
         self.e1, self.e2 = e1, e2
         return v
