@@ -24,6 +24,19 @@ from rov_fdd.goertzel import Goertzel
 from rov_fdd.identification import FaultIdentifier, IdentificationResult
 
 
+_NAN3 = (math.nan,) * 3
+_NAN4 = (math.nan,) * 4
+
+
+def _float_values(values, missing) -> list[float]:
+    """[float(v) for v in values] (`missing` when values is None), without numpy's per-element cost."""
+    if values is None:
+        return missing
+    if type(values) is np.ndarray and values.dtype == np.float64 and values.ndim == 1:
+        return values.tolist()
+    return [float(v) for v in values]
+
+
 @dataclass
 class IsolationResult:
     """The result of one AFD phase (ISOLATION_LAYOUT)."""
@@ -106,11 +119,8 @@ class ActiveFaultIsolator:
 
         Returns the phase's result at its first sample with t >= t0 + Delta t, else None.
         """
-        nan3 = (math.nan, math.nan, math.nan)
-        u = (math.nan,) * 4 if u is None else u
-        self._buffer.append((float(t), float(psi), *[float(v) for v in u],
-                             *[float(v) for v in (nan3 if tau_c is None else tau_c)],
-                             *[float(v) for v in (nan3 if xi_eq is None else xi_eq)]))
+        self._buffer.append((float(t), float(psi), *_float_values(u, _NAN4), *_float_values(tau_c, _NAN3),
+                             *_float_values(xi_eq, _NAN3)))
         ph = self._phase
         if ph is None:
             return None
@@ -119,8 +129,8 @@ class ActiveFaultIsolator:
         if t >= end - half:
             return self._finish(t)
         if t >= end - self.window_s - half:
-            vel = [float(v) for v in x2]
-            if len(vel) != 3 or not all(math.isfinite(v) for v in vel):
+            vel = _float_values(x2, None)
+            if len(vel) != 3 or not (math.isfinite(vel[0]) and math.isfinite(vel[1]) and math.isfinite(vel[2])):
                 ph.bad = ph.bad or f'non-finite velocity at t = {t:.3f} s'
                 vel = [0.0, 0.0, 0.0]
             ph.goertzel.update(vel)
