@@ -33,6 +33,9 @@ class Phase(enum.Enum):
     IDENTIFYING = 'identifying'
 
 
+_NOMINAL, _INJECTING, _DECIDING, _IDENTIFYING = Phase.NOMINAL, Phase.INJECTING, Phase.DECIDING, Phase.IDENTIFYING
+
+
 @dataclass(frozen=True)
 class FddCommand:
     """The supervisor's per-step command (FDD_COMMAND_LAYOUT)."""
@@ -142,12 +145,15 @@ class Supervisor:
         self._t_enter = t
 
     def _command(self, t: float) -> FddCommand:
-        hold = self.phase is not Phase.NOMINAL
-        active = self.phase is Phase.INJECTING
-        t0 = self._t0 if self.phase in (Phase.INJECTING, Phase.DECIDING, Phase.IDENTIFYING) else 0.0
-        return FddCommand(stamp=t, hold=hold, afd_active=active, t0=t0 if math.isfinite(t0) else 0.0,
-                          amplitude=self.amplitude if active else 0.0, frequency=self.frequency if active else 0.0,
-                          duration=self.duration if active else 0.0)
+        phase = self.phase
+        if phase is _NOMINAL:
+            return FddCommand(t, False, False, 0.0, 0.0, 0.0, 0.0)
+        if phase is _INJECTING:
+            t0 = self._t0
+            return FddCommand(t, True, True, t0 if math.isfinite(t0) else 0.0, self.amplitude, self.frequency,
+                              self.duration)
+        t0 = self._t0 if phase is _DECIDING or phase is _IDENTIFYING else 0.0
+        return FddCommand(t, True, False, t0 if math.isfinite(t0) else 0.0, 0.0, 0.0, 0.0)
 
     def request_afd(self, t: float) -> None:
         """Start an AFD phase at the first residual sample at or after t, whatever (10) says
@@ -172,7 +178,7 @@ class Supervisor:
 
         Empty while deferring for the isolation result; the commands then come from `on_isolation`.
         """
-        if self.phase is Phase.DECIDING:
+        if self.phase is _DECIDING:
             self._pending.append((t, norm, threshold, valid, False))
             if t - (self._t0 + self.duration) > self.decision_timeout_s:
                 self._log(t, 'error', f'no isolation result {self.decision_timeout_s:.3f} s after the injection '
@@ -181,7 +187,7 @@ class Supervisor:
                 return self._flush()
             return []
         command = self._process(t, norm, threshold, valid)
-        if self.phase is Phase.DECIDING:
+        if self.phase is _DECIDING:
             # the sample that ended the injection is answered with the decision (deferred)
             self._pending.append((t, norm, threshold, valid, True))
             return []
@@ -207,7 +213,7 @@ class Supervisor:
         elif not self.input_ok:
             self.input_ok = True
             self._log(t, 'info', 'residual valid again: detection resumed')
-        if self.phase is Phase.NOMINAL:
+        if self.phase is _NOMINAL:
             if self._requested is not None and t >= self._requested - 1e-9:
                 self._requested = None
                 self.phases.append(AfdPhaseRecord(t_detect=t))
@@ -220,11 +226,11 @@ class Supervisor:
                 self.phases[-1].t_start = t
                 self._enter(t, Phase.INJECTING, f'vehicle settled; injecting u_aux (11) a = {self.amplitude:g} N, '
                                                 f'f = {self.frequency:g} Hz for {self.duration:g} s')
-        elif self.phase is Phase.INJECTING:
+        elif self.phase is _INJECTING:
             if t >= self._t0 + self.duration - 1e-9:
                 self.phases[-1].t_end = t
                 self._enter(t, Phase.DECIDING, 'injection over; waiting for the isolation result')
-        elif self.phase is Phase.IDENTIFYING:
+        elif self.phase is _IDENTIFYING:
             if t - self._t_enter >= self.identify_hold_s - 1e-9:
                 self._resume(t, 'new W_hat in the allocation')
         return self._command(t)
