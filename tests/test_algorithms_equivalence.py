@@ -231,3 +231,224 @@ def test_controller_step_matches_formula(vehicle):
         assert out.injection_saturated == saturated and out.valid
         assert out.allocation.status == alloc.status and out.allocation.feasible == alloc.feasible
     assert n_window > 100 and n_sat > 0
+
+
+# ---------------------------------------------------------------- model (1)-(3) and the plant's RK4
+
+def drift_formula(x1, x2, vcx, vcy, p: ModelParameters) -> np.ndarray:
+    """f of (2): (1) solved for the accelerations with tau = 0, written as vectors."""
+    x1, x2 = np.asarray(x1, dtype=float), np.asarray(x2, dtype=float)
+    vc = np.array([vcx, vcy])
+    vr = vc - x2[:2]
+    rel = np.linalg.norm(vr)
+    ac, as_ = abs(math.cos(x1[2])), abs(math.sin(x1[2]))
+    drag = np.array([p.p2 * ac + p.p3 * as_, p.p2 * as_ + p.p3 * ac])
+    lin = (drag * vr * rel - p.p4 * x1[:2] + p.p5 * vc * np.linalg.norm(vc)) / p.p1
+    yaw = (-p.p7 * x2[2] * abs(x2[2]) - p.p8 * (vcx ** 2 + vcy ** 2) * math.sin((x1[2] - math.atan2(vcy, vcx)) / 2.0)
+           - p.p9) / p.p6
+    return np.array([lin[0], lin[1], yaw])
+
+
+def test_drift_matches_formula(vehicle):
+    from rov_sim.model import drift_components, drift_terms, drift_trig, generalized_force_components, \
+        generalized_force_trig, effectiveness_matrix
+    rng = np.random.default_rng(6)
+    for _ in range(3000):
+        x1 = rng.normal(size=3) * [30.0, 30.0, 10.0]
+        x2 = rng.normal(size=3) * [1.0, 1.0, 0.5]
+        vcx, vcy = (rng.normal(size=2) * 0.3).tolist() if rng.uniform() < 0.8 else (0.0, 0.0)
+        expected = drift_formula(x1, x2, vcx, vcy, vehicle)
+        close(drift_components(*x1.tolist(), *x2.tolist(), vcx, vcy, vehicle), expected, atol=1e-12)
+        close(drift_trig(*x1.tolist(), *x2.tolist(), math.cos(x1[2]), math.sin(x1[2]),
+                         drift_terms(vcx, vcy, vehicle)), expected, atol=1e-12)
+        close(drift(x1, x2, MarineCurrent(vcx, vcy), vehicle), expected, atol=1e-12)
+        g = rng.normal(size=4) * 1000.0
+        tau = effectiveness_matrix(float(x1[2]), vehicle) @ g
+        close(generalized_force_components(float(x1[2]), *g.tolist(), vehicle), tau, atol=1e-9)
+        close(generalized_force_trig(math.cos(x1[2]), math.sin(x1[2]), *g.tolist(), vehicle.geometry_constants),
+              tau, atol=1e-9)
+
+
+def test_plant_step_matches_rk4_of_the_vector_model(vehicle):
+    """RK4 of x' = (x2, f(x1, x2, V_c) + M^-1 (B(psi) W f_lag + d)), the lag f_lag exact at the stage times."""
+    from rov_sim.model import effectiveness_matrix
+    from rov_sim.plant import Plant, ThrusterParameters
+    from rov_sim.scenario import load_scenario
+    thrusters = ThrusterParameters.from_yaml()
+    sc = load_scenario('paper')
+    plant = Plant(vehicle, thrusters, sc, seed=0)
+    rng = np.random.default_rng(7)
+    minv = 1.0 / np.array([vehicle.p1, vehicle.p1, vehicle.p6])
+    h = plant.dt
+    T = thrusters.time_constant
+    for k in range(int(round(sc.duration_s / h))):
+        if k % 50:
+            plant.step(rng.uniform(-1.2, 1.2, 4) * thrusters.u_max)
+            continue
+        truth = plant.truth()
+        x = np.concatenate([truth.x1, truth.x2])
+        f0 = truth.thrust
+        u = np.clip(rng.uniform(-1.2, 1.2, 4) * thrusters.u_max, -thrusters.u_max, thrusters.u_max)
+
+        def deriv(xs, s):
+            lag = u + (f0 - u) * math.exp(-s / T)
+            tau = effectiveness_matrix(float(xs[2]), vehicle) @ (truth.w * lag) + truth.d
+            acc = drift_formula(xs[:3], xs[3:], truth.current.vx, truth.current.vy, vehicle) + minv * tau
+            return np.concatenate([xs[3:], acc])
+
+        k1 = deriv(x, 0.0)
+        k2 = deriv(x + 0.5 * h * k1, 0.5 * h)
+        k3 = deriv(x + 0.5 * h * k2, 0.5 * h)
+        k4 = deriv(x + h * k3, h)
+        expected = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        plant.step(u)
+        after = plant.truth()
+        close(np.concatenate([after.x1, after.x2]), expected, atol=1e-12)
+        close(after.thrust, u + (f0 - u) * math.exp(-h / T), atol=1e-9)
+
+
+# ---------------------------------------------------------------- FDD: SMO (6)-(7), LPF (9), (10), (15)
+
+def test_sos_filter_step_matches_scipy_sosfilt():
+    import scipy.signal
+    from rov_fdd.lowpass import SosFilter, design_residual_filter
+    sos, _, _ = design_residual_filter()
+    rng = np.random.default_rng(8)
+    for channels in (3, 2, 1):
+        x = rng.normal(size=(3000, channels)) * rng.uniform(0.1, 100.0, channels)
+        f = SosFilter(sos, channels)
+        y = np.array([f.step(row) for row in x.tolist()])
+        expected = scipy.signal.sosfilt(sos, x, axis=0)
+        close(y, expected, atol=1e-12 * np.max(np.abs(expected)))
+
+
+def observer_formula(smo, x1_hat, x2_hat, x1, x2, tau_c):
+    """One sample of the discretized SMO (module docstring of rov_fdd.observer), as vectors: returns
+    (v, x1_hat+, x2_hat+); v = Gamma n with the implicit set-valued term n."""
+    from rov_fdd.observer import implicit_unit_injection
+    h, k, gamma = smo.dt, np.array(smo.k_gain), np.array(smo.gamma_diag)
+    e1 = x1 - x1_hat
+    e1[2] = math.remainder(e1[2], 2.0 * math.pi)
+    e2 = x2 - x2_hat
+    s = e2 + k * e1
+    v = gamma * np.array(implicit_unit_injection(tuple(s.tolist()), tuple((h * gamma).tolist())))
+    f = drift_formula(x1, x2, smo.current.vx, smo.current.vy, smo.params)
+    minv = 1.0 / np.array([smo.params.p1, smo.params.p1, smo.params.p6])
+    return v, x1_hat + h * x2_hat, x2_hat + h * (f + minv * tau_c + k * e2 + v)
+
+
+def test_observer_step_matches_formula(vehicle):
+    from rov_fdd.observer import SlidingModeObserver
+    rng = np.random.default_rng(9)
+    for trial in range(20):
+        smo = SlidingModeObserver(vehicle, MarineCurrent(*(rng.normal(size=2) * 0.3).tolist()),
+                                  rng.uniform(1.0, 20.0, 3), float(rng.uniform(0.0, 0.5)), rng.uniform(0.1, 2.0, 3),
+                                  0.005)
+        x1 = rng.normal(size=3) * [30.0, 30.0, 3.0]
+        x2 = rng.normal(size=3)
+        smo.reset(x1 + rng.normal(size=3) * 0.1, x2 + rng.normal(size=3) * 0.1)
+        for _ in range(200):
+            x1_hat, x2_hat = np.array(smo.x1_hat), np.array(smo.x2_hat)
+            x1 = x1 + 0.005 * x2 + rng.normal(size=3) * 0.01
+            x2 = x2 + rng.normal(size=3) * 0.05 * (10.0 if trial % 4 == 0 else 1.0)
+            tau = rng.normal(size=3) * 1000.0
+            v_exp, x1h_exp, x2h_exp = observer_formula(smo, x1_hat, x2_hat, x1, x2, tau)
+            v = smo.step(x1, x2, tau)
+            close(v, v_exp, atol=1e-12)
+            close(smo.x1_hat, x1h_exp, atol=1e-12)
+            close(smo.x2_hat, x2h_exp, atol=1e-12)
+
+
+def test_detector_matches_observer_lowpass_and_threshold_formula(vehicle):
+    """xi_eq = LPF(v) (9) per component, ||Xi xi_eq|| and c1 + c2 ||tau_c|| (10), on a fresh SMO and LPF."""
+    import scipy.signal
+    from rov_fdd.config import DEFAULT_FDD_FILE, build_detector, load_fdd_params
+    p = load_fdd_params(DEFAULT_FDD_FILE)
+    det = build_detector(p, vehicle)
+    twin = build_detector(p, vehicle)
+    rng = np.random.default_rng(10)
+    n = 2000
+    x1 = np.cumsum(rng.normal(size=(n, 3)) * 0.01, axis=0) + [30.0, 0.0, 3.0]
+    x2 = rng.normal(size=(n, 3)) * 0.05
+    tau = rng.normal(size=(n, 3)) * 500.0 + [2000.0, -1000.0, 300.0]
+    vs, outs = [], []
+    for k in range(n):
+        outs.append(det.step(k * 0.005, x1[k], x2[k], tau[k]))
+        vs.append(twin.observer.step((x1[k, 0], x1[k, 1], twin.unwrap_heading(float(x1[k, 2]))), x2[k], tau[k]))
+    xi = scipy.signal.sosfilt(det.lowpass.sos, np.array(vs), axis=0)
+    scale = np.array(det.xi_scale)
+    close([o.injection for o in outs], vs, atol=1e-12)
+    close([o.xi_eq for o in outs], xi, atol=1e-12 * np.max(np.abs(xi)))
+    close([o.norm for o in outs], np.linalg.norm(scale * xi, axis=1), atol=1e-9)
+    close([o.threshold for o in outs], det.c1 + det.c2 * np.linalg.norm(tau, axis=1))
+
+
+def test_isolator_records_inputs_and_r_is_the_normalized_dft(vehicle):
+    """The ring buffer holds the floats it was given; r = 2 |X(f)| / N over the window (15) equals the FFT bin."""
+    from rov_fdd.config import DEFAULT_FDD_FILE, build_isolator, load_fdd_params
+    p = dict(load_fdd_params(DEFAULT_FDD_FILE))
+    iso = build_isolator(p, vehicle)
+    iso.identifier = None
+    rng = np.random.default_rng(11)
+    dt = iso.dt
+    n_window = iso.window_samples
+    duration = p['afd.duration_s']
+    n = int(round(duration / dt)) + 50
+    x2 = rng.normal(size=(n, 3)) * 1e-3
+    u = rng.normal(size=(n, 4)) * 100.0
+    tau = rng.normal(size=(n, 3)) * 100.0
+    xi = rng.normal(size=(n, 3)) * 1e-3
+    t0 = 20 * dt
+    iso.announce(t0, duration, [1.0, 1.0, 1.0, 1.0])
+    result = None
+    for k in range(n):
+        psi = float(rng.normal())
+        if k % 3:
+            r = iso.step(k * dt, x2[k], psi, u[k], tau[k], xi[k])
+        else:
+            r = iso.step(k * dt, x2[k].tolist(), psi, list(u[k]), tuple(tau[k]), xi[k].astype(np.float32))
+        assert iso._buffer[-1] == (k * dt, psi, *[float(v) for v in u[k]], *[float(v) for v in tau[k]],
+                                   *[float(v) for v in xi[k].astype(np.float32 if k % 3 == 0 else np.float64)])
+        result = result or r
+    assert result is not None and result.valid
+    end = int(round((t0 + duration) / dt))
+    window = x2[end - n_window:end]
+    k_bin = p['afd.frequency_hz'] * n_window * dt
+    expected = 2.0 * np.abs(np.fft.fft(window, axis=0)[int(round(k_bin))]) / n_window
+    close(result.r, expected, atol=1e-15)
+    close(result.velocities, window)
+
+
+def test_supervisor_commands_follow_the_phase(vehicle):
+    """hold outside NOMINAL, the injection parameters (11) only while INJECTING, t0 from INJECTING on."""
+    from rov_fdd.config import DEFAULT_FDD_FILE, build_supervisor, load_fdd_params
+    from rov_fdd.supervisor import Phase
+    sup = build_supervisor(load_fdd_params(DEFAULT_FDD_FILE))
+    seen = set()
+    t = 0.0
+    pending = False
+    for k in range(6000):
+        t = k * 0.005
+        norm = 1e4 if 100 <= k < 4000 else 0.0
+        cmds = sup.step(t, norm, 10.0, True)
+        if sup.waiting_for_isolation and not pending:
+            pending = True
+            cmds += sup.on_isolation(sup.current_t0, 'fault', [1.0, 1.0, 1.0], 2, [1.0, 0.5, 1.0, 1.0], True)
+        elif not sup.waiting_for_isolation:
+            pending = False
+        phase = sup.phase
+        seen.add(phase)
+        for c in cmds:
+            assert isinstance(c.hold, bool) and isinstance(c.afd_active, bool)
+        if cmds and not pending:
+            c = cmds[-1]
+            assert c.stamp == t
+            assert c.hold == (phase is not Phase.NOMINAL)
+            assert c.afd_active == (phase is Phase.INJECTING)
+            if phase is Phase.INJECTING:
+                assert (c.t0, c.amplitude, c.frequency, c.duration) == (sup.current_t0, sup.amplitude,
+                                                                        sup.frequency, sup.duration)
+            else:
+                assert (c.amplitude, c.frequency, c.duration) == (0.0, 0.0, 0.0)
+                assert c.t0 == (sup.current_t0 if phase in (Phase.DECIDING, Phase.IDENTIFYING) else 0.0)
+    assert {Phase.NOMINAL, Phase.DETECTED, Phase.INJECTING, Phase.IDENTIFYING} <= seen
