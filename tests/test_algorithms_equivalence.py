@@ -452,3 +452,49 @@ def test_supervisor_commands_follow_the_phase(vehicle):
                 assert (c.amplitude, c.frequency, c.duration) == (0.0, 0.0, 0.0)
                 assert c.t0 == (sup.current_t0 if phase in (Phase.DECIDING, Phase.IDENTIFYING) else 0.0)
     assert {Phase.NOMINAL, Phase.DETECTED, Phase.INJECTING, Phase.IDENTIFYING} <= seen
+
+
+# ---------------------------------------------------------------- identification (after (15))
+
+def test_effectiveness_matrices_stack_effectiveness_matrix(vehicle):
+    from rov_sim.model import effectiveness_matrices, effectiveness_matrix
+    psi = np.random.default_rng(12).uniform(-20.0, 20.0, 3000)
+    close(effectiveness_matrices(psi, vehicle), np.stack([effectiveness_matrix(float(p), vehicle) for p in psi]),
+          atol=1e-15)
+    assert effectiveness_matrices(np.zeros(0), vehicle).shape == (0, 3, 4)
+
+
+def test_thrust_lag_average_matches_the_row_recursion():
+    """out_k = u_k + (s_k - u_k) beta, s_k+1 = alpha s_k + (1 - alpha) u_k, s_0 = u_0."""
+    from rov_fdd.identification import thrust_lag_average
+    rng = np.random.default_rng(13)
+    for shape in ((500, 4), (300,), (200, 3)):
+        u = rng.normal(size=shape) * 1000.0
+        tc, dt = float(rng.uniform(0.01, 1.0)), 0.005
+        alpha = math.exp(-dt / tc)
+        beta = tc / dt * (1.0 - alpha)
+        expected = np.empty_like(u)
+        state = u[0].copy()
+        for k in range(u.shape[0]):
+            expected[k] = u[k] + (state - u[k]) * beta
+            state = alpha * state + (1.0 - alpha) * u[k]
+        close(thrust_lag_average(u, tc, dt), expected, atol=1e-12)
+
+
+def test_batch_goertzel_matches_the_vector_recursion():
+    from rov_fdd.goertzel import goertzel
+    rng = np.random.default_rng(14)
+    for shape in ((800, 3), (801, 12), (64,), (100, 2, 3)):
+        x = rng.normal(size=shape)
+        k = float(rng.uniform(0.5, 5.0))
+        omega = 2.0 * math.pi * k / shape[0]
+        s1 = np.zeros(shape[1:])
+        s2 = np.zeros(shape[1:])
+        for sample in x:
+            s1, s2 = sample + 2.0 * math.cos(omega) * s1 - s2, s1
+        expected = np.exp(-1j * omega * (shape[0] - 1)) * (s1 - np.exp(-1j * omega) * s2)
+        value = goertzel(x, k)
+        assert value.shape == expected.shape
+        close(value.real, expected.real, atol=1e-12)
+        close(value.imag, expected.imag, atol=1e-12)
+        close(goertzel(np.moveaxis(x, 0, -1), k, axis=-1).real, expected.real, atol=1e-12)

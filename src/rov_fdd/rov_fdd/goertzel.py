@@ -82,12 +82,18 @@ def goertzel(x: np.ndarray, k: float, axis: int = 0) -> np.ndarray:
         raise ValueError(f"goertzel: bin must be finite, got {k}")
     omega = 2.0 * math.pi * k / n
     coeff = 2.0 * math.cos(omega)
-    s1 = np.zeros(x.shape[1:])
-    s2 = np.zeros(x.shape[1:])
-    for sample in x:
-        s0 = sample + coeff * s1 - s2
-        s2 = s1
-        s1 = s0
+    # the recursion on Python floats, one signal at a time (numpy's per-sample overhead would dominate)
+    last, before = [], []
+    for col in x.reshape(n, -1).T.tolist():
+        s1 = s2 = 0.0
+        for sample in col:
+            s0 = sample + coeff * s1 - s2
+            s2 = s1
+            s1 = s0
+        last.append(s1)
+        before.append(s2)
+    s1 = np.array(last).reshape(x.shape[1:])
+    s2 = np.array(before).reshape(x.shape[1:])
     return np.exp(-1j * omega * (n - 1)) * (s1 - np.exp(-1j * omega) * s2)
 
 

@@ -52,7 +52,7 @@ import numpy as np
 import scipy.signal
 
 from rov_fdd.goertzel import goertzel
-from rov_sim.model import ModelParameters, effectiveness_matrix
+from rov_sim.model import ModelParameters, effectiveness_matrices
 
 
 @dataclass
@@ -76,12 +76,18 @@ def thrust_lag_average(u: np.ndarray, time_constant_s: float, dt: float) -> np.n
         return u.copy()
     alpha = math.exp(-dt / time_constant_s)
     beta = time_constant_s / dt * (1.0 - alpha)
-    out = np.empty_like(u)
-    state = u[0].copy()
-    for k in range(u.shape[0]):
-        out[k] = u[k] + (state - u[k]) * beta
-        state = alpha * state + (1.0 - alpha) * u[k]
-    return out
+    gain = 1.0 - alpha
+    # the recursion on Python floats, column by column (numpy's per-row overhead would dominate)
+    columns = u.reshape(u.shape[0], -1).T.tolist()
+    out = []
+    for col in columns:
+        state = col[0]
+        lagged = []
+        for x in col:
+            lagged.append(x + (state - x) * beta)
+            state = alpha * state + gain * x
+        out.append(lagged)
+    return np.array(out).T.reshape(u.shape)
 
 
 class FaultIdentifier:
@@ -110,7 +116,7 @@ class FaultIdentifier:
     def regressor(self, psi: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Phi_k = M^-1 B(psi_k) diag(u_bar_k), shape (n, 3, 4)."""
         u_bar = thrust_lag_average(u, self.time_constant_s, self.dt)
-        b = np.stack([effectiveness_matrix(float(p), self.params) for p in psi])
+        b = effectiveness_matrices(psi, self.params)
         return b * u_bar[:, None, :] / self._m[None, :, None]
 
     def identify(self, t: np.ndarray, psi: np.ndarray, u: np.ndarray, tau_c: np.ndarray, xi_eq: np.ndarray,

@@ -114,6 +114,21 @@ def effectiveness_matrix(psi: float, params: ModelParameters) -> np.ndarray:
     return rotation(psi) @ thruster_geometry(params)
 
 
+def effectiveness_matrices(psi: np.ndarray, params: ModelParameters) -> np.ndarray:
+    """B(psi_k) of (3) for many headings, shape (n, 3, 4): the stacked `effectiveness_matrix` of each psi_k
+    (the same products: B_psi(psi_k) B_alpha, one matrix product per sample in one numpy call)."""
+    psi_list = np.asarray(psi, dtype=float).reshape(-1).tolist()
+    rot = np.zeros((len(psi_list), 3, 3))
+    c = [math.cos(v) for v in psi_list]
+    s = [math.sin(v) for v in psi_list]
+    rot[:, 0, 0] = c
+    rot[:, 0, 1] = [-v for v in s]
+    rot[:, 1, 0] = s
+    rot[:, 1, 1] = c
+    rot[:, 2, 2] = 1.0
+    return rot @ thruster_geometry(params)
+
+
 def generalized_force(psi: float, w: np.ndarray, u: np.ndarray, d: np.ndarray,
                       params: ModelParameters) -> np.ndarray:
     """tau = B(psi) W u + d of (3), W = diag(w)."""
