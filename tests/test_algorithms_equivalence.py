@@ -498,3 +498,29 @@ def test_batch_goertzel_matches_the_vector_recursion():
         close(value.real, expected.real, atol=1e-12)
         close(value.imag, expected.imag, atol=1e-12)
         close(goertzel(np.moveaxis(x, 0, -1), k, axis=-1).real, expected.real, atol=1e-12)
+
+
+# ---------------------------------------------------------------- per-step result types
+
+def test_written_out_inits_keep_the_frozen_dataclass_contract():
+    """The per-step result types write their __init__ out for speed: it must take exactly the fields, in
+    order, and the instances must stay frozen, comparable and printable as the generated ones are."""
+    import dataclasses
+    import inspect
+    from rov_control.allocation import AllocationResult
+    from rov_control.core import ControlOutput
+    from rov_fdd.supervisor import FddCommand
+    from rov_sim.plant import Measurement, Truth
+    for cls in (Measurement, Truth, ReferenceSample, AllocationResult, ControlOutput, FddCommand):
+        names = [f.name for f in dataclasses.fields(cls)]
+        assert list(inspect.signature(cls.__init__).parameters)[1:] == names, cls
+        values = list(range(len(names)))
+        obj = cls(*values)
+        assert [getattr(obj, n) for n in names] == values
+        assert obj == cls(**dict(zip(names, values))) and obj != cls(*values[:-1], -1)
+        assert repr(obj) == f"{cls.__name__}({', '.join(f'{n}={v!r}' for n, v in zip(names, values))})"
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(obj, names[0], 1)
+        assert dataclasses.replace(obj, **{names[-1]: 99}) == cls(*values[:-1], 99)
+    assert hash(FddCommand(0.0, False, False, 0.0, 0.0, 0.0, 0.0)) == hash(FddCommand(0.0, False, False, 0.0, 0.0,
+                                                                                        0.0, 0.0))

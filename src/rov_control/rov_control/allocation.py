@@ -59,6 +59,18 @@ class AllocationResult:
     iterations: int
     status: str
 
+    def __init__(self, u_c: np.ndarray, attained: np.ndarray, unattained: np.ndarray, feasible: bool, iterations: int,
+                 status: str) -> None:
+        # written out instead of the generated frozen __init__ (object.__setattr__ per field, ~0.1 us each):
+        # a per-step result; same signature, and instances stay frozen
+        attrs = self.__dict__
+        attrs['u_c'] = u_c
+        attrs['attained'] = attained
+        attrs['unattained'] = unattained
+        attrs['feasible'] = feasible
+        attrs['iterations'] = iterations
+        attrs['status'] = status
+
 
 def _number(name: str, value: object) -> float:
     if isinstance(value, bool):

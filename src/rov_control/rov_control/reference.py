@@ -26,6 +26,14 @@ class ReferenceSample:
     vel: np.ndarray
     acc: np.ndarray
 
+    def __init__(self, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> None:
+        # written out instead of the generated frozen __init__ (object.__setattr__ per field, ~0.1 us each):
+        # a per-step result; same signature, and instances stay frozen
+        attrs = self.__dict__
+        attrs['pos'] = pos
+        attrs['vel'] = vel
+        attrs['acc'] = acc
+
 
 class Reference(Protocol):
     """Anything sampled in time: x_d(t) and its first two derivatives."""

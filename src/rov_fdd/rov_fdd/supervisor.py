@@ -48,6 +48,19 @@ class FddCommand:
     frequency: float
     duration: float
 
+    def __init__(self, stamp: float, hold: bool, afd_active: bool, t0: float, amplitude: float, frequency: float,
+                 duration: float) -> None:
+        # written out instead of the generated frozen __init__ (object.__setattr__ per field, ~0.1 us each):
+        # a per-step result; same signature, and instances stay frozen
+        attrs = self.__dict__
+        attrs['stamp'] = stamp
+        attrs['hold'] = hold
+        attrs['afd_active'] = afd_active
+        attrs['t0'] = t0
+        attrs['amplitude'] = amplitude
+        attrs['frequency'] = frequency
+        attrs['duration'] = duration
+
     def as_list(self) -> list[float]:
         return [self.stamp, 1.0 if self.hold else 0.0, 1.0 if self.afd_active else 0.0, self.t0, self.amplitude,
                 self.frequency, self.duration]

@@ -71,6 +71,14 @@ class Measurement:
     x1: np.ndarray
     x2: np.ndarray
 
+    def __init__(self, t: float, x1: np.ndarray, x2: np.ndarray) -> None:
+        # written out instead of the generated frozen __init__ (object.__setattr__ per field, ~0.1 us each):
+        # a per-step result; same signature, and instances stay frozen
+        attrs = self.__dict__
+        attrs['t'] = t
+        attrs['x1'] = x1
+        attrs['x2'] = x2
+
 
 @dataclass(frozen=True)
 class Truth:
@@ -84,6 +92,19 @@ class Truth:
     d: np.ndarray
     current: MarineCurrent
     thrust: np.ndarray
+
+    def __init__(self, t: float, x1: np.ndarray, x2: np.ndarray, w: np.ndarray, d: np.ndarray, current: MarineCurrent,
+                 thrust: np.ndarray) -> None:
+        # written out instead of the generated frozen __init__ (object.__setattr__ per field, ~0.1 us each):
+        # a per-step result; same signature, and instances stay frozen
+        attrs = self.__dict__
+        attrs['t'] = t
+        attrs['x1'] = x1
+        attrs['x2'] = x2
+        attrs['w'] = w
+        attrs['d'] = d
+        attrs['current'] = current
+        attrs['thrust'] = thrust
 
 
 class Plant:
