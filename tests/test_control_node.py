@@ -306,3 +306,63 @@ def test_lockstep_with_the_simulator_node_tracks_the_ellipse(context, spin_until
         ex.shutdown()
         ctl.destroy_node()
         sim.destroy_node()
+
+
+class _Order:
+    """Stands in for a publisher: records the order of publications, then publishes."""
+
+    def __init__(self, pub, name, log):
+        self.pub, self.name, self.log = pub, name, log
+
+    def publish(self, m):
+        self.log.append(self.name)
+        self.pub.publish(m)
+
+    def __getattr__(self, item):
+        return getattr(self.pub, item)
+
+
+def test_lockstep_thrust_first_and_the_afd_record_only_while_held(make):
+    """Per step /rov/thrusters/cmd goes out first (the simulator waits for it). The isolator's record:
+    nothing before the hold; at the first held step the ring buffer (every step so far), then one row per
+    held step with the odometry's heading and velocities, u_c, u_aux and tau_c of the step; nothing after."""
+    from rov_fdd.node_common import CONTROL_RECORD_LAYOUT as FDD_LAYOUT, msg_rows, record_qos
+    from rov_control.controller_node import CONTROL_RECORD, CONTROL_RECORD_LAYOUT
+    assert CONTROL_RECORD_LAYOUT == FDD_LAYOUT
+    h = make('mode:=lockstep', 'supervisor_lag_steps:=1', 'afd_record_samples:=3')
+    records = []
+    h.driver.create_subscription(msg.Float64MultiArray, CONTROL_RECORD, records.append, record_qos(100))
+    assert h.spin_until(h.ex, lambda: h.node._record_pub.get_subscription_count() >= 1, timeout=10.0)
+    order = []
+    for name in ('_thrust_pub', '_wrench_pub', '_reference_pub', '_allocation_pub', '_record_pub'):
+        setattr(h.node, name, _Order(getattr(h.node, name), name, order))
+    t = h.now()
+    dt = 0.005
+    x1, x2 = on_track(h, 0.0)
+    x1[2] = math.pi - 0.001     # wraps: the record has the measured heading, not the continuous one
+    sent = []
+    for k in range(7):
+        x = x1 + [0.01 * k, 0.0, 0.0005 * k]
+        sent.append(convert.odometry_to_state(convert.state_to_odometry(t + k * dt, x, x2)))
+        h.send_odom(t + k * dt, x, x2)
+        assert h.wait_thrust(k + 1)
+        assert h.spin_until(h.ex, lambda: len(h.alloc) == k + 1 and len(h.wrench) == k + 1)
+        # the answer to step k: hold for the answers to steps 2 and 3 (in force at steps 3 and 4)
+        h.command.publish(command(t + k * dt, hold=1.0 if k in (2, 3) else 0.0))
+        assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + k * dt - 1e-9)
+    h.spin_for(h.ex, 0.1)
+    steps = [order[i:i + 4] for i, name in enumerate(order) if name == '_thrust_pub']
+    assert len(steps) == 7 and all(s == ['_thrust_pub', '_wrench_pub', '_reference_pub', '_allocation_pub']
+                                   for s in steps)
+    assert order.count('_record_pub') == 2 and h.node.record_rows_sent == 4 and not h.node.recording
+    rows = [r for m in records for r in msg_rows(m, len(CONTROL_RECORD_LAYOUT))]
+    assert len(records) == 2 and len(records[0].data) == 3 * len(CONTROL_RECORD_LAYOUT)   # ring of 3 at step 3
+    assert [round((r[0] - t) / dt) for r in rows] == [1, 2, 3, 4]
+    for r in rows:
+        k = round((r[0] - t) / dt)
+        ts, xs1, xs2 = sent[k]
+        assert r[0] == ts and r[1] == float(xs1[2]) and list(r[2:5]) == xs2.tolist()
+        assert list(r[5:13]) == h.alloc[k][:8]
+        w = h.wrench[k].wrench
+        assert list(r[13:16]) == [w.force.x, w.force.y, w.torque.z]
+    assert rows[-1][1] < -3.0          # the measured heading wrapped past pi

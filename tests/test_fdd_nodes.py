@@ -11,6 +11,8 @@ from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, FDD_COMMAND, FDD_
 
 from rov_fdd.detector_node import DetectorNode
 from rov_fdd.isolator_node import IsolatorNode
+from rov_fdd.node_common import (CONTROL_RECORD, CONTROL_RECORD_LAYOUT, RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT,
+                                 msg_rows, record_qos, rows_msgs)
 from rov_fdd.supervisor_node import COMMAND_LATCHED_QOS, SupervisorNode
 
 DT = 0.005
@@ -162,36 +164,206 @@ def test_supervisor_node_commands_w_hat_status_and_deferral(context, spin_until)
     dr.close()
 
 
+def test_supervisor_node_sends_the_residual_record_only_around_a_phase(context, spin_until):
+    """Nothing in the nominal phase; at the detection the ring buffer (every sample so far, the detecting one
+    included), then one row per residual sample with the commanded AFD phase, until nominal again."""
+    params = ['--ros-args', '-p', 'supervisor.settle_s:=0.05', '-p', 'afd.duration_s:=0.1',
+              '-p', 'supervisor.persistence_s:=0.0', '-p', 'identification.preroll_s:=0.0']
+    node = SupervisorNode(context=context, cli_args=params)
+    assert node._record.maxlen == int(math.ceil((0.0 + 0.05 + 0.1 + 1.0) / DT)) + 1
+    dr = Driver(context, node, spin_until)
+    records = dr.sub(msg.Float64MultiArray, RESIDUAL_RECORD, record_qos(100))
+    commands = dr.sub(msg.Float64MultiArray, FDD_COMMAND, COMMAND_LATCHED_QOS)
+    res = dr.pub(msg.Float64MultiArray, RESIDUAL)
+    iso = dr.pub(msg.Float64MultiArray, ISOLATION)
+    dr.connected(res, iso)
+    assert spin_until(dr.ex, lambda: node._record_pub.get_subscription_count() >= 1, timeout=10.0)
+
+    def residual(k, norm):
+        res.publish(convert.array_msg([1e-3 * k, 2e-3, 3e-3, norm, 400.0, k * DT], RESIDUAL_LAYOUT))
+        assert spin_until(dr.ex, lambda: node.supervisor._last_t is not None
+                          and node.supervisor._last_t >= k * DT - 1e-9 or node.supervisor.phase.value == 'deciding',
+                          timeout=5.0)
+
+    for k in range(10):
+        residual(k, 100.0)
+    assert node.record_rows_sent == 0 and not records
+    k = 10
+    while node.supervisor.phase.value != 'deciding':
+        residual(k, 900.0)
+        k += 1
+    assert spin_until(dr.ex, lambda: sum(len(m.data) for m in records) == 7 * k, timeout=5.0)
+    rows = [r for m in records for r in msg_rows(m, len(RESIDUAL_RECORD_LAYOUT))]
+    assert len(records[0].data) == 7 * 11 and records[0].layout.dim[1].label == ','.join(RESIDUAL_RECORD_LAYOUT)
+    assert [r[0] for r in rows] == pytest.approx([i * DT for i in range(k)], abs=1e-12)
+    assert [r[1] for r in rows] == pytest.approx([1e-3 * i for i in range(k)])
+    t0 = node.supervisor.current_t0
+    active = [r for r in rows if r[4] == 1.0]
+    assert active and all(r[5] == t0 and r[6] == pytest.approx(0.1) for r in active)
+    assert active[0][0] == pytest.approx(t0) and active[-1][0] < t0 + 0.1 - 1e-9
+    # the result ends the phase (disturbance): no more rows once nominal
+    iso.publish(convert.array_msg([k * DT, t0, 0.0, 1e-5, 1e-5, 1e-5, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0], ISOLATION_LAYOUT))
+    assert spin_until(dr.ex, lambda: node.supervisor.phase.value == 'nominal', timeout=5.0)
+    sent = node.record_rows_sent
+    for j in range(k, k + 5):
+        residual(j, 100.0)
+    assert node.record_rows_sent == sent and not node.recording
+    assert commands   # the lockstep commands are unchanged (published before the record rows)
+    dr.close()
+
+
+ISO_SETTLE, ISO_DURATION = 0.5, 2.5
+ISO_PARAMS = ['--ros-args', '-p', f'afd.duration_s:={ISO_DURATION}', '-p', 'isolation.window_s:=2.0',
+              '-p', 'identification.preroll_s:=0.5', '-p', f'supervisor.settle_s:={ISO_SETTLE}',
+              '-p', 'identification.skip_s:=0.25']
+
+
 def test_isolator_node_decides_at_the_end_of_the_phase(context, spin_until):
-    params = ['--ros-args', '-p', 'afd.duration_s:=1.5', '-p', 'isolation.window_s:=1.0',
-              '-p', 'identification.preroll_s:=0.5', '-p', 'supervisor.settle_s:=0.5']
-    node = IsolatorNode(context=context, cli_args=params)
+    """Through the middleware: the two AFD records (as the controller and the supervisor send them)
+    give one result at the end of the injection; before any record the node receives nothing."""
+    node = IsolatorNode(context=context, cli_args=ISO_PARAMS)
     dr = Driver(context, node, spin_until)
     results = dr.sub(msg.Float64MultiArray, ISOLATION)
-    odom = dr.pub(msg.Odometry, ODOM, qos.sensor_qos(True))
-    res = dr.pub(msg.Float64MultiArray, RESIDUAL)
-    alloc = dr.pub(msg.Float64MultiArray, ALLOCATION)
-    wr = dr.pub(msg.WrenchStamped, WRENCH_CMD)
-    cmd = dr.pub(msg.Float64MultiArray, FDD_COMMAND, COMMAND_LATCHED_QOS)
-    dr.connected(odom, res, alloc, wr, cmd)
+    ctl = dr.pub(msg.Float64MultiArray, CONTROL_RECORD, record_qos(100))
+    res = dr.pub(msg.Float64MultiArray, RESIDUAL_RECORD, record_qos(100))
+    dr.connected(ctl, res)
     assert spin_until(dr.ex, lambda: node._pub.get_subscription_count() >= 1, timeout=10.0)
-    t0 = 0.5
-    cmd.publish(convert.array_msg([t0, 1.0, 1.0, t0, 500.0, 0.5, 1.5], FDD_COMMAND_LAYOUT))
-    dr.ex.spin_once(timeout_sec=0.1)
+    t0, duration = 0.5, ISO_DURATION
     rng = np.random.default_rng(0)
-    n = int(round((t0 + 1.5) / DT)) + 1
+    n = int(round((t0 + duration) / DT)) + 1
+    ctl_rows, res_rows = [], []
     for k in range(n):
         t = k * DT
         v = rng.normal(size=3) * 1e-4
-        odom.publish(convert.state_to_odometry(t, [0.0, 0.0, 0.2], v))
-        res.publish(convert.array_msg([0.0, 0.0, 0.0, 10.0, 400.0, t], RESIDUAL_LAYOUT))
-        alloc.publish(convert.array_msg([100.0] * 4 + [0.0] * 4 + [0.0] * 3 + [0.0, t], ALLOCATION_LAYOUT))
-        wr.publish(wrench(t, [0.0, 0.0, 0.0]))
-        assert spin_until(dr.ex, lambda: node.sync._last is not None and node.sync._last >= round(t * 1e9) - 10,
+        ctl_rows.append((t, 0.2, *v, *[100.0] * 4, *[0.0] * 4, 0.0, 0.0, 0.0))
+        active = t0 - 1e-9 <= t < t0 + duration - 1e-9
+        res_rows.append((t, 0.0, 0.0, 0.0, float(active), t0 if active else 0.0, duration if active else 0.0))
+    # the first 10 rows as a ring buffer (one message), then one row per message
+    for m in rows_msgs(ctl_rows[:10], CONTROL_RECORD_LAYOUT, chunk=4) + rows_msgs(res_rows[:10], RESIDUAL_RECORD_LAYOUT):
+        (ctl if len(m.layout.dim[1].label.split(',')) == len(CONTROL_RECORD_LAYOUT) else res).publish(m)
+    for k in range(10, n):
+        ctl.publish(rows_msgs([ctl_rows[k]], CONTROL_RECORD_LAYOUT)[0])
+        res.publish(rows_msgs([res_rows[k]], RESIDUAL_RECORD_LAYOUT)[0])
+        assert spin_until(dr.ex, lambda: node.last_key is not None and node.last_key >= round(k * DT * 1e9) - 10,
                           timeout=5.0)
     assert spin_until(dr.ex, lambda: len(results) >= 1, timeout=20.0)
+    assert node.samples == n and node.dropped == 0
     v = dict(zip(ISOLATION_LAYOUT, convert.array_values(results[0], len(ISOLATION_LAYOUT))))
-    assert v['afd_t0_s'] == pytest.approx(t0) and v['stamp_s'] == pytest.approx(t0 + 1.5, abs=1e-6)
+    assert v['afd_t0_s'] == pytest.approx(t0) and v['stamp_s'] == pytest.approx(t0 + duration, abs=1e-6)
     assert v['valid'] == 1.0 and v['decision'] == 0.0 and v['isolated_thruster'] == 0.0
     assert max(v['r1'], v['r2'], v['r3']) < 1e-4
     dr.close()
+
+
+def _synthetic_run(n, detections, settle, duration, lag=4, seed=1):
+    """Per step k: the controller's row, the supervisor's row, the command's hold and AFD fields, for
+    AFD phases detected at the steps in `detections` (hold from detection to the end + 3 steps; a sinusoid
+    on the velocities in the injection so that the phase is a fault and the identification runs)."""
+    rng = np.random.default_rng(seed)
+    ctl, res, hold, afd = [], [], [], []
+    phases = [(d, d + int(round(settle / DT)), d + int(round((settle + duration) / DT))) for d in detections]
+    for k in range(n):
+        t = k * DT
+        inj = next(((s, e) for _, s, e in phases if s <= k < e), None)
+        held = any(d <= k <= e + 3 for d, _, e in phases)
+        amp = 2e-3 if inj else 0.0
+        v = rng.normal(size=3) * 1e-4 + amp * math.sin(2 * math.pi * 0.5 * t) * np.array([1.0, 0.5, 0.2])
+        u_c = 200.0 + 50.0 * rng.normal(size=4)
+        u_aux = (500.0 * math.sin(2 * math.pi * 0.5 * t) * np.array([1.0, -1.0, 1.0, -1.0])) if inj else np.zeros(4)
+        tau = rng.normal(size=3) * 100.0
+        xi = rng.normal(size=3) * 1e-3 + (amp * math.sin(2 * math.pi * 0.5 * t) if inj else 0.0)
+        ctl.append((t, 0.3 + 0.01 * rng.normal(), *v, *u_c, *u_aux, *tau))
+        active = inj is not None
+        t0 = inj[0] * DT if active else 0.0
+        res.append((t, *xi, float(active), t0, duration if active else 0.0))
+        hold.append(held)
+        afd.append((active, t0))
+    return ctl, res, hold, afd
+
+
+def _reference_results(values_args, ctl, res, afd, duration):
+    """The isolator algorithm fed every sample (what the node did when it took the topics every step)."""
+    from rov_fdd.config import build_isolator, load_fdd_params
+    from rov_fdd.node_common import vehicle_model
+    from rov_fdd.config import DEFAULT_FDD_FILE
+    p = dict(load_fdd_params(DEFAULT_FDD_FILE))
+    for a in values_args:
+        name, value = a.split(':=')
+        p[name] = float(value)
+    vehicle, thrusters = vehicle_model({'vehicle_file': ''})
+    iso = build_isolator(p, vehicle)
+    out = []
+    for c, r, (active, t0) in zip(ctl, res, afd):
+        if active:
+            iso.announce(t0, duration, np.ones(4))
+        u = np.clip(np.array(c[5:9]) + np.array(c[9:13]), -thrusters.u_max, thrusters.u_max)
+        result = iso.step(round(c[0] * 1e9) * 1e-9, c[2:5], c[1], u, c[13:16], r[1:4])
+        if result is not None:
+            out.append(result)
+    return out
+
+
+def _sent_records(ctl, res, hold, ring_ctl, ring_res, lag, batch=40):
+    """The messages the controller and the supervisor send: their ring buffer at the first held step,
+    then batches of rows while held, the rest at the release (the controller L steps after the supervisor)."""
+    ctl_msgs, res_msgs = [], []
+    for rows, msgs, ring_n, delay in ((ctl, ctl_msgs, ring_ctl, lag), (res, res_msgs, ring_res, 0)):
+        layout = CONTROL_RECORD_LAYOUT if rows is ctl else RESIDUAL_RECORD_LAYOUT
+        recording, pending = False, []
+        for k in range(len(rows)):
+            held = hold[k - delay] if k >= delay else False
+            if not held:
+                if pending:
+                    msgs.extend((k, m) for m in rows_msgs(pending, layout))
+                    pending = []
+                recording = False
+                continue
+            if not recording:
+                recording = True
+                msgs.extend((k, m) for m in rows_msgs(rows[max(0, k - ring_n + 1):k + 1], layout))
+                continue
+            pending.append(rows[k])
+            if len(pending) >= batch:
+                msgs.extend((k, m) for m in rows_msgs(pending, layout))
+                pending = []
+    return ctl_msgs, res_msgs
+
+
+@pytest.mark.parametrize('lead', [0, 300, -300])
+def test_isolator_node_on_records_gives_the_results_of_an_isolator_fed_every_step(context, lead):
+    """Three phases (the first from the start of the run, the second while the rings still overlap the
+    first, the third after a gap longer than the record): the records sent only around the phases give
+    bit-identical results, identification included, to the isolator fed every sample."""
+    node = IsolatorNode(context=context, cli_args=ISO_PARAMS)
+    settle, duration, n_rec = ISO_SETTLE, ISO_DURATION, node.record_samples
+    assert n_rec == node.isolator._buffer.maxlen == int(math.ceil((0.5 + settle + duration + 1.0) / DT)) + 1
+    n = 3800
+    detections = [200, 1400, 0]    # 1.0 s (a record from the start), 7.0 s (3 s after the first: the rings
+    #                                overlap what the isolator had), and one after a gap longer than the record
+    detections[2] = detections[1] + int(round((settle + duration) / DT)) + 3 + n_rec + 100
+    ctl, res, hold, afd = _synthetic_run(n, detections, settle, duration)
+    ref = _reference_results(ISO_PARAMS[2::2], ctl, res, afd, duration)
+    assert len(ref) == 3 and all(r.decision == 'fault' and r.identification is not None for r in ref)
+    assert all(np.all(np.isfinite(r.identification.fit)) for r in ref)    # the identification ran
+    ctl_msgs, res_msgs = _sent_records(ctl, res, hold, ring_ctl=n_rec + 50, ring_res=n_rec, lag=4)
+    # the controller's rows arrive `lead` steps before (or after) the supervisor's
+    sequence = sorted([(k - lead, 0, 'c', m) for k, m in ctl_msgs] + [(k, 1, 'r', m) for k, m in res_msgs],
+                      key=lambda x: (x[0], x[1]))
+    sequence = [(w, m) for _, _, w, m in sequence]
+    for which, m in sequence:
+        (node._on_control_record if which == 'c' else node._on_residual_record)(m)
+    assert len(node.results) == 3
+    for got, want in zip(node.results, ref):
+        assert got.as_list() == want.as_list()
+        assert np.array_equal(got.identification.fit, want.identification.fit)
+        assert np.array_equal(got.identification.delta, want.identification.delta)
+        assert got.reason == want.reason
+    node.destroy_node()
+
+
+def test_isolator_node_rejects_malformed_records(context):
+    node = IsolatorNode(context=context, cli_args=ISO_PARAMS)
+    node._on_control_record(msg.Float64MultiArray(data=[0.0] * (len(CONTROL_RECORD_LAYOUT) + 1)))
+    node._on_residual_record(msg.Float64MultiArray(data=[0.0] * 3))
+    assert node.samples == 0 and not node._ctl and not node._res
+    node.destroy_node()

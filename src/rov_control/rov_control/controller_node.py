@@ -1,10 +1,15 @@
 """Controller node `rov_control` (console script `controller_node`): ControllerCore on the graph.
 
 Subscribes /rov/odom, /rov/fdd/w_hat (transient local) and /rov/fdd/command (FDD_COMMAND_LAYOUT: hold
-the reference, AFD injection (11) parameters). Publishes /rov/thrusters/cmd (u = u_c + u_aux, 4 N),
-/rov/wrench/cmd (tau_c = B(psi) W_hat u_c in `world`, stamped with the odometry stamp), /rov/reference
-(PoseStamped), /rov/reference/path (Path, latched) and /rov/control/allocation (ALLOCATION_LAYOUT).
-Parameters: config/controller.yaml.
+the reference, AFD injection (11) parameters). Publishes per step, in this order, /rov/thrusters/cmd
+(u = u_c + u_aux, 4 N: first, the simulator waits for it in lockstep), /rov/wrench/cmd (tau_c =
+B(psi) W_hat u_c in `world`, stamped with the odometry stamp), /rov/reference (PoseStamped) and
+/rov/control/allocation (ALLOCATION_LAYOUT); /rov/reference/path (Path, latched) once. While the
+command in force holds the reference (an AFD phase is pending or running) it also publishes the
+isolator's /rov/control/afd_record (CONTROL_RECORD_LAYOUT: rov_fdd.node_common): at the first held
+step its ring buffer of the last `afd_record_samples` steps (the identification record reaches back
+before the detection), then the rows in batches, and each step from RECORD_LIVE_S before the end of
+the injection on. Parameters: config/controller.yaml.
 
 lockstep: event-driven on odometry. On odom_k, once a supervisor command has ever been received and
   `wait_for_supervisor` is true, the step waits (without blocking the executor) for the command
@@ -25,7 +30,8 @@ import numpy as np
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import declare_from_file, run_node
 from rov_msgs_py.convert import array_msg, array_values, odometry_to_state, sec_to_stamp, yaw_to_quaternion
-from rov_msgs_py.msg import Float64MultiArray, Odometry, Path as PathMsg, PoseStamped, WrenchStamped
+from rov_msgs_py.msg import (Float64MultiArray, MultiArrayDimension, Odometry, Path as PathMsg, PoseStamped,
+                             WrenchStamped)
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS, sensor_qos
 from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, FDD_COMMAND, FDD_COMMAND_LAYOUT, FRAME_WORLD, ODOM,
                                 REFERENCE, REFERENCE_PATH, THRUSTER_CMD, W_HAT, WRENCH_CMD)
@@ -39,6 +45,15 @@ DEFAULT_CONTROLLER_FILE = Path(__file__).with_name('config') / 'controller.yaml'
 MODES = ('lockstep', 'realtime')
 THRUSTER_LABELS = ('u1', 'u2', 'u3', 'u4')
 STAMP_EPS = 1e-6  # s; stamps are integer nanoseconds, this absorbs float round trips
+# The isolator's controller record (rov_fdd.node_common defines the same; a test checks they agree)
+CONTROL_RECORD = '/rov/control/afd_record'
+CONTROL_RECORD_LAYOUT = ('stamp_s', 'psi', 'x_dot', 'y_dot', 'psi_dot', 'u_c1', 'u_c2', 'u_c3', 'u_c4',
+                         'u_aux1', 'u_aux2', 'u_aux3', 'u_aux4', 'tau_c_x', 'tau_c_y', 'tau_c_psi')
+RECORD_CHUNK_ROWS = 500   # rows per message when the ring buffer is sent (64 kB)
+RECORD_BATCH_ROWS = 40    # held steps: rows go out in batches of this many (1 message per 0.2 s at 200 Hz) ...
+RECORD_LIVE_S = 1.0       # ... and one per step from this long before the end of an injection, s: the isolator
+#                           needs the row of the injection's last step at once (the supervisor waits for its result)
+RECORD_QOS_DEPTH = 2000   # messages; the isolator is not in the lockstep chain and may lag
 DESCRIPTIONS = {
     'mode': "lockstep (event-driven on /rov/odom) | realtime (timer at realtime_rate_hz)",
     'realtime_rate_hz': "control rate in realtime mode, Hz",
@@ -49,6 +64,7 @@ DESCRIPTIONS = {
     'scenario': "rov_sim scenario (name or path) whose reference and nominal current replace ours; '' = none",
     'path_points': "poses in the latched /rov/reference/path",
     'log_throttle_s': "wall s between repeated error messages",
+    'afd_record_samples': "steps kept for the isolator's AFD record (>= its identification record)",
     'vehicle_file': "ROS parameter file with vehicle.* and thrusters.*; '' = bundled vehicle.yaml",
     'gains.k1': "backstepping K1 [x, y, psi], 1/s",
     'gains.k2': "backstepping K2 [x, y, psi], 1/s",
@@ -90,6 +106,9 @@ class ControllerNode(ros.Node):
         lag = values['supervisor_lag_steps']
         if not (isinstance(lag, int) and not isinstance(lag, bool) and 1 <= lag <= 100):
             raise ValueError(f"parameter supervisor_lag_steps: expected an integer in 1..100, got {lag!r}")
+        n_record = values['afd_record_samples']
+        if isinstance(n_record, bool) or not isinstance(n_record, int) or n_record < 1:
+            raise ValueError(f"parameter afd_record_samples: expected an integer >= 1, got {n_record!r}")
         if not (isinstance(values['path_points'], int) and values['path_points'] >= 2):
             raise ValueError(f"parameter path_points: expected an integer >= 2, got {values['path_points']!r}")
         self.wait_for_supervisor = bool(values['wait_for_supervisor'])
@@ -116,6 +135,7 @@ class ControllerNode(ros.Node):
         self.rejected_commands = 0
         self.supervisor_timeouts = 0
         self._latest_odom = None   # (msg, t, x1, x2) of the last valid odometry (realtime)
+        self._latest_psi = math.nan  # its measured heading (x1[2] is made continuous)
         self._pending = None       # lockstep: (msg, t, x1, x2, wall time) waiting for the supervisor
         self._recent_t = deque(maxlen=lag)  # lockstep: t_{k-L} .. t_{k-1} of the last computed steps
         self._commands = deque()   # lockstep: (stamp, values) of received FDD commands, oldest first
@@ -124,12 +144,23 @@ class ControllerNode(ros.Node):
         self._heading = ContinuousHeading()  # f(.) of (2) needs the continuous heading
         self._last_sample = None   # lockstep: (t, x1, x2) last answered, to ignore re-published steps
         self._command_stamp = -math.inf
+        self._record = deque(maxlen=n_record)   # the isolator's rows of the last steps
+        self.recording = False                  # sending rows (the command in force holds the reference)
+        self._record_batch: list = []           # held rows not sent yet
+        self.record_rows_sent = 0
 
         self._thrust_pub = self.create_publisher(Float64MultiArray, THRUSTER_CMD, COMMAND_QOS)
         self._wrench_pub = self.create_publisher(WrenchStamped, WRENCH_CMD, COMMAND_QOS)
         self._reference_pub = self.create_publisher(PoseStamped, REFERENCE, COMMAND_QOS)
         self._path_pub = self.create_publisher(PathMsg, REFERENCE_PATH, LATCHED_QOS)
         self._allocation_pub = self.create_publisher(Float64MultiArray, ALLOCATION, COMMAND_QOS)
+        self._record_pub = self.create_publisher(
+            Float64MultiArray, CONTROL_RECORD,
+            ros.QoSProfile(history=ros.HistoryPolicy.KEEP_LAST, depth=RECORD_QOS_DEPTH,
+                           reliability=ros.ReliabilityPolicy.RELIABLE, durability=ros.DurabilityPolicy.VOLATILE))
+        self._thrust_dim = MultiArrayDimension(label=','.join(THRUSTER_LABELS), size=4, stride=4)
+        self._allocation_dim = MultiArrayDimension(label=','.join(ALLOCATION_LAYOUT), size=len(ALLOCATION_LAYOUT),
+                                                   stride=len(ALLOCATION_LAYOUT))
         # lockstep: reliable like the simulator's publisher (a lost sample would stall the run);
         # realtime: sensor-data best effort, which also matches a vehicle driver's publisher
         self.create_subscription(Odometry, ODOM, self._on_odom,
@@ -157,6 +188,7 @@ class ControllerNode(ros.Node):
             self._publish_zero(msg.header.stamp)
             return
         t, x1, x2 = state
+        psi = float(x1[2])   # measured heading (the isolator's), before it is made continuous
         if self.mode == 'lockstep':
             last = self._last_sample
             if last is not None and abs(t - last[0]) <= STAMP_EPS and np.array_equal(x1, last[1]) \
@@ -168,6 +200,7 @@ class ControllerNode(ros.Node):
             self.core.set_time_origin(t)  # on wall time the reference starts at the first valid odometry
             self.get_logger().info(f"reference started at t = {t:.3f} s")
         self._latest_odom = (msg, t, x1, x2)
+        self._latest_psi = psi
         if self.mode != 'lockstep':
             return
         if self._pending is not None:
@@ -175,9 +208,9 @@ class ControllerNode(ros.Node):
                                    "computing it now", throttle_duration_sec=self.log_throttle_s)
             self._run_pending()
         if self._must_wait():
-            self._pending = (msg, t, x1, x2, time.monotonic())
+            self._pending = (msg, t, x1, x2, psi, time.monotonic())
             return
-        self._compute(msg, t, x1, x2)
+        self._compute(msg, t, x1, x2, psi)
 
     def _on_w_hat(self, msg) -> None:
         try:
@@ -199,15 +232,14 @@ class ControllerNode(ros.Node):
         self.get_logger().info(f"W_hat = {self.core.w_hat.tolist()}")
 
     def _on_command(self, msg) -> None:
-        try:
-            values = array_values(msg, len(FDD_COMMAND_LAYOUT))
-            if not np.all(np.isfinite(values)):
-                raise ValueError(f"non-finite values {values.tolist()}")
-        except ValueError as exc:
+        values = [float(v) for v in msg.data]
+        if len(values) != len(FDD_COMMAND_LAYOUT) or not all(map(math.isfinite, values)):
             self.rejected_commands += 1
-            self.get_logger().error(f"rejected FDD command: {exc}", throttle_duration_sec=self.log_throttle_s)
+            reason = (f"non-finite values {values}" if len(values) == len(FDD_COMMAND_LAYOUT) else
+                      f"Float64MultiArray has {len(values)} values, expected {len(FDD_COMMAND_LAYOUT)}")
+            self.get_logger().error(f"rejected FDD command: {reason}", throttle_duration_sec=self.log_throttle_s)
             return
-        cmd = dict(zip(FDD_COMMAND_LAYOUT, values.tolist()))
+        cmd = dict(zip(FDD_COMMAND_LAYOUT, values))
         if self.mode == 'lockstep':
             self._commands.append((cmd['stamp_s'], cmd))
         else:
@@ -219,7 +251,7 @@ class ControllerNode(ros.Node):
     def _on_watchdog(self) -> None:
         if self._pending is None:
             return
-        if time.monotonic() - self._pending[4] >= self.supervisor_timeout_s:
+        if time.monotonic() - self._pending[5] >= self.supervisor_timeout_s:
             self.supervisor_timeouts += 1
             self.get_logger().warn(
                 f"no supervisor command for step t = {self._required_stamp():.3f} s within "
@@ -235,7 +267,7 @@ class ControllerNode(ros.Node):
             self._publish_zero(sec_to_stamp(self._now()))
             return
         msg, t, x1, x2 = latest
-        self._compute(msg, t, x1, x2)
+        self._compute(msg, t, x1, x2, self._latest_psi)
 
     # ------------------------------------------------------------------ step
     def _required_stamp(self):
@@ -262,9 +294,9 @@ class ControllerNode(ros.Node):
             self._set_w_hat(self._pending_w_hat.popleft()[1])
 
     def _run_pending(self) -> None:
-        msg, t, x1, x2, _ = self._pending
+        msg, t, x1, x2, psi, _ = self._pending
         self._pending = None
-        self._compute(msg, t, x1, x2)
+        self._compute(msg, t, x1, x2, psi)
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -276,7 +308,7 @@ class ControllerNode(ros.Node):
             self.get_logger().error(f"unreadable odometry ({exc}): zero thrust",
                                     throttle_duration_sec=self.log_throttle_s)
             return None
-        if not (math.isfinite(t) and np.all(np.isfinite(x1)) and np.all(np.isfinite(x2))):
+        if not (math.isfinite(t) and all(map(math.isfinite, x1.tolist())) and all(map(math.isfinite, x2.tolist()))):
             self.get_logger().error(f"odometry with NaN/inf (x1 = {x1.tolist()}, x2 = {x2.tolist()}): zero thrust "
                                     "until valid odometry returns", throttle_duration_sec=self.log_throttle_s)
             return None
@@ -311,7 +343,7 @@ class ControllerNode(ros.Node):
             self.rejected_commands += 1
             self.get_logger().error(f"rejected AFD command: {exc}", throttle_duration_sec=self.log_throttle_s)
 
-    def _compute(self, msg, t: float, x1: np.ndarray, x2: np.ndarray) -> None:
+    def _compute(self, msg, t: float, x1: np.ndarray, x2: np.ndarray, psi: float) -> None:
         age = self._now() - t
         if self.mode == 'realtime' and age > self.odom_timeout_s:
             self.get_logger().error(f"stale odometry ({age:.3f} s old > {self.odom_timeout_s:g} s): zero thrust "
@@ -319,6 +351,7 @@ class ControllerNode(ros.Node):
             self._publish_zero(sec_to_stamp(self._now()))
             return
         self._apply_command(t, x1)
+        v = x2.tolist()
         try:
             out = self.core.step(t, x1, x2)
         except ValueError as exc:
@@ -327,20 +360,64 @@ class ControllerNode(ros.Node):
             self._publish_zero(msg.header.stamp)
             return
         self._recent_t.append(t)
-        if not out.valid or not np.all(np.isfinite(out.u)):
+        u = out.u.tolist()
+        if not out.valid or len(u) != 4 or not all(map(math.isfinite, u)):
             self.get_logger().error(f"non-finite tau_c {out.tau_demand.tolist()} at t = {t:.3f} s: zero thrust",
                                     throttle_duration_sec=self.log_throttle_s)
             self._publish_zero(msg.header.stamp)
             return
         self.steps += 1
-        self._thrust_pub.publish(array_msg(out.u, THRUSTER_LABELS))
-        self._wrench_pub.publish(_wrench(msg.header.stamp, out.tau_c))
+        # the thruster command first: in lockstep the simulator (the critical path) waits for it
+        thrust = Float64MultiArray()
+        thrust.layout.dim = [self._thrust_dim]
+        thrust.data = u
+        self._thrust_pub.publish(thrust)
+        tau_c = out.tau_c.tolist()
+        self._wrench_pub.publish(_wrench(msg.header.stamp, tau_c))
         self._reference_pub.publish(_pose(msg.header.stamp, out.reference.pos))
-        values = [*out.u_c.tolist(), *out.u_aux.tolist(), *out.unattained.tolist(),
-                  1.0 if out.injection_saturated else 0.0, t]
-        self._allocation_pub.publish(array_msg(values, ALLOCATION_LAYOUT))
+        u_c, u_aux = out.u_c.tolist(), out.u_aux.tolist()
+        alloc = Float64MultiArray()
+        alloc.layout.dim = [self._allocation_dim]
+        alloc.data = [*u_c, *u_aux, *out.unattained.tolist(), 1.0 if out.injection_saturated else 0.0, float(t)]
+        self._allocation_pub.publish(alloc)
+        self._record_step((float(t), psi, *v, *u_c, *u_aux, *tau_c))
 
     # ------------------------------------------------------------------ outputs
+    def _record_step(self, row: tuple) -> None:
+        """The isolator's row of this step: kept; sent while the command in force holds the reference:
+        the whole ring buffer at the first held step, then in batches of RECORD_BATCH_ROWS, and every
+        step from RECORD_LIVE_S before the end of the injection on (the isolator decides at its last
+        step); what is left at the release goes out with it."""
+        self._record.append(row)
+        cmd = self._command
+        if cmd is None or cmd['hold'] < 0.5:
+            if self._record_batch:
+                self._send_record(self._record_batch)
+                self._record_batch = []
+            self.recording = False
+            return
+        if not self.recording:
+            self.recording = True
+            self._send_record(list(self._record))
+            return
+        self._record_batch.append(row)
+        near_end = cmd['afd_active'] >= 0.5 and row[0] >= cmd['afd_t0_s'] + cmd['afd_duration_s'] - RECORD_LIVE_S
+        if near_end or len(self._record_batch) >= RECORD_BATCH_ROWS:
+            self._send_record(self._record_batch)
+            self._record_batch = []
+
+    def _send_record(self, rows: list) -> None:
+        self.record_rows_sent += len(rows)
+        width = len(CONTROL_RECORD_LAYOUT)
+        label = ','.join(CONTROL_RECORD_LAYOUT)
+        for i in range(0, len(rows), RECORD_CHUNK_ROWS):
+            part = rows[i:i + RECORD_CHUNK_ROWS]
+            m = Float64MultiArray()
+            m.layout.dim = [MultiArrayDimension(label='samples', size=len(part), stride=len(part) * width),
+                            MultiArrayDimension(label=label, size=width, stride=width)]
+            m.data = [float(x) for r in part for x in r]
+            self._record_pub.publish(m)
+
     def _publish_zero(self, stamp) -> None:
         self.zero_thrust_steps += 1
         self._thrust_pub.publish(array_msg([0.0, 0.0, 0.0, 0.0], THRUSTER_LABELS))

@@ -1,25 +1,32 @@
 """Isolator node (console script `isolator_node`): Goertzel isolation (15) and fault identification.
 
-Subscribes /rov/odom (velocities, heading), /rov/fdd/residual (xi_eq), /rov/control/allocation
-(u = u_c + u_aux, clipped to +-u_max as the thrusters are), /rov/wrench/cmd (tau_c), all paired by
-stamp (lockstep step 4), plus /rov/fdd/command (the AFD phase: t0, Delta t) and /rov/fdd/w_hat
-(latched). At the first sample with t >= t0 + Delta t it publishes /rov/fdd/isolation
-(ISOLATION_LAYOUT). A window with a non-finite or missing sample gives valid = 0 (no decision); an
-identification record with one gives no new W_hat. Parameters: config/fdd.yaml (+ `vehicle_file`).
+Inputs: the AFD records (node_common): /rov/control/afd_record from the controller (per step:
+heading and velocities of the odometry it used, u_c and u_aux of the allocation, tau_c) and
+/rov/fdd/afd_record from the supervisor (per residual sample: xi_eq and the commanded AFD phase,
+t0 and Delta t), plus /rov/fdd/w_hat (latched). Both publishers send only while a phase is pending
+or running, from the hold at detection: first their ring buffer (the samples of the identification
+record before it, which reaches back before the detection), then rows in batches, and every step
+near the end of the injection; so outside AFD phases this node receives nothing. Rows are paired by stamp, in stamp order (a row without its
+partner is dropped); u = u_c + u_aux clipped to +-u_max as the thrusters are. At the first sample
+with t >= t0 + Delta t it publishes /rov/fdd/isolation (ISOLATION_LAYOUT). A window with a
+non-finite or missing sample gives valid = 0 (no decision); an identification record with one gives
+no new W_hat. Parameters: config/fdd.yaml (+ `vehicle_file`).
 """
 import math
+from collections import deque
 
 import numpy as np
 
 from rov_fdd.config import build_isolator
-from rov_fdd.node_common import StampSync, declare_parameters, input_qos, read_wrench, vehicle_model
+from rov_fdd.node_common import (CONTROL_RECORD, CONTROL_RECORD_LAYOUT, RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT,
+                                 declare_parameters, float_values, msg_rows, record_qos, record_samples,
+                                 stamp_key, vehicle_model)
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node
-from rov_msgs_py.convert import array_msg, array_values, odometry_to_state
-from rov_msgs_py.msg import Float64MultiArray, Odometry, WrenchStamped
+from rov_msgs_py.convert import array_msg
+from rov_msgs_py.msg import Float64MultiArray
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS
-from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION,
-                                ISOLATION_LAYOUT, ODOM, RESIDUAL, RESIDUAL_LAYOUT, W_HAT, WRENCH_CMD)
+from rov_msgs_py.topics import ISOLATION, ISOLATION_LAYOUT, W_HAT
 
 PARAMETERS = ('fdd.rate_hz', 'lowpass.passband_hz', 'lowpass.passband_attenuation_db', 'lowpass.stopband_hz',
               'lowpass.stopband_attenuation_db', 'afd.frequency_hz', 'afd.duration_s', 'isolation.window_s',
@@ -27,8 +34,9 @@ PARAMETERS = ('fdd.rate_hz', 'lowpass.passband_hz', 'lowpass.passband_attenuatio
               'identification.skip_s', 'identification.preroll_s', 'identification.w_min',
               'identification.min_fit', 'identification.min_response_n', 'supervisor.settle_s',
               'supervisor.w_hat_initial')
-_ALLOC = {name: i for i, name in enumerate(ALLOCATION_LAYOUT)}
-_RES = {name: i for i, name in enumerate(RESIDUAL_LAYOUT)}
+_CTL_W = len(CONTROL_RECORD_LAYOUT)
+_RES_W = len(RESIDUAL_RECORD_LAYOUT)
+_RES = {name: i for i, name in enumerate(RESIDUAL_RECORD_LAYOUT)}
 
 
 class IsolatorNode(ros.Node):
@@ -43,97 +51,107 @@ class IsolatorNode(ros.Node):
         self.isolator = build_isolator(values, vehicle)
         self.log_throttle_s = float(values['log_throttle_s'])
         self.w_hat = np.array(values['supervisor.w_hat_initial'], dtype=float)
-        self.sync = StampSync(('odom', 'residual', 'allocation', 'wrench'), max_pending=depth)
+        self.record_samples = record_samples(values)
+        # rows waiting for their partner, oldest first: (stamp key, row); bounded (a stream whose
+        # partner never comes cannot grow without limit)
+        self._ctl: deque = deque(maxlen=2 * self.record_samples)
+        self._res: deque = deque(maxlen=2 * self.record_samples)
+        self.last_key: int | None = None   # stamp (ns) of the last sample given to the isolator
+        self.samples = 0                    # samples given to the isolator
+        self.dropped = 0                    # rows without a partner
         self.results = []
         self._pub = self.create_publisher(Float64MultiArray, ISOLATION, COMMAND_QOS)
-        # not in the lockstep chain: in lockstep it may fall behind, so its queues hold 10 s of samples
-        mode = values['mode']
-        self.create_subscription(Odometry, ODOM, self._on_odom, input_qos(mode, depth, sensor=True))
-        self.create_subscription(Float64MultiArray, RESIDUAL, self._on_residual, input_qos(mode, depth))
-        self.create_subscription(Float64MultiArray, ALLOCATION, self._on_allocation, input_qos(mode, depth))
-        self.create_subscription(WrenchStamped, WRENCH_CMD, self._on_wrench, input_qos(mode, depth))
-        self.create_subscription(Float64MultiArray, FDD_COMMAND, self._on_command, LATCHED_QOS)
+        # not in the lockstep chain: it may fall behind, so its queues are deep (messages of 1-500 rows)
+        self.create_subscription(Float64MultiArray, CONTROL_RECORD, self._on_control_record, record_qos(depth))
+        self.create_subscription(Float64MultiArray, RESIDUAL_RECORD, self._on_residual_record, record_qos(depth))
         self.create_subscription(Float64MultiArray, W_HAT, self._on_w_hat, LATCHED_QOS)
 
     def _error(self, text: str) -> None:
         self.get_logger().error(text, throttle_duration_sec=self.log_throttle_s)
 
     # ------------------------------------------------------------------ inputs
-    def _on_odom(self, msg) -> None:
+    def _on_control_record(self, msg) -> None:
         try:
-            t, x1, x2 = odometry_to_state(msg)
-        except (AttributeError, TypeError, ValueError) as exc:
-            self._error(f"unreadable odometry ({exc}); sample dropped")
-            return
-        self._emit(self.sync.add('odom', t, (float(x1[2]), x2)))
-
-    def _on_residual(self, msg) -> None:
-        try:
-            v = array_values(msg, len(RESIDUAL_LAYOUT))
+            rows = msg_rows(msg, _CTL_W)
         except ValueError as exc:
-            self._error(f"malformed residual: {exc}")
+            self._error(f"malformed controller AFD record ({exc}); dropped")
             return
-        if math.isfinite(v[_RES['stamp_s']]):
-            self._emit(self.sync.add('residual', float(v[_RES['stamp_s']]), v[:3]))
+        self._queue(self._ctl, rows)
+        self._pair()
 
-    def _on_allocation(self, msg) -> None:
+    def _on_residual_record(self, msg) -> None:
         try:
-            v = array_values(msg, len(ALLOCATION_LAYOUT))
+            rows = msg_rows(msg, _RES_W)
         except ValueError as exc:
-            self._error(f"malformed allocation diagnostics: {exc}")
+            self._error(f"malformed residual AFD record ({exc}); dropped")
             return
-        u = np.clip(v[0:4] + v[4:8], -self.u_max, self.u_max)
-        if math.isfinite(v[_ALLOC['stamp_s']]):
-            self._emit(self.sync.add('allocation', float(v[_ALLOC['stamp_s']]), u))
-
-    def _on_wrench(self, msg) -> None:
-        try:
-            t, tau = read_wrench(msg)
-        except ValueError as exc:
-            self._error(f"{exc}; sample dropped")
-            return
-        self._emit(self.sync.add('wrench', t, tau))
+        for row in rows:
+            if row[_RES['afd_active']] >= 0.5:
+                try:
+                    self.isolator.announce(row[_RES['afd_t0_s']], row[_RES['afd_duration_s']], self.w_hat)
+                except ValueError as exc:
+                    self._error(f"rejected AFD phase: {exc}")
+        self._queue(self._res, rows)
+        self._pair()
 
     def _on_w_hat(self, msg) -> None:
         try:
-            w = array_values(msg, 4)
+            w = float_values(msg, 4)
         except ValueError as exc:
             self._error(f"malformed W_hat: {exc}")
             return
-        if np.all(np.isfinite(w)) and np.all((w > 0.0) & (w <= 1.0)):
-            self.w_hat = w
+        if all(math.isfinite(v) and 0.0 < v <= 1.0 for v in w):
+            self.w_hat = np.array(w)
         else:
-            self._error(f"rejected W_hat {w.tolist()}: needs 4 values in (0, 1]")
-
-    def _on_command(self, msg) -> None:
-        try:
-            cmd = dict(zip(FDD_COMMAND_LAYOUT, array_values(msg, len(FDD_COMMAND_LAYOUT)).tolist()))
-        except ValueError as exc:
-            self._error(f"malformed FDD command: {exc}")
-            return
-        if cmd['afd_active'] >= 0.5:
-            try:
-                self.isolator.announce(cmd['afd_t0_s'], cmd['afd_duration_s'], self.w_hat)
-            except ValueError as exc:
-                self._error(f"rejected AFD phase: {exc}")
+            self._error(f"rejected W_hat {w}: needs 4 values in (0, 1]")
 
     # ------------------------------------------------------------------ processing
-    def _emit(self, samples) -> None:
-        for t, parts in samples:
-            psi, x2 = parts['odom']
-            result = self.isolator.step(t, x2, psi, parts['allocation'], parts['wrench'], parts['residual'])
-            if result is None:
+    def _queue(self, queue: deque, rows) -> None:
+        """Append the rows newer than what this stream already gave (a ring buffer re-sent at the next
+        phase overlaps the rows of the last one) and than the last sample processed."""
+        newest = queue[-1][0] if queue else self.last_key
+        if newest is None or (self.last_key is not None and self.last_key > newest):
+            newest = self.last_key
+        for row in rows:
+            if not math.isfinite(row[0]):
                 continue
-            self.results.append(result)
-            ident = result.identification
-            self.get_logger().info(
-                f"AFD phase t0 = {result.t0:.3f} s: decision {result.decision}, r = "
-                f"{np.round(result.r, 7).tolist()}, isolated thruster {result.isolated_thruster}, W_hat = "
-                f"{np.round(result.w_hat, 4).tolist()}"
-                + (f", fits {np.round(ident.fit, 3).tolist()}" if ident is not None else ''))
-            if result.reason:
-                self.get_logger().warn(f"AFD phase t0 = {result.t0:.3f} s: {result.reason}")
-            self._pub.publish(array_msg(result.as_list(), ISOLATION_LAYOUT))
+            key = stamp_key(row[0])
+            if newest is not None and key <= newest:
+                continue
+            queue.append((key, row))
+            newest = key
+
+    def _pair(self) -> None:
+        ctl, res = self._ctl, self._res
+        while ctl and res:
+            kc, kr = ctl[0][0], res[0][0]
+            if kc < kr:
+                ctl.popleft()
+                self.dropped += 1
+            elif kr < kc:
+                res.popleft()
+                self.dropped += 1
+            else:
+                c, r = ctl.popleft()[1], res.popleft()[1]
+                self._step(kc, c, r)
+
+    def _step(self, key: int, c: tuple, r: tuple) -> None:
+        self.last_key = key
+        self.samples += 1
+        u = np.clip(np.array(c[5:9]) + np.array(c[9:13]), -self.u_max, self.u_max)
+        result = self.isolator.step(key * 1e-9, c[2:5], c[1], u, c[13:16], r[1:4])
+        if result is None:
+            return
+        self.results.append(result)
+        ident = result.identification
+        self.get_logger().info(
+            f"AFD phase t0 = {result.t0:.3f} s: decision {result.decision}, r = "
+            f"{np.round(result.r, 7).tolist()}, isolated thruster {result.isolated_thruster}, W_hat = "
+            f"{np.round(result.w_hat, 4).tolist()}"
+            + (f", fits {np.round(ident.fit, 3).tolist()}" if ident is not None else ''))
+        if result.reason:
+            self.get_logger().warn(f"AFD phase t0 = {result.t0:.3f} s: {result.reason}")
+        self._pub.publish(array_msg(result.as_list(), ISOLATION_LAYOUT))
 
 
 def main(args=None) -> int:

@@ -1,6 +1,11 @@
 """Supervisor node (console script `supervisor_node`): the FDD state machine on the graph.
 
-Subscribes /rov/fdd/residual and /rov/fdd/isolation. Publishes /rov/fdd/command
+Subscribes /rov/fdd/residual and /rov/fdd/isolation. Publishes /rov/fdd/residual's xi_eq to the
+isolator as /rov/fdd/afd_record (RESIDUAL_RECORD_LAYOUT, node_common) while a phase is not over:
+at the detection its ring buffer of the last `record_samples` residual samples (the identification
+record reaches back before the detection), then the rows in batches of RECORD_BATCH_ROWS, and each
+sample from RECORD_LIVE_S before the end of the injection on, after the command answering it;
+nothing in the nominal phase. Publishes /rov/fdd/command
 (FDD_COMMAND_LAYOUT, stamped with the residual sample it answers: one per residual sample, plus one
 at start-up with stamp -1; reliable, transient local, so late joiners get the last ones),
 /rov/fdd/w_hat (LATCHED_QOS: at start-up and after each identification) and /rov/fdd/status
@@ -12,11 +17,15 @@ abandons the phase (no decision, W_hat unchanged). Parameters: config/fdd.yaml.
 """
 import math
 import time
+from collections import deque
 
 import numpy as np
 
 from rov_fdd.config import build_supervisor
-from rov_fdd.node_common import declare_parameters, input_qos
+from rov_fdd.node_common import (RECORD_BATCH_ROWS, RECORD_LIVE_S, RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT,
+                                 ArrayPublisher, declare_parameters, float_values, input_qos, record_qos,
+                                 record_samples, rows_msgs)
+from rov_fdd.supervisor import Phase
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node
 from rov_msgs_py.convert import array_msg, array_values, sec_to_stamp
@@ -27,7 +36,8 @@ from rov_msgs_py.topics import (FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION, ISOL
 
 PARAMETERS = ('afd.amplitude_n', 'afd.frequency_hz', 'afd.duration_s', 'supervisor.w_hat_initial',
               'supervisor.settle_s', 'supervisor.identify_hold_s', 'supervisor.persistence_s', 'supervisor.rearm_s',
-              'supervisor.rearm_delay_s', 'supervisor.rearm_rise_n', 'supervisor.decision_timeout_s')
+              'supervisor.rearm_delay_s', 'supervisor.rearm_rise_n', 'supervisor.decision_timeout_s',
+              'fdd.rate_hz', 'identification.preroll_s')
 W_HAT_LABELS = ('w1', 'w2', 'w3', 'w4')
 COMMAND_LATCHED_QOS = ros.QoSProfile(history=ros.HistoryPolicy.KEEP_LAST, depth=10,
                                      reliability=ros.ReliabilityPolicy.RELIABLE,
@@ -55,7 +65,15 @@ class SupervisorNode(ros.Node):
         self._level = DiagnosticStatus.OK
         self._problem = ''
         self.commands_sent = 0
-        self._cmd_pub = self.create_publisher(Float64MultiArray, FDD_COMMAND, COMMAND_LATCHED_QOS)
+        # the isolator's residual record: the last record_samples rows, sent from a detection on
+        self._record = deque(maxlen=record_samples(values))
+        self.recording = False
+        self._record_batch: list = []
+        self.record_rows_sent = 0
+        self._cmd_pub = ArrayPublisher(self.create_publisher(Float64MultiArray, FDD_COMMAND, COMMAND_LATCHED_QOS),
+                                       FDD_COMMAND_LAYOUT)
+        self._record_pub = self.create_publisher(Float64MultiArray, RESIDUAL_RECORD,
+                                                 record_qos(values['queue_depth_isolator']))
         self._w_pub = self.create_publisher(Float64MultiArray, W_HAT, LATCHED_QOS)
         self._status_pub = self.create_publisher(DiagnosticArray, STATUS, COMMAND_QOS)
         self.create_subscription(Float64MultiArray, RESIDUAL, self._on_residual, input_qos(values['mode'], values['queue_depth']))
@@ -63,27 +81,28 @@ class SupervisorNode(ros.Node):
         steady = ros.Clock(clock_type=ros.ClockType.STEADY_TIME)
         self.create_timer(0.25, self._on_watchdog, clock=steady)
         self._w_pub.publish(array_msg(self.supervisor.w_hat, W_HAT_LABELS))
-        self._cmd_pub.publish(array_msg(self.supervisor.startup_command().as_list(), FDD_COMMAND_LAYOUT))
+        self._cmd_pub.publish(self.supervisor.startup_command().as_list())
         self._publish_status(0.0)
 
     # ------------------------------------------------------------------ inputs
     def _on_residual(self, msg) -> None:
         self._last_residual_wall = time.monotonic()
         try:
-            v = array_values(msg, len(RESIDUAL_LAYOUT))
+            v = float_values(msg, len(RESIDUAL_LAYOUT))
         except ValueError as exc:
             self.get_logger().error(f"malformed residual ({exc}): sample dropped",
                                     throttle_duration_sec=self.log_throttle_s)
             self._set_problem(DiagnosticStatus.WARN, f'malformed residual: {exc}')
             return
-        t = float(v[_RES['stamp_s']])
+        t = v[_RES['stamp_s']]
         if not math.isfinite(t):
             self.get_logger().error("residual without a finite stamp: sample dropped",
                                     throttle_duration_sec=self.log_throttle_s)
             self._set_problem(DiagnosticStatus.WARN, 'residual without a finite stamp')
             return
-        norm, threshold = float(v[_RES['norm_Xi_xi_eq']]), float(v[_RES['threshold']])
-        valid = math.isfinite(norm) and math.isfinite(threshold) and bool(np.all(np.isfinite(v[:3])))
+        norm, threshold = v[_RES['norm_Xi_xi_eq']], v[_RES['threshold']]
+        valid = (math.isfinite(norm) and math.isfinite(threshold) and math.isfinite(v[0]) and math.isfinite(v[1])
+                 and math.isfinite(v[2]))
         if not valid:
             self._set_problem(DiagnosticStatus.WARN, f'invalid residual at t = {t:.3f} s: detection suspended')
         elif self._level == DiagnosticStatus.WARN and self.supervisor.input_ok:
@@ -94,6 +113,7 @@ class SupervisorNode(ros.Node):
             self._deciding_since = time.monotonic()
         commands += self._try_isolation()
         self._publish(commands, t)
+        self._record_residual(t, v)
 
     def _on_isolation(self, msg) -> None:
         try:
@@ -130,6 +150,37 @@ class SupervisorNode(ros.Node):
             self._set_problem(DiagnosticStatus.ERROR, 'stale residual: detection stopped')
 
     # ------------------------------------------------------------------ outputs
+    def _record_residual(self, t: float, v: list) -> None:
+        """The isolator's row for residual sample t (after the commands answering it: those are on the
+        lockstep chain): the ring buffer at the detection, then rows in batches of RECORD_BATCH_ROWS,
+        and every sample from RECORD_LIVE_S before the end of the injection on (the isolator decides at
+        its last sample, and this node waits for that), until nominal again (the rest goes out then)."""
+        sup = self.supervisor
+        active = sup.phase is Phase.INJECTING
+        row = (t, v[0], v[1], v[2], 1.0 if active else 0.0, sup.current_t0 if active else 0.0,
+               sup.duration if active else 0.0)
+        self._record.append(row)
+        if sup.phase is Phase.NOMINAL:
+            if self._record_batch:
+                self._send_record(self._record_batch)
+                self._record_batch = []
+            self.recording = False
+            return
+        if not self.recording:
+            self.recording = True
+            self._send_record(list(self._record))
+            return
+        self._record_batch.append(row)
+        live = sup.phase is not Phase.DETECTED and not (active and t < sup.current_t0 + sup.duration - RECORD_LIVE_S)
+        if live or len(self._record_batch) >= RECORD_BATCH_ROWS:
+            self._send_record(self._record_batch)
+            self._record_batch = []
+
+    def _send_record(self, rows: list) -> None:
+        self.record_rows_sent += len(rows)
+        for m in rows_msgs(rows, RESIDUAL_RECORD_LAYOUT):
+            self._record_pub.publish(m)
+
     def _try_isolation(self) -> list:
         sup = self.supervisor
         if not sup.waiting_for_isolation:
@@ -155,7 +206,7 @@ class SupervisorNode(ros.Node):
         if w_new is not None:
             self._w_pub.publish(array_msg(w_new, W_HAT_LABELS))
         for cmd in commands:
-            self._cmd_pub.publish(array_msg(cmd.as_list(), FDD_COMMAND_LAYOUT))
+            self._cmd_pub.publish(cmd.as_list())
             self.commands_sent += 1
         events = sup.drain_events()
         for ev in events:

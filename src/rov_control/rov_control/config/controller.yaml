@@ -12,6 +12,11 @@
     scenario: ''                # optional rov_sim scenario (name or path) whose `reference` block replaces ours
     path_points: 400            # number of poses in the latched /rov/reference/path (plots, RViz); chosen
     log_throttle_s: 1.0         # s wall; minimum interval between repeated error messages; chosen
+    # steps (30 s at 200 Hz); the controller keeps its rows (odometry used, u_c, u_aux, tau_c) of this many
+    # steps and sends them to the isolator when an AFD phase holds the reference: the isolator's identification
+    # record is identification.preroll_s + supervisor.settle_s + afd.duration_s + 1 s = 29 s (fdd.yaml,
+    # rov_fdd.config.build_isolator: 5801 samples) and reaches 11 s before the detection. Chosen: 29 s + 1 s.
+    afd_record_samples: 6000
     vehicle_file: ''            # ROS parameter file with vehicle.* and thrusters.*; '' = rov_sim's bundled vehicle.yaml
     gains:
       # Two-step backstepping law (backstepping.py); per axis [x, y, psi]. The tracking error obeys
