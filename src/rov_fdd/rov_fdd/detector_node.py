@@ -11,10 +11,10 @@ import math
 
 
 from rov_fdd.config import build_detector
-from rov_fdd.node_common import StampSync, declare_parameters, input_qos, read_wrench, vehicle_model
+from rov_fdd.node_common import ArrayPublisher, StampSync, declare_parameters, input_qos, read_wrench, vehicle_model
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node
-from rov_msgs_py.convert import array_msg, odometry_to_state
+from rov_msgs_py.convert import odometry_to_state
 from rov_msgs_py.msg import Float64MultiArray, Odometry, WrenchStamped
 from rov_msgs_py.qos import COMMAND_QOS
 from rov_msgs_py.topics import ODOM, RESIDUAL, RESIDUAL_LAYOUT, WRENCH_CMD
@@ -39,7 +39,7 @@ class DetectorNode(ros.Node):
         self.samples = 0
         self.invalid_samples = 0
         self.detections = 0
-        self._pub = self.create_publisher(Float64MultiArray, RESIDUAL, COMMAND_QOS)
+        self._pub = ArrayPublisher(self.create_publisher(Float64MultiArray, RESIDUAL, COMMAND_QOS), RESIDUAL_LAYOUT)
         mode = values['mode']
         self.create_subscription(Odometry, ODOM, self._on_odom, input_qos(mode, values['queue_depth'], sensor=True))
         self.create_subscription(WrenchStamped, WRENCH_CMD, self._on_wrench, input_qos(mode, values['queue_depth']))
@@ -88,7 +88,7 @@ class DetectorNode(ros.Node):
                 self.get_logger().warn(f"t = {t:.3f} s: observer {out.reason}", throttle_duration_sec=self.log_throttle_s)
             if out.detected:
                 self.detections += 1
-            self._pub.publish(array_msg(out.as_list(), RESIDUAL_LAYOUT))
+            self._pub.publish(out.as_list())
 
 
 def main(args=None) -> int:
