@@ -1,11 +1,14 @@
 #!/usr/bin/env python3
 """Benchmark: wall time of the paper scenario through the whole graph.
 
-Runs the multi-process lockstep graph and the in-process graph (one executor) on the
-`paper` scenario and prints the wall time and the real-time factor of each; with
---profile, also a cProfile summary of the in-process run (where the time goes).
+Runs the multi-process lockstep graph and the in-process graph (one executor) on the `paper`
+scenario, each --repeat times, with and without the MCAP recording, and prints per run: the
+graph's wall time (summary.json `wall_time_s`: first sample to scenario end), the whole command
+(start-up, report, MCAP finalisation included), the real-time factor, and for multi-process runs
+the CPU seconds of every process (read from /proc while it runs) and the CPU per simulated step.
+With --profile, also a cProfile summary of one in-process run (where the time goes).
 
-    .venv/bin/python scripts/bench_graph.py [--scenario paper] [--profile]
+    .venv/bin/python scripts/bench_graph.py [--scenario paper] [--repeat 2] [--profile]
 """
 import argparse
 import cProfile
@@ -15,10 +18,61 @@ import pstats
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+TICK = os.sysconf('SC_CLK_TCK')
+
+
+def descendants(pid: int) -> list[int]:
+    """pid's child processes, recursively (parent ids from /proc/<pid>/stat)."""
+    parent = {}
+    for entry in os.listdir('/proc'):
+        if entry.isdigit():
+            try:
+                with open(f'/proc/{entry}/stat') as fh:
+                    parent[int(entry)] = int(fh.read().rsplit(')', 1)[1].split()[1])
+            except (OSError, ValueError, IndexError):
+                continue
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        kids = [c for c, pp in parent.items() if pp == p]
+        out += kids
+        todo += kids
+    return out
+
+
+def cpu_seconds(pid: int):
+    """(name, utime + stime in s) of a live process, or None."""
+    try:
+        with open(f'/proc/{pid}/stat') as fh:
+            stat = fh.read()
+        with open(f'/proc/{pid}/cmdline', 'rb') as fh:
+            argv = fh.read().split(b'\0')
+    except OSError:
+        return None
+    fields = stat.rsplit(')', 1)[1].split()
+    name = next((Path(a.decode()).name for a in argv if a.endswith((b'_node', b'run_graph.py'))), 'other')
+    return name, (int(fields[11]) + int(fields[12])) / TICK
+
+
+class CpuSampler(threading.Thread):
+    """Polls the CPU time of a process tree every 0.2 s; keeps the last value per pid."""
+
+    def __init__(self, root: int):
+        super().__init__(daemon=True)
+        self.root, self.seen, self.done = root, {}, threading.Event()
+
+    def run(self):
+        while not self.done.is_set():
+            for pid in [self.root, *descendants(self.root)]:
+                got = cpu_seconds(pid)
+                if got is not None:
+                    self.seen[pid] = got
+            self.done.wait(0.2)
 
 
 def run(extra, domain):
@@ -26,30 +80,48 @@ def run(extra, domain):
         cmd = [sys.executable, str(ROOT / 'scripts/run_graph.py'), '--out', out, '--domain', str(domain),
                '--quiet', '--no-figures', *extra]
         t0 = time.monotonic()
-        proc = subprocess.run(cmd, capture_output=True, text=True)
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        sampler = CpuSampler(proc.pid)
+        sampler.start()
+        _, err = proc.communicate()
         wall = time.monotonic() - t0
+        sampler.done.set()
+        sampler.join()
         if proc.returncode != 0:
-            sys.exit(f'failed: {cmd}\n{proc.stderr[-3000:]}')
+            sys.exit(f'failed: {cmd}\n{err[-3000:]}')
         summary = json.loads((Path(out) / 'summary.json').read_text())
-    return wall, summary
+    cpu = {}
+    for name, seconds in sampler.seen.values():
+        cpu[name] = cpu.get(name, 0.0) + seconds
+    return wall, summary, cpu
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument('--scenario', default='paper')
+    p.add_argument('--repeat', type=int, default=1)
     p.add_argument('--profile', action='store_true')
     a = p.parse_args()
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    for label, extra, domain in (('multi-process lockstep', [], 150), ('in-process (one executor)', ['--in-process'], 151)):
-        wall, s = run(['--scenario', a.scenario, *extra], domain)
-        print(f'{label:28s} sim {s["sim_time_s"]:6.1f} s  graph wall {s["wall_time_s"]:6.2f} s  '
-              f'(whole command {wall:6.2f} s)  real-time factor x{s["sim_time_s"] / s["wall_time_s"]:.1f}  '
-              f'AFD phases {len(s["afd_phases"])}')
+    variants = (('multi-process lockstep', []), ('multi-process, no MCAP', ['--no-mcap']),
+                ('in-process (one executor)', ['--in-process']), ('in-process, no MCAP', ['--in-process', '--no-mcap']))
+    domain = 150
+    for _ in range(a.repeat):
+        for label, extra in variants:
+            domain += 1
+            wall, s, cpu = run(['--scenario', a.scenario, *extra], domain)
+            steps = s['sim_time_s'] * 200.0
+            print(f'{label:27s} graph {s["wall_time_s"]:6.2f} s  x{s["sim_time_s"] / s["wall_time_s"]:5.1f}  '
+                  f'(whole command {wall:6.2f} s)  AFD phases {len(s["afd_phases"])}', flush=True)
+            if '--in-process' not in extra:
+                total = sum(cpu.values())
+                print('    CPU s: ' + ', '.join(f'{k} {v:.1f}' for k, v in sorted(cpu.items())) +
+                      f'; total {total:.1f} s = {total / steps * 1e6:.0f} us per step', flush=True)
     if a.profile:
         sys.path.insert(0, str(ROOT / 'scripts'))
         import run_graph
         with tempfile.TemporaryDirectory() as out:
-            os.environ['ROS_DOMAIN_ID'] = '152'
+            os.environ['ROS_DOMAIN_ID'] = str(domain + 1)
             prof = cProfile.Profile()
             prof.enable()
             run_graph.main(['--scenario', a.scenario, '--in-process', '--out', out, '--quiet', '--no-figures'])
