@@ -164,6 +164,8 @@ class Plant:
         sc = self.scenario
         self._w = sc.health_at(t)
         self._d = sc.disturbance_at(t)
+        self._w_array = np.array(self._w)
+        self._d_array = np.array(self._d)
         self._current = sc.current_at(t)
         self._drift_terms = drift_terms(self._current.vx, self._current.vy, self.params)
         if any(a - TIME_EPS <= t < b - TIME_EPS for a, b in self._varying):
@@ -177,7 +179,10 @@ class Plant:
         """Advance one sample dt with the 4 commanded thruster forces (N) held; raises ValueError on
         a command that is not 4 finite numbers (the state is then unchanged)."""
         try:
-            u1, u2, u3, u4 = (float(v) for v in u_cmd)
+            if type(u_cmd) is np.ndarray and u_cmd.ndim == 1:
+                u_cmd = u_cmd.tolist()
+            u1, u2, u3, u4 = u_cmd
+            u1, u2, u3, u4 = float(u1), float(u2), float(u3), float(u4)
         except (TypeError, ValueError):
             raise ValueError(f"thruster command must be 4 numbers (N), got {u_cmd!r}") from None
         if not (math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3) and math.isfinite(u4)):
@@ -248,5 +253,5 @@ class Plant:
     def truth(self) -> Truth:
         """The exact state at t and the inputs in effect over [t, t + dt)."""
         x = self._x
-        return Truth(self.t, np.array(x[:3]), np.array(x[3:]), np.array(self._w), np.array(self._d),
+        return Truth(self.t, np.array(x[:3]), np.array(x[3:]), self._w_array.copy(), self._d_array.copy(),
                      self._current, np.array(self._f))
