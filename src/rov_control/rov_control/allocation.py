@@ -188,6 +188,8 @@ class ActiveSetAllocator(ControlAllocator):
         m = self.u_max
         self._full_bounds = (m, m, m, m)
         self._setup_key: tuple | None = None
+        self._bounds_given: tuple | None = None
+        self._bounds_checked = self._full_bounds
 
     def _setup(self, w: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> None:
         """What depends only on (W_hat, bounds), computed when they change: the box caps_i = w_i b_i of the
@@ -216,7 +218,14 @@ class ActiveSetAllocator(ControlAllocator):
             raise ValueError(f"allocation needs a finite tau_c and psi, got {tau_c!r}, {psi!r}")
         w = _four_w(w_hat)
         w0, w1, w2, w3 = w
-        b = self._full_bounds if bounds is None else self._bounds(bounds)
+        if bounds is None:
+            b = self._full_bounds
+        elif bounds is self._bounds_given:  # the same (immutable) tuple as last call: validated already
+            b = self._bounds_checked
+        else:
+            b = self._bounds(bounds)
+            if type(bounds) is tuple and all(type(x) is float for x in bounds):
+                self._bounds_given, self._bounds_checked = bounds, b
         key = (w, b)
         if key != self._setup_key:
             self._setup(w, b)
