@@ -83,8 +83,10 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
         t = m.t
         # odometry carries the heading in (-pi, pi] (a quaternion); the controller node makes it
         # continuous for f(.), the detector unwraps it itself
-        x1 = np.array([m.x1[0], m.x1[1], math.atan2(math.sin(m.x1[2]), math.cos(m.x1[2]))])
-        x1_cont = np.array([x1[0], x1[1], heading(float(x1[2]))])
+        px, py, psi = m.x1.tolist()
+        psi = math.atan2(math.sin(psi), math.cos(psi))
+        x1 = np.array([px, py, psi])
+        x1_cont = np.array([px, py, heading(psi)])
         x2 = m.x2
         # 2. the controller applies the newest command answering a step <= t_{k-L}, then computes u_k
         limit = recent_t[0] + 1e-6 if len(recent_t) == lag else -math.inf
@@ -111,7 +113,7 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
         # 3. detector
         res = detector.step(t, x1, x2, out.tau_c)
         # 4. isolator
-        iso = isolator.step(t, x2, float(x1[2]), out.u, out.tau_c, res.xi_eq)
+        iso = isolator.step(t, x2, psi, out.u, out.tau_c, res.xi_eq)
         if iso is not None:
             results[iso.t0] = iso
         # 5. supervisor
@@ -129,7 +131,8 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
             queued.append((c, w_new if i == len(cmds) - 1 else None))
         fdd_time += time.perf_counter() - c0
         truth = plant.truth()
-        e = math.hypot(truth.x1[0] - out.reference.pos[0], truth.x1[1] - out.reference.pos[1])
+        (tx, ty, _), (rx, ry, _) = truth.x1.tolist(), out.reference.pos.tolist()
+        e = math.hypot(tx - rx, ty - ry)
         err2.append(e * e)
         max_err = max(max_err, e)
         if record:
