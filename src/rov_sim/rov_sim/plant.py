@@ -207,7 +207,8 @@ class Plant:
         f1, f2, f3, f4 = self._f
 
         def accel(x: float, y: float, psi: float, xd: float, yd: float, psid: float,
-                  g1: float, g2: float, g3: float, g4: float) -> tuple[float, float, float]:
+                  g: tuple[float, float, float, float]) -> tuple[float, float, float]:
+            g1, g2, g3, g4 = g
             c, s = cos(psi), sin(psi)
             ax, ay, apsi = drift_trig(x, y, psi, xd, yd, psid, c, s, terms)
             tx, ty, mz = generalized_force_trig(c, s, g1, g2, g3, g4, geometry)
@@ -221,13 +222,13 @@ class Plant:
             f1, f2, f3, f4 = u1 + e1 * ef, u2 + e2 * ef, u3 + e3 * ef, u4 + e4 * ef
             g1 = (w1 * f1, w2 * f2, w3 * f3, w4 * f4)
             hh = 0.5 * h
-            a1x, a1y, a1p = accel(x, y, psi, xd, yd, psid, *g0)
+            a1x, a1y, a1p = accel(x, y, psi, xd, yd, psid, g0)
             v2x, v2y, v2p = xd + hh * a1x, yd + hh * a1y, psid + hh * a1p
-            a2x, a2y, a2p = accel(x + hh * xd, y + hh * yd, psi + hh * psid, v2x, v2y, v2p, *gh)
+            a2x, a2y, a2p = accel(x + hh * xd, y + hh * yd, psi + hh * psid, v2x, v2y, v2p, gh)
             v3x, v3y, v3p = xd + hh * a2x, yd + hh * a2y, psid + hh * a2p
-            a3x, a3y, a3p = accel(x + hh * v2x, y + hh * v2y, psi + hh * v2p, v3x, v3y, v3p, *gh)
+            a3x, a3y, a3p = accel(x + hh * v2x, y + hh * v2y, psi + hh * v2p, v3x, v3y, v3p, gh)
             v4x, v4y, v4p = xd + h * a3x, yd + h * a3y, psid + h * a3p
-            a4x, a4y, a4p = accel(x + h * v3x, y + h * v3y, psi + h * v3p, v4x, v4y, v4p, *g1)
+            a4x, a4y, a4p = accel(x + h * v3x, y + h * v3y, psi + h * v3p, v4x, v4y, v4p, g1)
             h6 = h / 6.0
             x += h6 * (xd + 2.0 * v2x + 2.0 * v3x + v4x)
             y += h6 * (yd + 2.0 * v2y + 2.0 * v3y + v4y)
