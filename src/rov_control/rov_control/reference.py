@@ -93,6 +93,13 @@ class EllipseReference:
             raise ValueError(f"reference.ramp_s must be >= 0 s, got {self.ramp_s}")
         if self.heading not in ('tangent', 'fixed'):
             raise ValueError(f"reference.heading must be 'tangent' or 'fixed', got {self.heading!r}")
+        # products of the parameters used every sample, each formed as `sample_components` groups it
+        a, b = self.semi_axis_x, self.semi_axis_y
+        rate = 2.0 * math.pi / self.period_s
+        for name, value in (('_rate', rate), ('_rate_ramp', rate * self.ramp_s), ('_aa', a * a), ('_bb', b * b),
+                            ('_ab', a * b), ('_a_minus_b', a - b), ('_k_ddpsi', -2.0 * a * b * (a * a - b * b)),
+                            ('_tangent', self.heading == 'tangent')):
+            object.__setattr__(self, name, value)
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> 'EllipseReference':
@@ -124,14 +131,14 @@ class EllipseReference:
 
     def path_parameter(self, t: float) -> tuple[float, float, float]:
         """theta(t), theta_dot, theta_ddot: at rest for t <= 0, smooth ramp to 2 pi / T over ramp_s."""
-        w = self.rate
+        w = self._rate
         if t <= 0.0:
             return 0.0, 0.0, 0.0
-        if self.ramp_s == 0.0:
-            return w * t, w, 0.0
         r = self.ramp_s
+        if r == 0.0:
+            return w * t, w, 0.0
         integral, s, ds, _ = smoothstep(t / r)
-        return w * r * integral, w * s, w * ds / r
+        return self._rate_ramp * integral, w * s, w * ds / r
 
     def sample(self, t: float) -> ReferenceSample:
         """x_d(t), x_d_dot(t), x_d_ddot(t) (chain rule through theta(t))."""
@@ -150,14 +157,14 @@ class EllipseReference:
         px, py = self.center_x + a * c, self.center_y + b * s
         vx, vy = dx * thd, dy * thd
         ax, ay = ddx * thd * thd + dx * thdd, ddy * thd * thd + dy * thdd
-        if self.heading == 'tangent':
+        if self._tangent:
             # psi = pi/2 + theta + atan2((a - b) s c, b c^2 + a s^2): the angle of (-a s, b c), continuous in
             # theta because b c^2 + a s^2 > 0. dpsi/dtheta = ab / D, D = a^2 s^2 + b^2 c^2;
             # d2psi/dtheta2 = -2ab (a^2 - b^2) s c / D^2.
-            den = a * a * s * s + b * b * c * c
-            psi = 0.5 * math.pi + th + math.atan2((a - b) * s * c, b * c * c + a * s * s)
-            dpsi = a * b / den
-            ddpsi = -2.0 * a * b * (a * a - b * b) * s * c / (den * den)
+            den = self._aa * s * s + self._bb * c * c
+            psi = 0.5 * math.pi + th + math.atan2(self._a_minus_b * s * c, b * c * c + a * s * s)
+            dpsi = self._ab / den
+            ddpsi = self._k_ddpsi * s * c / (den * den)
             return (px, py, psi), (vx, vy, dpsi * thd), (ax, ay, ddpsi * thd * thd + dpsi * thdd)
         return (px, py, self.heading_rad), (vx, vy, 0.0), (ax, ay, 0.0)
 
