@@ -524,3 +524,30 @@ def test_written_out_inits_keep_the_frozen_dataclass_contract():
         assert dataclasses.replace(obj, **{names[-1]: 99}) == cls(*values[:-1], 99)
     assert hash(FddCommand(0.0, False, False, 0.0, 0.0, 0.0, 0.0)) == hash(FddCommand(0.0, False, False, 0.0, 0.0,
                                                                                         0.0, 0.0))
+
+
+def test_allocator_input_caches_give_the_same_results(vehicle):
+    """Re-using the same W_hat / bounds tuples (validated once) gives exactly what fresh copies give."""
+    from rov_control.allocation import ActiveSetAllocator
+    from rov_sim.model import effectiveness_matrix
+    cached, fresh = ActiveSetAllocator(vehicle, 3500.0), ActiveSetAllocator(vehicle, 3500.0)
+    rng = np.random.default_rng(15)
+    w = (1.0, 1.0, 1.0, 1.0)
+    bounds = None
+    for k in range(3000):
+        if k % 200 == 0:
+            w = tuple(rng.uniform(0.1, 1.0, 4).tolist())
+        if k % 300 == 0:
+            bounds = None if bounds is not None else tuple(rng.uniform(500.0, 3500.0, 4).tolist())
+        psi = float(rng.uniform(-math.pi, math.pi))
+        tau = effectiveness_matrix(psi, vehicle) @ (np.asarray(w) * rng.uniform(-1.4, 1.4, 4) * 3500.0)
+        a = cached.allocate(tau, psi, w, bounds)
+        b = fresh.allocate(tau.copy(), psi, list(w), None if bounds is None else list(bounds))
+        assert np.array_equal(a.u_c, b.u_c) and np.array_equal(a.attained, b.attained)
+        assert (a.status, a.iterations, a.feasible) == (b.status, b.iterations, b.feasible)
+    with pytest.raises(ValueError, match='w_hat'):
+        cached.allocate(tau, psi, None)
+    with pytest.raises(ValueError, match='w_hat'):
+        cached.allocate(tau, psi, (2.0, 1.0, 1.0, 1.0))
+    with pytest.raises(ValueError, match='bounds'):
+        cached.allocate(tau, psi, w, (1e9, 0.0, 0.0, 0.0))

@@ -187,8 +187,10 @@ class ActiveSetAllocator(ControlAllocator):
         self._warm: dict[int, float] = {}
         m = self.u_max
         self._full_bounds = (m, m, m, m)
-        self._setup_key: tuple | None = None
-        self._bounds_given: tuple | None = None
+        self._setup_w: tuple | None = None
+        self._setup_b: tuple | None = None
+        self._w_given: object = _NOT_GIVEN
+        self._bounds_given: object = _NOT_GIVEN
         self._bounds_checked = self._full_bounds
 
     def _setup(self, w: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> None:
@@ -216,20 +218,25 @@ class ActiveSetAllocator(ControlAllocator):
         psi = float(psi)
         if not (math.isfinite(tx) and math.isfinite(ty) and math.isfinite(mz) and math.isfinite(psi)):
             raise ValueError(f"allocation needs a finite tau_c and psi, got {tau_c!r}, {psi!r}")
-        w = _four_w(w_hat)
+        # W_hat and bounds given as the same (immutable) tuples as in the last call are validated already
+        if w_hat is self._w_given:
+            w = w_hat
+        else:
+            w = _four_w(w_hat)
+            if type(w_hat) is tuple and all(type(x) is float for x in w_hat):
+                self._w_given = w_hat
         w0, w1, w2, w3 = w
         if bounds is None:
             b = self._full_bounds
-        elif bounds is self._bounds_given:  # the same (immutable) tuple as last call: validated already
+        elif bounds is self._bounds_given:
             b = self._bounds_checked
         else:
             b = self._bounds(bounds)
             if type(bounds) is tuple and all(type(x) is float for x in bounds):
                 self._bounds_given, self._bounds_checked = bounds, b
-        key = (w, b)
-        if key != self._setup_key:
+        if (w is not self._setup_w or b is not self._setup_b) and (w != self._setup_w or b != self._setup_b):
             self._setup(w, b)
-            self._setup_key = key
+        self._setup_w, self._setup_b = w, b
         caps = self._caps
         c, s = math.cos(psi), math.sin(psi)
         bx, by = c * tx + s * ty, c * ty - s * tx
@@ -278,7 +285,8 @@ class ActiveSetAllocator(ControlAllocator):
         az = r2[0] * d0 + r2[1] * d1 + r2[2] * d2 + r2[3] * d3
         ax, ay = c * ax_b - s * ay_b, s * ax_b + c * ay_b
         if feasible:
-            self._warm = {}
+            if self._warm:
+                self._warm = {}
             status = 'attained'
         else:
             status = 'saturated' if converged else 'max_iterations'
@@ -382,6 +390,10 @@ class ActiveSetAllocator(ControlAllocator):
             ci = caps[i]
             v[i] = -ci if v[i] < -ci else (ci if v[i] > ci else v[i])
         return v, it, converged
+
+
+_NOT_GIVEN = object()
+"""Marks the validated-input caches of ActiveSetAllocator.allocate as empty (matches no argument)."""
 
 
 def _three(x: Sequence[float]) -> tuple[float, float, float]:
