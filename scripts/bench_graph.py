@@ -71,7 +71,8 @@ class CpuSampler(threading.Thread):
             for pid in [self.root, *descendants(self.root)]:
                 got = cpu_seconds(pid)
                 if got is not None:
-                    self.seen[pid] = got
+                    name = self.seen.get(pid, got)[0]      # an exited (zombie) process has no cmdline
+                    self.seen[pid] = (got[0] if name == 'other' else name, got[1])
             self.done.wait(0.2)
 
 
