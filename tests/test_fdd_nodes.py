@@ -239,7 +239,8 @@ def test_isolator_node_decides_at_the_end_of_the_phase(context, spin_until):
         active = t0 - 1e-9 <= t < t0 + duration - 1e-9
         res_rows.append((t, 0.0, 0.0, 0.0, float(active), t0 if active else 0.0, duration if active else 0.0))
     # the first 10 rows as a ring buffer (one message), then one row per message
-    for m in rows_msgs(ctl_rows[:10], CONTROL_RECORD_LAYOUT, chunk=4) + rows_msgs(res_rows[:10], RESIDUAL_RECORD_LAYOUT):
+    for m in (rows_msgs(ctl_rows[:10], CONTROL_RECORD_LAYOUT, chunk=4)
+              + rows_msgs(res_rows[:10], RESIDUAL_RECORD_LAYOUT)):
         (ctl if len(m.layout.dim[1].label.split(',')) == len(CONTROL_RECORD_LAYOUT) else res).publish(m)
     for k in range(10, n):
         ctl.publish(rows_msgs([ctl_rows[k]], CONTROL_RECORD_LAYOUT)[0])

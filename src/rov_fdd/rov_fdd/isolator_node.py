@@ -6,11 +6,12 @@ heading and velocities of the odometry it used, u_c and u_aux of the allocation,
 t0 and Delta t), plus /rov/fdd/w_hat (latched). Both publishers send only while a phase is pending
 or running, from the hold at detection: first their ring buffer (the samples of the identification
 record before it, which reaches back before the detection), then rows in batches, and every step
-near the end of the injection; so outside AFD phases this node receives nothing. Rows are paired by stamp, in stamp order (a row without its
-partner is dropped); u = u_c + u_aux clipped to +-u_max as the thrusters are. At the first sample
-with t >= t0 + Delta t it publishes /rov/fdd/isolation (ISOLATION_LAYOUT). A window with a
-non-finite or missing sample gives valid = 0 (no decision); an identification record with one gives
-no new W_hat. Parameters: config/fdd.yaml (+ `vehicle_file`).
+near the end of the injection; so outside AFD phases this node receives nothing. Rows are
+paired by stamp, in stamp order (a row without its partner is dropped); u = u_c + u_aux clipped
+to +-u_max as the thrusters are. At the first sample with t >= t0 + Delta t it publishes
+/rov/fdd/isolation (ISOLATION_LAYOUT). A window with a non-finite or missing sample gives
+valid = 0 (no decision); an identification record with one gives no new W_hat.
+Parameters: config/fdd.yaml (+ `vehicle_file`).
 """
 import math
 from collections import deque

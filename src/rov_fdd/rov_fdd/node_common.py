@@ -72,7 +72,8 @@ MODES = ('lockstep', 'realtime')
 # /rov/fdd/residual and /rov/fdd/command at every step of the run, the controller and the
 # supervisor keep the samples of the last record length and publish them only while a phase is
 # pending or running (from the hold at detection): first the whole ring buffer (the pre-roll), then
-# batches of rows (every step near the end of the injection). Same floats as the topics they come from, so the isolator's results are the same.
+# batches of rows (every step near the end of the injection). Same floats as the topics they
+# come from, so the isolator's results are the same.
 # Float64MultiArray, row-major: layout.dim = [samples (n), columns (the layout's names, ',')].
 CONTROL_RECORD = '/rov/control/afd_record'
 """controller -> isolator while the reference is held: one row per computed step (the odometry it
