@@ -129,6 +129,7 @@ class Plant:
         self._f = [0.0, 0.0, 0.0, 0.0]
         self._u = [0.0, 0.0, 0.0, 0.0]
         h = self.dt / substeps
+        self._h, self._hh, self._h6 = h, 0.5 * h, h / 6.0
         tc = thrusters.time_constant
         self._lag_half = math.exp(-0.5 * h / tc) if tc > 0.0 else 0.0
         self._lag_full = math.exp(-h / tc) if tc > 0.0 else 0.0
@@ -168,6 +169,7 @@ class Plant:
         self._d_array = np.array(self._d)
         self._current = sc.current_at(t)
         self._drift_terms = drift_terms(self._current.vx, self._current.vy, self.params)
+        self._accel = self._stage_acceleration()
         if any(a - TIME_EPS <= t < b - TIME_EPS for a, b in self._varying):
             self._refresh_at = t
             return
@@ -175,6 +177,26 @@ class Plant:
         self._refresh_at = later[0] - TIME_EPS if later else math.inf
 
     # ------------------------------------------------------------------ dynamics
+    def _stage_acceleration(self):
+        """x2' of (2) at one RK4 stage, (x1, x2, delivered thrust W f) -> (x_dd, y_dd, psi_dd), for the inputs
+        (d, current) sampled at t_k; made when they are sampled."""
+        p = self.params
+        inv_m, inv_j = 1.0 / p.p1, 1.0 / p.p6
+        dx, dy, dm = self._d
+        terms = self._drift_terms
+        geometry = p.geometry_constants
+        cos, sin = math.cos, math.sin
+
+        def accel(x: float, y: float, psi: float, xd: float, yd: float, psid: float,
+                  g: tuple[float, float, float, float]) -> tuple[float, float, float]:
+            g1, g2, g3, g4 = g
+            c, s = cos(psi), sin(psi)
+            ax, ay, apsi = drift_trig(x, y, psi, xd, yd, psid, c, s, terms)
+            tx, ty, mz = generalized_force_trig(c, s, g1, g2, g3, g4, geometry)
+            return ax + (tx + dx) * inv_m, ay + (ty + dy) * inv_m, apsi + (mz + dm) * inv_j
+
+        return accel
+
     def step(self, u_cmd: Sequence[float]) -> None:
         """Advance one sample dt with the 4 commanded thruster forces (N) held; raises ValueError on
         a command that is not 4 finite numbers (the state is then unchanged)."""
@@ -194,26 +216,12 @@ class Plant:
         u4 = um if u4 > um else (-um if u4 < -um else u4)
         self._u = [u1, u2, u3, u4]
 
-        p = self.params
-        inv_m, inv_j = 1.0 / p.p1, 1.0 / p.p6
         w1, w2, w3, w4 = self._w
-        dx, dy, dm = self._d
-        terms = self._drift_terms
-        geometry = p.geometry_constants
-        cos, sin = math.cos, math.sin
+        accel = self._accel
         eh, ef = self._lag_half, self._lag_full
-        h = self.dt / self.substeps
+        h, hh, h6 = self._h, self._hh, self._h6
         x, y, psi, xd, yd, psid = self._x
         f1, f2, f3, f4 = self._f
-
-        def accel(x: float, y: float, psi: float, xd: float, yd: float, psid: float,
-                  g: tuple[float, float, float, float]) -> tuple[float, float, float]:
-            g1, g2, g3, g4 = g
-            c, s = cos(psi), sin(psi)
-            ax, ay, apsi = drift_trig(x, y, psi, xd, yd, psid, c, s, terms)
-            tx, ty, mz = generalized_force_trig(c, s, g1, g2, g3, g4, geometry)
-            return ax + (tx + dx) * inv_m, ay + (ty + dy) * inv_m, apsi + (mz + dm) * inv_j
-
         for _ in range(self.substeps):
             # Delivered thrust W f at the stage times 0, h/2, h: f(s) = u + (f0 - u) e^{-s/T}.
             e1, e2, e3, e4 = f1 - u1, f2 - u2, f3 - u3, f4 - u4
@@ -221,7 +229,6 @@ class Plant:
             gh = (w1 * (u1 + e1 * eh), w2 * (u2 + e2 * eh), w3 * (u3 + e3 * eh), w4 * (u4 + e4 * eh))
             f1, f2, f3, f4 = u1 + e1 * ef, u2 + e2 * ef, u3 + e3 * ef, u4 + e4 * ef
             g1 = (w1 * f1, w2 * f2, w3 * f3, w4 * f4)
-            hh = 0.5 * h
             a1x, a1y, a1p = accel(x, y, psi, xd, yd, psid, g0)
             v2x, v2y, v2p = xd + hh * a1x, yd + hh * a1y, psid + hh * a1p
             a2x, a2y, a2p = accel(x + hh * xd, y + hh * yd, psi + hh * psid, v2x, v2y, v2p, gh)
@@ -229,7 +236,6 @@ class Plant:
             a3x, a3y, a3p = accel(x + hh * v2x, y + hh * v2y, psi + hh * v2p, v3x, v3y, v3p, gh)
             v4x, v4y, v4p = xd + h * a3x, yd + h * a3y, psid + h * a3p
             a4x, a4y, a4p = accel(x + h * v3x, y + h * v3y, psi + h * v3p, v4x, v4y, v4p, g1)
-            h6 = h / 6.0
             x += h6 * (xd + 2.0 * v2x + 2.0 * v3x + v4x)
             y += h6 * (yd + 2.0 * v2y + 2.0 * v3y + v4y)
             psi += h6 * (psid + 2.0 * v2p + 2.0 * v3p + v4p)
@@ -240,7 +246,7 @@ class Plant:
         self._x = [x, y, psi, xd, yd, psid]
         self._f = [f1, f2, f3, f4]
         self._k += 1
-        if self.t >= self._refresh_at:
+        if self._k * self.dt >= self._refresh_at:
             self._refresh_inputs()
 
     # ------------------------------------------------------------------ outputs
