@@ -165,3 +165,23 @@ def test_discovery_range_configuration():
     off = dds.cyclone_config('OFF', [])
     assert '<AllowMulticast>false</AllowMulticast>' in off and '<Peer ' not in off
     assert dds.ros_topic_to_dds('/rov/odom') == 'rt/rov/odom'
+
+
+def test_transient_local_late_joiner_in_another_context_gets_the_publishers_depth(context, make_context, spin_until, spin_for):
+    """As rmw_cyclonedds_cpp (durability service history = the history QoS): a late-joining
+    transient-local subscription gets the publisher's last `depth` samples through DDS."""
+    latched = ros.QoSProfile(depth=3, reliability=ros.ReliabilityPolicy.RELIABLE,
+                             durability=ros.DurabilityPolicy.TRANSIENT_LOCAL)
+    a = ros.create_node('latched_pub', context=context)
+    pub = a.create_publisher(msg.String, '/latched_remote', latched)
+    for i in range(5):
+        pub.publish(msg.String(data=str(i)))
+    other = make_context()
+    b = ros.create_node('late_sub', context=other)
+    got = []
+    b.create_subscription(msg.String, '/latched_remote', got.append, latched)
+    ex = ros.executors.SingleThreadedExecutor(context=other)
+    ex.add_node(b)
+    assert spin_until(ex, lambda: len(got) == 3, timeout=10.0)
+    spin_for(ex, 0.2)
+    assert [m.data for m in got] == ['2', '3', '4']

@@ -170,14 +170,18 @@ def to_dds_qos(profile, ignore_local=False):
         pol.append(Policy.Reliability.BestEffort)
     else:
         pol.append(Policy.Reliability.Reliable(duration(milliseconds=100)))
+    if profile.history == HistoryPolicy.KEEP_ALL:
+        history = Policy.History.KeepAll
+    else:
+        history = Policy.History.KeepLast(max(1, profile.depth))
+    pol.append(history)
     if profile.durability == DurabilityPolicy.TRANSIENT_LOCAL:
+        # Cyclone keeps for late joiners what the durability service QoS says (default: the last
+        # sample); rmw_cyclonedds_cpp sets it from the history, as here
         pol.append(Policy.Durability.TransientLocal)
+        pol.append(Policy.DurabilityService(0, history, -1, -1, -1))
     else:
         pol.append(Policy.Durability.Volatile)
-    if profile.history == HistoryPolicy.KEEP_ALL:
-        pol.append(Policy.History.KeepAll)
-    else:
-        pol.append(Policy.History.KeepLast(max(1, profile.depth)))
     if profile.lifespan.nanoseconds > 0:
         pol.append(Policy.Lifespan(profile.lifespan.nanoseconds))
     if profile.deadline.nanoseconds > 0:
