@@ -44,10 +44,12 @@ def _floats3(values) -> tuple[float, float, float] | None:
     """Three finite floats, or None (wrong length, not numbers, NaN or inf)."""
     try:
         if type(values) is np.ndarray and values.ndim == 1:
-            values = values.tolist()
-        if len(values) != 3:
+            a, b, c = values.tolist()
+        elif len(values) != 3:
             return None
-        a, b, c = float(values[0]), float(values[1]), float(values[2])
+        else:
+            a, b, c = values[0], values[1], values[2]
+        a, b, c = float(a), float(b), float(c)
     except (TypeError, ValueError):
         return None
     # the sum is finite only if every term is (inf - inf is NaN)

@@ -129,8 +129,12 @@ class SlidingModeObserver:
         xh1, xh2 = self.x1_hat, self.x2_hat
         e1 = (x - xh1[0], y - xh1[1], math.remainder(psi - xh1[2], 2.0 * math.pi))
         e2 = (xd - xh2[0], yd - xh2[1], psid - xh2[2])
-        s = (e2[0] + k0 * e1[0], e2[1] + k1 * e1[1], e2[2] + k2 * e1[2])
-        n0, n1, n2 = implicit_unit_injection(s, self._h_gamma)
+        s0, s1, s2 = s = (e2[0] + k0 * e1[0], e2[1] + k1 * e1[1], e2[2] + k2 * e1[2])
+        hg0, hg1, hg2 = hg = self._h_gamma
+        if (s0 / hg0) ** 2 + (s1 / hg1) ** 2 + (s2 / hg2) ** 2 <= 1.0:
+            n0, n1, n2 = s0 / hg0, s1 / hg1, s2 / hg2  # implicit_unit_injection's dead-beat case, inline
+        else:
+            n0, n1, n2 = implicit_unit_injection(s, hg)
         g0, g1, g2 = self.gamma_diag
         v = (g0 * n0, g1 * n1, g2 * n2)
         self.s = s
