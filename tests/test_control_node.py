@@ -326,10 +326,8 @@ def test_lockstep_thrust_first_and_the_afd_record_only_while_held(make):
     """Per step /rov/thrusters/cmd goes out first (the simulator waits for it). The isolator's record:
     nothing before the hold; at the first held step the ring buffer (every step so far), then one row per
     held step with the odometry's heading and velocities, u_c, u_aux and tau_c of the step; nothing after."""
-    from rov_fdd.node_common import CONTROL_RECORD as FDD_TOPIC, CONTROL_RECORD_LAYOUT as FDD_LAYOUT
-    from rov_fdd.node_common import msg_rows, record_qos
-    from rov_control.controller_node import CONTROL_RECORD, CONTROL_RECORD_LAYOUT
-    assert CONTROL_RECORD == FDD_TOPIC and CONTROL_RECORD_LAYOUT == FDD_LAYOUT   # defined in both packages
+    from rov_msgs_py.records import msg_rows, record_qos
+    from rov_msgs_py.topics import CONTROL_RECORD, CONTROL_RECORD_LAYOUT
     h = make('mode:=lockstep', 'supervisor_lag_steps:=1', 'afd_record_samples:=3')
     records = []
     h.driver.create_subscription(msg.Float64MultiArray, CONTROL_RECORD, records.append, record_qos(100))

@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from rov_msgs_py import convert, msg, qos, ros
-from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION,
+from rov_msgs_py.topics import (FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION,
                                 ISOLATION_LAYOUT, ODOM, RESIDUAL, RESIDUAL_LAYOUT, STATUS, W_HAT, WRENCH_CMD)
 
 from rov_fdd.detector_node import DetectorNode
 from rov_fdd.isolator_node import IsolatorNode
-from rov_fdd.node_common import (CONTROL_RECORD, CONTROL_RECORD_LAYOUT, RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT,
-                                 msg_rows, record_qos, rows_msgs)
+from rov_msgs_py.records import msg_rows, record_qos, rows_msgs
+from rov_msgs_py.topics import CONTROL_RECORD, CONTROL_RECORD_LAYOUT, RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT
 from rov_fdd.supervisor_node import COMMAND_LATCHED_QOS, SupervisorNode
 
 DT = 0.005

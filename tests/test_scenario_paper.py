@@ -164,7 +164,8 @@ def test_mcap_recording_decodes_as_ros2(paper_in_process):
             else:
                 assert decoded.status[0].values
     for topic in ('/rov/odom', '/rov/thrusters/cmd', '/rov/wrench/cmd', '/rov/fdd/residual', '/rov/fdd/status',
-                  '/rov/fdd/w_hat', '/clock', '/rov/reference'):
+                  '/rov/fdd/w_hat', '/clock', '/rov/reference', '/rov/control/afd_record', '/rov/fdd/afd_record',
+                  '/rov/fdd/isolation'):
         assert counts.get(topic, 0) > 0, f'{topic} missing from the recording: {counts}'
     assert counts['/rov/odom'] >= 150 * 200
     assert odom_stamps == sorted(odom_stamps)

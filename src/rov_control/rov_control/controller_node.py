@@ -6,7 +6,7 @@ the reference, AFD injection (11) parameters). Publishes per step, in this order
 B(psi) W_hat u_c in `world`, stamped with the odometry stamp), /rov/reference (PoseStamped) and
 /rov/control/allocation (ALLOCATION_LAYOUT); /rov/reference/path (Path, latched) once. While the
 command in force holds the reference (an AFD phase is pending or running) it also publishes the
-isolator's /rov/control/afd_record (CONTROL_RECORD_LAYOUT: rov_fdd.node_common): at the first held
+isolator's /rov/control/afd_record (CONTROL_RECORD_LAYOUT: rov_msgs_py.topics, rov_msgs_py.records): at the first held
 step its ring buffer of the last `afd_record_samples` steps (the identification record reaches back
 before the detection), then the rows in batches, and each step from RECORD_LIVE_S before the end of
 the injection on. Parameters: config/controller.yaml.
@@ -33,8 +33,10 @@ from rov_msgs_py.convert import array_msg, array_values, odometry_to_state, sec_
 from rov_msgs_py.msg import (Float64MultiArray, MultiArrayDimension, Odometry, Path as PathMsg, PoseStamped,
                              WrenchStamped)
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS, sensor_qos
-from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, FDD_COMMAND, FDD_COMMAND_LAYOUT, FRAME_WORLD, ODOM,
-                                REFERENCE, REFERENCE_PATH, THRUSTER_CMD, W_HAT, WRENCH_CMD)
+from rov_msgs_py.records import RECORD_BATCH_ROWS, RECORD_LIVE_S, record_qos, rows_msgs
+from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, CONTROL_RECORD, CONTROL_RECORD_LAYOUT, FDD_COMMAND,
+                                FDD_COMMAND_LAYOUT, FRAME_WORLD, ODOM, REFERENCE, REFERENCE_PATH, THRUSTER_CMD, W_HAT,
+                                WRENCH_CMD)
 from rov_sim.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, MarineCurrent, ModelParameters
 from rov_sim.plant import ThrusterParameters
 
@@ -45,15 +47,7 @@ DEFAULT_CONTROLLER_FILE = Path(__file__).with_name('config') / 'controller.yaml'
 MODES = ('lockstep', 'realtime')
 THRUSTER_LABELS = ('u1', 'u2', 'u3', 'u4')
 STAMP_EPS = 1e-6  # s; stamps are integer nanoseconds, this absorbs float round trips
-# The isolator's controller record (rov_fdd.node_common defines the same; a test checks they agree)
-CONTROL_RECORD = '/rov/control/afd_record'
-CONTROL_RECORD_LAYOUT = ('stamp_s', 'psi', 'x_dot', 'y_dot', 'psi_dot', 'u_c1', 'u_c2', 'u_c3', 'u_c4',
-                         'u_aux1', 'u_aux2', 'u_aux3', 'u_aux4', 'tau_c_x', 'tau_c_y', 'tau_c_psi')
-RECORD_CHUNK_ROWS = 500   # rows per message when the ring buffer is sent (64 kB)
-RECORD_BATCH_ROWS = 40    # held steps: rows go out in batches of this many (1 message per 0.2 s at 200 Hz) ...
-RECORD_LIVE_S = 1.0       # ... and one per step from this long before the end of an injection, s: the isolator
-#                           needs the row of the injection's last step at once (the supervisor waits for its result)
-RECORD_QOS_DEPTH = 2000   # messages; the isolator is not in the lockstep chain and may lag
+RECORD_QOS_DEPTH = 2000   # record messages queued for the isolator (not in the lockstep chain, may lag); chosen
 DESCRIPTIONS = {
     'mode': "lockstep (event-driven on /rov/odom) | realtime (timer at realtime_rate_hz)",
     'realtime_rate_hz': "control rate in realtime mode, Hz",
@@ -155,9 +149,7 @@ class ControllerNode(ros.Node):
         self._path_pub = self.create_publisher(PathMsg, REFERENCE_PATH, LATCHED_QOS)
         self._allocation_pub = self.create_publisher(Float64MultiArray, ALLOCATION, COMMAND_QOS)
         self._record_pub = self.create_publisher(
-            Float64MultiArray, CONTROL_RECORD,
-            ros.QoSProfile(history=ros.HistoryPolicy.KEEP_LAST, depth=RECORD_QOS_DEPTH,
-                           reliability=ros.ReliabilityPolicy.RELIABLE, durability=ros.DurabilityPolicy.VOLATILE))
+            Float64MultiArray, CONTROL_RECORD, record_qos(RECORD_QOS_DEPTH))
         self._thrust_dim = MultiArrayDimension(label=','.join(THRUSTER_LABELS), size=4, stride=4)
         self._allocation_dim = MultiArrayDimension(label=','.join(ALLOCATION_LAYOUT), size=len(ALLOCATION_LAYOUT),
                                                    stride=len(ALLOCATION_LAYOUT))
@@ -408,14 +400,7 @@ class ControllerNode(ros.Node):
 
     def _send_record(self, rows: list) -> None:
         self.record_rows_sent += len(rows)
-        width = len(CONTROL_RECORD_LAYOUT)
-        label = ','.join(CONTROL_RECORD_LAYOUT)
-        for i in range(0, len(rows), RECORD_CHUNK_ROWS):
-            part = rows[i:i + RECORD_CHUNK_ROWS]
-            m = Float64MultiArray()
-            m.layout.dim = [MultiArrayDimension(label='samples', size=len(part), stride=len(part) * width),
-                            MultiArrayDimension(label=label, size=width, stride=width)]
-            m.data = [float(x) for r in part for x in r]
+        for m in rows_msgs(rows, CONTROL_RECORD_LAYOUT):
             self._record_pub.publish(m)
 
     def _publish_zero(self, stamp) -> None:

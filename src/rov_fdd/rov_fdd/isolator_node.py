@@ -19,8 +19,9 @@ from collections import deque
 import numpy as np
 
 from rov_fdd.config import build_isolator
-from rov_fdd.node_common import (CONTROL_RECORD, CONTROL_RECORD_LAYOUT, RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT,
-                                 declare_parameters, float_values, msg_rows, record_qos, record_samples,
+from rov_msgs_py.records import msg_rows, record_qos
+from rov_msgs_py.topics import CONTROL_RECORD, CONTROL_RECORD_LAYOUT, RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT
+from rov_fdd.node_common import (declare_parameters, float_values, record_samples,
                                  stamp_key, vehicle_model)
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node

@@ -64,74 +64,12 @@ NODE_DESCRIPTIONS = {
 }
 MODES = ('lockstep', 'realtime')
 
-# ---------------------------------------------------------------------------- AFD records
-# The isolator's inputs. It needs, for every sample of an AFD phase and of the identification
-# record before it (identification.preroll_s + supervisor.settle_s + afd.duration_s + 1 s: it
-# reaches back before the detection), the heading, the velocities, u_c, u_aux, tau_c and xi_eq.
-# Rather than the isolator taking /rov/odom, /rov/control/allocation, /rov/wrench/cmd,
-# /rov/fdd/residual and /rov/fdd/command at every step of the run, the controller and the
-# supervisor keep the samples of the last record length and publish them only while a phase is
-# pending or running (from the hold at detection): first the whole ring buffer (the pre-roll), then
-# batches of rows (every step near the end of the injection). Same floats as the topics they
-# come from, so the isolator's results are the same.
-# Float64MultiArray, row-major: layout.dim = [samples (n), columns (the layout's names, ',')].
-CONTROL_RECORD = '/rov/control/afd_record'
-"""controller -> isolator while the reference is held: one row per computed step (the odometry it
-used, u_c and u_aux of the allocation, tau_c of the wrench), stamped with the odometry stamp."""
-CONTROL_RECORD_LAYOUT = ('stamp_s', 'psi', 'x_dot', 'y_dot', 'psi_dot', 'u_c1', 'u_c2', 'u_c3', 'u_c4',
-                         'u_aux1', 'u_aux2', 'u_aux3', 'u_aux4', 'tau_c_x', 'tau_c_y', 'tau_c_psi')
-RESIDUAL_RECORD = '/rov/fdd/afd_record'
-"""supervisor -> isolator while a phase is not over (phase != nominal): one row per residual sample
-(xi_eq of /rov/fdd/residual) with the AFD phase the supervisor commands for it."""
-RESIDUAL_RECORD_LAYOUT = ('stamp_s', 'xi_eq_x', 'xi_eq_y', 'xi_eq_psi', 'afd_active', 'afd_t0_s',
-                          'afd_duration_s')
-RECORD_CHUNK_ROWS = 500
-"""Rows per message when a ring buffer is published (500 x 16 doubles = 64 kB)."""
-RECORD_BATCH_ROWS = 40
-"""After the ring buffer, rows go out in batches of this many (a message per 0.2 s at 200 Hz) ..."""
-RECORD_LIVE_S = 1.0
-"""... and one per step from this long (s) before the end of an injection: the isolator decides at its
-last sample and the supervisor waits for that result (the controller, with supervisor_lag_steps = L,
-waits for the supervisor from L steps later on)."""
-
-
-def record_qos(depth: int):
-    """Reliable, volatile, keep last `depth` messages: the isolator is outside the lockstep chain and
-    may lag; no row may be lost."""
-    return ros.QoSProfile(history=ros.HistoryPolicy.KEEP_LAST, depth=int(depth),
-                          reliability=ros.ReliabilityPolicy.RELIABLE, durability=ros.DurabilityPolicy.VOLATILE)
-
-
 def record_samples(values: dict) -> int:
     """Samples of the isolator's identification record (rov_fdd.config.build_isolator's ring buffer):
     ceil((preroll_s + settle_s + duration_s + 1 s) rate) + 1; the supervisor's ring holds as many."""
     span = (float(values['identification.preroll_s']) + float(values['supervisor.settle_s'])
             + float(values['afd.duration_s']) + 1.0)
     return int(math.ceil(span * float(values['fdd.rate_hz']))) + 1
-
-
-def rows_msgs(rows, labels, chunk: int = RECORD_CHUNK_ROWS) -> list:
-    """Float64MultiArray messages of `rows` (tuples of len(labels) floats), at most `chunk` rows each."""
-    width = len(labels)
-    label = ','.join(labels)
-    rows = list(rows)
-    out = []
-    for i in range(0, len(rows), chunk):
-        part = rows[i:i + chunk]
-        m = Float64MultiArray()
-        m.layout.dim = [MultiArrayDimension(label='samples', size=len(part), stride=len(part) * width),
-                        MultiArrayDimension(label=label, size=width, stride=width)]
-        m.data = [float(v) for row in part for v in row]
-        out.append(m)
-    return out
-
-
-def msg_rows(msg, width: int) -> list[tuple]:
-    """The rows of a record message (see rows_msgs); ValueError if its data is not whole rows."""
-    data = [float(v) for v in msg.data]
-    if len(data) % width:
-        raise ValueError(f'{len(data)} values are not whole rows of {width}')
-    return [tuple(data[i:i + width]) for i in range(0, len(data), width)]
 
 
 class ArrayPublisher:

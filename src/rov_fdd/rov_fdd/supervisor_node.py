@@ -1,7 +1,7 @@
 """Supervisor node (console script `supervisor_node`): the FDD state machine on the graph.
 
 Subscribes /rov/fdd/residual and /rov/fdd/isolation. Publishes /rov/fdd/residual's xi_eq to the
-isolator as /rov/fdd/afd_record (RESIDUAL_RECORD_LAYOUT, node_common) while a phase is not over:
+isolator as /rov/fdd/afd_record (RESIDUAL_RECORD_LAYOUT, rov_msgs_py.topics) while a phase is not over:
 at the detection its ring buffer of the last `record_samples` residual samples (the identification
 record reaches back before the detection), then the rows in batches of RECORD_BATCH_ROWS, and each
 sample from RECORD_LIVE_S before the end of the injection on, after the command answering it;
@@ -22,9 +22,9 @@ from collections import deque
 import numpy as np
 
 from rov_fdd.config import build_supervisor
-from rov_fdd.node_common import (RECORD_BATCH_ROWS, RECORD_LIVE_S, RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT,
-                                 ArrayPublisher, declare_parameters, float_values, input_qos, record_qos,
-                                 record_samples, rows_msgs)
+from rov_msgs_py.records import RECORD_BATCH_ROWS, RECORD_LIVE_S, record_qos, rows_msgs
+from rov_msgs_py.topics import RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT
+from rov_fdd.node_common import ArrayPublisher, declare_parameters, float_values, input_qos, record_samples
 from rov_fdd.supervisor import Phase
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node

@@ -22,6 +22,8 @@ REFERENCE_PATH = '/rov/reference/path'  # nav_msgs/Path, the planned path (trans
 FDD_COMMAND = '/rov/fdd/command'        # std_msgs/Float64MultiArray, FDD_COMMAND_LAYOUT (supervisor -> controller, isolator)
 ISOLATION = '/rov/fdd/isolation'        # std_msgs/Float64MultiArray, ISOLATION_LAYOUT (isolator -> supervisor)
 ALLOCATION = '/rov/control/allocation'  # std_msgs/Float64MultiArray, ALLOCATION_LAYOUT (controller diagnostics)
+CONTROL_RECORD = '/rov/control/afd_record'  # Float64MultiArray rows, CONTROL_RECORD_LAYOUT (controller -> isolator, rov_msgs_py.records)
+RESIDUAL_RECORD = '/rov/fdd/afd_record'     # Float64MultiArray rows, RESIDUAL_RECORD_LAYOUT (supervisor -> isolator)
 
 FRAME_WORLD = 'world'
 FRAME_BODY = 'base_link'
@@ -47,3 +49,13 @@ ALLOCATION_LAYOUT = ('u_c1', 'u_c2', 'u_c3', 'u_c4', 'u_aux1', 'u_aux2', 'u_aux3
                      'unattained_x', 'unattained_y', 'unattained_psi', 'injection_saturated', 'stamp_s')
 """Allocation diagnostics: u_c (4) and u_aux (4) in N, the unattainable part of tau_c (N, N, N m),
 1 when u_c + u_aux hit a thruster limit (the injection left the null space), sample time (s)."""
+
+CONTROL_RECORD_LAYOUT = ('stamp_s', 'psi', 'x_dot', 'y_dot', 'psi_dot', 'u_c1', 'u_c2', 'u_c3', 'u_c4',
+                         'u_aux1', 'u_aux2', 'u_aux3', 'u_aux4', 'tau_c_x', 'tau_c_y', 'tau_c_psi')
+"""Controller -> isolator while the reference is held: one row per computed step (the odometry it used,
+u_c and u_aux of the allocation (N), tau_c of the wrench), stamped with the odometry stamp (s)."""
+
+RESIDUAL_RECORD_LAYOUT = ('stamp_s', 'xi_eq_x', 'xi_eq_y', 'xi_eq_psi', 'afd_active', 'afd_t0_s',
+                          'afd_duration_s')
+"""Supervisor -> isolator while a phase is not over: one row per residual sample (xi_eq of
+/rov/fdd/residual) with the AFD phase the supervisor commands for it (as FDD_COMMAND_LAYOUT)."""
