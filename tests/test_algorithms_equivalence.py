@@ -551,3 +551,29 @@ def test_allocator_input_caches_give_the_same_results(vehicle):
         cached.allocate(tau, psi, (2.0, 1.0, 1.0, 1.0))
     with pytest.raises(ValueError, match='bounds'):
         cached.allocate(tau, psi, w, (1e9, 0.0, 0.0, 0.0))
+
+
+# ---------------------------------------------------------------- message conversions
+
+def test_array_msg_and_odometry_conversions_match_the_elementwise_formulas():
+    from rov_msgs_py.convert import array_msg, array_values, odometry_to_state, state_to_odometry
+    rng = np.random.default_rng(16)
+    for values in (rng.normal(size=7), rng.integers(-5, 5, size=(2, 3)), [0.0, -0.0, math.nan, math.inf], (1, 2.5),
+                   np.float32(3.25)):
+        data = list(array_msg(values).data)
+        expected = [float(v) for v in np.asarray(values, dtype=float).ravel()]
+        assert all(type(v) is float for v in array_msg(values).data)
+        np.testing.assert_array_equal(data, expected)
+        assert [math.copysign(1.0, v) for v in data] == [math.copysign(1.0, v) for v in expected]
+        np.testing.assert_array_equal(array_values(array_msg(values)), np.asarray(expected))
+    for _ in range(500):
+        x1 = rng.normal(size=3) * [30.0, 30.0, 4.0]
+        x2 = rng.normal(size=3)
+        msg = state_to_odometry(float(rng.uniform(0, 100)), x1, x2)
+        c, s = math.cos(x1[2]), math.sin(x1[2])
+        tw = msg.twist.twist
+        close([tw.linear.x, tw.linear.y, tw.angular.z], [c * x2[0] + s * x2[1], -s * x2[0] + c * x2[1], x2[2]])
+        close([msg.pose.pose.position.x, msg.pose.pose.position.y], x1[:2])
+        _, y1, y2 = odometry_to_state(msg)
+        close(y1, [x1[0], x1[1], math.remainder(x1[2], 2.0 * math.pi)], atol=1e-12)
+        close(y2, x2, atol=1e-12)

@@ -51,8 +51,8 @@ def odometry_to_state(msg):
 
 def state_to_odometry(t, x1, x2, frame_id='world', child_frame_id='base_link') -> Odometry:
     """(t, x1, x2) -> Odometry with the pose in ``frame_id`` and the twist in ``child_frame_id``."""
-    x, y, psi = (float(v) for v in np.asarray(x1, dtype=float).reshape(3))
-    xd, yd, rd = (float(v) for v in np.asarray(x2, dtype=float).reshape(3))
+    x, y, psi = np.asarray(x1, dtype=float).reshape(3).tolist()
+    xd, yd, rd = np.asarray(x2, dtype=float).reshape(3).tolist()
     msg = Odometry()
     msg.header.stamp = sec_to_stamp(t)
     msg.header.frame_id = frame_id
@@ -72,7 +72,7 @@ def state_to_odometry(t, x1, x2, frame_id='world', child_frame_id='base_link') -
 def array_msg(values, labels=None) -> Float64MultiArray:
     """A Float64MultiArray of ``values`` (data as a list of floats, valid for rosidl), with the
     element names joined by ',' in layout.dim[0].label."""
-    data = [float(v) for v in np.asarray(values, dtype=float).ravel()]
+    data = np.asarray(values, dtype=float).ravel().tolist()
     msg = Float64MultiArray()
     label = ''
     if labels is not None:
