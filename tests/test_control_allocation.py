@@ -189,3 +189,17 @@ def test_moment_weight_sets_the_priority_between_force_and_moment():
     moment_first = ActiveSetAllocator(PARAMS, U_MAX, moment_error_weight=100.0).allocate(tau, 0.0, [1.0] * 4)
     assert abs(force_first.unattained[0]) < abs(moment_first.unattained[0])
     assert abs(moment_first.unattained[2]) < abs(force_first.unattained[2])
+
+
+def test_reference_solver_answers_an_ill_conditioned_demand_osqp_does_not_converge_on():
+    """Found by hypothesis: a w_hat near 0.1 with a thruster on its limit; OSQP reaches max_iter
+    on both stages. The reference gives its clipped last iterate (flagged inexact) instead of
+    raising, and the active set attains the demand."""
+    tau = np.array([-1047.15817582, 2953.27825253, 3395.13719046])
+    w = [0.8863523259893036, 0.6431180248281237, 0.305256903520974, 0.09967904224250537]
+    ref = QpsolversAllocator(PARAMS, U_MAX).allocate(tau, 1e-12, w)
+    assert ref.status in ('attained', 'attained_inexact', 'saturated_inexact')
+    assert np.all(np.abs(ref.u_c) <= U_MAX + 1e-9)
+    mine = ACTIVE.allocate(tau, 1e-12, w)
+    assert mine.feasible and mine.status == 'attained'
+    np.testing.assert_allclose(effectiveness_matrix(1e-12, PARAMS) @ (np.asarray(w) * mine.u_c), tau, atol=1e-6)

@@ -50,7 +50,8 @@ class AllocationResult:
     """u_c (4, N); attained = B(psi) W_hat u_c and unattained = tau_c - attained (3, world frame, N, N, N m);
     feasible: tau_c attainable within the bounds; iterations: active-set iterations (0: closed form);
     status: 'attained', 'saturated' (lost authority), 'max_iterations' (active set stopped early, u_c within
-    bounds but not optimal) or, for the OSQP reference only, 'attained_inexact'."""
+    bounds but not optimal) or, for the OSQP reference only, 'attained_inexact' or 'saturated_inexact' (OSQP
+    stopped at max_iter; its last iterate clipped to the box)."""
 
     u_c: np.ndarray
     attained: np.ndarray
@@ -493,14 +494,21 @@ class QpsolversAllocator(ControlAllocator):
             wv2 = self.error_weights() ** 2
             p = amat.T @ (wv2[:, None] * amat) + self.regularization * np.diag(q2)
             sol = self._solve(p, -amat.T @ (wv2 * tau / scale), None, None, lb, ub)
-            if not sol.found:
-                raise RuntimeError("OSQP failed on the least-error allocation QP")
             info = sol.extras.get('info') if isinstance(sol.extras, dict) else None
+            status1 = str(getattr(info, 'status', ''))
+            if not sol.found and (sol.x is None or not any(k in status1 for k in ('maximum iterations', 'inaccurate'))):
+                raise RuntimeError(f"OSQP failed on the least-error allocation QP: {status1}")
             iterations += int(getattr(info, 'iter', 0))
-            err = (amat @ np.asarray(sol.x) - tau / scale) * np.sqrt(wv2)
+            x1 = np.clip(np.asarray(sol.x, dtype=float), lb, ub)
+            err = (amat @ x1 - tau / scale) * np.sqrt(wv2)
             feasible = bool(np.linalg.norm(err) <= self.eps * 1e3)
-            # 'attained_inexact': OSQP did not converge on stage 2 but stage 1 found (almost) no error
-            result_status = 'attained_inexact' if feasible else 'saturated'
+            # 'attained_inexact': OSQP did not converge on stage 2 but stage 1 found (almost) no error;
+            # 'saturated_inexact': stage 1 did not converge either (ill-conditioned, e.g. a w_hat near
+            # 0.1 with a thruster on its limit): its last iterate, clipped to the box, is the answer
+            if sol.found:
+                result_status = 'attained_inexact' if feasible else 'saturated'
+            else:
+                result_status = 'attained_inexact' if feasible else 'saturated_inexact'
         x = np.clip(np.asarray(sol.x, dtype=float), lb, ub)
         self._warm = x
         u = x * scale
