@@ -57,7 +57,10 @@ def test_solvers_agree_where_feasible(psi, w, z):
     ref = REFERENCE.allocate(tau, psi, w)
     if ref.status == 'attained':  # OSQP converged on the equality-constrained QP
         assert mine.feasible
-        np.testing.assert_allclose(mine.u_c, ref.u_c, atol=1e-6)
+        # OSQP is first order and warm-started from the previous problem: on a solution at a vertex of
+        # the box (found: psi = 0.8956, w = z = [1, 0.05, 1, 0.05], two thrusters on their limits) it
+        # stops up to 2.5e-5 N (7e-9 u_max) from it over 200 random warm starts
+        np.testing.assert_allclose(mine.u_c, ref.u_c, atol=1e-7 * U_MAX)
     if mine.feasible and ref.feasible:
         # weighted minimum norm: never more thrust effort than the reference
         assert np.sum(mine.u_c ** 2) <= np.sum(ref.u_c ** 2) * (1 + 1e-9) + 1e-6
@@ -203,3 +206,19 @@ def test_reference_solver_answers_an_ill_conditioned_demand_osqp_does_not_conver
     mine = ACTIVE.allocate(tau, 1e-12, w)
     assert mine.feasible and mine.status == 'attained'
     np.testing.assert_allclose(effectiveness_matrix(1e-12, PARAMS) @ (np.asarray(w) * mine.u_c), tau, atol=1e-6)
+
+
+def test_solvers_agree_on_a_vertex_solution_from_any_warm_start():
+    """The case hypothesis found: two thrusters exactly on their limits. OSQP, warm-started anywhere,
+    lands within 1e-7 u_max of the active set's exact vertex."""
+    psi, w, z = 0.8956029467365516, [1.0, 0.05, 1.0, 0.05], [1.0, 0.05, 1.0, 0.05]
+    tau = demand(psi, w, z)
+    mine = ACTIVE.allocate(tau, psi, w)
+    np.testing.assert_allclose(mine.u_c, np.asarray(z) * U_MAX, atol=1e-9 * U_MAX)
+    ref = QpsolversAllocator(PARAMS, U_MAX)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        ref._warm = rng.uniform(-1.0, 1.0, 4)
+        r = ref.allocate(tau, psi, w)
+        if r.status == 'attained':
+            np.testing.assert_allclose(mine.u_c, r.u_c, atol=1e-7 * U_MAX)
