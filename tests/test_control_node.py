@@ -75,7 +75,9 @@ def on_track(h, tau):
 
 
 def test_lockstep_step_publishes_thrust_wrench_reference_and_allocation(make):
-    h = make('mode:=lockstep')
+    # both odometry samples carry the same wall-clock stamp: a generous odom_timeout_s keeps a slow
+    # first step (seen in CI) from making the second one stale (zero thrust) -- staleness is tested below
+    h = make('mode:=lockstep', 'odom_timeout_s:=30.0')
     t = h.now()
     x1, x2 = on_track(h, t)
     h.send_odom(t, x1, x2)
