@@ -75,9 +75,7 @@ def on_track(h, tau):
 
 
 def test_lockstep_step_publishes_thrust_wrench_reference_and_allocation(make):
-    # both odometry samples carry the same wall-clock stamp: a generous odom_timeout_s keeps a slow
-    # first step (seen in CI) from making the second one stale (zero thrust) -- staleness is tested below
-    h = make('mode:=lockstep', 'odom_timeout_s:=30.0')
+    h = make('mode:=lockstep')
     t = h.now()
     x1, x2 = on_track(h, t)
     h.send_odom(t, x1, x2)
@@ -91,8 +89,11 @@ def test_lockstep_step_publishes_thrust_wrench_reference_and_allocation(make):
     w = h.wrench[1]
     assert w.header.frame_id == 'world'
     assert convert.stamp_to_sec(w.header.stamp) == pytest.approx(t, abs=1e-6)  # stamp = odometry stamp (ns, epoch-scale float)
-    # 0.2 m ahead in x: pulled back by M (lambda + k1 k2) 0.2 = 6000 * 0.6 * 0.2 N (plus the tether's p4 0.2)
-    pull = w.wrench.force.x - h.wrench[0].wrench.force.x
+    # 0.2 m ahead in x: the backstepping demand is pulled back by M (lambda + k1 k2) 0.2 = 6000 * 0.6 * 0.2 N
+    # (plus the tether's p4 0.2). The wrench is the attained tau_c (4); where the ellipse's phase at this
+    # wall-clock stamp saturates the thrusters, demand = tau_c + the unattained part in the allocation topic
+    ux = ALLOCATION_LAYOUT.index('unattained_x')
+    pull = (w.wrench.force.x + h.alloc[1][ux]) - (h.wrench[0].wrench.force.x + h.alloc[0][ux])
     assert pull == pytest.approx(-6000.0 * 0.6 * 0.2 + 2.0 * 0.2, rel=1e-6)
     assert len(h.alloc[1]) == len(ALLOCATION_LAYOUT) and h.alloc[1][-1] == pytest.approx(t, abs=1e-6)
     np.testing.assert_allclose(h.alloc[1][:4], u)  # no AFD: u = u_c
