@@ -356,7 +356,7 @@ def test_lockstep_thrust_first_and_the_afd_record_only_while_held(make):
     steps = [order[i:i + 4] for i, name in enumerate(order) if name == '_thrust_pub']
     assert len(steps) == 7 and all(s == ['_thrust_pub', '_wrench_pub', '_reference_pub', '_allocation_pub']
                                    for s in steps)
-    assert order.count('_record_pub') == 2 and h.node.record_rows_sent == 4 and not h.node.recording
+    assert order.count('_record_pub') == 2 and h.node.record.rows_sent == 4 and not h.node.record.recording
     rows = [r for m in records for r in msg_rows(m, len(CONTROL_RECORD_LAYOUT))]
     assert len(records) == 2 and len(records[0].data) == 3 * len(CONTROL_RECORD_LAYOUT)   # ring of 3 at step 3
     assert [round((r[0] - t) / dt) for r in rows] == [1, 2, 3, 4]

@@ -170,7 +170,7 @@ def test_supervisor_node_sends_the_residual_record_only_around_a_phase(context, 
     params = ['--ros-args', '-p', 'supervisor.settle_s:=0.05', '-p', 'afd.duration_s:=0.1',
               '-p', 'supervisor.persistence_s:=0.0', '-p', 'identification.preroll_s:=0.0']
     node = SupervisorNode(context=context, cli_args=params)
-    assert node._record.maxlen == int(math.ceil((0.0 + 0.05 + 0.1 + 1.0) / DT)) + 1
+    assert node.record.ring.maxlen == int(math.ceil((0.0 + 0.05 + 0.1 + 1.0) / DT)) + 1
     dr = Driver(context, node, spin_until)
     records = dr.sub(msg.Float64MultiArray, RESIDUAL_RECORD, record_qos(100))
     commands = dr.sub(msg.Float64MultiArray, FDD_COMMAND, COMMAND_LATCHED_QOS)
@@ -187,7 +187,7 @@ def test_supervisor_node_sends_the_residual_record_only_around_a_phase(context, 
 
     for k in range(10):
         residual(k, 100.0)
-    assert node.record_rows_sent == 0 and not records
+    assert node.record.rows_sent == 0 and not records
     k = 10
     while node.supervisor.phase.value != 'deciding':
         residual(k, 900.0)
@@ -204,10 +204,10 @@ def test_supervisor_node_sends_the_residual_record_only_around_a_phase(context, 
     # the result ends the phase (disturbance): no more rows once nominal
     iso.publish(convert.array_msg([k * DT, t0, 0.0, 1e-5, 1e-5, 1e-5, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0], ISOLATION_LAYOUT))
     assert spin_until(dr.ex, lambda: node.supervisor.phase.value == 'nominal', timeout=5.0)
-    sent = node.record_rows_sent
+    sent = node.record.rows_sent
     for j in range(k, k + 5):
         residual(j, 100.0)
-    assert node.record_rows_sent == sent and not node.recording
+    assert node.record.rows_sent == sent and not node.record.recording
     assert commands   # the lockstep commands are unchanged (published before the record rows)
     dr.close()
 

@@ -72,3 +72,16 @@ def test_qos_profiles():
     assert qos.COMMAND_QOS.reliability == ros.ReliabilityPolicy.RELIABLE and qos.COMMAND_QOS.depth == 10
     assert qos.LATCHED_QOS.durability == ros.DurabilityPolicy.TRANSIENT_LOCAL and qos.LATCHED_QOS.depth == 1
     assert qos.CLOCK_QOS.reliability == ros.ReliabilityPolicy.BEST_EFFORT and qos.CLOCK_QOS.depth == 1
+
+
+def test_record_stream_sends_the_ring_then_batches_then_the_rest_at_the_end():
+    from rov_msgs_py.records import RECORD_BATCH_ROWS, RecordStream
+    rs = RecordStream(3)
+    assert rs.add((0,), False, False) == [] and rs.add((1,), False, False) == []
+    assert rs.add((2,), True, False) == [[(0,), (1,), (2,)]]          # the ring at the first active row
+    sent = [rs.add((k,), True, False) for k in range(3, 3 + RECORD_BATCH_ROWS)]
+    assert sent[:-1] == [[]] * (RECORD_BATCH_ROWS - 1) and sent[-1] == [[(k,) for k in range(3, 3 + RECORD_BATCH_ROWS)]]
+    assert rs.add((100,), True, True) == [[(100,)]]                     # live: at once
+    assert rs.add((101,), True, False) == []
+    assert rs.add((102,), False, False) == [[(101,)]] and not rs.recording   # the rest at the end
+    assert rs.rows_sent == 3 + RECORD_BATCH_ROWS + 2

@@ -33,7 +33,7 @@ from rov_msgs_py.convert import array_msg, array_values, odometry_to_state, sec_
 from rov_msgs_py.msg import (Float64MultiArray, MultiArrayDimension, Odometry, Path as PathMsg, PoseStamped,
                              WrenchStamped)
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS, sensor_qos
-from rov_msgs_py.records import RECORD_BATCH_ROWS, RECORD_LIVE_S, record_qos, rows_msgs
+from rov_msgs_py.records import RECORD_LIVE_S, RecordStream, record_qos, rows_msgs
 from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, CONTROL_RECORD, CONTROL_RECORD_LAYOUT, FDD_COMMAND,
                                 FDD_COMMAND_LAYOUT, FRAME_WORLD, ODOM, REFERENCE, REFERENCE_PATH, THRUSTER_CMD, W_HAT,
                                 WRENCH_CMD)
@@ -138,10 +138,7 @@ class ControllerNode(ros.Node):
         self._heading = ContinuousHeading()  # f(.) of (2) needs the continuous heading
         self._last_sample = None   # lockstep: (t, x1, x2) last answered, to ignore re-published steps
         self._command_stamp = -math.inf
-        self._record = deque(maxlen=n_record)   # the isolator's rows of the last steps
-        self.recording = False                  # sending rows (the command in force holds the reference)
-        self._record_batch: list = []           # held rows not sent yet
-        self.record_rows_sent = 0
+        self.record = RecordStream(n_record)    # the isolator's rows of the last steps, sent while held
 
         self._thrust_pub = self.create_publisher(Float64MultiArray, THRUSTER_CMD, COMMAND_QOS)
         self._wrench_pub = self.create_publisher(WrenchStamped, WRENCH_CMD, COMMAND_QOS)
@@ -380,26 +377,14 @@ class ControllerNode(ros.Node):
         the whole ring buffer at the first held step, then in batches of RECORD_BATCH_ROWS, and every
         step from RECORD_LIVE_S before the end of the injection on (the isolator decides at its last
         step); what is left at the release goes out with it."""
-        self._record.append(row)
         cmd = self._command
-        if cmd is None or cmd['hold'] < 0.5:
-            if self._record_batch:
-                self._send_record(self._record_batch)
-                self._record_batch = []
-            self.recording = False
-            return
-        if not self.recording:
-            self.recording = True
-            self._send_record(list(self._record))
-            return
-        self._record_batch.append(row)
-        near_end = cmd['afd_active'] >= 0.5 and row[0] >= cmd['afd_t0_s'] + cmd['afd_duration_s'] - RECORD_LIVE_S
-        if near_end or len(self._record_batch) >= RECORD_BATCH_ROWS:
-            self._send_record(self._record_batch)
-            self._record_batch = []
+        held = cmd is not None and cmd['hold'] >= 0.5
+        near_end = held and cmd['afd_active'] >= 0.5 and \
+            row[0] >= cmd['afd_t0_s'] + cmd['afd_duration_s'] - RECORD_LIVE_S
+        for rows in self.record.add(row, held, near_end):
+            self._send_record(rows)
 
     def _send_record(self, rows: list) -> None:
-        self.record_rows_sent += len(rows)
         for m in rows_msgs(rows, CONTROL_RECORD_LAYOUT):
             self._record_pub.publish(m)
 

@@ -17,12 +17,11 @@ abandons the phase (no decision, W_hat unchanged). Parameters: config/fdd.yaml.
 """
 import math
 import time
-from collections import deque
 
 import numpy as np
 
 from rov_fdd.config import build_supervisor
-from rov_msgs_py.records import RECORD_BATCH_ROWS, RECORD_LIVE_S, record_qos, rows_msgs
+from rov_msgs_py.records import RECORD_LIVE_S, RecordStream, record_qos, rows_msgs
 from rov_msgs_py.topics import RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT
 from rov_fdd.node_common import ArrayPublisher, declare_parameters, float_values, input_qos, record_samples
 from rov_fdd.supervisor import Phase
@@ -66,10 +65,7 @@ class SupervisorNode(ros.Node):
         self._problem = ''
         self.commands_sent = 0
         # the isolator's residual record: the last record_samples rows, sent from a detection on
-        self._record = deque(maxlen=record_samples(values))
-        self.recording = False
-        self._record_batch: list = []
-        self.record_rows_sent = 0
+        self.record = RecordStream(record_samples(values))
         self._cmd_pub = ArrayPublisher(self.create_publisher(Float64MultiArray, FDD_COMMAND, COMMAND_LATCHED_QOS),
                                        FDD_COMMAND_LAYOUT)
         self._record_pub = self.create_publisher(Float64MultiArray, RESIDUAL_RECORD,
@@ -159,25 +155,11 @@ class SupervisorNode(ros.Node):
         active = sup.phase is Phase.INJECTING
         row = (t, v[0], v[1], v[2], 1.0 if active else 0.0, sup.current_t0 if active else 0.0,
                sup.duration if active else 0.0)
-        self._record.append(row)
-        if sup.phase is Phase.NOMINAL:
-            if self._record_batch:
-                self._send_record(self._record_batch)
-                self._record_batch = []
-            self.recording = False
-            return
-        if not self.recording:
-            self.recording = True
-            self._send_record(list(self._record))
-            return
-        self._record_batch.append(row)
         live = sup.phase is not Phase.DETECTED and not (active and t < sup.current_t0 + sup.duration - RECORD_LIVE_S)
-        if live or len(self._record_batch) >= RECORD_BATCH_ROWS:
-            self._send_record(self._record_batch)
-            self._record_batch = []
+        for rows in self.record.add(row, sup.phase is not Phase.NOMINAL, live):
+            self._send_record(rows)
 
     def _send_record(self, rows: list) -> None:
-        self.record_rows_sent += len(rows)
         for m in rows_msgs(rows, RESIDUAL_RECORD_LAYOUT):
             self._record_pub.publish(m)
 
