@@ -89,6 +89,29 @@ def test_paper_multi_process_same_decisions(paper_multi_process, paper_in_proces
     assert decisions(paper_multi_process) == decisions(paper_in_process)
 
 
+def test_multi_process_recording_has_the_steps_to_the_end(paper_multi_process):
+    """The runner takes the recorder's samples in batches (RECORDER_BATCH_S) and drains them at the
+    end: the per-step topics are in the MCAP from the start to the last step."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    counts, last = {}, {}
+    stamp = {'/rov/sim/truth': -1, '/rov/fdd/residual': -1, '/rov/fdd/command': 0}   # index of the stamp
+    with open(paper_multi_process['_out'] / 'recording.mcap', 'rb') as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        for schema, channel, message, decoded in reader.iter_decoded_messages(
+                topics=['/rov/sim/truth', '/rov/thrusters/cmd', '/rov/fdd/residual', '/rov/fdd/command']):
+            topic = channel.topic
+            counts[topic] = counts.get(topic, 0) + 1
+            if topic in stamp:
+                last[topic] = max(last.get(topic, 0.0), decoded.data[stamp[topic]])
+    steps = 150 * 200
+    for topic, n in counts.items():
+        assert n >= 0.99 * steps, f'{topic}: {n} of {steps} steps recorded'
+    assert len(counts) == 4
+    # the last step's residual and command come after the simulator's last truth: the drain got them
+    assert last == {topic: pytest.approx(150.0) for topic in stamp}
+
+
 def test_nominal_has_no_afd_phase(nominal_in_process):
     assert nominal_in_process['afd_phases'] == []
     assert nominal_in_process['w_hat_final'] == pytest.approx([1.0] * 4)
