@@ -14,7 +14,7 @@ from rov_sim.model import MarineCurrent, ModelParameters, drift, inertia_matrix,
 RTOL = 1e-12
 
 
-def close(a, b, atol=0.0):
+def assert_close(a, b, atol=0.0):
     np.testing.assert_allclose(np.asarray(a, dtype=float), np.asarray(b, dtype=float), rtol=RTOL, atol=atol)
 
 
@@ -60,13 +60,13 @@ def test_ellipse_sample_matches_formula(heading):
         t = float(rng.uniform(-5, 300))
         pos, vel, acc = ellipse_reference_formula(ref, t)
         sample = ref.sample(t)
-        close(sample.pos, pos)
-        close(sample.vel, vel, atol=1e-300)
-        close(sample.acc, acc, atol=1e-300)
+        assert_close(sample.pos, pos)
+        assert_close(sample.vel, vel, atol=1e-300)
+        assert_close(sample.acc, acc, atol=1e-300)
         comps = ref.sample_components(t)
-        close(comps[0], pos)
-        close(comps[1], vel, atol=1e-300)
-        close(comps[2], acc, atol=1e-300)
+        assert_close(comps[0], pos)
+        assert_close(comps[1], vel, atol=1e-300)
+        assert_close(comps[2], acc, atol=1e-300)
 
 
 def holdable_formula(h: HoldableReference, t: float, delta: np.ndarray, t_release: float, tau0: float):
@@ -112,13 +112,13 @@ def test_holdable_reference_matches_formula():
             t_release, tau0 = t, tau_hold
         sample = h.sample(t)
         if h.held:
-            close(sample.pos, held)
+            assert_close(sample.pos, held)
             assert not np.any(sample.vel) and not np.any(sample.acc)
             continue
         pos, vel, acc = holdable_formula(h, t, delta, t_release, tau0)
-        close(sample.pos, pos, atol=1e-12)
-        close(sample.vel, vel, atol=1e-12)
-        close(sample.acc, acc, atol=1e-12)
+        assert_close(sample.pos, pos, atol=1e-12)
+        assert_close(sample.vel, vel, atol=1e-12)
+        assert_close(sample.acc, acc, atol=1e-12)
 
 
 def test_wrap_angle_same_on_floats_and_numpy_scalars():
@@ -153,10 +153,10 @@ def test_backstepping_wrench_matches_formula(vehicle):
         ref = ReferenceSample(x1 + rng.normal(size=3), rng.normal(size=3), rng.normal(size=3) * 0.1)
         current = MarineCurrent(float(rng.normal() * 0.3), float(rng.normal() * 0.3))
         expected = backstepping_formula(law, x1, x2, ref, current)
-        close(law.wrench(x1, x2, ref, current), expected, atol=1e-9)
+        assert_close(law.wrench(x1, x2, ref, current), expected, atol=1e-9)
         comps = law.wrench_components(x1.tolist(), x2.tolist(), ref.pos.tolist(), ref.vel.tolist(),
                                       ref.acc.tolist(), current)
-        close(comps, expected, atol=1e-9)
+        assert_close(comps, expected, atol=1e-9)
     assert law.wrench_components([math.nan, 0.0, 0.0], [0.0] * 3, [0.0] * 3, [0.0] * 3, [0.0] * 3, current) is None
     assert np.all(np.isnan(law.wrench([math.inf, 0.0, 0.0], np.zeros(3), ref, current)))
 
@@ -219,15 +219,15 @@ def test_controller_step_matches_formula(vehicle):
         ref_f, tau_d, alloc, u_aux, u, saturated = controller_step_formula(twin, t, x1, x2)
         n_window += out.afd_window
         n_sat += saturated
-        close(out.reference.pos, ref_f.pos)
-        close(out.reference.vel, ref_f.vel, atol=1e-300)
-        close(out.reference.acc, ref_f.acc, atol=1e-300)
-        close(out.tau_demand, tau_d, atol=1e-9)
-        close(out.u_c, alloc.u_c, atol=1e-9)
-        close(out.tau_c, alloc.attained, atol=1e-9)
-        close(out.unattained, alloc.unattained, atol=1e-9)
-        close(out.u_aux, u_aux, atol=1e-300)
-        close(out.u, u, atol=1e-9)
+        assert_close(out.reference.pos, ref_f.pos)
+        assert_close(out.reference.vel, ref_f.vel, atol=1e-300)
+        assert_close(out.reference.acc, ref_f.acc, atol=1e-300)
+        assert_close(out.tau_demand, tau_d, atol=1e-9)
+        assert_close(out.u_c, alloc.u_c, atol=1e-9)
+        assert_close(out.tau_c, alloc.attained, atol=1e-9)
+        assert_close(out.unattained, alloc.unattained, atol=1e-9)
+        assert_close(out.u_aux, u_aux, atol=1e-300)
+        assert_close(out.u, u, atol=1e-9)
         assert out.injection_saturated == saturated and out.valid
         assert out.allocation.status == alloc.status and out.allocation.feasible == alloc.feasible
     assert n_window > 100 and n_sat > 0
@@ -258,14 +258,14 @@ def test_drift_matches_formula(vehicle):
         x2 = rng.normal(size=3) * [1.0, 1.0, 0.5]
         vcx, vcy = (rng.normal(size=2) * 0.3).tolist() if rng.uniform() < 0.8 else (0.0, 0.0)
         expected = drift_formula(x1, x2, vcx, vcy, vehicle)
-        close(drift_components(*x1.tolist(), *x2.tolist(), vcx, vcy, vehicle), expected, atol=1e-12)
-        close(drift_trig(*x1.tolist(), *x2.tolist(), math.cos(x1[2]), math.sin(x1[2]),
+        assert_close(drift_components(*x1.tolist(), *x2.tolist(), vcx, vcy, vehicle), expected, atol=1e-12)
+        assert_close(drift_trig(*x1.tolist(), *x2.tolist(), math.cos(x1[2]), math.sin(x1[2]),
                          drift_terms(vcx, vcy, vehicle)), expected, atol=1e-12)
-        close(drift(x1, x2, MarineCurrent(vcx, vcy), vehicle), expected, atol=1e-12)
+        assert_close(drift(x1, x2, MarineCurrent(vcx, vcy), vehicle), expected, atol=1e-12)
         g = rng.normal(size=4) * 1000.0
         tau = effectiveness_matrix(float(x1[2]), vehicle) @ g
-        close(generalized_force_components(float(x1[2]), *g.tolist(), vehicle), tau, atol=1e-9)
-        close(generalized_force_trig(math.cos(x1[2]), math.sin(x1[2]), *g.tolist(), vehicle.geometry_constants),
+        assert_close(generalized_force_components(float(x1[2]), *g.tolist(), vehicle), tau, atol=1e-9)
+        assert_close(generalized_force_trig(math.cos(x1[2]), math.sin(x1[2]), *g.tolist(), vehicle.geometry_constants),
               tau, atol=1e-9)
 
 
@@ -303,8 +303,8 @@ def test_plant_step_matches_rk4_of_the_vector_model(vehicle):
         expected = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         plant.step(u)
         after = plant.truth()
-        close(np.concatenate([after.x1, after.x2]), expected, atol=1e-12)
-        close(after.thrust, u + (f0 - u) * math.exp(-h / T), atol=1e-9)
+        assert_close(np.concatenate([after.x1, after.x2]), expected, atol=1e-12)
+        assert_close(after.thrust, u + (f0 - u) * math.exp(-h / T), atol=1e-9)
 
 
 # ---------------------------------------------------------------- FDD: SMO (6)-(7), LPF (9), (10), (15)
@@ -319,7 +319,7 @@ def test_sos_filter_step_matches_scipy_sosfilt():
         f = SosFilter(sos, channels)
         y = np.array([f.step(row) for row in x.tolist()])
         expected = scipy.signal.sosfilt(sos, x, axis=0)
-        close(y, expected, atol=1e-12 * np.max(np.abs(expected)))
+        assert_close(y, expected, atol=1e-12 * np.max(np.abs(expected)))
 
 
 def observer_formula(smo, x1_hat, x2_hat, x1, x2, tau_c):
@@ -354,9 +354,9 @@ def test_observer_step_matches_formula(vehicle):
             tau = rng.normal(size=3) * 1000.0
             v_exp, x1h_exp, x2h_exp = observer_formula(smo, x1_hat, x2_hat, x1, x2, tau)
             v = smo.step(x1, x2, tau)
-            close(v, v_exp, atol=1e-12)
-            close(smo.x1_hat, x1h_exp, atol=1e-12)
-            close(smo.x2_hat, x2h_exp, atol=1e-12)
+            assert_close(v, v_exp, atol=1e-12)
+            assert_close(smo.x1_hat, x1h_exp, atol=1e-12)
+            assert_close(smo.x2_hat, x2h_exp, atol=1e-12)
 
 
 def test_detector_matches_observer_lowpass_and_threshold_formula(vehicle):
@@ -377,10 +377,10 @@ def test_detector_matches_observer_lowpass_and_threshold_formula(vehicle):
         vs.append(twin.observer.step((x1[k, 0], x1[k, 1], twin.unwrap_heading(float(x1[k, 2]))), x2[k], tau[k]))
     xi = scipy.signal.sosfilt(det.lowpass.sos, np.array(vs), axis=0)
     scale = np.array(det.xi_scale)
-    close([o.injection for o in outs], vs, atol=1e-12)
-    close([o.xi_eq for o in outs], xi, atol=1e-12 * np.max(np.abs(xi)))
-    close([o.norm for o in outs], np.linalg.norm(scale * xi, axis=1), atol=1e-9)
-    close([o.threshold for o in outs], det.c1 + det.c2 * np.linalg.norm(tau, axis=1))
+    assert_close([o.injection for o in outs], vs, atol=1e-12)
+    assert_close([o.xi_eq for o in outs], xi, atol=1e-12 * np.max(np.abs(xi)))
+    assert_close([o.norm for o in outs], np.linalg.norm(scale * xi, axis=1), atol=1e-9)
+    assert_close([o.threshold for o in outs], det.c1 + det.c2 * np.linalg.norm(tau, axis=1))
 
 
 def test_isolator_records_inputs_and_r_is_the_normalized_dft(vehicle):
@@ -415,8 +415,8 @@ def test_isolator_records_inputs_and_r_is_the_normalized_dft(vehicle):
     window = x2[end - n_window:end]
     k_bin = p['afd.frequency_hz'] * n_window * dt
     expected = 2.0 * np.abs(np.fft.fft(window, axis=0)[int(round(k_bin))]) / n_window
-    close(result.r, expected, atol=1e-15)
-    close(result.velocities, window)
+    assert_close(result.r, expected, atol=1e-15)
+    assert_close(result.velocities, window)
 
 
 def test_supervisor_commands_follow_the_phase(vehicle):
@@ -459,7 +459,7 @@ def test_supervisor_commands_follow_the_phase(vehicle):
 def test_effectiveness_matrices_stack_effectiveness_matrix(vehicle):
     from rov_sim.model import effectiveness_matrices, effectiveness_matrix
     psi = np.random.default_rng(12).uniform(-20.0, 20.0, 3000)
-    close(effectiveness_matrices(psi, vehicle), np.stack([effectiveness_matrix(float(p), vehicle) for p in psi]),
+    assert_close(effectiveness_matrices(psi, vehicle), np.stack([effectiveness_matrix(float(p), vehicle) for p in psi]),
           atol=1e-15)
     assert effectiveness_matrices(np.zeros(0), vehicle).shape == (0, 3, 4)
 
@@ -478,7 +478,7 @@ def test_thrust_lag_average_matches_the_row_recursion():
         for k in range(u.shape[0]):
             expected[k] = u[k] + (state - u[k]) * beta
             state = alpha * state + (1.0 - alpha) * u[k]
-        close(thrust_lag_average(u, tc, dt), expected, atol=1e-12)
+        assert_close(thrust_lag_average(u, tc, dt), expected, atol=1e-12)
 
 
 def test_batch_goertzel_matches_the_vector_recursion():
@@ -495,9 +495,9 @@ def test_batch_goertzel_matches_the_vector_recursion():
         expected = np.exp(-1j * omega * (shape[0] - 1)) * (s1 - np.exp(-1j * omega) * s2)
         value = goertzel(x, k)
         assert value.shape == expected.shape
-        close(value.real, expected.real, atol=1e-12)
-        close(value.imag, expected.imag, atol=1e-12)
-        close(goertzel(np.moveaxis(x, 0, -1), k, axis=-1).real, expected.real, atol=1e-12)
+        assert_close(value.real, expected.real, atol=1e-12)
+        assert_close(value.imag, expected.imag, atol=1e-12)
+        assert_close(goertzel(np.moveaxis(x, 0, -1), k, axis=-1).real, expected.real, atol=1e-12)
 
 
 # ---------------------------------------------------------------- per-step result types
@@ -572,8 +572,8 @@ def test_array_msg_and_odometry_conversions_match_the_elementwise_formulas():
         msg = state_to_odometry(float(rng.uniform(0, 100)), x1, x2)
         c, s = math.cos(x1[2]), math.sin(x1[2])
         tw = msg.twist.twist
-        close([tw.linear.x, tw.linear.y, tw.angular.z], [c * x2[0] + s * x2[1], -s * x2[0] + c * x2[1], x2[2]])
-        close([msg.pose.pose.position.x, msg.pose.pose.position.y], x1[:2])
+        assert_close([tw.linear.x, tw.linear.y, tw.angular.z], [c * x2[0] + s * x2[1], -s * x2[0] + c * x2[1], x2[2]])
+        assert_close([msg.pose.pose.position.x, msg.pose.pose.position.y], x1[:2])
         _, y1, y2 = odometry_to_state(msg)
-        close(y1, [x1[0], x1[1], math.remainder(x1[2], 2.0 * math.pi)], atol=1e-12)
-        close(y2, x2, atol=1e-12)
+        assert_close(y1, [x1[0], x1[1], math.remainder(x1[2], 2.0 * math.pi)], atol=1e-12)
+        assert_close(y2, x2, atol=1e-12)
