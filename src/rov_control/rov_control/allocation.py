@@ -62,15 +62,10 @@ class AllocationResult:
 
     def __init__(self, u_c: np.ndarray, attained: np.ndarray, unattained: np.ndarray, feasible: bool, iterations: int,
                  status: str) -> None:
-        # written out instead of the generated frozen __init__ (object.__setattr__ per field, ~0.1 us each):
-        # a per-step result; same signature, and instances stay frozen
-        attrs = self.__dict__
-        attrs['u_c'] = u_c
-        attrs['attained'] = attained
-        attrs['unattained'] = unattained
-        attrs['feasible'] = feasible
-        attrs['iterations'] = iterations
-        attrs['status'] = status
+        # frozen per-step result: filling the instance dict at once is cheaper than the generated
+        # __init__'s object.__setattr__ per field; same signature, instances stay frozen
+        self.__dict__.update(u_c=u_c, attained=attained, unattained=unattained, feasible=feasible,
+                             iterations=iterations, status=status)
 
 
 def _number(name: str, value: object) -> float:

@@ -61,20 +61,11 @@ class ControlOutput:
     def __init__(self, u: np.ndarray, u_c: np.ndarray, u_aux: np.ndarray, tau_c: np.ndarray, reference: ReferenceSample,
                  unattained: np.ndarray, injection_saturated: bool, tau_demand: np.ndarray, afd_window: bool,
                  valid: bool, allocation: AllocationResult | None) -> None:
-        # written out instead of the generated frozen __init__ (object.__setattr__ per field, ~0.1 us each):
-        # a per-step result; same signature, and instances stay frozen
-        attrs = self.__dict__
-        attrs['u'] = u
-        attrs['u_c'] = u_c
-        attrs['u_aux'] = u_aux
-        attrs['tau_c'] = tau_c
-        attrs['reference'] = reference
-        attrs['unattained'] = unattained
-        attrs['injection_saturated'] = injection_saturated
-        attrs['tau_demand'] = tau_demand
-        attrs['afd_window'] = afd_window
-        attrs['valid'] = valid
-        attrs['allocation'] = allocation
+        # frozen per-step result: filling the instance dict at once is cheaper than the generated
+        # __init__'s object.__setattr__ per field; same signature, instances stay frozen
+        self.__dict__.update(u=u, u_c=u_c, u_aux=u_aux, tau_c=tau_c, reference=reference, unattained=unattained,
+                             injection_saturated=injection_saturated, tau_demand=tau_demand, afd_window=afd_window,
+                             valid=valid, allocation=allocation)
 
 
 @dataclass(frozen=True)

@@ -27,12 +27,9 @@ class ReferenceSample:
     acc: np.ndarray
 
     def __init__(self, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> None:
-        # written out instead of the generated frozen __init__ (object.__setattr__ per field, ~0.1 us each):
-        # a per-step result; same signature, and instances stay frozen
-        attrs = self.__dict__
-        attrs['pos'] = pos
-        attrs['vel'] = vel
-        attrs['acc'] = acc
+        # frozen per-step result: filling the instance dict at once is cheaper than the generated
+        # __init__'s object.__setattr__ per field; same signature, instances stay frozen
+        self.__dict__.update(pos=pos, vel=vel, acc=acc)
 
 
 class Reference(Protocol):

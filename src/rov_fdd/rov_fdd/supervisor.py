@@ -50,16 +50,10 @@ class FddCommand:
 
     def __init__(self, stamp: float, hold: bool, afd_active: bool, t0: float, amplitude: float, frequency: float,
                  duration: float) -> None:
-        # written out instead of the generated frozen __init__ (object.__setattr__ per field, ~0.1 us each):
-        # a per-step result; same signature, and instances stay frozen
-        attrs = self.__dict__
-        attrs['stamp'] = stamp
-        attrs['hold'] = hold
-        attrs['afd_active'] = afd_active
-        attrs['t0'] = t0
-        attrs['amplitude'] = amplitude
-        attrs['frequency'] = frequency
-        attrs['duration'] = duration
+        # frozen per-step result: filling the instance dict at once is cheaper than the generated
+        # __init__'s object.__setattr__ per field; same signature, instances stay frozen
+        self.__dict__.update(stamp=stamp, hold=hold, afd_active=afd_active, t0=t0, amplitude=amplitude,
+                             frequency=frequency, duration=duration)
 
     def as_list(self) -> list[float]:
         return [self.stamp, 1.0 if self.hold else 0.0, 1.0 if self.afd_active else 0.0, self.t0, self.amplitude,

@@ -72,12 +72,9 @@ class Measurement:
     x2: np.ndarray
 
     def __init__(self, t: float, x1: np.ndarray, x2: np.ndarray) -> None:
-        # written out instead of the generated frozen __init__ (object.__setattr__ per field, ~0.1 us each):
-        # a per-step result; same signature, and instances stay frozen
-        attrs = self.__dict__
-        attrs['t'] = t
-        attrs['x1'] = x1
-        attrs['x2'] = x2
+        # frozen per-step result: filling the instance dict at once is cheaper than the generated
+        # __init__'s object.__setattr__ per field; same signature, instances stay frozen
+        self.__dict__.update(t=t, x1=x1, x2=x2)
 
 
 @dataclass(frozen=True)
@@ -95,16 +92,9 @@ class Truth:
 
     def __init__(self, t: float, x1: np.ndarray, x2: np.ndarray, w: np.ndarray, d: np.ndarray, current: MarineCurrent,
                  thrust: np.ndarray) -> None:
-        # written out instead of the generated frozen __init__ (object.__setattr__ per field, ~0.1 us each):
-        # a per-step result; same signature, and instances stay frozen
-        attrs = self.__dict__
-        attrs['t'] = t
-        attrs['x1'] = x1
-        attrs['x2'] = x2
-        attrs['w'] = w
-        attrs['d'] = d
-        attrs['current'] = current
-        attrs['thrust'] = thrust
+        # frozen per-step result: filling the instance dict at once is cheaper than the generated
+        # __init__'s object.__setattr__ per field; same signature, instances stay frozen
+        self.__dict__.update(t=t, x1=x1, x2=x2, w=w, d=d, current=current, thrust=thrust)
 
 
 class Plant:
