@@ -115,9 +115,9 @@ class LocalBus:
             return 0 if entry is None else sum(1 for p in entry[0] if sub in p._local_subs)
 
 
-def now_ns():
-    """Source timestamp of a local sample: the wall clock, as Cyclone stamps DDS samples."""
-    return time.time_ns()
+now_ns = time.time_ns
+"""Source timestamp of a local sample: the wall clock, as Cyclone stamps DDS samples (an alias, not a
+wrapper: it is called on every publish)."""
 
 
 def new_queue(profile):
