@@ -85,3 +85,25 @@ def test_record_stream_sends_the_ring_then_batches_then_the_rest_at_the_end():
     assert rs.add((101,), True, False) == []
     assert rs.add((102,), False, False) == [[(101,)]] and not rs.recording   # the rest at the end
     assert rs.rows_sent == 3 + RECORD_BATCH_ROWS + 2
+
+
+def test_array_publisher_builds_the_layout_once_and_checks_the_length():
+    from rov_msgs_py.convert import ArrayPublisher, array_values
+
+    class Sink:
+        topic_name = '/x'
+
+        def __init__(self):
+            self.sent = []
+
+        def publish(self, m):
+            self.sent.append(m)
+    sink = Sink()
+    pub = ArrayPublisher(sink, ('a', 'b'))
+    pub.publish([1, 2.5])
+    pub.publish((3.0, 4.0))
+    assert [array_values(m, 2).tolist() for m in sink.sent] == [[1.0, 2.5], [3.0, 4.0]]
+    assert sink.sent[0].layout.dim[0].label == 'a,b' and sink.sent[0].layout.dim[0].size == 2
+    assert pub.topic_name == '/x'
+    with pytest.raises(ValueError, match='3 values for a layout of 2'):
+        pub.publish([1.0, 2.0, 3.0])

@@ -29,9 +29,8 @@ import numpy as np
 
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import declare_from_file, run_node
-from rov_msgs_py.convert import array_msg, array_values, odometry_to_state, sec_to_stamp, yaw_to_quaternion
-from rov_msgs_py.msg import (Float64MultiArray, MultiArrayDimension, Odometry, Path as PathMsg, PoseStamped,
-                             WrenchStamped)
+from rov_msgs_py.convert import ArrayPublisher, array_values, odometry_to_state, sec_to_stamp, yaw_to_quaternion
+from rov_msgs_py.msg import Float64MultiArray, Odometry, Path as PathMsg, PoseStamped, WrenchStamped
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS, sensor_qos
 from rov_msgs_py.records import RECORD_LIVE_S, RecordStream, record_qos, rows_msgs
 from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, CONTROL_RECORD, CONTROL_RECORD_LAYOUT, FDD_COMMAND,
@@ -140,16 +139,15 @@ class ControllerNode(ros.Node):
         self._command_stamp = -math.inf
         self.record = RecordStream(n_record)    # the isolator's rows of the last steps, sent while held
 
-        self._thrust_pub = self.create_publisher(Float64MultiArray, THRUSTER_CMD, COMMAND_QOS)
+        self._thrust_pub = ArrayPublisher(self.create_publisher(Float64MultiArray, THRUSTER_CMD, COMMAND_QOS),
+                                          THRUSTER_LABELS)
         self._wrench_pub = self.create_publisher(WrenchStamped, WRENCH_CMD, COMMAND_QOS)
         self._reference_pub = self.create_publisher(PoseStamped, REFERENCE, COMMAND_QOS)
         self._path_pub = self.create_publisher(PathMsg, REFERENCE_PATH, LATCHED_QOS)
-        self._allocation_pub = self.create_publisher(Float64MultiArray, ALLOCATION, COMMAND_QOS)
+        self._allocation_pub = ArrayPublisher(self.create_publisher(Float64MultiArray, ALLOCATION, COMMAND_QOS),
+                                              ALLOCATION_LAYOUT)
         self._record_pub = self.create_publisher(
             Float64MultiArray, CONTROL_RECORD, record_qos(RECORD_QOS_DEPTH))
-        self._thrust_dim = MultiArrayDimension(label=','.join(THRUSTER_LABELS), size=4, stride=4)
-        self._allocation_dim = MultiArrayDimension(label=','.join(ALLOCATION_LAYOUT), size=len(ALLOCATION_LAYOUT),
-                                                   stride=len(ALLOCATION_LAYOUT))
         # lockstep: reliable like the simulator's publisher (a lost sample would stall the run);
         # realtime: sensor-data best effort, which also matches a vehicle driver's publisher
         self.create_subscription(Odometry, ODOM, self._on_odom,
@@ -357,18 +355,13 @@ class ControllerNode(ros.Node):
             return
         self.steps += 1
         # the thruster command first: in lockstep the simulator (the critical path) waits for it
-        thrust = Float64MultiArray()
-        thrust.layout.dim = [self._thrust_dim]
-        thrust.data = u
-        self._thrust_pub.publish(thrust)
+        self._thrust_pub.publish(u)
         tau_c = out.tau_c.tolist()
         self._wrench_pub.publish(_wrench(msg.header.stamp, tau_c))
         self._reference_pub.publish(_pose(msg.header.stamp, out.reference.pos))
         u_c, u_aux = out.u_c.tolist(), out.u_aux.tolist()
-        alloc = Float64MultiArray()
-        alloc.layout.dim = [self._allocation_dim]
-        alloc.data = [*u_c, *u_aux, *out.unattained.tolist(), 1.0 if out.injection_saturated else 0.0, float(t)]
-        self._allocation_pub.publish(alloc)
+        self._allocation_pub.publish([*u_c, *u_aux, *out.unattained.tolist(),
+                                      1.0 if out.injection_saturated else 0.0, float(t)])
         self._record_step((float(t), psi, *v, *u_c, *u_aux, *tau_c))
 
     # ------------------------------------------------------------------ outputs
@@ -390,7 +383,7 @@ class ControllerNode(ros.Node):
 
     def _publish_zero(self, stamp) -> None:
         self.zero_thrust_steps += 1
-        self._thrust_pub.publish(array_msg([0.0, 0.0, 0.0, 0.0], THRUSTER_LABELS))
+        self._thrust_pub.publish([0.0, 0.0, 0.0, 0.0])
         self._wrench_pub.publish(_wrench(stamp, [0.0, 0.0, 0.0]))
 
     def _publish_path(self, points: int) -> None:

@@ -11,10 +11,10 @@ import math
 
 
 from rov_fdd.config import build_detector
-from rov_fdd.node_common import ArrayPublisher, StampSync, declare_parameters, input_qos, read_wrench, vehicle_model
+from rov_fdd.node_common import StampSync, declare_parameters, input_qos, read_wrench, vehicle_model
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node
-from rov_msgs_py.convert import odometry_to_state
+from rov_msgs_py.convert import ArrayPublisher, odometry_to_state
 from rov_msgs_py.msg import Float64MultiArray, Odometry, WrenchStamped
 from rov_msgs_py.qos import COMMAND_QOS
 from rov_msgs_py.topics import ODOM, RESIDUAL, RESIDUAL_LAYOUT, WRENCH_CMD

@@ -21,11 +21,11 @@ import numpy as np
 from rov_fdd.config import build_isolator
 from rov_msgs_py.records import msg_rows, record_qos
 from rov_msgs_py.topics import CONTROL_RECORD, CONTROL_RECORD_LAYOUT, RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT
-from rov_fdd.node_common import (declare_parameters, float_values, record_samples,
+from rov_fdd.node_common import (declare_parameters, record_samples,
                                  stamp_key, vehicle_model)
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node
-from rov_msgs_py.convert import array_msg
+from rov_msgs_py.convert import array_msg, float_values
 from rov_msgs_py.msg import Float64MultiArray
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS
 from rov_msgs_py.topics import ISOLATION, ISOLATION_LAYOUT, W_HAT

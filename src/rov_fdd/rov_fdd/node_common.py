@@ -9,7 +9,6 @@ import numpy as np
 from rov_fdd.config import DEFAULT_FDD_FILE
 from rov_msgs_py import ros
 from rov_msgs_py.convert import stamp_to_sec
-from rov_msgs_py.msg import Float64MultiArray, MultiArrayDimension
 from rov_msgs_py.node_main import declare_from_file
 from rov_msgs_py.qos import COMMAND_QOS, ODOM_QOS
 from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
@@ -70,37 +69,6 @@ def record_samples(values: dict) -> int:
     span = (float(values['identification.preroll_s']) + float(values['supervisor.settle_s'])
             + float(values['afd.duration_s']) + 1.0)
     return int(math.ceil(span * float(values['fdd.rate_hz']))) + 1
-
-
-class ArrayPublisher:
-    """Publishes Float64MultiArray messages with a fixed layout (built once, not per message)."""
-
-    def __init__(self, publisher, labels) -> None:
-        self.publisher = publisher
-        self.n = len(labels)
-        self._dim = MultiArrayDimension(label=','.join(labels), size=self.n, stride=self.n)
-
-    def publish(self, values) -> None:
-        """values: len(labels) numbers (what convert.array_msg gives, without its per-message work)."""
-        data = [float(v) for v in values]
-        if len(data) != self.n:
-            raise ValueError(f'{len(data)} values for a layout of {self.n}')
-        m = Float64MultiArray()
-        m.layout.dim = [self._dim]
-        m.data = data
-        self.publisher.publish(m)
-
-    def __getattr__(self, name):
-        """Everything else (get_subscription_count, topic_name, ...) is the publisher's."""
-        return getattr(self.publisher, name)
-
-
-def float_values(msg, n: int) -> list[float]:
-    """The data of a Float64MultiArray as a list of n floats; ValueError if it has another length."""
-    data = [float(v) for v in msg.data]
-    if len(data) != n:
-        raise ValueError(f'Float64MultiArray has {len(data)} values, expected {n}')
-    return data
 
 
 def declare_parameters(node, names) -> dict:

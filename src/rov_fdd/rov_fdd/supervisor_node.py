@@ -23,11 +23,11 @@ import numpy as np
 from rov_fdd.config import build_supervisor
 from rov_msgs_py.records import RECORD_LIVE_S, RecordStream, record_qos, rows_msgs
 from rov_msgs_py.topics import RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT
-from rov_fdd.node_common import ArrayPublisher, declare_parameters, float_values, input_qos, record_samples
+from rov_fdd.node_common import declare_parameters, input_qos, record_samples
 from rov_fdd.supervisor import Phase
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node
-from rov_msgs_py.convert import array_msg, array_values, sec_to_stamp
+from rov_msgs_py.convert import ArrayPublisher, array_msg, array_values, float_values, sec_to_stamp
 from rov_msgs_py.msg import DiagnosticArray, DiagnosticStatus, Float64MultiArray, KeyValue
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS
 from rov_msgs_py.topics import (FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION, ISOLATION_LAYOUT, RESIDUAL,

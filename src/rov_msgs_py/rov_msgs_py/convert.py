@@ -86,6 +86,37 @@ def array_msg(values, labels=None) -> Float64MultiArray:
     return msg
 
 
+class ArrayPublisher:
+    """Publishes Float64MultiArray messages with a fixed layout (built once, not per message)."""
+
+    def __init__(self, publisher, labels) -> None:
+        self.publisher = publisher
+        self.n = len(labels)
+        self._dim = MultiArrayDimension(label=','.join(labels), size=self.n, stride=self.n)
+
+    def publish(self, values) -> None:
+        """values: len(labels) numbers (what convert.array_msg gives, without its per-message work)."""
+        data = [float(v) for v in values]
+        if len(data) != self.n:
+            raise ValueError(f'{len(data)} values for a layout of {self.n}')
+        m = Float64MultiArray()
+        m.layout.dim = [self._dim]
+        m.data = data
+        self.publisher.publish(m)
+
+    def __getattr__(self, name):
+        """Everything else (get_subscription_count, topic_name, ...) is the publisher's."""
+        return getattr(self.publisher, name)
+
+
+def float_values(msg, n: int) -> list[float]:
+    """The data of a Float64MultiArray as a list of n floats; ValueError if it has another length."""
+    data = [float(v) for v in msg.data]
+    if len(data) != n:
+        raise ValueError(f'Float64MultiArray has {len(data)} values, expected {n}')
+    return data
+
+
 def array_values(msg, expected_len=None) -> np.ndarray:
     """The data of a Float64MultiArray as a float ndarray (a copy); ValueError if its length is not
     ``expected_len``."""

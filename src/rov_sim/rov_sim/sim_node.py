@@ -23,8 +23,8 @@ from pathlib import Path
 
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import declare_from_file, run_node
-from rov_msgs_py.convert import sec_to_stamp, state_to_odometry
-from rov_msgs_py.msg import Clock, Float64MultiArray, MultiArrayDimension, Odometry
+from rov_msgs_py.convert import ArrayPublisher, sec_to_stamp, state_to_odometry
+from rov_msgs_py.msg import Clock, Float64MultiArray, Odometry
 from rov_msgs_py.qos import COMMAND_QOS, sensor_qos
 from rov_msgs_py.topics import CLOCK, ODOM, SIM_TRUTH, THRUSTER_CMD, TRUTH_LAYOUT
 from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
@@ -112,10 +112,8 @@ class SimNode(ros.Node):
             out_qos = sensor_qos(lockstep=True)
         self._clock_pub = self.create_publisher(Clock, CLOCK, COMMAND_QOS)
         self._odom_pub = self.create_publisher(Odometry, ODOM, out_qos)
-        self._truth_pub = self.create_publisher(Float64MultiArray, SIM_TRUTH,
-                                                out_qos if self.mode == 'lockstep' else COMMAND_QOS)
-        self._truth_dim = MultiArrayDimension(label=','.join(TRUTH_LAYOUT), size=len(TRUTH_LAYOUT),
-                                              stride=len(TRUTH_LAYOUT))
+        self._truth_pub = ArrayPublisher(self.create_publisher(
+            Float64MultiArray, SIM_TRUTH, out_qos if self.mode == 'lockstep' else COMMAND_QOS), TRUTH_LAYOUT)
         self.create_subscription(Float64MultiArray, THRUSTER_CMD, self._on_command, COMMAND_QOS)
         if self.mode == 'lockstep':
             self._startup_timer = self.create_timer(float(values['startup_republish_s']), self._on_startup_timer)
@@ -183,11 +181,8 @@ class SimNode(ros.Node):
             self.clock_published += 1
             self._clock_pub.publish(Clock(clock=sec_to_stamp(m.t)))
         self._odom_pub.publish(state_to_odometry(m.t, m.x1, m.x2))
-        truth = Float64MultiArray()
-        truth.layout.dim = [self._truth_dim]   # the layout is the same every step: built once
-        truth.data = [*tr.x1.tolist(), *tr.x2.tolist(), *tr.w.tolist(), *tr.d.tolist(),
-                      float(tr.current.vx), float(tr.current.vy), float(tr.t)]
-        self._truth_pub.publish(truth)
+        self._truth_pub.publish([*tr.x1.tolist(), *tr.x2.tolist(), *tr.w.tolist(), *tr.d.tolist(),
+                                 float(tr.current.vx), float(tr.current.vy), float(tr.t)])
         self._published_wall = time.monotonic()
         if self.plant.done and self.exit_on_complete and not self.finished:
             self.finished = True
