@@ -26,23 +26,30 @@ def run_node(node_factory: Callable[[], 'ros.Node'], executable: str, args=None,
         print(f'{executable}: {exc}', file=sys.stderr, flush=True)
         return 2
     node = None
+    executor = None
     code = 0
     try:
         node = node_factory()
         if until is None:
             ros.spin(node)
         else:
+            # one executor for the whole run: rclpy.spin_once(node) would add and remove the node
+            # on every call (rclpy's global executor does the same), a cost per message
+            executor = ros.executors.SingleThreadedExecutor()
+            executor.add_node(node)
             while ros.ok() and not until(node):
-                ros.spin_once(node, timeout_sec=0.1)
+                executor.spin_once(timeout_sec=0.1)
             deadline = time.monotonic() + linger_s(node)
             while ros.ok() and time.monotonic() < deadline:
-                ros.spin_once(node, timeout_sec=0.05)
+                executor.spin_once(timeout_sec=0.05)
     except (KeyboardInterrupt, ros.executors.ExternalShutdownException):
         pass
     except USER_ERRORS as exc:
         print(f'{executable}: {exc}', file=sys.stderr, flush=True)
         code = 2
     finally:
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         ros.try_shutdown()

@@ -66,6 +66,8 @@ class Executor:
         self._attached = {}
         self._gens = None
         self._xs = None
+        self._timers = []           # the nodes' timers (rebuilt by _sync)
+        self._timer_left_ns = None  # ns to the earliest wall-clock timer deadline (set by _collect)
         self._waiters = 0       # threads inside _wait_for_ready_callbacks (wake() only matters to them)
         self._on_shutdown_cb = self._context.on_shutdown(self.wake) if self._context.ok() else None
 
@@ -220,8 +222,10 @@ class Executor:
             pass
 
     def _sync(self):
-        gens = tuple((id(n), n._generation) for n in self._nodes)
-        if gens == self._gens:
+        """Attach the read conditions of the nodes' subscriptions, detach the others. Cheap when
+        nothing changed: add_node/remove_node and Node._changed() (an entity created or
+        destroyed) reset ``_gens``."""
+        if self._gens is not None:
             return
         self._ensure_waitset()
         want = {}
@@ -242,7 +246,8 @@ class Executor:
                     raise DDSException(ret, f'Occurred when attaching the read condition of {s.topic}')
                 self._attached[k] = (s, c)
         self._xs = (ctypes.c_void_p * (len(self._attached) + 2))()
-        self._gens = gens
+        self._timers = [(t, n) for n in self._nodes for t in n._timers]
+        self._gens = True
 
     def _triggered(self, timeout_ns):
         """Wait on the wait set; the ids of the subscriptions whose read condition is triggered,
@@ -284,27 +289,38 @@ class Executor:
         else:
             self._dds_checked_ns = _time.monotonic_ns()
         if triggered is not _NOT_WAITED:
-            for n in self._nodes:
-                for s in n._subscriptions:
-                    ref = s._ref
-                    if ref is None or (triggered is not None and id(s) not in triggered):
-                        continue
-                    got = ddspy_take(ref, TAKE_MASK, _TAKE_N)
-                    if type(got) is int or not got:
-                        continue
-                    dec = None if s.raw else s._decode
-                    for data, info in got:
-                        if info.valid_data:
-                            batch.append((info.source_timestamp, len(batch),
-                                          ('s', s, n, data if dec is None else dec(data))))
+            attached = self._attached
+            for entry in (attached.values() if triggered is None else
+                          [attached[k] for k in triggered if k in attached]):
+                s = entry[0]
+                ref = s._ref
+                if ref is None:
+                    continue
+                got = ddspy_take(ref, TAKE_MASK, _TAKE_N)
+                if type(got) is int or not got:
+                    continue
+                n = s._node
+                dec = None if s.raw else s._decode
+                for data, info in got:
+                    if info.valid_data:
+                        batch.append((info.source_timestamp, len(batch),
+                                      ('s', s, n, data if dec is None else dec(data))))
         if batch:
             if len(batch) > 1:
                 batch.sort(key=lambda x: (x[0], x[1]))
             self._ready.extend(b[2] for b in batch)
-        for n in self._nodes:
-            for t in n._timers:
-                if t.is_ready():
-                    self._ready.append(('t', t, n, None))
+        # due timers; the earliest wall-clock deadline of the others is kept for the wait
+        soonest = None
+        for t, n in self._timers:
+            if t._canceled:
+                continue
+            clock = t._clock
+            left = t._next_ns - clock._now_ns()
+            if left <= 0:
+                self._ready.append(('t', t, n, None))
+            elif not clock._ros_time_active and (soonest is None or left < soonest):
+                soonest = left
+        self._timer_left_ns = soonest
         if self._tasks:
             with self._lock:
                 tasks = [t for t in self._tasks if not t.done()]
@@ -312,17 +328,6 @@ class Executor:
             for t in tasks:
                 self._ready.append(('k', t, None, None))
         return bool(self._ready)
-
-    def _timer_timeout_ns(self):
-        best = None
-        for n in self._nodes:
-            for t in n._timers:
-                if t._canceled or t._clock._ros_time_active:
-                    continue
-                left = t._next_ns - t._clock._now_ns()
-                if best is None or left < best:
-                    best = left
-        return best
 
     def _wait_for_ready_callbacks(self, timeout_sec=None, future=None):
         if self._ready:
@@ -360,9 +365,9 @@ class Executor:
             if end is not None and now >= end and triggered is not _NOT_WAITED:
                 raise TimeoutException()
             wait = 2**62 if end is None else max(0, end - now)
-            tt = self._timer_timeout_ns()
+            tt = self._timer_left_ns
             if tt is not None:
-                wait = min(wait, max(0, tt))
+                wait = min(wait, tt)
             if main:
                 wait = min(wait, _MAIN_SLICE_NS)
             try:

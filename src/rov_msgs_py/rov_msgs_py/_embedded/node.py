@@ -400,6 +400,7 @@ class Node(GraphQueries):
         self._generation += 1
         ex = self._executor
         if ex is not None:
+            ex._gens = None     # the executor re-reads this node's entities (Executor._sync)
             ex.wake()
 
     def _check_type(self, msg_type):
