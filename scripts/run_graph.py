@@ -42,11 +42,53 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument('--duration', type=float, default=None, help='stop after this much time (default: scenario)')
     p.add_argument('--no-mcap', action='store_true', help='do not write the MCAP recording')
     p.add_argument('--no-figures', action='store_true', help='do not draw the PNG figures')
+    p.add_argument('--cpu-affinity', choices=('auto', 'off'), default='auto',
+                   help='lockstep, multi-process: processes that hand each step to each other share a CPU '
+                        '(auto, the default; see CPU_GROUPS) or the kernel places them (off)')
     p.add_argument('--quiet', action='store_true')
     a = p.parse_args(argv)
     if a.domain is not None and not 0 <= a.domain <= 232:
         p.error(f'--domain must be in 0..232, got {a.domain}')
     return a
+
+
+CPU_GROUPS = (  # (processes that share a CPU, their CPU seconds in one multi-process `paper` run)
+    (('sim_node', 'controller_node'), 17.0),       # the lockstep pair: each step is sim -> controller -> sim
+    (('detector_node', 'supervisor_node'), 12.5),  # the FDD chain: residual -> supervisor each step
+    (('recorder',), 7.0),                          # this process: every topic to MCAP
+    (('isolator_node',), 2.0),                     # idle outside AFD phases
+)
+"""--cpu-affinity auto. A message between two processes on the same CPU wakes its receiver
+without an inter-processor interrupt, the dearest part of a hand-off in a VM: on the 2-core
+machine of scripts/bench_graph.py the paper run took 18.6-20.0 s pinned so against 22.5-25.6 s
+placed by the kernel. The weights are measured CPU seconds (bench_graph.py; chosen, not from
+the paper); they only decide which groups share a CPU when there are fewer CPUs than groups."""
+
+
+def cpu_layout(cpus) -> dict[str, frozenset]:
+    """The CPU set of each process of CPU_GROUPS: heaviest group first, each on the least loaded
+    of ``cpus`` (ties: the lowest number). Empty with fewer than 2 CPUs (nothing to separate)."""
+    cpus = sorted(set(cpus))
+    if len(cpus) < 2:
+        return {}
+    load = dict.fromkeys(cpus, 0.0)
+    layout = {}
+    for names, weight in CPU_GROUPS:
+        cpu = min(cpus, key=lambda c: (load[c], c))
+        load[cpu] += weight
+        layout.update(dict.fromkeys(names, frozenset({cpu})))
+    return layout
+
+
+def pin_process(pid: int, cpus: frozenset) -> bool:
+    """Restrict every thread of process ``pid`` to ``cpus`` (threads it starts later inherit it);
+    False if the system does not allow it."""
+    try:
+        for tid in os.listdir(f'/proc/{pid}/task'):
+            os.sched_setaffinity(int(tid), cpus)
+    except (AttributeError, OSError):
+        return False
+    return True
 
 
 def scenario_label(scenario: str) -> str:
@@ -144,6 +186,13 @@ def run(a: argparse.Namespace) -> int:
                              record_truth=not a.no_sim)
     executor = ros.executors.SingleThreadedExecutor()
     executor.add_node(recorder)
+    layout = {}
+    if a.cpu_affinity == 'auto' and a.mode == 'lockstep' and not a.in_process and hasattr(os, 'sched_getaffinity'):
+        layout = cpu_layout(os.sched_getaffinity(0))
+        if layout and not pin_process(os.getpid(), layout['recorder']):
+            layout = {}
+        if layout and not a.quiet:
+            print('run_graph: CPUs ' + ', '.join(f'{name} {sorted(c)}' for name, c in layout.items()), flush=True)
     use_sim_time = not a.no_sim or wait_for_clock(executor, recorder, CLOCK_WAIT_S)
     if a.no_sim and not a.quiet:
         print(f'run_graph: --no-sim: {"/clock found, nodes on its time" if use_sim_time else "no /clock, nodes on wall time"}',
@@ -170,7 +219,10 @@ def run(a: argparse.Namespace) -> int:
                         break
                 cmd = node_command(package, executable,
                                    node_arguments(package, executable, config_path(package, rel), a, use_sim_time))
-                procs.append((executable, subprocess.Popen(cmd, start_new_session=True)))
+                proc = subprocess.Popen(cmd, start_new_session=True)
+                if executable in layout:
+                    pin_process(proc.pid, layout[executable])
+                procs.append((executable, proc))
         next_check = 0.0
         while ros.ok() and recorder.elapsed < duration - 1e-9:
             if a.in_process:
