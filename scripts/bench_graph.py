@@ -2,7 +2,8 @@
 """Benchmark: wall time of the paper scenario through the whole graph.
 
 Runs the multi-process lockstep graph and the in-process graph (one executor) on the `paper`
-scenario, each --repeat times, with and without the MCAP recording, and prints per run: the
+scenario, each --repeat times, with and without the MCAP recording (multi-process also with
+`--cpu-affinity off`: the kernel places the processes), and prints per run: the
 graph's wall time (summary.json `wall_time_s`: first sample to scenario end), the whole command
 (start-up, report, MCAP finalisation included), the real-time factor, and for multi-process runs
 the CPU seconds of every process (read from /proc while it runs) and the CPU per simulated step.
@@ -105,6 +106,7 @@ def main():
     a = p.parse_args()
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     variants = (('multi-process lockstep', []), ('multi-process, no MCAP', ['--no-mcap']),
+                ('multi-process, kernel CPUs', ['--cpu-affinity', 'off']),
                 ('in-process (one executor)', ['--in-process']), ('in-process, no MCAP', ['--in-process', '--no-mcap']))
     domain = 150
     for _ in range(a.repeat):
