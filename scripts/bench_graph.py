@@ -77,16 +77,26 @@ class CpuSampler(threading.Thread):
             self.done.wait(0.2)
 
 
+def cpu_times() -> list[int]:
+    """The machine's CPU time counters (/proc/stat 'cpu' line: user, nice, system, idle, iowait,
+    irq, softirq, steal, ...), in clock ticks."""
+    with open('/proc/stat') as fh:
+        return [int(v) for v in fh.readline().split()[1:]]
+
+
 def run(extra, domain):
     with tempfile.TemporaryDirectory() as out:
         cmd = [sys.executable, str(ROOT / 'scripts/run_graph.py'), '--out', out, '--domain', str(domain),
                '--quiet', '--no-figures', *extra]
-        t0 = time.monotonic()
+        t0, ticks0 = time.monotonic(), cpu_times()
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         sampler = CpuSampler(proc.pid)
         sampler.start()
         _, err = proc.communicate()
         wall = time.monotonic() - t0
+        delta = [b - a for a, b in zip(ticks0, cpu_times())]
+        busy = 1.0 - (delta[3] + delta[4]) / max(sum(delta[:8]), 1)
+        steal = delta[7] / max(sum(delta[:8]), 1)
         sampler.done.set()
         sampler.join()
         if proc.returncode != 0:
@@ -95,7 +105,7 @@ def run(extra, domain):
     cpu = {}
     for name, seconds in sampler.seen.values():
         cpu[name] = cpu.get(name, 0.0) + seconds
-    return wall, summary, cpu
+    return wall, summary, cpu, busy, steal
 
 
 def main():
@@ -112,10 +122,11 @@ def main():
     for _ in range(a.repeat):
         for label, extra in variants:
             domain += 1
-            wall, s, cpu = run(['--scenario', a.scenario, *extra], domain)
+            wall, s, cpu, busy, steal = run(['--scenario', a.scenario, *extra], domain)
             steps = s['sim_time_s'] * 200.0
             print(f'{label:27s} graph {s["wall_time_s"]:6.2f} s  x{s["sim_time_s"] / s["wall_time_s"]:5.1f}  '
-                  f'(whole command {wall:6.2f} s)  AFD phases {len(s["afd_phases"])}', flush=True)
+                  f'(whole command {wall:6.2f} s)  AFD phases {len(s["afd_phases"])}  '
+                  f'machine busy {busy:4.0%}, stolen by the host {steal:4.1%}', flush=True)
             if '--in-process' not in extra:
                 total = sum(cpu.values())
                 print('    CPU s: ' + ', '.join(f'{k} {v:.1f}' for k, v in sorted(cpu.items())) +
