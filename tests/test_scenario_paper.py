@@ -89,6 +89,14 @@ def test_paper_multi_process_same_decisions(paper_multi_process, paper_in_proces
     assert decisions(paper_multi_process) == decisions(paper_in_process)
 
 
+def test_paper_multi_process_same_summary(paper_multi_process, paper_in_process):
+    """Not only the decisions: every number of summary.json but the wall time (the step 0 the
+    simulator repeats while the controller starts must not count twice)."""
+    drop = ('wall_time_s', '_out')
+    assert {k: v for k, v in paper_multi_process.items() if k not in drop} == \
+        {k: v for k, v in paper_in_process.items() if k not in drop}
+
+
 def test_multi_process_recording_has_the_steps_to_the_end(paper_multi_process):
     """The runner takes the recorder's samples in batches (RECORDER_BATCH_S) and drains them at the
     end: the per-step topics are in the MCAP from the start to the last step."""

@@ -99,16 +99,20 @@ def _w_hat_after(rec: RunRecord, t: float) -> list[float]:
 
 
 def tracking_error(rec: RunRecord) -> Series:
-    """Position error norm between the vehicle (true state if known, else odometry) and the reference."""
+    """Position error norm between the vehicle (true state if known, else odometry) and the reference,
+    one sample per time stamp: in lockstep the simulator re-publishes step 0 until the controller
+    answers, and how often it does depends on start-up timing, not on the run."""
     src = rec.truth if rec.truth is not None and len(rec.truth) else rec.odom
     if len(src) == 0 or len(rec.reference) == 0:
         return Series(np.zeros(0), np.zeros((0, 3)))
-    ref_x = np.interp(src.t, rec.reference.t, rec.reference.v[:, 0])
-    ref_y = np.interp(src.t, rec.reference.t, rec.reference.v[:, 1])
-    ref_psi = np.interp(src.t, rec.reference.t, np.unwrap(rec.reference.v[:, 2]))
-    ex, ey = src.v[:, 0] - ref_x, src.v[:, 1] - ref_y
-    epsi = np.angle(np.exp(1j * (src.v[:, 2] - ref_psi)))
-    return Series(src.t, np.column_stack([ex, ey, epsi]))
+    t, first = np.unique(src.t, return_index=True)
+    v = src.v[first]
+    ref_x = np.interp(t, rec.reference.t, rec.reference.v[:, 0])
+    ref_y = np.interp(t, rec.reference.t, rec.reference.v[:, 1])
+    ref_psi = np.interp(t, rec.reference.t, np.unwrap(rec.reference.v[:, 2]))
+    ex, ey = v[:, 0] - ref_x, v[:, 1] - ref_y
+    epsi = np.angle(np.exp(1j * (v[:, 2] - ref_psi)))
+    return Series(t, np.column_stack([ex, ey, epsi]))
 
 
 def build_summary(rec: RunRecord) -> dict:

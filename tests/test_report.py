@@ -1,0 +1,31 @@
+"""rov_sim.report on hand-made RunRecords."""
+import numpy as np
+
+from rov_sim.report import RunRecord, Series, build_summary, tracking_error
+
+
+def _record(truth_t, truth_xy):
+    empty = Series(np.zeros(0), np.zeros((0, 1)))
+    n = len(truth_t)
+    truth_v = np.zeros((n, 15))
+    truth_v[:, :2] = truth_xy
+    truth_v[:, 6:10] = 1.0
+    ref_t = np.array([0.0, 1.0])
+    return RunRecord(scenario='hand', wall_time_s=1.0, odom=Series(np.array(truth_t, float), truth_v[:, :6]),
+                     reference=Series(ref_t, np.zeros((2, 3))), thrust=Series(ref_t, np.zeros((2, 4))),
+                     residual=empty, command=Series(np.zeros(0), np.zeros((0, 6))),
+                     isolation=Series(np.zeros(0), np.zeros((0, 11))), w_hat=empty,
+                     truth=Series(np.array(truth_t, float), truth_v))
+
+
+def test_a_repeated_step_counts_once():
+    t = [0.0, 0.5, 1.0]
+    xy = [[0.0, 0.0], [3.0, 4.0], [0.0, 0.0]]
+    once = _record(t, xy)
+    repeated = _record([0.0, 0.0, 0.0, 0.5, 1.0], [[0.0, 0.0]] * 3 + xy[1:])
+    err = tracking_error(repeated)
+    assert err.t.tolist() == t
+    assert np.array_equal(err.v, tracking_error(once).v)
+    a, b = build_summary(once), build_summary(repeated)
+    assert a['tracking_rmse_m'] == b['tracking_rmse_m'] == np.sqrt(25.0 / 3.0)
+    assert a['max_tracking_error_m'] == b['max_tracking_error_m'] == 5.0
