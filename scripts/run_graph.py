@@ -242,7 +242,9 @@ def run(a: argparse.Namespace) -> int:
             failed += [f'{name} exited with status {rc}' for name, rc in exited if rc != 0 or name != 'sim_node']
             if exited or (a.in_process and any(getattr(n, 'finished', False) for n in nodes)):
                 break
-        drain(executor, recorder, quiet_s=0.1)    # what is in flight
+        # what is in flight; a vehicle (--no-sim on wall time) does not stop publishing at the end
+        vehicle = a.no_sim and not use_sim_time
+        drain(executor, recorder, quiet_s=0.1, max_s=VEHICLE_DRAIN_S if vehicle else DRAIN_MAX_S)
     except KeyboardInterrupt:
         print('run_graph: interrupted', file=sys.stderr)
         failed.append('interrupted')
@@ -295,11 +297,16 @@ RECORDER_BATCH_S = 0.02
 """Multi-process: the recorder takes its queued samples every this much wall time, s (its queues
 hold RECORDER_DEPTH = 1000 samples a topic: 0.5 s of a 2000 steps/s graph)."""
 DRAIN_MAX_S = 5.0
+"""Longest wait for the samples in flight at the end of a run, s (chosen)."""
+VEHICLE_DRAIN_S = 0.2
+"""The same with --no-sim on wall time, s: a vehicle never goes quiet, and what it sends after the
+duration is not part of the run (chosen)."""
 
 
-def drain(executor, recorder, quiet_s: float = 0.0) -> None:
-    """Run the recorder's callbacks until none is ready (and none came for quiet_s seconds)."""
-    deadline = time.monotonic() + DRAIN_MAX_S
+def drain(executor, recorder, quiet_s: float = 0.0, max_s: float = DRAIN_MAX_S) -> None:
+    """Run the recorder's callbacks until none is ready (and none came for quiet_s seconds), for
+    at most max_s seconds."""
+    deadline = time.monotonic() + max_s
     last = time.monotonic()
     while time.monotonic() < deadline:
         before = recorder.samples

@@ -1,0 +1,135 @@
+"""scripts/run_graph.py pieces: --cpu-affinity (which processes share a CPU, and that pinning takes
+effect) and the end-of-run drain."""
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'scripts'))
+import run_graph  # noqa: E402
+
+PROCESSES = {name for names, _ in run_graph.CPU_GROUPS for name in names}
+linux_affinity = pytest.mark.skipif(not hasattr(os, 'sched_setaffinity'), reason='no sched_setaffinity here')
+
+
+def test_one_cpu_pins_nothing():
+    assert run_graph.cpu_layout([0]) == {}
+    assert run_graph.cpu_layout([]) == {}
+
+
+def test_two_cpus_keep_each_hand_off_on_one_cpu():
+    layout = run_graph.cpu_layout([0, 1])
+    assert set(layout) == PROCESSES
+    assert layout['sim_node'] == layout['controller_node'] == frozenset({0})
+    assert layout['detector_node'] == layout['supervisor_node'] == frozenset({1})
+    # the two light groups go where the heavy ones leave room: recorder with the FDD chain
+    assert layout['recorder'] == frozenset({1}) and layout['isolator_node'] == frozenset({0})
+
+
+def test_enough_cpus_give_every_group_its_own():
+    layout = run_graph.cpu_layout([4, 2, 9, 7])     # any CPU numbers, in any order
+    cpus = [layout[names[0]] for names, _ in run_graph.CPU_GROUPS]
+    assert cpus == [frozenset({2}), frozenset({4}), frozenset({7}), frozenset({9})]
+    for names, _ in run_graph.CPU_GROUPS:
+        assert len({layout[n] for n in names}) == 1
+
+
+@linux_affinity
+def test_pin_process_restricts_every_thread_of_a_child():
+    cpu = min(os.sched_getaffinity(0))
+    code = ('import threading, time\n'
+            'threading.Thread(target=time.sleep, args=(30,), daemon=True).start()\n'
+            'print("ready", flush=True)\n'
+            'time.sleep(30)\n')
+    child = subprocess.Popen([sys.executable, '-c', code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == 'ready'
+        tids = os.listdir(f'/proc/{child.pid}/task')
+        assert len(tids) == 2
+        assert run_graph.pin_process(child.pid, frozenset({cpu}))
+        assert all(os.sched_getaffinity(int(t)) == {cpu} for t in tids)
+    finally:
+        child.kill()
+        child.wait()
+
+
+@linux_affinity
+def test_pin_process_of_a_gone_process_is_false():
+    child = subprocess.Popen([sys.executable, '-c', 'pass'])
+    child.wait()
+    assert run_graph.pin_process(child.pid, frozenset({0})) is False
+
+
+def test_cpu_affinity_option():
+    assert run_graph.parse_args([]).cpu_affinity == 'auto'
+    assert run_graph.parse_args(['--cpu-affinity', 'off']).cpu_affinity == 'off'
+    with pytest.raises(SystemExit):
+        run_graph.parse_args(['--cpu-affinity', 'sometimes'])
+
+
+@linux_affinity
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason='needs 2 CPUs')
+def test_lockstep_run_pins_its_node_processes(tmp_path):
+    """A short multi-process lockstep run: the node processes get the CPUs of cpu_layout."""
+    from bench_graph import descendants
+    from conftest import next_domain_id
+    layout = run_graph.cpu_layout(os.sched_getaffinity(0))
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    cmd = [sys.executable, str(Path(run_graph.__file__)), '--scenario', 'nominal', '--duration', '3', '--no-mcap',
+           '--no-figures', '--out', str(tmp_path), '--domain', str(next_domain_id())]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    seen = {}   # name -> the CPUs its threads may use, at the last look (a child starts on ours)
+    try:
+        while proc.poll() is None:
+            for pid in descendants(proc.pid):
+                try:
+                    argv = Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')
+                    name = next((Path(a.decode()).name for a in argv if a.endswith(b'_node')), None)
+                    if name in layout:
+                        seen[name] = set().union(*(os.sched_getaffinity(int(t))
+                                                   for t in os.listdir(f'/proc/{pid}/task')))
+                except (OSError, StopIteration):
+                    continue
+            time.sleep(0.05)
+        out, _ = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, out[-3000:]
+    assert 'run_graph: CPUs sim_node' in out
+    assert seen == {name: set(layout[name]) for name in seen} and len(seen) == 5, seen
+
+
+class _Recorder:
+    samples = 0
+
+
+class _Executor:
+    """spin_once delivers one sample each call while ``live`` (a vehicle that keeps publishing)."""
+
+    def __init__(self, recorder, live_s):
+        self.recorder, self.until = recorder, time.monotonic() + live_s
+
+    def spin_once(self, timeout_sec=None):
+        if time.monotonic() < self.until:
+            self.recorder.samples += 1
+            time.sleep(0.001)
+        else:
+            time.sleep(timeout_sec or 0.0)
+
+
+def test_drain_stops_at_max_s_when_samples_keep_coming():
+    rec = _Recorder()
+    t0 = time.monotonic()
+    run_graph.drain(_Executor(rec, live_s=60.0), rec, quiet_s=0.1, max_s=0.2)
+    assert 0.2 <= time.monotonic() - t0 < 1.0 and rec.samples > 10
+
+
+def test_drain_returns_once_quiet():
+    rec = _Recorder()
+    t0 = time.monotonic()
+    run_graph.drain(_Executor(rec, live_s=0.3), rec, quiet_s=0.1, max_s=5.0)
+    assert 0.4 <= time.monotonic() - t0 < 2.0
