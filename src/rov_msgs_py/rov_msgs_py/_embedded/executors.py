@@ -64,7 +64,7 @@ class Executor:
         self._ws = None
         self._guard = None
         self._attached = {}
-        self._gens = None
+        self._synced = False
         self._xs = None
         self._timers = []           # the nodes' timers (rebuilt by _sync)
         self._timer_left_ns = None  # ns to the earliest wall-clock timer deadline (set by _collect)
@@ -93,7 +93,7 @@ class Executor:
                 return False
             self._nodes.append(node)
             node._executor = self
-            self._gens = None
+            self._synced = False
             # work taken for this node by an executor it was removed from (e.g. rclpy.spin_once(node)
             # adds and removes the node each call): it must not be lost
             pending = getattr(node, '_orphaned_work', None)
@@ -114,7 +114,7 @@ class Executor:
             # the node's read conditions stay attached until the next _sync() (which detaches what
             # no node wants any more): rclpy.spin_once(node) removes and re-adds the node on every
             # call, and a detach + attach per callback was a large part of the simulator's loop
-            self._gens = None
+            self._synced = False
             mine = [w for w in self._ready if w[2] is node and w[0] == 's']
             if mine:
                 node._orphaned_work = getattr(node, '_orphaned_work', []) + mine
@@ -128,7 +128,7 @@ class Executor:
                 self._detach(cond[1])
             if not keep_work:
                 self._ready = deque(w for w in self._ready if w[1] is not sub)
-            self._gens = None
+            self._synced = False
 
     def get_nodes(self):
         return list(self._nodes)
@@ -224,8 +224,8 @@ class Executor:
     def _sync(self):
         """Attach the read conditions of the nodes' subscriptions, detach the others. Cheap when
         nothing changed: add_node/remove_node and Node._changed() (an entity created or
-        destroyed) reset ``_gens``."""
-        if self._gens is not None:
+        destroyed) clear ``_synced``."""
+        if self._synced:
             return
         self._ensure_waitset()
         want = {}
@@ -247,7 +247,7 @@ class Executor:
                 self._attached[k] = (s, c)
         self._xs = (ctypes.c_void_p * (len(self._attached) + 2))()
         self._timers = [(t, n) for n in self._nodes for t in n._timers]
-        self._gens = True
+        self._synced = True
 
     def _triggered(self, timeout_ns):
         """Wait on the wait set; the ids of the subscriptions whose read condition is triggered,

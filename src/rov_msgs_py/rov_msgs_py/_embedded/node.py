@@ -273,7 +273,6 @@ class Node(GraphQueries):
         self._guards = []
         self._executor = None
         self._orphaned_work = []     # taken samples kept while the node is in no executor
-        self._generation = 0
         self._destroyed = False
         self._lock = threading.RLock()
         self._allow_undeclared = allow_undeclared_parameters
@@ -397,10 +396,9 @@ class Node(GraphQueries):
 
     # --- entities -----------------------------------------------------------------------
     def _changed(self):
-        self._generation += 1
         ex = self._executor
         if ex is not None:
-            ex._gens = None     # the executor re-reads this node's entities (Executor._sync)
+            ex._synced = False  # the executor re-reads this node's entities (Executor._sync)
             ex.wake()
 
     def _check_type(self, msg_type):
