@@ -60,8 +60,8 @@ CPU_GROUPS = (  # (processes that share a CPU, their CPU seconds in one multi-pr
 )
 """--cpu-affinity auto. A message between two processes on the same CPU wakes its receiver
 without an inter-processor interrupt, the dearest part of a hand-off in a VM: on the 2-core
-machine of scripts/bench_graph.py the paper run took 18.6-20.0 s pinned so against 22.5-25.6 s
-placed by the kernel. The weights are measured CPU seconds (bench_graph.py; chosen, not from
+machine of scripts/bench_graph.py, three pairs of paper runs one after the other took 21.9, 26.5
+and 27.9 s pinned so against 29.4, 35.0 and 34.1 s placed by the kernel. The weights are measured CPU seconds (bench_graph.py; chosen, not from
 the paper); they only decide which groups share a CPU when there are fewer CPUs than groups."""
 
 
@@ -220,8 +220,9 @@ def run(a: argparse.Namespace) -> int:
                 cmd = node_command(package, executable,
                                    node_arguments(package, executable, config_path(package, rel), a, use_sim_time))
                 proc = subprocess.Popen(cmd, start_new_session=True)
-                if executable in layout:
-                    pin_process(proc.pid, layout[executable])
+                if executable in layout and not pin_process(proc.pid, layout[executable]):
+                    print(f'run_graph: could not pin {executable} to CPUs {sorted(layout[executable])}',
+                          file=sys.stderr, flush=True)
                 procs.append((executable, proc))
         next_check = 0.0
         while ros.ok() and recorder.elapsed < duration - 1e-9:
