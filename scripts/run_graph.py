@@ -137,7 +137,6 @@ def node_command(package: str, executable: str, args: list[str]) -> list[str]:
 class Progress:
     def __init__(self, duration: float, quiet: bool):
         self.duration, self.quiet = duration, quiet
-        self.wall0 = time.monotonic()
         self._next = 0.0
 
     def status(self, line: str) -> None:
@@ -145,9 +144,11 @@ class Progress:
             print(f'  [fdd] {line}', flush=True)
 
     def tick(self, sim_t: float, wall0=None) -> None:
-        if self.quiet or sim_t < self._next:
+        """A progress line every 10 s of the run's time; wall0: time.monotonic() of the first
+        sample (None before it: nothing to report yet)."""
+        if self.quiet or wall0 is None or sim_t < self._next:
             return
-        wall = time.monotonic() - (wall0 or self.wall0)
+        wall = time.monotonic() - wall0
         print(f'  sim {sim_t:6.1f} / {self.duration:.0f} s   wall {wall:6.1f} s   '
               f'x{sim_t / max(wall, 1e-9):5.1f} real time', flush=True)
         self._next = sim_t + 10.0
