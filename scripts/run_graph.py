@@ -202,6 +202,7 @@ def run(a: argparse.Namespace) -> int:
     nodes = []
     failed = []
     wall0 = time.monotonic()
+    cut_at = None       # time.monotonic() when the run was cut at --duration
     try:
         selected = [n for n in NODES if not (a.no_sim and n[1] == 'sim_node')]
         if a.in_process:
@@ -244,15 +245,24 @@ def run(a: argparse.Namespace) -> int:
             failed += [f'{name} exited with status {rc}' for name, rc in exited if rc != 0 or name != 'sim_node']
             if exited or (a.in_process and any(getattr(n, 'finished', False) for n in nodes)):
                 break
-        # what is in flight; a vehicle (--no-sim on wall time) does not stop publishing at the end
-        vehicle = a.no_sim and not use_sim_time
-        drain(executor, recorder, quiet_s=0.1, max_s=VEHICLE_DRAIN_S if vehicle else DRAIN_MAX_S)
+        sim_done = any(name == 'sim_node' for name, proc in procs if proc.poll() is not None) or \
+            any(getattr(n, 'finished', False) for n in nodes)
+        if sim_done or recorder.elapsed < duration - 1e-9:
+            drain(executor, recorder, quiet_s=0.1)    # what is in flight: the FDD chain's last steps
+        else:
+            # cut at --duration while the vehicle side still runs (a shorter --duration, or --no-sim):
+            # stop our nodes first, then take what is in flight, which a vehicle never stops sending
+            cut_at = time.monotonic()
+            stop_processes(procs, failed)
+            for n in nodes:
+                executor.remove_node(n)
+            drain(executor, recorder, quiet_s=0.1, max_s=CUT_DRAIN_S)
     except KeyboardInterrupt:
         print('run_graph: interrupted', file=sys.stderr)
         failed.append('interrupted')
     finally:
-        end = time.monotonic()
-        total_wall = end - wall0
+        end = time.monotonic() if cut_at is None else cut_at
+        total_wall = time.monotonic() - wall0
         wall = end - (recorder.first_sample_wall or wall0)  # the scenario itself, without start-up
         stop_processes(procs, failed)
         for n in nodes:
@@ -300,9 +310,9 @@ RECORDER_BATCH_S = 0.02
 hold RECORDER_DEPTH = 1000 samples a topic: 0.5 s of a 2000 steps/s graph)."""
 DRAIN_MAX_S = 5.0
 """Longest wait for the samples in flight at the end of a run, s (chosen)."""
-VEHICLE_DRAIN_S = 0.2
-"""The same with --no-sim on wall time, s: a vehicle never goes quiet, and what it sends after the
-duration is not part of the run (chosen)."""
+CUT_DRAIN_S = 0.2
+"""The same when the run is cut at --duration, s: a vehicle (or a simulator with a longer scenario)
+never goes quiet, and what it sends after the duration is not part of the run (chosen)."""
 
 
 def drain(executor, recorder, quiet_s: float = 0.0, max_s: float = DRAIN_MAX_S) -> None:

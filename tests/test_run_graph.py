@@ -72,8 +72,10 @@ def test_cpu_affinity_option():
 
 @linux_affinity
 @pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason='needs 2 CPUs')
-def test_lockstep_run_pins_its_node_processes(tmp_path):
-    """A short multi-process lockstep run: the node processes get the CPUs of cpu_layout."""
+def test_short_lockstep_run_pins_its_nodes_and_stops_at_the_duration(tmp_path):
+    """A multi-process lockstep run shorter than its scenario: the node processes get the CPUs of
+    cpu_layout, and the record ends at --duration (the simulator would go on: it is stopped)."""
+    import json
     from bench_graph import descendants
     from conftest import next_domain_id
     layout = run_graph.cpu_layout(os.sched_getaffinity(0))
@@ -101,6 +103,7 @@ def test_lockstep_run_pins_its_node_processes(tmp_path):
     assert proc.returncode == 0, out[-3000:]
     assert 'run_graph: CPUs sim_node' in out
     assert seen == {name: set(layout[name]) for name in seen} and len(seen) == 5, seen
+    assert 3.0 <= json.loads((tmp_path / 'summary.json').read_text())['sim_time_s'] < 4.0
 
 
 class _Recorder:
@@ -133,3 +136,14 @@ def test_drain_returns_once_quiet():
     t0 = time.monotonic()
     run_graph.drain(_Executor(rec, live_s=0.3), rec, quiet_s=0.1, max_s=5.0)
     assert 0.4 <= time.monotonic() - t0 < 2.0
+
+
+def test_in_process_run_stops_at_the_duration(tmp_path):
+    import json
+    from conftest import next_domain_id
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(next_domain_id()))
+    cmd = [sys.executable, str(Path(run_graph.__file__)), '--scenario', 'nominal', '--duration', '2', '--in-process',
+           '--no-mcap', '--no-figures', '--quiet', '--out', str(tmp_path)]
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert json.loads((tmp_path / 'summary.json').read_text())['sim_time_s'] == 2.0
