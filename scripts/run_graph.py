@@ -84,10 +84,16 @@ def pin_process(pid: int, cpus: frozenset) -> bool:
     """Restrict every thread of process ``pid`` to ``cpus`` (threads it starts later inherit it);
     False if the system does not allow it."""
     try:
-        for tid in os.listdir(f'/proc/{pid}/task'):
-            os.sched_setaffinity(int(tid), cpus)
-    except (AttributeError, OSError):
+        tids = os.listdir(f'/proc/{pid}/task')
+    except OSError:
         return False
+    for tid in tids:
+        try:
+            os.sched_setaffinity(int(tid), cpus)
+        except ProcessLookupError:
+            continue            # a thread that ended meanwhile
+        except (AttributeError, OSError):
+            return False
     return True
 
 
