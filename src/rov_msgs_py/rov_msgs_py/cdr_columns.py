@@ -18,11 +18,12 @@ result is always that of per-message decoding. Rows keep the order of ``samples`
 """
 from __future__ import annotations
 
-import math
 import struct
 from typing import Callable, NamedTuple, Optional, Sequence
 
 import numpy as np
+
+from .orientation import quaternion_yaw
 
 __all__ = ['ODOMETRY_COLUMNS', 'POSE_STAMPED_COLUMNS', 'leading_stamp', 'float64_multiarray_data',
            'float64_multiarray_select', 'Float64MultiArrayLastValue', 'odometry_columns',
@@ -268,12 +269,10 @@ def _stamp_seconds(sec: np.ndarray, nanosec: np.ndarray) -> np.ndarray:
 
 
 def _yaw(qx: np.ndarray, qy: np.ndarray, qz: np.ndarray, qw: np.ndarray) -> np.ndarray:
-    """convert.quaternion_to_yaw over columns, bit-equal: the arguments are the same IEEE operations
-    in the same order; atan2 is math.atan2 per element because np.arctan2 (SIMD) differs from it in
-    the last bit on some inputs."""
-    num = 2.0 * (qw * qz + qx * qy)
-    den = 1.0 - 2.0 * (qy * qy + qz * qz)
-    return np.array(list(map(math.atan2, num.tolist(), den.tolist())), dtype=np.float64).reshape(len(qx))
+    """orientation.quaternion_yaw (what convert.quaternion_to_yaw computes) per element, so bit-equal
+    to it: np.arctan2 (SIMD) differs from math.atan2 in the last bit on some inputs."""
+    yaw = map(quaternion_yaw, qx.tolist(), qy.tolist(), qz.tolist(), qw.tolist())
+    return np.fromiter(yaw, dtype=np.float64, count=len(qx))
 
 
 def _pose_values(pose) -> list[float]:

@@ -9,6 +9,7 @@ import math
 import numpy as np
 
 from .msg import Float64MultiArray, MultiArrayDimension, Odometry, Quaternion, Time
+from .orientation import quaternion_yaw
 
 __all__ = ['yaw_to_quaternion', 'quaternion_to_yaw', 'sec_to_stamp', 'stamp_to_sec', 'odometry_to_state',
            'state_to_odometry', 'array_msg', 'array_values']
@@ -21,8 +22,8 @@ def yaw_to_quaternion(yaw: float) -> Quaternion:
 
 
 def quaternion_to_yaw(q) -> float:
-    """The yaw (rotation about z, ZYX convention) of a quaternion, in (-pi, pi]."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    """The yaw (rotation about z, ZYX convention) of a Quaternion message, in (-pi, pi]."""
+    return quaternion_yaw(q.x, q.y, q.z, q.w)
 
 
 def sec_to_stamp(t: float) -> Time:

@@ -22,6 +22,8 @@ from typing import Sequence
 
 import numpy as np
 
+from rov_msgs_py.orientation import quaternion_yaw
+
 CONVENTIONS = ('enu', 'ned')
 TWIST_FRAMES = ('body', 'world')
 THRUSTER_COUNT = 4
@@ -89,11 +91,6 @@ class PlanarState:
         """World-frame rates (x_dot, y_dot, psi_dot) of (2), i.e. B_psi(psi) [u, v, r]^T of (3)."""
         c, s = math.cos(self.psi), math.sin(self.psi)
         return np.array([c * self.u - s * self.v, s * self.u + c * self.v, self.r])
-
-
-def quaternion_yaw(qx: float, qy: float, qz: float, qw: float) -> float:
-    """Yaw (rotation about the frame's z axis, ZYX convention) of a quaternion, rad in (-pi, pi]."""
-    return math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
 
 
 class NavConverter:
