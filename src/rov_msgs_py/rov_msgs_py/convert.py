@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from .msg import Float64MultiArray, MultiArrayDimension, Odometry, Quaternion, Time
-from .orientation import quaternion_yaw
+from .orientation import body_to_world_rates, quaternion_yaw
 
 __all__ = ['yaw_to_quaternion', 'quaternion_to_yaw', 'sec_to_stamp', 'stamp_to_sec', 'odometry_to_state',
            'state_to_odometry', 'array_msg', 'array_values']
@@ -42,9 +42,7 @@ def odometry_to_state(msg):
     p = msg.pose.pose.position
     psi = quaternion_to_yaw(msg.pose.pose.orientation)
     v = msg.twist.twist.linear
-    c, s = math.cos(psi), math.sin(psi)
-    x_dot = c * v.x - s * v.y
-    y_dot = s * v.x + c * v.y
+    x_dot, y_dot = body_to_world_rates(psi, v.x, v.y)
     x1 = np.array([p.x, p.y, psi])
     x2 = np.array([x_dot, y_dot, float(msg.twist.twist.angular.z)])
     return stamp_to_sec(msg.header.stamp), x1, x2
