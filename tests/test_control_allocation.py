@@ -1,5 +1,6 @@
-"""Control allocation (4): the exact active-set solver against qpsolvers + OSQP, bounds, priority on the
-allocation error, conditioning with small w_hat, and the null space of (11)."""
+"""Control allocation (4): the exact active-set solver against qpsolvers + OSQP, bounds,
+priority on the allocation error, conditioning with small w_hat, failed thrusters (w_hat_i = 0), the thruster
+geometry and the null space of (11)."""
 import math
 
 import numpy as np
@@ -7,14 +8,16 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from rov_sim.model import ModelParameters, effectiveness_matrix, null_space_direction
+from rov_sim.model import (NULL_SPACE_BASIS, ModelParameters, ThrusterGeometry, effectiveness_matrix,
+                           null_space_direction)
 
 from rov_control.allocation import ActiveSetAllocator, QpsolversAllocator, validate_w_hat
 
 PARAMS = ModelParameters.from_yaml()
-U_MAX = 3500.0
-ACTIVE = ActiveSetAllocator(PARAMS, U_MAX)
-REFERENCE = QpsolversAllocator(PARAMS, U_MAX)
+GEOMETRY = ThrusterGeometry.from_yaml()
+U_MAX = GEOMETRY.u_max
+ACTIVE = ActiveSetAllocator(GEOMETRY)
+REFERENCE = QpsolversAllocator(GEOMETRY)
 HYP = settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 psis = st.floats(-math.pi, math.pi)
@@ -158,13 +161,20 @@ def test_iteration_cap_still_returns_an_admissible_command():
         assert np.all(np.abs(r.u_c) <= U_MAX + 1e-9)
 
 
-@pytest.mark.parametrize('w', [[0.0, 1, 1, 1], [1.2, 1, 1, 1], [1, 1, 1], [1, 1, 1, 1, 1], [math.nan, 1, 1, 1],
+@pytest.mark.parametrize('w', [[-0.1, 1, 1, 1], [1.2, 1, 1, 1], [1, 1, 1], [1, 1, 1, 1, 1], [math.nan, 1, 1, 1],
                                'abcd', None])
 def test_invalid_w_hat_is_rejected(w):
     with pytest.raises(ValueError, match='w_hat'):
         validate_w_hat(w)
+    for alloc in (ACTIVE, REFERENCE):
+        with pytest.raises(ValueError, match='w_hat'):
+            alloc.allocate([0.0, 0.0, 0.0], 0.0, w)
+
+
+def test_the_controller_contract_still_rejects_a_zero_health_value():
+    # the allocators take w_i = 0 (a failed thruster); the controller's input check keeps 0 < w_i <= 1
     with pytest.raises(ValueError, match='w_hat'):
-        ACTIVE.allocate([0.0, 0.0, 0.0], 0.0, w)
+        validate_w_hat([0.0, 1.0, 1.0, 1.0])
 
 
 @pytest.mark.parametrize('tau, psi', [([math.nan, 0.0, 0.0], 0.0), ([0.0, math.inf, 0.0], 0.0),
@@ -222,3 +232,85 @@ def test_solvers_agree_on_a_vertex_solution_from_any_warm_start():
         r = ref.allocate(tau, psi, w)
         if r.status == 'attained':
             np.testing.assert_allclose(mine.u_c, r.u_c, atol=1e-7 * U_MAX)
+
+
+# ---------------------------------------------------------------- failed thrusters: w_hat_i = 0
+
+failed_sets = st.lists(st.integers(0, 3), min_size=1, max_size=2, unique=True)
+
+
+@HYP
+@given(psi=psis, w=healths, z=demands, failed=failed_sets, seed=st.integers(0, 2 ** 32 - 1))
+def test_failed_thrusters_are_commanded_zero_and_the_rest_does_its_best(psi, w, z, failed, seed):
+    """w_hat_i = 0: B(psi) W_hat loses a column (two failed thrusters: rank 2). No exception, u_i = 0 for the
+    failed ones, and no admissible command of the remaining thrusters gives a smaller allocation error."""
+    w = list(w)
+    for i in failed:
+        w[i] = 0.0
+    tau = demand(psi, [1.0] * 4, z)
+    results = [alloc.allocate(tau, psi, w) for alloc in (ACTIVE, REFERENCE)]
+    for r in results:
+        assert np.all(np.isfinite(r.u_c)) and np.all(np.abs(r.u_c) <= U_MAX + 1e-9)
+        assert all(r.u_c[i] == 0.0 for i in failed)
+        np.testing.assert_allclose(r.attained + r.unattained, tau, atol=1e-8)
+    mine, ref = results
+    assert weighted_error(mine) <= weighted_error(ref) + 1e-6
+    if ref.status == 'attained':
+        assert mine.feasible
+        np.testing.assert_allclose(mine.u_c, ref.u_c, atol=1e-7 * U_MAX)
+    b = effectiveness_matrix(psi, PARAMS) * np.asarray(w)
+    rng = np.random.default_rng(seed)
+    cand = np.vstack([rng.uniform(-U_MAX, U_MAX, (300, 4)),
+                      U_MAX * np.array(np.meshgrid(*[[-1.0, 1.0]] * 4)).reshape(4, -1).T])
+    assert weighted_error(mine) <= np.linalg.norm(cand @ b.T - tau, axis=1).min() + 1e-6
+
+
+def test_three_thrusters_attain_what_they_can_after_a_total_failure():
+    tau = np.array([1000.0, -500.0, 200.0])
+    for alloc in (ACTIVE, REFERENCE):
+        r = alloc.allocate(tau, 1.0, [1.0, 1.0, 0.0, 1.0])
+        assert r.feasible and r.status == 'attained' and r.u_c[2] == 0.0
+        np.testing.assert_allclose(r.attained, tau, atol=1e-6)
+        # the limit of a vanishing health value for the healthy thrusters
+        weak = alloc.allocate(tau, 1.0, [1.0, 1.0, 1e-12, 1.0])
+        np.testing.assert_allclose(r.u_c[[0, 1, 3]], weak.u_c[[0, 1, 3]], atol=1e-6)
+
+
+# ---------------------------------------------------------------- the thruster geometry
+
+def test_geometry_is_the_vehicle_files_and_gives_b_psi_and_its_null_space():
+    assert GEOMETRY == PARAMS.thrusters(U_MAX)
+    assert (GEOMETRY.alpha, GEOMETRY.l_x, GEOMETRY.l_y) == (PARAMS.alpha, PARAMS.l_x, PARAMS.l_y)
+    assert GEOMETRY.moment_arm == PARAMS.moment_arm and GEOMETRY.geometry_constants == PARAMS.geometry_constants
+    assert np.array_equal(GEOMETRY.null_space, NULL_SPACE_BASIS)  # exactly: (11) and the allocator agree
+    for psi in (0.0, 0.4, -2.5):
+        assert np.array_equal(GEOMETRY.effectiveness(psi), effectiveness_matrix(psi, PARAMS))
+
+
+@settings(max_examples=100, deadline=None)
+@given(alpha=st.floats(0.05, 1.5), l_x=st.floats(0.1, 3.0), l_y=st.floats(0.1, 3.0))
+def test_null_space_is_derived_from_any_geometry(alpha, l_x, l_y):
+    g = ThrusterGeometry(alpha, l_x, l_y, 100.0)
+    n = g.null_space
+    assert np.max(np.abs(n)) == 1.0 and n[0] > 0.0
+    np.testing.assert_allclose(g.matrix @ n, 0.0, atol=1e-12)
+
+
+def test_degenerate_or_invalid_geometry_is_rejected():
+    with pytest.raises(ValueError, match='rank'):
+        ThrusterGeometry(0.0, 1.0, 0.0, 100.0)  # all thrusters along x, no moment arm
+    with pytest.raises(ValueError, match='u_max'):
+        ThrusterGeometry(0.7, 1.0, 1.0, 0.0)
+    with pytest.raises(ValueError, match='finite'):
+        ThrusterGeometry(math.nan, 1.0, 1.0, 100.0)
+    with pytest.raises(ValueError, match='ThrusterGeometry'):
+        ActiveSetAllocator({'alpha': 0.7})
+    with pytest.raises(ValueError, match='differs'):
+        ActiveSetAllocator(GEOMETRY, 2.0 * U_MAX)
+
+
+def test_the_model_parameters_form_keeps_only_the_geometry():
+    legacy = ActiveSetAllocator(PARAMS, U_MAX)
+    assert legacy.geometry == GEOMETRY and not hasattr(legacy, 'params')
+    tau, w = np.array([9000.0, 1500.0, 300.0]), [1.0, 0.4, 0.7, 1.0]
+    assert np.array_equal(legacy.allocate(tau, 0.3, w).u_c, ActiveSetAllocator(GEOMETRY).allocate(tau, 0.3, w).u_c)

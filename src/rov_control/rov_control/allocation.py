@@ -17,18 +17,34 @@ its saturation handling), |u_i| = |v_i| / w_hat_i <= b_i always holds, and the d
 thruster can no longer deliver comes out as `unattained` = tau_c - B(psi) W_hat u_c (the lost authority).
 The stage-2 weights q_i^2 / w_hat_i^2 use max(w_hat_i, w_floor) so they stay finite.
 
+The vehicle enters only through a `rov_sim.model.ThrusterGeometry` (B_alpha, B(psi), its null space n and
+u_max, derived there from alpha, l_x, l_y). W_hat is accepted with 0 <= w_i <= 1: w_i = 0 (a thruster
+that has failed completely: a zero column of B(psi) W_hat, rank 2 when two have) closes that thruster's box,
+it is commanded 0 and the others give the least allocation error they can.
+
 Two solvers behind one interface (`ControlAllocator.allocate(tau_c, psi, w_hat, bounds=None)`):
  * `ActiveSetAllocator` (default): exact, hand-written. Attainable case in closed form: the equality set
-   is the line v = v_p + s n (v_p = B_alpha^+ B_psi^T tau_c, n = [1, -1, -1, 1] spanning null(B_alpha),
-   cf. (11)); the box gives an interval for s and stage 2 is a scalar quadratic. Otherwise a primal
-   active-set method on the 8 bounds solves stage 1 (a 4-variable box-constrained least squares whose
-   reduced Hessians are precomputed: at least one bound is active at the optimum, and any 3 columns of
-   B_alpha are independent), warm-started from the previous working set; stage 2 is then the same line
-   search along n. Plain-Python arithmetic on scalars: at this size numpy's per-call overhead (~1 us per
-   operation) would dominate the whole solve, which is what the 20 us target is about.
- * `QpsolversAllocator`: the same problem through qpsolvers + OSQP (reference for tests and benchmarks):
-   stage 2 as an equality-constrained QP; if OSQP reports it primal infeasible, stage 1 as a box QP with a
-   1e-9 thrust-effort regularization (i.e. wls_alloc with gamma = 1e9 in normalized units).
+   is the line v = v_p + s n (v_p = B_alpha^+ B_psi^T tau_c, n spanning null(B_alpha), cf. (11)); the box
+   gives an interval for s and stage 2 is a scalar quadratic. Otherwise a primal active-set method on the
+   8 bounds solves stage 1 (a 4-variable box-constrained least squares whose reduced Hessians are
+   precomputed: at least one bound is active at the optimum, and any 3 columns of B_alpha are
+   independent), warm-started from the previous working set; stage 2 is then the same line search along n.
+   Plain-Python arithmetic on scalars: at this size numpy's per-call overhead (~1 us per operation) would
+   dominate the whole solve.
+   Why hand-written although DAQP (pip `daqp`, a dual active-set QP solver in C) exists: the same whole
+   problem as DAQP QPs in warm-started daqp.Model workspaces (scripts/bench_allocation.py: stage 2 as an
+   equality-constrained QP, stage 1 over the attainable body wrenches) is exact as well (same u_c to 3e-11 N)
+   but, measured interleaved on 2000 problems per set, 5 passes, in two runs on the shared 2-core machine,
+   2-2.6x as slow when tau_c is attainable (the common case: 12.1-12.2 against 23.9-31.4 us median) and
+   not faster when it is not (36.9-48.3 against 37.7-63.2 us); through qpsolvers 52-61 / 113-156 us, OSQP
+   0.9 / 1.3-6.7 ms. The Python side of one daqp.Model call (update, solve) already costs what the closed
+   form does. DAQP also reports the degenerate stage-2 QPs of zero boxes (failed thrusters, B_alpha v = a*
+   on the boundary of the attainable set, consistent only up to roundoff) infeasible; the line search
+   along n has no such case.
+ * `QpsolversAllocator`: the same problem through qpsolvers + OSQP (the reference of tests, benchmarks and
+   the configuration solver: qpsolvers): stage 2 as an equality-constrained QP; if OSQP reports it primal
+   infeasible, stage 1 as a box QP with a 1e-9 thrust-effort regularization (i.e. wls_alloc with
+   gamma = 1e9 in normalized units).
 """
 from __future__ import annotations
 
@@ -42,7 +58,7 @@ from typing import Sequence
 import numpy as np
 import scipy.sparse as sp
 
-from rov_sim.model import NULL_SPACE_BASIS, ModelParameters, thruster_geometry
+from rov_sim.model import ModelParameters, ThrusterGeometry, effectiveness_matrix
 
 
 @dataclass(frozen=True)
@@ -91,11 +107,20 @@ def validate_w_hat(w_hat: Sequence[float]) -> tuple[float, float, float, float]:
 class ControlAllocator(ABC):
     """Interface and shared set-up of the allocation problem (see module docstring)."""
 
-    def __init__(self, params: ModelParameters, u_max: float, thrust_weights: Sequence[float] = (1.0, 1.0, 1.0, 1.0),
-                 moment_error_weight: float = 1.0, w_floor: float = 1e-6) -> None:
-        u_max = _number('u_max', u_max)
-        if not (math.isfinite(u_max) and u_max > 0.0):
-            raise ValueError(f"u_max must be a finite force > 0 N, got {u_max}")
+    def __init__(self, geometry: ThrusterGeometry | ModelParameters, u_max: float | None = None,
+                 thrust_weights: Sequence[float] = (1.0, 1.0, 1.0, 1.0), moment_error_weight: float = 1.0,
+                 w_floor: float = 1e-6) -> None:
+        if isinstance(geometry, ModelParameters):
+            # the form (ModelParameters, u_max) of callers not yet moved to ThrusterGeometry; only the
+            # geometry is kept
+            u_max = _number('u_max', u_max)
+            if not (math.isfinite(u_max) and u_max > 0.0):
+                raise ValueError(f"u_max must be a finite force > 0 N, got {u_max}")
+            geometry = geometry.thrusters(u_max)
+        elif not isinstance(geometry, ThrusterGeometry):
+            raise ValueError(f"allocation needs a ThrusterGeometry, got {geometry!r}")
+        elif u_max is not None and _number('u_max', u_max) != geometry.u_max:
+            raise ValueError(f"u_max {u_max} differs from the geometry's {geometry.u_max}")
         try:
             q = np.asarray(thrust_weights, dtype=float).reshape(-1)
         except (TypeError, ValueError):
@@ -108,21 +133,16 @@ class ControlAllocator(ABC):
         w_floor = _number('allocation.w_floor', w_floor)
         if not (math.isfinite(w_floor) and 0.0 < w_floor < 1.0):
             raise ValueError(f"allocation.w_floor must be in (0, 1), got {w_floor}")
-        b_alpha = thruster_geometry(params)
-        if np.linalg.matrix_rank(b_alpha) != 3 or not np.allclose(b_alpha @ NULL_SPACE_BASIS, 0.0, atol=1e-12):
-            raise ValueError("thruster geometry B_alpha must have rank 3 with null space [1, -1, -1, 1]")
-        self.params = params
-        self.u_max = float(u_max)
+        self.geometry = geometry
+        self.u_max = geometry.u_max
         self.thrust_weights = q
         self.moment_error_weight = float(moment_error_weight)
         self.w_floor = float(w_floor)
-        self.b_alpha = b_alpha
+        self.b_alpha = geometry.matrix
 
     def effectiveness(self, psi: float, w_hat: Sequence[float]) -> np.ndarray:
         """B(psi) W_hat of (4)."""
-        c, s = math.cos(psi), math.sin(psi)
-        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        return rot @ self.b_alpha * np.asarray(w_hat, dtype=float)
+        return effectiveness_matrix(psi, self.geometry) * np.asarray(w_hat, dtype=float)
 
     def error_weights(self) -> np.ndarray:
         """diag(W_v) of stage 1."""
@@ -152,9 +172,9 @@ class ControlAllocator(ABC):
 class ActiveSetAllocator(ControlAllocator):
     """Exact prioritized allocation: closed form when attainable, warm-started primal active set otherwise."""
 
-    def __init__(self, params: ModelParameters, u_max: float, thrust_weights: Sequence[float] = (1.0, 1.0, 1.0, 1.0),
+    def __init__(self, geometry, u_max=None, thrust_weights: Sequence[float] = (1.0, 1.0, 1.0, 1.0),
                  moment_error_weight: float = 1.0, w_floor: float = 1e-6, max_iterations: int = 20) -> None:
-        super().__init__(params, u_max, thrust_weights, moment_error_weight, w_floor)
+        super().__init__(geometry, u_max, thrust_weights, moment_error_weight, w_floor)
         if not (isinstance(max_iterations, int) and max_iterations >= 1):
             raise ValueError(f"allocation.max_iterations must be an integer >= 1, got {max_iterations!r}")
         self.max_iterations = max_iterations
@@ -164,8 +184,9 @@ class ActiveSetAllocator(ControlAllocator):
         pinv = np.linalg.pinv(ba)
         self._ba = tuple(tuple(float(x) for x in row) for row in ba)
         self._pinv = tuple(tuple(float(x) for x in row) for row in pinv)
-        self._n = tuple(float(x) for x in NULL_SPACE_BASIS)
-        self._nn = float(NULL_SPACE_BASIS @ NULL_SPACE_BASIS)
+        n = self.geometry.null_space
+        self._n = tuple(float(x) for x in n)
+        self._nn = float(n @ n)
         self._q2 = tuple(float(x) ** 2 for x in self.thrust_weights)
         wv2 = np.array([1.0, 1.0, self.moment_error_weight ** 2])
         hess = ba.T @ (wv2[:, None] * ba)
@@ -267,7 +288,11 @@ class ActiveSetAllocator(ControlAllocator):
         st = -(o0 * v0 * n0 + o1 * v1 * n1 + o2 * v2 * n2 + o3 * v3 * n3) / self._omega_nn
         st = lo if st < lo else (hi if st > hi else st)
         d0, d1, d2, d3 = v0 + st * n0, v1 + st * n1, v2 + st * n2, v3 + st * n3
-        u0, u1, u2, u3 = d0 / w0, d1 / w1, d2 / w2, d3 / w3
+        # a failed thruster (w_i = 0) has the box |v_i| <= 0 and is commanded 0
+        u0 = d0 / w0 if w0 else 0.0
+        u1 = d1 / w1 if w1 else 0.0
+        u2 = d2 / w2 if w2 else 0.0
+        u3 = d3 / w3 if w3 else 0.0
         b0, b1, b2, b3 = b
         u0 = -b0 if u0 < -b0 else (b0 if u0 > b0 else u0)
         u1 = -b1 if u1 < -b1 else (b1 if u1 > b1 else u1)
@@ -403,16 +428,16 @@ def _three(x: Sequence[float]) -> tuple[float, float, float]:
 
 
 def _four_w(w_hat: Sequence[float]) -> tuple[float, float, float, float]:
-    """validate_w_hat's fast path for the allocator's hot loop."""
+    """diag(W_hat) for the allocators: 4 values with 0 <= w_i <= 1 (w_i = 0: thruster i has failed)."""
     if isinstance(w_hat, np.ndarray):
         w_hat = w_hat.tolist()
     try:
         a, b, c, d = w_hat
         a, b, c, d = float(a), float(b), float(c), float(d)
     except (TypeError, ValueError):
-        raise ValueError(f"w_hat must be 4 numbers in (0, 1], got {w_hat!r}") from None
-    if not (0.0 < a <= 1.0 and 0.0 < b <= 1.0 and 0.0 < c <= 1.0 and 0.0 < d <= 1.0):
-        raise ValueError(f"w_hat must be 4 numbers in (0, 1], got {[a, b, c, d]}")
+        raise ValueError(f"w_hat must be 4 numbers in [0, 1], got {w_hat!r}") from None
+    if not (0.0 <= a <= 1.0 and 0.0 <= b <= 1.0 and 0.0 <= c <= 1.0 and 0.0 <= d <= 1.0):
+        raise ValueError(f"w_hat must be 4 numbers in [0, 1], got {[a, b, c, d]}")
     return a, b, c, d
 
 
@@ -438,10 +463,10 @@ def _interval(v: Sequence[float], n: tuple[float, ...], caps: tuple[float, ...])
 class QpsolversAllocator(ControlAllocator):
     """The same prioritized problem solved by qpsolvers + OSQP (reference; ~100x slower)."""
 
-    def __init__(self, params: ModelParameters, u_max: float, thrust_weights: Sequence[float] = (1.0, 1.0, 1.0, 1.0),
-                 moment_error_weight: float = 1.0, w_floor: float = 1e-6, eps: float = 1e-10,
-                 regularization: float = 1e-9, max_iter: int = 20000) -> None:
-        super().__init__(params, u_max, thrust_weights, moment_error_weight, w_floor)
+    def __init__(self, geometry: ThrusterGeometry | ModelParameters, u_max: float | None = None,
+                 thrust_weights: Sequence[float] = (1.0, 1.0, 1.0, 1.0), moment_error_weight: float = 1.0,
+                 w_floor: float = 1e-6, eps: float = 1e-10, regularization: float = 1e-9, max_iter: int = 20000) -> None:
+        super().__init__(geometry, u_max, thrust_weights, moment_error_weight, w_floor)
         import qpsolvers  # imported here: the default allocator must not need it
         if 'osqp' not in qpsolvers.available_solvers:
             raise ValueError("QpsolversAllocator needs the OSQP backend of qpsolvers (pip install osqp)")
@@ -468,7 +493,7 @@ class QpsolversAllocator(ControlAllocator):
         tau = np.asarray(tau_c, dtype=float).reshape(-1)
         if tau.shape != (3,) or not np.all(np.isfinite(tau)) or not math.isfinite(psi):
             raise ValueError(f"allocation needs a finite tau_c (3) and psi, got {tau_c!r}, {psi!r}")
-        w = np.array(validate_w_hat(w_hat))
+        w = np.array(_four_w(w_hat))
         b = np.array(self._bounds(bounds))
         scale = self.u_max  # decision variable x = u / u_max, demand in units of u_max
         amat = self.effectiveness(psi, w)
@@ -505,7 +530,9 @@ class QpsolversAllocator(ControlAllocator):
             else:
                 result_status = 'attained_inexact' if feasible else 'saturated_inexact'
         x = np.clip(np.asarray(sol.x, dtype=float), lb, ub)
+        x[w == 0.0] = 0.0  # a failed thruster's command is free in stage 1: command 0
         self._warm = x
         u = x * scale
         attained = amat @ u
         return AllocationResult(u, attained, tau - attained, feasible, iterations, result_status)
+

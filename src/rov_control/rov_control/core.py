@@ -94,6 +94,7 @@ def make_allocator(settings: dict[str, Any], params: ModelParameters, u_max: flo
     if unknown:
         raise ValueError(f"allocation: unknown keys {unknown}; expected some of {sorted(known)}")
     solver = settings.get('solver', 'active_set')
+    geometry = params.thrusters(u_max)
     common: dict[str, Any] = {}
     for key in ('thrust_weights', 'moment_error_weight', 'w_floor'):
         if key in settings:
@@ -101,9 +102,9 @@ def make_allocator(settings: dict[str, Any], params: ModelParameters, u_max: flo
     if solver == 'active_set':
         if 'max_iterations' in settings:
             common['max_iterations'] = settings['max_iterations']
-        return ActiveSetAllocator(params, u_max, **common)
+        return ActiveSetAllocator(geometry, **common)
     if solver == 'qpsolvers':
-        return QpsolversAllocator(params, u_max, **common)
+        return QpsolversAllocator(geometry, **common)
     raise ValueError(f"allocation.solver must be 'active_set' or 'qpsolvers', got {solver!r}")
 
 
@@ -116,7 +117,7 @@ class ControllerCore:
         if not (math.isfinite(u_max) and u_max > 0.0):
             raise ValueError(f"u_max must be a finite force > 0 N, got {u_max}")
         if allocator is None:
-            allocator = ActiveSetAllocator(params, u_max)
+            allocator = ActiveSetAllocator(params.thrusters(u_max))
         if abs(allocator.u_max - u_max) > 1e-9:
             raise ValueError(f"allocator u_max {allocator.u_max} differs from the controller's {u_max}")
         if not (math.isfinite(current_estimate.vx) and math.isfinite(current_estimate.vy)):

@@ -69,13 +69,17 @@ class ModelParameters:
 
     @property
     def moment_arm(self) -> float:
-        """l_alpha = l_y cos(alpha) + l_x sin(alpha) of (3), m."""
-        return self.l_y * math.cos(self.alpha) + self.l_x * math.sin(self.alpha)
+        """l_alpha of (3), m (see `moment_arm`)."""
+        return moment_arm(self.alpha, self.l_x, self.l_y)
 
     @cached_property
     def geometry_constants(self) -> tuple[float, float, float]:
         """(cos(alpha), sin(alpha), l_alpha) of (3), computed once (the simulator's inner loop uses them)."""
         return math.cos(self.alpha), math.sin(self.alpha), self.moment_arm
+
+    def thrusters(self, u_max: float) -> 'ThrusterGeometry':
+        """The thruster geometry of (3) (alpha, l_x, l_y) with the saturation u_max (N)."""
+        return ThrusterGeometry(self.alpha, self.l_x, self.l_y, u_max)
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> 'ModelParameters':
@@ -92,6 +96,76 @@ class ModelParameters:
         return cls.from_dict(section(params_for_node(path), 'vehicle'))
 
 
+def moment_arm(alpha: float, l_x: float, l_y: float) -> float:
+    """l_alpha = l_y cos(alpha) + l_x sin(alpha) of (3), m."""
+    return l_y * math.cos(alpha) + l_x * math.sin(alpha)
+
+
+@dataclass(frozen=True)
+class ThrusterGeometry:
+    """The four horizontal thrusters of Fig. 2 and (3): orientation alpha (rad), offsets l_x, l_y (m) from the
+    centre of mass, saturation u_max (N, |u_i| <= u_max). Everything the allocation (4) needs of the vehicle:
+    B_alpha, B(psi) (`effectiveness_matrix`) and the null space of B_alpha, all derived from these four numbers."""
+
+    alpha: float
+    l_x: float
+    l_y: float
+    u_max: float
+
+    def __post_init__(self) -> None:
+        for name, value in self.__dict__.items():
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"thruster geometry: {name} must be a finite number, got {value!r}")
+        if not self.u_max > 0.0:
+            raise ValueError(f"thrusters.u_max must be a finite force > 0 N, got {self.u_max}")
+        if np.linalg.matrix_rank(self.matrix) != 3:
+            raise ValueError(f"thruster geometry {self} gives B_alpha of rank < 3 (no full authority in surge, sway"
+                             " and yaw)")
+
+    @classmethod
+    def from_yaml(cls, path: str | Path = DEFAULT_VEHICLE_FILE) -> 'ThrusterGeometry':
+        """`vehicle.alpha`, `vehicle.l_x`, `vehicle.l_y` and `thrusters.u_max` of a ROS 2 parameter file."""
+        flat = params_for_node(path)
+        vehicle, thrusters = section(flat, 'vehicle'), section(flat, 'thrusters')
+        return cls(float(vehicle['alpha']), float(vehicle['l_x']), float(vehicle['l_y']), float(thrusters['u_max']))
+
+    @property
+    def moment_arm(self) -> float:
+        """l_alpha of (3), m (see `moment_arm`)."""
+        return moment_arm(self.alpha, self.l_x, self.l_y)
+
+    @cached_property
+    def geometry_constants(self) -> tuple[float, float, float]:
+        """(cos(alpha), sin(alpha), l_alpha) of (3), for `generalized_force_trig`."""
+        return math.cos(self.alpha), math.sin(self.alpha), self.moment_arm
+
+    @cached_property
+    def matrix(self) -> np.ndarray:
+        """B_alpha of (3) (`thruster_geometry`)."""
+        return thruster_geometry(self)
+
+    @cached_property
+    def null_space(self) -> np.ndarray:
+        """A basis vector of null(B_alpha), hence of null(B(psi)) for every psi (cf. (11)): the generalized cross
+        product of the three rows of B_alpha (n_k = (-1)^k times the minor without column k, which is exact
+        for the symmetric layout of Fig. 2), scaled to a largest component of 1 with n_1 >= 0:
+        [1, -1, -1, 1] (`NULL_SPACE_BASIS`) for Fig. 2."""
+        b = self.matrix
+        n = np.array([(-1.0) ** k * _det3(np.delete(b, k, axis=1)) for k in range(4)])
+        n = n / np.max(np.abs(n))
+        return -n if n[0] < 0.0 else n
+
+    def effectiveness(self, psi: float) -> np.ndarray:
+        """B(psi) of (3) (`effectiveness_matrix`)."""
+        return effectiveness_matrix(psi, self)
+
+
+def _det3(m: np.ndarray) -> float:
+    """det of a 3x3 matrix as the triple product m_0 . (m_1 x m_2)."""
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = m.tolist()
+    return a0 * (b1 * c2 - b2 * c1) + a1 * (b2 * c0 - b0 * c2) + a2 * (b0 * c1 - b1 * c0)
+
+
 def inertia_matrix(params: ModelParameters) -> np.ndarray:
     """M = diag(p1, p1, p6) of (2)."""
     return np.diag([params.p1, params.p1, params.p6])
@@ -103,18 +177,18 @@ def rotation(psi: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def thruster_geometry(params: ModelParameters) -> np.ndarray:
+def thruster_geometry(params: ModelParameters | ThrusterGeometry) -> np.ndarray:
     """B_alpha of (3): columns are thrusters 1..4 of Fig. 2 in the body frame."""
     c, s, l = math.cos(params.alpha), math.sin(params.alpha), params.moment_arm
     return np.array([[c, c, c, c], [-s, -s, s, s], [-l, l, -l, l]])
 
 
-def effectiveness_matrix(psi: float, params: ModelParameters) -> np.ndarray:
+def effectiveness_matrix(psi: float, params: ModelParameters | ThrusterGeometry) -> np.ndarray:
     """B(psi) = B_psi(psi) B_alpha of (3), world-frame generalized force per thruster newton."""
     return rotation(psi) @ thruster_geometry(params)
 
 
-def effectiveness_matrices(psi: np.ndarray, params: ModelParameters) -> np.ndarray:
+def effectiveness_matrices(psi: np.ndarray, params: ModelParameters | ThrusterGeometry) -> np.ndarray:
     """B(psi_k) of (3) for many headings, shape (n, 3, 4): the stacked `effectiveness_matrix` of each psi_k
     (the same products: B_psi(psi_k) B_alpha, one matrix product per sample in one numpy call)."""
     psi_list = np.asarray(psi, dtype=float).reshape(-1).tolist()
