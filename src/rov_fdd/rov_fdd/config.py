@@ -2,6 +2,9 @@
 
 The nodes declare the same names as ROS parameters; scripts and tests read the file with
 rov_msgs_py.param_file. Every number comes from the file: this module has no defaults of its own.
+The parameters of LATE_PARAMETERS (added with issue 14, real timing) are taken from the bundled
+file when the given dict lacks them, so a node that does not declare them yet keeps working with
+the file's values (declaring them makes them ROS-overridable).
 """
 from pathlib import Path
 from typing import Any
@@ -13,11 +16,16 @@ from rov_fdd.identification import FaultIdentifier
 from rov_fdd.isolation import ActiveFaultIsolator
 from rov_fdd.lowpass import FilterSpec, SosFilter, design_residual_filter
 from rov_fdd.observer import SlidingModeObserver
+from rov_fdd.sampling import WindowRule
 from rov_fdd.supervisor import Supervisor
 from rov_msgs_py.param_file import params_for_node
 from rov_sim.model import MarineCurrent, ModelParameters
 
 DEFAULT_FDD_FILE = Path(__file__).with_name('config') / 'fdd.yaml'
+LATE_PARAMETERS = ('isolation.min_coverage', 'isolation.max_gap_periods', 'isolation.min_samples',
+                   'supervisor.afd_tries', 'detection.warmup_s', 'detection.max_gap_s')
+"""Read from the bundled file when missing (module docstring): the isolator and the supervisor nodes
+did not declare them before issue 14."""
 
 
 def load_fdd_params(path: str | Path = DEFAULT_FDD_FILE) -> dict[str, Any]:
@@ -26,9 +34,18 @@ def load_fdd_params(path: str | Path = DEFAULT_FDD_FILE) -> dict[str, Any]:
 
 
 def _get(p: dict[str, Any], name: str) -> Any:
+    if name not in p and name in LATE_PARAMETERS:
+        return load_fdd_params(DEFAULT_FDD_FILE)[name]
     if name not in p:
         raise ValueError(f"fdd parameters: missing '{name}'")
     return p[name]
+
+
+def _int(p: dict[str, Any], name: str) -> int:
+    value = _get(p, name)
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValueError(f"fdd parameter '{name}' must be an integer, got {value!r}")
+    return int(value)
 
 
 def _float(p: dict[str, Any], name: str) -> float:
@@ -69,12 +86,22 @@ def build_detector(p: dict[str, Any], vehicle: ModelParameters) -> FaultDetector
                          _float(p, 'detection.warmup_s'), _float(p, 'detection.max_gap_s'))
 
 
+def window_rule(p: dict[str, Any]) -> WindowRule:
+    """When a window of stamped samples supports a decision (fdd.yaml isolation.min_*, max_gap_periods)."""
+    return WindowRule(min_coverage=_float(p, 'isolation.min_coverage'),
+                      max_gap_periods=_float(p, 'isolation.max_gap_periods'),
+                      min_samples=_int(p, 'isolation.min_samples'))
+
+
 def build_identifier(p: dict[str, Any], vehicle: ModelParameters) -> FaultIdentifier:
+    """Identification on the stamped record; gaps longer than detection.max_gap_s (where the detector
+    restarts) make it invalid."""
     sos, _order, _fc = design_residual_filter(filter_spec(p))
     return FaultIdentifier(vehicle, sos, _float(p, 'fdd.rate_hz'), _float(p, 'afd.frequency_hz'),
                            _float(p, 'identification.thruster_time_constant_s'), _float(p, 'identification.skip_s'),
                            _float(p, 'identification.w_min'), _float(p, 'identification.min_fit'),
-                           _float(p, 'identification.min_response_n'))
+                           _float(p, 'identification.min_response_n'), rule=window_rule(p),
+                           max_gap_s=_float(p, 'detection.max_gap_s'))
 
 
 def build_isolator(p: dict[str, Any], vehicle: ModelParameters) -> ActiveFaultIsolator:
@@ -82,7 +109,8 @@ def build_isolator(p: dict[str, Any], vehicle: ModelParameters) -> ActiveFaultIs
     max_phase = _float(p, 'supervisor.settle_s') + _float(p, 'afd.duration_s') + 1.0
     return ActiveFaultIsolator(_float(p, 'fdd.rate_hz'), _float(p, 'afd.frequency_hz'), _float(p, 'isolation.window_s'),
                                _vector(p, 'isolation.r_scale', 3), _float(p, 'isolation.c3'),
-                               build_identifier(p, vehicle), _float(p, 'identification.preroll_s'), max_phase)
+                               build_identifier(p, vehicle), _float(p, 'identification.preroll_s'), max_phase,
+                               rule=window_rule(p))
 
 
 def build_supervisor(p: dict[str, Any]) -> Supervisor:
@@ -91,4 +119,5 @@ def build_supervisor(p: dict[str, Any]) -> Supervisor:
                       _float(p, 'supervisor.identify_hold_s'), _float(p, 'supervisor.persistence_s'),
                       _float(p, 'supervisor.rearm_s'), _float(p, 'supervisor.rearm_delay_s'),
                       _float(p, 'supervisor.rearm_rise_n'),
-                      _float(p, 'supervisor.decision_timeout_s'))
+                      _float(p, 'supervisor.decision_timeout_s'), warmup_s=_float(p, 'detection.warmup_s'),
+                      afd_tries=_int(p, 'supervisor.afd_tries'))

@@ -7,9 +7,21 @@ The heading is made continuous (rov_sim.model.ContinuousHeading, from the first 
 the observer: odometry carries psi in (-pi, pi], while the yaw term p8 |V_c|^2 sin((psi - psi_c)/2)
 of (1) is not 2 pi-periodic and the simulator integrates a continuous psi.
 
+Real timing. The SMO (6)-(7) is discretized at the sample time h = 1 / rate_hz and the LPF (9) is
+a discrete filter designed at that rate (paper 5.1), so both run on the nominal grid. A gap of
+m > 1 sample periods (rounded; lost or late samples) up to `max_gap_s` is bridged: the m - 1
+missing grid samples are taken on the straight line between the previous sample and this one
+(x1 with the continuous heading, x2), with the previous tau_c (the controller had not answered
+them, so the thrusters held it), and stepped through the observer and the filter before this
+sample. Jittered stamps (a step within half a period of h) are taken as one step.
+
 Bad input (a non-finite value, time not advancing, or a gap longer than `max_gap_s`) never
 produces a detection: the sample is reported invalid, the observer and the filter are reset,
-and detection stays off for `warmup_s` after the next valid sample while the filter settles.
+and detection stays off for `warmup_s` after the next valid sample while the filter settles. A
+restart after a long gap starts the observer at this sample, which is reported invalid (reason
+"restarted ..."): the residual carries no flag of its own, and the supervisor restarts its own
+warm-up on an invalid sample. The warm-up counts from the stamp of the (re)starting sample,
+whatever the clock's origin (0 in simulation, ~1.7e9 s on a vehicle's wall clock).
 """
 import math
 from dataclasses import dataclass, field
@@ -84,12 +96,15 @@ class FaultDetector:
         self.lowpass.reset()
         self._t_last: float | None = None
         self._armed_at: float | None = None
+        self._last: tuple | None = None
         self.unwrap_heading = ContinuousHeading()
+        self.filled = 0
 
     def _invalid(self, t: float, reason: str) -> DetectorOutput:
         self.observer.reset()
         self.lowpass.reset()
         self._armed_at = None
+        self._last = None
         return DetectorOutput(t=t, xi_eq=np.full(3, math.nan), norm=math.nan, threshold=math.nan, detected=False,
                               valid=False, reason=reason, injection=np.full(3, math.nan))
 
@@ -112,6 +127,7 @@ class FaultDetector:
             self._t_last = None
             return self._invalid(t, 'non-finite or malformed tau_c')
         restart = ''
+        missing = 0
         if self._t_last is not None:
             gap = t - self._t_last
             if gap <= 0.0:
@@ -121,12 +137,21 @@ class FaultDetector:
             if gap > self.max_gap_s:
                 self._invalid(t, 'gap')
                 restart = f'restarted after a {gap:.3f} s gap in the input'
+            else:
+                missing = int(round(gap / self.observer.dt)) - 1
         self._t_last = t
         if self._armed_at is None:
             self._armed_at = t + self.warmup_s
-        v = self.observer.step_values(x1[0], x1[1], self.unwrap_heading(x1[2]), x2[0], x2[1], x2[2],
-                                      tau_c[0], tau_c[1], tau_c[2])
+        psi = self.unwrap_heading(x1[2])
+        now = (x1[0], x1[1], psi, x2[0], x2[1], x2[2])
+        if missing > 0 and self._last is not None:
+            self._bridge(self._last, now, missing)
+        self._last = (now, tau_c)
+        v = self.observer.step_values(*now, tau_c[0], tau_c[1], tau_c[2])
         xi = self.lowpass.step(v)
+        if restart:
+            return DetectorOutput(t=t, xi_eq=np.full(3, math.nan), norm=math.nan, threshold=math.nan,
+                                  detected=False, valid=False, reason=restart, injection=np.array(v))
         sc = self.xi_scale
         norm = math.sqrt((sc[0] * xi[0]) ** 2 + (sc[1] * xi[1]) ** 2 + (sc[2] * xi[2]) ** 2)
         tc = math.sqrt(tau_c[0] ** 2 + tau_c[1] ** 2 + tau_c[2] ** 2)
@@ -134,3 +159,13 @@ class FaultDetector:
         detected = t >= self._armed_at and norm > threshold
         return DetectorOutput(t, np.array(xi), norm, threshold, detected, True,
                               restart or ('' if t >= self._armed_at else 'warming up'), np.array(v))
+
+    def _bridge(self, last: tuple, now: tuple, missing: int) -> None:
+        """Step the observer and the LPF through `missing` grid samples between the last sample and now
+        (straight line in x1, x2; the last tau_c held), as the module docstring says."""
+        before, tau = last
+        for j in range(1, missing + 1):
+            a = j / (missing + 1)
+            state = [p + a * (q - p) for p, q in zip(before, now)]
+            self.lowpass.step(self.observer.step_values(*state, tau[0], tau[1], tau[2]))
+        self.filled += missing

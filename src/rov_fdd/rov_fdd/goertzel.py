@@ -16,9 +16,13 @@ equal to numpy.fft.fft(x)[k] when k is an integer. One second-order recursion pe
     X(k) = exp(-j omega (N-1)) y
 
 Hand-written because neither numpy nor scipy offers a single-bin streaming DFT.
+
+`fit_sinusoid` is the same quantity on samples with their own time stamps (jittered, with losses):
+the least-squares fit of a mean and the sinusoid at f (its docstring says why this form).
 """
 import cmath
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -106,3 +110,74 @@ def goertzel_power(x: np.ndarray, k: float, axis: int = 0) -> np.ndarray:
 def sinusoid_amplitude(dft_value: np.ndarray, n_samples: int) -> np.ndarray:
     """Amplitude of a sinusoid from its DFT value: 2 |X(k)| / N (exact for a whole number of periods)."""
     return 2.0 * np.abs(dft_value) / float(n_samples)
+
+
+@dataclass(frozen=True)
+class SinusoidFit:
+    """The least-squares fit x(t) ~ mean + Re(amplitude exp(j 2 pi f (t - t_ref))), one value per channel.
+
+    `amplitude` is complex: for x = b cos(theta) + c sin(theta) it is b - j c, so |amplitude| is the
+    sinusoid's amplitude and, on N uniform samples over whole periods, (N / 2) amplitude is the DFT
+    value X(k) of `goertzel` (phase referred to t_ref). `noise_gain` is the standard deviation of the
+    fitted quadratures relative to the uniform full window of `nominal_samples` (1 there; sqrt(1/q) for
+    a uniform fraction q of it, more when the gaps make the cos / sin columns non-orthogonal).
+    """
+
+    amplitude: np.ndarray
+    mean: np.ndarray
+    samples: int
+    noise_gain: float
+
+    @property
+    def r(self) -> np.ndarray:
+        """|amplitude|: the amplitude of the sinusoid at f, r_i of (15) before R."""
+        return np.abs(self.amplitude)
+
+    def dft_value(self, n_samples: int) -> np.ndarray:
+        """The DFT value X(k) = (N / 2) amplitude that N uniform samples over whole periods would give."""
+        return 0.5 * float(n_samples) * self.amplitude
+
+
+def fit_sinusoid(t, x, frequency_hz: float, t_ref: float, nominal_samples: int | None = None) -> SinusoidFit:
+    """The residual r of (15) on stamped samples: least squares of [1, cos, sin](2 pi f (t - t_ref)).
+
+    t (n,) are the samples' own stamps (any order is accepted, duplicates are not), x (n, channels)
+    or (n,) their values. Solved with numpy.linalg.lstsq (an SVD: no normal equations formed).
+
+    Why this estimator rather than the DFT sum sum_n x(t_n) exp(-j omega t_n) on the stamps:
+    - on N uniform samples covering whole periods of f (the paper's window, 5.1: 800 samples at
+      200 Hz, 2 periods of 0.5 Hz) the columns 1, cos and sin are orthogonal, with squared norms N,
+      N/2 and N/2, so the fit is (2/N) sum x cos, (2/N) sum x sin: exactly the DFT of (15) at f
+      (the Goertzel value, to roundoff) and the constant is rejected exactly, as the DFT does;
+    - on samples with losses or bursts that orthogonality is gone: the stamped DFT sum then leaks
+      the mean velocity (and the other quadrature) into the bin, by |mean| |sum_kept exp(-j omega
+      t_n)| / N, e.g. 4 % of the mean for 20 % random loss of 800 samples, far above c3 for a
+      drifting vehicle; the least-squares fit separates the mean from the sinusoid whatever the
+      sampling, and is the minimum-variance unbiased estimate for white noise (Gauss-Markov);
+    - jittered stamps enter through the regressors' exact times, not through a sample index.
+    No linear trend is fitted: the DFT of (15) (and c3, calibrated on it) does not reject one, and
+    a trend column would make the fit differ from the DFT on uniform samples.
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    if t.ndim != 1 or x.shape[0] != t.shape[0]:
+        raise ValueError(f"fit_sinusoid: t must be (n,) and x (n, ...), got {t.shape} and {x.shape}")
+    if t.shape[0] < 3:
+        raise ValueError(f"fit_sinusoid: need at least 3 samples for 3 unknowns, got {t.shape[0]}")
+    if not (math.isfinite(frequency_hz) and frequency_hz > 0.0 and math.isfinite(t_ref)):
+        raise ValueError(f"fit_sinusoid: need f > 0 and a finite t_ref, got {frequency_hz}, {t_ref}")
+    theta = 2.0 * math.pi * frequency_hz * (t - t_ref)
+    design = np.column_stack([np.ones_like(theta), np.cos(theta), np.sin(theta)])
+    values = x.reshape(t.shape[0], -1)
+    coef, _res, rank, sv = np.linalg.lstsq(design, values, rcond=None)
+    n_ref = t.shape[0] if nominal_samples is None else int(nominal_samples)
+    if rank < 3:
+        noise_gain = math.inf
+    else:
+        # (D^T D)^-1 = V diag(1/sv^2) V^T; its quadrature block against 2 / n_ref of the uniform window
+        vt = np.linalg.svd(design, full_matrices=False)[2]
+        cov = (vt.T / sv ** 2) @ vt
+        noise_gain = math.sqrt(float(np.max(np.linalg.eigvalsh(cov[1:, 1:]))) * n_ref / 2.0)
+    shape = x.shape[1:]
+    return SinusoidFit(amplitude=(coef[1] - 1j * coef[2]).reshape(shape), mean=coef[0].reshape(shape),
+                       samples=int(t.shape[0]), noise_gain=noise_gain)

@@ -41,8 +41,14 @@ Assumptions, and what happens when they fail:
   result is reported invalid: W_hat is then not updated;
 - one new fault per phase, or two (the fallback); more give a poor fit (same outcome as above);
 - the thruster lag model (time constant T) is known; T = 0 models ideal thrusters;
-- valid, uniformly sampled data over the pre-roll and the window: any non-finite value or a
-  missing sample makes the result invalid.
+- enough data: the record is taken from the samples' own stamps. Rows with a non-finite value
+  are left out; the rest is put on the grid t_0 + j / rate_hz the LPF (9) and the thruster lag
+  are discrete at (sampling.resample_on_grid: u and tau_c held, as the thrusters and the
+  observer hold them between commands; psi and xi_eq interpolated linearly). A record already on
+  the grid is used unchanged. The result is invalid when the DFT window fails the window rule
+  (sampling.WindowRule: coverage, longest gap, minimum samples) or when the injection has a gap
+  longer than `max_gap_s` (the detector restarts its observer there, and a linear interpolation
+  of the 0.5 Hz response over 0.1 s is already 1.2 % off: (2 pi f g)^2 / 8).
 """
 import itertools
 import math
@@ -52,6 +58,7 @@ import numpy as np
 import scipy.signal
 
 from rov_fdd.goertzel import goertzel
+from rov_fdd.sampling import WindowRule, check_window, on_grid, resample_on_grid
 from rov_sim.model import ModelParameters, effectiveness_matrices
 
 
@@ -95,13 +102,18 @@ class FaultIdentifier:
 
     def __init__(self, params: ModelParameters, sos: np.ndarray, sample_rate_hz: float, frequency_hz: float,
                  thruster_time_constant_s: float, skip_s: float, w_min: float, min_fit: float,
-                 min_response_n: float) -> None:
+                 min_response_n: float, *, rule: WindowRule, max_gap_s: float) -> None:
         if not (sample_rate_hz > 0.0 and 0.0 < frequency_hz < sample_rate_hz / 2.0):
             raise ValueError("identification: need 0 < f < fs/2")
         if not (thruster_time_constant_s >= 0.0 and skip_s >= 0.0):
             raise ValueError("identification: thruster time constant and skip must be >= 0")
         if not (0.0 < w_min < 1.0 and 0.0 < min_fit <= 1.0 and min_response_n >= 0.0):
             raise ValueError("identification: need 0 < w_min < 1, 0 < min_fit <= 1, min_response_n >= 0")
+        if not (math.isfinite(max_gap_s) and max_gap_s > 0.0):
+            raise ValueError(f"identification: max_gap_s must be > 0, got {max_gap_s}")
+        self.sample_rate_hz = float(sample_rate_hz)
+        self.rule = rule
+        self.max_gap_s = float(max_gap_s)
         self.params = params
         self.sos = np.asarray(sos, dtype=float)
         self.dt = 1.0 / sample_rate_hz
@@ -143,11 +155,36 @@ class FaultIdentifier:
                 return invalid(f'{name} has shape {a.shape}, expected {shapes[name]}')
         if n < 3:
             return invalid('fewer than 3 samples')
-        if not (np.all(np.isfinite(t)) and all(np.all(np.isfinite(a)) for a in arrays.values())):
-            return invalid('non-finite samples in the identification record')
-        steps = np.diff(t)
-        if np.any(np.abs(steps - self.dt) > 0.25 * self.dt):
-            return invalid('identification record is not uniformly sampled (missing or duplicate samples)')
+        finite = np.isfinite(t) & np.isfinite(arrays['psi'])
+        for name in ('u', 'tau_c', 'xi_eq'):
+            finite &= np.all(np.isfinite(arrays[name]), axis=1)
+        left_out = int(n - np.count_nonzero(finite))
+        if left_out:
+            t = t[finite]
+            arrays = {name: a[finite] for name, a in arrays.items()}
+            n = t.shape[0]
+        if n < 3:
+            return invalid(f'fewer than 3 finite samples ({left_out} non-finite left out)')
+        if np.any(np.diff(t) <= 0.0):
+            return invalid('identification record stamps are not increasing')
+        half = 0.5 * self.dt
+        excluded = f'{left_out} non-finite samples left out' if left_out else ''
+        if window_end_s - (window_start_s + self.skip_s) < 1.0 / self.frequency_hz - half:
+            return invalid('identification window shorter than one period of f')
+        in_dft = t[(t >= window_start_s + self.skip_s - half) & (t < window_end_s - half)]
+        check = check_window(in_dft, window_start_s + self.skip_s, window_end_s, self.sample_rate_hz,
+                             self.frequency_hz, self.rule, excluded)
+        if not check.valid:
+            return invalid(f'identification window: {check.reason}')
+        injection = t[(t >= window_start_s - half) & (t < window_end_s - half)]
+        gap = float(np.max(np.diff(np.concatenate(([window_start_s], injection)))))
+        if gap > self.max_gap_s + 1e-9:
+            return invalid(f'{gap:.3f} s without a sample during the injection, longer than max_gap_s '
+                           f'{self.max_gap_s:g} s' + (f' ({excluded})' if excluded else ''))
+        if not on_grid(t, self.dt):
+            t, arrays = resample_on_grid(t, self.dt, held={'u': arrays['u'], 'tau_c': arrays['tau_c']},
+                                         interpolated={'psi': np.unwrap(arrays['psi']), 'xi_eq': arrays['xi_eq']})
+            n = t.shape[0]
         period_samples = 1.0 / (self.frequency_hz * self.dt)
         start = int(np.searchsorted(t, window_start_s + self.skip_s - 0.5 * self.dt))
         stop = int(np.searchsorted(t, window_end_s - 0.5 * self.dt))

@@ -1,18 +1,26 @@
-"""Active fault isolation (15) and the bookkeeping of one AFD phase.
+"""Active fault isolation (15) and the bookkeeping of one AFD phase, on the samples' own stamps.
 
-r is the DFT at the injection frequency f of the measured velocities x_dot, y_dot, psi_dot over
-the last `window_s` (4 s, 800 samples at 200 Hz) of the injection, computed sample by sample
-with the Goertzel recursion (goertzel.py), and normalized to the amplitude of the sinusoid:
+r is the amplitude at the injection frequency f of the measured velocities x_dot, y_dot, psi_dot
+over the last `window_s` (4 s) of the injection:
 
-    r_i = 2 |X_i(f)| / N     (m/s, m/s, rad/s),
+    r_i = |A_i|,  x2_i(t) ~ m_i + Re(A_i exp(j 2 pi f (t - t0)))   (least squares on the stamps)
 
-exact for a sinusoid with a whole number of periods in the window (f = 0.5 Hz, 4 s: two
-periods, bin 2). Decision (15): fault if ||R r||_inf > c3, otherwise disturbance.
+(goertzel.fit_sinusoid, which says why this form). On the paper's uniform window (800 samples
+at 200 Hz, two periods of 0.5 Hz) it equals the Goertzel value 2 |X(f)| / N of (15) to roundoff;
+on jittered, lossy or bursty samples it still estimates the amplitude without the mean leaking
+in. Decision (15): fault if ||R r||_inf > c3, otherwise disturbance.
+
+Validity (`WindowRule`, numbers in config/fdd.yaml `isolation.*`): a window decides only when
+  - it holds at least `min_coverage` of the samples a full window has at fdd.rate_hz,
+  - no interval of it longer than `max_gap_periods` / f is without a sample (window edges count),
+  - it holds at least `min_samples` samples;
+otherwise the result is invalid with the reason (`WindowCheck`). Non-finite velocity samples and
+samples not after the previous stamp (reordered, duplicated) are left out of the window and
+counted, not fatal by themselves.
 
 The isolator also keeps a ring buffer of the last samples (t, psi, u, tau_c, xi_eq) so that the
 identification (identification.py) sees a pre-roll before the phase; at the first sample with
-t >= t0 + Delta t it returns the result. A window with a missing or non-finite velocity sample
-gives an invalid result (no decision); identification with invalid samples gives no new W_hat.
+t >= t0 + Delta t it returns the result. Identification with too few samples gives no new W_hat.
 """
 import math
 from collections import deque
@@ -20,8 +28,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rov_fdd.goertzel import Goertzel
+from rov_fdd.goertzel import fit_sinusoid
 from rov_fdd.identification import FaultIdentifier, IdentificationResult
+from rov_fdd.sampling import WindowCheck, WindowRule, check_window
 
 
 _NAN3 = (math.nan,) * 3
@@ -39,7 +48,7 @@ def _float_values(values, missing) -> list[float]:
 
 @dataclass
 class IsolationResult:
-    """The result of one AFD phase (ISOLATION_LAYOUT)."""
+    """The result of one AFD phase (ISOLATION_LAYOUT): valid with a decision, or invalid with the reason."""
 
     stamp: float
     t0: float
@@ -51,6 +60,8 @@ class IsolationResult:
     reason: str = ''
     identification: IdentificationResult | None = None
     velocities: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    window: WindowCheck | None = None
+    noise_gain: float = math.nan
 
     def as_list(self) -> list[float]:
         """Values in ISOLATION_LAYOUT order."""
@@ -64,16 +75,18 @@ class _Phase:
     t0: float
     duration: float
     w_hat: np.ndarray
-    goertzel: Goertzel
+    stamps: list = field(default_factory=list)
     velocities: list = field(default_factory=list)
-    bad: str = ''
+    non_finite: int = 0
+    out_of_order: int = 0
 
 
 class ActiveFaultIsolator:
-    """Goertzel residual r (15) on the velocities of an AFD phase, decision, then identification."""
+    """Residual r (15) fitted on the stamped velocities of an AFD phase, decision, then identification."""
 
     def __init__(self, sample_rate_hz: float, frequency_hz: float, window_s: float, r_scale, c3: float,
-                 identifier: FaultIdentifier | None, preroll_s: float, max_phase_s: float) -> None:
+                 identifier: FaultIdentifier | None, preroll_s: float, max_phase_s: float, *,
+                 rule: WindowRule) -> None:
         r_scale = np.asarray(r_scale, dtype=float)
         if r_scale.shape != (3,) or not np.all(r_scale > 0.0):
             raise ValueError(f"isolation: R must be diagonal positive definite (3 values > 0), got {r_scale}")
@@ -90,9 +103,12 @@ class ActiveFaultIsolator:
         self.window_samples = int(round(window_s * sample_rate_hz))
         self.r_scale = r_scale
         self.c3 = float(c3)
+        self.rule = rule
         self.identifier = identifier
         self._buffer: deque = deque(maxlen=int(math.ceil((preroll_s + max_phase_s) * sample_rate_hz)) + 1)
         self._phase: _Phase | None = None
+        self._t_last = -math.inf
+        self.out_of_order = 0
         self.last_result: IsolationResult | None = None
 
     @property
@@ -108,20 +124,27 @@ class ActiveFaultIsolator:
         w_hat = np.asarray(w_hat, dtype=float)
         if not (math.isfinite(t0) and duration_s >= self.window_s):
             raise ValueError(f"isolation: phase t0 {t0} must be finite and Delta t {duration_s} >= window {self.window_s}")
-        self._phase = _Phase(t0=float(t0), duration=float(duration_s), w_hat=w_hat.copy(),
-                             goertzel=Goertzel.for_frequency(self.frequency_hz, self.sample_rate_hz, 3))
+        self._phase = _Phase(t0=float(t0), duration=float(duration_s), w_hat=w_hat.copy())
 
     def cancel(self) -> None:
         self._phase = None
 
     def step(self, t: float, x2, psi: float = math.nan, u=None, tau_c=None, xi_eq=None) -> IsolationResult | None:
-        """One sample: measured world velocities x2 (3), heading psi, commanded u (4), tau_c (3), xi_eq (3).
+        """One sample stamped t (s): measured world velocities x2 (3), heading psi, commanded u (4), tau_c (3),
+        xi_eq (3). A sample not after the previous stamp (reordered or repeated) is ignored and counted.
 
         Returns the phase's result at its first sample with t >= t0 + Delta t, else None.
         """
-        self._buffer.append((float(t), float(psi), *_float_values(u, _NAN4), *_float_values(tau_c, _NAN3),
-                             *_float_values(xi_eq, _NAN3)))
+        t = float(t)
         ph = self._phase
+        if not t > self._t_last:
+            self.out_of_order += 1
+            if ph is not None:
+                ph.out_of_order += 1
+            return None
+        self._t_last = t
+        self._buffer.append((t, float(psi), *_float_values(u, _NAN4), *_float_values(tau_c, _NAN3),
+                             *_float_values(xi_eq, _NAN3)))
         if ph is None:
             return None
         half = 0.5 * self.dt
@@ -131,29 +154,37 @@ class ActiveFaultIsolator:
         if t >= end - self.window_s - half:
             vel = _float_values(x2, None)
             if len(vel) != 3 or not (math.isfinite(vel[0]) and math.isfinite(vel[1]) and math.isfinite(vel[2])):
-                ph.bad = ph.bad or f'non-finite velocity at t = {t:.3f} s'
-                vel = [0.0, 0.0, 0.0]
-            ph.goertzel.update(vel)
+                ph.non_finite += 1
+                return None
+            ph.stamps.append(t)
             ph.velocities.append(vel)
         return None
 
     def _finish(self, t: float) -> IsolationResult:
         ph = self._phase
         self._phase = None
-        n = ph.goertzel.count
-        r = 2.0 * np.abs(ph.goertzel.value()) / max(n, 1)
-        velocities = np.array(ph.velocities).reshape(-1, 3)
-        reason = ph.bad
-        if not reason and n != self.window_samples:
-            reason = f'{n} velocity samples in the window instead of {self.window_samples}'
-        if reason:
-            result = IsolationResult(stamp=t, t0=ph.t0, decision=None, r=r, isolated_thruster=None,
-                                     w_hat=ph.w_hat.copy(), valid=False, reason=reason, velocities=velocities)
+        end = ph.t0 + ph.duration
+        stamps = np.array(ph.stamps, dtype=float)
+        velocities = np.array(ph.velocities, dtype=float).reshape(-1, 3)
+        excluded = ', '.join(f'{count} {what} samples left out' for count, what in
+                             ((ph.non_finite, 'non-finite'), (ph.out_of_order, 'out-of-order')) if count)
+        check = check_window(stamps, end - self.window_s, end, self.sample_rate_hz, self.frequency_hz, self.rule,
+                             excluded)
+        r = np.full(3, math.nan)
+        noise_gain = math.nan
+        if stamps.shape[0] >= 3:
+            fit = fit_sinusoid(stamps, velocities, self.frequency_hz, ph.t0, self.window_samples)
+            r, noise_gain = fit.r, fit.noise_gain
+        common = dict(stamp=t, t0=ph.t0, r=r, w_hat=ph.w_hat.copy(), velocities=velocities, window=check,
+                      noise_gain=noise_gain)
+        if not check.valid:
+            result = IsolationResult(decision=None, isolated_thruster=None, valid=False,
+                                     reason=f'isolation window invalid: {check.reason}', **common)
             self.last_result = result
             return result
         fault = float(np.max(self.r_scale * r)) > self.c3
-        result = IsolationResult(stamp=t, t0=ph.t0, decision='fault' if fault else 'disturbance', r=r,
-                                 isolated_thruster=None, w_hat=ph.w_hat.copy(), valid=True, velocities=velocities)
+        result = IsolationResult(decision='fault' if fault else 'disturbance', isolated_thruster=None, valid=True,
+                                 **common)
         if fault and self.identifier is not None:
             ident = self._identify(ph)
             result.identification = ident

@@ -3,7 +3,8 @@
     NOMINAL --(10) holds for persistence_s, detection armed--> DETECTED     freeze the reference, settle
     DETECTED --settle_s--> INJECTING                                         u_aux (11) for Delta t from t0
     INJECTING --t >= t0 + Delta t--> DECIDING                                wait for the isolator's result
-    DECIDING --disturbance / invalid--> NOMINAL                              resume, W_hat unchanged
+    DECIDING --invalid, tries left--> INJECTING                              repeat the injection at once
+    DECIDING --disturbance / invalid after the last try--> NOMINAL           resume, W_hat unchanged
     DECIDING --fault, identified--> IDENTIFYING                              publish the new W_hat, keep holding
     IDENTIFYING --identify_hold_s--> NOMINAL                                 resume with the new allocation
 
@@ -13,6 +14,19 @@ the threshold has grown by more than rearm_rise_n over its level when re-arming 
 (a new fault on top of a persistent disturbance). Both criteria are evaluated only from
 rearm_delay_s after the reference is released: while the vehicle re-accelerates from the stop, a
 velocity-dependent disturbance (a current error acts through the drag) looks smaller than it is. Invalid residual samples never trigger a detection.
+
+Warm-up: no detection for `warmup_s` from the first valid residual sample, and again from the
+first valid one after invalid samples (the detector restarts its observer and LPF on bad input
+and signals a restart with an invalid sample): the observer and the 8th-order LPF settle first.
+The time counts from that sample's stamp, not from t = 0, so it holds on a vehicle's wall clock
+(stamps ~1.7e9 s) as in simulation.
+
+Invalid phases: an isolation result that cannot decide (too few samples in the window, a gap,
+no result in time: the isolator's reason) does not end the phase as a disturbance. The vehicle
+is still held and settled, so the injection is repeated at once with a new t0, up to `afd_tries`
+injections in all; each retry is an event (level 'warn', code 'afd_retry') with the reason. After
+the last try the phase's decision is 'invalid' with the reason (level 'error', code 'afd_invalid'),
+W_hat is unchanged and the vehicle resumes.
 
 In the DECIDING phase the supervisor defers: `step` buffers the residual samples and returns no
 command until `on_isolation` delivers the result for that phase, then answers the buffered
@@ -73,19 +87,27 @@ class AfdPhaseRecord:
     w_hat: list[float] = field(default_factory=list)
     t_resume: float = math.nan
     reason: str = ''
+    tries: int = 1
+    invalid_reasons: list[str] = field(default_factory=list)
 
     def as_dict(self) -> dict:
+        """t_start / t_end are those of the last injection (the one that decided); decision 'fault',
+        'disturbance' or 'invalid' (then `reason` says why)."""
         return {'t_detect': self.t_detect, 't_start': self.t_start, 't_end': self.t_end, 'decision': self.decision,
-                'r': list(self.r), 'isolated_thruster': self.isolated_thruster, 'w_hat': list(self.w_hat)}
+                'r': list(self.r), 'isolated_thruster': self.isolated_thruster, 'w_hat': list(self.w_hat),
+                'reason': self.reason, 'tries': self.tries}
 
 
 @dataclass(frozen=True)
 class SupervisorEvent:
-    """A logged transition or notice: time (s), severity ('info' | 'warn' | 'error'), message."""
+    """A logged transition or notice: time (s), severity ('info' | 'warn' | 'error'), message, and a
+    machine-readable code for the events a node may act on ('' for plain transitions; 'afd_retry',
+    'afd_invalid')."""
 
     t: float
     level: str
     message: str
+    code: str = ''
 
 
 class Supervisor:
@@ -93,7 +115,10 @@ class Supervisor:
 
     def __init__(self, w_hat0, amplitude_n: float, frequency_hz: float, duration_s: float, settle_s: float,
                  identify_hold_s: float, persistence_s: float, rearm_s: float, rearm_delay_s: float,
-                 rearm_rise_n: float, decision_timeout_s: float) -> None:
+                 rearm_rise_n: float, decision_timeout_s: float, *, warmup_s: float = 0.0,
+                 afd_tries: int = 1) -> None:
+        """warmup_s = 0 and afd_tries = 1 (the keyword defaults) are the behaviour before both existed;
+        rov_fdd.config.build_supervisor passes the values of fdd.yaml."""
         w_hat0 = np.asarray(w_hat0, dtype=float)
         if w_hat0.shape != (4,) or not np.all((w_hat0 > 0.0) & (w_hat0 <= 1.0)):
             raise ValueError(f"supervisor: initial W_hat must be 4 values in (0, 1], got {w_hat0}")
@@ -107,6 +132,13 @@ class Supervisor:
                             ('rearm_delay_s', rearm_delay_s)):
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"supervisor: {name} must be >= 0, got {value}")
+        if not (math.isfinite(warmup_s) and warmup_s >= 0.0):
+            raise ValueError(f"supervisor: warmup_s must be >= 0, got {warmup_s}")
+        if isinstance(afd_tries, bool) or int(afd_tries) != afd_tries or afd_tries < 1:
+            raise ValueError(f"supervisor: afd_tries must be an integer >= 1, got {afd_tries}")
+        self.warmup_s = float(warmup_s)
+        self.afd_tries = int(afd_tries)
+        self._valid_since: float | None = None
         self.w_hat = w_hat0.copy()
         self.amplitude = float(amplitude_n)
         self.frequency = float(frequency_hz)
@@ -139,8 +171,8 @@ class Supervisor:
         self._last_t: float | None = None
 
     # --- helpers ---
-    def _log(self, t: float, level: str, message: str) -> None:
-        self.events.append(SupervisorEvent(t, level, message))
+    def _log(self, t: float, level: str, message: str, code: str = '') -> None:
+        self.events.append(SupervisorEvent(t, level, message, code))
 
     def drain_events(self) -> list[SupervisorEvent]:
         events, self.events = self.events, []
@@ -188,9 +220,8 @@ class Supervisor:
         if self.phase is _DECIDING:
             self._pending.append((t, norm, threshold, valid, False))
             if t - (self._t0 + self.duration) > self.decision_timeout_s:
-                self._log(t, 'error', f'no isolation result {self.decision_timeout_s:.3f} s after the injection '
-                                      f'ended: phase abandoned, no decision, W_hat unchanged')
-                self._close_phase(self._pending[0][0], None, [math.nan] * 3, None, 'isolation result timed out')
+                self._undecided(self._pending[0][0], [math.nan] * 3,
+                                f'no isolation result {self.decision_timeout_s:.3f} s after the injection ended')
                 return self._flush()
             return []
         command = self._process(t, norm, threshold, valid)
@@ -217,9 +248,13 @@ class Supervisor:
             self.input_ok = False
             self._exceed_since = None
             self._below_since = None
-        elif not self.input_ok:
-            self.input_ok = True
-            self._log(t, 'info', 'residual valid again: detection resumed')
+            self._valid_since = None
+        else:
+            if not self.input_ok:
+                self.input_ok = True
+                self._log(t, 'info', f'residual valid again: detection resumes after a {self.warmup_s:g} s warm-up')
+            if self._valid_since is None:
+                self._valid_since = t
         if self.phase is _NOMINAL:
             if self._requested is not None and t >= self._requested - 1e-9:
                 self._requested = None
@@ -243,6 +278,9 @@ class Supervisor:
         return self._command(t)
 
     def _nominal(self, t: float, norm: float, threshold: float) -> None:
+        if t - self._valid_since < self.warmup_s - 1e-9:
+            self._exceed_since = None
+            return
         excess = norm - threshold
         if not self.armed:
             if t - self._t_released < self.rearm_delay_s - 1e-9:
@@ -283,8 +321,7 @@ class Supervisor:
         r = [float(v) for v in r]
         w_new = np.asarray(w_hat, dtype=float)
         if not valid or decision not in ('fault', 'disturbance'):
-            self._log(t, 'error', f'isolation invalid ({reason or "no reason given"}): no decision, W_hat unchanged')
-            self._close_phase(t, None, r, None, reason or 'invalid isolation result')
+            self._undecided(t, r, reason or 'the isolator gave no reason')
         elif decision == 'disturbance':
             self._log(t, 'info', f'decision: disturbance (r = {r}); W_hat unchanged')
             self._close_phase(t, 'disturbance', r, None, reason)
@@ -305,6 +342,22 @@ class Supervisor:
                 self._enter(t, Phase.IDENTIFYING, f'decision: fault on thruster {isolated_thruster} (r = {r}); '
                                                   f'W_hat = {np.round(self.w_hat, 4).tolist()}')
         return self._flush()
+
+    def _undecided(self, t: float, r, reason: str) -> None:
+        """A result that cannot decide: repeat the injection from t while tries are left, else 'invalid'."""
+        rec = self.phases[-1]
+        rec.invalid_reasons.append(reason)
+        if rec.tries < self.afd_tries:
+            rec.tries += 1
+            self._log(t, 'warn', f'isolation invalid ({reason}): repeating the AFD injection from t = {t:.3f} s, '
+                                 f'try {rec.tries} of {self.afd_tries}', 'afd_retry')
+            self._t0 = t
+            rec.t_start, rec.t_end = t, math.nan
+            self._enter(t, Phase.INJECTING, f'repeated injection u_aux (11) for {self.duration:g} s')
+            return
+        self._log(t, 'error', f'isolation invalid ({reason}) after {rec.tries} of {self.afd_tries} tries: decision '
+                              f'invalid, W_hat unchanged', 'afd_invalid')
+        self._close_phase(t, 'invalid', r, None, reason)
 
     def _close_phase(self, t: float, decision: str | None, r, isolated: int | None, reason: str) -> None:
         rec = self.phases[-1]

@@ -50,11 +50,16 @@
       # 1 (N per N); c2 of (10), Table 1 (1/15): the threshold grows with ||tau_c|| by 6.7 %
       c2: 0.06666666666666667
       # s; detection is off for this long after start-up or a restart after bad input, while the
-      # observer and the LPF (8th order, ~3 s settling) settle. Chosen, not from the paper.
+      # observer and the LPF (8th order, ~3 s settling) settle; counted from the stamp of the first
+      # valid sample (not from t = 0: a vehicle's wall clock starts at ~1.7e9 s). The detector and the
+      # supervisor both apply it. Chosen, not from the paper.
       warmup_s: 5.0
-      # s; a gap between samples longer than this restarts the observer (10 missed samples at 200 Hz).
-      # Chosen, not from the paper.
-      max_gap_s: 0.05
+      # s; a gap between samples up to this is bridged on the 200 Hz grid (detector.py: straight line
+      # between the samples; identification.py: interpolated record), a longer one restarts the
+      # observer and invalidates the identification. Derivation: a straight line over a gap g misses a
+      # sinusoid at f by at most (2 pi f g)^2 / 8 of its amplitude: 1.2 % at f = 0.5 Hz (the injection)
+      # and 2.2 % at the LPF's 0.66 Hz corner for g = 0.1 s (20 samples at 200 Hz). Chosen, not from the paper.
+      max_gap_s: 0.1
     afd:
       amplitude_n: 500.0             # N; a of (11), Table 1
       frequency_hz: 0.5              # Hz; f of (11), Table 1
@@ -70,6 +75,23 @@
       # P_FA <= 3 exp(-c3^2 / (2 s_max^2)); P_FA = 1e-6 per phase gives c3 = s_max sqrt(2 ln(3e6)) = 6.66e-4,
       # rounded up to 7.0e-4 (README "c3 and the false-alarm argument").
       c3: 7.0e-4
+      # When a window of stamped velocity samples supports the decision (15) (rov_fdd/sampling.py:
+      # WindowRule); otherwise the result is invalid with the reason and the supervisor repeats the
+      # injection. r is fitted by least squares on the samples' stamps (goertzel.fit_sinusoid).
+      # 1; fraction of the full window's window_s * rate_hz = 800 samples the window must hold.
+      # Derivation: with q * 800 samples the Rayleigh scale s of r (c3 above) grows by 1 / sqrt(q), so
+      # P_FA(q) = 3 exp(-q c3^2 / (2 s_max^2)) = 3 exp(-16.5 q); P_FA <= 1e-3 per phase for a degraded
+      # window needs q >= ln(3000) / 16.5 = 0.49, rounded up to 0.5. Chosen bound, not from the paper.
+      min_coverage: 0.5
+      # 1 (periods of f); the longest interval of the window without a sample, in periods 1/f (0.5 =
+      # 1 s at 0.5 Hz). Derivation (least squares of mean, cos, sin on 2 periods at 200 Hz): one gap of
+      # 0.5 period inflates the noise of r by at most 1.21 (1.15 of it from the samples lost), one of
+      # 1 period by 1.41 and one of 1.25 periods by 2.1, where the mean and the sinusoid stop being
+      # separable. Every half period sampled; chosen, not from the paper.
+      max_gap_periods: 0.5
+      # 1 (samples); at least this many samples in the window whatever fdd.rate_hz: 8 per period of f
+      # over the window's 2 periods (the fit has 3 unknowns per channel). Chosen, not from the paper.
+      min_samples: 16
     identification:
       # s; first-order thruster lag assumed by the identification regressor: the value of vehicle.yaml
       # thrusters.time_constant (the plant's thruster model). 0.0 = ideal thrusters.
@@ -106,3 +128,8 @@
       rearm_rise_n: 300.0
       # s (simulation time); give up on an isolation result this late after the injection ended. Chosen.
       decision_timeout_s: 1.0
+      # 1 (injections); an AFD phase whose isolation result is invalid (isolation.min_coverage,
+      # max_gap_periods, min_samples; or no result in time) is repeated at once, up to this many
+      # injections in all; after the last its decision is "invalid". 3 = two repeats, 20 s more hold at
+      # most. Chosen, not from the paper.
+      afd_tries: 3
