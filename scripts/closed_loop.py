@@ -35,6 +35,7 @@ from rov_msgs_py.param_file import params_for_node
 from rov_sim.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, ModelParameters
 from rov_sim.plant import Plant, ThrusterParameters
 from rov_sim.scenario import load_scenario
+from rov_sim.sensor_link import LinkedPlant
 
 ROOT = Path(__file__).resolve().parents[1]
 CONTROLLER_FILE = ROOT / 'src' / 'rov_control' / 'rov_control' / 'config' / 'controller.yaml'
@@ -54,7 +55,7 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
     p = dict(load_fdd_params(DEFAULT_FDD_FILE)) if fdd_params is None else dict(fdd_params)
     rate = float(p['fdd.rate_hz'])
     dt = 1.0 / rate
-    plant = Plant(vehicle, thrusters, sc, seed, dt=dt)
+    plant = LinkedPlant.for_scenario(Plant(vehicle, thrusters, sc, seed, dt=dt), sc, seed)  # timing faults
     controller_params = params_for_node(CONTROLLER_FILE)
     core = ControllerCore.from_param_dict(controller_params, vehicle, thrusters.u_max,
                                           reference_dict=sc.reference, current_estimate=sc.nominal_current)
@@ -78,7 +79,7 @@ def run(scenario: str, seed: int = 0, fdd_params: dict | None = None, record: bo
     n_steps = int(round(sc.duration_s / dt))
     next_report = 10.0
     fdd_time = 0.0
-    for k in range(n_steps):
+    for k in plant.deliveries(n_steps):   # once per odometry sample delivered (rov_sim.sensor_link)
         m = plant.measure()
         t = m.t
         # odometry carries the heading in (-pi, pi] (a quaternion); the controller node makes it

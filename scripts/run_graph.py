@@ -287,8 +287,9 @@ def run(a: argparse.Namespace) -> int:
     if not a.quiet:
         print(json.dumps({k: summary[k] for k in ('sim_time_s', 'wall_time_s', 'tracking_rmse_m')}))
         for i, ph in enumerate(summary['afd_phases'], 1):
-            print(f"  AFD {i}: detect {ph['t_detect']:.2f} s, {ph['decision']}, r={ph['r']}, "
-                  f"thruster {ph['isolated_thruster']}, w_hat={ph['w_hat']}")
+            what = ph['decision'] + (f" (thruster {ph['isolated_thruster']})" if ph['isolated_thruster'] else '')
+            what += f": {ph['reason']}" if ph.get('reason') else ''
+            print(f"  AFD {i}: detect {ph['t_detect']:.2f} s, {what}, r={ph['r']}, w_hat={ph['w_hat']}")
         print(f'run_graph: results in {out} ({total_wall:.1f} s wall including start-up)')
     if failed:
         print('run_graph: ' + '; '.join(failed), file=sys.stderr)

@@ -61,7 +61,48 @@ def test_time_not_advancing_and_gaps():
     stale = det.step(0.005, x1, x2, tau)
     assert not stale.valid and not stale.detected
     gap = det.step(1.0, x1, x2, tau)
-    assert gap.valid and 'gap' in gap.reason and not gap.detected
-    assert not det.step(1.005, x1, [0.0, 0.0], tau).valid
+    # a restart is signalled by one invalid sample (the supervisor restarts its warm-up on it)
+    assert not gap.valid and 'gap' in gap.reason and not gap.detected and math.isnan(gap.norm)
+    assert det.step(1.005, x1, x2, tau).valid
+    assert not det.step(1.01, x1, [0.0, 0.0], tau).valid
     assert not det.step(math.nan, x1, x2, tau).valid
-    assert not det.step(1.01, x1, x2, ['a', 0.0, 0.0]).valid
+    assert not det.step(1.015, x1, x2, ['a', 0.0, 0.0]).valid
+
+
+def test_lost_samples_are_bridged_on_the_grid():
+    """20 % of the samples lost at random plus bursts of 10: no false alarm, the same detection and, once
+    settled, the residual of the full stream."""
+    full, lossy = build_detector(FDD, VEHICLE), build_detector(FDD, VEHICLE)
+    rng = np.random.default_rng(3)
+    pairs = []
+
+    def on(k, t, x1, x2, tau_c, u):
+        ref = full.step(t, x1, x2, tau_c)
+        if rng.random() < 0.2 or 2000 <= k % 2500 < 2010:
+            return
+        pairs.append((ref, lossy.step(t, x1, x2, tau_c)))
+    simulate(30.0, noise=NOISE, d_of_t=lambda t: [1500.0, -800.0, 400.0] if t >= 15.0 else [0.0, 0.0, 0.0],
+             on_sample=on)
+    assert lossy.filled > 0.2 * len(pairs)
+    assert all(b.valid for _, b in pairs)
+    warm = [b for _, b in pairs if FDD['detection.warmup_s'] <= b.t < 15.0]
+    assert max(b.norm for b in warm) < FDD['detection.c1'] / 3 and not any(b.detected for b in warm)
+    first = [next(o.t for o in outs if o.detected) for outs in zip(*pairs)]
+    assert abs(first[0] - first[1]) < 0.1
+    settled = [(a, b) for a, b in pairs if b.t >= 22.0]
+    err = max(abs(b.norm - a.norm) for a, b in settled)
+    assert err < 0.02 * np.linalg.norm([1500.0, -800.0, 400.0])
+
+
+def test_warmup_counts_from_the_first_stamp_on_a_vehicle_clock():
+    """A vehicle's wall clock starts at ~1.7e9 s: detection is still off for warmup_s from the first sample."""
+    det = build_detector(FDD, VEHICLE)
+    t0 = 1.7e9
+    outs = []
+    simulate(12.0, noise=NOISE, d_of_t=lambda t: [3000.0, 0.0, 0.0],
+             on_sample=lambda k, t, x1, x2, tau_c, u: outs.append(det.step(t0 + t, x1, x2, tau_c)))
+    above = [o for o in outs if o.norm > o.threshold]
+    assert above and above[0].t - t0 < FDD['detection.warmup_s']     # the residual is over (10) early
+    first = next(o.t for o in outs if o.detected)
+    assert first - t0 == pytest.approx(FDD['detection.warmup_s'], abs=2 * DT)
+    assert all(o.reason == 'warming up' for o in outs if o.t - t0 < FDD['detection.warmup_s'] - DT)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from test_fdd_support import DT, FDD, VEHICLE, simulate
-from rov_fdd.config import build_detector, build_isolator
+from rov_fdd.config import build_detector, build_isolator, window_rule
 from rov_fdd.identification import FaultIdentifier, thrust_lag_average
 from rov_fdd.lowpass import design_residual_filter
 
@@ -72,26 +72,46 @@ def test_disturbance_only_gives_r_under_c3_and_no_new_w_hat():
     assert res.isolated_thruster is None and np.all(res.w_hat == 1.0)
 
 
-def test_invalid_velocity_samples_give_no_decision():
-    def corrupt(k, x2, xi):
-        if k == int(round((T0 + 8.0) / DT)):
+def test_a_non_finite_velocity_sample_is_left_out_and_many_make_the_window_invalid():
+    bad = int(round((T0 + 8.0) / DT))
+
+    def one(k, x2, xi):
+        if k == bad:
             x2 = x2.copy()
             x2[0] = math.nan
         return x2, xi
-    res = afd_phase(w_of_t=lambda t: [1.0, 1.0, 0.7 if t >= 8.0 else 1.0, 1.0], corrupt=corrupt)
-    assert not res.valid and res.decision is None and 'non-finite' in res.reason
+    res = afd_phase(w_of_t=lambda t: [1.0, 1.0, 0.7 if t >= 8.0 else 1.0, 1.0], corrupt=one)
+    assert res.valid and res.decision == 'fault' and res.isolated_thruster == 3
+    assert res.window.samples == 799 and res.velocities.shape == (799, 3)
+
+    def most(k, x2, xi):
+        if k % 5 < 3:          # 60 % of the samples: coverage 0.4 < min_coverage
+            x2 = x2.copy()
+            x2[1] = math.inf
+        return x2, xi
+    res = afd_phase(w_of_t=lambda t: [1.0, 1.0, 0.7 if t >= 8.0 else 1.0, 1.0], corrupt=most)
+    assert not res.valid and res.decision is None and res.isolated_thruster is None
+    assert 'coverage 0.40' in res.reason and '480 non-finite samples left out' in res.reason
     assert np.all(res.w_hat == 1.0) and res.as_list()[-1] == 0.0
 
 
-def test_invalid_identification_samples_give_no_new_w_hat():
-    def corrupt(k, x2, xi):
-        if k == int(round((T0 + 5.0) / DT)):
-            xi = np.full(3, math.nan)
-        return x2, xi
-    res = afd_phase(w_of_t=lambda t: [1.0, 1.0, 0.7 if t >= 8.0 else 1.0, 1.0], corrupt=corrupt)
-    assert res.decision == 'fault'
-    assert res.isolated_thruster is None and np.all(res.w_hat == 1.0)
-    assert 'non-finite' in res.reason
+def test_non_finite_identification_samples_are_left_out_unless_they_leave_a_gap():
+    start = int(round((T0 + 5.0) / DT))
+
+    def corrupt_span(n):
+        def corrupt(k, x2, xi):
+            if start <= k < start + n:
+                xi = np.full(3, math.nan)
+            return x2, xi
+        return corrupt
+    short = afd_phase(w_of_t=lambda t: [1.0, 1.0, 0.7 if t >= 8.0 else 1.0, 1.0], corrupt=corrupt_span(5))
+    assert short.decision == 'fault' and short.isolated_thruster == 3
+    assert short.w_hat[2] == pytest.approx(0.7, abs=0.02)
+    n_long = int(round(2 * FDD['detection.max_gap_s'] / DT))
+    long = afd_phase(w_of_t=lambda t: [1.0, 1.0, 0.7 if t >= 8.0 else 1.0, 1.0], corrupt=corrupt_span(n_long))
+    assert long.decision == 'fault'
+    assert long.isolated_thruster is None and np.all(long.w_hat == 1.0)
+    assert 'without a sample during the injection' in long.reason and f'{n_long} non-finite' in long.reason
 
 
 def test_a_disturbance_at_the_injection_frequency_during_a_fault_is_not_identified():
@@ -122,17 +142,28 @@ def test_thrust_lag_average_is_the_mean_of_the_exact_lag():
 
 def test_identifier_rejects_bad_configuration_and_bad_records():
     sos, _, _ = design_residual_filter()
+    rule = window_rule(FDD)
     with pytest.raises(ValueError):
-        FaultIdentifier(VEHICLE, sos, 200.0, 0.5, 0.15, 2.0, 1.5, 0.8, 20.0)
-    ident = FaultIdentifier(VEHICLE, sos, 200.0, 0.5, 0.15, 2.0, 0.05, 0.8, 20.0)
+        FaultIdentifier(VEHICLE, sos, 200.0, 0.5, 0.15, 2.0, 1.5, 0.8, 20.0, rule=rule, max_gap_s=0.1)
+    with pytest.raises(ValueError):
+        FaultIdentifier(VEHICLE, sos, 200.0, 0.5, 0.15, 2.0, 0.05, 0.8, 20.0, rule=rule, max_gap_s=0.0)
+    ident = FaultIdentifier(VEHICLE, sos, 200.0, 0.5, 0.15, 2.0, 0.05, 0.8, 20.0, rule=rule, max_gap_s=0.1)
     n = 100
     t = np.arange(n) * DT
     res = ident.identify(t, np.zeros(n), np.zeros((n, 4)), np.zeros((n, 3)), np.zeros((n, 3)), np.ones(4), 0.0, 0.4)
     assert not res.valid and 'period' in res.reason
+    n = 3000
+    t = np.arange(n) * DT
     t_gap = t.copy()
-    t_gap[50:] += DT
-    res = ident.identify(t_gap, np.zeros(n), np.zeros((n, 4)), np.zeros((n, 3)), np.zeros((n, 3)), np.ones(4), 0.0, 0.4)
-    assert not res.valid and 'uniformly' in res.reason
+    t_gap[1600:] += 0.2           # 0.2 s without a sample in the injection [2.0, 12.0) s
+    res = ident.identify(t_gap, np.zeros(n), np.zeros((n, 4)), np.zeros((n, 3)), np.zeros((n, 3)), np.ones(4),
+                         2.0, 12.0)
+    assert not res.valid and 'without a sample' in res.reason
+    t_back = t.copy()
+    t_back[2400] = t_back[2398]
+    res = ident.identify(t_back, np.zeros(n), np.zeros((n, 4)), np.zeros((n, 3)), np.zeros((n, 3)), np.ones(4),
+                         2.0, 12.0)
+    assert not res.valid and 'not increasing' in res.reason
 
 
 def test_two_new_faults_in_one_phase_are_identified_by_the_pair_fallback():

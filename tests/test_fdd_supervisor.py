@@ -126,27 +126,103 @@ def test_deferral_buffers_samples_until_the_isolation_result():
     assert [c.stamp for c in out] == pytest.approx([k * DT for k in range(len(s.commands), s.k)])
 
 
-def test_isolation_timeout_and_invalid_results_never_change_w_hat():
+TRIES = FDD['supervisor.afd_tries']
+
+
+def invalid_window(sup, t):
+    return sup.on_isolation(sup.current_t0, None, [2e-4, 1e-4, 1e-4], None, sup.w_hat, False,
+                            'isolation window invalid: 310 of 800 samples')
+
+
+def test_an_invalid_window_is_repeated_then_the_decision_is_invalid():
     sup = build_supervisor(FDD)
     s = Script(sup)
-    s.run(5.0 + SETTLE + DURATION + FDD['supervisor.decision_timeout_s'] + 1.0,
-          lambda t: 800.0 if t >= 5.0 else 100.0)
-    assert not sup.waiting_for_isolation and sup.phases[0].decision is None
-    assert any(e.level == 'error' and 'timed out' not in e.message and 'no isolation result' in e.message
-               for e in sup.drain_events())
-    assert s.k == len(s.commands)
-    sup2 = build_supervisor(FDD)
-    s2 = Script(sup2)
-    s2.run(30.0, lambda t: 800.0 if t >= 5.0 else 100.0,
-           on_deciding=lambda sup, t: sup.on_isolation(sup.current_t0, None, [math.nan] * 3, None, sup.w_hat, False,
-                                                       'non-finite velocity'))
-    assert sup2.phases[0].decision is None and np.all(sup2.w_hat == 1.0) and sup2.take_w_hat_update() is None
+    t_detect = 5.0 + FDD['supervisor.persistence_s']
+    s.run(t_detect + SETTLE + TRIES * DURATION + 5.0, lambda t: 800.0 if t >= 5.0 else 100.0,
+          on_deciding=invalid_window)
+    assert TRIES >= 2 and len(sup.phases) == 1
+    ph = sup.phases[0]
+    assert ph.decision == 'invalid' and ph.tries == TRIES and '310 of 800' in ph.reason
+    assert ph.isolated_thruster is None and np.all(sup.w_hat == 1.0) and sup.take_w_hat_update() is None
+    d = ph.as_dict()
+    assert d['decision'] == 'invalid' and d['tries'] == TRIES and d['reason'] == ph.reason
+    # each retry injects again at once, from the sample the invalid result answered
+    starts = sorted({c.t0 for c in s.commands if c.afd_active})
+    assert len(starts) == TRIES
+    np.testing.assert_allclose(np.diff(starts), DURATION, atol=2 * DT)
+    assert ph.t_start == pytest.approx(starts[-1]) and ph.t_resume >= starts[-1] + DURATION - DT
+    events = sup.drain_events()
+    retries = [e for e in events if e.code == 'afd_retry']
+    assert len(retries) == TRIES - 1 and all(e.level == 'warn' and '310 of 800' in e.message for e in retries)
+    final = [e for e in events if e.code == 'afd_invalid']
+    assert len(final) == 1 and final[0].level == 'error'
+    assert s.k == len(s.commands)      # every residual sample answered
+
+
+def test_a_repeated_injection_that_decides_ends_the_phase_with_that_decision():
+    sup = build_supervisor(FDD)
+    s = Script(sup)
+    answers = iter([invalid_window, fault_on_3])
+    s.run(60.0, lambda t: 800.0 if 5.0 <= t < 30.0 else 100.0,
+          on_deciding=lambda sup, t: next(answers)(sup, t))
+    ph = sup.phases[0]
+    assert ph.decision == 'fault' and ph.isolated_thruster == 3 and ph.tries == 2
+    assert sup.w_hat[2] == 0.7
+
+
+def test_isolation_timeout_is_an_invalid_result_and_never_changes_w_hat():
+    sup = build_supervisor(FDD)
+    s = Script(sup)
+    timeout = FDD['supervisor.decision_timeout_s']
+    s.run(5.0 + SETTLE + TRIES * (DURATION + timeout + 0.1) + 1.0, lambda t: 800.0 if t >= 5.0 else 100.0)
+    assert not sup.waiting_for_isolation and sup.phases[0].decision == 'invalid'
+    assert sup.phases[0].tries == TRIES and 'no isolation result' in sup.phases[0].reason
+    assert any(e.level == 'error' and 'no isolation result' in e.message for e in sup.drain_events())
+    assert s.k == len(s.commands) and np.all(sup.w_hat == 1.0)
     sup3 = build_supervisor(FDD)
     s3 = Script(sup3)
     s3.run(30.0, lambda t: 800.0 if t >= 5.0 else 100.0,
            on_deciding=lambda sup, t: sup.on_isolation(sup.current_t0, 'fault', [1e-2] * 3, None, sup.w_hat, True,
                                                        'not identified'))
     assert sup3.phases[0].decision == 'fault' and sup3.take_w_hat_update() is None
+
+
+def test_one_try_keeps_the_old_behaviour_and_old_calls_work():
+    """The positional constructor of before (no warm-up, one try) still works."""
+    sup = Supervisor([1.0] * 4, 500.0, 0.5, DURATION, SETTLE, 1.0, 0.1, 1.0, 10.0, 300.0, 1.0)
+    s = Script(sup)
+    s.run(40.0, lambda t: 800.0 if t >= 0.5 else 100.0, on_deciding=invalid_window)
+    assert sup.phases[0].t_detect == pytest.approx(0.6, abs=2 * DT)      # no warm-up
+    assert sup.phases[0].decision == 'invalid' and sup.phases[0].tries == 1
+
+
+def test_warmup_from_the_first_stamp_on_a_vehicle_clock():
+    """Stamps from a wall clock (1.7e9 s): a residual over the threshold from the start is not a detection
+    until warmup_s after the first sample; after invalid samples the warm-up starts again."""
+    warm = FDD['detection.warmup_s']
+    t0 = 1.7e9
+    sup = build_supervisor(FDD)
+    first = None
+    for k in range(int((warm + 2.0) / DT)):
+        sup.step(t0 + k * DT, 800.0, 400.0, True)
+        if sup.phases and first is None:
+            first = sup.phases[0].t_detect
+    assert first is not None
+    assert first - t0 == pytest.approx(warm + FDD['supervisor.persistence_s'], abs=2 * DT)
+    sup = build_supervisor(FDD)
+    t = t0
+    for k in range(int((warm + 1.0) / DT)):
+        t = t0 + k * DT
+        sup.step(t, 100.0, 400.0, True)
+    sup.step(t + DT, math.nan, 400.0, False)
+    restart = t + 2 * DT
+    for k in range(int((warm - 0.5) / DT)):
+        sup.step(restart + k * DT, 800.0, 400.0, True)
+    assert sup.phases == []
+    for k in range(int((warm - 0.5) / DT), int((warm + 1.0) / DT)):
+        sup.step(restart + k * DT, 800.0, 400.0, True)
+    assert len(sup.phases) == 1
+    assert sup.phases[0].t_detect - restart == pytest.approx(warm + FDD['supervisor.persistence_s'], abs=2 * DT)
 
 
 def test_invalid_residual_never_detects_and_is_reported():

@@ -177,7 +177,7 @@ class FaultIdentifier:
         if not check.valid:
             return invalid(f'identification window: {check.reason}')
         injection = t[(t >= window_start_s - half) & (t < window_end_s - half)]
-        gap = float(np.max(np.diff(np.concatenate(([window_start_s], injection)))))
+        gap = float(np.max(np.diff(np.concatenate(([window_start_s], injection, [window_end_s])))))
         if gap > self.max_gap_s + 1e-9:
             return invalid(f'{gap:.3f} s without a sample during the injection, longer than max_gap_s '
                            f'{self.max_gap_s:g} s' + (f' ({excluded})' if excluded else ''))

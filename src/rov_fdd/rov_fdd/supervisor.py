@@ -252,7 +252,7 @@ class Supervisor:
         else:
             if not self.input_ok:
                 self.input_ok = True
-                self._log(t, 'info', f'residual valid again: detection resumes after a {self.warmup_s:g} s warm-up')
+                self._log(t, 'info', f'residual valid again: detection resumed after a {self.warmup_s:g} s warm-up')
             if self._valid_since is None:
                 self._valid_since = t
         if self.phase is _NOMINAL:

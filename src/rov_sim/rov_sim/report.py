@@ -57,33 +57,61 @@ class RunRecord:
     extra: dict = field(default_factory=dict)
 
 
+DECISIONS = ('fault', 'disturbance', 'invalid')
+"""An AFD phase's decision in summary.json and Table 2; 'invalid' (with its reason) when it could not decide."""
+
+
 def afd_phases(rec: RunRecord) -> list[dict]:
-    """The AFD phases of a run, in the summary.json form."""
+    """The AFD phases of a run, in the summary.json form.
+
+    One phase per hold (detection to release). An invalid window is repeated by the supervisor within
+    the same hold, so a phase may hold several injections (`tries`): its t_start, t_end, r and decision
+    are those of the last one. `decision` is 'fault' or 'disturbance' from a valid isolation result, and
+    'invalid' otherwise, with `reason`: the isolator found the window invalid, or no result or no
+    injection was recorded for the phase.
+    """
     phases: list[dict] = []
     cmd = rec.command
     if len(cmd) == 0:
         return phases
     hold = cmd.v[:, 0] > 0.5
     onsets = np.flatnonzero(hold & ~np.concatenate(([False], hold[:-1])))
+    releases = np.flatnonzero(~hold & np.concatenate(([False], hold[:-1])))
     for i in onsets:
         t_detect = float(cmd.t[i])
-        after = np.flatnonzero((cmd.t >= t_detect) & (cmd.v[:, 1] > 0.5))
-        t_start = float(cmd.v[after[0], 2]) if len(after) else None
-        duration = float(cmd.v[after[0], 5]) if len(after) else None
+        later = releases[releases > i]
+        stop = int(later[0]) if len(later) else len(cmd)
+        active = [j for j in range(i, stop) if cmd.v[j, 1] > 0.5]
+        starts: list[tuple[float, float]] = []
+        for j in active:
+            if not starts or not math.isclose(cmd.v[j, 2], starts[-1][0], abs_tol=1e-6):
+                starts.append((float(cmd.v[j, 2]), float(cmd.v[j, 5])))
+        t_start, duration = starts[-1] if starts else (None, None)
         result, t_result = None, t_detect
         if t_start is not None and len(rec.isolation):
             match = np.flatnonzero(np.isclose(rec.isolation.v[:, 0], t_start, atol=1e-6))
             if len(match):
                 result, t_result = rec.isolation.v[match[0]], float(rec.isolation.t[match[0]])
-        w_after = _w_hat_after(rec, t_result)
+        valid = result is not None and result[10] > 0.5
+        if t_start is None:
+            reason = 'no AFD injection recorded for this detection'
+        elif result is None:
+            reason = f'no isolation result recorded for the injection from t0 = {t_start:.3f} s'
+        elif not valid:
+            reason = ('the isolator found the window invalid (too few samples or a gap without samples; '
+                      'its log has the numbers)')
+        else:
+            reason = ''
         phases.append({
             't_detect': t_detect,
             't_start': t_start,
             't_end': (t_start + duration) if t_start is not None else None,
-            'decision': None if result is None else ('fault' if result[1] > 0.5 else 'disturbance'),
+            'decision': ('fault' if result[1] > 0.5 else 'disturbance') if valid else 'invalid',
             'r': None if result is None else [float(x) for x in result[2:5]],
-            'isolated_thruster': None if result is None or result[5] < 0.5 else int(round(result[5])),
-            'w_hat': w_after,
+            'isolated_thruster': int(round(result[5])) if valid and result[5] >= 0.5 else None,
+            'w_hat': _w_hat_after(rec, t_result),
+            'reason': reason,
+            'tries': max(len(starts), 1),
         })
     return phases
 
@@ -153,22 +181,25 @@ def write_timeseries(rec: RunRecord, out: Path) -> None:
 def write_table2(summary: dict, c3: float, out: Path) -> None:
     """Table 2 of the paper: r at f for each AFD phase, values above c3 marked."""
     rows = [(i + 1, p) for i, p in enumerate(summary['afd_phases'])]
+    # r of an invalid phase is not a measurement of (15): shown, never marked above c3
     with open(out / 'table2.csv', 'w', newline='') as fh:
         w = csv.writer(fh)
         w.writerow(['phase', 't_start_s', 'decision', 'r1', 'r2', 'r3', 'r1_above_c3', 'r2_above_c3',
-                    'r3_above_c3', 'isolated_thruster'])
+                    'r3_above_c3', 'isolated_thruster', 'reason'])
         for i, p in rows:
             r = p['r'] or [float('nan')] * 3
-            w.writerow([i, p['t_start'], p['decision'], *r, *[int(x > c3) for x in r],
-                        p['isolated_thruster'] or ''])
+            decided = p['decision'] != 'invalid'
+            w.writerow([i, p['t_start'], p['decision'], *r, *[int(decided and x > c3) for x in r],
+                        p['isolated_thruster'] or '', p.get('reason', '')])
     lines = [f'# Table 2: DFT of r at f (c3 = {c3:g}; **bold** = above c3)', '',
              '| phase | t_start (s) | r1 | r2 | r3 | decision | isolated thruster |', '|---|---|---|---|---|---|---|']
     for i, p in rows:
         r = p['r'] or [float('nan')] * 3
-        cells = [f'**{x:.4e}**' if x > c3 else f'{x:.4e}' for x in r]
+        decided = p['decision'] != 'invalid'
+        cells = [f'**{x:.4e}**' if decided and x > c3 else f'{x:.4e}' for x in r]
         t_start = '-' if p['t_start'] is None else f"{p['t_start']:.2f}"
-        lines.append(f"| {i} | {t_start} | {' | '.join(cells)} | {p['decision'] or 'none (invalid phase)'} | "
-                     f"{p['isolated_thruster'] or '-'} |")
+        decision = p['decision'] if decided else f"invalid: {p.get('reason') or 'no reason recorded'}"
+        lines.append(f"| {i} | {t_start} | {' | '.join(cells)} | {decision} | {p['isolated_thruster'] or '-'} |")
     (out / 'table2.md').write_text('\n'.join(lines) + '\n')
 
 

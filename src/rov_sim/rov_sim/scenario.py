@@ -27,6 +27,18 @@ Document (times in s, forces in N / N m, velocities in m/s, angles in rad)::
          phase_rad: 0.0}                                  # force is the amplitude; phase optional
     noise: true                       # optional: true / false / {scale: s >= 0}; default true
     reference: {...}                  # optional mapping, passed untouched to the controller
+    timing:                           # optional: timing faults (rov_sim.sensor_link); default none
+      odometry:                       # the link carrying the measurements to controller and FDD
+        dropout_rate: 0.2             # in [0, 1): each sample lost with this probability
+        burst_rate_hz: 0.5            # >= 0: loss bursts start at this rate (Poisson in time)
+        burst_length_s: 0.05          # > 0 with bursts: a burst loses every sample for this long
+        latency_s: 0.0                # >= 0: every delivered sample arrives this late
+        jitter_s: 0.002               # >= 0: plus a delay uniform in [0, jitter_s]
+        reorder_rate: 0.01            # in [0, 1): a sample held back by reorder_delay_s (arrives out of order)
+        reorder_delay_s: 0.012        # > 0 with reordering
+      controller:                     # a slow controller: late commands
+        command_delay_s: 0.01         # >= 0: each command reaches the thrusters this late
+        command_jitter_s: 0.002       # >= 0: plus a delay uniform in [0, command_jitter_s]
 
 Every time-varying input is sampled at the integration sample t_k and held over
 [t_k, t_k + dt) (zero-order hold, like the commanded thrust), so an event at time t
@@ -89,6 +101,45 @@ class Disturbance:
 
 
 @dataclass(frozen=True)
+class OdometryTiming:
+    """Faults of the odometry link (scenario key timing.odometry; rov_sim.sensor_link.SensorLink)."""
+
+    dropout_rate: float = 0.0
+    burst_rate_hz: float = 0.0
+    burst_length_s: float = 0.0
+    latency_s: float = 0.0
+    jitter_s: float = 0.0
+    reorder_rate: float = 0.0
+    reorder_delay_s: float = 0.0
+
+    @property
+    def perfect(self) -> bool:
+        """Every sample delivered at once and in order."""
+        return (self.dropout_rate == 0.0 and self.burst_rate_hz == 0.0 and self.latency_s == 0.0
+                and self.jitter_s == 0.0 and self.reorder_rate == 0.0)
+
+
+@dataclass(frozen=True)
+class ControllerTiming:
+    """A slow controller (scenario key timing.controller; rov_sim.sensor_link.CommandLink)."""
+
+    command_delay_s: float = 0.0
+    command_jitter_s: float = 0.0
+
+    @property
+    def perfect(self) -> bool:
+        return self.command_delay_s == 0.0 and self.command_jitter_s == 0.0
+
+
+@dataclass(frozen=True)
+class Timing:
+    """The timing faults of a scenario; all zero (the default) is the ideal lockstep loop."""
+
+    odometry: OdometryTiming = OdometryTiming()
+    controller: ControllerTiming = ControllerTiming()
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated scenario; see the module docstring for the file format."""
 
@@ -105,6 +156,7 @@ class Scenario:
     reference: dict[str, Any] = field(default_factory=dict)
     description: str = ''
     source: str = '<dict>'
+    timing: Timing = Timing()
 
     def current_at(self, t: float) -> MarineCurrent:
         """The true marine current at sample time t (the last matching change wins)."""
@@ -320,11 +372,50 @@ def _noise(chk: _Checker, doc: Any) -> float:
     raise chk.fail('noise', 'true | false | {scale: s >= 0}', doc)
 
 
+def _timing(chk: _Checker, doc: Any) -> Timing:
+    if doc is None:
+        return Timing()
+    doc = chk.mapping(doc, 'timing', set(), {'odometry', 'controller'})
+    odo_doc = chk.mapping(doc.get('odometry', {}), 'timing.odometry', set(),
+                          {'dropout_rate', 'burst_rate_hz', 'burst_length_s', 'latency_s', 'jitter_s',
+                           'reorder_rate', 'reorder_delay_s'})
+
+    def value(d: dict, group: str, name: str, hi: float = math.inf, hi_open: bool = False,
+              what: str = 'a value >= 0') -> float:
+        v = chk.number(d.get(name, 0.0), f'timing.{group}.{name}', lo=0.0, hi=hi, what=what)
+        if hi_open and v == hi:
+            raise chk.fail(f'timing.{group}.{name}', what, d.get(name))
+        return v
+
+    rate = 'a probability in [0, 1)'
+    odo = OdometryTiming(
+        dropout_rate=value(odo_doc, 'odometry', 'dropout_rate', 1.0, True, rate),
+        burst_rate_hz=value(odo_doc, 'odometry', 'burst_rate_hz', what='a rate >= 0 Hz'),
+        burst_length_s=value(odo_doc, 'odometry', 'burst_length_s', what='a duration >= 0 s'),
+        latency_s=value(odo_doc, 'odometry', 'latency_s', what='a delay >= 0 s'),
+        jitter_s=value(odo_doc, 'odometry', 'jitter_s', what='a delay >= 0 s'),
+        reorder_rate=value(odo_doc, 'odometry', 'reorder_rate', 1.0, True, rate),
+        reorder_delay_s=value(odo_doc, 'odometry', 'reorder_delay_s', what='a delay >= 0 s'))
+    if (odo.burst_rate_hz > 0.0) != (odo.burst_length_s > 0.0):
+        raise ScenarioError(f"scenario {chk.source}: keys 'timing.odometry.burst_rate_hz' and 'burst_length_s': "
+                            f"expected both > 0 (bursts) or both 0, got {odo.burst_rate_hz} and {odo.burst_length_s}")
+    if (odo.reorder_rate > 0.0) != (odo.reorder_delay_s > 0.0):
+        raise ScenarioError(f"scenario {chk.source}: keys 'timing.odometry.reorder_rate' and 'reorder_delay_s': "
+                            f"expected both > 0 (reordering) or both 0, got {odo.reorder_rate} and "
+                            f"{odo.reorder_delay_s}")
+    ctl_doc = chk.mapping(doc.get('controller', {}), 'timing.controller', set(),
+                          {'command_delay_s', 'command_jitter_s'})
+    ctl = ControllerTiming(command_delay_s=value(ctl_doc, 'controller', 'command_delay_s', what='a delay >= 0 s'),
+                           command_jitter_s=value(ctl_doc, 'controller', 'command_jitter_s',
+                                                  what='a delay >= 0 s'))
+    return Timing(odo, ctl)
+
+
 def scenario_from_dict(doc: Any, source: str = '<dict>') -> Scenario:
     """Validate a parsed scenario document; raises ScenarioError on any unknown key or bad value."""
     chk = _Checker(source)
     chk.mapping(doc, '', {'name', 'duration_s', 'initial_state'},
-                {'description', 'current', 'faults', 'disturbances', 'noise', 'reference'})
+                {'description', 'current', 'faults', 'disturbances', 'noise', 'reference', 'timing'})
     name = chk.string(doc['name'], 'name')
     description = doc.get('description', '')
     if not isinstance(description, str):
@@ -342,7 +433,7 @@ def scenario_from_dict(doc: Any, source: str = '<dict>') -> Scenario:
                     faults=_faults(chk, doc.get('faults')),
                     disturbances=_disturbances(chk, doc.get('disturbances')),
                     noise_scale=_noise(chk, doc.get('noise')), reference=dict(reference),
-                    description=description, source=source)
+                    description=description, source=source, timing=_timing(chk, doc.get('timing')))
 
 
 def bundled_scenarios() -> list[str]:
