@@ -134,3 +134,35 @@ def test_unknown_bundled_name_and_missing_file(tmp_path):
         load_scenario(str(tmp_path / 'none.yaml'))
     with pytest.raises(ScenarioError, match='bundled name'):
         load_scenario('')
+
+
+def test_timing_faults_default_to_none_and_the_lossy_and_late_scenarios_set_them():
+    assert load_scenario('paper').timing.odometry.perfect and load_scenario('paper').timing.controller.perfect
+    lossy = load_scenario('paper_lossy')
+    odo = lossy.timing.odometry
+    assert (odo.dropout_rate, odo.burst_length_s, odo.jitter_s) == (0.2, 0.05, 0.002) and odo.burst_rate_hz > 0.0
+    assert lossy.timing.controller.perfect
+    late = load_scenario('paper_late')
+    assert late.timing.controller.command_delay_s > 0.0 and late.timing.odometry.dropout_rate == 0.0
+    paper = load_scenario('paper')
+    for sc in (lossy, late):     # the paper's conditions C1-C3, unchanged
+        assert (sc.faults, sc.current_changes, sc.reference, sc.duration_s) == \
+            (paper.faults, paper.current_changes, paper.reference, paper.duration_s)
+
+
+@pytest.mark.parametrize('timing, key, expected', [
+    ({'odometry': {'dropout_rate': 1.0}}, 'timing.odometry.dropout_rate', 'probability in [0, 1)'),
+    ({'odometry': {'dropout_rate': -0.1}}, 'timing.odometry.dropout_rate', 'probability in [0, 1)'),
+    ({'odometry': {'jitter_s': '2 ms'}}, 'timing.odometry.jitter_s', 'delay >= 0 s'),
+    ({'odometry': {'latency_s': math.inf}}, 'timing.odometry.latency_s', 'delay >= 0 s'),
+    ({'odometry': {'burst_rate_hz': 0.5}}, 'timing.odometry.burst_rate_hz', 'both > 0'),
+    ({'odometry': {'reorder_rate': 0.1}}, 'timing.odometry.reorder_rate', 'both > 0'),
+    ({'odometry': {'loss': 0.1}}, 'timing.odometry.loss', 'unknown key'),
+    ({'controller': {'command_delay_s': -0.01}}, 'timing.controller.command_delay_s', 'delay >= 0 s'),
+    ({'controller': {'delay': 0.01}}, 'timing.controller.delay', 'unknown key'),
+    ({'network': {}}, 'timing.network', 'unknown key'),
+    ([0.1], 'timing', 'a mapping'),
+])
+def test_bad_timing_faults_name_the_key(tmp_path, timing, key, expected):
+    message = _bad(tmp_path, {**BASE, 'timing': timing})
+    assert f"'{key}" in message and expected in message

@@ -92,10 +92,13 @@ class AfdPhaseRecord:
 
     def as_dict(self) -> dict:
         """t_start / t_end are those of the last injection (the one that decided); decision 'fault',
-        'disturbance' or 'invalid' (then `reason` says why)."""
-        return {'t_detect': self.t_detect, 't_start': self.t_start, 't_end': self.t_end, 'decision': self.decision,
+        'disturbance' or 'invalid' (then `reason` says why; also for a phase not over yet)."""
+        decision, reason = self.decision, self.reason
+        if decision is None:      # still running when asked (the run ended first): it did not decide
+            decision, reason = 'invalid', 'the phase was not over'
+        return {'t_detect': self.t_detect, 't_start': self.t_start, 't_end': self.t_end, 'decision': decision,
                 'r': list(self.r), 'isolated_thruster': self.isolated_thruster, 'w_hat': list(self.w_hat),
-                'reason': self.reason, 'tries': self.tries}
+                'reason': reason, 'tries': self.tries}
 
 
 @dataclass(frozen=True)
