@@ -100,8 +100,9 @@ def _lossy_stamps(rng, loss=0.2, burst_s=0.05, bursts=4, jitter_s=0.002):
 
 @pytest.mark.parametrize('seed', range(6))
 def test_stamped_fit_recovers_amplitude_and_phase_on_jittered_lossy_bursty_samples(seed):
-    """Tolerance: 1 % of the amplitude and 0.01 rad without noise; with the velocity noise of the paper's
-    scenario (1e-3 m/s per sample) the error stays within 4 standard deviations of the fit."""
+    """Without noise the fit is exact on any stamps (1e-9 of the amplitude, 1e-9 rad; measured ~1e-14); with
+    the velocity noise of the paper's scenario (1e-3 m/s per sample) the error stays within 4 standard
+    deviations of the fit, 1e-3 sqrt(2/800) noise_gain = 6e-5 m/s per quadrature (noise_gain 1.13-1.20)."""
     rng = np.random.default_rng(100 + seed)
     t = _lossy_stamps(rng)
     amp, phase = np.array([3e-3, 1e-3, 5e-3]), rng.uniform(-math.pi, math.pi, 3)
@@ -109,9 +110,9 @@ def test_stamped_fit_recovers_amplitude_and_phase_on_jittered_lossy_bursty_sampl
     x = _stamped_signal(rng, t, amp, phase, mean)
     fit = fit_sinusoid(t, x, F, t_ref=0.0, nominal_samples=N)
     assert 0.6 * N < fit.samples < 0.85 * N
-    np.testing.assert_allclose(fit.r, amp, rtol=0.01)
+    np.testing.assert_allclose(fit.r, amp, rtol=1e-9)
     # sin(w t + phi) = Re(exp(j (w t + phi - pi/2)))
-    np.testing.assert_allclose(np.angle(fit.amplitude * np.exp(-1j * (phase - math.pi / 2))), 0.0, atol=0.01)
+    np.testing.assert_allclose(np.angle(fit.amplitude * np.exp(-1j * (phase - math.pi / 2))), 0.0, atol=1e-9)
     np.testing.assert_allclose(fit.mean, mean, atol=1e-6)
     sigma = 1e-3
     noisy = fit_sinusoid(t, x + rng.standard_normal(x.shape) * sigma, F, t_ref=0.0, nominal_samples=N)
