@@ -2,16 +2,11 @@
 
 The acceptance of issue 6 (the same criteria through the node graph is the scenario test's job).
 """
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
+from test_fdd_support import FDD
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'scripts'))
-import closed_loop  # noqa: E402
-
-from test_fdd_support import FDD  # noqa: E402
+from rov_bringup import closed_loop
 
 C3 = FDD['isolation.c3']
 

@@ -1,0 +1,26 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>rov_bringup</name>
+  <version>0.1.0</version>
+  <description>Whole-system tools: the pure-Python closed loop (plant + controller + FDD without middleware) and the Monte Carlo campaign that scores the diagnosis over randomized scenarios, locally or on a Dask cluster.</description>
+  <maintainer email="maintainers@rov-aftc.example">ROV AFTC maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rov_msgs_py</exec_depend>
+  <exec_depend>rov_sim</exec_depend>
+  <exec_depend>rov_control</exec_depend>
+  <exec_depend>rov_fdd</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-dask</exec_depend>
+  <exec_depend>python3-distributed</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

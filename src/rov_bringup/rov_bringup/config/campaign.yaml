@@ -1,0 +1,70 @@
+# Monte Carlo diagnosis campaign (rov_bringup.campaign): the scenario distribution and the scoring.
+# ROS 2 parameter format (read with rov_msgs_py.param_file). Each value states its unit; every bound of
+# the distribution is chosen, not from the paper (the paper runs one scenario, Section 5.1), unless said.
+# A range [lo, hi] is drawn uniformly; an integer-looking double carries a decimal point.
+/**:
+  ros__parameters:
+    campaign:
+      # bundled rov_sim scenario giving initial state, nominal current, reference (the ellipse of Fig. 5)
+      # and duration; every generated scenario and its fault-free twin share them
+      base_scenario: paper
+      # the default mix, drawn round-robin (scenario i is category i mod len): equal shares. sensor_timing
+      # (odometry dropout / jitter) is not in it: the simulator has no sensor timing faults yet; it is
+      # accepted on --categories once rov_sim.scenario takes the `sensor_faults` block (see README).
+      categories: [fault_free, single, incipient, failure, two_faults, three_faults, current, disturbance,
+                   fault_in_disturbance, fault_in_afd, fault_in_rearm]
+      decimals: 3                    # drawn values are rounded to this many decimals (readable YAML, stable hashes)
+    fault:
+      t_s: [1.0, 110.0]              # s; onset of a single fault: from inside the 5 s detection warm-up to 40 s before the end
+      w: [0.1, 0.9]                  # 1; health after an abrupt loss of effectiveness (0.1: severe, may saturate)
+    incipient:
+      t_s: [1.0, 90.0]               # s; start of the ramp
+      ramp_s: [5.0, 30.0]            # s; ramp length (w goes linearly from 1 to its final value)
+      w: [0.2, 0.8]                  # 1; final health
+    failure:
+      t_s: [1.0, 110.0]              # s; onset of w = 0
+    sequential:
+      first_t_s: [5.0, 30.0]         # s; onset of the first of two or three faults
+      gap_s: [25.0, 40.0]            # s; between onsets: more than one AFD cycle (detection + 8 s settle + 10 s injection + re-arm)
+      w: [0.3, 0.9]                  # 1; health of each (distinct) thruster: three faults at 0.1 leave no controllable vehicle
+    current:
+      t_s: [1.0, 120.0]              # s; start of the unmeasured change (C1 of the paper: 30 s)
+      duration_s: [2.0, 60.0]        # s; how long it lasts (C1: 30 s); short ones end inside an AFD phase
+      delta_m_s: [0.05, 0.3]         # m/s; size of the change of the current vector (C1: |(0.1, -0.1)| = 0.14)
+      # direction of the change: uniform in [0, 2 pi) rad
+    disturbance:
+      t_s: [1.0, 120.0]              # s; start of the force
+      kinds: [impulse, step, sinusoid]   # drawn with equal probability
+      impulse_force_n: [500.0, 3000.0]   # N; horizontal force of an impact, random direction (bundled impulse: 2000 N)
+      impulse_s: [0.1, 1.0]              # s; impact duration (bundled impulse: 0.5 s)
+      step_force_n: [100.0, 800.0]       # N; constant force (bundled step_sinusoid: 400 N)
+      step_s: [5.0, 60.0]                # s; its duration
+      sinusoid_force_n: [100.0, 600.0]   # N; amplitude (bundled step_sinusoid: 300 N)
+      sinusoid_hz: [0.02, 0.2]           # Hz; kept below the AFD frequency 0.5 Hz, whose rejection is not claimed
+      sinusoid_s: [10.0, 60.0]           # s; its duration
+      moment_nm: [-300.0, 300.0]         # N m; yaw moment added to each force (bundled impulse: 300 N m)
+    overlap:
+      # fault_in_disturbance, fault_in_afd, fault_in_rearm: a trigger (a current change or a step force,
+      # equal probability) starts at t_s; the fault comes at t_s + an offset
+      t_s: [10.0, 60.0]              # s; start of the trigger
+      duration_s: [30.0, 60.0]       # s; trigger length (long enough for a whole AFD phase)
+      delta_m_s: [0.1, 0.3]          # m/s; current trigger: large enough to be detected
+      step_force_n: [400.0, 800.0]   # N; step trigger: large enough to be detected
+      w: [0.2, 0.9]                  # 1; health after the (abrupt) fault
+      # s after the trigger start. during: anywhere while it acts, [2, 28] s; afd: detection (~1 s) + settle
+      # (8 s) puts the injection at ~[9, 19] s; rearm: after the disturbance decision (~19-20 s), before
+      # re-arming (release + rearm_delay_s 10 s). Aimed, not guaranteed: the scoring does not rely on it.
+      during_offset_s: [2.0, 28.0]
+      afd_offset_s: [10.0, 18.0]
+      rearm_offset_s: [21.0, 29.0]
+    sensor_timing:
+      # odometry dropout / jitter (plugs in when the simulator supports it; not in the default mix)
+      dropout_t_s: [10.0, 120.0]     # s; start of an odometry dropout
+      dropout_s: [0.05, 1.0]         # s; its length (0.05 s = the detector's max_gap_s)
+      jitter_std_s: [0.0005, 0.004]  # s; standard deviation of the odometry stamp jitter
+    scoring:
+      # 1; |w_hat_i - w_i| at the end of the run, every thruster, for a correct run (the w tolerance of issue 15)
+      w_tolerance: 0.05
+      # 1; a total failure (w = 0) counts as diagnosed only when W_hat reports it at or below this:
+      # the identification's clamp w_min = 0.05 is a 95 % loss, not a failure. Chosen, not from the paper.
+      failure_w_hat_max: 0.01

@@ -1,0 +1,32 @@
+"""ament_python package rov_bringup; also installs with plain `pip install -e`."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'rov_bringup'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={package_name: ['config/*.yaml']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob(package_name + '/config/*.yaml')),
+    ],
+    install_requires=['setuptools', 'numpy', 'pyyaml', 'matplotlib', 'tqdm', 'dask', 'distributed',
+                      'rov_msgs_py', 'rov_sim', 'rov_control', 'rov_fdd'],
+    zip_safe=True,
+    maintainer='ROV AFTC maintainers',
+    maintainer_email='maintainers@rov-aftc.example',
+    description='Whole-system tools: the pure-Python closed loop and the Monte Carlo diagnosis campaign '
+                '(local worker processes or a Dask cluster).',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'closed_loop = rov_bringup.closed_loop:main',
+            'campaign = rov_bringup.campaign:main',
+        ],
+    },
+)
