@@ -61,7 +61,10 @@ def code_version(runner: str, graph_script: Path | None = None) -> str:
 
 
 def run_key(run: dict, code: str) -> str:
-    text = json.dumps({'run': run, 'code': code}, sort_keys=True, separators=(',', ':'))
+    """The cache key of a run: its definition without the scenario's name (a label that changes no
+    result, so that a fault_free scenario and its twin are one run) and the code version."""
+    scenario = {k: v for k, v in run['scenario'].items() if k != 'name'}
+    text = json.dumps({'run': dict(run, scenario=scenario), 'code': code}, sort_keys=True, separators=(',', ':'))
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 

@@ -1,0 +1,198 @@
+"""The Monte Carlo campaign (rov_bringup): distribution, scoring, cache/resume, local and Dask execution."""
+import json
+import math
+
+import pytest
+
+from rov_bringup import campaign
+from rov_bringup.distribution import CATEGORIES, FAULT_CATEGORIES, CampaignError, Params, draw_scenarios, \
+    fault_free_twin, sensor_timing_supported
+from rov_bringup.scoring import aggregate, confusion, score_run
+from rov_sim.scenario import scenario_from_dict
+
+PARAMS = Params.load()
+SHORT_S = 6.0   # simulated seconds per run in the execution tests (a run is then ~0.1 s)
+
+
+def test_distribution_is_seeded_and_reproducible():
+    a = draw_scenarios(PARAMS, 12, seed=3)
+    assert draw_scenarios(PARAMS, 12, seed=3) == a
+    assert draw_scenarios(PARAMS, 5, seed=3) == a[:5]     # scenario i does not depend on N
+    b = draw_scenarios(PARAMS, 12, seed=4)
+    assert [s['scenario'] for s in b] != [s['scenario'] for s in a]
+    assert len({s['seed'] for s in a}) == len(a)
+    assert [s['category'] for s in a[:len(PARAMS.categories())]] == PARAMS.categories()
+
+
+@pytest.mark.parametrize('category', [c for c in CATEGORIES if c != 'sensor_timing'])
+def test_every_category_gives_scenarios_the_simulator_accepts(category):
+    specs = draw_scenarios(PARAMS, 6, seed=7, categories=[category])
+    for spec in specs:
+        sc = scenario_from_dict(spec['scenario'], spec['id'])
+        twin = scenario_from_dict(fault_free_twin(spec['scenario']))
+        assert not twin.faults and not twin.disturbances and not twin.current_changes
+        assert twin.reference == sc.reference and twin.initial_x1 == sc.initial_x1
+        n_faults = {'single': 1, 'incipient': 1, 'failure': 1, 'two_faults': 2, 'three_faults': 3}.get(
+            category, 1 if category in FAULT_CATEGORIES else 0)
+        assert len(sc.faults) == n_faults
+        assert len({f.thruster for f in sc.faults}) == n_faults
+        events = len(sc.disturbances) + len(sc.current_changes)
+        if category == 'failure':
+            assert sc.faults[0].kind == 'failure' and sc.faults[0].w == 0.0
+        if category == 'incipient':
+            assert sc.faults[0].kind == 'ramp'
+        if category in ('current', 'disturbance') or category.startswith('fault_in_'):
+            assert events == 1
+        else:
+            assert events == 0
+        if category == 'fault_in_disturbance':
+            start = (sc.disturbances or sc.current_changes)[0].t_start
+            end = (sc.disturbances or sc.current_changes)[0].t_end
+            assert start < sc.faults[0].t < end
+
+
+def test_sensor_timing_plugs_in_only_where_the_simulator_supports_it():
+    if sensor_timing_supported():
+        for spec in draw_scenarios(PARAMS, 3, seed=1, categories=['sensor_timing']):
+            scenario_from_dict(spec['scenario'])
+    else:
+        with pytest.raises(CampaignError, match='sensor_faults'):
+            draw_scenarios(PARAMS, 3, seed=1, categories=['sensor_timing'])
+    assert 'sensor_timing' not in PARAMS.categories()
+
+
+def test_bad_parameter_files_and_options_give_clear_errors(tmp_path, capsys):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('/**:\n  ros__parameters:\n    fault: {t_s: [1.0\n')
+    with pytest.raises(CampaignError, match='malformed YAML'):
+        Params.load(bad)
+    text = campaign.DEFAULT_CAMPAIGN_FILE.read_text().replace('w: [0.1, 0.9]', 'w: [0.9, 0.1]', 1)
+    bad.write_text(text)
+    with pytest.raises(CampaignError, match="'fault.w'"):
+        Params.load(bad)
+    assert campaign.main(['--params', str(bad), '--runs', '1', '--out', str(tmp_path / 'o')]) == 2
+    assert "'fault.w'" in capsys.readouterr().err
+    assert campaign.main(['--categories', 'single,bogus', '--runs', '2', '--out', str(tmp_path / 'o')]) == 2
+    assert "unknown category 'bogus'" in capsys.readouterr().err
+    for argv in (['--runs', '0'], ['--workers', '0'], ['--duration', 'nan'], ['--workers', '2', '--scheduler', 'x']):
+        with pytest.raises(SystemExit) as exc:
+            campaign.parse_args(argv)
+        assert exc.value.code == 2
+
+
+# ---------------------------------------------------------------- scoring on hand-made results
+
+def _spec(category, faults=(), duration=150.0):
+    return {'id': f'hand-{category}', 'category': category, 'seed': 0,
+            'scenario': {'duration_s': duration, 'faults': list(faults)}}
+
+
+def _phase(t_detect, decision, thruster=None):
+    return {'t_detect': t_detect, 't_start': t_detect + 8.0, 't_end': t_detect + 18.0, 'decision': decision,
+            'r': [0.0] * 3, 'isolated_thruster': thruster, 'w_hat': [1.0] * 4}
+
+
+def _result(phases, w_hat, w_true, rmse=0.2):
+    return {'sim_time_s': 150.0, 'afd_phases': phases, 'w_hat_final': w_hat, 'w_true_final': w_true,
+            'tracking_rmse_m': rmse}
+
+
+FAULT3 = {'thruster': 3, 't': 70.0, 'kind': 'abrupt', 'w': 0.7}
+TWIN = {'tracking_rmse_m': 0.15}
+
+
+def _score(spec, result):
+    return score_run(spec, result, TWIN, w_tolerance=0.05, failure_w_hat_max=0.01)
+
+
+def test_scoring_correct_wrong_thruster_missed_and_false_alarm():
+    correct = _score(_spec('single', [FAULT3]), _result([_phase(71.0, 'fault', 3)], [1, 1, 0.69, 1], [1, 1, 0.7, 1]))
+    wrong = _score(_spec('single', [FAULT3]), _result([_phase(71.0, 'fault', 2)], [1, 0.7, 1, 1], [1, 1, 0.7, 1]))
+    missed = _score(_spec('single', [FAULT3]), _result([], [1, 1, 1, 1], [1, 1, 0.7, 1]))
+    false_alarm = _score(_spec('disturbance'), _result([_phase(40.0, 'fault', 1)], [0.8, 1, 1, 1], [1, 1, 1, 1]))
+    quiet = _score(_spec('current'), _result([_phase(40.0, 'disturbance')], [1, 1, 1, 1], [1, 1, 1, 1]))
+    assert [s['correct'] for s in (correct, wrong, missed, false_alarm, quiet)] == [True, False, False, False, True]
+    m = confusion([correct, wrong, missed, false_alarm, quiet])
+    assert m['fault'] == {'right thruster': 1, 'wrong thruster': 1, 'disturbance': 0, 'invalid': 0,
+                          'not detected': 1}
+    assert m['no fault'] == {'right thruster': 0, 'wrong thruster': 1, 'disturbance': 1, 'invalid': 0,
+                             'not detected': 0}
+    assert correct['faults'][0]['detection_delay_s'] == pytest.approx(1.0)
+    assert correct['faults'][0]['diagnosis_delay_s'] == pytest.approx(19.0)
+    assert correct['rmse_excess_m'] == pytest.approx(0.05)
+    assert 'never detected' in missed['reason'] and 'without one' in false_alarm['reason']
+    agg = aggregate([correct, wrong, missed, false_alarm, quiet])
+    assert agg['correct'] == 2 and agg['faults'] == 3 and agg['isolated'] == 1
+    assert agg['false_alarms_per_hour'] == pytest.approx(1 / (5 * 150.0 / 3600.0))
+
+
+def test_scoring_sequential_faults_and_failure_clamp():
+    spec = _spec('two_faults', [FAULT3, {'thruster': 1, 't': 100.0, 'kind': 'abrupt', 'w': 0.5}])
+    both = _score(spec, _result([_phase(71.0, 'fault', 3), _phase(101.0, 'fault', 1)],
+                                [0.52, 1, 0.7, 1], [0.5, 1, 0.7, 1]))
+    assert both['correct'] and [e[1] for e in both['entries']] == ['right thruster'] * 2
+    # a disturbance decision on a phase while a fault is pending: the fault stays pending, a later phase isolates it
+    late = _score(spec, _result([_phase(71.0, 'disturbance'), _phase(101.0, 'fault', 3), _phase(130.0, 'fault', 1)],
+                                [0.5, 1, 0.7, 1], [0.5, 1, 0.7, 1]))
+    assert [e for e in late['entries']] == [['fault', 'disturbance'], ['fault', 'right thruster'],
+                                            ['fault', 'right thruster']]
+    failure = _spec('failure', [{'thruster': 4, 't': 50.0, 'kind': 'failure'}])
+    clamped = _score(failure, _result([_phase(51.0, 'fault', 4)], [1, 1, 1, 0.05], [1, 1, 1, 0.0]))
+    assert clamped['correct'] is False and 'W_hat reports 0.050' in clamped['reason']
+    assert clamped['faults'][0]['isolated']
+    invalid = _score(_spec('single', [FAULT3]), {'error': 'RuntimeError: boom'})
+    assert invalid['correct'] is None and invalid['entries'] == [] and 'boom' in invalid['reason']
+    assert aggregate([invalid])['correct_rate'] is None
+
+
+# ---------------------------------------------------------------- execution, cache, Dask
+
+@pytest.fixture(scope='module')
+def short_specs():
+    return draw_scenarios(PARAMS, 3, seed=11, categories=['single', 'current', 'fault_free'], duration_s=SHORT_S)
+
+
+def _comparable(scores):
+    return json.dumps(scores, sort_keys=True)
+
+
+def test_cache_resumes_and_a_second_call_runs_nothing(tmp_path, short_specs):
+    first = campaign.run_campaign(short_specs, PARAMS, tmp_path / 'cache')
+    # the fault_free scenario is its own twin: 3 scenarios + 2 distinct twins
+    assert first['executed'] == 5 and first['cached'] == 0
+    assert all(s['correct'] is not None for s in first['scores'])
+    again = campaign.run_campaign(short_specs, PARAMS, tmp_path / 'cache')
+    assert again['executed'] == 0 and again['cached'] == 5
+    assert _comparable(again['scores']) == _comparable(first['scores'])
+    victim = sorted((tmp_path / 'cache').glob('*.json'))[0]
+    victim.unlink()                                      # an interrupted campaign: one result missing
+    resumed = campaign.run_campaign(short_specs, PARAMS, tmp_path / 'cache')
+    assert resumed['executed'] == 1
+    assert _comparable(resumed['scores']) == _comparable(first['scores'])
+
+
+def test_dask_local_cluster_gives_the_same_results_as_local_workers(tmp_path, short_specs):
+    distributed = pytest.importorskip('distributed')
+    local = campaign.run_campaign(short_specs, PARAMS, tmp_path / 'local', workers=2)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cl, \
+            distributed.Client(cl) as client:
+        on_dask = campaign.run_campaign(short_specs, PARAMS, tmp_path / 'dask', scheduler=client)
+    assert on_dask['executed'] == local['executed'] == 5
+    assert _comparable(on_dask['scores']) == _comparable(local['scores'])
+
+
+def test_cli_writes_markdown_json_and_plots(tmp_path):
+    out = tmp_path / 'out'
+    rc = campaign.main(['--runs', '2', '--seed', '2', '--workers', '1', '--duration', str(SHORT_S), '--out', str(out),
+                        '--no-progress', '--categories', 'single,disturbance'])
+    assert rc == 0
+    md = (out / 'campaign.md').read_text()
+    assert '| single | 1 |' in md and '| disturbance | 1 |' in md and '| fault |' in md
+
+    def no_nan(name):
+        raise AssertionError(f'{name} in campaign.json')
+    data = json.loads((out / 'campaign.json').read_text(), parse_constant=no_nan)
+    assert data['summary']['overall']['runs'] == 2 and len(data['runs']) == 2
+    for name in ('campaign_correct.png', 'campaign_delays.png', 'campaign_confusion.png'):
+        assert (out / name).stat().st_size > 1000
+    assert math.isclose(data['meta']['duration_s'], SHORT_S)
