@@ -15,8 +15,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
-  <exec_depend>python3-dask</exec_depend>
-  <exec_depend>python3-distributed</exec_depend>
+  <!-- dask / distributed (only for campaign --scheduler): pinned in requirements.txt, imported on demand -->
 
   <test_depend>python3-pytest</test_depend>
 

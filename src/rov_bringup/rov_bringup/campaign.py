@@ -129,7 +129,7 @@ def _progress(total: int, enabled: bool):
     return tqdm(total=total, unit='run', disable=not enabled, dynamic_ncols=True, file=sys.stderr)
 
 
-def _run_all(todo: dict[str, dict], cache: Cache, workers: int, scheduler, graph_script, progress: bool) -> None:
+def execute_all(todo: dict[str, dict], cache: Cache, workers: int, scheduler, graph_script, progress: bool) -> None:
     """Execute the runs not in the cache and cache each as it completes."""
     bar = _progress(len(todo), progress)
     try:
@@ -200,7 +200,7 @@ def run_campaign(specs: list[dict], params: Params, cache_dir: Path, workers: in
         runs[keys[0]], runs[keys[1]] = own, twin
         pairs.append(keys)
     todo = {k: r for k, r in runs.items() if cache.get(k) is None}
-    _run_all(todo, cache, workers, scheduler, graph_script, progress)
+    execute_all(todo, cache, workers, scheduler, graph_script, progress)
     w_tol = params.number('scoring.w_tolerance')
     f_max = params.number('scoring.failure_w_hat_max')
     scores = []
