@@ -196,3 +196,27 @@ def test_cli_writes_markdown_json_and_plots(tmp_path):
     for name in ('campaign_correct.png', 'campaign_delays.png', 'campaign_confusion.png'):
         assert (out / name).stat().st_size > 1000
     assert math.isclose(data['meta']['duration_s'], SHORT_S)
+
+
+def test_a_second_identification_correcting_a_wrong_estimate_is_not_a_false_alarm():
+    spec = _spec('fault_in_afd', [FAULT3])
+    first, second = _phase(60.0, 'fault', 3), _phase(90.0, 'fault', 3)
+    first['w_hat'], second['w_hat'] = [1, 1, 0.85, 1], [1, 1, 0.7, 1]
+    corrected = _score(spec, _result([first, second], [1, 1, 0.7, 1], [1, 1, 0.7, 1]))
+    assert corrected['correct'] and corrected['false_fault_decisions'] == 0
+    assert corrected['entries'] == [['fault', 'right thruster'], ['fault', 'right thruster']]
+    first['w_hat'] = [1, 1, 0.71, 1]        # the first estimate was right: a second fault decision is false
+    repeated = _score(spec, _result([first, second], [1, 1, 0.7, 1], [1, 1, 0.7, 1]))
+    assert not repeated['correct'] and repeated['false_fault_decisions'] == 1
+    assert repeated['entries'][1] == ['no fault', 'wrong thruster']
+
+
+def test_an_identification_that_also_fixes_another_pending_fault_isolates_it():
+    spec = _spec('two_faults', [{'thruster': 2, 't': 8.0, 'kind': 'abrupt', 'w': 0.85}, FAULT3])
+    phase = _phase(71.0, 'fault', 3)
+    phase['w_hat'] = [1, 0.84, 0.7, 1]
+    both = _score(spec, _result([phase], [1, 0.84, 0.7, 1], [1, 0.85, 0.7, 1]))
+    assert both['correct'] and all(f['isolated'] for f in both['faults'])
+    phase['w_hat'] = [1, 1, 0.7, 1]         # thruster 2 left at 1: still pending, never isolated
+    one = _score(spec, _result([phase], [1, 1, 0.7, 1], [1, 0.85, 0.7, 1]))
+    assert not one['correct'] and 'covered by a phase but never isolated' in one['reason']

@@ -51,7 +51,8 @@ def markdown(meta: dict, summary: dict, scores: list[dict]) -> str:
         lines += ['| run | seed | verdict | why |', '|---|---|---|---|']
         for s in wrong:
             verdict = 'invalid' if s['correct'] is None else 'wrong'
-            lines.append(f"| {s['id']} | {s['seed']} | {verdict} | {s['reason']} |")
+            reason = s['reason'].replace('|', '\\|')
+            lines.append(f"| {s['id']} | {s['seed']} | {verdict} | {reason} |")
     else:
         lines.append('none')
     lines += ['', f"{meta['executed']} runs executed, {meta['cached']} from the cache, {meta['wall_s']:.0f} s wall "
@@ -85,10 +86,10 @@ def plots(out: Path, summary: dict, scores: list[dict]) -> list[Path]:
     axes[0].plot(iso, y, 'o', color='tab:orange', label='isolated faults')
     axes[0].set_yticks(y, cats)
     axes[0].invert_yaxis()
-    axes[0].set_xlim(0, 100)
+    axes[0].set_xlim(0, 102)
     axes[0].set_xlabel('%')
     axes[0].set_title('correct runs and isolated faults per category')
-    axes[0].legend(loc='lower left', fontsize=8)
+    axes[0].legend(loc='upper center', bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=8)
     data = [[f['abs_w_error'] for s in scores if s['category'] == c and s['correct'] is not None for f in s['faults']]
             for c in cats]
     keep = [i for i, d in enumerate(data) if d]
@@ -96,6 +97,7 @@ def plots(out: Path, summary: dict, scores: list[dict]) -> list[Path]:
         axes[1].boxplot([data[i] for i in keep], whis=(5, 95))
         axes[1].set_xticks(range(1, len(keep) + 1), [cats[i] for i in keep], rotation=30, ha='right', fontsize=8)
     axes[1].set_yscale('symlog', linthresh=0.01)
+    axes[1].set_ylim(bottom=0.0)
     axes[1].set_ylabel('|w_hat - w| at the end (whiskers 5-95 %)')
     axes[1].set_title('identification error per fault')
     fig.tight_layout()

@@ -3,11 +3,17 @@
 Matching AFD phases to faults, per run, phases in time order:
 
 * a fault is *pending* from its onset `t` (a ramp: its start) until a phase isolates it;
-* a phase's truth is **fault** when a fault is pending at the end of its injection (`t_end`; a phase
-  cut off by the end of the run: the end of the run), otherwise **no fault**;
+* a thruster is *misestimated* when one of its faults was isolated but the W_hat in force before the
+  phase is off its true w by more than scoring.w_tolerance (an identification during a ramp, or of a
+  fault that began inside the injection): naming it again is a correction, not a false alarm;
+* a phase's truth is **fault** when a fault is pending or a thruster misestimated at the end of its
+  injection (`t_end`; a phase cut off by the end of the run: the end of the run), otherwise **no fault**;
 * its decision is **right thruster** (a 'fault' decision naming a pending fault's thruster: that fault
-  is isolated and stops pending), **wrong thruster** (naming another one), **disturbance**, or
+  is isolated and stops pending; or naming a misestimated thruster), **wrong thruster** (naming
+  another one), **disturbance**, or
   **invalid** (no decision: the isolation could not decide, timed out, or the run ended first);
+  the identification estimates all four healths, so a 'fault' phase also isolates another pending
+  fault when its new W_hat moves that thruster's estimate to within w_tolerance of the truth;
 * a fault that no phase ever covered is one more **fault / not detected** entry; a run without any fault
   and without any AFD phase is one **no fault / not detected** entry (the quiet, correct case).
 
@@ -43,6 +49,20 @@ def _finite(x) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 
 
+def health_at(faults: list[dict], t: float) -> list[float]:
+    """The true diag(W) at time t from the (time-sorted) fault list, as rov_sim.scenario computes it."""
+    w = [1.0] * 4
+    for f in faults:
+        i = f['thruster'] - 1
+        if t < f['t'] - 1e-9:
+            continue
+        if f['kind'] == 'ramp' and t < f['t_end'] - 1e-9:
+            w[i] = w[i] + (f['w'] - w[i]) * (t - f['t']) / (f['t_end'] - f['t'])
+        else:
+            w[i] = f['w']
+    return w
+
+
 def score_run(spec: dict, result: dict, fault_free: dict | None, w_tolerance: float,
               failure_w_hat_max: float) -> dict:
     """One run's score (JSON-ready). `result` is closed_loop.run's summary (or summary.json), or
@@ -50,7 +70,7 @@ def score_run(spec: dict, result: dict, fault_free: dict | None, w_tolerance: fl
     doc = spec['scenario']
     sim_end = float(doc['duration_s'])
     faults = sorted(({'thruster': int(f['thruster']), 't': float(f['t']), 'kind': f['kind'],
-                      'w': 0.0 if f['kind'] == 'failure' else float(f['w'])}
+                      'w': 0.0 if f['kind'] == 'failure' else float(f['w']), 't_end': f.get('t_end')}
                      for f in doc.get('faults', []) if float(f['t']) < sim_end), key=lambda f: f['t'])
     out = {'id': spec['id'], 'category': spec['category'], 'seed': spec['seed'], 'sim_time_s': sim_end,
            'correct': None, 'reason': '', 'entries': [], 'faults': [], 'false_fault_decisions': 0,
@@ -63,23 +83,30 @@ def score_run(spec: dict, result: dict, fault_free: dict | None, w_tolerance: fl
     out['phases'] = len(phases)
     pending = [dict(f, covered=False, isolated_by=None) for f in faults]
     problems = []
+    w_hat_before = [1.0] * 4
     for k, ph in enumerate(phases):
         t_end = ph.get('t_end')
         t_ref = float(t_end) if _finite(t_end) else out['sim_time_s']
         present = [f for f in pending if f['isolated_by'] is None and f['t'] <= t_ref + 1e-9]
         for f in present:
             f['covered'] = True
+        w_now = health_at(faults, t_ref)
+        misestimated = {f['thruster'] for f in pending if f['isolated_by'] is not None
+                        and abs(w_hat_before[f['thruster'] - 1] - w_now[f['thruster'] - 1]) > w_tolerance}
         decision, thruster = ph.get('decision'), ph.get('isolated_thruster')
         if decision == 'fault' and thruster is not None:
             match = next((f for f in present if f['thruster'] == thruster), None)
             if match is not None:
                 match['isolated_by'] = k
                 column = 'right thruster'
+            elif thruster in misestimated:
+                column = 'right thruster'
             else:
                 column = 'wrong thruster'
-                if present:
+                if present or misestimated:
+                    on = sorted({f['thruster'] for f in present} | misestimated)
                     problems.append(f'phase {k + 1} isolated thruster {thruster}, the fault is on '
-                                    f'{present[0]["thruster"]}')
+                                    f'{" or ".join(map(str, on))}')
                 else:
                     out['false_fault_decisions'] += 1
                     problems.append(f'phase {k + 1} (t_detect {ph["t_detect"]:.1f} s) decided a fault on thruster '
@@ -89,10 +116,19 @@ def score_run(spec: dict, result: dict, fault_free: dict | None, w_tolerance: fl
         else:
             column = 'invalid'
             if decision == 'fault':   # a fault decision the identification could not turn into a W_hat
-                if not present:
+                if not present and not misestimated:
                     out['false_fault_decisions'] += 1
                     problems.append(f'phase {k + 1} decided a fault without one (not identified)')
-        out['entries'].append(['fault' if present else 'no fault', column])
+        out['entries'].append(['fault' if present or misestimated else 'no fault', column])
+        if isinstance(ph.get('w_hat'), list) and len(ph['w_hat']) == 4:
+            w_new = [float(x) for x in ph['w_hat']]
+            if decision == 'fault':
+                for f in present:
+                    i = f['thruster'] - 1
+                    if f['isolated_by'] is None and abs(w_new[i] - w_hat_before[i]) > 1e-9 \
+                            and abs(w_new[i] - w_now[i]) <= w_tolerance:
+                        f['isolated_by'] = k
+            w_hat_before = w_new
     w_hat = [float(x) for x in result['w_hat_final']]
     w_true = [float(x) for x in result['w_true_final']]
     for f in pending:
