@@ -56,7 +56,7 @@ def test_sensor_timing_plugs_in_only_where_the_simulator_supports_it():
         for spec in draw_scenarios(PARAMS, 3, seed=1, categories=['sensor_timing']):
             scenario_from_dict(spec['scenario'])
     else:
-        with pytest.raises(CampaignError, match='sensor_faults'):
+        with pytest.raises(CampaignError, match="'timing' block"):
             draw_scenarios(PARAMS, 3, seed=1, categories=['sensor_timing'])
     assert 'sensor_timing' not in PARAMS.categories()
 

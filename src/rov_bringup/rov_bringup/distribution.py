@@ -20,8 +20,9 @@ disturbance            one world-frame force: an impact (impulse), a step or a s
 fault_in_disturbance   a trigger (current change or step force) and an abrupt fault while it acts
 fault_in_afd           the same, the fault timed to land in the AFD injection the trigger causes
 fault_in_rearm         the same, the fault timed to land after the disturbance decision, before re-arming
-sensor_timing          odometry dropouts and stamp jitter (`sensor_faults` block; only where the simulator
-                       accepts it, `sensor_timing_supported()`; not in the default mix)
+sensor_timing          odometry sample loss, loss bursts and delay jitter (scenario block `timing.odometry`,
+                       rov_sim.sensor_link; only where the simulator accepts it,
+                       `sensor_timing_supported()`; not in the default mix)
 =====================  ====================================================================================
 
 The sensor noise seed is drawn too. The truth the scoring uses is the scenario document itself
@@ -131,8 +132,8 @@ RANGES = (
     ('overlap.t_s', *TIME), ('overlap.duration_s', *POSITIVE), ('overlap.delta_m_s', 0.0, math.inf),
     ('overlap.step_force_n', 0.0, math.inf), ('overlap.w', *HEALTH), ('overlap.during_offset_s', *TIME),
     ('overlap.afd_offset_s', *TIME), ('overlap.rearm_offset_s', *TIME),
-    ('sensor_timing.dropout_t_s', *TIME), ('sensor_timing.dropout_s', *POSITIVE),
-    ('sensor_timing.jitter_std_s', 0.0, math.inf),
+    ('sensor_timing.dropout_rate', 0.0, 0.999), ('sensor_timing.burst_rate_hz', *POSITIVE),
+    ('sensor_timing.burst_length_s', *POSITIVE), ('sensor_timing.jitter_s', 0.0, math.inf),
 )
 
 
@@ -237,10 +238,10 @@ def _overlap(offset_key: str) -> Callable[[_Draw, dict], None]:
 
 
 def _sensor_timing(d: _Draw, doc: dict) -> None:
-    t0 = d.u('sensor_timing.dropout_t_s')
-    doc['sensor_faults'] = [{'kind': 'dropout', 't_start': t0, 'duration': d.u('sensor_timing.dropout_s')},
-                            {'kind': 'jitter', 't_start': 0.0, 't_end': doc['duration_s'],
-                             'std_s': d.u('sensor_timing.jitter_std_s')}]
+    doc['timing'] = {'odometry': {'dropout_rate': d.u('sensor_timing.dropout_rate'),
+                                  'burst_rate_hz': d.u('sensor_timing.burst_rate_hz'),
+                                  'burst_length_s': d.u('sensor_timing.burst_length_s'),
+                                  'jitter_s': d.u('sensor_timing.jitter_s')}}
 
 
 GENERATORS: dict[str, Callable[[_Draw, dict], None]] = {
@@ -265,9 +266,9 @@ def base_document(p: Params, duration_s: float | None = None) -> dict:
 
 
 def sensor_timing_supported() -> bool:
-    """Whether rov_sim.scenario accepts the `sensor_faults` block the sensor_timing category writes."""
+    """Whether rov_sim.scenario accepts the `timing` block the sensor_timing category writes."""
     doc = {'name': 'probe', 'duration_s': 1.0, 'initial_state': {'x1': [0.0] * 3, 'x2': [0.0] * 3},
-           'sensor_faults': []}
+           'timing': {'odometry': {'jitter_s': 0.001}}}
     try:
         scenario_from_dict(doc, '<probe>')
     except ScenarioError:
@@ -277,7 +278,7 @@ def sensor_timing_supported() -> bool:
 
 def fault_free_twin(doc: dict) -> dict:
     """The same mission (initial state, nominal current, reference, duration, noise) without any event."""
-    twin = {k: copy.deepcopy(v) for k, v in doc.items() if k not in ('faults', 'disturbances', 'sensor_faults')}
+    twin = {k: copy.deepcopy(v) for k, v in doc.items() if k not in ('faults', 'disturbances', 'timing')}
     twin['current'] = {k: v for k, v in twin['current'].items() if k != 'changes'}
     twin['name'] = 'fault_free_twin'
     return twin
@@ -294,8 +295,8 @@ def draw_scenarios(p: Params, n: int, seed: int, categories: list[str] | None = 
         if c not in GENERATORS:
             raise CampaignError(f"unknown category '{c}'; expected one of {', '.join(CATEGORIES)}")
     if 'sensor_timing' in cats and not sensor_timing_supported():
-        raise CampaignError("category 'sensor_timing' needs odometry dropout/jitter in the simulator "
-                            "(rov_sim.scenario does not accept the 'sensor_faults' block yet)")
+        raise CampaignError("category 'sensor_timing' needs odometry timing faults in the simulator "
+                            "(rov_sim.scenario does not accept the 'timing' block yet)")
     base = base_document(p, duration_s)
     specs = []
     for i in range(n):

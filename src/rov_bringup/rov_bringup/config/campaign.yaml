@@ -10,7 +10,7 @@
       base_scenario: paper
       # the default mix, drawn round-robin (scenario i is category i mod len): equal shares. sensor_timing
       # (odometry dropout / jitter) is not in it: the simulator has no sensor timing faults yet; it is
-      # accepted on --categories once rov_sim.scenario takes the `sensor_faults` block (see README).
+      # accepted on --categories once rov_sim.scenario takes the `timing` block (see README).
       categories: [fault_free, single, incipient, failure, two_faults, three_faults, current, disturbance,
                    fault_in_disturbance, fault_in_afd, fault_in_rearm]
       decimals: 3                    # drawn values are rounded to this many decimals (readable YAML, stable hashes)
@@ -58,10 +58,12 @@
       afd_offset_s: [10.0, 18.0]
       rearm_offset_s: [21.0, 29.0]
     sensor_timing:
-      # odometry dropout / jitter (plugs in when the simulator supports it; not in the default mix)
-      dropout_t_s: [10.0, 120.0]     # s; start of an odometry dropout
-      dropout_s: [0.05, 1.0]         # s; its length (0.05 s = the detector's max_gap_s)
-      jitter_std_s: [0.0005, 0.004]  # s; standard deviation of the odometry stamp jitter
+      # odometry link faults, scenario block timing.odometry (rov_sim.sensor_link); not in the default mix
+      # until rov_sim.scenario accepts that block
+      dropout_rate: [0.0, 0.2]       # 1; probability that a sample is lost
+      burst_rate_hz: [0.01, 0.1]     # Hz; loss bursts start at this Poisson rate
+      burst_length_s: [0.05, 1.0]    # s; a burst loses every sample this long (0.05 s = the detector's max_gap_s)
+      jitter_s: [0.0005, 0.004]      # s; extra delay uniform in [0, jitter_s] per sample (period 0.005 s)
     scoring:
       # 1; |w_hat_i - w_i| at the end of the run, every thruster, for a correct run (the w tolerance of issue 15)
       w_tolerance: 0.05
