@@ -31,7 +31,7 @@ fi
 .venv/bin/python -m pip install -q --upgrade pip 'setuptools>=68,<80' wheel
 .venv/bin/python -m pip install -q -r requirements.txt
 .venv/bin/python -m pip install -q --no-deps \
-  -e src/rov_msgs_py -e src/rov_sim -e src/rov_control -e src/rov_fdd
+  -e src/rov_msgs_py -e src/rov_sim -e src/rov_control -e src/rov_fdd -e src/rov_bringup
 .venv/bin/python -m pip check >/dev/null || { .venv/bin/python -m pip check; exit 1; }
 echo "$want" > "$stamp"
 echo "setup: done (.venv ready)"
