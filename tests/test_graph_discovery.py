@@ -28,6 +28,8 @@ from rov_msgs_py.msg import (Bool, Clock, DiagnosticArray, Float64MultiArray, Od
 from test_graph_type_hash import JAZZY_HASHES
 
 pytestmark = pytest.mark.skipif(ros.BACKEND != 'dds', reason='checks the embedded runtime')
+# rcl_interfaces/msg/ParameterEvent, read from ROS 2 Jazzy (a /parameter_events writer's USER_DATA)
+PARAMETER_EVENT_HASH = 'RIHS01_043e627780fcad87a22d225bc2a037361dba713fca6a6b9f4b869a5aa0393204'
 
 # Read from rmw_dds_common's rosidl-generated type description (Jazzy, Gid = char[16]).
 PARTICIPANT_ENTITIES_INFO_HASH = \
@@ -127,11 +129,15 @@ class Peer:
                 if e[1].startswith('rt/') and (participant is None or e[3] == participant)}
 
     def nodes_of(self, participant):
+        """(reader gids, writer gids) per node, without the built-in endpoints every node has, as
+        rclpy's do (/parameter_events, the parameter services: tests/test_ros_services.py)."""
         info = self.discovery.get(participant)
         if info is None:
             return {}
-        return {(n.node_namespace, n.node_name): ({bytes(g.data) for g in n.reader_gid_seq},
-                                                  {bytes(g.data) for g in n.writer_gid_seq})
+        builtin = {gid for gid, e in self.endpoints.items()
+                   if e[1] == 'rt/parameter_events' or e[1].startswith(('rq/', 'rr/'))}
+        return {(n.node_namespace, n.node_name): ({bytes(g.data) for g in n.reader_gid_seq} - builtin,
+                                                  {bytes(g.data) for g in n.writer_gid_seq} - builtin)
                 for n in info.node_entities_info_seq}
 
     def close(self):
@@ -181,7 +187,7 @@ def test_every_runtime_endpoint_carries_its_jazzy_type_hash(context, make_peer):
         node.create_publisher(msg_type, topic, 10)
     for msg_type, topic in subscriptions:
         node.create_subscription(msg_type, topic, lambda msg: None, 10)
-    expected = len(publishers) + len(subscriptions)
+    expected = len(publishers) + len(subscriptions) + 1     # and the node's /parameter_events writer
     assert peer.wait_until(lambda: len(peer.ros_endpoints()) >= expected)
     endpoints = peer.ros_endpoints()
     assert len(endpoints) == expected
@@ -190,7 +196,8 @@ def test_every_runtime_endpoint_carries_its_jazzy_type_hash(context, make_peer):
     for is_reader, topic, type_name, participant, user_data in endpoints.values():
         package, kind, _, name = type_name.split('::')
         rosidl = f'{package}/{kind}/{name[:-1]}'
-        assert user_data == f'typehash={JAZZY_HASHES[rosidl]};'.encode(), (topic, user_data)
+        jazzy = JAZZY_HASHES.get(rosidl) or {'rcl_interfaces/msg/ParameterEvent': PARAMETER_EVENT_HASH}[rosidl]
+        assert user_data == f'typehash={jazzy};'.encode(), (topic, user_data)
     (participant,) = {e[3] for e in endpoints.values()}
     assert peer.wait_until(lambda: participant in peer.participants)
     assert peer.participants[participant] == b'enclave=/;'
@@ -210,7 +217,7 @@ def test_ros_discovery_info_names_the_node_and_its_endpoint_gids(context, make_p
     other = ros.create_node('listener', context=context)
     other.create_subscription(Odometry, '/rov/odom', lambda msg: None, 10)
     participant = _runtime_participant(peer, 'rt/rov/thrusters/cmd')
-    peer.wait_until(lambda: len(peer.ros_endpoints(participant)) == 4)
+    peer.wait_until(lambda: len(peer.ros_endpoints(participant)) == 6)     # and two /parameter_events writers
     odom_gid = _gid_of(peer, participant, 'rt/rov/odom', False)
     cmd_gid = _gid_of(peer, participant, 'rt/rov/thrusters/cmd', False)
     wrench_gid = _gid_of(peer, participant, 'rt/rov/wrench/cmd', True)
@@ -263,7 +270,7 @@ def test_runtime_graph_queries_see_a_foreign_ros_node(context, ros_domain):
         assert node.get_subscriber_names_and_types_by_node('driver', '/lab') == [
             ('/rov/odom', ['nav_msgs/msg/Odometry'])]
         assert node.get_publisher_names_and_types_by_node('observer', '/rov') == [
-            ('/rov/odom', ['nav_msgs/msg/Odometry'])]
+            ('/parameter_events', ['rcl_interfaces/msg/ParameterEvent']), ('/rov/odom', ['nav_msgs/msg/Odometry'])]
         with pytest.raises(ros.exceptions.RCLError, match='not found'):
             node.get_publisher_names_and_types_by_node('nobody', '/lab')
     finally:

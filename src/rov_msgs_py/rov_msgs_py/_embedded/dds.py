@@ -131,32 +131,42 @@ class DdsParticipant:
             raise
         self._topics = {}
         self._lock = threading.Lock()
+        self._csid = 0
         self.local = LocalBus()     # intra-process delivery between this participant's nodes
         for hook in PARTICIPANT_HOOKS:
             hook('created', self)
 
-    def topic(self, ros_topic, msg_type):
-        key = (ros_topic, msg_type)
+    def topic(self, ros_topic, msg_type, dds_topic=None):
+        """The DDS topic of a ROS topic (``rt/<name>``, or ``dds_topic``: a service's ``rq/...Request``)."""
+        dds_topic = ros_topic_to_dds(ros_topic) if dds_topic is None else dds_topic
+        key = (dds_topic, msg_type)
         with self._lock:
             t = self._topics.get(key)
             if t is None:
-                t = self._topics[key] = Topic(self.dp, ros_topic_to_dds(ros_topic), msg_type)
+                t = self._topics[key] = Topic(self.dp, dds_topic, msg_type)
             return t
 
-    def writer(self, ros_topic, msg_type, dds_qos, owner=None):
+    def next_client_service_id(self):
+        """rmw_cyclonedds_cpp's get_unique_csid: the participant's GUID prefix (12 bytes) and a
+        big-endian per-participant counter (4 bytes)."""
+        with self._lock:
+            self._csid += 1
+            return self.dp.guid.bytes[:12] + self._csid.to_bytes(4, 'big')
+
+    def writer(self, ros_topic, msg_type, dds_qos, owner=None, dds_topic=None):
         for hook in QOS_HOOKS:
             dds_qos = hook('writer', ros_topic, msg_type, dds_qos)
-        w = DataWriter(self.dp, self.topic(ros_topic, msg_type), dds_qos)
+        w = DataWriter(self.dp, self.topic(ros_topic, msg_type, dds_topic), dds_qos)
         w._rov_ros_topic, w._rov_msg_type = ros_topic, msg_type
         for hook in ENDPOINT_HOOKS:
             hook('created', 'writer', self, ros_topic, msg_type, w, owner)
         return w
 
-    def reader(self, ros_topic, msg_type, dds_qos, owner=None):
+    def reader(self, ros_topic, msg_type, dds_qos, owner=None, dds_topic=None):
         """(DataReader, ReadCondition on not-yet-read samples)."""
         for hook in QOS_HOOKS:
             dds_qos = hook('reader', ros_topic, msg_type, dds_qos)
-        r = DataReader(self.dp, self.topic(ros_topic, msg_type), dds_qos)
+        r = DataReader(self.dp, self.topic(ros_topic, msg_type, dds_topic), dds_qos)
         r._rov_ros_topic, r._rov_msg_type = ros_topic, msg_type
         rc = ReadCondition(r, SampleState.NotRead | ViewState.Any | InstanceState.Any)
         for hook in ENDPOINT_HOOKS:

@@ -33,6 +33,7 @@ _TAKE_N = 1 << 16
 _GUARD_ARG = 1                  # the guard's attach argument (subscriptions are attached with their id())
 _NOT_WAITED = object()          # _collect before the first wait of a spin: no DDS take
 _DDS_PERIOD_NS = 1_000_000      # DDS readers are looked at at least this often during local work
+_TAKEN_KINDS = ('s', 'r', 'p')  # work holding a taken sample: subscription, service request, client reply
 
 
 class ExternalShutdownException(Exception):
@@ -115,7 +116,7 @@ class Executor:
             # no node wants any more): rclpy.spin_once(node) removes and re-adds the node on every
             # call, and a detach + attach per callback was a large part of the simulator's loop
             self._synced = False
-            mine = [w for w in self._ready if w[2] is node and w[0] == 's']
+            mine = [w for w in self._ready if w[2] is node and w[0] in _TAKEN_KINDS]
             if mine:
                 node._orphaned_work = getattr(node, '_orphaned_work', []) + mine
             self._ready = deque(w for w in self._ready if w[2] is not node)
@@ -212,6 +213,9 @@ class Executor:
         elif kind == 't':
             entity._call_begin()
             entity.callback()
+        elif kind in ('r', 'p'):
+            if entity._ref is not None:
+                entity._handle(arg)
         else:
             entity()
 
@@ -230,9 +234,10 @@ class Executor:
         self._ensure_waitset()
         want = {}
         for n in self._nodes:
-            for s in n._subscriptions:
-                if s._condition is not None:
-                    want[id(s)] = (s, s._condition)
+            for group in (n._subscriptions, n._services, n._clients):
+                for s in group:
+                    if s._condition is not None:
+                        want[id(s)] = (s, s._condition)
         for k in list(self._attached):
             if k not in want:
                 _s, c = self._attached.pop(k)
@@ -300,6 +305,13 @@ class Executor:
                 if type(got) is int or not got:
                     continue
                 n = s._node
+                kind = s._kind
+                if kind != 's':     # a service's request or a client's reply, with its writer's handle
+                    for data, info in got:
+                        if info.valid_data:
+                            batch.append((info.source_timestamp, len(batch),
+                                          (kind, s, n, (data, info.publication_handle))))
+                    continue
                 dec = None if s.raw else s._decode
                 for data, info in got:
                     if info.valid_data:

@@ -38,13 +38,16 @@ from .. import type_hash
 from .exceptions import RCLError
 
 __all__ = ['DISCOVERY_TOPIC', 'Gid', 'GraphQueries', 'NodeEntitiesInfo', 'NodeNameNonExistentError',
-           'ParticipantEntitiesInfo', 'RosGraph', 'demangle_topic', 'demangle_type', 'endpoint_qos',
+           'ParticipantEntitiesInfo', 'RosGraph', 'demangle_service', 'demangle_service_type', 'demangle_topic',
+           'demangle_type', 'endpoint_qos',
            'entity_gid', 'install', 'participant_qos', 'type_hash_qos_hook']
 
 DISCOVERY_TOPIC = 'ros_discovery_info'
 DEFAULT_ENCLAVE = '/'
 GID_SIZE = 16
 ROS_TOPIC_PREFIX = 'rt'
+SERVICE_REQUEST_PREFIX = 'rq'
+SERVICE_REPLY_PREFIX = 'rr'
 # Max blocking time of the reliable discovery writer: writer-local (not part of QoS matching);
 # Cyclone DDS's default, chosen, not from rmw.
 _RELIABLE_MAX_BLOCKING = duration(milliseconds=100)
@@ -79,18 +82,24 @@ def participant_qos(enclave: str = DEFAULT_ENCLAVE) -> Qos:
 
 
 def endpoint_qos(qos: Qos, msg_type: type) -> Qos:
-    """``qos`` plus USER_DATA ``typehash=RIHS01_<hex>;`` for endpoints of ``msg_type``.
+    """``qos`` plus USER_DATA ``typehash=RIHS01_<hex>;`` for endpoints of ``msg_type``, after the
+    USER_DATA ``qos`` already has (a service endpoint's ``serviceid=...;``, as rmw_cyclonedds_cpp
+    writes ``serviceid=<id>;typehash=RIHS01_<hex>;``).
 
     ``msg_type`` is a Cyclone DDS IdlStruct named ``pkg::msg::dds_::T_`` (the embedded message
-    classes are); its hash is computed from its field annotations and cached.
+    classes are; a service's request/response ``pkg::srv::dds_::T_Request_``, whose hash is the
+    request/response message's, as in Jazzy); its hash is computed from its field annotations and
+    cached.
     """
     entry = type_hash.user_data_entry(type_hash.idl_type_hash(msg_type))
-    return Qos(*[p for p in qos if not isinstance(p, Policy.Userdata)], Policy.Userdata(entry))
+    prefix = b''.join(p.data for p in qos if isinstance(p, Policy.Userdata))
+    return Qos(*[p for p in qos if not isinstance(p, Policy.Userdata)], Policy.Userdata(prefix + entry))
 
 
 def type_hash_qos_hook(kind: str, ros_topic: str, msg_type: type, dds_qos: Qos) -> Qos:
-    """dds.QOS_HOOKS entry: every runtime reader/writer gets its ``typehash=`` USER_DATA."""
-    return endpoint_qos(dds_qos, msg_type)
+    """dds.QOS_HOOKS entry: every runtime reader/writer gets its ``typehash=`` USER_DATA (a service
+    endpoint's type is msgdef.service_wire_type: the hash is its message's)."""
+    return endpoint_qos(dds_qos, getattr(msg_type, '_ROS_MESSAGE', msg_type))
 
 
 class NodeNameNonExistentError(RCLError):
@@ -107,6 +116,23 @@ def demangle_topic(dds_topic: str) -> Optional[str]:
     prefix = ROS_TOPIC_PREFIX + '/'
     if dds_topic.startswith(prefix):
         return dds_topic[len(ROS_TOPIC_PREFIX):]
+    return None
+
+
+def demangle_service(dds_topic: str, prefix: Optional[str] = None) -> Optional[str]:
+    """ROS service of a service DDS topic (``rq/a/bRequest``, ``rr/a/bReply`` -> ``/a/b``); None if
+    not one (or not of ``prefix`` 'rq' / 'rr'), as rmw_dds_common's _demangle_service_from_topic."""
+    for pre, suffix in ((SERVICE_REQUEST_PREFIX, 'Request'), (SERVICE_REPLY_PREFIX, 'Reply')):
+        if prefix in (None, pre) and dds_topic.startswith(pre + '/') and dds_topic.endswith(suffix):
+            return dds_topic[len(pre):-len(suffix)]
+    return None
+
+
+def demangle_service_type(dds_type: str) -> Optional[str]:
+    """``pkg::srv::dds_::T_Request_`` / ``T_Response_`` -> ``pkg/srv/T``; None if not a service type."""
+    for suffix in ('_Request_', '_Response_'):
+        if '::srv::dds_::' in dds_type and dds_type.endswith(suffix):
+            return dds_type[:-len(suffix)].replace('::dds_::', '::').replace('::', '/')
     return None
 
 
@@ -323,6 +349,32 @@ class RosGraph:
             endpoints = [self._endpoints[g] for g in gids if g in self._endpoints]
             return _names_and_types(endpoints, no_demangle)
 
+    def service_names_and_types(self) -> List[Tuple[str, List[str]]]:
+        """(service, sorted types) of every service with a request or reply endpoint, sorted."""
+        with self._lock:
+            self.refresh()
+            return _service_names_and_types(self._endpoints.values())
+
+    def service_names_and_types_by_node(self, name: str, namespace: str,
+                                        clients: bool) -> List[Tuple[str, List[str]]]:
+        """A node's services (its request readers) or, with ``clients``, its clients (its reply
+        readers), as rmw_cyclonedds_cpp answers get_service/client_names_and_types_by_node."""
+        with self._lock:
+            self.refresh()
+            local = self._find_local(name, namespace)
+            if local is not None:
+                gids = local.readers
+            else:
+                found = [n for nodes in self._remote_nodes.values() for n in nodes
+                         if n.node_name == name and n.node_namespace == namespace]
+                if not found:
+                    raise NodeNameNonExistentError(
+                        f"Node name not found: ns='{namespace}', name='{name}'")
+                gids = [bytes(g.data) for g in found[0].reader_gid_seq]
+            endpoints = [self._endpoints[g] for g in gids if g in self._endpoints]
+            return _service_names_and_types(
+                endpoints, SERVICE_REPLY_PREFIX if clients else SERVICE_REQUEST_PREFIX)
+
     def count_publishers(self, fq_topic: str) -> int:
         """Number of DDS writers (any participant, this one included) on ROS topic ``fq_topic``."""
         return self._count(fq_topic, is_reader=False)
@@ -430,6 +482,15 @@ class GraphQueries:
         return self._participant.graph.names_and_types_by_node(
             node_name, node_namespace, readers=True, no_demangle=no_demangle)
 
+    def get_service_names_and_types(self) -> List[Tuple[str, List[str]]]:
+        return self._participant.graph.service_names_and_types()
+
+    def get_service_names_and_types_by_node(self, node_name: str, node_namespace: str):
+        return self._participant.graph.service_names_and_types_by_node(node_name, node_namespace, clients=False)
+
+    def get_client_names_and_types_by_node(self, node_name: str, node_namespace: str):
+        return self._participant.graph.service_names_and_types_by_node(node_name, node_namespace, clients=True)
+
     def count_publishers(self, topic_name: str) -> int:
         """Publishers on ``topic_name`` (expanded, not remapped, as rclpy does) in the graph."""
         return self._participant.graph.count_publishers(
@@ -451,6 +512,16 @@ def _names_and_types(endpoints, no_demangle):
         if name is not None:
             topics.setdefault(name, set()).add(demangle_type(endpoint.type_name))
     return [(name, sorted(types)) for name, types in sorted(topics.items())]
+
+
+def _service_names_and_types(endpoints, prefix=None):
+    services: Dict[str, Set[str]] = {}
+    for endpoint in endpoints:
+        name = demangle_service(endpoint.topic, prefix)
+        srv_type = demangle_service_type(endpoint.type_name)
+        if name is not None and srv_type is not None:
+            services.setdefault(name, set()).add(srv_type)
+    return [(name, sorted(types)) for name, types in sorted(services.items())]
 
 
 def _take_all(reader):

@@ -145,8 +145,8 @@ class RosMessage:
 
     def __repr__(self):
         args = ', '.join(f'{f.name}={self.__dict__[f.name]!r}' for f in self._FIELDS)
-        mod = self._ROSIDL_NAME.split('/')[0] + '.msg'
-        return f'{mod}.{type(self).__name__}({args})'
+        pkg, kind, _ = self._ROSIDL_NAME.split('/')
+        return f'{pkg}.{kind}.{type(self).__name__}({args})'
 
     def __copy__(self):
         c = _new(type(self))
@@ -771,18 +771,19 @@ def parse_type(spec, registry):
 
 
 def define(rosidl_name, fields, registry, constants=None):
-    """Make the class for ``pkg/msg/T`` from ``fields`` = [(name, type spec[, default])].
+    """Make the class for ``pkg/msg/T`` (or a service's ``pkg/srv/T_Request`` / ``T_Response``,
+    DDS type ``pkg::srv::dds_::T_Request_``) from ``fields`` = [(name, type spec[, default])].
 
     ``registry`` maps 'pkg/T' to already defined classes (for nested types) and gets the new one.
     """
-    pkg, _, name = rosidl_name.split('/')
+    pkg, iface, name = rosidl_name.split('/')
     specs = []
     for item in fields:
         fname, tspec = item[0], item[1]
         default = item[2] if len(item) > 2 else None
         kind, typ, container, size = parse_type(tspec, registry)
         specs.append(Field(fname, kind, typ, container, size, default))
-    dds_name = f'{pkg}::msg::dds_::{name}_'
+    dds_name = f'{pkg}::{iface}::dds_::{name}_'
     # IdlStruct must be the first base: cyclonedds takes cls.__base__ as the XTypes base type
     bases = (IdlStruct, RosMessage)
     namespace = IdlMeta.__prepare__(name, bases, typename=dds_name)
@@ -792,7 +793,7 @@ def define(rosidl_name, fields, registry, constants=None):
         namespace[attr] = RosMessage.__dict__[attr]
     namespace['__hash__'] = None
     cls = IdlMeta(name, bases, namespace)
-    cls.__module__ = f'{pkg}.msg'
+    cls.__module__ = f'{pkg}.{iface}'
     cls.__qualname__ = name
     cls._ROSIDL_NAME = rosidl_name
     cls._DDS_TYPENAME = dds_name
@@ -806,3 +807,24 @@ def define(rosidl_name, fields, registry, constants=None):
     _build_codec(cls)
     registry[f'{pkg}/{name}'] = cls
     return cls
+
+
+_WIRE_TYPES = {}
+
+
+def service_wire_type(cls):
+    """The DDS type of a service request/reply topic carrying ``cls`` (``pkg/srv/T_Request`` ...):
+    rmw_cyclonedds_cpp's request header ``uint64 guid; int64 seq`` and then ``cls``'s fields,
+    under ``cls``'s DDS type name. The samples are encoded by hand (service.py), but Cyclone DDS
+    checks written data against the topic type, so the type has to describe the header too.
+    ``_ROS_MESSAGE`` is ``cls``: the endpoints' type hash is the message's, as in Jazzy."""
+    wire = _WIRE_TYPES.get(cls)
+    if wire is None:
+        name = cls.__name__
+        namespace = IdlMeta.__prepare__(name, (IdlStruct,), typename=cls._DDS_TYPENAME)
+        namespace['__annotations__'].update({'guid': _t.uint64, 'seq': _t.int64})
+        for f in cls._FIELDS:
+            namespace['__annotations__'][f.name] = _annotation(f)
+        wire = _WIRE_TYPES[cls] = IdlMeta(name, (IdlStruct,), namespace)
+        wire._ROS_MESSAGE, wire._ROSIDL_NAME, wire._DDS_TYPENAME = cls, cls._ROSIDL_NAME, cls._DDS_TYPENAME
+    return wire

@@ -1,4 +1,8 @@
-"""rclpy.node.Node and its entities (Publisher, Subscription, Timer) for the embedded runtime."""
+"""rclpy.node.Node and its entities (Publisher, Subscription, Timer; Service and Client in
+service.py) for the embedded runtime. Every node has rclpy's parameter services
+(parameter_service.py) unless ``start_parameter_services=False``, and publishes
+``/parameter_events`` as rclpy does."""
+import math
 import re
 import threading
 from collections import deque
@@ -8,13 +12,16 @@ from .arguments import RosArguments, parse_ros_args, to_parameter_value
 from .context import get_default_context
 from .dds import ddspy_write
 from .intraprocess import history_depth, new_queue, now_ns
+from .msgdef import service_wire_type
 from .exceptions import (InvalidNamespaceException, InvalidNodeNameException, InvalidParameterTypeException,
                          InvalidParameterValueException, InvalidTopicNameException, NotInitializedException,
                          ParameterAlreadyDeclaredException, ParameterImmutableException,
                          ParameterNotDeclaredException, ParameterUninitializedException, RCLError)
 from .graph import GraphQueries
 from .logging import RcutilsLogger, set_logger_level
-from .parameter import Parameter, ParameterDescriptor, SetParametersResult
+from .parameter import (ListParametersResult, Parameter, ParameterDescriptor, ParameterEvent,
+                        SetParametersResult)
+from .service import Client, Service, reply_topic, request_topic
 from .time import ClockType, Duration, ROSClock
 
 USE_SIM_TIME_NAME = 'use_sim_time'
@@ -113,6 +120,8 @@ class Publisher:
 
 
 class Subscription:
+    _kind = 's'     # the executor's dispatch kind
+
     def __init__(self, node, msg_type, topic, callback, qos_profile, reader, condition, raw=False):
         self._node = node
         self.msg_type = msg_type
@@ -270,6 +279,7 @@ class Node(GraphQueries):
         self._logger = RcutilsLogger(
             (self._namespace.strip('/').replace('/', '.') + '.' if self._namespace != '/' else '') + self._name)
         self._publishers, self._subscriptions, self._timers = [], [], []
+        self._services, self._clients = [], []
         self._guards = []
         self._executor = None
         self._orphaned_work = []     # taken samples kept while the node is in no executor
@@ -289,15 +299,20 @@ class Node(GraphQueries):
                 self._parameter_overrides[p.name] = p
         self._participant = self._context.participant
         self._participant.node_event('created', self)
-        if automatically_declare_parameters_from_overrides:
-            self.declare_parameters('', [(name, p.value) for name, p in self._parameter_overrides.items()
-                                         if name not in self._parameters])
+        self._parameter_event_publisher = self.create_publisher(
+            ParameterEvent, '/parameter_events', _qos.qos_profile_parameter_events)
         # clock and time source (rclpy's TimeSource: use_sim_time -> ROS time follows /clock)
         self._clock = ROSClock()
         self._clock_sub = None
+        if automatically_declare_parameters_from_overrides:
+            self.declare_parameters('', [(name, p.value) for name, p in self._parameter_overrides.items()
+                                         if name not in self._parameters])
         if not self.has_parameter(USE_SIM_TIME_NAME):
             self.declare_parameter(USE_SIM_TIME_NAME, False)
         self._apply_use_sim_time(self.get_parameter(USE_SIM_TIME_NAME))
+        if start_parameter_services:
+            from .parameter_service import ParameterService
+            self._parameter_service = ParameterService(self)
 
     # --- names ------------------------------------------------------------------------
     def get_name(self):
@@ -349,11 +364,11 @@ class Node(GraphQueries):
 
     @property
     def clients(self):
-        return iter(())
+        return iter(self._clients)
 
     @property
     def services(self):
-        return iter(())
+        return iter(self._services)
 
     @property
     def waitables(self):
@@ -449,6 +464,65 @@ class Node(GraphQueries):
         if ex is not None:
             ex.wake()
 
+    def _service_endpoints(self, srv_type, srv_name, qos_profile, is_service):
+        """(resolved name, profile, reader, read condition, writer) of a service or client, with
+        rmw_cyclonedds_cpp's ``serviceid=`` / ``clientid=`` USER_DATA on both endpoints."""
+        for part in ('Request', 'Response'):
+            self._check_type(getattr(srv_type, part, None))
+        profile = _qos.as_profile(qos_profile)
+        name = self.resolve_topic_name(srv_name)
+        from cyclonedds.core import Policy, Qos
+        from .service import csid_to_string
+        key = 'serviceid' if is_service else 'clientid'
+        user_data = Policy.Userdata(f'{key}={csid_to_string(self._participant.next_client_service_id())};'.encode())
+        dds_qos = Qos(*_qos.to_dds_qos(profile), user_data)
+        req_topic, rep_topic = request_topic(name), reply_topic(name)
+        request, response = service_wire_type(srv_type.Request), service_wire_type(srv_type.Response)
+        if is_service:
+            reader, cond = self._participant.reader(name, request, dds_qos, owner=self, dds_topic=req_topic)
+            writer = self._participant.writer(name, response, dds_qos, owner=self, dds_topic=rep_topic)
+        else:
+            writer = self._participant.writer(name, request, dds_qos, owner=self, dds_topic=req_topic)
+            reader, cond = self._participant.reader(name, response, dds_qos, owner=self, dds_topic=rep_topic)
+        return name, profile, reader, cond, writer
+
+    def create_service(self, srv_type, srv_name, callback, *, qos_profile=_qos.qos_profile_services_default,
+                       callback_group=None):
+        name, profile, reader, cond, writer = self._service_endpoints(srv_type, srv_name, qos_profile, True)
+        service = Service(self, srv_type, name, callback, profile, reader, cond, writer)
+        with self._lock:
+            self._services.append(service)
+        self._changed()
+        return service
+
+    def create_client(self, srv_type, srv_name, *, qos_profile=_qos.qos_profile_services_default,
+                      callback_group=None):
+        name, profile, reader, cond, writer = self._service_endpoints(srv_type, srv_name, qos_profile, False)
+        client = Client(self, srv_type, name, profile, reader, cond, writer)
+        with self._lock:
+            self._clients.append(client)
+        self._changed()
+        return client
+
+    def _destroy_endpoints(self, entity, entities):
+        with self._lock:
+            if entity not in entities:
+                return False
+            entities.remove(entity)
+        self._orphaned_work = [w for w in self._orphaned_work if w[1] is not entity]
+        self._changed()
+        ex = self._executor
+        if ex is not None:
+            ex._forget(entity)
+        entity.destroy()
+        return True
+
+    def destroy_service(self, service):
+        return self._destroy_endpoints(service, self._services)
+
+    def destroy_client(self, client):
+        return self._destroy_endpoints(client, self._clients)
+
     def create_guard_condition(self, callback, callback_group=None):
         raise NotImplementedError('guard conditions are not supported by the embedded runtime')
 
@@ -502,6 +576,10 @@ class Node(GraphQueries):
             self.destroy_publisher(p)
         for t in list(self._timers):
             self.destroy_timer(t)
+        for service in list(self._services):
+            self.destroy_service(service)
+        for client in list(self._clients):
+            self.destroy_client(client)
         if self._participant.dp is not None:
             self._participant.node_event('destroyed', self)
 
@@ -609,20 +687,47 @@ class Node(GraphQueries):
         for p in parameter_list:
             self._descriptors[p.name] = descriptors[p.name]
             self._parameters[p.name] = p
+        self._publish_parameter_event(new=initialized)
         for cb in self._post_set_callbacks:
             cb(initialized)
         return [self._parameters[p.name] for p in parameter_list]
 
     def _check_range(self, p, d):
+        """The reason ``p`` is outside ``d``'s range or off its step (None if it is not), as
+        rclpy's _apply_integer_range / _apply_floating_point_range decide it."""
         if d.floating_point_range and p.type_ == Parameter.Type.DOUBLE:
             r = d.floating_point_range[0]
-            if not (r.from_value - 1e-12 <= p.value <= r.to_value + 1e-12):
-                return f'Parameter {p.name} out of range. Min: {r.from_value}, Max: {r.to_value}'
+            lo, hi = min(r.from_value, r.to_value), max(r.from_value, r.to_value)
+            if math.isclose(p.value, lo, rel_tol=self.PARAM_REL_TOL) or \
+                    math.isclose(p.value, hi, rel_tol=self.PARAM_REL_TOL):
+                return None
+            if not lo < p.value < hi:
+                return f'Parameter {p.name} out of range Min: {lo}, Max: {hi}, value: {p.value}'
+            if r.step != 0.0 and not math.isclose(lo + round((p.value - lo) / r.step) * r.step, p.value,
+                                                  rel_tol=self.PARAM_REL_TOL):
+                return (f'The parameter value for {p.name} is not close enough to a valid step. '
+                        f'Min: {lo}, max: {hi}, value: {p.value}, step: {r.step}')
         if d.integer_range and p.type_ == Parameter.Type.INTEGER:
             r = d.integer_range[0]
-            if not (r.from_value <= p.value <= r.to_value):
-                return f'Parameter {p.name} out of range. Min: {r.from_value}, Max: {r.to_value}'
+            lo, hi = min(r.from_value, r.to_value), max(r.from_value, r.to_value)
+            if p.value in (lo, hi):
+                return None
+            if not lo < p.value < hi:
+                return f'Parameter {p.name} out of range. Min: {lo}, Max: {hi}, value: {p.value}'
+            if r.step != 0 and (p.value - lo) % r.step != 0:
+                return (f'The parameter value for {p.name} is not a valid step. '
+                        f'Min: {lo}, max: {hi}, value: {p.value}, step: {r.step}')
         return None
+
+    def _publish_parameter_event(self, new=(), changed=(), deleted=()):
+        """rclpy's ParameterEvent for declared / set / undeclared parameters."""
+        if not (new or changed or deleted):
+            return
+        event = ParameterEvent(stamp=self._clock.now().to_msg(), node=self._fqn)
+        event.new_parameters = [p.to_parameter_msg() for p in new]
+        event.changed_parameters = [p.to_parameter_msg() for p in changed]
+        event.deleted_parameters = [p.to_parameter_msg() for p in deleted]
+        self._parameter_event_publisher.publish(event)
 
     def _call_set_callbacks(self, parameter_list):
         for cb in self._on_set_callbacks:
@@ -636,13 +741,52 @@ class Node(GraphQueries):
         if self.has_parameter(name):
             if self._descriptors[name].read_only:
                 raise ParameterImmutableException(name)
-            del self._parameters[name]
+            deleted = self._parameters.pop(name)
             del self._descriptors[name]
+            if not isinstance(deleted, _Uninitialized):
+                self._publish_parameter_event(deleted=[deleted])
         else:
             raise ParameterNotDeclaredException(name)
 
     def has_parameter(self, name):
         return name in self._parameters
+
+    def get_parameter_type(self, name):
+        """rclpy (Jazzy): the type's value (an int) of a declared parameter."""
+        if self.has_parameter(name):
+            return self._parameters[name].type_.value
+        if self._allow_undeclared:
+            return Parameter.Type.NOT_SET
+        raise ParameterNotDeclaredException(name)
+
+    def list_parameters(self, prefixes, depth):
+        """rclpy's: names (and their prefixes) under ``prefixes`` down to ``depth`` separators
+        (0 = all)."""
+        if not isinstance(prefixes, list):
+            raise TypeError('The prefixes argument must be a list')
+        if not all(isinstance(prefix, str) for prefix in prefixes):
+            raise TypeError('All prefixes must be instances of type str')
+        if not isinstance(depth, int):
+            raise TypeError('The depth must be instance of type int')
+        if depth < 0:
+            raise ValueError('The depth must be greater than or equal to zero')
+        result = ListParametersResult()
+        recursive = not prefixes and depth == 0
+
+        def shallow(name):
+            return name.count('.') < depth
+
+        for name in self._parameters:
+            if not recursive and not (not prefixes and shallow(name)):
+                if not any(name == prefix or (name.startswith(prefix + '.') and
+                                              (depth == 0 or shallow(name[len(prefix) + 1:])))
+                           for prefix in prefixes):
+                    continue
+            result.names.append(name)
+            last = name.rfind('.')
+            if last != -1 and name[:last] not in result.prefixes:
+                result.prefixes.append(name[:last])
+        return result
 
     def get_parameter_types(self, names):
         return [self._parameters[n].type_ if n in self._parameters else Parameter.Type.NOT_SET for n in names]
@@ -712,16 +856,20 @@ class Node(GraphQueries):
         result = self._call_set_callbacks(parameter_list)
         if not result.successful:
             return result
+        new, changed, deleted = [], [], []
         for p in parameter_list:
             if p.type_ == Parameter.Type.NOT_SET:
-                self._parameters.pop(p.name, None)
+                if self._parameters.pop(p.name, None) is not None:
+                    deleted.append(p)
                 self._descriptors.pop(p.name, None)
                 continue
+            (changed if p.name in self._parameters else new).append(p)
             if p.name not in self._descriptors:
                 self._descriptors[p.name] = ParameterDescriptor(name=p.name, type=p.type_.value)
             self._parameters[p.name] = p
             if p.name == USE_SIM_TIME_NAME:
                 self._apply_use_sim_time(p)
+        self._publish_parameter_event(new, changed, deleted)
         for cb in self._post_set_callbacks:
             cb(parameter_list)
         return result

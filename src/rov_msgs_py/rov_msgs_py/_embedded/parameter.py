@@ -1,8 +1,11 @@
 """rclpy.parameter.Parameter and the rcl_interfaces.msg types the parameter API uses
-(ParameterDescriptor, SetParametersResult, ParameterType, FloatingPointRange, IntegerRange,
-ParameterValue). These are plain classes: the embedded runtime has no parameter services."""
+(ParameterDescriptor, SetParametersResult, FloatingPointRange, IntegerRange, ParameterValue,
+ParameterEvent, ListParametersResult: the embedded message classes, which the parameter services
+send on the wire; ParameterType: its constants)."""
 import array
 from enum import Enum
+
+from .msgs import rcl_interfaces
 
 
 class ParameterType:
@@ -18,49 +21,33 @@ class ParameterType:
     PARAMETER_STRING_ARRAY = 9
 
 
-class _Plain:
-    _defaults = {}
-
-    def __init__(self, **kwargs):
-        unknown = set(kwargs) - set(self._defaults)
-        assert not unknown, 'Invalid arguments passed to constructor: %s' % ', '.join(sorted(unknown))
-        for k, d in self._defaults.items():
-            setattr(self, k, kwargs[k] if k in kwargs else (d() if callable(d) else d))
-
-    def __setattr__(self, name, value):
-        if name not in self._defaults:
-            raise AttributeError(f"'{type(self).__name__}' object has no attribute '{name}'")
-        object.__setattr__(self, name, value)
-
-    def __eq__(self, other):
-        return type(self) is type(other) and self.__dict__ == other.__dict__
-
-    def __repr__(self):
-        return '%s(%s)' % (type(self).__name__, ', '.join(f'{k}={v!r}' for k, v in self.__dict__.items()))
+FloatingPointRange = rcl_interfaces.FloatingPointRange
+IntegerRange = rcl_interfaces.IntegerRange
+ParameterDescriptor = rcl_interfaces.ParameterDescriptor
+SetParametersResult = rcl_interfaces.SetParametersResult
+ParameterValue = rcl_interfaces.ParameterValue
+ParameterEvent = rcl_interfaces.ParameterEvent
+ListParametersResult = rcl_interfaces.ListParametersResult
 
 
-class FloatingPointRange(_Plain):
-    _defaults = {'from_value': 0.0, 'to_value': 0.0, 'step': 0.0}
+def parameter_value_to_python(parameter_value):
+    """rclpy.parameter.parameter_value_to_python: the Python value of a ParameterValue message."""
+    attr = _VALUE_FIELD.get(parameter_value.type)
+    if parameter_value.type == ParameterType.PARAMETER_NOT_SET:
+        return None
+    if attr is None:
+        raise RuntimeError(f'unexpected parameter type {parameter_value.type}')
+    value = getattr(parameter_value, attr)
+    return list(value) if parameter_value.type >= ParameterType.PARAMETER_BYTE_ARRAY else value
 
 
-class IntegerRange(_Plain):
-    _defaults = {'from_value': 0, 'to_value': 0, 'step': 0}
-
-
-class ParameterDescriptor(_Plain):
-    _defaults = {'name': '', 'type': 0, 'description': '', 'additional_constraints': '',
-                 'read_only': False, 'dynamic_typing': False,
-                 'floating_point_range': list, 'integer_range': list}
-
-
-class SetParametersResult(_Plain):
-    _defaults = {'successful': False, 'reason': ''}
-
-
-class ParameterValue(_Plain):
-    _defaults = {'type': 0, 'bool_value': False, 'integer_value': 0, 'double_value': 0.0,
-                 'string_value': '', 'byte_array_value': list, 'bool_array_value': list,
-                 'integer_array_value': list, 'double_array_value': list, 'string_array_value': list}
+_VALUE_FIELD = {ParameterType.PARAMETER_BOOL: 'bool_value', ParameterType.PARAMETER_INTEGER: 'integer_value',
+                ParameterType.PARAMETER_DOUBLE: 'double_value', ParameterType.PARAMETER_STRING: 'string_value',
+                ParameterType.PARAMETER_BYTE_ARRAY: 'byte_array_value',
+                ParameterType.PARAMETER_BOOL_ARRAY: 'bool_array_value',
+                ParameterType.PARAMETER_INTEGER_ARRAY: 'integer_array_value',
+                ParameterType.PARAMETER_DOUBLE_ARRAY: 'double_array_value',
+                ParameterType.PARAMETER_STRING_ARRAY: 'string_array_value'}
 
 
 class Parameter:
@@ -143,7 +130,13 @@ class Parameter:
 
     @classmethod
     def from_parameter_msg(cls, param_msg):
-        return cls(param_msg.name, value=param_msg.value)
+        """rclpy: the parameter of an rcl_interfaces/msg/Parameter (arrays as the message holds them)."""
+        type_ = Parameter.Type(value=param_msg.value.type)
+        attr = _VALUE_FIELD.get(type_.value)
+        return cls(param_msg.name, type_, getattr(param_msg.value, attr) if attr else None)
+
+    def to_parameter_msg(self):
+        return rcl_interfaces.Parameter(name=self.name, value=self.get_parameter_value())
 
     @property
     def name(self):
@@ -159,11 +152,7 @@ class Parameter:
 
     def get_parameter_value(self):
         pv = ParameterValue(type=self.type_.value)
-        T = Parameter.Type
-        attr = {T.BOOL: 'bool_value', T.INTEGER: 'integer_value', T.DOUBLE: 'double_value',
-                T.STRING: 'string_value', T.BYTE_ARRAY: 'byte_array_value', T.BOOL_ARRAY: 'bool_array_value',
-                T.INTEGER_ARRAY: 'integer_array_value', T.DOUBLE_ARRAY: 'double_array_value',
-                T.STRING_ARRAY: 'string_array_value'}.get(self.type_)
+        attr = _VALUE_FIELD.get(self.type_.value)
         if attr:
             setattr(pv, attr, self.value)
         return pv
