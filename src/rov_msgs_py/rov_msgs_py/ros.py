@@ -17,10 +17,12 @@ Node code imports only this module (and rov_msgs_py.msg)::
             ros.try_shutdown()
 
 The names are rclpy's (Jazzy): init, shutdown, try_shutdown, ok, spin, spin_once,
-spin_until_future_complete, create_node, Node, Parameter, ParameterDescriptor,
-SetParametersResult, ParameterType, Time, Duration, Clock, ClockType, QoSProfile and the policy
-enums, qos_profile_sensor_data, ExternalShutdownException, InvalidParameterTypeException, and the
-submodules ``executors``, ``qos``, ``context``, ``task``, ``exceptions``, ``logging``.
+spin_until_future_complete, create_node, Node, Client, Service, Parameter, ParameterDescriptor,
+ParameterValue, ParameterEvent, ListParametersResult, SetParametersResult, ParameterType,
+parameter_value_to_python, Time, Duration, Clock, ClockType, QoSProfile and the policy enums,
+qos_profile_sensor_data, ExternalShutdownException, InvalidParameterTypeException, and the
+submodules ``executors``, ``qos``, ``context``, ``task``, ``exceptions``, ``logging``. Service
+types come from rov_msgs_py.srv.
 
 Backend: ``ROV_ROS_BACKEND=auto`` (default: rclpy if importable), ``rclpy`` or ``dds``.
 ``BACKEND`` is 'rclpy' or 'dds'. Asking for rclpy where it cannot be imported raises ImportError
@@ -29,10 +31,16 @@ with one line saying so.
 The embedded backend (``dds``, package ``rov_msgs_py._embedded``) is a ROS 2 participant on the
 wire (Cyclone DDS, topic ``rt/<name>``, type ``pkg::msg::dds_::T_``, XCDR1, ROS QoS mapped as
 rmw_cyclonedds_cpp maps it; one DDS participant per Context; ROS_DOMAIN_ID,
-ROS_AUTOMATIC_DISCOVERY_RANGE / ROS_LOCALHOST_ONLY / ROS_STATIC_PEERS). Where it differs:
+ROS_AUTOMATIC_DISCOVERY_RANGE / ROS_LOCALHOST_ONLY / ROS_STATIC_PEERS). Services and clients
+(``rq/<name>Request`` / ``rr/<name>Reply`` with rmw_cyclonedds_cpp's request header), rclpy's
+parameter services on every node and ``/parameter_events`` interoperate with rclpy nodes and the
+``ros2`` CLI. Where it differs:
 
-* no services, actions, parameter services, /rosout or /parameter_events; no raw subscriptions,
-  guard conditions or callback groups (MultiThreadedExecutor runs callbacks one at a time);
+* no actions, /rosout, ~/get_type_description service, guard conditions or callback groups
+  (MultiThreadedExecutor runs callbacks one at a time; a service callback blocks the executor
+  while it runs, as in a mutually exclusive group);
+* a request or response without fields (std_srvs/Trigger's request) has rosidl's placeholder
+  field ``structure_needs_at_least_one_member``, which rclpy's classes hide;
 * message classes are rov_msgs_py.msg's; rosidl's field checks apply (AssertionError);
 * Node.count_publishers/count_subscribers come from DDS discovery data;
 * logging goes to stderr only, in rcutils' default format.
@@ -73,8 +81,11 @@ if _choice == 'rclpy' or (_choice == 'auto' and _have_rclpy()):
     import rclpy.parameter as parameter
     import rclpy.qos as qos
     import rclpy.task as task
-    from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
-                                    SetParametersResult)
+    from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ListParametersResult, ParameterDescriptor,
+                                    ParameterEvent, ParameterType, ParameterValue, SetParametersResult)
+    from rclpy.client import Client
+    from rclpy.parameter import parameter_value_to_python
+    from rclpy.service import Service
     from rclpy import create_node, init, ok, shutdown, spin, spin_once, spin_until_future_complete, try_shutdown
     from rclpy.clock import Clock, ClockType, ROSClock
     from rclpy.duration import Duration
@@ -116,6 +127,9 @@ else:
     from ._embedded import context, exceptions, executors, logging, parameter, qos, task
     from ._embedded import time as clock
     from ._embedded.arguments import remove_ros_args
+    from ._embedded.parameter import (ListParametersResult, ParameterEvent, ParameterValue,
+                                      parameter_value_to_python)
+    from ._embedded.service import Client, Service
     from ._embedded.executors import MultiThreadedExecutor, SingleThreadedExecutor
     from ._embedded.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSDurabilityPolicy,
                                 QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy, ReliabilityPolicy,

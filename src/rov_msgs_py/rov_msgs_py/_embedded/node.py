@@ -489,7 +489,7 @@ class Node(GraphQueries):
     def create_service(self, srv_type, srv_name, callback, *, qos_profile=_qos.qos_profile_services_default,
                        callback_group=None):
         name, profile, reader, cond, writer = self._service_endpoints(srv_type, srv_name, qos_profile, True)
-        service = Service(self, srv_type, name, callback, profile, reader, cond, writer)
+        service = Service(self, srv_type, srv_name, callback, profile, reader, cond, writer, name)
         with self._lock:
             self._services.append(service)
         self._changed()
@@ -498,7 +498,7 @@ class Node(GraphQueries):
     def create_client(self, srv_type, srv_name, *, qos_profile=_qos.qos_profile_services_default,
                       callback_group=None):
         name, profile, reader, cond, writer = self._service_endpoints(srv_type, srv_name, qos_profile, False)
-        client = Client(self, srv_type, name, profile, reader, cond, writer)
+        client = Client(self, srv_type, srv_name, profile, reader, cond, writer, name)
         with self._lock:
             self._clients.append(client)
         self._changed()

@@ -72,10 +72,11 @@ class _Endpoints:
     """The reader/writer pair of a service or client, as the executor sees it: ``_ref``,
     ``_condition`` and ``_node`` like a Subscription's, ``_kind`` tells it how to dispatch."""
 
-    def __init__(self, node, srv_type, srv_name, qos_profile, reader, condition, writer):
+    def __init__(self, node, srv_type, srv_name, qos_profile, reader, condition, writer, resolved):
         self._node = node
         self.srv_type = srv_type
-        self.srv_name = srv_name
+        self.srv_name = srv_name        # as given, as rclpy keeps it; service_name is the resolved one
+        self._service_name = resolved
         self.qos_profile = qos_profile
         self._reader, self._ref, self._condition = reader, reader._ref, condition
         self._writer = writer
@@ -83,11 +84,11 @@ class _Endpoints:
 
     @property
     def service_name(self):
-        return self.srv_name
+        return self._service_name
 
     @property
     def topic(self):
-        return self.srv_name
+        return self._service_name
 
     @property
     def handle(self):
@@ -105,8 +106,8 @@ class Service(_Endpoints):
     """rclpy.service.Service: ``callback(request, response) -> response`` runs in the executor."""
     _kind = 'r'
 
-    def __init__(self, node, srv_type, srv_name, callback, qos_profile, reader, condition, writer):
-        super().__init__(node, srv_type, srv_name, qos_profile, reader, condition, writer)
+    def __init__(self, node, srv_type, srv_name, callback, qos_profile, reader, condition, writer, resolved):
+        super().__init__(node, srv_type, srv_name, qos_profile, reader, condition, writer, resolved)
         self.callback = callback
 
     def _handle(self, sample):
@@ -123,7 +124,7 @@ class Service(_Endpoints):
             return
         ret = ddspy_write(self._writer._ref, pack(guid_seq, self.srv_type.Response, response))
         if ret < 0:
-            self._node.get_logger().error(f'failed to send response on {self.srv_name} (DDS error {ret})')
+            self._node.get_logger().error(f'failed to send response on {self._service_name} (DDS error {ret})')
 
     def _client_present(self, publication_handle):
         """rmw_send_response's wait for the client's reply reader; False: the client is gone or
@@ -144,7 +145,7 @@ class Service(_Endpoints):
                 return True
             if time.monotonic() >= end:
                 self._node.get_logger().warning(
-                    f'{self.srv_name}: the client\'s reply reader did not match in '
+                    f'{self._service_name}: the client\'s reply reader did not match in '
                     f'{_REPLY_READER_WAIT_S:g} s, response not sent')
                 return False
             time.sleep(_REPLY_READER_STEP_S)
@@ -154,8 +155,8 @@ class Client(_Endpoints):
     """rclpy.client.Client: call_async() -> Future, call(), service_is_ready(), wait_for_service()."""
     _kind = 'p'
 
-    def __init__(self, node, srv_type, srv_name, qos_profile, reader, condition, writer):
-        super().__init__(node, srv_type, srv_name, qos_profile, reader, condition, writer)
+    def __init__(self, node, srv_type, srv_name, qos_profile, reader, condition, writer, resolved):
+        super().__init__(node, srv_type, srv_name, qos_profile, reader, condition, writer, resolved)
         self._guid = writer.get_instance_handle() & 0xFFFF_FFFF_FFFF_FFFF   # rmw: the request writer's instance handle (uint64)
         self._pending_requests = {}
         self._lock = threading.Lock()
@@ -181,7 +182,7 @@ class Client(_Endpoints):
         if ret < 0:
             self.remove_pending_request(future)
             from cyclonedds.core import DDSException
-            raise DDSException(ret, f'Occurred while sending a request on {self.srv_name}')
+            raise DDSException(ret, f'Occurred while sending a request on {self._service_name}')
         return future
 
     def call(self, request, timeout_sec=None):
