@@ -165,3 +165,54 @@ def test_allow_undeclared_and_auto_declare(context):
     assert n.get_parameter('a').value == 1.5
     u = ros.create_node('undeclared', context=context, allow_undeclared_parameters=True)
     assert u.get_parameter('whatever').type_ == ros.Parameter.Type.NOT_SET
+
+
+def _ranged_node(context):
+    node = ros.create_node('ranged', context=context)
+    node.declare_parameter('gain', 1.0, ros.ParameterDescriptor(floating_point_range=[
+        ros.FloatingPointRange(from_value=0.0, to_value=2.0, step=0.25)]))
+    node.declare_parameter('count', 4, ros.ParameterDescriptor(integer_range=[
+        ros.IntegerRange(from_value=10, to_value=0, step=2)]))     # from > to: rclpy swaps them
+    return node
+
+
+@pytest.mark.parametrize('name, value, refusal', [
+    ('gain', 1.25, None), ('gain', 1.3, 'step'), ('gain', 2.0, None), ('gain', 0.0, None),
+    ('gain', 2.1, 'out of range'), ('gain', -0.25, 'out of range'),
+    ('count', 6, None), ('count', 5, 'step'), ('count', 10, None), ('count', 0, None), ('count', 12, 'out of range')])
+def test_range_and_step_are_enforced_on_set(context, name, value, refusal):
+    node = _ranged_node(context)
+    before = node.get_parameter(name).value
+    (result,) = node.set_parameters([ros.Parameter(name, value=value)])
+    assert result.successful is (refusal is None), result.reason
+    assert node.get_parameter(name).value == (before if refusal else value)
+    if refusal:
+        assert refusal in result.reason
+    node.destroy_node()
+
+
+def test_declaring_off_the_step_is_refused(context):
+    node = ros.create_node('off_step', context=context)
+    with pytest.raises(ros.InvalidParameterValueException):
+        node.declare_parameter('gain', 0.3, ros.ParameterDescriptor(floating_point_range=[
+            ros.FloatingPointRange(from_value=0.0, to_value=1.0, step=0.25)]))
+    assert not node.has_parameter('gain')
+    node.destroy_node()
+
+
+def test_a_runtime_set_reaches_the_callback_and_a_refusal_keeps_the_value(context):
+    node = ros.create_node('runtime', context=context)
+    node.declare_parameter('gain', 1.0)
+    applied = []
+
+    def on_set(params):
+        if any(p.value <= 0.0 for p in params):
+            return ros.SetParametersResult(successful=False, reason='gain must be > 0')
+        applied.extend(p.value for p in params)
+        return ros.SetParametersResult(successful=True)
+    node.add_on_set_parameters_callback(on_set)
+    assert node.set_parameters([ros.Parameter('gain', value=3.0)])[0].successful
+    refused = node.set_parameters([ros.Parameter('gain', value=-1.0)])[0]
+    assert (refused.successful, refused.reason) == (False, 'gain must be > 0')
+    assert applied == [3.0] and node.get_parameter('gain').value == 3.0
+    node.destroy_node()
