@@ -289,6 +289,7 @@ def run(a: argparse.Namespace) -> int:
         for i, ph in enumerate(summary['afd_phases'], 1):
             print(f"  AFD {i}: detect {ph['t_detect']:.2f} s, {ph['decision']}, r={ph['r']}, "
                   f"thruster {ph['isolated_thruster']}, w_hat={ph['w_hat']}")
+        print('run_graph: recorded ' + ', '.join(f'{t} {n}' for t, n in recorder.counts.items()))
         print(f'run_graph: results in {out} ({total_wall:.1f} s wall including start-up)')
     if failed:
         print('run_graph: ' + '; '.join(failed), file=sys.stderr)
@@ -323,15 +324,24 @@ never goes quiet, and what it sends after the duration is not part of the run (c
 
 def drain(executor, recorder, quiet_s: float = 0.0, max_s: float = DRAIN_MAX_S) -> None:
     """Run the recorder's callbacks until none is ready (and none came for quiet_s seconds), for
-    at most max_s seconds."""
+    at most max_s seconds.
+
+    Only two spin_once calls in a row without a sample mean that none is ready: rclpy's
+    spin_once(timeout_sec=0) runs the callbacks of one wait (one sample per subscription), and the
+    call after the last of them reports a timeout without looking for more (rclpy/executors.py,
+    _wait_for_ready_callbacks: `timeout_nsec == 0` raises TimeoutException after the cycle), so
+    stopping at the first call without a sample took one sample per topic per batch."""
     deadline = time.monotonic() + max_s
     last = time.monotonic()
+    idle = 0
     while time.monotonic() < deadline:
         before = recorder.samples
         executor.spin_once(timeout_sec=0.0 if quiet_s <= 0.0 else quiet_s / 4.0)
         if recorder.samples != before:
-            last = time.monotonic()
-        elif time.monotonic() - last >= quiet_s:
+            last, idle = time.monotonic(), 0
+            continue
+        idle += 1
+        if idle >= 2 and time.monotonic() - last >= quiet_s:
             return
 
 

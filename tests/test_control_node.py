@@ -157,19 +157,27 @@ def test_realtime_timer_zero_thrust_when_odometry_stops(make):
     assert h.spin_until(h.ex, lambda: any(abs(v) > 1.0 for v in h.thrust[-1]))
 
 
-def test_invalid_w_hat_is_rejected_and_the_previous_kept(make):
-    h = make('mode:=lockstep')
-    h.w_hat.publish(convert.array_msg([1.0, 0.5, 1.0, 1.0]))
+def command(stamp, hold=0.0, afd=0.0, t0=0.0, a=0.0, f=0.0, dur=0.0, w=(1.0, 1.0, 1.0, 1.0)):
+    return convert.array_msg([stamp, hold, afd, t0, a, f, dur, *w], FDD_COMMAND_LAYOUT)
+
+
+def test_a_command_with_an_invalid_w_hat_is_rejected_and_the_previous_kept(make):
+    h = make('mode:=realtime')
+    x1, x2 = on_track(h, 0.0)
+    h.send_odom(h.now(), x1, x2)                  # the timer computes with the latest command
+    h.command.publish(command(0.0, w=(1.0, 0.5, 1.0, 1.0)))
     assert h.spin_until(h.ex, lambda: h.node.core.w_hat[1] == 0.5)
-    for bad in ([0.0, 1.0, 1.0, 1.0], [1.0, 1.5, 1.0, 1.0], [1.0, 1.0, 1.0], [math.nan, 1.0, 1.0, 1.0]):
+    for bad in ([0.0, 1.0, 1.0, 1.0], [1.0, 1.5, 1.0, 1.0], [1.0, -0.5, 1.0, 1.0]):
         before = h.node.rejected_w_hat
-        h.w_hat.publish(convert.array_msg(bad))
+        h.command.publish(command(0.0, hold=1.0, w=bad))
         assert h.spin_until(h.ex, lambda: h.node.rejected_w_hat == before + 1)
+        h.send_odom(h.now(), x1, x2)
+        h.spin_for(h.ex, 0.05)
         np.testing.assert_allclose(h.node.core.w_hat, [1.0, 0.5, 1.0, 1.0])
-
-
-def command(stamp, hold=0.0, afd=0.0, t0=0.0, a=0.0, f=0.0, dur=0.0):
-    return convert.array_msg([stamp, hold, afd, t0, a, f, dur], FDD_COMMAND_LAYOUT)
+        assert not h.node.core.held      # the whole command is rejected
+    before = h.node.rejected_commands
+    h.command.publish(convert.array_msg([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0]))  # one W_hat value short
+    assert h.spin_until(h.ex, lambda: h.node.rejected_commands == before + 1)
 
 
 def test_lockstep_waits_for_the_supervisor_answer_to_the_previous_step(make):
@@ -235,26 +243,28 @@ def test_lockstep_lag_applies_the_answer_to_step_k_minus_l(make):
     assert len(h.thrust) == 5
 
 
-def test_lockstep_w_hat_takes_effect_with_the_next_supervisor_command(make):
-    """In lockstep a new W_hat is applied with the supervisor command that follows it (the step is
-    deterministic), not whenever it happens to arrive."""
-    h = make('mode:=lockstep', 'supervisor_lag_steps:=1', 'supervisor_timeout_s:=0.6')
+def test_lockstep_w_hat_takes_effect_with_the_command_that_carries_it(make):
+    """In lockstep a new W_hat is applied at the step that applies the supervisor command carrying it
+    (the step is deterministic), not when it arrives: not on /rov/fdd/w_hat, and not earlier when
+    the command arrived ahead of its step."""
+    h = make('mode:=lockstep', 'supervisor_lag_steps:=2', 'supervisor_timeout_s:=0.6')
     t = h.now()
     dt = 0.005
     x1, x2 = on_track(h, 0.0)
-    h.send_odom(t, x1, x2)
-    assert h.wait_thrust(1)
+    for k in range(2):
+        h.send_odom(t + k * dt, x1, x2)
+        assert h.wait_thrust(k + 1)
+    h.w_hat.publish(convert.array_msg([1.0, 0.5, 1.0, 1.0]))      # the topic does not change the allocation
     h.command.publish(command(t))
-    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t - 1e-9)
-    h.w_hat.publish(convert.array_msg([1.0, 1.0, 0.7, 1.0]))
-    assert h.spin_until(h.ex, lambda: len(h.node._pending_w_hat) == 1)
+    h.command.publish(command(t + dt, w=(1.0, 1.0, 0.7, 1.0)))     # answers step 1, ahead of step 3
+    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + dt - 1e-9)
+    h.spin_for(h.ex, 0.05)
     assert h.node.core.w_hat.tolist() == [1.0, 1.0, 1.0, 1.0]
-    h.send_odom(t + dt, x1, x2)                      # applies the answer to step 0: W_hat still pending
-    assert h.wait_thrust(2)
-    assert h.node.core.w_hat.tolist() == [1.0, 1.0, 1.0, 1.0]
-    h.command.publish(command(t + dt))               # the command sent with the new W_hat
-    h.send_odom(t + 2 * dt, x1, x2)
+    h.send_odom(t + 2 * dt, x1, x2)                  # applies the answer to step 0
     assert h.wait_thrust(3)
+    assert h.node.core.w_hat.tolist() == [1.0, 1.0, 1.0, 1.0]
+    h.send_odom(t + 3 * dt, x1, x2)                  # applies the answer to step 1, with its W_hat
+    assert h.wait_thrust(4)
     assert h.node.core.w_hat.tolist() == pytest.approx([1.0, 1.0, 0.7, 1.0])
 
 

@@ -118,7 +118,7 @@ def test_supervisor_node_commands_w_hat_status_and_deferral(context, spin_until)
     status = dr.sub(msg.DiagnosticArray, STATUS)
     assert spin_until(dr.ex, lambda: commands and w_hat, timeout=10.0)
     startup = convert.array_values(commands[0], len(FDD_COMMAND_LAYOUT))
-    assert startup[0] == -1.0 and startup[1] == 0.0
+    assert startup[0] == -1.0 and startup[1] == 0.0 and list(startup[-4:]) == [1.0, 1.0, 1.0, 1.0]
     assert list(w_hat[-1].data) == [1.0, 1.0, 1.0, 1.0]
     res = dr.pub(msg.Float64MultiArray, RESIDUAL)
     iso = dr.pub(msg.Float64MultiArray, ISOLATION)
@@ -148,8 +148,12 @@ def test_supervisor_node_commands_w_hat_status_and_deferral(context, spin_until)
     # the isolation result releases the deferred samples: fault on thruster 3
     iso.publish(convert.array_msg([k * DT, t0, 1.0, 1e-3, 2e-3, 3e-3, 3.0, 1.0, 1.0, 0.7, 1.0, 1.0], ISOLATION_LAYOUT))
     assert spin_until(dr.ex, lambda: len(commands) >= k, timeout=5.0)
-    stamps = [convert.array_values(c, len(FDD_COMMAND_LAYOUT))[0] for c in commands]
-    assert stamps == pytest.approx([i * DT for i in range(k)], abs=1e-9)
+    values = [convert.array_values(c, len(FDD_COMMAND_LAYOUT)) for c in commands]
+    assert [v[0] for v in values] == pytest.approx([i * DT for i in range(k)], abs=1e-9)
+    # the commands carry the W_hat in force: the new one from the first command the decision released
+    w_col = FDD_COMMAND_LAYOUT.index('w1')
+    assert all(list(v[w_col:w_col + 4]) == [1.0, 1.0, 1.0, 1.0] for v in values[:answered])
+    assert all(list(v[w_col:w_col + 4]) == [1.0, 1.0, 0.7, 1.0] for v in values[answered:])
     assert spin_until(dr.ex, lambda: list(w_hat[-1].data) == [1.0, 1.0, 0.7, 1.0], timeout=5.0)
     assert node.supervisor.phases[0].isolated_thruster == 3
     # status carries phase, decision, r, isolated thruster
@@ -192,14 +196,16 @@ def test_supervisor_node_sends_the_residual_record_only_around_a_phase(context, 
     while node.supervisor.phase.value != 'deciding':
         residual(k, 900.0)
         k += 1
-    assert spin_until(dr.ex, lambda: sum(len(m.data) for m in records) == 7 * k, timeout=5.0)
-    rows = [r for m in records for r in msg_rows(m, len(RESIDUAL_RECORD_LAYOUT))]
-    assert len(records[0].data) == 7 * 11 and records[0].layout.dim[1].label == ','.join(RESIDUAL_RECORD_LAYOUT)
+    width = len(RESIDUAL_RECORD_LAYOUT)
+    assert spin_until(dr.ex, lambda: sum(len(m.data) for m in records) == width * k, timeout=5.0)
+    rows = [r for m in records for r in msg_rows(m, width)]
+    assert len(records[0].data) == width * 11 and records[0].layout.dim[1].label == ','.join(RESIDUAL_RECORD_LAYOUT)
     assert [r[0] for r in rows] == pytest.approx([i * DT for i in range(k)], abs=1e-12)
     assert [r[1] for r in rows] == pytest.approx([1e-3 * i for i in range(k)])
     t0 = node.supervisor.current_t0
     active = [r for r in rows if r[4] == 1.0]
     assert active and all(r[5] == t0 and r[6] == pytest.approx(0.1) for r in active)
+    assert all(list(r[7:11]) == [1.0, 1.0, 1.0, 1.0] for r in rows)   # the W_hat in force
     assert active[0][0] == pytest.approx(t0) and active[-1][0] < t0 + 0.1 - 1e-9
     # the result ends the phase (disturbance): no more rows once nominal
     iso.publish(convert.array_msg([k * DT, t0, 0.0, 1e-5, 1e-5, 1e-5, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0], ISOLATION_LAYOUT))
@@ -237,7 +243,8 @@ def test_isolator_node_decides_at_the_end_of_the_phase(context, spin_until):
         v = rng.normal(size=3) * 1e-4
         ctl_rows.append((t, 0.2, *v, *[100.0] * 4, *[0.0] * 4, 0.0, 0.0, 0.0))
         active = t0 - 1e-9 <= t < t0 + duration - 1e-9
-        res_rows.append((t, 0.0, 0.0, 0.0, float(active), t0 if active else 0.0, duration if active else 0.0))
+        res_rows.append((t, 0.0, 0.0, 0.0, float(active), t0 if active else 0.0, duration if active else 0.0,
+                         1.0, 1.0, 1.0, 1.0))
     # the first 10 rows as a ring buffer (one message), then one row per message
     for m in (rows_msgs(ctl_rows[:10], CONTROL_RECORD_LAYOUT, chunk=4)
               + rows_msgs(res_rows[:10], RESIDUAL_RECORD_LAYOUT)):
@@ -276,7 +283,7 @@ def _synthetic_run(n, detections, settle, duration, lag=4, seed=1):
         ctl.append((t, 0.3 + 0.01 * rng.normal(), *v, *u_c, *u_aux, *tau))
         active = inj is not None
         t0 = inj[0] * DT if active else 0.0
-        res.append((t, *xi, float(active), t0, duration if active else 0.0))
+        res.append((t, *xi, float(active), t0, duration if active else 0.0, 1.0, 1.0, 1.0, 1.0))
         hold.append(held)
         afd.append((active, t0))
     return ctl, res, hold, afd

@@ -4,6 +4,7 @@ Equality is bitwise (shape, dtype and bytes, so NaN, -0.0 and last-bit differenc
 cdr_columns functions against deserialize_message on hand-made samples, and GraphRecorder.record()
 against the per-message row building the recorder used before, fed the same byte stream.
 """
+import collections
 import functools
 import math
 
@@ -230,7 +231,6 @@ class PerMessageRows:
         self.handlers = {topics.CLOCK: (Clock, self._on_clock), topics.ODOM: (Odometry, self._on_odom),
                          topics.THRUSTER_CMD: (Float64MultiArray, self._on_thrust),
                          topics.RESIDUAL: (Float64MultiArray, self._on_residual),
-                         topics.W_HAT: (Float64MultiArray, self._on_w_hat),
                          topics.SIM_TRUTH: (Float64MultiArray, self._on_truth),
                          topics.REFERENCE: (PoseStamped, self._on_reference),
                          topics.FDD_COMMAND: (Float64MultiArray, self._on_command),
@@ -262,9 +262,6 @@ class PerMessageRows:
         if len(d) == len(topics.RESIDUAL_LAYOUT):
             self.rows['residual'].append([d[-1], *d[:-1]])
 
-    def _on_w_hat(self, msg):
-        self.rows['w_hat'].append([self.sim_time, *msg.data])
-
     def _on_truth(self, msg):
         d = list(msg.data)
         if len(d) == len(topics.TRUTH_LAYOUT):
@@ -279,6 +276,7 @@ class PerMessageRows:
         d = list(msg.data)
         if len(d) == len(topics.FDD_COMMAND_LAYOUT):
             self.rows['command'].append(d)
+            self.rows['w_hat'].append([d[0], *d[7:11]])
 
     def _on_isolation(self, msg):
         d = list(msg.data)
@@ -341,7 +339,8 @@ def graph_stream(steps: int, origin: float, seed: int = 0) -> list[tuple[str, by
         ref = pose_sample(rng)
         ref.header.stamp = convert.sec_to_stamp(t)
         out.append((topics.REFERENCE, big_endian(ref) if HAVE_BIG_ENDIAN and k == 9 else serialize_message(ref)))
-        command = [t, float(k % 50 > 30), float(k % 50 > 35), t - 0.1, 500.0, 0.5, 10.0]
+        command = [t, float(k % 50 > 30), float(k % 50 > 35), t - 0.1, 500.0, 0.5, 10.0,
+                   *rng.uniform(0.3, 1.0, size=4)]
         out.append((topics.FDD_COMMAND, array_sample(command if k % 23 != 2 else command[:3],
                                                      topics.FDD_COMMAND_LAYOUT if k % 23 != 2 else None)))
         out.append((topics.ALLOCATION, array_sample(rng.normal(size=len(topics.ALLOCATION_LAYOUT)),
@@ -394,6 +393,8 @@ def test_record_bit_equal_to_per_message_rows(context, origin):
     assert len(new.residual) < 400 and len(new.command) < 400 and len(new.isolation) == 6    # filters applied
     assert recorder.sim_time == reference.sim_time and recorder.time_origin == reference.time_origin
     assert recorder.samples == len(stream) and recorder.clock_seen
+    sent = collections.Counter(topic for topic, _ in stream)
+    assert {t: n for t, n in recorder.counts.items() if n} == sent   # every sample, per topic
     assert [line.split('FDD phase ')[1].split('  ')[0] for line in recorder.status_log] == \
         ['- -> nominal'] + ['nominal -> detected', 'detected -> deciding', 'deciding -> nominal'] * 4
     assert 'decision fault' in recorder.status_log[3]

@@ -1,7 +1,7 @@
 """Controller node `rov_control` (console script `controller_node`): ControllerCore on the graph.
 
-Subscribes /rov/odom, /rov/fdd/w_hat (transient local) and /rov/fdd/command (FDD_COMMAND_LAYOUT: hold
-the reference, AFD injection (11) parameters). Publishes per step, in this order, /rov/thrusters/cmd
+Subscribes /rov/odom and /rov/fdd/command (FDD_COMMAND_LAYOUT: hold the reference, AFD injection (11)
+parameters and the diag(W_hat) the allocation uses from that command on). Publishes per step, in this order, /rov/thrusters/cmd
 (u = u_c + u_aux, 4 N: first, the simulator waits for it in lockstep), /rov/wrench/cmd (tau_c =
 B(psi) W_hat u_c in `world`, stamped with the odometry stamp), /rov/reference (PoseStamped) and
 /rov/control/allocation (ALLOCATION_LAYOUT); /rov/reference/path (Path, latched) once. While the
@@ -16,9 +16,13 @@ lockstep: event-driven on odometry. On odom_k, once a supervisor command has eve
   answering step k-1 (stamp_s >= t_{k-1}); after `supervisor_timeout_s` of wall time it logs and
   proceeds with the last command.
 realtime: a `realtime_rate_hz` timer computes u from the latest odometry and command.
+W_hat travels in the command, so the step it takes effect at is the step that applies that command,
+whatever the order in which the middleware delivers two topics (rclpy's executor takes the ready
+subscriptions of a node in creation order, not in arrival order).
 Safety: odometry with NaN/inf or older than `odom_timeout_s` -> zero thrust and a throttled error
-until fresh valid odometry returns; an invalid W_hat is rejected (previous kept, logged); a non-finite
-tau_c never reaches the thrusters (zero thrust, logged); an invalid AFD command is rejected (logged).
+until fresh valid odometry returns; a command with an invalid W_hat is rejected (previous kept,
+logged); a non-finite tau_c never reaches the thrusters (zero thrust, logged); an invalid AFD command
+is rejected (logged).
 """
 import math
 from collections import deque
@@ -29,12 +33,12 @@ import numpy as np
 
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import declare_from_file, run_node
-from rov_msgs_py.convert import ArrayPublisher, array_values, odometry_to_state, sec_to_stamp, yaw_to_quaternion
+from rov_msgs_py.convert import ArrayPublisher, odometry_to_state, sec_to_stamp, yaw_to_quaternion
 from rov_msgs_py.msg import Float64MultiArray, Odometry, Path as PathMsg, PoseStamped, WrenchStamped
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS, sensor_qos
 from rov_msgs_py.records import RECORD_LIVE_S, RecordStream, record_qos, rows_msgs
 from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, CONTROL_RECORD, CONTROL_RECORD_LAYOUT, FDD_COMMAND,
-                                FDD_COMMAND_LAYOUT, FRAME_WORLD, ODOM, REFERENCE, REFERENCE_PATH, THRUSTER_CMD, W_HAT,
+                                FDD_COMMAND_LAYOUT, FRAME_WORLD, ODOM, REFERENCE, REFERENCE_PATH, THRUSTER_CMD,
                                 WRENCH_CMD)
 from rov_sim.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, MarineCurrent, ModelParameters
 from rov_sim.plant import ThrusterParameters
@@ -45,6 +49,7 @@ from rov_control.core import ControllerCore
 DEFAULT_CONTROLLER_FILE = Path(__file__).with_name('config') / 'controller.yaml'
 MODES = ('lockstep', 'realtime')
 THRUSTER_LABELS = ('u1', 'u2', 'u3', 'u4')
+_W_HAT = slice(FDD_COMMAND_LAYOUT.index('w1'), FDD_COMMAND_LAYOUT.index('w4') + 1)
 STAMP_EPS = 1e-6  # s; stamps are integer nanoseconds, this absorbs float round trips
 RECORD_QOS_DEPTH = 2000   # record messages queued for the isolator (not in the lockstep chain, may lag); chosen
 DESCRIPTIONS = {
@@ -132,8 +137,8 @@ class ControllerNode(ros.Node):
         self._pending = None       # lockstep: (msg, t, x1, x2, wall time) waiting for the supervisor
         self._recent_t = deque(maxlen=lag)  # lockstep: t_{k-L} .. t_{k-1} of the last computed steps
         self._commands = deque()   # lockstep: (stamp, values) of received FDD commands, oldest first
-        self._pending_w_hat = deque()  # lockstep: (newest command stamp at arrival, W_hat) not yet applied
         self._command = None       # the FDD command in force
+        self._w_hat = tuple(self.core.w_hat.tolist())  # the diag(W_hat) the allocation uses
         self._heading = ContinuousHeading()  # f(.) of (2) needs the continuous heading
         self._last_sample = None   # lockstep: (t, x1, x2) last answered, to ignore re-published steps
         self._command_stamp = -math.inf
@@ -152,7 +157,6 @@ class ControllerNode(ros.Node):
         # realtime: sensor-data best effort, which also matches a vehicle driver's publisher
         self.create_subscription(Odometry, ODOM, self._on_odom,
                                  sensor_qos(lockstep=True) if self.mode == 'lockstep' else ODOM_QOS)
-        self.create_subscription(Float64MultiArray, W_HAT, self._on_w_hat, LATCHED_QOS)
         self.create_subscription(Float64MultiArray, FDD_COMMAND, self._on_command, COMMAND_QOS)
         steady = ros.Clock(clock_type=ros.ClockType.STEADY_TIME)
         if self.mode == 'lockstep':
@@ -199,25 +203,6 @@ class ControllerNode(ros.Node):
             return
         self._compute(msg, t, x1, x2, psi)
 
-    def _on_w_hat(self, msg) -> None:
-        try:
-            w = validate_w_hat(array_values(msg, 4))
-        except ValueError as exc:
-            self.rejected_w_hat += 1
-            self.get_logger().error(f"rejected W_hat {list(msg.data)!r}: {exc}; keeping {self.core.w_hat.tolist()}",
-                                    throttle_duration_sec=self.log_throttle_s)
-            return
-        if self.mode == 'lockstep' and self._command_stamp > -math.inf:
-            # the supervisor publishes a new W_hat just before the command of the same step: apply it
-            # with that command (not on arrival), so the step it takes effect at is deterministic
-            self._pending_w_hat.append((self._command_stamp, w))
-            return
-        self._set_w_hat(w)
-
-    def _set_w_hat(self, w) -> None:
-        self.core.set_w_hat(w)
-        self.get_logger().info(f"W_hat = {self.core.w_hat.tolist()}")
-
     def _on_command(self, msg) -> None:
         values = [float(v) for v in msg.data]
         if len(values) != len(FDD_COMMAND_LAYOUT) or not all(map(math.isfinite, values)):
@@ -227,6 +212,13 @@ class ControllerNode(ros.Node):
             self.get_logger().error(f"rejected FDD command: {reason}", throttle_duration_sec=self.log_throttle_s)
             return
         cmd = dict(zip(FDD_COMMAND_LAYOUT, values))
+        try:
+            cmd['w_hat'] = validate_w_hat(values[_W_HAT])
+        except ValueError as exc:
+            self.rejected_w_hat += 1
+            self.get_logger().error(f"rejected FDD command at stamp {cmd['stamp_s']:.3f} s: {exc}; keeping "
+                                    f"W_hat = {self.core.w_hat.tolist()}", throttle_duration_sec=self.log_throttle_s)
+            return
         if self.mode == 'lockstep':
             self._commands.append((cmd['stamp_s'], cmd))
         else:
@@ -276,9 +268,6 @@ class ControllerNode(ros.Node):
         limit = math.inf if required is None else required + STAMP_EPS
         while self._commands and (self._commands[0][0] <= limit or self._command is None):
             self._command = self._commands.popleft()[1]
-        in_force = -math.inf if self._command is None else self._command['stamp_s']
-        while self._pending_w_hat and self._pending_w_hat[0][0] < in_force - STAMP_EPS:
-            self._set_w_hat(self._pending_w_hat.popleft()[1])
 
     def _run_pending(self) -> None:
         msg, t, x1, x2, psi, _ = self._pending
@@ -312,6 +301,10 @@ class ControllerNode(ros.Node):
         cmd = self._command
         if cmd is None:
             return
+        if cmd['w_hat'] != self._w_hat:
+            self._w_hat = cmd['w_hat']
+            self.core.set_w_hat(self._w_hat)
+            self.get_logger().info(f"W_hat = {self.core.w_hat.tolist()}")
         if cmd['hold'] >= 0.5 and not self.core.held:
             self.core.hold(t, x1)
             self.get_logger().info(f"reference frozen at t = {t:.3f} s")

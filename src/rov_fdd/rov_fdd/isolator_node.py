@@ -3,7 +3,7 @@
 Inputs: the AFD records (node_common): /rov/control/afd_record from the controller (per step:
 heading and velocities of the odometry it used, u_c and u_aux of the allocation, tau_c) and
 /rov/fdd/afd_record from the supervisor (per residual sample: xi_eq and the commanded AFD phase,
-t0 and Delta t), plus /rov/fdd/w_hat (latched). Both publishers send only while a phase is pending
+t0, Delta t and the W_hat in force, which the phase's identification starts from). Both publishers send only while a phase is pending
 or running, from the hold at detection: first their ring buffer (the samples of the identification
 record before it, which reaches back before the detection), then rows in batches, and every step
 near the end of the injection; so outside AFD phases this node receives nothing. Rows are
@@ -25,10 +25,10 @@ from rov_fdd.node_common import (declare_parameters, record_samples,
                                  stamp_key, vehicle_model)
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node
-from rov_msgs_py.convert import array_msg, float_values
+from rov_msgs_py.convert import array_msg
 from rov_msgs_py.msg import Float64MultiArray
-from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS
-from rov_msgs_py.topics import ISOLATION, ISOLATION_LAYOUT, W_HAT
+from rov_msgs_py.qos import COMMAND_QOS
+from rov_msgs_py.topics import ISOLATION, ISOLATION_LAYOUT
 
 PARAMETERS = ('fdd.rate_hz', 'lowpass.passband_hz', 'lowpass.passband_attenuation_db', 'lowpass.stopband_hz',
               'lowpass.stopband_attenuation_db', 'afd.frequency_hz', 'afd.duration_s', 'isolation.window_s',
@@ -39,6 +39,7 @@ PARAMETERS = ('fdd.rate_hz', 'lowpass.passband_hz', 'lowpass.passband_attenuatio
 _CTL_W = len(CONTROL_RECORD_LAYOUT)
 _RES_W = len(RESIDUAL_RECORD_LAYOUT)
 _RES = {name: i for i, name in enumerate(RESIDUAL_RECORD_LAYOUT)}
+_RES_W_HAT = slice(_RES['w1'], _RES['w4'] + 1)
 
 
 class IsolatorNode(ros.Node):
@@ -52,7 +53,6 @@ class IsolatorNode(ros.Node):
         self.u_max = thrusters.u_max
         self.isolator = build_isolator(values, vehicle)
         self.log_throttle_s = float(values['log_throttle_s'])
-        self.w_hat = np.array(values['supervisor.w_hat_initial'], dtype=float)
         self.record_samples = record_samples(values)
         # rows waiting for their partner, oldest first: (stamp key, row); bounded (a stream whose
         # partner never comes cannot grow without limit)
@@ -66,7 +66,6 @@ class IsolatorNode(ros.Node):
         # not in the lockstep chain: it may fall behind, so its queues are deep (messages of 1-500 rows)
         self.create_subscription(Float64MultiArray, CONTROL_RECORD, self._on_control_record, record_qos(depth))
         self.create_subscription(Float64MultiArray, RESIDUAL_RECORD, self._on_residual_record, record_qos(depth))
-        self.create_subscription(Float64MultiArray, W_HAT, self._on_w_hat, LATCHED_QOS)
 
     def _error(self, text: str) -> None:
         self.get_logger().error(text, throttle_duration_sec=self.log_throttle_s)
@@ -89,23 +88,16 @@ class IsolatorNode(ros.Node):
             return
         for row in rows:
             if row[_RES['afd_active']] >= 0.5:
+                if not all(math.isfinite(v) and 0.0 < v <= 1.0 for v in row[_RES_W_HAT]):
+                    self._error(f"rejected AFD phase: W_hat {list(row[_RES_W_HAT])} needs 4 values in (0, 1]")
+                    continue
                 try:
-                    self.isolator.announce(row[_RES['afd_t0_s']], row[_RES['afd_duration_s']], self.w_hat)
+                    self.isolator.announce(row[_RES['afd_t0_s']], row[_RES['afd_duration_s']],
+                                           np.array(row[_RES_W_HAT]))
                 except ValueError as exc:
                     self._error(f"rejected AFD phase: {exc}")
         self._queue(self._res, rows)
         self._pair()
-
-    def _on_w_hat(self, msg) -> None:
-        try:
-            w = float_values(msg, 4)
-        except ValueError as exc:
-            self._error(f"malformed W_hat: {exc}")
-            return
-        if all(math.isfinite(v) and 0.0 < v <= 1.0 for v in w):
-            self.w_hat = np.array(w)
-        else:
-            self._error(f"rejected W_hat {w}: needs 4 values in (0, 1]")
 
     # ------------------------------------------------------------------ processing
     def _queue(self, queue: deque, rows) -> None:

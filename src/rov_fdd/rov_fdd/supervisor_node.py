@@ -6,8 +6,9 @@ at the detection its ring buffer of the last `record_samples` residual samples (
 record reaches back before the detection), then the rows in batches of RECORD_BATCH_ROWS, and each
 sample from RECORD_LIVE_S before the end of the injection on, after the command answering it;
 nothing in the nominal phase. Publishes /rov/fdd/command
-(FDD_COMMAND_LAYOUT, stamped with the residual sample it answers: one per residual sample, plus one
-at start-up with stamp -1; reliable, transient local, so late joiners get the last ones),
+(FDD_COMMAND_LAYOUT, stamped with the residual sample it answers, with the W_hat in force: one per
+residual sample, plus one at start-up with stamp -1; reliable, transient local, so late joiners get
+the last ones),
 /rov/fdd/w_hat (LATCHED_QOS: at start-up and after each identification) and /rov/fdd/status
 (DiagnosticArray: phase, decision, r, isolated thruster; on every transition and every
 `status_period_s` of residual time; level WARN on invalid input, ERROR on stale input or a failed
@@ -77,7 +78,7 @@ class SupervisorNode(ros.Node):
         steady = ros.Clock(clock_type=ros.ClockType.STEADY_TIME)
         self.create_timer(0.25, self._on_watchdog, clock=steady)
         self._w_pub.publish(array_msg(self.supervisor.w_hat, W_HAT_LABELS))
-        self._cmd_pub.publish(self.supervisor.startup_command().as_list())
+        self._cmd_pub.publish(self.supervisor.startup_command().as_list() + self.supervisor.w_hat.tolist())
         self._publish_status(0.0)
 
     # ------------------------------------------------------------------ inputs
@@ -154,7 +155,7 @@ class SupervisorNode(ros.Node):
         sup = self.supervisor
         active = sup.phase is Phase.INJECTING
         row = (t, v[0], v[1], v[2], 1.0 if active else 0.0, sup.current_t0 if active else 0.0,
-               sup.duration if active else 0.0)
+               sup.duration if active else 0.0, *sup.w_hat.tolist())
         live = sup.phase is not Phase.DETECTED and not (active and t < sup.current_t0 + sup.duration - RECORD_LIVE_S)
         for rows in self.record.add(row, sup.phase is not Phase.NOMINAL, live):
             self._send_record(rows)
@@ -187,14 +188,19 @@ class SupervisorNode(ros.Node):
         w_new = sup.take_w_hat_update()
         if w_new is not None:
             self._w_pub.publish(array_msg(w_new, W_HAT_LABELS))
+        w = sup.w_hat.tolist()
         for cmd in commands:
-            self._cmd_pub.publish(cmd.as_list())
+            self._cmd_pub.publish(cmd.as_list() + w)
             self.commands_sent += 1
         events = sup.drain_events()
         for ev in events:
-            log = {'info': self.get_logger().info, 'warn': self.get_logger().warn,
-                   'error': self.get_logger().error}[ev.level]
-            log(ev.message)
+            # one call site per severity: rclpy's logger refuses a call site whose severity changes
+            if ev.level == 'error':
+                self.get_logger().error(ev.message)
+            elif ev.level == 'warn':
+                self.get_logger().warn(ev.message)
+            else:
+                self.get_logger().info(ev.message)
         stamp = commands[-1].stamp if commands else t
         if events or (stamp is not None and stamp - self._last_status_t >= self.status_period_s):
             self._publish_status(stamp)

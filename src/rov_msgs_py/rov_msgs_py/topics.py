@@ -36,9 +36,11 @@ TRUTH_LAYOUT = ('x', 'y', 'psi', 'x_dot', 'y_dot', 'psi_dot', 'w1', 'w2', 'w3', 
 """True state x1, x2 (world), true health W, additive disturbance d (N, N, N m), true current (m/s)."""
 
 FDD_COMMAND_LAYOUT = ('stamp_s', 'hold', 'afd_active', 'afd_t0_s', 'afd_amplitude_n',
-                      'afd_frequency_hz', 'afd_duration_s')
+                      'afd_frequency_hz', 'afd_duration_s', 'w1', 'w2', 'w3', 'w4')
 """Supervisor's per-step command: the residual sample it answers (s), freeze the reference (0/1),
-inject u_aux (0/1), injection start time t0 (t_bar = t - t0), a (N), f (Hz), Delta t (s) of (11)."""
+inject u_aux (0/1), injection start time t0 (t_bar = t - t0), a (N), f (Hz), Delta t (s) of (11),
+and the diag(W_hat) in force (as W_HAT): the step that applies the command applies its W_hat, so
+when a new W_hat takes effect never depends on the order in which W_HAT and this topic arrive."""
 
 ISOLATION_LAYOUT = ('stamp_s', 'afd_t0_s', 'decision', 'r1', 'r2', 'r3', 'isolated_thruster',
                     'w1', 'w2', 'w3', 'w4', 'valid')
@@ -56,6 +58,7 @@ CONTROL_RECORD_LAYOUT = ('stamp_s', 'psi', 'x_dot', 'y_dot', 'psi_dot', 'u_c1', 
 u_c and u_aux of the allocation (N), tau_c of the wrench), stamped with the odometry stamp (s)."""
 
 RESIDUAL_RECORD_LAYOUT = ('stamp_s', 'xi_eq_x', 'xi_eq_y', 'xi_eq_psi', 'afd_active', 'afd_t0_s',
-                          'afd_duration_s')
+                          'afd_duration_s', 'w1', 'w2', 'w3', 'w4')
 """Supervisor -> isolator while a phase is not over: one row per residual sample (xi_eq of
-/rov/fdd/residual) with the AFD phase the supervisor commands for it (as FDD_COMMAND_LAYOUT)."""
+/rov/fdd/residual) with the AFD phase and the diag(W_hat) the supervisor commands for it (as
+FDD_COMMAND_LAYOUT)."""

@@ -50,7 +50,7 @@ class RunRecord:
     residual: Series        # xi_eq (3), norm, threshold
     command: Series         # hold, afd_active, t0, a, f, duration
     isolation: Series       # afd_t0, decision, r1..r3, thruster, w1..w4, valid
-    w_hat: Series           # w1..w4 as published
+    w_hat: Series           # w1..w4 in force from each FDD command on (stamped by the step it answers)
     truth: Optional[Series] = None   # x1, x2, w (4), d (3), current (2); None without the simulator
     c3: float = float('nan')
     mass_matrix_diag: tuple = (1.0, 1.0, 1.0)
