@@ -6,13 +6,11 @@ Used by recorders (MCAP, profile ros2): the bytes are what `ros2 bag` stores (CD
 """
 import importlib
 import re
+from pathlib import Path
 
 from . import ros
 
 _SEPARATOR = '=' * 80
-_IDL_TO_MSG = {'double': 'float64', 'float': 'float32', 'long double': 'float64', 'octet': 'byte',
-               'boolean': 'bool', 'uint8': 'uint8', 'int8': 'int8', 'char': 'char', 'string': 'string',
-               'wstring': 'wstring'}
 
 if ros.BACKEND == 'rclpy':
     from rclpy.serialization import deserialize_message as _rclpy_deserialize
@@ -44,63 +42,71 @@ def type_name(msg_type: type) -> str:
 
 
 def _resolve(name: str) -> type:
-    pkg, _, typ = name.replace('/msg/', '/').partition('/')
-    return getattr(importlib.import_module(f'{pkg}.msg') if ros.BACKEND == 'rclpy'
-                   else getattr(importlib.import_module('rov_msgs_py.msg'), pkg), typ)
+    """The embedded class of 'pkg/Type'."""
+    pkg, _, typ = name.partition('/')
+    return getattr(getattr(importlib.import_module('rov_msgs_py.msg'), pkg), typ)
 
 
-def _field_line(idl_type: str, name: str, deps: list) -> str:
-    """One .msg line from rosidl's get_fields_and_field_types() spelling."""
-    m = re.fullmatch(r'sequence<(.+?)(?:, (\d+))?>', idl_type)
-    suffix = ''
-    if m:
-        idl_type, suffix = m.group(1), f'[<={m.group(2)}]' if m.group(2) else '[]'
-    else:
-        m = re.fullmatch(r'(.+)\[(\d+)\]', idl_type)
-        if m:
-            idl_type, suffix = m.group(1), f'[{m.group(2)}]'
-    if '/' in idl_type:
-        deps.append(idl_type)
-        base = idl_type
-    else:
-        s = re.fullmatch(r'(w?string)<(\d+)>', idl_type)
-        base = f'{s.group(1)}<={s.group(2)}' if s else _IDL_TO_MSG.get(idl_type, idl_type)
-    return f'{base}{suffix} {name}'
+# rosbag2_cpp LocalMessageDefinitionSource (Jazzy): the field types a .msg text depends on
+_MSG_FIELD_TYPE = re.compile(r'(?:^|\n)\s*([a-zA-Z0-9_/]+)(?:\[[^\]]*\])?\s+')
+_PRIMITIVE_TYPES = frozenset(('bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16',
+                              'int32', 'uint32', 'int64', 'uint64', 'string'))
 
 
-def _constant_lines(msg_type: type) -> list:
-    consts = getattr(msg_type, '_CONSTANTS', None)
-    if consts is None:
-        consts = {}
-        meta = type(msg_type)
-        for key in dir(meta):
-            if key.isupper() and not key.startswith('_'):
-                consts[key] = (None, getattr(msg_type, key))
-    lines = []
-    for key, (rosidl_type, value) in consts.items():
-        if isinstance(value, bytes):
-            lines.append(f'byte {key}={value[0]}')
+def _installed_msg_spec(name: str) -> tuple[str, set]:
+    """rclpy: the text of share/<pkg>/msg/<Type>.msg (the file rosbag2 reads) and its dependencies."""
+    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+    pkg, _, typ = name.partition('/')
+    try:
+        text = (Path(get_package_share_directory(pkg)) / 'msg' / f'{typ}.msg').read_text()
+    except (PackageNotFoundError, OSError) as exc:
+        raise LookupError(f'no .msg definition installed for {name}: {exc}') from None
+    deps = set()
+    for found in _MSG_FIELD_TYPE.findall(text):
+        if found not in _PRIMITIVE_TYPES:
+            deps.add(found if '/' in found else f'{pkg}/{found}')
+    return text, deps
+
+
+def _number(value) -> str:
+    return str(int(value)) if isinstance(value, float) and value.is_integer() else repr(value)
+
+
+def _embedded_msg_spec(name: str) -> tuple[str, set]:
+    """Embedded: the .msg text made from the class's constants and field table (no comments)."""
+    cls = _resolve(name)
+    lines = [f'{t} {key}={value[0] if isinstance(value, bytes) else value}'
+             for key, (t, value) in cls._CONSTANTS.items()]
+    deps = set()
+    for f in cls._FIELDS:
+        if f.kind == 'msg':
+            base = f.type._ROSIDL_NAME.replace('/msg/', '/')
+            deps.add(base)
         else:
-            lines.append(f'{rosidl_type or "int32"} {key}={value}')
-    return lines
-
-
-def _body(msg_type: type, deps: list) -> str:
-    lines = _constant_lines(msg_type)
-    lines += [_field_line(t, n, deps) for n, t in msg_type.get_fields_and_field_types().items()]
-    return '\n'.join(lines)
+            base = f.type
+        if f.container == 'array':
+            base += f'[{f.size}]'
+        elif f.container == 'sequence':
+            base += f'[<={f.size}]' if f.size else '[]'
+        default = '' if f.default is None else f' {_number(f.default)}'
+        lines.append(f'{base} {f.name}{default}')
+    return '\n'.join(lines) + '\n', deps
 
 
 def message_definition(msg_type: type) -> str:
-    """The full ros2msg schema text of a message class, dependencies appended once each."""
-    deps: list = []
-    parts = [_body(msg_type, deps)]
-    seen = {type_name(msg_type)}
-    while deps:
-        dep = deps.pop(0)
-        full = dep if '/msg/' in dep else dep.replace('/', '/msg/', 1)
-        if full in seen:
-            continue
-        seen.add(full)
-        parts.append(f'{_SEPARATOR}\nMSG: {dep.replace("/msg/", "/")}\n{_body(_resolve(full), deps)}')
-    return '\n'.join(parts) + '\n'
+    """The complete ros2msg schema text of a message class as rosbag2 writes it (rosbag2_cpp
+    LocalMessageDefinitionSource::get_full_text): the type's .msg text, then every dependency
+    once, depth first and in sorted order within a text, each after a newline, 80 '=' and
+    'MSG: pkg/Type'. rclpy: the installed .msg files, byte for byte what `ros2 bag record`
+    stores; embedded: the same structure with texts made from the field tables (no comments)."""
+    spec = _installed_msg_spec if ros.BACKEND == 'rclpy' else _embedded_msg_spec
+    seen = set()
+
+    def text_with_dependencies(name: str) -> str:
+        text, deps = spec(name)
+        for dep in sorted(deps):
+            if dep not in seen:
+                seen.add(dep)
+                text += f'\n{_SEPARATOR}\nMSG: {dep}\n' + text_with_dependencies(dep)
+        return text
+    return text_with_dependencies(type_name(msg_type).replace('/msg/', '/'))
