@@ -7,12 +7,16 @@ scenario, each --repeat times, with and without the MCAP recording (multi-proces
 graph's wall time (summary.json `wall_time_s`: first sample to scenario end), the whole command
 (start-up, report, MCAP finalisation included), the real-time factor, and for multi-process runs
 the CPU seconds of every process (read from /proc while it runs) and the CPU per simulated step.
-With --profile, also a cProfile summary of one in-process run (where the time goes).
+Where rclpy is importable (ROS 2 Jazzy sourced) every variant runs on both backends side by side
+(ROV_ROS_BACKEND=dds, then rclpy) and the rclpy/embedded ratio of the graph wall time is printed;
+--backend picks one. With --profile, also a cProfile summary of one in-process run (where the
+time goes) on the first backend.
 
-    .venv/bin/python scripts/bench_graph.py [--scenario paper] [--repeat 2] [--profile]
+    .venv/bin/python scripts/bench_graph.py [--scenario paper] [--repeat 2] [--backend both] [--profile]
 """
 import argparse
 import cProfile
+import importlib.util
 import json
 import os
 import pstats
@@ -84,12 +88,13 @@ def cpu_times() -> list[int]:
         return [int(v) for v in fh.readline().split()[1:]]
 
 
-def run(extra, domain):
+def run(extra, domain, backend):
     with tempfile.TemporaryDirectory() as out:
         cmd = [sys.executable, str(ROOT / 'scripts/run_graph.py'), '--out', out, '--domain', str(domain),
                '--quiet', '--no-figures', *extra]
         t0, ticks0 = time.monotonic(), cpu_times()
-        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                                env=dict(os.environ, ROV_ROS_BACKEND=backend))
         sampler = CpuSampler(proc.pid)
         sampler.start()
         _, err = proc.communicate()
@@ -113,7 +118,13 @@ def main():
     p.add_argument('--scenario', default='paper')
     p.add_argument('--repeat', type=int, default=1)
     p.add_argument('--profile', action='store_true')
+    have_rclpy = importlib.util.find_spec('rclpy') is not None
+    p.add_argument('--backend', choices=('dds', 'rclpy', 'both'), default='both' if have_rclpy else 'dds',
+                   help='embedded runtime, rclpy or both side by side (default: both where rclpy is importable)')
     a = p.parse_args()
+    if a.backend != 'dds' and not have_rclpy:
+        p.error('rclpy is not importable: source ROS 2 Jazzy (source /opt/ros/jazzy/setup.bash)')
+    backends = ('dds', 'rclpy') if a.backend == 'both' else (a.backend,)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     variants = (('multi-process lockstep', []), ('multi-process, no MCAP', ['--no-mcap']),
                 ('multi-process, kernel CPUs', ['--cpu-affinity', 'off']),
@@ -121,21 +132,29 @@ def main():
     domain = 150
     for _ in range(a.repeat):
         for label, extra in variants:
-            domain += 1
-            wall, s, cpu, busy, steal = run(['--scenario', a.scenario, *extra], domain)
-            steps = s['sim_time_s'] * 200.0
-            print(f'{label:27s} graph {s["wall_time_s"]:6.2f} s  x{s["sim_time_s"] / s["wall_time_s"]:5.1f}  '
-                  f'(whole command {wall:6.2f} s)  AFD phases {len(s["afd_phases"])}  '
-                  f'machine busy {busy:4.0%}, stolen by the host {steal:4.1%}', flush=True)
-            if '--in-process' not in extra:
-                total = sum(cpu.values())
-                print('    CPU s: ' + ', '.join(f'{k} {v:.1f}' for k, v in sorted(cpu.items())) +
-                      f'; total {total:.1f} s = {total / steps * 1e6:.0f} us per step', flush=True)
+            graph_wall = {}
+            for backend in backends:
+                domain += 1
+                wall, s, cpu, busy, steal = run(['--scenario', a.scenario, *extra], domain, backend)
+                graph_wall[backend] = s['wall_time_s']
+                steps = s['sim_time_s'] * 200.0
+                print(f'{label:27s} {backend:5s} graph {s["wall_time_s"]:6.2f} s  '
+                      f'x{s["sim_time_s"] / s["wall_time_s"]:5.1f}  (whole command {wall:6.2f} s)  '
+                      f'AFD phases {len(s["afd_phases"])}  machine busy {busy:4.0%}, '
+                      f'stolen by the host {steal:4.1%}', flush=True)
+                if '--in-process' not in extra:
+                    total = sum(cpu.values())
+                    print('    CPU s: ' + ', '.join(f'{k} {v:.1f}' for k, v in sorted(cpu.items())) +
+                          f'; total {total:.1f} s = {total / steps * 1e6:.0f} us per step', flush=True)
+            if len(graph_wall) == 2:
+                print(f'{label:27s} rclpy / embedded graph wall time: {graph_wall["rclpy"] / graph_wall["dds"]:.2f}',
+                      flush=True)
     if a.profile:
         sys.path.insert(0, str(ROOT / 'scripts'))
         import run_graph
         with tempfile.TemporaryDirectory() as out:
             os.environ['ROS_DOMAIN_ID'] = str(domain + 1)
+            os.environ['ROV_ROS_BACKEND'] = backends[0]
             prof = cProfile.Profile()
             prof.enable()
             run_graph.main(['--scenario', a.scenario, '--in-process', '--out', out, '--quiet', '--no-figures'])
