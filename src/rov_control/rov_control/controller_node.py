@@ -1,8 +1,9 @@
 """Controller node `rov_control` (console script `controller_node`): ControllerCore on the graph.
 
 Subscribes /rov/odom and /rov/fdd/command (FDD_COMMAND_LAYOUT: hold the reference, AFD injection (11)
-parameters and the diag(W_hat) the allocation uses from that command on). Publishes per step, in this order, /rov/thrusters/cmd
-(u = u_c + u_aux, 4 N: first, the simulator waits for it in lockstep), /rov/wrench/cmd (tau_c =
+parameters and the diag(W_hat) the allocation uses from that command on). Publishes per step, in
+this order, /rov/thrusters/cmd (u = u_c + u_aux, 4 N: first, the simulator waits for it in
+lockstep), /rov/wrench/cmd (tau_c =
 B(psi) W_hat u_c in `world`, stamped with the odometry stamp), /rov/reference (PoseStamped) and
 /rov/control/allocation (ALLOCATION_LAYOUT); /rov/reference/path (Path, latched) once. While the
 command in force holds the reference (an AFD phase is pending or running) it also publishes the
