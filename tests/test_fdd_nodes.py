@@ -109,7 +109,8 @@ def test_detector_node_rejects_stale_odometry(context, spin_until):
 
 def test_supervisor_node_commands_w_hat_status_and_deferral(context, spin_until):
     params = ['--ros-args', '-p', 'supervisor.settle_s:=0.05', '-p', 'afd.duration_s:=0.1',
-              '-p', 'supervisor.persistence_s:=0.0', '-p', 'supervisor.identify_hold_s:=0.02']
+              '-p', 'supervisor.persistence_s:=0.0', '-p', 'supervisor.identify_hold_s:=0.02',
+              '-p', 'detection.warmup_s:=0.0']
     node = SupervisorNode(context=context, cli_args=params)
     dr = Driver(context, node, spin_until)
     # late joiners: the start-up command and the initial W_hat are latched
@@ -172,7 +173,8 @@ def test_supervisor_node_sends_the_residual_record_only_around_a_phase(context, 
     """Nothing in the nominal phase; at the detection the ring buffer (every sample so far, the detecting one
     included), then one row per residual sample with the commanded AFD phase, until nominal again."""
     params = ['--ros-args', '-p', 'supervisor.settle_s:=0.05', '-p', 'afd.duration_s:=0.1',
-              '-p', 'supervisor.persistence_s:=0.0', '-p', 'identification.preroll_s:=0.0']
+              '-p', 'supervisor.persistence_s:=0.0', '-p', 'identification.preroll_s:=0.0',
+              '-p', 'detection.warmup_s:=0.0']
     node = SupervisorNode(context=context, cli_args=params)
     assert node.record.ring.maxlen == int(math.ceil((0.0 + 0.05 + 0.1 + 1.0) / DT)) + 1
     dr = Driver(context, node, spin_until)

@@ -2,9 +2,6 @@
 
 The nodes declare the same names as ROS parameters; scripts and tests read the file with
 rov_msgs_py.param_file. Every number comes from the file: this module has no defaults of its own.
-The parameters of LATE_PARAMETERS (added with issue 14, real timing) are taken from the bundled
-file when the given dict lacks them, so a node that does not declare them yet keeps working with
-the file's values (declaring them makes them ROS-overridable).
 """
 from pathlib import Path
 from typing import Any
@@ -22,10 +19,6 @@ from rov_msgs_py.param_file import params_for_node
 from rov_sim.model import MarineCurrent, ModelParameters
 
 DEFAULT_FDD_FILE = Path(__file__).with_name('config') / 'fdd.yaml'
-LATE_PARAMETERS = ('isolation.min_coverage', 'isolation.max_gap_periods', 'isolation.min_samples',
-                   'supervisor.afd_tries', 'detection.warmup_s', 'detection.max_gap_s')
-"""Read from the bundled file when missing (module docstring): the isolator and the supervisor nodes
-did not declare them before issue 14."""
 
 
 def load_fdd_params(path: str | Path = DEFAULT_FDD_FILE) -> dict[str, Any]:
@@ -34,8 +27,6 @@ def load_fdd_params(path: str | Path = DEFAULT_FDD_FILE) -> dict[str, Any]:
 
 
 def _get(p: dict[str, Any], name: str) -> Any:
-    if name not in p and name in LATE_PARAMETERS:
-        return load_fdd_params(DEFAULT_FDD_FILE)[name]
     if name not in p:
         raise ValueError(f"fdd parameters: missing '{name}'")
     return p[name]

@@ -35,7 +35,8 @@ PARAMETERS = ('fdd.rate_hz', 'lowpass.passband_hz', 'lowpass.passband_attenuatio
               'isolation.r_scale', 'isolation.c3', 'identification.thruster_time_constant_s',
               'identification.skip_s', 'identification.preroll_s', 'identification.w_min',
               'identification.min_fit', 'identification.min_response_n', 'supervisor.settle_s',
-              'supervisor.w_hat_initial')
+              'supervisor.w_hat_initial', 'isolation.min_coverage',
+              'isolation.max_gap_periods', 'isolation.min_samples', 'detection.max_gap_s')
 _CTL_W = len(CONTROL_RECORD_LAYOUT)
 _RES_W = len(RESIDUAL_RECORD_LAYOUT)
 _RES = {name: i for i, name in enumerate(RESIDUAL_RECORD_LAYOUT)}

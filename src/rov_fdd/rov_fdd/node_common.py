@@ -35,6 +35,9 @@ DESCRIPTIONS = {
     'isolation.window_s': 'DFT window at the end of the injection, s (paper 5.1)',
     'isolation.r_scale': 'R = diag(r_scale) of (15) (Table 1: I3)',
     'isolation.c3': 'c3 of (15), m/s (amplitude of the velocity sinusoid at f)',
+    'isolation.min_coverage': 'an isolation window is valid with at least this fraction of its samples',
+    'isolation.max_gap_periods': 'largest gap in an isolation window, in periods 1/f of (11)',
+    'isolation.min_samples': 'fewest samples an isolation window needs',
     'identification.thruster_time_constant_s': 'thruster lag assumed by the identification, s',
     'identification.skip_s': 'start of the injection skipped by the identification DFT, s',
     'identification.preroll_s': 'samples kept before a phase for the identification filter, s',
@@ -49,6 +52,7 @@ DESCRIPTIONS = {
     'supervisor.rearm_delay_s': 're-arming is considered only this long after a release, s',
     'supervisor.rearm_rise_n': 'residual excess rise that re-arms detection during a persistent disturbance, N',
     'supervisor.decision_timeout_s': 'simulation time to wait for an isolation result, s',
+    'supervisor.afd_tries': 'AFD phases tried before a window without a decision is reported invalid',
 }
 NODE_DESCRIPTIONS = {
     'mode': "lockstep (simulation: reliable, deep input queues, no sample may be lost) | realtime "

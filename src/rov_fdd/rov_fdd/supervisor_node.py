@@ -37,7 +37,7 @@ from rov_msgs_py.topics import (FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION, ISOL
 PARAMETERS = ('afd.amplitude_n', 'afd.frequency_hz', 'afd.duration_s', 'supervisor.w_hat_initial',
               'supervisor.settle_s', 'supervisor.identify_hold_s', 'supervisor.persistence_s', 'supervisor.rearm_s',
               'supervisor.rearm_delay_s', 'supervisor.rearm_rise_n', 'supervisor.decision_timeout_s',
-              'fdd.rate_hz', 'identification.preroll_s')
+              'fdd.rate_hz', 'identification.preroll_s', 'detection.warmup_s', 'supervisor.afd_tries')
 W_HAT_LABELS = ('w1', 'w2', 'w3', 'w4')
 COMMAND_LATCHED_QOS = ros.QoSProfile(history=ros.HistoryPolicy.KEEP_LAST, depth=10,
                                      reliability=ros.ReliabilityPolicy.RELIABLE,
