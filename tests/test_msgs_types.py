@@ -99,8 +99,15 @@ def test_equality_and_copy():
     a.pose.covariance[0] = 1.0
     b = copy.deepcopy(a)
     assert a == b and a is not b and a.pose is not b.pose
-    b.pose.covariance[0] = 2.0
+    b.pose.pose.position.x = 2.0
     assert a != b
+    b = copy.deepcopy(a)
+    # every element changed: rosidl's generated __eq__ compares fixed-size numpy arrays with
+    # all(a != b), so a change of one element is not a difference on rclpy
+    b.pose.covariance[:] = 3.0
+    assert a != b
+    c = msg.Float64MultiArray(data=[1.0, 2.0])
+    assert c == msg.Float64MultiArray(data=[1.0, 2.0]) != msg.Float64MultiArray(data=[1.0, 3.0])
     assert msg.String(data='x') == msg.String(data='x') != msg.String(data='y')
 
 

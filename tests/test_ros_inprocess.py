@@ -1,8 +1,12 @@
 """rov_msgs_py.ros in one process: pub/sub through one executor, timers, sim time, transient
 local, isolation of contexts/domains, bad input."""
+import operator
+
 import pytest
 
 from rov_msgs_py import convert, msg, qos, ros
+
+embedded_only = pytest.mark.skipif(ros.BACKEND != 'dds', reason='checks the embedded runtime')
 
 
 def test_two_nodes_exchange_odometry_and_arrays(context, spin_until):
@@ -30,21 +34,34 @@ def test_two_nodes_exchange_odometry_and_arrays(context, spin_until):
     b.destroy_node()
 
 
-def test_callbacks_in_arrival_order_across_topics(context, spin_until):
+def _interleaved_on_two_topics(context, spin_until):
+    """Publish 0..5 alternately on 'b' and 'a' before spinning; the (topic, data) callbacks seen."""
     n = ros.create_node('order', context=context)
     seen = []
     n.create_subscription(msg.String, 'a', lambda m: seen.append(('a', m.data)), 10)
     n.create_subscription(msg.String, 'b', lambda m: seen.append(('b', m.data)), 10)
     pa = n.create_publisher(msg.String, 'a', 10)
     pb = n.create_publisher(msg.String, 'b', 10)
-    expected = []
     for i in range(6):
         (pa if i % 2 else pb).publish(msg.String(data=str(i)))
-        expected.append(('a' if i % 2 else 'b', str(i)))
     ex = ros.executors.SingleThreadedExecutor(context=context)
     ex.add_node(n)
     assert spin_until(ex, lambda: len(seen) == 6)
-    assert seen == expected
+    return seen
+
+
+def test_every_sample_once_and_in_order_per_topic(context, spin_until):
+    # rclpy takes one ready subscription after another (in the node's order), so the order
+    # across topics is not arrival order there; per topic it is
+    seen = _interleaved_on_two_topics(context, spin_until)
+    assert [d for t, d in seen if t == 'a'] == ['1', '3', '5']
+    assert [d for t, d in seen if t == 'b'] == ['0', '2', '4']
+
+
+@embedded_only
+def test_embedded_executor_runs_callbacks_in_arrival_order_across_topics(context, spin_until):
+    seen = _interleaved_on_two_topics(context, spin_until)
+    assert seen == [('a' if i % 2 else 'b', str(i)) for i in range(6)]
 
 
 def test_wall_timer_and_spin_until_future_complete(context):
@@ -225,6 +242,47 @@ def test_init_is_once_and_returns_none(ros_domain):
         ros.shutdown(context=ctx)
 
 
+def test_default_context_can_be_initialized_again_after_shutdown(ros_domain):
+    ros.init(args=[])
+    first = ros.get_default_context()
+    try:
+        ros.create_node('first').destroy_node()
+    finally:
+        ros.shutdown()
+    assert not first.ok()
+    ros.init(args=[])                  # rclpy gives the default context a fresh start
+    try:
+        assert ros.ok() and ros.get_default_context() is not first
+        node = ros.create_node('second')
+        assert node.get_name() == 'second'
+        node.destroy_node()
+    finally:
+        ros.try_shutdown()
+    assert not ros.ok()
+    ros.try_shutdown()                 # nothing running: no error
+    ros.init(args=[])
+    ros.shutdown()
+    with pytest.raises(RuntimeError):  # an explicit context is still initialized only once
+        ros.init(args=[], context=first)
+
+
+def test_duration_and_time_compare_with_other_types_like_rclpy():
+    d = ros.Duration(seconds=1)
+    assert (d == 1) is False and d != 1 and d != 'x' and d not in (1, None)
+    assert d == ros.Duration(nanoseconds=10**9) and not d != ros.Duration(nanoseconds=10**9)
+    assert ros.Duration(seconds=0.5) < d <= d and d > ros.Duration() and d >= d
+    t = ros.Time(seconds=1)
+    assert (t == 1) is False and t != 1.0 and t != d
+    assert t < ros.Time(seconds=2) and t == ros.Time(nanoseconds=10**9)
+    for op in (operator.lt, operator.le, operator.gt, operator.ge):
+        with pytest.raises(TypeError):
+            op(d, 1)
+        with pytest.raises(TypeError):
+            op(t, d)
+    with pytest.raises(TypeError, match='clock types'):
+        assert t == ros.Time(seconds=1, clock_type=ros.ClockType.ROS_TIME)
+
+
 def test_module_spin_once_loses_no_messages(context):
     # rclpy.spin_once(node) adds the node to the global executor and removes it again each call
     n = ros.create_node('burst', context=context)
@@ -310,10 +368,9 @@ def test_graph_counts(context, spin_until):
     assert spin_until(ex, lambda: n.count_publishers('/g') == 1)
 
 
+@embedded_only
 def test_dds_hooks_see_nodes_and_endpoints(context):
     from rov_msgs_py._embedded import dds
-    if ros.BACKEND != 'dds':
-        pytest.skip('embedded runtime only')
     events = []
 
     def qos_hook(kind, topic, msg_type, dds_qos):

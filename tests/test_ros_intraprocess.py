@@ -9,8 +9,7 @@ import pytest
 from rov_msgs_py import msg, ros
 from rov_msgs_py.serialization import serialize_message
 
-if ros.BACKEND != 'dds':
-    pytest.skip('embedded runtime internals', allow_module_level=True)
+pytestmark = pytest.mark.skipif(ros.BACKEND != 'dds', reason='embedded runtime internals')
 
 RELIABLE = ros.QoSProfile(depth=10, reliability=ros.ReliabilityPolicy.RELIABLE)
 BEST_EFFORT = ros.QoSProfile(depth=10, reliability=ros.ReliabilityPolicy.BEST_EFFORT)

@@ -140,17 +140,19 @@ def test_global_args_apply_to_nodes(make_context):
     ros.logging.set_logger_level('', ros.logging.LoggingSeverity.INFO)
 
 
-@pytest.mark.parametrize('args, match', [
-    (['--ros-args', '--bogus'], 'unknown ROS arguments'),
-    (['--ros-args', '-p', 'novalue'], "name:=value"),
-    (['--ros-args', '-p'], 'No value found'),
-    (['--ros-args', '-p', 'x:=[1, 2.0]'], 'one type'),
-    (['--ros-args', '-r', 'a'], "name:=value"),
-    (['--ros-args', '--log-level', 'loud'], 'log level'),
-    (['--ros-args', '--params-file', '/nonexistent/params.yaml'], 'params file'),
+@pytest.mark.parametrize('args, match', [   # rcl's wording, which both backends use
+    (['--ros-args', '--bogus'], "'--bogus'"),
+    (['--ros-args', '-p', 'novalue'], "Couldn't parse parameter override rule: '-p novalue'"),
+    (['--ros-args', '-p'], "Couldn't parse trailing -p flag. No parameter override rule found"),
+    (['--ros-args', '-p', 'x:=[1, 2.0]'], r"parameter override rule: '-p x:=\[1, 2.0\]'.*Sequence should be of same type"),
+    (['--ros-args', '-r', 'a'], "Couldn't parse remap rule: '-r a'"),
+    (['--ros-args', '-r'], "Couldn't parse trailing -r flag. No remap rule found"),
+    (['--ros-args', '--log-level', 'loud'], "Couldn't parse log level: '--log-level loud'"),
+    (['--ros-args', '--params-file', '/nonexistent/params.yaml'],
+     "Couldn't parse params file: '--params-file /nonexistent/params.yaml'"),
 ])
 def test_invalid_ros_args_are_clear_errors(context, args, match):
-    with pytest.raises((ros.RCLError, ros.UnknownROSArgsError), match=f'(?i){match}'):
+    with pytest.raises((ros.RCLError, ros.UnknownROSArgsError), match=match):
         ros.create_node('bad', context=context, cli_args=args)
 
 

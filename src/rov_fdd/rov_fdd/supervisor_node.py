@@ -191,10 +191,14 @@ class SupervisorNode(ros.Node):
             self._cmd_pub.publish(cmd.as_list())
             self.commands_sent += 1
         events = sup.drain_events()
-        for ev in events:
-            log = {'info': self.get_logger().info, 'warn': self.get_logger().warn,
-                   'error': self.get_logger().error}[ev.level]
-            log(ev.message)
+        logger = self.get_logger()
+        for ev in events:      # one call site per severity: rclpy's logger requires it
+            if ev.level == 'error':
+                logger.error(ev.message)
+            elif ev.level == 'warn':
+                logger.warn(ev.message)
+            else:
+                logger.info(ev.message)
         stamp = commands[-1].stamp if commands else t
         if events or (stamp is not None and stamp - self._last_status_t >= self.status_period_s):
             self._publish_status(stamp)

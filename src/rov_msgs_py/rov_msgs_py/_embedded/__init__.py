@@ -5,7 +5,7 @@ spin_until_future_complete, create_node, get_global_executor, get_default_contex
 """
 from . import context, executors, graph, logging, parameter, qos, task  # noqa: F401
 from . import time as _time_mod
-from .context import Context, SignalHandlerOptions, get_default_context, install_signal_handlers
+from .context import Context, SignalHandlerOptions, get_default_context, install_signal_handlers, try_shutdown_default
 from .exceptions import *  # noqa: F401,F403
 from .executors import ExternalShutdownException, get_global_executor
 from .node import Node
@@ -28,13 +28,15 @@ def init(*, args=None, context=None, domain_id=None, signal_handler_options=None
 
 
 def shutdown(*, context=None, uninstall_handlers=None):
-    context = get_default_context() if context is None else context
-    context.shutdown()
+    """rclpy.shutdown: the default context is replaced by a fresh one (init may follow)."""
+    (get_default_context(shutting_down=True) if context is None else context).shutdown()
 
 
 def try_shutdown(*, context=None, uninstall_handlers=None):
-    context = get_default_context() if context is None else context
-    context.try_shutdown()
+    if context is None:
+        try_shutdown_default()
+    else:
+        context.try_shutdown()
 
 
 def ok(*, context=None):

@@ -42,7 +42,7 @@ def to_parameter_value(value, where):
             return []
         kinds = {bool if isinstance(v, bool) else type(v) for v in value}
         if len(kinds) != 1 or next(iter(kinds)) not in (bool, int, float, str):
-            raise RCLError(f'{where}: sequence items must all be of one type (bool, integer, double or string), '
+            raise RCLError(f'{where}: Sequence should be of same type (bool, integer, double or string), '
                            f'got {value!r}')
         return list(value)
     raise RCLError(f'{where}: unsupported parameter value {value!r}')
@@ -57,16 +57,31 @@ def parse_yaml_value(text, where):
     return to_parameter_value(v, where)
 
 
-def _split_rule(rule, flag):
+_RULE_KIND = {'-p': 'parameter override', '--param': 'parameter override', '-r': 'remap', '--remap': 'remap'}
+
+
+def _rule_error(flag, rule, why):
+    return RCLError(f"Couldn't parse {_RULE_KIND[flag]} rule: '{flag} {rule}'. Error: {why}")
+
+
+def _split_rule(flag, rule):
+    """(node or None, lhs, value) of a ``[node:]lhs:=value`` rule; errors worded as rcl's."""
     if ':=' not in rule:
-        raise RCLError(f"Couldn't parse {flag} rule: '{flag} {rule}'. Expected 'name:=value'")
+        raise _rule_error(flag, rule, "expected 'name:=value'")
     lhs, value = rule.split(':=', 1)
     node = None
     if ':' in lhs:
         node, lhs = lhs.split(':', 1)
     if not lhs:
-        raise RCLError(f"Couldn't parse {flag} rule: '{flag} {rule}'. Empty name")
+        raise _rule_error(flag, rule, 'empty name')
     return node, lhs, value
+
+
+# rcl's message for a flag at the end of the arguments, by flag
+_TRAILING = {'-p': 'No parameter override rule found.', '--param': 'No parameter override rule found.',
+             '-r': 'No remap rule found.', '--remap': 'No remap rule found.',
+             '--params-file': 'No file path provided.', '--log-config-file': 'No file path provided.',
+             '-e': 'No enclave path provided.', '--enclave': 'No enclave path provided.'}
 
 
 def parse_ros_args(args):
@@ -93,20 +108,24 @@ def parse_ros_args(args):
             continue
 
         def value(flag):
-            if i + 1 >= n or args[i + 1] in ('--', '--ros-args'):
-                raise RCLError(f"Couldn't parse trailing {flag} flag. No value found.")
+            if i + 1 >= n:      # rcl takes the next argument, whatever it is, as the flag's value
+                if flag == '--log-level':
+                    raise RCLError(f"Couldn't parse trailing log level flag: '{flag}'. No log level provided.")
+                raise RCLError(f"Couldn't parse trailing {flag} flag. {_TRAILING[flag]}")
             return args[i + 1]
-        if a in ('-p', '--param'):
+        if a in ('-p', '--param', '-r', '--remap'):
             rule = value(a)
-            node, name, text = _split_rule(rule, a)
-            ros.params.append(('p', node, name, parse_yaml_value(text, f"parameter override '{rule}'")))
+            node, lhs, text = _split_rule(a, rule)
+            if a in ('-p', '--param'):
+                try:
+                    ros.params.append(('p', node, lhs, parse_yaml_value(text, 'value')))
+                except RCLError as exc:
+                    raise _rule_error(a, rule, exc) from None
+            else:
+                ros.remaps.append((node, lhs, text))
             i += 2
         elif a == '--params-file':
             ros.params.append(('f', value(a)))
-            i += 2
-        elif a in ('-r', '--remap'):
-            node, src, dst = _split_rule(value(a), a)
-            ros.remaps.append((node, src, dst))
             i += 2
         elif a == '--log-level':
             v = value(a)
@@ -115,7 +134,7 @@ def parse_ros_args(args):
             try:
                 ros.log_levels.append((name, get_logging_severity_from_string(lvl)))
             except ValueError as exc:
-                raise RCLError(f"Couldn't parse log level '{v}': {exc}") from None
+                raise RCLError(f"Couldn't parse log level: '{a} {v}'. Error: {exc}") from None
             i += 2
         elif a in ('-e', '--enclave'):
             ros.enclave = value(a)

@@ -130,11 +130,34 @@ class Context:
                 pass
 
 
-_default_context = Context()
+_default_context = None
+_default_lock = threading.Lock()
 
 
 def get_default_context(*, shutting_down=False):
-    return _default_context
+    """rclpy.utilities.get_default_context: the default context, made on first use; with
+    shutting_down=True it is handed out one last time and the next call makes a fresh one, so
+    that ``init(); shutdown(); init()`` works as in rclpy."""
+    global _default_context
+    with _default_lock:
+        if _default_context is None:
+            _default_context = Context()
+        context = _default_context
+        if shutting_down:
+            _default_context = None
+        return context
+
+
+def try_shutdown_default():
+    """rclpy.utilities.try_shutdown for the default context: shut it down if it is running and
+    replace it by a fresh one once it is down."""
+    global _default_context
+    with _default_lock:
+        if _default_context is None:
+            _default_context = Context()
+        _default_context.try_shutdown()
+        if not _default_context.ok():
+            _default_context = None
 
 
 # --- signal handling (rclpy.signals, SignalHandlerOptions.ALL) ------------------------------

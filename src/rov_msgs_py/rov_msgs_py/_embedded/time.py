@@ -32,13 +32,16 @@ class Duration:
             return 'Infinite'
         return f'{self._nanoseconds / 1e9} seconds'
 
+    # rclpy's comparisons: another type gives NotImplemented, so == is False and < raises TypeError
     def __eq__(self, other):
         if isinstance(other, Duration):
             return self._nanoseconds == other._nanoseconds
-        raise TypeError("Can't compare duration with object of type: ", type(other))
+        return NotImplemented
 
     def __ne__(self, other):
-        return not self.__eq__(other)
+        if isinstance(other, Duration):
+            return self._nanoseconds != other._nanoseconds
+        return NotImplemented
 
     def __lt__(self, other):
         if isinstance(other, Duration):
@@ -124,29 +127,36 @@ class Time:
         return NotImplemented
 
     def _cmp(self, other):
+        """self - other in ns for another Time of the same clock type, else NotImplemented."""
         if not isinstance(other, Time):
-            raise TypeError("Can't compare time with object of type: ", type(other))
+            return NotImplemented
         if self._clock_type != other._clock_type:
             raise TypeError("Can't compare times with different clock types")
         return self._nanoseconds - other._nanoseconds
 
     def __eq__(self, other):
-        return self._cmp(other) == 0
+        d = self._cmp(other)
+        return d if d is NotImplemented else d == 0
 
     def __ne__(self, other):
-        return self._cmp(other) != 0
+        d = self._cmp(other)
+        return d if d is NotImplemented else d != 0
 
     def __lt__(self, other):
-        return self._cmp(other) < 0
+        d = self._cmp(other)
+        return d if d is NotImplemented else d < 0
 
     def __le__(self, other):
-        return self._cmp(other) <= 0
+        d = self._cmp(other)
+        return d if d is NotImplemented else d <= 0
 
     def __gt__(self, other):
-        return self._cmp(other) > 0
+        d = self._cmp(other)
+        return d if d is NotImplemented else d > 0
 
     def __ge__(self, other):
-        return self._cmp(other) >= 0
+        d = self._cmp(other)
+        return d if d is NotImplemented else d >= 0
 
     def __hash__(self):
         return hash((self._nanoseconds, self._clock_type))
