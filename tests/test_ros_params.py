@@ -1,4 +1,6 @@
 """Parameters (typed as rclpy/rcl type them), --ros-args parsing, remapping."""
+import re
+
 import pytest
 
 from rov_msgs_py import msg, ros
@@ -144,7 +146,8 @@ def test_global_args_apply_to_nodes(make_context):
     (['--ros-args', '--bogus'], "'--bogus'"),
     (['--ros-args', '-p', 'novalue'], "Couldn't parse parameter override rule: '-p novalue'"),
     (['--ros-args', '-p'], "Couldn't parse trailing -p flag. No parameter override rule found"),
-    (['--ros-args', '-p', 'x:=[1, 2.0]'], r"parameter override rule: '-p x:=\[1, 2.0\]'.*Sequence should be of same type"),
+    (['--ros-args', '-p', 'x:=[1, 2.0]'],
+     r"parameter override rule: '-p x:=\[1, 2.0\]'.*Sequence should be of same type"),
     (['--ros-args', '-r', 'a'], "Couldn't parse remap rule: '-r a'"),
     (['--ros-args', '-r'], "Couldn't parse trailing -r flag. No remap rule found"),
     (['--ros-args', '--log-level', 'loud'], "Couldn't parse log level: '--log-level loud'"),
@@ -167,3 +170,117 @@ def test_allow_undeclared_and_auto_declare(context):
     assert n.get_parameter('a').value == 1.5
     u = ros.create_node('undeclared', context=context, allow_undeclared_parameters=True)
     assert u.get_parameter('whatever').type_ == ros.Parameter.Type.NOT_SET
+
+
+# --- parameter files in the forms rcl_yaml_param_parser accepts, matched as rclpy matches them ---
+
+FORMS_YAML = """\
+/**:
+  ros__parameters:
+    every: 1
+/**:
+  ctl:
+    ros__parameters:
+      any_ns: 2
+      gains: {k1: 0.5}
+/rov/ctl:
+  ros__parameters:
+    exact: 3
+rov:
+  ctl:
+    ros__parameters:
+      nested: 4
+  other:
+    ros__parameters:
+      for_other: 5
+ctl:
+  ros__parameters:
+    root_only: 6
+/rov/*:
+  ros__parameters:
+    one_token: 7
+/**/deep:
+  ros__parameters:
+    w: 8
+/a/deep:
+  ros__parameters:
+    w: 9
+"""
+NAMES = ('every', 'any_ns', 'gains.k1', 'exact', 'nested', 'for_other', 'root_only', 'one_token', 'w', 'x', 'q')
+
+
+def _overrides(context, name, namespace, args):
+    """The parameters a node gets from its --ros-args (declared from the overrides)."""
+    n = ros.create_node(name, namespace=namespace, context=context, cli_args=args,
+                        automatically_declare_parameters_from_overrides=True)
+    got = {k: n.get_parameter(k).value for k in NAMES if n.has_parameter(k)}
+    n.destroy_node()
+    return got
+
+
+@pytest.mark.parametrize('name, namespace, expected', [
+    ('ctl', '/rov', {'every': 1, 'any_ns': 2, 'gains.k1': 0.5, 'exact': 3, 'nested': 4, 'one_token': 7}),
+    ('ctl', None, {'every': 1, 'any_ns': 2, 'gains.k1': 0.5, 'root_only': 6}),
+    ('other', '/rov', {'every': 1, 'for_other': 5, 'one_token': 7}),
+    ('ctl', '/rov/sub', {'every': 1, 'any_ns': 2, 'gains.k1': 0.5}),   # '*' is one token only
+    ('deep', None, {'every': 1, 'w': 8}),                                # '/**/' includes none
+    ('deep', '/a', {'every': 1, 'w': 9}),                                # the later entry wins
+    ('deep', '/b/c', {'every': 1, 'w': 8}),
+])
+def test_params_file_forms_and_node_matching(context, tmp_path, name, namespace, expected):
+    f = tmp_path / 'forms.yaml'
+    f.write_text(FORMS_YAML)
+    assert _overrides(context, name, namespace, ['--ros-args', '--params-file', str(f)]) == expected
+
+
+def test_override_order_is_rcls_entry_order(context, tmp_path):
+    # one set of arguments is one rcl_params_t: '-p x:=3' updates the '/**' entry in place, and
+    # the file's later 'ctl' entry still overrides it for /ctl
+    f = tmp_path / 'order.yaml'
+    f.write_text('/**:\n  ros__parameters: {x: 1}\nctl:\n  ros__parameters: {x: 2}\n')
+    assert _overrides(context, 'ctl', None, ['--ros-args', '--params-file', str(f), '-p', 'x:=3']) == {'x': 2}
+    assert _overrides(context, 'sim', None, ['--ros-args', '--params-file', str(f), '-p', 'x:=3']) == {'x': 3}
+    # a node-prefixed -p names a node in the root namespace, as a file's 'ctl:' entry does
+    args = ['--ros-args', '-p', 'ctl:q:=1.5']
+    assert _overrides(context, 'ctl', None, args) == {'q': 1.5}
+    assert _overrides(context, 'ctl', '/rov', args) == {}
+
+
+def test_node_arguments_override_global_ones(make_context, tmp_path):
+    f = tmp_path / 'global.yaml'
+    f.write_text('/**:\n  ros__parameters: {x: 1}\nctl:\n  ros__parameters: {x: 2}\n')
+    ctx = make_context(args=['prog', '--ros-args', '--params-file', str(f)])
+    assert _overrides(ctx, 'ctl', None, None) == {'x': 2}
+    assert _overrides(ctx, 'ctl', None, ['--ros-args', '-p', 'x:=3']) == {'x': 3}
+
+
+def test_params_file_values_typed_as_rcl(context, tmp_path):
+    f = tmp_path / 'types.yaml'
+    f.write_text('/**:\n  ros__parameters:\n    hex: 0x10\n    octal: 010\n    under: 1_000\n    exp: 1e3\n'
+                 '    half: .5\n    y: y\n    off: off\n    quoted: "1"\n    nul: null\n    tilde: ~\n'
+                 '    seq: [1, 2]\n    words: [a, "b"]\n    inf: .inf\n')
+    n = ros.create_node('typed', context=context, cli_args=['--ros-args', '--params-file', str(f)],
+                        automatically_declare_parameters_from_overrides=True)
+    got = {k: n.get_parameter(k).value for k in ('hex', 'octal', 'under', 'exp', 'half', 'y', 'off', 'quoted',
+                                                  'nul', 'tilde', 'seq', 'words', 'inf')}
+    assert got == {'hex': 16, 'octal': 8, 'under': '1_000', 'exp': 1000.0, 'half': 0.5, 'y': True, 'off': False,
+                   'quoted': '1', 'nul': 'null', 'tilde': '~', 'seq': [1, 2], 'words': ['a', 'b'],
+                   'inf': float('inf')}
+    assert type(got['exp']) is float and type(got['hex']) is int
+
+
+@pytest.mark.parametrize('text, match', [
+    ('9node:\n  ros__parameters: {x: 1}\n', 'node name must not start with a number'),
+    ('node-x:\n  ros__parameters: {x: 1}\n', "node name must not contain characters other than alphanumerics"),
+    ('no_params:\n  x: 1\n', 'Cannot have a value before ros__parameters'),
+    ('ros__parameters:\n  x: 1\n', 'There are no node names before ros__parameters'),
+    ('/**:\n  ros__parameters: {x: [1, 2.0]}\n', "Sequence should be of same type. Value type 'double'"),
+    ('a: &x\n  ros__parameters: {x: 1}\nb: *x\n', 'Will not support aliasing'),
+    ('/**:\n  ros__parameters: [1, 2]\n', 'ros__parameters'),
+    ('/**:\n  ros__parameters: {x: 1\n', 'line 2'),
+])
+def test_bad_params_files_are_clear_errors(context, tmp_path, text, match):
+    f = tmp_path / 'bad.yaml'
+    f.write_text(text)
+    with pytest.raises(ros.RCLError, match=f"Couldn't parse params file: '--params-file {re.escape(str(f))}'.*{match}"):
+        ros.create_node('bad', context=context, cli_args=['--ros-args', '--params-file', str(f)])

@@ -7,7 +7,7 @@ double array), ``--params-file FILE`` (ROS 2 parameter YAML, see rov_msgs_py.par
 ``--log-level [name:=]LEVEL``, ``-e/--enclave X`` and the ``--enable/--disable-*-logs`` flags
 (accepted, no effect). Anything else is an error, as in rcl/rclpy.
 """
-import yaml
+import re
 
 from .exceptions import RCLError, UnknownROSArgsError
 
@@ -49,12 +49,12 @@ def to_parameter_value(value, where):
 
 
 def parse_yaml_value(text, where):
-    from ..param_file import load_yaml      # rcl's typing: 1e-3 is a double
+    """A -p value typed as rcl types it (rov_msgs_py.param_file: 1e-3 is a double, 0x10 is 16)."""
+    from ..param_file import ParamFileError, parse_value
     try:
-        v = load_yaml(text) if text != '' else ''
-    except yaml.YAMLError as exc:
-        raise RCLError(f"{where}: cannot parse value '{text}' as YAML: {exc}".replace('\n', ' ')) from None
-    return to_parameter_value(v, where)
+        return to_parameter_value(parse_value(text), where)
+    except ParamFileError as exc:
+        raise RCLError(f'{where}: {exc}') from None
 
 
 _RULE_KIND = {'-p': 'parameter override', '--param': 'parameter override', '-r': 'remap', '--remap': 'remap'}
@@ -72,6 +72,10 @@ def _split_rule(flag, rule):
     node = None
     if ':' in lhs:
         node, lhs = lhs.split(':', 1)
+        if '*' in node:
+            raise _rule_error(flag, rule, "Wildcard '*' is not implemented")
+        if not re.fullmatch(r'[A-Za-z_][A-Za-z0-9_]*', node):
+            raise _rule_error(flag, rule, f"the node name prefix '{node}' is not a node name")
     if not lhs:
         raise _rule_error(flag, rule, 'empty name')
     return node, lhs, value

@@ -245,11 +245,14 @@ class Node(GraphQueries):
         if not self._context.ok():
             raise NotInitializedException('cannot create node')
         args = RosArguments()
+        arg_sets = []       # global, then the node's: rclpy reads the overrides of each in turn
         if use_global_arguments and self._context.ros_arguments is not None:
             args.extend(self._context.ros_arguments)
+            arg_sets.append(self._context.ros_arguments)
         if cli_args is not None:
             local, _rest = parse_ros_args(list(cli_args))
             args.extend(local)
+            arg_sets.append(local)
             for name, lvl in local.log_levels:
                 set_logger_level(name, lvl)
         self._args = args
@@ -281,7 +284,7 @@ class Node(GraphQueries):
         self._on_set_callbacks = []
         self._pre_set_callbacks = []
         self._post_set_callbacks = []
-        self._parameter_overrides = self._collect_overrides(args)
+        self._parameter_overrides = self._collect_overrides(arg_sets)
         if parameter_overrides is not None:
             for p in parameter_overrides:
                 if not isinstance(p, Parameter):
@@ -506,23 +509,25 @@ class Node(GraphQueries):
             self._participant.node_event('destroyed', self)
 
     # --- parameters -----------------------------------------------------------------------
-    def _collect_overrides(self, args):
-        from ..param_file import ParamFileError, params_for_node
+    def _collect_overrides(self, arg_sets):
+        """rclpy's parameter overrides: each set of arguments' --params-file and -p entries as
+        rcl collects them (rov_msgs_py.param_file.ParamOverrides), the later set overriding."""
+        from ..param_file import ParamFileError, ParamOverrides
         out = {}
-        for entry in args.params:
-            if entry[0] == 'f':
-                path = entry[1]
-                try:
-                    flat = params_for_node(path, self._fqn)
-                except ParamFileError as exc:
-                    raise RCLError(f"Couldn't parse params file: '--params-file {path}'. Error: {exc}") from None
-                for name, value in flat.items():
-                    out[name] = Parameter(name, value=to_parameter_value(value, f'{path}: {name}'))
-            else:
-                _, node, name, value = entry
-                if node is not None and node not in (self._name, self._fqn, self._fqn.lstrip('/')):
-                    continue
-                out[name] = Parameter(name, value=value)
+        for args in arg_sets:
+            overrides = ParamOverrides()
+            for entry in args.params:
+                if entry[0] == 'f':
+                    path = entry[1]
+                    try:
+                        overrides.add_file(path)
+                    except ParamFileError as exc:
+                        raise RCLError(f"Couldn't parse params file: '--params-file {path}'. Error: {exc}") from None
+                else:
+                    _, node, name, value = entry
+                    overrides.add('/**' if node is None else node, {name: value})
+            for name, value in overrides.for_node(self._fqn).items():
+                out[name] = Parameter(name, value=to_parameter_value(value, name))
         return out
 
     def declare_parameter(self, name, value=None, descriptor=None, ignore_override=False):
