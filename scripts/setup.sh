@@ -18,7 +18,15 @@ if ! "$PY" -m venv --help >/dev/null 2>&1 || ! "$PY" -c 'import ensurepip' >/dev
 fi
 
 venv_args=()
-if [ -n "${ROS_DISTRO:-}" ]; then venv_args+=(--system-site-packages); fi
+system_site=false
+if [ -n "${ROS_DISTRO:-}" ]; then venv_args+=(--system-site-packages); system_site=true; fi
+# A venv made with ROS 2 sourced sees the system's packages (rclpy's dependencies, launch_testing);
+# one made without does not. When that changed (ROS 2 sourced now and not then, or the reverse),
+# make the venv again rather than run the other backend's set-up.
+if [ -f .venv/pyvenv.cfg ] && ! grep -qx "include-system-site-packages = $system_site" .venv/pyvenv.cfg; then
+  echo "setup: ROS 2 is $([ "$system_site" = true ] && echo now || echo no longer) sourced; making .venv again"
+  rm -rf .venv
+fi
 if [ ! -x .venv/bin/python ]; then
   "$PY" -m venv "${venv_args[@]}" .venv
 fi
