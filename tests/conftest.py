@@ -1,25 +1,54 @@
 """Shared fixtures.
 
 * every test gets its own ROS_DOMAIN_ID (so tests, and concurrent runs on one host, do not see
-  each other) with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST;
+  each other: a domain id is claimed with an flock on a file per id, see next_domain_id) with
+  ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST;
 * ``context``: an initialized rov_msgs_py.ros context, shut down after the test, as rclpy's own
   tests use per-test contexts: ``node = ros.create_node('n', context=context)``.
 """
+import fcntl
 import itertools
 import os
 import random
+import tempfile
 import time
+from pathlib import Path
 
 import pytest
 
 # Spread concurrent pytest processes over the domain id range (0..232, 0 left to the user).
-_DOMAINS = itertools.cycle(range(1, 230))
-for _ in range(random.Random(os.getpid()).randrange(229)):
+_IDS = range(1, 230)
+_DOMAINS = itertools.cycle(_IDS)
+for _ in range(random.Random(os.getpid()).randrange(len(_IDS))):
     next(_DOMAINS)
+_CLAIMS = Path(tempfile.gettempdir()) / 'rov_aftc-ros-domain-ids'
+_held = {}          # domain id -> its open, flock'ed claim file
 
 
 def next_domain_id() -> int:
+    """A domain id that no other process on this host has claimed (an exclusive flock on a file
+    per id, held until release_domain_id or the end of this process: the test subprocesses do not
+    inherit it); the next id in turn if every id is claimed."""
+    _CLAIMS.mkdir(exist_ok=True)
+    for _ in _IDS:
+        domain = next(_DOMAINS)
+        if domain in _held:
+            continue
+        claim = open(_CLAIMS / str(domain), 'w')
+        try:
+            fcntl.flock(claim, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            claim.close()
+            continue
+        _held[domain] = claim
+        return domain
     return next(_DOMAINS)
+
+
+def release_domain_id(domain: int) -> None:
+    claim = _held.pop(domain, None)
+    if claim is not None:
+        claim.close()
 
 
 @pytest.fixture(autouse=True)
@@ -31,6 +60,7 @@ def ros_domain(monkeypatch):
     monkeypatch.delenv('ROS_LOCALHOST_ONLY', raising=False)
     monkeypatch.delenv('ROS_STATIC_PEERS', raising=False)
     yield domain
+    release_domain_id(domain)
 
 
 @pytest.fixture
