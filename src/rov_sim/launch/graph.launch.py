@@ -27,6 +27,7 @@ READY_TOPICS = (topics.FDD_COMMAND, topics.ISOLATION, topics.RESIDUAL, topics.TH
 """A node is up once its publisher on one of these is discovered (supervisor, isolator, detector,
 controller: run_graph's READY_TOPIC)."""
 
+
 def _config(package: str, name: str) -> str:
     return os.path.join(get_package_share_directory(package), 'config', name)
 
