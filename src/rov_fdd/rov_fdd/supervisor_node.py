@@ -193,14 +193,14 @@ class SupervisorNode(ros.Node):
             self._cmd_pub.publish(cmd.as_list() + w)
             self.commands_sent += 1
         events = sup.drain_events()
-        for ev in events:
-            # one call site per severity: rclpy's logger refuses a call site whose severity changes
+        logger = self.get_logger()
+        for ev in events:      # one call site per severity: rclpy's logger requires it
             if ev.level == 'error':
-                self.get_logger().error(ev.message)
+                logger.error(ev.message)
             elif ev.level == 'warn':
-                self.get_logger().warn(ev.message)
+                logger.warn(ev.message)
             else:
-                self.get_logger().info(ev.message)
+                logger.info(ev.message)
         stamp = commands[-1].stamp if commands else t
         if events or (stamp is not None and stamp - self._last_status_t >= self.status_period_s):
             self._publish_status(stamp)
