@@ -171,10 +171,11 @@ def test_invalid_w_hat_is_rejected(w):
             alloc.allocate([0.0, 0.0, 0.0], 0.0, w)
 
 
-def test_the_controller_contract_still_rejects_a_zero_health_value():
-    # the allocators take w_i = 0 (a failed thruster); the controller's input check keeps 0 < w_i <= 1
+def test_the_controller_contract_takes_a_failed_thruster():
+    # issue 15: a total failure is identified as w_hat_i = 0 and the allocation runs on the other three
+    assert validate_w_hat([0.0, 1.0, 1.0, 1.0]) == (0.0, 1.0, 1.0, 1.0)
     with pytest.raises(ValueError, match='w_hat'):
-        validate_w_hat([0.0, 1.0, 1.0, 1.0])
+        validate_w_hat([-1e-12, 1.0, 1.0, 1.0])
 
 
 @pytest.mark.parametrize('tau, psi', [([math.nan, 0.0, 0.0], 0.0), ([0.0, math.inf, 0.0], 0.0),

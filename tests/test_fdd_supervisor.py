@@ -97,8 +97,9 @@ def test_fault_during_the_hold_of_a_disturbance_phase():
     """A fault appears while the vehicle is held for a disturbance: the same phase diagnoses it."""
     sup = build_supervisor(FDD)
     s = Script(sup)
-    # disturbance from 10 s; at 12 s (during the settle hold) a fault adds to it
-    s.run(50.0, lambda t: 100.0 if t < 10.0 else (700.0 if t < 12.0 else 1200.0), on_deciding=fault_on_3)
+    # disturbance from 10 s; at 12 s (during the settle hold) a fault adds to it; the script's residual stays
+    # high, so it ends before the re-arm bound rearm_max_s after the release (29.1 s) would start a new phase
+    s.run(29.1 + FDD['supervisor.rearm_max_s'] - 1.0, lambda t: 100.0 if t < 10.0 else (700.0 if t < 12.0 else 1200.0), on_deciding=fault_on_3)
     assert len(sup.phases) == 1
     assert sup.phases[0].decision == 'fault' and sup.phases[0].isolated_thruster == 3
     assert sup.w_hat[2] == 0.7
@@ -179,12 +180,29 @@ def test_isolation_timeout_is_an_invalid_result_and_never_changes_w_hat():
     assert sup.phases[0].tries == TRIES and 'no isolation result' in sup.phases[0].reason
     assert any(e.level == 'error' and 'no isolation result' in e.message for e in sup.drain_events())
     assert s.k == len(s.commands) and np.all(sup.w_hat == 1.0)
-    sup3 = build_supervisor(FDD)
-    s3 = Script(sup3)
-    s3.run(30.0, lambda t: 800.0 if t >= 5.0 else 100.0,
-           on_deciding=lambda sup, t: sup.on_isolation(sup.current_t0, 'fault', [1e-2] * 3, None, sup.w_hat, True,
-                                                       'not identified'))
-    assert sup3.phases[0].decision == 'fault' and sup3.take_w_hat_update() is None
+
+
+def test_a_fault_that_is_not_identified_repeats_the_injection_then_stays_unidentified():
+    """r over c3 without a consistent fault (a current change ending in the window, issue 15 run 57's kind; a
+    fault beginning inside the injection): the held vehicle is injected again, up to afd_tries in all."""
+    sup = build_supervisor(FDD)
+    s = Script(sup)
+    s.run(5.0 + SETTLE + TRIES * DURATION + 2.0, lambda t: 800.0 if t >= 5.0 else 100.0,
+          on_deciding=lambda sup, t: sup.on_isolation(sup.current_t0, 'fault', [1e-2] * 3, None, sup.w_hat, True,
+                                                      'not identified'))
+    ph = sup.phases[0]
+    assert ph.decision == 'fault' and ph.tries == TRIES and sup.take_w_hat_update() is None
+    assert len(ph.invalid_reasons) == TRIES - 1 and all('not identified' in r for r in ph.invalid_reasons)
+    # the repeat that decides 'disturbance' (the disturbance is over) ends the phase so
+    sup2 = build_supervisor(FDD)
+    answers = iter([('fault', None), ('disturbance', None)])
+
+    def answer(sup, t):
+        decision, thruster = next(answers)
+        return sup.on_isolation(sup.current_t0, decision, [1e-2] * 3, thruster, sup.w_hat, True, 'not identified')
+    Script(sup2).run(5.0 + SETTLE + 2 * DURATION + 2.0, lambda t: 800.0 if 5.0 <= t < 20.0 else 100.0,
+                     on_deciding=answer)
+    assert sup2.phases[0].decision == 'disturbance' and sup2.phases[0].tries == 2
 
 
 def test_one_try_keeps_the_old_behaviour_and_old_calls_work():
@@ -250,16 +268,17 @@ def test_no_rearm_while_the_vehicle_re_accelerates_after_the_release():
     s = Script(sup)
     t_resume = 10.0 + FDD['supervisor.persistence_s'] + SETTLE + DURATION
     dip_end = t_resume + 0.8 * FDD['supervisor.rearm_delay_s']
+    t_gone = t_resume + FDD['supervisor.rearm_max_s'] - 2.0   # the disturbance ends before the re-arm bound
 
     def level(t):
-        if t < 10.0 or t >= 60.0:
+        if t < 10.0 or t >= t_gone:
             return 100.0
         if t < t_resume or t >= dip_end:
             return 800.0
         return 100.0          # held and re-accelerating: the disturbance is not visible
-    s.run(70.0, level, on_deciding=disturbance)
+    s.run(t_gone + 10.0, level, on_deciding=disturbance)
     assert len(sup.phases) == 1
-    assert any('re-armed' in e.message and e.t > 60.0 for e in sup.drain_events())
+    assert any('re-armed' in e.message and e.t > t_gone for e in sup.drain_events())
 
 
 def test_requested_afd_phase_without_detection():
@@ -270,3 +289,43 @@ def test_requested_afd_phase_without_detection():
     s.run(3.0 + SETTLE + DURATION + 1.0, lambda t: 5000.0, on_deciding=disturbance)
     assert len(sup.phases) == 1 and sup.phases[0].t_detect == pytest.approx(3.0)
     assert sup.phases[0].decision == 'disturbance'
+
+
+def test_a_fault_in_the_rearm_blackout_cannot_mask_itself():
+    """Issue 15, run 54 of `campaign --runs 200 --seed 1` (fault_in_rearm): a fault lands after the disturbance
+    decision, before the re-arm reference is taken; the residual then stays ~1300 N over the threshold, never
+    under it and never rising above the reference it set. Detection re-arms rearm_max_s after the release."""
+    sup = build_supervisor(FDD)
+    s = Script(sup)
+    t_resume = 10.0 + FDD['supervisor.persistence_s'] + SETTLE + DURATION
+    t_fault = t_resume + 0.5 * FDD['supervisor.rearm_delay_s']
+    s.run(t_resume + FDD['supervisor.rearm_max_s'] + 5.0,
+          lambda t: 100.0 if t < 10.0 else (800.0 if t < t_fault else 1700.0), on_deciding=disturbance)
+    assert len(sup.phases) == 2
+    assert sup.phases[1].t_detect == pytest.approx(t_resume + FDD['supervisor.rearm_max_s']
+                                                   + FDD['supervisor.persistence_s'], abs=3 * DT)
+    # without the bound (the rule before issue 15) the fault is masked for good
+    old = build_supervisor({**FDD, 'supervisor.rearm_max_s': math.inf})
+    Script(old).run(t_resume + FDD['supervisor.rearm_max_s'] + 5.0,
+                    lambda t: 100.0 if t < 10.0 else (800.0 if t < t_fault else 1700.0), on_deciding=disturbance)
+    assert len(old.phases) == 1
+
+
+def test_a_failed_thruster_is_taken_and_stops_afd():
+    """w_hat_i = 0 (a total failure) is a valid identification; a later detection decides 'invalid' at once,
+    without holding the vehicle: null(B W_hat) = span(e_i) holds no injection exciting the other three."""
+    sup = build_supervisor(FDD)
+    s = Script(sup)
+
+    def failed_3(sup, t):
+        w = sup.w_hat.copy()
+        w[2] = 0.0
+        return sup.on_isolation(sup.current_t0, 'fault', [3e-4, 2e-3, 3e-3], 3, w, True)
+    s.run(60.0, lambda t: 900.0 if (10.0 <= t < 25.0 or t >= 50.0) else 100.0, on_deciding=failed_3)
+    assert sup.phases[0].decision == 'fault' and sup.phases[0].w_hat == [1.0, 1.0, 0.0, 1.0]
+    assert not sup.afd_possible
+    second = sup.phases[1]
+    assert second.decision == 'invalid' and 'failed' in second.reason and math.isnan(second.t_start)
+    late = [c for c in s.commands if c.stamp > second.t_detect]
+    assert late and not any(c.hold or c.afd_active for c in late)
+    assert any(e.code == 'afd_unavailable' for e in sup.drain_events())

@@ -94,13 +94,18 @@ def _number(name: str, value: object) -> float:
 
 
 def validate_w_hat(w_hat: Sequence[float]) -> tuple[float, float, float, float]:
-    """diag(W_hat) as 4 floats; raises ValueError unless 4 finite values with 0 < w_i <= 1."""
+    """diag(W_hat) as 4 floats; raises ValueError unless 4 finite values with 0 <= w_i <= 1.
+
+    w_i = 0 is a thruster identified as failed (rov_fdd identification): the allocators take it (module
+    docstring) and run on the other thrusters. null(B(psi) W_hat) is then span(e_i), so the auxiliary
+    input (11) has no direction that excites a working thruster without moving the vehicle: the FDD
+    supervisor stops AFD once a w_hat_i is 0 (rov_fdd README "Total failure")."""
     try:
         w = tuple(float(x) for x in w_hat)
     except (TypeError, ValueError):
-        raise ValueError(f"w_hat must be 4 numbers in (0, 1], got {w_hat!r}") from None
-    if len(w) != 4 or not all(0.0 < x <= 1.0 for x in w):
-        raise ValueError(f"w_hat must be 4 numbers in (0, 1], got {list(w)}")
+        raise ValueError(f"w_hat must be 4 numbers in [0, 1], got {w_hat!r}") from None
+    if len(w) != 4 or not all(0.0 <= x <= 1.0 for x in w):
+        raise ValueError(f"w_hat must be 4 numbers in [0, 1], got {list(w)}")
     return w  # type: ignore[return-value]
 
 

@@ -23,9 +23,11 @@ from rov_sim.model import MarineCurrent, ModelParameters
 
 DEFAULT_FDD_FILE = Path(__file__).with_name('config') / 'fdd.yaml'
 LATE_PARAMETERS = ('isolation.min_coverage', 'isolation.max_gap_periods', 'isolation.min_samples',
-                   'supervisor.afd_tries', 'detection.warmup_s', 'detection.max_gap_s')
+                   'supervisor.afd_tries', 'detection.warmup_s', 'detection.max_gap_s',
+                   'identification.max_drift', 'identification.pair_margin', 'identification.consistent_fit',
+                   'supervisor.rearm_max_s')
 """Read from the bundled file when missing (module docstring): the isolator and the supervisor nodes
-did not declare them before issue 14."""
+did not declare them before issue 14 (the first six) and issue 15 (the last four)."""
 
 
 def load_fdd_params(path: str | Path = DEFAULT_FDD_FILE) -> dict[str, Any]:
@@ -101,7 +103,9 @@ def build_identifier(p: dict[str, Any], vehicle: ModelParameters) -> FaultIdenti
                            _float(p, 'identification.thruster_time_constant_s'), _float(p, 'identification.skip_s'),
                            _float(p, 'identification.w_min'), _float(p, 'identification.min_fit'),
                            _float(p, 'identification.min_response_n'), rule=window_rule(p),
-                           max_gap_s=_float(p, 'detection.max_gap_s'))
+                           max_gap_s=_float(p, 'detection.max_gap_s'), max_drift=_float(p, 'identification.max_drift'),
+                           pair_margin=_float(p, 'identification.pair_margin'),
+                           consistent_fit=_float(p, 'identification.consistent_fit'))
 
 
 def build_isolator(p: dict[str, Any], vehicle: ModelParameters) -> ActiveFaultIsolator:
@@ -120,4 +124,4 @@ def build_supervisor(p: dict[str, Any]) -> Supervisor:
                       _float(p, 'supervisor.rearm_s'), _float(p, 'supervisor.rearm_delay_s'),
                       _float(p, 'supervisor.rearm_rise_n'),
                       _float(p, 'supervisor.decision_timeout_s'), warmup_s=_float(p, 'detection.warmup_s'),
-                      afd_tries=_int(p, 'supervisor.afd_tries'))
+                      afd_tries=_int(p, 'supervisor.afd_tries'), rearm_max_s=_float(p, 'supervisor.rearm_max_s'))

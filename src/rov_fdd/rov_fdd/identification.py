@@ -73,6 +73,7 @@ class IdentificationResult:
     delta: np.ndarray = field(default_factory=lambda: np.full(4, math.nan))
     fit: np.ndarray = field(default_factory=lambda: np.full(4, math.nan))
     response_n: float = math.nan
+    drift: float = math.nan
     reason: str = ''
 
 
@@ -102,7 +103,11 @@ class FaultIdentifier:
 
     def __init__(self, params: ModelParameters, sos: np.ndarray, sample_rate_hz: float, frequency_hz: float,
                  thruster_time_constant_s: float, skip_s: float, w_min: float, min_fit: float,
-                 min_response_n: float, *, rule: WindowRule, max_gap_s: float) -> None:
+                 min_response_n: float, *, rule: WindowRule, max_gap_s: float, max_drift: float = math.inf,
+                 pair_margin: float = 0.05, consistent_fit: float | None = None) -> None:
+        """max_drift = inf (no stationarity check), pair_margin = 0.05 and consistent_fit = min_fit (the keyword
+        defaults) are the behaviour before they were parameters; rov_fdd.config.build_identifier passes
+        fdd.yaml's values."""
         if not (sample_rate_hz > 0.0 and 0.0 < frequency_hz < sample_rate_hz / 2.0):
             raise ValueError("identification: need 0 < f < fs/2")
         if not (thruster_time_constant_s >= 0.0 and skip_s >= 0.0):
@@ -111,6 +116,14 @@ class FaultIdentifier:
             raise ValueError("identification: need 0 < w_min < 1, 0 < min_fit <= 1, min_response_n >= 0")
         if not (math.isfinite(max_gap_s) and max_gap_s > 0.0):
             raise ValueError(f"identification: max_gap_s must be > 0, got {max_gap_s}")
+        if not (max_drift > 0.0 and pair_margin >= 0.0):
+            raise ValueError(f"identification: need max_drift > 0 and pair_margin >= 0, got {max_drift}, {pair_margin}")
+        consistent_fit = min_fit if consistent_fit is None else consistent_fit
+        if not min_fit <= consistent_fit <= 1.0:
+            raise ValueError(f"identification: need min_fit <= consistent_fit <= 1, got {consistent_fit}")
+        self.consistent_fit = float(consistent_fit)
+        self.max_drift = float(max_drift)
+        self.pair_margin = float(pair_margin)
         self.sample_rate_hz = float(sample_rate_hz)
         self.rule = rule
         self.max_gap_s = float(max_gap_s)
@@ -203,24 +216,13 @@ class FaultIdentifier:
         # xi_eq at k+1 answers the regressor at k (one-sample shift of the implicit SMO)
         reg = filtered[start - 1:stop - 1]
         y = arrays['xi_eq'][start:stop] + reg[:, 12:]
-        bins = periods
-        y_f = goertzel(y, bins) * self._m
-        p_f = goertzel(reg[:, :12], bins).reshape(3, 4) * self._m[:, None]
+        y_f, p_f = self._dft(y, reg, 0, length, periods)
         r = y_f - p_f @ w_hat
         r_norm2 = float(np.real(np.vdot(r, r)))
         scale = 2.0 / length
         response = math.sqrt(r_norm2) * scale
-        delta = np.zeros(4)
-        fit = np.zeros(4)
-        rss = np.zeros(4)
-        for i in range(4):
-            col = p_f[:, i]
-            den = float(np.real(np.vdot(col, col)))
-            delta[i] = float(np.real(np.vdot(col, r))) / den if den > 0.0 else 0.0
-            res = r - col * delta[i]
-            rss[i] = float(np.real(np.vdot(res, res)))
-            fit[i] = 1.0 - rss[i] / r_norm2 if r_norm2 > 0.0 else 0.0
-        best = int(np.argmin(rss))
+        delta, fit = self._single_fits(p_f, r, r_norm2)
+        best = int(np.argmax(fit))
         result = IdentificationResult(valid=True, thruster=best + 1, w_hat=w_hat.copy(), delta=delta, fit=fit,
                                       response_n=response)
         if response < self.min_response_n:
@@ -228,25 +230,78 @@ class FaultIdentifier:
             result.reason = (f'fault response at f ({response:.1f} N) below min_response_n '
                              f'({self.min_response_n:.1f} N): nothing to identify')
             return result
-        if fit[best] >= self.min_fit:
-            result.thrusters = (best + 1,)
-            result.w_hat[best] = min(1.0, max(self.w_min, w_hat[best] + delta[best]))
-            return result
-        pair = self._best_pair(p_f, r, r_norm2, w_hat)
-        if pair is not None:
-            (i, j), pair_fit, w_pair = pair
-            result.thrusters = (i + 1, j + 1)
-            result.thruster = (i if abs(w_pair[0] - w_hat[i]) >= abs(w_pair[1] - w_hat[j]) else j) + 1
-            result.w_hat[i] = min(1.0, max(self.w_min, w_pair[0]))
-            result.w_hat[j] = min(1.0, max(self.w_min, w_pair[1]))
+        pair = self._best_pair(p_f, r, r_norm2, w_hat) if fit[best] < self.consistent_fit else None
+        if pair is not None and (pair[1] >= self.consistent_fit or fit[best] < self.min_fit):
+            changed, pair_fit, w_new = pair
             result.reason = (f'no single thruster explains the response (best {fit[best]:.2f}); thrusters '
-                             f'{i + 1} and {j + 1} together explain {pair_fit:.2f}')
+                             f'{changed[0] + 1} and {changed[1] + 1} together explain {pair_fit:.2f}')
+        elif fit[best] >= self.min_fit:
+            changed, w_new = (best,), w_hat[[best]] + delta[[best]]
+        else:
+            if pair is None:
+                result.valid, result.thruster = False, None
+                result.reason = (f'best single-fault hypothesis (thruster {best + 1}) explains only {fit[best]:.2f} '
+                                 f'of the response, no pair explains {self.min_fit:.2f} with physical health values: '
+                                 f'disturbance or several faults')
+                return result
+        drift = result.drift = self._drift(y, reg, length, periods, w_hat, changed)
+        if drift > self.max_drift:
+            result.valid, result.thruster = False, None
+            result.reason = (f'the response changed within the window (health of thruster(s) '
+                             f'{", ".join(str(i + 1) for i in changed)} differs by {drift:.3f} between its halves, '
+                             f'more than max_drift {self.max_drift:g}): a fault or a disturbance began or ended '
+                             f'during the injection')
             return result
-        result.valid, result.thruster = False, None
-        result.reason = (f'best single-fault hypothesis (thruster {best + 1}) explains only {fit[best]:.2f} of '
-                         f'the response, no pair explains {self.min_fit:.2f} with physical health values: '
-                         f'disturbance or several faults')
+        result.thrusters = tuple(i + 1 for i in changed)
+        for i, w_i in zip(changed, w_new):
+            result.w_hat[i] = self.health(float(w_i))
+        result.thruster = max(changed, key=lambda i: abs(result.w_hat[i] - w_hat[i])) + 1
         return result
+
+    def health(self, estimate: float) -> float:
+        """The reported health of an estimate: clipped to [0, 1], and 0 (total failure) at or below w_min."""
+        return 0.0 if estimate <= self.w_min else min(1.0, estimate)
+
+    def _dft(self, y: np.ndarray, reg: np.ndarray, start: int, length: int, periods: int):
+        """(Y, P) of the module docstring over samples [start, start + length) holding `periods` periods, in N."""
+        y_f = goertzel(y[start:start + length], periods) * self._m
+        p_f = goertzel(reg[start:start + length, :12], periods).reshape(3, 4) * self._m[:, None]
+        return y_f, p_f
+
+    @staticmethod
+    def _single_fits(p_f: np.ndarray, r: np.ndarray, r_norm2: float) -> tuple[np.ndarray, np.ndarray]:
+        """Per thruster i: delta_i = Re(P_i^H R) / ||P_i||^2 and the fraction of ||R||^2 it explains."""
+        delta = np.zeros(4)
+        fit = np.zeros(4)
+        for i in range(4):
+            col = p_f[:, i]
+            den = float(np.real(np.vdot(col, col)))
+            delta[i] = float(np.real(np.vdot(col, r))) / den if den > 0.0 else 0.0
+            res = r - col * delta[i]
+            fit[i] = 1.0 - float(np.real(np.vdot(res, res))) / r_norm2 if r_norm2 > 0.0 else 0.0
+        return delta, fit
+
+    def _drift(self, y: np.ndarray, reg: np.ndarray, length: int, periods: int, w_hat: np.ndarray,
+               changed: tuple[int, ...]) -> float:
+        """max |w_first - w_second| of the changed thrusters, fitted on each half of the window alone.
+
+        One abrupt fault before the window (the paper's setting) gives the same health on both halves up
+        to noise; a fault that began, or a disturbance that began or ended, inside the window does not.
+        0 when the window is too short to split into whole periods."""
+        half_periods = periods // 2
+        if half_periods < 1:
+            return 0.0
+        half = int(round(length * half_periods / periods))
+        fitted = []
+        for start in (0, length - half):
+            y_f, p_f = self._dft(y, reg, start, half, half_periods)
+            r = y_f - p_f @ w_hat
+            a = np.vstack([np.column_stack([p_f[:, i] for i in changed]).real,
+                           np.column_stack([p_f[:, i] for i in changed]).imag])
+            b = np.concatenate([r.real, r.imag])
+            x, *_ = np.linalg.lstsq(a, b, rcond=None)
+            fitted.append(x)
+        return float(np.max(np.abs(fitted[0] - fitted[1])))
 
     def _best_pair(self, p_f: np.ndarray, r: np.ndarray, r_norm2: float, w_hat: np.ndarray):
         """The best two-thruster hypothesis ((i, j), fit, (w_i, w_j)) meeting min_fit with physical w, or None."""
@@ -257,7 +312,7 @@ class FaultIdentifier:
             x, *_ = np.linalg.lstsq(a, b, rcond=None)
             fit = 1.0 - float(np.sum((a @ x - b) ** 2)) / r_norm2
             w_pair = w_hat[[i, j]] + x
-            physical = bool(np.all((w_pair >= self.w_min - 0.05) & (w_pair <= 1.05)))
+            physical = bool(np.all((w_pair >= -self.pair_margin) & (w_pair <= 1.0 + self.pair_margin)))
             if physical and fit >= self.min_fit and (best is None or fit > best[1]):
                 best = ((i, j), fit, w_pair)
         return best

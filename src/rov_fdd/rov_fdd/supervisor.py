@@ -119,9 +119,9 @@ class Supervisor:
     def __init__(self, w_hat0, amplitude_n: float, frequency_hz: float, duration_s: float, settle_s: float,
                  identify_hold_s: float, persistence_s: float, rearm_s: float, rearm_delay_s: float,
                  rearm_rise_n: float, decision_timeout_s: float, *, warmup_s: float = 0.0,
-                 afd_tries: int = 1) -> None:
-        """warmup_s = 0 and afd_tries = 1 (the keyword defaults) are the behaviour before both existed;
-        rov_fdd.config.build_supervisor passes the values of fdd.yaml."""
+                 afd_tries: int = 1, rearm_max_s: float = math.inf) -> None:
+        """warmup_s = 0, afd_tries = 1 and rearm_max_s = inf (the keyword defaults) are the behaviour
+        before they existed; rov_fdd.config.build_supervisor passes the values of fdd.yaml."""
         w_hat0 = np.asarray(w_hat0, dtype=float)
         if w_hat0.shape != (4,) or not np.all((w_hat0 > 0.0) & (w_hat0 <= 1.0)):
             raise ValueError(f"supervisor: initial W_hat must be 4 values in (0, 1], got {w_hat0}")
@@ -139,6 +139,9 @@ class Supervisor:
             raise ValueError(f"supervisor: warmup_s must be >= 0, got {warmup_s}")
         if isinstance(afd_tries, bool) or int(afd_tries) != afd_tries or afd_tries < 1:
             raise ValueError(f"supervisor: afd_tries must be an integer >= 1, got {afd_tries}")
+        if not (rearm_max_s >= rearm_delay_s):
+            raise ValueError(f"supervisor: rearm_max_s must be >= rearm_delay_s {rearm_delay_s}, got {rearm_max_s}")
+        self.rearm_max_s = float(rearm_max_s)
         self.warmup_s = float(warmup_s)
         self.afd_tries = int(afd_tries)
         self._valid_since: float | None = None
@@ -262,7 +265,10 @@ class Supervisor:
             if self._requested is not None and t >= self._requested - 1e-9:
                 self._requested = None
                 self.phases.append(AfdPhaseRecord(t_detect=t))
-                self._enter(t, Phase.DETECTED, 'AFD requested; reference frozen')
+                if self.afd_possible:
+                    self._enter(t, Phase.DETECTED, 'AFD requested; reference frozen')
+                else:
+                    self._no_afd(t)
             elif valid and self.detection_enabled:
                 self._nominal(t, norm, threshold)
         elif self.phase is Phase.DETECTED:
@@ -286,8 +292,13 @@ class Supervisor:
             return
         excess = norm - threshold
         if not self.armed:
-            if t - self._t_released < self.rearm_delay_s - 1e-9:
+            if t - self._t_released >= self.rearm_max_s - 1e-9:
+                self.armed = True
+                self._log(t, 'info', f'detection re-armed at t = {t:.3f} s: {self.rearm_max_s:g} s after the release '
+                                     f'(residual excess {excess:.1f} N)')
+            elif t - self._t_released < self.rearm_delay_s - 1e-9:
                 return
+        if not self.armed:
             if self._excess_ref is None:
                 self._excess_ref = max(excess, 0.0)
             if excess < 0.0:
@@ -308,8 +319,11 @@ class Supervisor:
             if t - self._exceed_since >= self.persistence_s - 1e-9:
                 self.phases.append(AfdPhaseRecord(t_detect=t))
                 self._exceed_since = None
-                self._enter(t, Phase.DETECTED, f'(10) ||Xi xi_eq|| = {norm:.1f} N > {threshold:.1f} N; '
-                                               f'reference frozen')
+                if self.afd_possible:
+                    self._enter(t, Phase.DETECTED, f'(10) ||Xi xi_eq|| = {norm:.1f} N > {threshold:.1f} N; '
+                                                   f'reference frozen')
+                else:
+                    self._no_afd(t)
         else:
             self._exceed_since = None
 
@@ -330,8 +344,13 @@ class Supervisor:
             self._close_phase(t, 'disturbance', r, None, reason)
         else:
             ok = (isolated_thruster in (1, 2, 3, 4) and w_new.shape == (4,) and np.all(np.isfinite(w_new))
-                  and np.all((w_new > 0.0) & (w_new <= 1.0)))
-            if not ok:
+                  and np.all((w_new >= 0.0) & (w_new <= 1.0)))
+            if not ok and self.phases[-1].tries < self.afd_tries:
+                # r over c3 but no consistent fault: the response changed during the injection (a fault began
+                # or a disturbance ended inside it) or is no one- or two-thruster fault; the vehicle is still
+                # held, so the injection is repeated
+                self._undecided(t, r, f'fault (r = {r}) not identified: {reason or "no estimate"}')
+            elif not ok:
                 self._log(t, 'error', f'decision: fault (r = {r}) but not identified ({reason or "no estimate"}): '
                                       f'W_hat unchanged')
                 self._close_phase(t, 'fault', r, None, reason)
@@ -345,6 +364,22 @@ class Supervisor:
                 self._enter(t, Phase.IDENTIFYING, f'decision: fault on thruster {isolated_thruster} (r = {r}); '
                                                   f'W_hat = {np.round(self.w_hat, 4).tolist()}')
         return self._flush()
+
+    @property
+    def afd_possible(self) -> bool:
+        """False once a thruster is estimated failed (w_hat_i = 0): null(B(psi) W_hat) is then span(e_i), an
+        injection that moves only the dead thruster, so no auxiliary input (11) excites the other three
+        without moving the vehicle (README "Total failure")."""
+        return bool(np.all(self.w_hat > 0.0))
+
+    def _no_afd(self, t: float) -> None:
+        """A detection while AFD is impossible: the phase is decided 'invalid' at once, without a hold."""
+        failed = [i + 1 for i in range(4) if self.w_hat[i] <= 0.0]
+        reason = (f'no AFD: thruster(s) {", ".join(map(str, failed))} failed (w_hat = 0), null(B W_hat) holds no '
+                  f'injection that excites the others')
+        self._log(t, 'error', f'detection at t = {t:.3f} s: {reason}; detection re-arms as after a phase',
+                  'afd_unavailable')
+        self._close_phase(t, 'invalid', [math.nan] * 3, None, reason)
 
     def _undecided(self, t: float, r, reason: str) -> None:
         """A result that cannot decide: repeat the injection from t while tries are left, else 'invalid'."""

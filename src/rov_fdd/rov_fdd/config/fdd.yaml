@@ -101,10 +101,27 @@
       skip_s: 2.0
       # s; samples kept before the phase so the regressor's filter starts settled. Chosen, not from the paper.
       preroll_s: 10.0
-      w_min: 0.05                    # 1; lowest identified health (the paper assumes w_i > 0). Chosen
+      # 1; an estimated health at or below this is reported as a total failure, w_hat_i = 0 (the allocation
+      # then runs on the other three thrusters and AFD stops: README "Total failure"). Chosen, not from the
+      # paper: 5 % of nominal thrust, well above the spread of the estimate of a dead thruster (README).
+      w_min: 0.05
+      # 1 (health); the identified health(s), fitted on each half of the DFT window alone (2 periods each),
+      # may differ by at most this; otherwise the response changed during the injection (a fault began, or a
+      # disturbance began or ended, inside it) and the phase is repeated (supervisor.afd_tries). Chosen from
+      # the measured spread on stationary windows (README "Stationarity check").
+      max_drift: 0.05
+      # 1; a two-thruster hypothesis is physical when both healths lie in [-pair_margin, 1 + pair_margin]
+      # (the noise of the estimate of a healthy or a dead thruster). Chosen, not from the paper.
+      pair_margin: 0.05
       # 1; fraction of the fault response at f the best single-thruster hypothesis must explain. Chosen,
       # not from the paper: below it the paper's assumption (no disturbance, one new fault) is violated.
       min_fit: 0.8
+      # 1; a single-thruster fit this good is taken as it is; below it the two-thruster hypotheses are
+      # tried too, and the best physical pair is taken when it explains this much (a fault too small to be
+      # detected on its own, w ~ 0.89, is otherwise absorbed into the estimate of the next one: 0.08 off).
+      # Chosen from the measured fits: 0.993-1.0 for one new fault on the plant model and in the closed loop,
+      # 0.82-0.97 with an earlier undetected fault present (README "Identification").
+      consistent_fit: 0.98
       # N; smallest force amplitude at f worth identifying (noise floor of the identification DFT is a few N).
       # Chosen, not from the paper.
       min_response_n: 20.0
@@ -126,6 +143,12 @@
       # N; detection also re-arms when ||Xi xi_eq|| - threshold grows this much above its value at the end
       # of the last phase (a new fault on top of a persistent disturbance). Chosen: c1 of Table 1.
       rearm_rise_n: 300.0
+      # s; detection re-arms at the latest this long after the reference is released, whatever the residual
+      # does: a fault that begins before the re-arm reference is taken (during a phase, in the
+      # rearm_delay_s blackout) raises the residual and the reference alike, and only this bound keeps it
+      # from being masked. A persistent disturbance then costs one more AFD phase (decided disturbance).
+      # Chosen, not from the paper: rearm_delay_s (10 s) + 10 s for the under-threshold or the rise rule.
+      rearm_max_s: 20.0
       # s (simulation time); give up on an isolation result this late after the injection ended. Chosen.
       decision_timeout_s: 1.0
       # 1 (injections); an AFD phase whose isolation result is invalid (isolation.min_coverage,
