@@ -58,7 +58,7 @@ def test_sensor_timing_plugs_in_only_where_the_simulator_supports_it():
     else:
         with pytest.raises(CampaignError, match="'timing' block"):
             draw_scenarios(PARAMS, 3, seed=1, categories=['sensor_timing'])
-    assert 'sensor_timing' not in PARAMS.categories()
+    assert 'sensor_timing' in PARAMS.categories() and sensor_timing_supported()   # in the default mix (issue 15)
 
 
 def test_bad_parameter_files_and_options_give_clear_errors(tmp_path, capsys):

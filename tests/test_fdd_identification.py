@@ -173,3 +173,59 @@ def test_two_new_faults_in_one_phase_are_identified_by_the_pair_fallback():
     assert res.identification.thrusters == (2, 3) and res.isolated_thruster == 2
     np.testing.assert_allclose(res.w_hat, [1.0, 0.4, 0.7, 1.0], atol=0.02)
     assert 'together' in res.reason
+
+
+def test_a_total_failure_is_identified_as_zero():
+    """Issue 15: w = 0 was reported at the clamp w_min = 0.05; an estimate at or below w_min is now a failure."""
+    res = afd_phase(w_of_t=lambda t: [1.0, 1.0, 0.0 if t >= 8.0 else 1.0, 1.0])
+    assert res.decision == 'fault' and res.isolated_thruster == 3
+    assert res.w_hat.tolist() == [1.0, 1.0, 0.0, 1.0]
+    ident = res.identification
+    assert abs(ident.delta[2] + 1.0) <= FDD['identification.w_min']    # the raw estimate is near 0, not clamped
+    w_min = FDD['identification.w_min']
+    assert (ident.w_hat[2], build_isolator(FDD, VEHICLE).identifier.health(w_min + 0.01)) == (0.0, w_min + 0.01)
+
+
+def test_a_fault_beginning_inside_the_injection_is_not_identified():
+    """Issue 15 (run 20 of the campaign): a fault beginning inside the DFT window moved W_hat part of the way.
+    The healths fitted on the window's halves disagree, so the result is refused (the supervisor repeats)."""
+    onset = T0 + FDD['identification.skip_s'] + 3.0
+    res = afd_phase(w_of_t=lambda t: [1.0, 1.0, 1.0, 0.5 if t >= onset else 1.0])
+    assert res.decision == 'fault' and not res.identification.valid and res.isolated_thruster is None
+    assert res.identification.drift > FDD['identification.max_drift']
+    assert 'changed within the window' in res.reason and np.all(res.w_hat == 1.0)
+    steady = afd_phase(w_of_t=lambda t: [1.0, 1.0, 1.0, 0.5 if t >= 8.0 else 1.0])
+    assert steady.identification.drift < FDD['identification.max_drift'] / 5
+
+
+def test_a_small_earlier_fault_is_fitted_with_the_new_one():
+    """Issue 15 (runs 15 and 38): an undetected w = 0.89 fault, then a new one; the single hypothesis explains
+    0.82-0.90 of the response and absorbed the small fault into the new estimate (0.08 off)."""
+    res = afd_phase(w_of_t=lambda t: [0.74 if t >= 8.0 else 1.0, 1.0, 0.89, 1.0])
+    ident = res.identification
+    assert max(ident.fit) < FDD['identification.consistent_fit']
+    assert ident.thrusters == (1, 3) and res.isolated_thruster == 1
+    np.testing.assert_allclose(res.w_hat, [0.74, 1.0, 0.89, 1.0], atol=0.02)
+
+
+def test_a_response_that_w_hat_explains_is_no_fault():
+    """r over c3 while the force at f is what W_hat predicts from the commanded (clipped) thrust: the
+    decision is 'disturbance' (issue 15: a saturated injection; run 108's last phase)."""
+    iso = build_isolator({**FDD, 'isolation.c3': 1e-9}, VEHICLE)   # any r is 'over c3'
+    det = build_detector(FDD, VEHICLE)
+    results = []
+    start = int(round(T0 / DT))
+
+    def on(k, t, x1, x2, tau_c, u):
+        out = det.step(t, x1, x2, tau_c)
+        if k == start:
+            iso.announce(T0, DURATION, (1.0, 1.0, 1.0, 1.0))
+        res = iso.step(t, x2, x1[2], u, tau_c, out.xi_eq)
+        if res is not None:
+            results.append(res)
+    simulate(T0 + DURATION + 0.5, d_of_t=lambda t: LOAD, noise=NOISE, seed=0,
+             afd=(T0, FDD['afd.amplitude_n'], FDD['afd.frequency_hz'], DURATION), on_sample=on)
+    (res,) = results
+    assert res.valid and res.decision == 'disturbance' and res.isolated_thruster is None
+    assert res.identification.response_n < FDD['identification.min_response_n']
+    assert 'no actuator fault' in res.reason

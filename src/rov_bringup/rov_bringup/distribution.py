@@ -22,7 +22,7 @@ fault_in_afd           the same, the fault timed to land in the AFD injection th
 fault_in_rearm         the same, the fault timed to land after the disturbance decision, before re-arming
 sensor_timing          odometry sample loss, loss bursts and delay jitter (scenario block `timing.odometry`,
                        rov_sim.sensor_link; only where the simulator accepts it,
-                       `sensor_timing_supported()`; not in the default mix)
+                       `sensor_timing_supported()`)
 =====================  ====================================================================================
 
 The sensor noise seed is drawn too. The truth the scoring uses is the scenario document itself

@@ -8,7 +8,12 @@ over the last `window_s` (4 s) of the injection:
 (goertzel.fit_sinusoid, which says why this form). On the paper's uniform window (800 samples
 at 200 Hz, two periods of 0.5 Hz) it equals the Goertzel value 2 |X(f)| / N of (15) to roundoff;
 on jittered, lossy or bursty samples it still estimates the amplitude without the mean leaking
-in. Decision (15): fault if ||R r||_inf > c3, otherwise disturbance.
+in. Decision (15): fault if ||R r||_inf > c3, otherwise disturbance. A fault decision is then
+tested by the identification (identification.py), which models the force at f from the thrust
+actually commanded (u clipped at u_max): when that model with the current W_hat already explains
+it (the force beyond W_hat under `identification.min_response_n`), r came from the known inputs
+(e.g. an injection that saturated the thrusters), not from an actuator fault, and the decision is
+'disturbance'.
 
 Validity (`WindowRule`, numbers in config/fdd.yaml `isolation.*`): a window decides only when
   - it holds at least `min_coverage` of the samples a full window has at fdd.rate_hz,
@@ -192,6 +197,13 @@ class ActiveFaultIsolator:
                 result.isolated_thruster = ident.thruster
                 result.w_hat = ident.w_hat.copy()
                 result.reason = ident.reason
+            elif ident.response_n < self.identifier.min_response_n:
+                # the force at f is what W_hat predicts from the thrust actually commanded (clipped at
+                # u_max included): the velocity response is no actuator fault
+                result.decision = 'disturbance'
+                result.reason = (f'r over c3, but the force response at f beyond W_hat is {ident.response_n:.1f} N, '
+                                 f'under min_response_n {self.identifier.min_response_n:g} N: no actuator fault '
+                                 f'(the injection saturated, or the response is the known inputs\' own)')
             else:
                 result.reason = f'fault isolated but not identified: {ident.reason}'
         self.last_result = result

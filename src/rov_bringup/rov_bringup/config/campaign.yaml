@@ -9,10 +9,10 @@
       # and duration; every generated scenario and its fault-free twin share them
       base_scenario: paper
       # the default mix, drawn round-robin (scenario i is category i mod len): equal shares. sensor_timing
-      # (odometry dropout / jitter) is not in it: the simulator has no sensor timing faults yet; it is
-      # accepted on --categories once rov_sim.scenario takes the `timing` block (see README).
+      # (odometry dropout / jitter, rov_sim.sensor_link's timing.odometry block) is in it since issue 15;
+      # it is last, so scenarios 0..10 of every cycle are the categories of the mix before it.
       categories: [fault_free, single, incipient, failure, two_faults, three_faults, current, disturbance,
-                   fault_in_disturbance, fault_in_afd, fault_in_rearm]
+                   fault_in_disturbance, fault_in_afd, fault_in_rearm, sensor_timing]
       decimals: 3                    # drawn values are rounded to this many decimals (readable YAML, stable hashes)
     fault:
       t_s: [1.0, 110.0]              # s; onset of a single fault: from inside the 5 s detection warm-up to 40 s before the end
@@ -58,8 +58,7 @@
       afd_offset_s: [10.0, 18.0]
       rearm_offset_s: [21.0, 29.0]
     sensor_timing:
-      # odometry link faults, scenario block timing.odometry (rov_sim.sensor_link); not in the default mix
-      # until rov_sim.scenario accepts that block
+      # odometry link faults, scenario block timing.odometry (rov_sim.sensor_link), no other event
       dropout_rate: [0.0, 0.2]       # 1; probability that a sample is lost
       burst_rate_hz: [0.01, 0.1]     # Hz; loss bursts start at this Poisson rate
       burst_length_s: [0.05, 1.0]    # s; a burst loses every sample this long (0.05 s = the detector's max_gap_s)
