@@ -26,13 +26,21 @@ along which all four w would otherwise be confounded). As the paper assumes one 
 fault per AFD phase, each single-thruster hypothesis i (w = w_hat + delta_i e_i) is fitted by
 least squares, delta_i = Re(P_i^H R) / ||P_i||^2, and the hypothesis with the smallest residual
 sum of squares wins: its thruster is the isolated one and w_hat_i + delta_i (clipped to
-[w_min, 1]) its new health. The four columns B(psi) e_i are pairwise independent, so the
-hypotheses are distinguishable whenever the fault response is above the noise.
+[0, 1]; at or below w_min reported as 0, a total failure) its new health. The four columns
+B(psi) e_i are pairwise independent, so the hypotheses are distinguishable whenever the fault
+response is above the noise.
 
-Fallback: when no single thruster explains the response (a fault whose phase was missed or
-invalid, then a new one), the six two-thruster hypotheses are fitted (2 real unknowns, 6 real
-equations); the best is accepted only if it explains min_fit of the response with physical
-health values (in [w_min - 0.05, 1.05]); the reported thruster is the one that changed most.
+Two thrusters: below consistent_fit the six two-thruster hypotheses are fitted too (2 real
+unknowns, 6 real equations) with physical health values (in [-pair_margin, 1 + pair_margin]);
+the best pair is taken when it explains consistent_fit (a small earlier fault that was never
+detected), or min_fit when no single thruster does (a fault whose phase was missed or invalid,
+then a new one); the reported thruster is the one that changed most.
+
+Stationarity: the accepted hypothesis is fitted again on each half of the window (whole periods
+each); healths that differ by more than max_drift mean the response changed inside the window (a
+fault began, or a disturbance began or ended, during the injection) and the result is invalid
+(the supervisor repeats the injection). Values and measurements: rov_fdd README, "Fault
+identification".
 
 Assumptions, and what happens when they fail:
 - no disturbance varies at f during the window (the paper's assumption that a disturbance and
