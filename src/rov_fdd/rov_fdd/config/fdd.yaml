@@ -108,7 +108,7 @@
       # 1 (health); the identified health(s), fitted on each half of the DFT window alone (2 periods each),
       # may differ by at most this; otherwise the response changed during the injection (a fault began, or a
       # disturbance began or ended, inside it) and the phase is repeated (supervisor.afd_tries). Chosen from
-      # the measured spread on stationary windows (README "Stationarity check").
+      # the measured spread on stationary windows (README "Fault identification", stationarity check).
       max_drift: 0.05
       # 1; a two-thruster hypothesis is physical when both healths lie in [-pair_margin, 1 + pair_margin]
       # (the noise of the estimate of a healthy or a dead thruster). Chosen, not from the paper.
@@ -120,7 +120,7 @@
       # tried too, and the best physical pair is taken when it explains this much (a fault too small to be
       # detected on its own, w ~ 0.89, is otherwise absorbed into the estimate of the next one: 0.08 off).
       # Chosen from the measured fits: 0.993-1.0 for one new fault on the plant model and in the closed loop,
-      # 0.82-0.97 with an earlier undetected fault present (README "Identification").
+      # 0.82-0.97 with an earlier undetected fault present (README "Fault identification").
       consistent_fit: 0.98
       # N; smallest force amplitude at f worth identifying (noise floor of the identification DFT is a few N).
       # Chosen, not from the paper.
