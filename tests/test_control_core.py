@@ -81,7 +81,7 @@ def test_fault_free_step_attains_the_demand(core):
     np.testing.assert_allclose(effectiveness_matrix(x1[2], PARAMS) @ out.u_c, out.tau_c, atol=1e-6)
 
 
-@pytest.mark.parametrize('w', [[0.0, 1, 1, 1], [1, 1, 1.01, 1], [1, 1, 1], [math.nan, 1, 1, 1], [-0.5, 1, 1, 1]])
+@pytest.mark.parametrize('w', [[-1e-12, 1, 1, 1], [1, 1, 1.01, 1], [1, 1, 1], [math.nan, 1, 1, 1], [-0.5, 1, 1, 1]])
 def test_invalid_w_hat_is_rejected_and_the_previous_kept(core, w):
     core.set_w_hat([1.0, 0.4, 0.7, 1.0])
     with pytest.raises(ValueError, match='w_hat'):

@@ -161,7 +161,7 @@ def test_invalid_w_hat_is_rejected_and_the_previous_kept(make):
     h = make('mode:=lockstep')
     h.w_hat.publish(convert.array_msg([1.0, 0.5, 1.0, 1.0]))
     assert h.spin_until(h.ex, lambda: h.node.core.w_hat[1] == 0.5)
-    for bad in ([0.0, 1.0, 1.0, 1.0], [1.0, 1.5, 1.0, 1.0], [1.0, 1.0, 1.0], [math.nan, 1.0, 1.0, 1.0]):
+    for bad in ([-1e-12, 1.0, 1.0, 1.0], [1.0, 1.5, 1.0, 1.0], [1.0, 1.0, 1.0], [math.nan, 1.0, 1.0, 1.0]):
         before = h.node.rejected_w_hat
         h.w_hat.publish(convert.array_msg(bad))
         assert h.spin_until(h.ex, lambda: h.node.rejected_w_hat == before + 1)
