@@ -167,7 +167,7 @@ def test_a_command_with_an_invalid_w_hat_is_rejected_and_the_previous_kept(make)
     h.send_odom(h.now(), x1, x2)                  # the timer computes with the latest command
     h.command.publish(command(0.0, w=(1.0, 0.5, 1.0, 1.0)))
     assert h.spin_until(h.ex, lambda: h.node.core.w_hat[1] == 0.5)
-    for bad in ([0.0, 1.0, 1.0, 1.0], [1.0, 1.5, 1.0, 1.0], [1.0, -0.5, 1.0, 1.0]):
+    for bad in ([-1e-12, 1.0, 1.0, 1.0], [1.0, 1.5, 1.0, 1.0], [1.0, -0.5, 1.0, 1.0]):
         before = h.node.rejected_w_hat
         h.command.publish(command(0.0, hold=1.0, w=bad))
         assert h.spin_until(h.ex, lambda: h.node.rejected_w_hat == before + 1)

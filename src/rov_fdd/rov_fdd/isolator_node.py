@@ -36,7 +36,8 @@ PARAMETERS = ('fdd.rate_hz', 'lowpass.passband_hz', 'lowpass.passband_attenuatio
               'identification.skip_s', 'identification.preroll_s', 'identification.w_min',
               'identification.min_fit', 'identification.min_response_n', 'supervisor.settle_s',
               'supervisor.w_hat_initial', 'isolation.min_coverage',
-              'isolation.max_gap_periods', 'isolation.min_samples', 'detection.max_gap_s')
+              'isolation.max_gap_periods', 'isolation.min_samples', 'detection.max_gap_s',
+              'identification.max_drift', 'identification.pair_margin', 'identification.consistent_fit')
 _CTL_W = len(CONTROL_RECORD_LAYOUT)
 _RES_W = len(RESIDUAL_RECORD_LAYOUT)
 _RES = {name: i for i, name in enumerate(RESIDUAL_RECORD_LAYOUT)}

@@ -43,6 +43,9 @@ DESCRIPTIONS = {
     'identification.preroll_s': 'samples kept before a phase for the identification filter, s',
     'identification.w_min': 'lowest identified health w_i',
     'identification.min_fit': 'fraction of the fault response the best hypothesis must explain',
+    'identification.max_drift': 'healths of the two window halves differing more than this: the response changed',
+    'identification.pair_margin': 'a two-thruster hypothesis is physical with healths in [-margin, 1 + margin]',
+    'identification.consistent_fit': 'a single-thruster fit this good is taken; below it pairs are fitted',
     'identification.min_response_n': 'smallest force amplitude at f worth identifying, N',
     'supervisor.w_hat_initial': 'diag(W_hat) at start-up',
     'supervisor.settle_s': 'hold after detection before injecting, s',
@@ -52,6 +55,7 @@ DESCRIPTIONS = {
     'supervisor.rearm_delay_s': 're-arming is considered only this long after a release, s',
     'supervisor.rearm_rise_n': 'residual excess rise that re-arms detection during a persistent disturbance, N',
     'supervisor.decision_timeout_s': 'simulation time to wait for an isolation result, s',
+    'supervisor.rearm_max_s': 'detection re-arms at the latest this long after a release, s',
     'supervisor.afd_tries': 'AFD phases tried before a window without a decision is reported invalid',
 }
 NODE_DESCRIPTIONS = {
