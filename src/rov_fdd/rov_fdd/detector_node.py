@@ -14,6 +14,7 @@ from rov_fdd.config import build_detector
 from rov_fdd.node_common import StampSync, declare_parameters, input_qos, read_wrench, vehicle_model
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node
+from rov_msgs_py.codecs import Residual
 from rov_msgs_py.convert import ArrayPublisher, odometry_to_state
 from rov_msgs_py.msg import Float64MultiArray, Odometry, WrenchStamped
 from rov_msgs_py.qos import COMMAND_QOS
@@ -88,7 +89,7 @@ class DetectorNode(ros.Node):
                 self.get_logger().warn(f"t = {t:.3f} s: observer {out.reason}", throttle_duration_sec=self.log_throttle_s)
             if out.detected:
                 self.detections += 1
-            self._pub.publish(out.as_list())
+            self._pub.publish(Residual(tuple(out.xi_eq.tolist()), out.norm, out.threshold, out.t).to_values())
 
 
 def main(args=None) -> int:

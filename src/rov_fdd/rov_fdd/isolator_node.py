@@ -25,6 +25,7 @@ from rov_fdd.node_common import (declare_parameters, record_samples,
                                  stamp_key, vehicle_model)
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node
+from rov_msgs_py.codecs import CodecError, Isolation, ResidualRecordRow
 from rov_msgs_py.convert import array_msg
 from rov_msgs_py.msg import Float64MultiArray
 from rov_msgs_py.qos import COMMAND_QOS
@@ -39,8 +40,6 @@ PARAMETERS = ('fdd.rate_hz', 'lowpass.passband_hz', 'lowpass.passband_attenuatio
               'isolation.max_gap_periods', 'isolation.min_samples', 'detection.max_gap_s')
 _CTL_W = len(CONTROL_RECORD_LAYOUT)
 _RES_W = len(RESIDUAL_RECORD_LAYOUT)
-_RES = {name: i for i, name in enumerate(RESIDUAL_RECORD_LAYOUT)}
-_RES_W_HAT = slice(_RES['w1'], _RES['w4'] + 1)
 
 
 class IsolatorNode(ros.Node):
@@ -87,14 +86,18 @@ class IsolatorNode(ros.Node):
         except ValueError as exc:
             self._error(f"malformed residual AFD record ({exc}); dropped")
             return
-        for row in rows:
-            if row[_RES['afd_active']] >= 0.5:
-                if not all(math.isfinite(v) and 0.0 < v <= 1.0 for v in row[_RES_W_HAT]):
-                    self._error(f"rejected AFD phase: W_hat {list(row[_RES_W_HAT])} needs 4 values in (0, 1]")
+        for values in rows:
+            try:
+                row = ResidualRecordRow.from_values(values)
+            except CodecError as exc:
+                self._error(f"rejected residual record row: {exc}")
+                continue
+            if row.afd_active:
+                if not all(0.0 < v <= 1.0 for v in row.w_hat):
+                    self._error(f"rejected AFD phase: W_hat {list(row.w_hat)} needs 4 values in (0, 1]")
                     continue
                 try:
-                    self.isolator.announce(row[_RES['afd_t0_s']], row[_RES['afd_duration_s']],
-                                           np.array(row[_RES_W_HAT]))
+                    self.isolator.announce(row.t0, row.duration, np.array(row.w_hat))
                 except ValueError as exc:
                     self._error(f"rejected AFD phase: {exc}")
         self._queue(self._res, rows)
@@ -146,7 +149,9 @@ class IsolatorNode(ros.Node):
             + (f", fits {np.round(ident.fit, 3).tolist()}" if ident is not None else ''))
         if result.reason:
             self.get_logger().warn(f"AFD phase t0 = {result.t0:.3f} s: {result.reason}")
-        self._pub.publish(array_msg(result.as_list(), ISOLATION_LAYOUT))
+        report = Isolation(result.stamp, result.t0, result.decision, tuple(result.r), result.isolated_thruster,
+                           tuple(result.w_hat), result.valid)
+        self._pub.publish(array_msg(report.to_values(), ISOLATION_LAYOUT))
 
 
 def main(args=None) -> int:

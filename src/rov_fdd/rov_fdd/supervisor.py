@@ -38,6 +38,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rov_msgs_py.codecs import FddCommand
+
 
 class Phase(enum.Enum):
     NOMINAL = 'nominal'
@@ -48,30 +50,6 @@ class Phase(enum.Enum):
 
 
 _NOMINAL, _INJECTING, _DECIDING, _IDENTIFYING = Phase.NOMINAL, Phase.INJECTING, Phase.DECIDING, Phase.IDENTIFYING
-
-
-@dataclass(frozen=True)
-class FddCommand:
-    """The supervisor's per-step command (FDD_COMMAND_LAYOUT)."""
-
-    stamp: float
-    hold: bool
-    afd_active: bool
-    t0: float
-    amplitude: float
-    frequency: float
-    duration: float
-
-    def __init__(self, stamp: float, hold: bool, afd_active: bool, t0: float, amplitude: float, frequency: float,
-                 duration: float) -> None:
-        # frozen per-step result: filling the instance dict at once is cheaper than the generated
-        # __init__'s object.__setattr__ per field; same signature, instances stay frozen
-        self.__dict__.update(stamp=stamp, hold=hold, afd_active=afd_active, t0=t0, amplitude=amplitude,
-                             frequency=frequency, duration=duration)
-
-    def as_list(self) -> list[float]:
-        return [self.stamp, 1.0 if self.hold else 0.0, 1.0 if self.afd_active else 0.0, self.t0, self.amplitude,
-                self.frequency, self.duration]
 
 
 @dataclass

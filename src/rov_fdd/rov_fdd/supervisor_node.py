@@ -28,11 +28,11 @@ from rov_fdd.node_common import declare_parameters, input_qos, record_samples
 from rov_fdd.supervisor import Phase
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node
-from rov_msgs_py.convert import ArrayPublisher, array_msg, array_values, float_values, sec_to_stamp
+from rov_msgs_py.codecs import CodecError, Isolation, Residual, ResidualRecordRow
+from rov_msgs_py.convert import ArrayPublisher, array_msg, sec_to_stamp
 from rov_msgs_py.msg import DiagnosticArray, DiagnosticStatus, Float64MultiArray, KeyValue
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS
-from rov_msgs_py.topics import (FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION, ISOLATION_LAYOUT, RESIDUAL,
-                                RESIDUAL_LAYOUT, STATUS, W_HAT)
+from rov_msgs_py.topics import FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION, RESIDUAL, STATUS, W_HAT
 
 PARAMETERS = ('afd.amplitude_n', 'afd.frequency_hz', 'afd.duration_s', 'supervisor.w_hat_initial',
               'supervisor.settle_s', 'supervisor.identify_hold_s', 'supervisor.persistence_s', 'supervisor.rearm_s',
@@ -42,8 +42,6 @@ W_HAT_LABELS = ('w1', 'w2', 'w3', 'w4')
 COMMAND_LATCHED_QOS = ros.QoSProfile(history=ros.HistoryPolicy.KEEP_LAST, depth=10,
                                      reliability=ros.ReliabilityPolicy.RELIABLE,
                                      durability=ros.DurabilityPolicy.TRANSIENT_LOCAL)
-_ISO = {name: i for i, name in enumerate(ISOLATION_LAYOUT)}
-_RES = {name: i for i, name in enumerate(RESIDUAL_LAYOUT)}
 STATUS_NAME = 'rov_fdd: supervisor'
 
 
@@ -58,7 +56,7 @@ class SupervisorNode(ros.Node):
         self.log_throttle_s = float(values['log_throttle_s'])
         self.status_period_s = float(values['status_period_s'])
         self.isolation_timeout_wall_s = float(values['isolation_timeout_wall_s'])
-        self._results: dict[float, tuple] = {}
+        self._results: dict[float, Isolation] = {}
         self._last_status_t = -math.inf
         self._last_residual_wall: float | None = None
         self._deciding_since: float | None = None
@@ -78,55 +76,40 @@ class SupervisorNode(ros.Node):
         steady = ros.Clock(clock_type=ros.ClockType.STEADY_TIME)
         self.create_timer(0.25, self._on_watchdog, clock=steady)
         self._w_pub.publish(array_msg(self.supervisor.w_hat, W_HAT_LABELS))
-        self._cmd_pub.publish(self.supervisor.startup_command().as_list() + self.supervisor.w_hat.tolist())
+        self._cmd_pub.publish(self.supervisor.startup_command().with_w_hat(self.supervisor.w_hat).to_values())
         self._publish_status(0.0)
 
     # ------------------------------------------------------------------ inputs
     def _on_residual(self, msg) -> None:
         self._last_residual_wall = time.monotonic()
         try:
-            v = float_values(msg, len(RESIDUAL_LAYOUT))
-        except ValueError as exc:
+            res = Residual.from_values(msg.data)
+        except CodecError as exc:
             self.get_logger().error(f"malformed residual ({exc}): sample dropped",
                                     throttle_duration_sec=self.log_throttle_s)
             self._set_problem(DiagnosticStatus.WARN, f'malformed residual: {exc}')
             return
-        t = v[_RES['stamp_s']]
-        if not math.isfinite(t):
-            self.get_logger().error("residual without a finite stamp: sample dropped",
-                                    throttle_duration_sec=self.log_throttle_s)
-            self._set_problem(DiagnosticStatus.WARN, 'residual without a finite stamp')
-            return
-        norm, threshold = v[_RES['norm_Xi_xi_eq']], v[_RES['threshold']]
-        valid = (math.isfinite(norm) and math.isfinite(threshold) and math.isfinite(v[0]) and math.isfinite(v[1])
-                 and math.isfinite(v[2]))
+        t, valid = res.stamp, res.valid
         if not valid:
             self._set_problem(DiagnosticStatus.WARN, f'invalid residual at t = {t:.3f} s: detection suspended')
         elif self._level == DiagnosticStatus.WARN and self.supervisor.input_ok:
             self._set_problem(DiagnosticStatus.OK, '')
         was_deciding = self.supervisor.waiting_for_isolation
-        commands = self.supervisor.step(t, norm, threshold, valid)
+        commands = self.supervisor.step(t, res.norm, res.threshold, valid)
         if self.supervisor.waiting_for_isolation and not was_deciding:
             self._deciding_since = time.monotonic()
         commands += self._try_isolation()
         self._publish(commands, t)
-        self._record_residual(t, v)
+        self._record_residual(t, res.xi_eq)
 
     def _on_isolation(self, msg) -> None:
         try:
-            v = array_values(msg, len(ISOLATION_LAYOUT))
-        except ValueError as exc:
+            iso = Isolation.from_values(msg.data)
+        except CodecError as exc:
             self.get_logger().error(f"malformed isolation result ({exc}): ignored",
                                     throttle_duration_sec=self.log_throttle_s)
             return
-        t0 = float(v[_ISO['afd_t0_s']])
-        valid = v[_ISO['valid']] >= 0.5 and bool(np.all(np.isfinite(v)))
-        decision = ('fault' if v[_ISO['decision']] >= 0.5 else 'disturbance') if valid else None
-        thruster = int(v[_ISO['isolated_thruster']]) if valid and v[_ISO['isolated_thruster']] >= 1 else None
-        w = v[_ISO['w1']:_ISO['w4'] + 1]
-        r = v[_ISO['r1']:_ISO['r3'] + 1]
-        self._results[round(t0, 6)] = (t0, decision, r.tolist(), thruster, w, valid,
-                                       '' if valid else 'isolator reported invalid samples in the window')
+        self._results[round(iso.t0, 6)] = iso
         self._publish(self._try_isolation(), None)
 
     def _on_watchdog(self) -> None:
@@ -147,15 +130,15 @@ class SupervisorNode(ros.Node):
             self._set_problem(DiagnosticStatus.ERROR, 'stale residual: detection stopped')
 
     # ------------------------------------------------------------------ outputs
-    def _record_residual(self, t: float, v: list) -> None:
+    def _record_residual(self, t: float, xi_eq: tuple) -> None:
         """The isolator's row for residual sample t (after the commands answering it: those are on the
         lockstep chain): the ring buffer at the detection, then rows in batches of RECORD_BATCH_ROWS,
         and every sample from RECORD_LIVE_S before the end of the injection on (the isolator decides at
         its last sample, and this node waits for that), until nominal again (the rest goes out then)."""
         sup = self.supervisor
         active = sup.phase is Phase.INJECTING
-        row = (t, v[0], v[1], v[2], 1.0 if active else 0.0, sup.current_t0 if active else 0.0,
-               sup.duration if active else 0.0, *sup.w_hat.tolist())
+        row = tuple(ResidualRecordRow(t, xi_eq, active, sup.current_t0 if active else 0.0,
+                                      sup.duration if active else 0.0, tuple(sup.w_hat.tolist())).to_values())
         live = sup.phase is not Phase.DETECTED and not (active and t < sup.current_t0 + sup.duration - RECORD_LIVE_S)
         for rows in self.record.add(row, sup.phase is not Phase.NOMINAL, live):
             self._send_record(rows)
@@ -171,11 +154,12 @@ class SupervisorNode(ros.Node):
         key = round(sup.current_t0, 6)
         if key not in self._results:
             return []
-        t0, decision, r, thruster, w, valid, reason = self._results.pop(key)
+        iso = self._results.pop(key)
         self._deciding_since = None
-        out = sup.on_isolation(t0, decision, r, thruster, w, valid, reason)
-        if not valid or decision is None:
-            self._set_problem(DiagnosticStatus.ERROR, f'AFD phase t0 = {t0:.3f} s without a valid decision')
+        out = sup.on_isolation(iso.t0, iso.decision, list(iso.r), iso.isolated_thruster, np.array(iso.w_hat),
+                               iso.valid, '' if iso.valid else 'isolator reported invalid samples in the window')
+        if not iso.valid or iso.decision is None:
+            self._set_problem(DiagnosticStatus.ERROR, f'AFD phase t0 = {iso.t0:.3f} s without a valid decision')
         return out
 
     def _set_problem(self, level, text: str) -> None:
@@ -188,9 +172,9 @@ class SupervisorNode(ros.Node):
         w_new = sup.take_w_hat_update()
         if w_new is not None:
             self._w_pub.publish(array_msg(w_new, W_HAT_LABELS))
-        w = sup.w_hat.tolist()
+        w = tuple(sup.w_hat.tolist())
         for cmd in commands:
-            self._cmd_pub.publish(cmd.as_list() + w)
+            self._cmd_pub.publish(cmd.with_w_hat(w).to_values())
             self.commands_sent += 1
         events = sup.drain_events()
         for ev in events:
