@@ -188,7 +188,7 @@ def test_lockstep_waits_for_the_supervisor_answer_to_the_previous_step(make):
     h.send_odom(t, x1, x2)                          # step 0: no command ever seen, no wait
     assert h.wait_thrust(1)
     h.command.publish(command(t))                   # supervisor answers step 0
-    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t - 1e-9)
+    assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t - 1e-9)
     h.send_odom(t + dt, x1, x2)                     # step 1: the answer to step 0 is there
     assert h.wait_thrust(2)
     h.send_odom(t + 2 * dt, x1, x2)                 # step 2: waits for the answer to step 1
@@ -211,9 +211,9 @@ def test_lockstep_waits_for_the_supervisor_answer_to_the_previous_step(make):
     h.spin_for(h.ex, 0.3)
     assert len(h.thrust) == 4
     assert h.wait_thrust(5, timeout=3.0)
-    assert h.node.supervisor_timeouts == 1
+    assert h.node.schedule.timeouts == 1
     h.command.publish(command(t + 4 * dt + 0.5, hold=0.0))
-    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + 4 * dt + 0.5 - 1e-9)
+    assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t + 4 * dt + 0.5 - 1e-9)
     h.send_odom(t + 5 * dt + 0.5, x1, x2)
     assert h.wait_thrust(6)
     assert not h.node.core.held
@@ -231,7 +231,7 @@ def test_lockstep_lag_applies_the_answer_to_step_k_minus_l(make):
         assert h.wait_thrust(k + 1)
     h.command.publish(command(t))                    # answer to step 0: no hold
     h.command.publish(command(t + dt, hold=1.0))     # answer to step 1: hold
-    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + dt - 1e-9)
+    assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t + dt - 1e-9)
     h.send_odom(t + 3 * dt, x1, x2)                  # step 3 applies the answer to step 0
     assert h.wait_thrust(4)
     assert not h.node.core.held
@@ -257,7 +257,7 @@ def test_lockstep_w_hat_takes_effect_with_the_command_that_carries_it(make):
     h.w_hat.publish(convert.array_msg([1.0, 0.5, 1.0, 1.0]))      # the topic does not change the allocation
     h.command.publish(command(t))
     h.command.publish(command(t + dt, w=(1.0, 1.0, 0.7, 1.0)))     # answers step 1, ahead of step 3
-    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + dt - 1e-9)
+    assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t + dt - 1e-9)
     h.spin_for(h.ex, 0.05)
     assert h.node.core.w_hat.tolist() == [1.0, 1.0, 1.0, 1.0]
     h.send_odom(t + 2 * dt, x1, x2)                  # applies the answer to step 0
@@ -361,7 +361,7 @@ def test_lockstep_thrust_first_and_the_afd_record_only_while_held(make):
         assert h.spin_until(h.ex, lambda: len(h.alloc) == k + 1 and len(h.wrench) == k + 1)
         # the answer to step k: hold for the answers to steps 2 and 3 (in force at steps 3 and 4)
         h.command.publish(command(t + k * dt, hold=1.0 if k in (2, 3) else 0.0))
-        assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + k * dt - 1e-9)
+        assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t + k * dt - 1e-9)
     h.spin_for(h.ex, 0.1)
     steps = [order[i:i + 4] for i, name in enumerate(order) if name == '_thrust_pub']
     assert len(steps) == 7 and all(s == ['_thrust_pub', '_wrench_pub', '_reference_pub', '_allocation_pub']

@@ -79,16 +79,22 @@ class BacksteppingController:
 
     def __init__(self, params: ModelParameters, gains: BacksteppingGains) -> None:
         self.params = params
-        self.gains = gains
         self._m = np.diag(inertia_matrix(params)).copy()
         self._m_values = tuple(self._m.tolist())
-        self._k1 = tuple(gains.k1.tolist())
-        self._k2 = tuple(gains.k2.tolist())
-        self._lam = tuple(gains.lam.tolist())
+        self.set_gains(gains)
         # drift_terms of the last current estimate (f(.) of (2) is evaluated once per step with it)
         self._terms_current: MarineCurrent | None = None
         self._terms_params = params
         self._terms = drift_terms(0.0, 0.0, params)
+
+    def set_gains(self, gains: BacksteppingGains) -> None:
+        """Use `gains` from the next step on (validated by BacksteppingGains)."""
+        if not isinstance(gains, BacksteppingGains):
+            raise TypeError(f"expected BacksteppingGains, got {type(gains).__name__}")
+        self.gains = gains
+        self._k1 = tuple(gains.k1.tolist())
+        self._k2 = tuple(gains.k2.tolist())
+        self._lam = tuple(gains.lam.tolist())
 
     def errors(self, x1: Sequence[float], x2: Sequence[float], ref: ReferenceSample) -> tuple[np.ndarray, np.ndarray]:
         """(z1, z2) of the law: tracking error and velocity error w.r.t. the virtual control alpha."""

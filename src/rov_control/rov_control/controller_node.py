@@ -12,10 +12,9 @@ step its ring buffer of the last `afd_record_samples` steps (the identification 
 before the detection), then the rows in batches, and each step from RECORD_LIVE_S before the end of
 the injection on. Parameters: config/controller.yaml.
 
-lockstep: event-driven on odometry. On odom_k, once a supervisor command has ever been received and
-  `wait_for_supervisor` is true, the step waits (without blocking the executor) for the command
-  answering step k-1 (stamp_s >= t_{k-1}); after `supervisor_timeout_s` of wall time it logs and
-  proceeds with the last command.
+lockstep: event-driven on odometry; `rov_control.lockstep.LockstepSchedule` decides which sample to
+  compute when (waiting, without blocking the executor, for the supervisor's command answering step
+  k-L, `supervisor_lag_steps`; `supervisor_timeout_s` of wall time) and which command is in force.
 realtime: a `realtime_rate_hz` timer computes u from the latest odometry and command.
 W_hat travels in the command, so the step it takes effect at is the step that applies that command,
 whatever the order in which the middleware delivers two topics (rclpy's executor takes the ready
@@ -25,67 +24,71 @@ until fresh valid odometry returns; a command with an invalid W_hat is rejected 
 logged); a non-finite tau_c never reaches the thrusters (zero thrust, logged); an invalid AFD command
 is rejected (logged).
 """
+import dataclasses
 import math
-from collections import deque
 import time
 from pathlib import Path
 
 import numpy as np
 
 from rov_msgs_py import ros
-from rov_msgs_py.node_main import declare_from_file, run_node
+from rov_msgs_py.node_main import Param, declare_settings, run_node, tunable_parameters
+from rov_msgs_py.codecs import CodecError, FddCommand
 from rov_msgs_py.convert import ArrayPublisher, odometry_to_state, sec_to_stamp, yaw_to_quaternion
 from rov_msgs_py.msg import Float64MultiArray, Odometry, Path as PathMsg, PoseStamped, WrenchStamped
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS, sensor_qos
 from rov_msgs_py.records import RECORD_LIVE_S, RecordStream, record_qos, rows_msgs
 from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, CONTROL_RECORD, CONTROL_RECORD_LAYOUT, FDD_COMMAND,
-                                FDD_COMMAND_LAYOUT, FRAME_WORLD, ODOM, REFERENCE, REFERENCE_PATH, THRUSTER_CMD,
-                                WRENCH_CMD)
+                                FRAME_WORLD, ODOM, REFERENCE, REFERENCE_PATH, THRUSTER_CMD, WRENCH_CMD)
 from rov_sim.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, MarineCurrent, ModelParameters
 from rov_sim.plant import ThrusterParameters
 
 from rov_control.allocation import validate_w_hat
 from rov_control.core import ControllerCore
+from rov_control.lockstep import LockstepSchedule
 
 DEFAULT_CONTROLLER_FILE = Path(__file__).with_name('config') / 'controller.yaml'
 MODES = ('lockstep', 'realtime')
 THRUSTER_LABELS = ('u1', 'u2', 'u3', 'u4')
-_W_HAT = slice(FDD_COMMAND_LAYOUT.index('w1'), FDD_COMMAND_LAYOUT.index('w4') + 1)
-STAMP_EPS = 1e-6  # s; stamps are integer nanoseconds, this absorbs float round trips
 RECORD_QOS_DEPTH = 2000   # record messages queued for the isolator (not in the lockstep chain, may lag); chosen
-DESCRIPTIONS = {
-    'mode': "lockstep (event-driven on /rov/odom) | realtime (timer at realtime_rate_hz)",
-    'realtime_rate_hz': "control rate in realtime mode, Hz",
-    'wait_for_supervisor': "lockstep: wait for the supervisor's command answering step k-1",
-    'supervisor_timeout_s': "wall s to wait for the supervisor before proceeding",
-    'supervisor_lag_steps': "lockstep: step k applies the supervisor's command answering step k-L (L >= 1)",
-    'odom_timeout_s': "odometry older than this (s) -> zero thrust",
-    'scenario': "rov_sim scenario (name or path) whose reference and nominal current replace ours; '' = none",
-    'path_points': "poses in the latched /rov/reference/path",
-    'log_throttle_s': "wall s between repeated error messages",
-    'afd_record_samples': "steps kept for the isolator's AFD record (>= its identification record)",
-    'vehicle_file': "ROS parameter file with vehicle.* and thrusters.*; '' = bundled vehicle.yaml",
-    'gains.k1': "backstepping K1 [x, y, psi], 1/s",
-    'gains.k2': "backstepping K2 [x, y, psi], 1/s",
-    'gains.lambda': "backstepping Lambda [x, y, psi], 1/s^2",
-    'current_estimate.vx': "nominal current estimate V_cx, m/s",
-    'current_estimate.vy': "nominal current estimate V_cy, m/s",
-    'reference.type': "reference type (ellipse)",
-    'reference.center_x': "ellipse centre x, m",
-    'reference.center_y': "ellipse centre y, m",
-    'reference.semi_axis_x': "ellipse semi-axis along x, m",
-    'reference.semi_axis_y': "ellipse semi-axis along y, m",
-    'reference.period_s': "one lap, s",
-    'reference.heading': "tangent | fixed",
-    'reference.heading_rad': "heading for heading: fixed, rad",
-    'reference.ramp_s': "smooth start from rest, s",
-    'hold.resume_ramp_s': "re-acceleration time after a freeze, s",
-    'allocation.solver': "active_set | qpsolvers",
-    'allocation.thrust_weights': "thrust-effort weights q_i, 1/N",
-    'allocation.moment_error_weight': "k_m of the allocation-error weight diag(1, 1, k_m), 1/m",
-    'allocation.w_floor': "w_hat floor in the stage-2 cost weights",
-    'allocation.max_iterations': "active-set iteration cap",
-}
+PARAMETERS = (
+    Param('mode', "lockstep: event-driven on /rov/odom; realtime: timer at realtime_rate_hz", choices=MODES),
+    Param('realtime_rate_hz', "control rate in realtime mode, Hz", range=(1.0, 1000.0)),
+    Param('wait_for_supervisor', "lockstep: wait for the supervisor's command answering step k-L"),
+    Param('supervisor_timeout_s', "wall s to wait for the supervisor before proceeding", range=(0.01, 600.0)),
+    Param('supervisor_lag_steps', "lockstep: step k applies the supervisor's command answering step k-L",
+          range=(1, 100)),
+    Param('odom_timeout_s', "odometry older than this (s) -> zero thrust", range=(0.001, 60.0)),
+    Param('scenario', "rov_sim scenario (name or path) whose reference and nominal current replace ours; '' = none"),
+    Param('path_points', "poses in the latched /rov/reference/path", range=(2, 100000)),
+    Param('log_throttle_s', "wall s between repeated error messages", range=(0.01, 3600.0)),
+    Param('afd_record_samples', "steps kept for the isolator's AFD record (>= its identification record)",
+          range=(1, 1000000)),
+    Param('vehicle_file', "ROS parameter file with vehicle.* and thrusters.*; '' = bundled vehicle.yaml"),
+    Param('gains.k1', "backstepping K1 [x, y, psi], 1/s, > 0; tunable", read_only=False),
+    Param('gains.k2', "backstepping K2 [x, y, psi], 1/s, > 0; tunable", read_only=False),
+    Param('gains.lambda', "backstepping Lambda [x, y, psi], 1/s^2, > 0; tunable", read_only=False),
+    Param('current_estimate.vx', "nominal current estimate V_cx, m/s", range=(-10.0, 10.0)),
+    Param('current_estimate.vy', "nominal current estimate V_cy, m/s", range=(-10.0, 10.0)),
+    Param('reference.type', "reference type", choices=('ellipse',)),
+    Param('reference.center_x', "ellipse centre x, m"),
+    Param('reference.center_y', "ellipse centre y, m"),
+    Param('reference.semi_axis_x', "ellipse semi-axis along x, m"),
+    Param('reference.semi_axis_y', "ellipse semi-axis along y, m"),
+    Param('reference.period_s', "one lap, s"),
+    Param('reference.heading', "heading of the reference", choices=('tangent', 'fixed')),
+    Param('reference.heading_rad', "heading for heading: fixed, rad"),
+    Param('reference.ramp_s', "smooth start from rest, s"),
+    Param('hold.resume_ramp_s', "re-acceleration time after a freeze, s"),
+    Param('allocation.solver', "allocation solver", choices=('active_set', 'qpsolvers')),
+    Param('allocation.thrust_weights', "thrust-effort weights q_i, 1/N"),
+    Param('allocation.moment_error_weight', "k_m of the allocation-error weight diag(1, 1, k_m), 1/m"),
+    Param('allocation.w_floor', "w_hat floor in the stage-2 cost weights"),
+    Param('allocation.max_iterations', "active-set iteration cap", range=(1, 1000)),
+)
+"""The controller's parameters (defaults: config/controller.yaml). Read-only but the backstepping
+gains, which `ros2 param set` changes at run time (from the next step on); the reference and
+allocation blocks are checked by ControllerCore.from_param_dict, which names the key."""
 CORE_PREFIXES = ('gains.', 'current_estimate.', 'reference.', 'hold.', 'allocation.')
 
 
@@ -94,37 +97,23 @@ class ControllerNode(ros.Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_control', **kwargs)
-        values = declare_from_file(self, DESCRIPTIONS, DEFAULT_CONTROLLER_FILE)
-        self.mode = str(values['mode'])
-        if self.mode not in MODES:
-            raise ValueError(f"parameter mode: expected lockstep | realtime, got {self.mode!r}")
-        for name in ('realtime_rate_hz', 'supervisor_timeout_s', 'odom_timeout_s', 'log_throttle_s'):
-            v = values[name]
-            if not (isinstance(v, float) and math.isfinite(v) and v > 0.0):
-                raise ValueError(f"parameter {name}: expected a number > 0, got {v!r}")
-        lag = values['supervisor_lag_steps']
-        if not (isinstance(lag, int) and not isinstance(lag, bool) and 1 <= lag <= 100):
-            raise ValueError(f"parameter supervisor_lag_steps: expected an integer in 1..100, got {lag!r}")
-        n_record = values['afd_record_samples']
-        if isinstance(n_record, bool) or not isinstance(n_record, int) or n_record < 1:
-            raise ValueError(f"parameter afd_record_samples: expected an integer >= 1, got {n_record!r}")
-        if not (isinstance(values['path_points'], int) and values['path_points'] >= 2):
-            raise ValueError(f"parameter path_points: expected an integer >= 2, got {values['path_points']!r}")
-        self.wait_for_supervisor = bool(values['wait_for_supervisor'])
-        self.supervisor_timeout_s = float(values['supervisor_timeout_s'])
-        self.odom_timeout_s = float(values['odom_timeout_s'])
-        self.log_throttle_s = float(values['log_throttle_s'])
-
-        vehicle = Path(values['vehicle_file']) if values['vehicle_file'] else DEFAULT_VEHICLE_FILE
+        settings = declare_settings(self, PARAMETERS, DEFAULT_CONTROLLER_FILE, 'ControllerSettings')
+        self.settings = settings
+        self.mode = settings.mode
+        self.wait_for_supervisor = settings.wait_for_supervisor
+        self.supervisor_timeout_s = settings.supervisor_timeout_s
+        self.odom_timeout_s = settings.odom_timeout_s
+        self.log_throttle_s = settings.log_throttle_s
+        vehicle = Path(settings.vehicle_file) if settings.vehicle_file else DEFAULT_VEHICLE_FILE
         params = ModelParameters.from_yaml(vehicle)
         u_max = ThrusterParameters.from_yaml(vehicle).u_max
         reference_dict, current = None, None
-        if values['scenario']:
+        if settings.scenario:
             from rov_sim.scenario import load_scenario
-            scenario = load_scenario(values['scenario'])
+            scenario = load_scenario(settings.scenario)
             reference_dict = scenario.reference
             current = MarineCurrent(scenario.nominal_current.vx, scenario.nominal_current.vy)
-        flat = {k: v for k, v in values.items() if k.startswith(CORE_PREFIXES)}
+        flat = {k: v for k, v in settings.as_dict().items() if k.startswith(CORE_PREFIXES)}
         self.core = ControllerCore.from_param_dict(flat, params, u_max, reference_dict=reference_dict,
                                                    current_estimate=current)
 
@@ -132,18 +121,12 @@ class ControllerNode(ros.Node):
         self.zero_thrust_steps = 0
         self.rejected_w_hat = 0
         self.rejected_commands = 0
-        self.supervisor_timeouts = 0
-        self._latest_odom = None   # (msg, t, x1, x2) of the last valid odometry (realtime)
-        self._latest_psi = math.nan  # its measured heading (x1[2] is made continuous)
-        self._pending = None       # lockstep: (msg, t, x1, x2, wall time) waiting for the supervisor
-        self._recent_t = deque(maxlen=lag)  # lockstep: t_{k-L} .. t_{k-1} of the last computed steps
-        self._commands = deque()   # lockstep: (stamp, values) of received FDD commands, oldest first
-        self._command = None       # the FDD command in force
-        self._w_hat = tuple(self.core.w_hat.tolist())  # the diag(W_hat) the allocation uses
+        self.schedule = LockstepSchedule(settings.supervisor_lag_steps, settings.wait_for_supervisor,
+                                         settings.supervisor_timeout_s)
+        self._latest = None         # realtime: (msg, t, x1, x2, psi) of the last valid odometry
+        self._latest_command = None  # realtime: the last valid FDD command
         self._heading = ContinuousHeading()  # f(.) of (2) needs the continuous heading
-        self._last_sample = None   # lockstep: (t, x1, x2) last answered, to ignore re-published steps
-        self._command_stamp = -math.inf
-        self.record = RecordStream(n_record)    # the isolator's rows of the last steps, sent while held
+        self.record = RecordStream(settings.afd_record_samples)  # the isolator's rows of the last steps, sent while held
 
         self._thrust_pub = ArrayPublisher(self.create_publisher(Float64MultiArray, THRUSTER_CMD, COMMAND_QOS),
                                           THRUSTER_LABELS)
@@ -164,116 +147,97 @@ class ControllerNode(ros.Node):
             # wall-clock watchdog: sim time does not advance while the step waits for the supervisor
             self._watchdog = self.create_timer(self.supervisor_timeout_s / 4.0, self._on_watchdog, clock=steady)
         else:
-            self._timer = self.create_timer(1.0 / float(values['realtime_rate_hz']), self._on_tick)
-        self._publish_path(int(values['path_points']))
+            self._timer = self.create_timer(1.0 / settings.realtime_rate_hz, self._on_tick)
+        self._publish_path(settings.path_points)
+        tunable_parameters(self, {'gains.k1': self._gain_tuner('k1'), 'gains.k2': self._gain_tuner('k2'),
+                                  'gains.lambda': self._gain_tuner('lam')})
         ref = self.core.reference.base
         self.get_logger().info(
             f"mode {self.mode}, allocation {type(self.core.allocator).__name__}, reference "
-            f"{type(ref).__name__} from {'scenario ' + values['scenario'] if values['scenario'] else 'controller.yaml'}"
+            f"{type(ref).__name__} from {'scenario ' + settings.scenario if settings.scenario else 'controller.yaml'}"
             f", current estimate ({self.core.current_estimate.vx:g}, {self.core.current_estimate.vy:g}) m/s")
+
+    def _gain_tuner(self, field: str):
+        """Validates a new K1 / K2 / Lambda (BacksteppingGains: ValueError with the reason) and applies
+        it from the next step on."""
+        def tune(value):
+            checked = getattr(dataclasses.replace(self.core.law.gains, **{field: value}), field)
+            return lambda: self.core.set_gains(dataclasses.replace(self.core.law.gains, **{field: checked}))
+        return tune
 
     # ------------------------------------------------------------------ inputs
     def _on_odom(self, msg) -> None:
         state = self._valid_odometry(msg)
         if state is None:
-            self._recent_t.clear()  # no residual will answer a step without valid odometry: do not wait for one
+            self.schedule.skip()
             self._publish_zero(msg.header.stamp)
             return
         t, x1, x2 = state
         psi = float(x1[2])   # measured heading (the isolator's), before it is made continuous
-        if self.mode == 'lockstep':
-            last = self._last_sample
-            if last is not None and abs(t - last[0]) <= STAMP_EPS and np.array_equal(x1, last[1]) \
-                    and np.array_equal(x2, last[2]):
-                return  # the same step re-published (the simulator repeats step 0 until it hears us)
-            self._last_sample = (t, x1.copy(), x2.copy())
+        if self.mode == 'lockstep' and self.schedule.is_repeat(t, x1, x2):
+            return  # the same step re-published (the simulator repeats step 0 until it hears us)
         x1[2] = self._heading(x1[2])
-        if self.mode == 'realtime' and self._latest_odom is None:
-            self.core.set_time_origin(t)  # on wall time the reference starts at the first valid odometry
-            self.get_logger().info(f"reference started at t = {t:.3f} s")
-        self._latest_odom = (msg, t, x1, x2)
-        self._latest_psi = psi
-        if self.mode != 'lockstep':
+        if self.mode == 'realtime':
+            if self._latest is None:
+                self.core.set_time_origin(t)  # on wall time the reference starts at the first valid odometry
+                self.get_logger().info(f"reference started at t = {t:.3f} s")
+            self._latest = (msg, t, x1, x2, psi)
             return
-        if self._pending is not None:
+        overruns = self.schedule.overruns
+        ready = self.schedule.on_odometry(t, (msg, x1, x2, psi), time.monotonic())
+        if self.schedule.overruns != overruns:
             self.get_logger().warn("new odometry while the previous step still waited for the supervisor; "
                                    "computing it now", throttle_duration_sec=self.log_throttle_s)
-            self._run_pending()
-        if self._must_wait():
-            self._pending = (msg, t, x1, x2, psi, time.monotonic())
-            return
-        self._compute(msg, t, x1, x2, psi)
+        self._run(ready)
 
     def _on_command(self, msg) -> None:
-        values = [float(v) for v in msg.data]
-        if len(values) != len(FDD_COMMAND_LAYOUT) or not all(map(math.isfinite, values)):
-            self.rejected_commands += 1
-            reason = (f"non-finite values {values}" if len(values) == len(FDD_COMMAND_LAYOUT) else
-                      f"Float64MultiArray has {len(values)} values, expected {len(FDD_COMMAND_LAYOUT)}")
-            self.get_logger().error(f"rejected FDD command: {reason}", throttle_duration_sec=self.log_throttle_s)
-            return
-        cmd = dict(zip(FDD_COMMAND_LAYOUT, values))
         try:
-            cmd['w_hat'] = validate_w_hat(values[_W_HAT])
+            cmd = FddCommand.from_values(msg.data)
+        except CodecError as exc:
+            self.rejected_commands += 1
+            self.get_logger().error(f"rejected FDD command: {exc}", throttle_duration_sec=self.log_throttle_s)
+            return
+        try:
+            validate_w_hat(cmd.w_hat)
         except ValueError as exc:
             self.rejected_w_hat += 1
-            self.get_logger().error(f"rejected FDD command at stamp {cmd['stamp_s']:.3f} s: {exc}; keeping "
+            self.get_logger().error(f"rejected FDD command at stamp {cmd.stamp:.3f} s: {exc}; keeping "
                                     f"W_hat = {self.core.w_hat.tolist()}", throttle_duration_sec=self.log_throttle_s)
             return
         if self.mode == 'lockstep':
-            self._commands.append((cmd['stamp_s'], cmd))
+            self._run(self.schedule.on_command(cmd))
         else:
-            self._command = cmd
-        self._command_stamp = max(self._command_stamp, cmd['stamp_s'])
-        if self._pending is not None and not self._must_wait():
-            self._run_pending()
+            self._latest_command = cmd
 
     def _on_watchdog(self) -> None:
-        if self._pending is None:
-            return
-        if time.monotonic() - self._pending[5] >= self.supervisor_timeout_s:
-            self.supervisor_timeouts += 1
+        required = self.schedule.required_stamp
+        ready = self.schedule.poll(time.monotonic())
+        if ready:
             self.get_logger().warn(
-                f"no supervisor command for step t = {self._required_stamp():.3f} s within "
-                f"{self.supervisor_timeout_s:g} s; "
-                f"proceeding with the last one ({self.supervisor_timeouts} timeouts)",
+                f"no supervisor command for step t = {required:.3f} s within {self.supervisor_timeout_s:g} s; "
+                f"proceeding with the last one ({self.schedule.timeouts} timeouts)",
                 throttle_duration_sec=self.log_throttle_s)
-            self._run_pending()
+        self._run(ready)
 
     def _on_tick(self) -> None:
-        latest = self._latest_odom
-        if latest is None:
+        if self._latest is None:
             self.get_logger().error("no valid odometry yet: zero thrust", throttle_duration_sec=self.log_throttle_s)
             self._publish_zero(sec_to_stamp(self._now()))
             return
-        msg, t, x1, x2 = latest
-        self._compute(msg, t, x1, x2, self._latest_psi)
+        msg, t, x1, x2, psi = self._latest
+        age = self._now() - t
+        if age > self.odom_timeout_s:
+            self.get_logger().error(f"stale odometry ({age:.3f} s old > {self.odom_timeout_s:g} s): zero thrust "
+                                    "until fresh odometry returns", throttle_duration_sec=self.log_throttle_s)
+            self._publish_zero(sec_to_stamp(self._now()))
+            return
+        self._compute(msg, t, x1, x2, psi, self._latest_command)
 
     # ------------------------------------------------------------------ step
-    def _required_stamp(self):
-        """t_{k-L}: the step whose supervisor answer step k applies (None until L steps ran)."""
-        return self._recent_t[0] if len(self._recent_t) == self._recent_t.maxlen else None
-
-    def _must_wait(self) -> bool:
-        required = self._required_stamp()
-        return (self.wait_for_supervisor and self._command_stamp > -math.inf and required is not None
-                and self._command_stamp < required - STAMP_EPS)
-
-    def _select_command(self) -> None:
-        """Lockstep: the command in force is the newest one answering a step <= t_{k-L}.
-
-        Commands answering later steps stay queued, so which command a step applies does
-        not depend on how far the FDD chain has run ahead (determinism with L > 1).
-        """
-        required = self._required_stamp()
-        limit = math.inf if required is None else required + STAMP_EPS
-        while self._commands and (self._commands[0][0] <= limit or self._command is None):
-            self._command = self._commands.popleft()[1]
-
-    def _run_pending(self) -> None:
-        msg, t, x1, x2, psi, _ = self._pending
-        self._pending = None
-        self._compute(msg, t, x1, x2, psi)
+    def _run(self, ready) -> None:
+        for step in ready:
+            msg, x1, x2, psi = step.sample
+            self._compute(msg, step.t, x1, x2, psi, step.command)
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -296,42 +260,14 @@ class ControllerNode(ros.Node):
             return None
         return t, x1, x2
 
-    def _apply_command(self, t: float, x1: np.ndarray) -> None:
-        if self.mode == 'lockstep':
-            self._select_command()
-        cmd = self._command
-        if cmd is None:
-            return
-        if cmd['w_hat'] != self._w_hat:
-            self._w_hat = cmd['w_hat']
-            self.core.set_w_hat(self._w_hat)
-            self.get_logger().info(f"W_hat = {self.core.w_hat.tolist()}")
-        if cmd['hold'] >= 0.5 and not self.core.held:
-            self.core.hold(t, x1)
-            self.get_logger().info(f"reference frozen at t = {t:.3f} s")
-        elif cmd['hold'] < 0.5 and self.core.held:
-            self.core.release(t)
-            self.get_logger().info(f"reference released at t = {t:.3f} s")
-        try:
-            if cmd['afd_active'] >= 0.5:
-                afd = self.core.afd
-                wanted = (cmd['afd_t0_s'], cmd['afd_amplitude_n'], cmd['afd_frequency_hz'], cmd['afd_duration_s'])
-                if not afd.active or (afd.t0, afd.amplitude, afd.frequency, afd.duration) != wanted:
-                    self.core.set_afd(True, *wanted)
-            elif self.core.afd.active:
-                self.core.set_afd(False)
-        except ValueError as exc:
-            self.rejected_commands += 1
-            self.get_logger().error(f"rejected AFD command: {exc}", throttle_duration_sec=self.log_throttle_s)
-
-    def _compute(self, msg, t: float, x1: np.ndarray, x2: np.ndarray, psi: float) -> None:
-        age = self._now() - t
-        if self.mode == 'realtime' and age > self.odom_timeout_s:
-            self.get_logger().error(f"stale odometry ({age:.3f} s old > {self.odom_timeout_s:g} s): zero thrust "
-                                    "until fresh odometry returns", throttle_duration_sec=self.log_throttle_s)
-            self._publish_zero(sec_to_stamp(self._now()))
-            return
-        self._apply_command(t, x1)
+    def _compute(self, msg, t: float, x1: np.ndarray, x2: np.ndarray, psi: float, cmd) -> None:
+        if cmd is not None:
+            changes, refused = self.core.follow(cmd, t, x1)
+            for text in changes:
+                self.get_logger().info(text)
+            if refused:
+                self.rejected_commands += 1
+                self.get_logger().error(f"rejected AFD command: {refused}", throttle_duration_sec=self.log_throttle_s)
         v = x2.tolist()
         try:
             out = self.core.step(t, x1, x2)
@@ -340,7 +276,6 @@ class ControllerNode(ros.Node):
                                     throttle_duration_sec=self.log_throttle_s)
             self._publish_zero(msg.header.stamp)
             return
-        self._recent_t.append(t)
         u = out.u.tolist()
         if not out.valid or len(u) != 4 or not all(map(math.isfinite, u)):
             self.get_logger().error(f"non-finite tau_c {out.tau_demand.tolist()} at t = {t:.3f} s: zero thrust",
@@ -356,18 +291,16 @@ class ControllerNode(ros.Node):
         u_c, u_aux = out.u_c.tolist(), out.u_aux.tolist()
         self._allocation_pub.publish([*u_c, *u_aux, *out.unattained.tolist(),
                                       1.0 if out.injection_saturated else 0.0, float(t)])
-        self._record_step((float(t), psi, *v, *u_c, *u_aux, *tau_c))
+        self._record_step((float(t), psi, *v, *u_c, *u_aux, *tau_c), cmd)
 
     # ------------------------------------------------------------------ outputs
-    def _record_step(self, row: tuple) -> None:
-        """The isolator's row of this step: kept; sent while the command in force holds the reference:
-        the whole ring buffer at the first held step, then in batches of RECORD_BATCH_ROWS, and every
-        step from RECORD_LIVE_S before the end of the injection on (the isolator decides at its last
-        step); what is left at the release goes out with it."""
-        cmd = self._command
-        held = cmd is not None and cmd['hold'] >= 0.5
-        near_end = held and cmd['afd_active'] >= 0.5 and \
-            row[0] >= cmd['afd_t0_s'] + cmd['afd_duration_s'] - RECORD_LIVE_S
+    def _record_step(self, row: tuple, cmd) -> None:
+        """The isolator's row of this step: kept; sent while the command in force (`cmd`) holds the
+        reference: the whole ring buffer at the first held step, then in batches of RECORD_BATCH_ROWS,
+        and every step from RECORD_LIVE_S before the end of the injection on (the isolator decides at
+        its last step); what is left at the release goes out with it."""
+        held = cmd is not None and cmd.hold
+        near_end = held and cmd.afd_active and row[0] >= cmd.t0 + cmd.duration - RECORD_LIVE_S
         for rows in self.record.add(row, held, near_end):
             self._send_record(rows)
 

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from rov_msgs_py.codecs import FddCommand
 from rov_sim.model import MarineCurrent, ModelParameters, null_space_direction
 
 from rov_control.allocation import (ActiveSetAllocator, AllocationResult, ControlAllocator, QpsolversAllocator,
@@ -219,6 +220,37 @@ class ControllerCore:
     @property
     def afd(self) -> AfdCommand:
         return self._afd
+
+    def follow(self, cmd: FddCommand, t: float, x1: Any) -> tuple[list[str], str]:
+        """Apply the supervisor's command at step t (pose x1): its W_hat, hold / release of the
+        reference and the AFD injection (the one place an AfdCommand is built from an FddCommand).
+        Returns (what changed, for the log; why the injection was refused, '' if it was not): an
+        invalid injection leaves the one in force, W_hat and hold still apply. Raises ValueError for
+        an invalid W_hat (nothing applied)."""
+        changes = []
+        if tuple(cmd.w_hat) != self._w_values:
+            self.set_w_hat(cmd.w_hat)
+            changes.append(f"W_hat = {self._w_hat.tolist()}")
+        if cmd.hold and not self.held:
+            self.hold(t, x1)
+            changes.append(f"reference frozen at t = {t:.3f} s")
+        elif not cmd.hold and self.held:
+            self.release(t)
+            changes.append(f"reference released at t = {t:.3f} s")
+        if cmd.afd_active:
+            wanted = AfdCommand(True, cmd.t0, cmd.amplitude, cmd.frequency, cmd.duration)
+            if wanted != self._afd:
+                try:
+                    self.set_afd(True, cmd.t0, cmd.amplitude, cmd.frequency, cmd.duration)
+                except ValueError as exc:
+                    return changes, str(exc)
+        elif self._afd.active:
+            self.set_afd(False)
+        return changes, ''
+
+    def set_gains(self, gains: BacksteppingGains) -> None:
+        """New backstepping gains K1, K2, Lambda from the next step on."""
+        self.law.set_gains(gains)
 
     def u_aux(self, t: float) -> np.ndarray:
         """u_aux(t) of (11) for the current W_hat and AFD command."""

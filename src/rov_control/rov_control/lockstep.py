@@ -1,0 +1,149 @@
+"""The controller's lockstep schedule, middleware-free: which odometry sample to compute when, and
+which supervisor command is in force for it.
+
+In lockstep the graph runs one step per odometry sample: the controller computes u_k from odom_k
+with the supervisor's command answering step k-L (L = `lag` >= 1), which arrives after the
+controller published step k-L (the residual of step k-L needs its wrench). So:
+
+* a sample re-published with the same stamp and state (the simulator repeats step 0 until it
+  hears the controller) is not computed twice (`is_repeat`);
+* once a command has ever been received and `wait` is on, odom_k waits (without blocking) until a
+  command answers t_{k-L}, i.e. has stamp >= t_{k-L}; a command arriving then releases it;
+* a new sample arriving while one still waits releases the waiting one first (`overruns`), and
+  `timeout_s` of wall time without the answer releases it too (`timeouts`, see `poll`);
+* the command in force for a step is the newest received one answering a step <= t_{k-L}; newer
+  ones stay queued, so which command a step applies does not depend on how far the FDD chain has
+  run ahead, nor on the order in which the executor delivers odometry and commands.
+
+Every call returns the steps to compute now, in order, each with the command in force for it
+(`Ready`); the schedule counts a step as computed once it hands it out. Wall time is passed in.
+"""
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+from typing import Any, Generic, Protocol, Sequence, TypeVar
+
+STAMP_EPS = 1e-6  # s; stamps are integer nanoseconds, this absorbs float round trips
+
+
+class Stamped(Protocol):
+    stamp: float
+
+
+C = TypeVar('C', bound=Stamped)
+
+
+@dataclass(frozen=True)
+class Ready(Generic[C]):
+    """A step to compute now: its odometry stamp t (s), what the caller queued with it, and the
+    command in force for it (None until the first command arrived)."""
+
+    t: float
+    sample: Any
+    command: C | None
+
+
+class LockstepSchedule(Generic[C]):
+    """See the module docstring. `lag` L >= 1 steps, `wait` for the supervisor, `timeout_s` > 0 wall s."""
+
+    def __init__(self, lag: int, wait: bool, timeout_s: float) -> None:
+        if isinstance(lag, bool) or not isinstance(lag, int) or lag < 1:
+            raise ValueError(f"lockstep lag must be an integer >= 1 step, got {lag!r}")
+        if not (isinstance(timeout_s, (int, float)) and math.isfinite(timeout_s) and timeout_s > 0.0):
+            raise ValueError(f"lockstep timeout must be a finite time > 0 s, got {timeout_s!r}")
+        self.lag = lag
+        self.wait = bool(wait)
+        self.timeout_s = float(timeout_s)
+        self.timeouts = 0          # waiting steps released by `poll`
+        self.overruns = 0          # waiting steps released by the next sample
+        self._recent_t: deque[float] = deque(maxlen=lag)  # t_{k-L} .. t_{k-1} of the last computed steps
+        self._queue: deque[C] = deque()                  # received commands not yet in force, oldest first
+        self._in_force: C | None = None
+        self._newest_stamp = -math.inf                   # newest command stamp received
+        self._pending: tuple[float, Any, float] | None = None  # (t, sample, wall time it started waiting)
+        self._last: tuple[float, tuple, tuple] | None = None   # (t, x1, x2) of the last sample, for is_repeat
+
+    # ------------------------------------------------------------------ state
+    @property
+    def in_force(self) -> C | None:
+        """The command applied by the last step handed out."""
+        return self._in_force
+
+    @property
+    def newest_stamp(self) -> float:
+        """Stamp of the newest command received (-inf before the first)."""
+        return self._newest_stamp
+
+    @property
+    def waiting(self) -> bool:
+        return self._pending is not None
+
+    @property
+    def required_stamp(self) -> float | None:
+        """t_{k-L}: the step whose answer the next step applies (None until L steps were computed)."""
+        return self._recent_t[0] if len(self._recent_t) == self.lag else None
+
+    def _must_wait(self) -> bool:
+        required = self.required_stamp
+        return (self.wait and self._newest_stamp > -math.inf and required is not None
+                and self._newest_stamp < required - STAMP_EPS)
+
+    # ------------------------------------------------------------------ inputs
+    def is_repeat(self, t: float, x1: Sequence[float], x2: Sequence[float]) -> bool:
+        """True for the same sample (stamp and state) as the last one; otherwise remember it."""
+        x1, x2 = tuple(map(float, x1)), tuple(map(float, x2))
+        last = self._last
+        if last is not None and abs(t - last[0]) <= STAMP_EPS and x1 == last[1] and x2 == last[2]:
+            return True
+        self._last = (t, x1, x2)
+        return False
+
+    def skip(self) -> None:
+        """A sample without valid odometry: no step is computed for it and no residual will answer
+        it, so the steps before it are not waited for either."""
+        self._recent_t.clear()
+
+    def on_odometry(self, t: float, sample: Any, now: float) -> list[Ready[C]]:
+        """A new valid sample at stamp t (s); `now`: wall time (s)."""
+        out = []
+        if self._pending is not None:
+            self.overruns += 1
+            out.append(self._release())
+        if self._must_wait():
+            self._pending = (t, sample, now)
+        else:
+            out.append(self._hand_out(t, sample))
+        return out
+
+    def on_command(self, command: C) -> list[Ready[C]]:
+        """A received (valid) command; releases the waiting step if it answers it."""
+        self._queue.append(command)
+        self._newest_stamp = max(self._newest_stamp, command.stamp)
+        if self._pending is not None and not self._must_wait():
+            return [self._release()]
+        return []
+
+    def poll(self, now: float) -> list[Ready[C]]:
+        """Wall-clock watchdog (sim time stands still while a step waits): releases the waiting step
+        once it has waited `timeout_s`; it then applies the last command."""
+        if self._pending is not None and now - self._pending[2] >= self.timeout_s:
+            self.timeouts += 1
+            return [self._release()]
+        return []
+
+    # ------------------------------------------------------------------ steps
+    def _release(self) -> Ready[C]:
+        t, sample, _ = self._pending
+        self._pending = None
+        return self._hand_out(t, sample)
+
+    def _hand_out(self, t: float, sample: Any) -> Ready[C]:
+        required = self.required_stamp
+        limit = math.inf if required is None else required + STAMP_EPS
+        queue = self._queue
+        while queue and (queue[0].stamp <= limit or self._in_force is None):
+            self._in_force = queue.popleft()
+        self._recent_t.append(t)
+        return Ready(t, sample, self._in_force)
