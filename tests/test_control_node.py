@@ -378,3 +378,46 @@ def test_lockstep_thrust_first_and_the_afd_record_only_while_held(make):
         w = h.wrench[k].wrench
         assert list(r[13:16]) == [w.force.x, w.force.y, w.torque.z]
     assert rows[-1][1] < -3.0          # the measured heading wrapped past pi
+
+
+def test_a_gain_set_at_run_time_changes_the_next_thrust_command(make):
+    h = make('mode:=lockstep')
+    t = h.now()
+    x1, x2 = on_track(h, t)
+    h.send_odom(t, x1, x2)          # on track: z1 = 0, the gains do not enter the demand
+    assert h.wait_thrust(1)
+    (result,) = h.node.set_parameters([ros.Parameter('gains.k1', value=[1.5, 1.5, 1.5])])
+    assert result.successful, result.reason
+    assert list(h.node.get_parameter('gains.k1').value) == [1.5, 1.5, 1.5]
+    x1[0] += 0.2
+    h.send_odom(t, x1, x2)
+    assert h.wait_thrust(2) and h.spin_until(h.ex, lambda: len(h.wrench) == 2 and len(h.alloc) == 2)
+    # 0.2 m ahead in x: pulled back by M (lambda + k1 k2) 0.2 with the new k1 (0.1 + 1.5 * 1.0), not 0.6
+    ux = ALLOCATION_LAYOUT.index('unattained_x')
+    pull = (h.wrench[1].wrench.force.x + h.alloc[1][ux]) - (h.wrench[0].wrench.force.x + h.alloc[0][ux])
+    assert pull == pytest.approx(-6000.0 * 1.6 * 0.2 + 2.0 * 0.2, rel=1e-6)
+
+
+@pytest.mark.parametrize('name, value, reason', [
+    ('gains.k2', [1.0, -1.0, 1.0], 'gains.k2'),             # refused by the node's callback
+    ('gains.lambda', [0.1, 0.1], 'gains.lambda'),
+    ('supervisor_timeout_s', 5.0, 'read-only'),              # refused by the backend (descriptor)
+    ('mode', 'realtime', 'read-only'),
+])
+def test_an_invalid_or_read_only_parameter_is_refused_with_a_reason(make, name, value, reason):
+    h = make('mode:=lockstep')
+    before = h.node.get_parameter(name).value
+    gains = h.node.core.law.gains
+    (result,) = h.node.set_parameters([ros.Parameter(name, value=value)])
+    assert not result.successful and reason in result.reason.lower().replace('read only', 'read-only')
+    after = h.node.get_parameter(name).value
+    assert (list(after) if hasattr(after, 'tolist') else after) == (list(before) if hasattr(before, 'tolist')
+                                                                   else before)
+    assert h.node.core.law.gains is gains
+
+
+def test_a_yaml_default_outside_its_range_fails_at_start_up(context):
+    with pytest.raises(ros.InvalidParameterValueException):
+        ControllerNode(context=context, cli_args=['--ros-args', '-p', 'supervisor_lag_steps:=0'])
+    with pytest.raises(ValueError, match='mode'):
+        ControllerNode(context=context, cli_args=['--ros-args', '-p', 'mode:=fast'])

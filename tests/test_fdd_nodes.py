@@ -300,7 +300,7 @@ def _reference_results(values_args, ctl, res, afd, duration):
     for a in values_args:
         name, value = a.split(':=')
         p[name] = float(value)
-    vehicle, thrusters = vehicle_model({'vehicle_file': ''})
+    vehicle, thrusters = vehicle_model('')
     iso = build_isolator(p, vehicle)
     out = []
     for c, r, (active, t0) in zip(ctl, res, afd):
@@ -377,3 +377,37 @@ def test_isolator_node_rejects_malformed_records(context):
     node._on_residual_record(msg.Float64MultiArray(data=[0.0] * 3))
     assert node.samples == 0 and not node._ctl and not node._res
     node.destroy_node()
+
+
+def test_detection_and_isolation_thresholds_are_tunable_at_run_time(context, spin_until):
+    node = DetectorNode(context=context, cli_args=['--ros-args', '-p', 'detection.warmup_s:=0.1'])
+    dr = Driver(context, node, spin_until)
+    residuals = dr.sub(msg.Float64MultiArray, RESIDUAL)
+    odom = dr.pub(msg.Odometry, ODOM, qos.sensor_qos(True))
+    wr = dr.pub(msg.WrenchStamped, WRENCH_CMD)
+    dr.connected(odom, wr)
+    assert spin_until(dr.ex, lambda: node._pub.get_subscription_count() >= 1, timeout=10.0)
+    t0 = node.get_clock().now().nanoseconds * 1e-9
+
+    def sample(k):
+        odom.publish(convert.state_to_odometry(t0 + k * DT, [1.0, 2.0, 0.3], [0.0, 0.0, 0.0]))
+        wr.publish(wrench(t0 + k * DT, [3000.0, 0.0, 0.0]))
+        assert spin_until(dr.ex, lambda: len(residuals) >= k + 1, timeout=5.0)
+        return convert.array_values(residuals[k], len(RESIDUAL_LAYOUT))[4]
+    assert sample(0) == pytest.approx(300.0 + 3000.0 / 15.0, rel=1e-6)
+    result = node.set_parameters_atomically([ros.Parameter('detection.c1', value=100.0),
+                                             ros.Parameter('detection.c2', value=0.1)])
+    assert result.successful, result.reason
+    assert sample(1) == pytest.approx(100.0 + 0.1 * 3000.0, rel=1e-6)
+    (refused,) = node.set_parameters([ros.Parameter('detection.c1', value=-5.0)])   # outside its range
+    assert not refused.successful and 'range' in refused.reason
+    (refused,) = node.set_parameters([ros.Parameter('detection.warmup_s', value=1.0)])
+    assert not refused.successful and 'read' in refused.reason.lower()
+    assert node.detector.c1 == 100.0 and node.get_parameter('detection.c1').value == 100.0
+    dr.close()
+    iso = IsolatorNode(context=context)
+    (result,) = iso.set_parameters([ros.Parameter('isolation.c3', value=1.0e-3)])
+    assert result.successful and iso.isolator.c3 == 1.0e-3
+    (refused,) = iso.set_parameters([ros.Parameter('afd.frequency_hz', value=0.4)])
+    assert not refused.successful and iso.isolator.frequency_hz == 0.5
+    iso.destroy_node()

@@ -91,6 +91,12 @@ class FaultDetector:
         self.max_gap_s = float(max_gap_s)
         self.reset()
 
+    def set_threshold(self, c1: float, c2: float) -> None:
+        """c1 (N) and c2 of (10) from the next sample on (run-time tuning); both finite and > 0."""
+        if not (math.isfinite(c1) and math.isfinite(c2) and c1 > 0.0 and c2 > 0.0):
+            raise ValueError(f"detector: c1, c2 of (10) must be finite and > 0, got {c1}, {c2}")
+        self.c1, self.c2 = float(c1), float(c2)
+
     def reset(self) -> None:
         self.observer.reset()
         self.lowpass.reset()

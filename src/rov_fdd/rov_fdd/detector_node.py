@@ -13,7 +13,7 @@ import math
 from rov_fdd.config import build_detector
 from rov_fdd.node_common import StampSync, declare_parameters, input_qos, read_wrench, vehicle_model
 from rov_msgs_py import ros
-from rov_msgs_py.node_main import run_node
+from rov_msgs_py.node_main import run_node, tunable_parameters
 from rov_msgs_py.codecs import Residual
 from rov_msgs_py.convert import ArrayPublisher, odometry_to_state
 from rov_msgs_py.msg import Float64MultiArray, Odometry, WrenchStamped
@@ -31,21 +31,34 @@ class DetectorNode(ros.Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_fdd_detector', **kwargs)
-        values = declare_parameters(self, PARAMETERS)
-        vehicle, _ = vehicle_model(values)
-        self.detector = build_detector(values, vehicle)
-        self.stale_timeout_s = float(values['stale_timeout_s'])
-        self.log_throttle_s = float(values['log_throttle_s'])
+        settings = declare_parameters(self, PARAMETERS, 'DetectorSettings')
+        vehicle, _ = vehicle_model(settings.vehicle_file)
+        self.detector = build_detector(settings.as_dict(), vehicle)
+        self.stale_timeout_s = settings.stale_timeout_s
+        self.log_throttle_s = settings.log_throttle_s
         self.sync = StampSync(('odom', 'wrench'))
         self.samples = 0
         self.invalid_samples = 0
         self.detections = 0
         self._pub = ArrayPublisher(self.create_publisher(Float64MultiArray, RESIDUAL, COMMAND_QOS), RESIDUAL_LAYOUT)
-        mode = values['mode']
-        self.create_subscription(Odometry, ODOM, self._on_odom, input_qos(mode, values['queue_depth'], sensor=True))
-        self.create_subscription(WrenchStamped, WRENCH_CMD, self._on_wrench, input_qos(mode, values['queue_depth']))
+        mode, depth = settings.mode, settings.queue_depth
+        self.create_subscription(Odometry, ODOM, self._on_odom, input_qos(mode, depth, sensor=True))
+        self.create_subscription(WrenchStamped, WRENCH_CMD, self._on_wrench, input_qos(mode, depth))
+        tunable_parameters(self, {'detection.c1': self._tune_c1, 'detection.c2': self._tune_c2})
         self.get_logger().info(f"SMO + order-{self.detector.lowpass.sos.shape[0] * 2} LPF, c1 = "
                                f"{self.detector.c1:g} N, c2 = {self.detector.c2:g}")
+
+    def _tune_c1(self, c1: float):
+        """Run-time c1 of (10), N: checked now, applied from the next sample on."""
+        if not c1 > 0.0:
+            raise ValueError(f"c1 of (10) must be > 0 N, got {c1}")
+        return lambda: self.detector.set_threshold(c1, self.detector.c2)
+
+    def _tune_c2(self, c2: float):
+        """Run-time c2 of (10): checked now, applied from the next sample on."""
+        if not c2 > 0.0:
+            raise ValueError(f"c2 of (10) must be > 0, got {c2}")
+        return lambda: self.detector.set_threshold(self.detector.c1, c2)
 
     def _error(self, text: str) -> None:
         self.get_logger().error(text, throttle_duration_sec=self.log_throttle_s)

@@ -111,6 +111,12 @@ class ActiveFaultIsolator:
         self.out_of_order = 0
         self.last_result: IsolationResult | None = None
 
+    def set_c3(self, c3: float) -> None:
+        """c3 of (15) for the decisions from now on (run-time tuning); finite and > 0."""
+        if not (math.isfinite(c3) and c3 > 0.0):
+            raise ValueError(f"isolation: c3 of (15) must be finite and > 0, got {c3}")
+        self.c3 = float(c3)
+
     @property
     def active(self) -> bool:
         return self._phase is not None

@@ -24,7 +24,7 @@ from rov_msgs_py.topics import CONTROL_RECORD, CONTROL_RECORD_LAYOUT, RESIDUAL_R
 from rov_fdd.node_common import (declare_parameters, record_samples,
                                  stamp_key, vehicle_model)
 from rov_msgs_py import ros
-from rov_msgs_py.node_main import run_node
+from rov_msgs_py.node_main import run_node, tunable_parameters
 from rov_msgs_py.codecs import CodecError, Isolation, ResidualRecordRow
 from rov_msgs_py.convert import array_msg
 from rov_msgs_py.msg import Float64MultiArray
@@ -47,13 +47,13 @@ class IsolatorNode(ros.Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_fdd_isolator', **kwargs)
-        values = declare_parameters(self, PARAMETERS)
-        depth = int(values['queue_depth_isolator'])
-        vehicle, thrusters = vehicle_model(values)
+        settings = declare_parameters(self, PARAMETERS, 'IsolatorSettings')
+        depth = settings.queue_depth_isolator
+        vehicle, thrusters = vehicle_model(settings.vehicle_file)
         self.u_max = thrusters.u_max
-        self.isolator = build_isolator(values, vehicle)
-        self.log_throttle_s = float(values['log_throttle_s'])
-        self.record_samples = record_samples(values)
+        self.isolator = build_isolator(settings.as_dict(), vehicle)
+        self.log_throttle_s = settings.log_throttle_s
+        self.record_samples = record_samples(settings)
         # rows waiting for their partner, oldest first: (stamp key, row); bounded (a stream whose
         # partner never comes cannot grow without limit)
         self._ctl: deque = deque(maxlen=2 * self.record_samples)
@@ -66,6 +66,13 @@ class IsolatorNode(ros.Node):
         # not in the lockstep chain: it may fall behind, so its queues are deep (messages of 1-500 rows)
         self.create_subscription(Float64MultiArray, CONTROL_RECORD, self._on_control_record, record_qos(depth))
         self.create_subscription(Float64MultiArray, RESIDUAL_RECORD, self._on_residual_record, record_qos(depth))
+        tunable_parameters(self, {'isolation.c3': self._tune_c3})
+
+    def _tune_c3(self, c3: float):
+        """Run-time c3 of (15), m/s: checked now, used by the next decision."""
+        if not c3 > 0.0:
+            raise ValueError(f"c3 of (15) must be > 0 m/s, got {c3}")
+        return lambda: self.isolator.set_c3(c3)
 
     def _error(self, text: str) -> None:
         self.get_logger().error(text, throttle_duration_sec=self.log_throttle_s)

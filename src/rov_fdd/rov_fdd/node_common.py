@@ -9,87 +9,87 @@ import numpy as np
 from rov_fdd.config import DEFAULT_FDD_FILE
 from rov_msgs_py import ros
 from rov_msgs_py.convert import stamp_to_sec
-from rov_msgs_py.node_main import declare_from_file
+from rov_msgs_py.node_main import Param, declare_settings
 from rov_msgs_py.qos import COMMAND_QOS, ODOM_QOS
 from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
 from rov_sim.plant import ThrusterParameters
 
-DESCRIPTIONS = {
-    'fdd.rate_hz': 'sample rate of the SMO, LPF and Goertzel, Hz (paper 5.1)',
-    'fdd.current_estimate': 'nominal marine current (V_cx, V_cy) known to the observer, m/s (paper 5.1)',
-    'observer.k': 'SMO sliding-surface gains K = diag(k1, k3, k5) of (6)-(7), 1/s',
-    'observer.rho': 'bound rho >= ||M^-1 (tau - tau_c)|| of section 3, m/s^2',
-    'observer.gamma': 'gamma_i > 0 of Gamma = diag(rho + gamma_i) in (7), m/s^2',
-    'lowpass.passband_hz': 'LPF (9) passband edge, Hz (paper 5.1)',
-    'lowpass.passband_attenuation_db': 'LPF (9) maximum passband attenuation, dB (paper 5.1)',
-    'lowpass.stopband_hz': 'LPF (9) stopband edge, Hz (paper 5.1)',
-    'lowpass.stopband_attenuation_db': 'LPF (9) minimum stopband attenuation, dB (paper 5.1)',
-    'detection.xi_gain': 'Xi = diag(xi_gain) M of (10), dimensionless gains',
-    'detection.c1': 'c1 of (10), N (Table 1)',
-    'detection.c2': 'c2 of (10), N/N (Table 1)',
-    'detection.warmup_s': 'no detection this long after start-up or a restart, s',
-    'detection.max_gap_s': 'a gap between samples longer than this restarts the observer, s',
-    'afd.amplitude_n': 'a of (11), N (Table 1)',
-    'afd.frequency_hz': 'f of (11), Hz (Table 1)',
-    'afd.duration_s': 'injection time Delta t, s (paper 5.1)',
-    'isolation.window_s': 'DFT window at the end of the injection, s (paper 5.1)',
-    'isolation.r_scale': 'R = diag(r_scale) of (15) (Table 1: I3)',
-    'isolation.c3': 'c3 of (15), m/s (amplitude of the velocity sinusoid at f)',
-    'isolation.min_coverage': 'an isolation window is valid with at least this fraction of its samples',
-    'isolation.max_gap_periods': 'largest gap in an isolation window, in periods 1/f of (11)',
-    'isolation.min_samples': 'fewest samples an isolation window needs',
-    'identification.thruster_time_constant_s': 'thruster lag assumed by the identification, s',
-    'identification.skip_s': 'start of the injection skipped by the identification DFT, s',
-    'identification.preroll_s': 'samples kept before a phase for the identification filter, s',
-    'identification.w_min': 'lowest identified health w_i',
-    'identification.min_fit': 'fraction of the fault response the best hypothesis must explain',
-    'identification.min_response_n': 'smallest force amplitude at f worth identifying, N',
-    'supervisor.w_hat_initial': 'diag(W_hat) at start-up',
-    'supervisor.settle_s': 'hold after detection before injecting, s',
-    'supervisor.identify_hold_s': 'hold after a new W_hat before resuming, s',
-    'supervisor.persistence_s': '(10) must hold this long before a detection, s',
-    'supervisor.rearm_s': 'residual under the threshold this long re-arms detection, s',
-    'supervisor.rearm_delay_s': 're-arming is considered only this long after a release, s',
-    'supervisor.rearm_rise_n': 'residual excess rise that re-arms detection during a persistent disturbance, N',
-    'supervisor.decision_timeout_s': 'simulation time to wait for an isolation result, s',
-    'supervisor.afd_tries': 'AFD phases tried before a window without a decision is reported invalid',
-}
-NODE_DESCRIPTIONS = {
-    'mode': "lockstep (simulation: reliable, deep input queues, no sample may be lost) | realtime "
-            "(a vehicle driver: sensor-data QoS on /rov/odom)",
-    'vehicle_file': "ROS parameter file with vehicle.* and thrusters.*; '' = bundled rov_sim vehicle.yaml",
-    'stale_timeout_s': 'input older than this (s, node clock) is stale: detection stops',
-    'log_throttle_s': 'wall s between repeated error messages',
-    'queue_depth': 'history depth of lockstep inputs of the detector and the supervisor, samples',
-    'queue_depth_isolator': 'history depth of the lockstep inputs of the isolator, samples',
-    'status_period_s': 'residual time between periodic /rov/fdd/status messages, s',
-    'isolation_timeout_wall_s': 'wall s to wait for an isolation result before abandoning the phase',
-}
 MODES = ('lockstep', 'realtime')
+FDD_PARAMETERS = {p.name: p for p in (
+    Param('fdd.rate_hz', 'sample rate of the SMO, LPF and Goertzel, Hz (paper 5.1)'),
+    Param('fdd.current_estimate', 'nominal marine current (V_cx, V_cy) known to the observer, m/s (paper 5.1)'),
+    Param('observer.k', 'SMO sliding-surface gains K = diag(k1, k3, k5) of (6)-(7), 1/s'),
+    Param('observer.rho', 'bound rho >= ||M^-1 (tau - tau_c)|| of section 3, m/s^2'),
+    Param('observer.gamma', 'gamma_i > 0 of Gamma = diag(rho + gamma_i) in (7), m/s^2'),
+    Param('lowpass.passband_hz', 'LPF (9) passband edge, Hz (paper 5.1)'),
+    Param('lowpass.passband_attenuation_db', 'LPF (9) maximum passband attenuation, dB (paper 5.1)'),
+    Param('lowpass.stopband_hz', 'LPF (9) stopband edge, Hz (paper 5.1)'),
+    Param('lowpass.stopband_attenuation_db', 'LPF (9) minimum stopband attenuation, dB (paper 5.1)'),
+    Param('detection.xi_gain', 'Xi = diag(xi_gain) M of (10), dimensionless gains'),
+    Param('detection.c1', 'c1 of (10), N (Table 1)', range=(1.0e-3, 1.0e6), read_only=False),
+    Param('detection.c2', 'c2 of (10), N/N (Table 1)', range=(1.0e-6, 10.0), read_only=False),
+    Param('detection.warmup_s', 'no detection this long after start-up or a restart, s'),
+    Param('detection.max_gap_s', 'a gap between samples longer than this restarts the observer, s'),
+    Param('afd.amplitude_n', 'a of (11), N (Table 1)'),
+    Param('afd.frequency_hz', 'f of (11), Hz (Table 1)'),
+    Param('afd.duration_s', 'injection time Delta t, s (paper 5.1)'),
+    Param('isolation.window_s', 'DFT window at the end of the injection, s (paper 5.1)'),
+    Param('isolation.r_scale', 'R = diag(r_scale) of (15) (Table 1: I3)'),
+    Param('isolation.c3',
+          'c3 of (15), m/s (amplitude of the velocity sinusoid at f)', range=(1.0e-9, 1.0), read_only=False),
+    Param('isolation.min_coverage', 'an isolation window is valid with at least this fraction of its samples'),
+    Param('isolation.max_gap_periods', 'largest gap in an isolation window, in periods 1/f of (11)'),
+    Param('isolation.min_samples', 'fewest samples an isolation window needs'),
+    Param('identification.thruster_time_constant_s', 'thruster lag assumed by the identification, s'),
+    Param('identification.skip_s', 'start of the injection skipped by the identification DFT, s'),
+    Param('identification.preroll_s', 'samples kept before a phase for the identification filter, s'),
+    Param('identification.w_min', 'lowest identified health w_i'),
+    Param('identification.min_fit', 'fraction of the fault response the best hypothesis must explain'),
+    Param('identification.min_response_n', 'smallest force amplitude at f worth identifying, N'),
+    Param('supervisor.w_hat_initial', 'diag(W_hat) at start-up'),
+    Param('supervisor.settle_s', 'hold after detection before injecting, s'),
+    Param('supervisor.identify_hold_s', 'hold after a new W_hat before resuming, s'),
+    Param('supervisor.persistence_s', '(10) must hold this long before a detection, s'),
+    Param('supervisor.rearm_s', 'residual under the threshold this long re-arms detection, s'),
+    Param('supervisor.rearm_delay_s', 're-arming is considered only this long after a release, s'),
+    Param('supervisor.rearm_rise_n',
+          'residual excess rise that re-arms detection during a persistent disturbance, N'),
+    Param('supervisor.decision_timeout_s', 'simulation time to wait for an isolation result, s'),
+    Param('supervisor.afd_tries',
+          'AFD phases tried before a window without a decision is reported invalid', range=(1, 100)),
+)}
+"""The FDD parameters of config/fdd.yaml, each node declares those it uses. Read-only but the
+detection thresholds c1, c2 of (10) and the isolation threshold c3 of (15), tunable at run time.
+The AFD amplitude and frequency stay read-only: f is shared by the supervisor, the isolator's
+Goertzel bin and the identification, and changing a or f on one node mid-run would desynchronise
+them (a restart with -p changes both consistently)."""
+NODE_PARAMETERS = (
+    Param('mode', "lockstep: simulation, reliable deep input queues, no sample may be lost; realtime: a "
+                  "vehicle driver, sensor-data QoS on /rov/odom", choices=MODES),
+    Param('vehicle_file', "ROS parameter file with vehicle.* and thrusters.*; '' = bundled rov_sim vehicle.yaml"),
+    Param('stale_timeout_s', 'input older than this (s, node clock) is stale: detection stops', range=(0.001, 60.0)),
+    Param('log_throttle_s', 'wall s between repeated error messages', range=(0.01, 3600.0)),
+    Param('queue_depth',
+          'history depth of lockstep inputs of the detector and the supervisor, samples', range=(1, 100000)),
+    Param('queue_depth_isolator', 'history depth of the lockstep inputs of the isolator, samples', range=(1, 1000000)),
+    Param('status_period_s', 'residual time between periodic /rov/fdd/status messages, s', range=(0.01, 3600.0)),
+    Param('isolation_timeout_wall_s',
+          'wall s to wait for an isolation result before abandoning the phase', range=(0.01, 3600.0)),
+)
 
-def record_samples(values: dict) -> int:
+
+def record_samples(settings) -> int:
     """Samples of the isolator's identification record (rov_fdd.config.build_isolator's ring buffer):
     ceil((preroll_s + settle_s + duration_s + 1 s) rate) + 1; the supervisor's ring holds as many."""
-    span = (float(values['identification.preroll_s']) + float(values['supervisor.settle_s'])
-            + float(values['afd.duration_s']) + 1.0)
-    return int(math.ceil(span * float(values['fdd.rate_hz']))) + 1
+    span = settings.identification_preroll_s + settings.supervisor_settle_s + settings.afd_duration_s + 1.0
+    return int(math.ceil(span * settings.fdd_rate_hz)) + 1
 
 
-def declare_parameters(node, names) -> dict:
-    """Declare the FDD parameters `names` (defaults from the bundled fdd.yaml) and the node ones; return values."""
-    values = declare_from_file(node, {name: DESCRIPTIONS[name] for name in names}, DEFAULT_FDD_FILE)
-    values.update(declare_from_file(node, NODE_DESCRIPTIONS, DEFAULT_FDD_FILE))
-    if values['mode'] not in MODES:
-        raise ValueError(f"parameter mode: expected lockstep | realtime, got {values['mode']!r}")
-    for name in ('stale_timeout_s', 'log_throttle_s', 'status_period_s', 'isolation_timeout_wall_s'):
-        v = values[name]
-        if not (isinstance(v, float) and math.isfinite(v) and v > 0.0):
-            raise ValueError(f"parameter {name}: expected a number > 0, got {v!r}")
-    for name in ('queue_depth', 'queue_depth_isolator'):
-        v = values[name]
-        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-            raise ValueError(f"parameter {name}: expected an integer >= 1, got {v!r}")
-    return values
+def declare_parameters(node, names, class_name: str):
+    """Declare the FDD parameters `names` (defaults from the bundled fdd.yaml) and the node ones;
+    return the typed settings (rov_msgs_py.node_main.declare_settings)."""
+    table = [FDD_PARAMETERS[name] for name in names] + list(NODE_PARAMETERS)
+    return declare_settings(node, table, DEFAULT_FDD_FILE, class_name)
 
 
 def input_qos(mode: str, depth: int, sensor: bool = False):
@@ -102,8 +102,9 @@ def input_qos(mode: str, depth: int, sensor: bool = False):
     return ODOM_QOS if sensor else COMMAND_QOS
 
 
-def vehicle_model(values: dict) -> tuple[ModelParameters, ThrusterParameters]:
-    path = Path(values['vehicle_file']) if values['vehicle_file'] else DEFAULT_VEHICLE_FILE
+def vehicle_model(vehicle_file: str) -> tuple[ModelParameters, ThrusterParameters]:
+    """The vehicle model of `vehicle_file` ('' = the bundled vehicle.yaml)."""
+    path = Path(vehicle_file) if vehicle_file else DEFAULT_VEHICLE_FILE
     return ModelParameters.from_yaml(path), ThrusterParameters.from_yaml(path)
 
 

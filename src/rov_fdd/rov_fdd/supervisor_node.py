@@ -50,12 +50,12 @@ class SupervisorNode(ros.Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_fdd_supervisor', **kwargs)
-        values = declare_parameters(self, PARAMETERS)
-        self.supervisor = build_supervisor(values)
-        self.stale_timeout_s = float(values['stale_timeout_s'])
-        self.log_throttle_s = float(values['log_throttle_s'])
-        self.status_period_s = float(values['status_period_s'])
-        self.isolation_timeout_wall_s = float(values['isolation_timeout_wall_s'])
+        settings = declare_parameters(self, PARAMETERS, 'SupervisorSettings')
+        self.supervisor = build_supervisor(settings.as_dict())
+        self.stale_timeout_s = settings.stale_timeout_s
+        self.log_throttle_s = settings.log_throttle_s
+        self.status_period_s = settings.status_period_s
+        self.isolation_timeout_wall_s = settings.isolation_timeout_wall_s
         self._results: dict[float, Isolation] = {}
         self._last_status_t = -math.inf
         self._last_residual_wall: float | None = None
@@ -64,14 +64,15 @@ class SupervisorNode(ros.Node):
         self._problem = ''
         self.commands_sent = 0
         # the isolator's residual record: the last record_samples rows, sent from a detection on
-        self.record = RecordStream(record_samples(values))
+        self.record = RecordStream(record_samples(settings))
         self._cmd_pub = ArrayPublisher(self.create_publisher(Float64MultiArray, FDD_COMMAND, COMMAND_LATCHED_QOS),
                                        FDD_COMMAND_LAYOUT)
         self._record_pub = self.create_publisher(Float64MultiArray, RESIDUAL_RECORD,
-                                                 record_qos(values['queue_depth_isolator']))
+                                                 record_qos(settings.queue_depth_isolator))
         self._w_pub = self.create_publisher(Float64MultiArray, W_HAT, LATCHED_QOS)
         self._status_pub = self.create_publisher(DiagnosticArray, STATUS, COMMAND_QOS)
-        self.create_subscription(Float64MultiArray, RESIDUAL, self._on_residual, input_qos(values['mode'], values['queue_depth']))
+        self.create_subscription(Float64MultiArray, RESIDUAL, self._on_residual,
+                                 input_qos(settings.mode, settings.queue_depth))
         self.create_subscription(Float64MultiArray, ISOLATION, self._on_isolation, COMMAND_QOS)
         steady = ros.Clock(clock_type=ros.ClockType.STEADY_TIME)
         self.create_timer(0.25, self._on_watchdog, clock=steady)
