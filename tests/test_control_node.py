@@ -381,7 +381,7 @@ def test_lockstep_thrust_first_and_the_afd_record_only_while_held(make):
 
 
 def test_a_gain_set_at_run_time_changes_the_next_thrust_command(make):
-    h = make('mode:=lockstep')
+    h = make('mode:=lockstep', 'odom_timeout_s:=60.0')   # both samples carry stamp t: never stale on a slow machine
     t = h.now()
     x1, x2 = on_track(h, t)
     h.send_odom(t, x1, x2)          # on track: z1 = 0, the gains do not enter the demand

@@ -102,7 +102,7 @@ class Param:
         if self.range is not None:
             lo, hi, *step = self.range
             if isinstance(default, bool) or not isinstance(default, (int, float)):
-                raise ValueError(f"parameter table: {self.name} has a range but a "
+                raise ValueError(f"Param table: {self.name} has a range but a "
                                  f"{type(default).__name__} default {default!r}")
             if isinstance(default, int):
                 d.integer_range = [ros.IntegerRange(from_value=int(lo), to_value=int(hi),
@@ -129,7 +129,7 @@ def declare_settings(node: 'ros.Node', table, param_file, class_name: str = 'Set
     (both backends), a value outside its choices a ValueError naming the parameter."""
     names = [p.name for p in table]
     if len(set(names)) != len(names):
-        raise ValueError(f"parameter table: duplicate names in {names}")
+        raise ValueError(f"Param table: duplicate names in {names}")
     from .param_file import params_for_node
     defaults = params_for_node(param_file)
     fields = []
