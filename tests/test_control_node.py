@@ -188,7 +188,7 @@ def test_lockstep_waits_for_the_supervisor_answer_to_the_previous_step(make):
     h.send_odom(t, x1, x2)                          # step 0: no command ever seen, no wait
     assert h.wait_thrust(1)
     h.command.publish(command(t))                   # supervisor answers step 0
-    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t - 1e-9)
+    assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t - 1e-9)
     h.send_odom(t + dt, x1, x2)                     # step 1: the answer to step 0 is there
     assert h.wait_thrust(2)
     h.send_odom(t + 2 * dt, x1, x2)                 # step 2: waits for the answer to step 1
@@ -211,9 +211,9 @@ def test_lockstep_waits_for_the_supervisor_answer_to_the_previous_step(make):
     h.spin_for(h.ex, 0.3)
     assert len(h.thrust) == 4
     assert h.wait_thrust(5, timeout=3.0)
-    assert h.node.supervisor_timeouts == 1
+    assert h.node.schedule.timeouts == 1
     h.command.publish(command(t + 4 * dt + 0.5, hold=0.0))
-    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + 4 * dt + 0.5 - 1e-9)
+    assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t + 4 * dt + 0.5 - 1e-9)
     h.send_odom(t + 5 * dt + 0.5, x1, x2)
     assert h.wait_thrust(6)
     assert not h.node.core.held
@@ -231,7 +231,7 @@ def test_lockstep_lag_applies_the_answer_to_step_k_minus_l(make):
         assert h.wait_thrust(k + 1)
     h.command.publish(command(t))                    # answer to step 0: no hold
     h.command.publish(command(t + dt, hold=1.0))     # answer to step 1: hold
-    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + dt - 1e-9)
+    assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t + dt - 1e-9)
     h.send_odom(t + 3 * dt, x1, x2)                  # step 3 applies the answer to step 0
     assert h.wait_thrust(4)
     assert not h.node.core.held
@@ -257,7 +257,7 @@ def test_lockstep_w_hat_takes_effect_with_the_command_that_carries_it(make):
     h.w_hat.publish(convert.array_msg([1.0, 0.5, 1.0, 1.0]))      # the topic does not change the allocation
     h.command.publish(command(t))
     h.command.publish(command(t + dt, w=(1.0, 1.0, 0.7, 1.0)))     # answers step 1, ahead of step 3
-    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + dt - 1e-9)
+    assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t + dt - 1e-9)
     h.spin_for(h.ex, 0.05)
     assert h.node.core.w_hat.tolist() == [1.0, 1.0, 1.0, 1.0]
     h.send_odom(t + 2 * dt, x1, x2)                  # applies the answer to step 0
@@ -361,7 +361,7 @@ def test_lockstep_thrust_first_and_the_afd_record_only_while_held(make):
         assert h.spin_until(h.ex, lambda: len(h.alloc) == k + 1 and len(h.wrench) == k + 1)
         # the answer to step k: hold for the answers to steps 2 and 3 (in force at steps 3 and 4)
         h.command.publish(command(t + k * dt, hold=1.0 if k in (2, 3) else 0.0))
-        assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + k * dt - 1e-9)
+        assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t + k * dt - 1e-9)
     h.spin_for(h.ex, 0.1)
     steps = [order[i:i + 4] for i, name in enumerate(order) if name == '_thrust_pub']
     assert len(steps) == 7 and all(s == ['_thrust_pub', '_wrench_pub', '_reference_pub', '_allocation_pub']
@@ -378,3 +378,46 @@ def test_lockstep_thrust_first_and_the_afd_record_only_while_held(make):
         w = h.wrench[k].wrench
         assert list(r[13:16]) == [w.force.x, w.force.y, w.torque.z]
     assert rows[-1][1] < -3.0          # the measured heading wrapped past pi
+
+
+def test_a_gain_set_at_run_time_changes_the_next_thrust_command(make):
+    h = make('mode:=lockstep', 'odom_timeout_s:=60.0')   # both samples carry stamp t: never stale on a slow machine
+    t = h.now()
+    x1, x2 = on_track(h, t)
+    h.send_odom(t, x1, x2)          # on track: z1 = 0, the gains do not enter the demand
+    assert h.wait_thrust(1)
+    (result,) = h.node.set_parameters([ros.Parameter('gains.k1', value=[1.5, 1.5, 1.5])])
+    assert result.successful, result.reason
+    assert list(h.node.get_parameter('gains.k1').value) == [1.5, 1.5, 1.5]
+    x1[0] += 0.2
+    h.send_odom(t, x1, x2)
+    assert h.wait_thrust(2) and h.spin_until(h.ex, lambda: len(h.wrench) == 2 and len(h.alloc) == 2)
+    # 0.2 m ahead in x: pulled back by M (lambda + k1 k2) 0.2 with the new k1 (0.1 + 1.5 * 1.0), not 0.6
+    ux = ALLOCATION_LAYOUT.index('unattained_x')
+    pull = (h.wrench[1].wrench.force.x + h.alloc[1][ux]) - (h.wrench[0].wrench.force.x + h.alloc[0][ux])
+    assert pull == pytest.approx(-6000.0 * 1.6 * 0.2 + 2.0 * 0.2, rel=1e-6)
+
+
+@pytest.mark.parametrize('name, value, reason', [
+    ('gains.k2', [1.0, -1.0, 1.0], 'gains.k2'),             # refused by the node's callback
+    ('gains.lambda', [0.1, 0.1], 'gains.lambda'),
+    ('supervisor_timeout_s', 5.0, 'read-only'),              # refused by the backend (descriptor)
+    ('mode', 'realtime', 'read-only'),
+])
+def test_an_invalid_or_read_only_parameter_is_refused_with_a_reason(make, name, value, reason):
+    h = make('mode:=lockstep')
+    before = h.node.get_parameter(name).value
+    gains = h.node.core.law.gains
+    (result,) = h.node.set_parameters([ros.Parameter(name, value=value)])
+    assert not result.successful and reason in result.reason.lower().replace('read only', 'read-only')
+    after = h.node.get_parameter(name).value
+    assert (list(after) if hasattr(after, 'tolist') else after) == (list(before) if hasattr(before, 'tolist')
+                                                                   else before)
+    assert h.node.core.law.gains is gains
+
+
+def test_a_yaml_default_outside_its_range_fails_at_start_up(context):
+    with pytest.raises(ros.InvalidParameterValueException):
+        ControllerNode(context=context, cli_args=['--ros-args', '-p', 'supervisor_lag_steps:=0'])
+    with pytest.raises(ValueError, match='mode'):
+        ControllerNode(context=context, cli_args=['--ros-args', '-p', 'mode:=fast'])

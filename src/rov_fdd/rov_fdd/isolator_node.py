@@ -24,7 +24,8 @@ from rov_msgs_py.topics import CONTROL_RECORD, CONTROL_RECORD_LAYOUT, RESIDUAL_R
 from rov_fdd.node_common import (declare_parameters, record_samples,
                                  stamp_key, vehicle_model)
 from rov_msgs_py import ros
-from rov_msgs_py.node_main import run_node
+from rov_msgs_py.node_main import run_node, tunable_parameters
+from rov_msgs_py.codecs import CodecError, Isolation, ResidualRecordRow
 from rov_msgs_py.convert import array_msg
 from rov_msgs_py.msg import Float64MultiArray
 from rov_msgs_py.qos import COMMAND_QOS
@@ -40,8 +41,6 @@ PARAMETERS = ('fdd.rate_hz', 'lowpass.passband_hz', 'lowpass.passband_attenuatio
               'identification.max_drift', 'identification.pair_margin', 'identification.consistent_fit')
 _CTL_W = len(CONTROL_RECORD_LAYOUT)
 _RES_W = len(RESIDUAL_RECORD_LAYOUT)
-_RES = {name: i for i, name in enumerate(RESIDUAL_RECORD_LAYOUT)}
-_RES_W_HAT = slice(_RES['w1'], _RES['w4'] + 1)
 
 
 class IsolatorNode(ros.Node):
@@ -49,13 +48,13 @@ class IsolatorNode(ros.Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_fdd_isolator', **kwargs)
-        values = declare_parameters(self, PARAMETERS)
-        depth = int(values['queue_depth_isolator'])
-        vehicle, thrusters = vehicle_model(values)
+        settings = declare_parameters(self, PARAMETERS, 'IsolatorSettings')
+        depth = settings.queue_depth_isolator
+        vehicle, thrusters = vehicle_model(settings.vehicle_file)
         self.u_max = thrusters.u_max
-        self.isolator = build_isolator(values, vehicle)
-        self.log_throttle_s = float(values['log_throttle_s'])
-        self.record_samples = record_samples(values)
+        self.isolator = build_isolator(settings.as_dict(), vehicle)
+        self.log_throttle_s = settings.log_throttle_s
+        self.record_samples = record_samples(settings)
         # rows waiting for their partner, oldest first: (stamp key, row); bounded (a stream whose
         # partner never comes cannot grow without limit)
         self._ctl: deque = deque(maxlen=2 * self.record_samples)
@@ -68,6 +67,13 @@ class IsolatorNode(ros.Node):
         # not in the lockstep chain: it may fall behind, so its queues are deep (messages of 1-500 rows)
         self.create_subscription(Float64MultiArray, CONTROL_RECORD, self._on_control_record, record_qos(depth))
         self.create_subscription(Float64MultiArray, RESIDUAL_RECORD, self._on_residual_record, record_qos(depth))
+        tunable_parameters(self, {'isolation.c3': self._tune_c3})
+
+    def _tune_c3(self, c3: float):
+        """Run-time c3 of (15), m/s: checked now, used by the next decision."""
+        if not c3 > 0.0:
+            raise ValueError(f"c3 of (15) must be > 0 m/s, got {c3}")
+        return lambda: self.isolator.set_c3(c3)
 
     def _error(self, text: str) -> None:
         self.get_logger().error(text, throttle_duration_sec=self.log_throttle_s)
@@ -88,14 +94,18 @@ class IsolatorNode(ros.Node):
         except ValueError as exc:
             self._error(f"malformed residual AFD record ({exc}); dropped")
             return
-        for row in rows:
-            if row[_RES['afd_active']] >= 0.5:
-                if not all(math.isfinite(v) and 0.0 < v <= 1.0 for v in row[_RES_W_HAT]):
-                    self._error(f"rejected AFD phase: W_hat {list(row[_RES_W_HAT])} needs 4 values in (0, 1]")
+        for values in rows:
+            try:
+                row = ResidualRecordRow.from_values(values)
+            except CodecError as exc:
+                self._error(f"rejected residual record row: {exc}")
+                continue
+            if row.afd_active:
+                if not all(0.0 < v <= 1.0 for v in row.w_hat):
+                    self._error(f"rejected AFD phase: W_hat {list(row.w_hat)} needs 4 values in (0, 1]")
                     continue
                 try:
-                    self.isolator.announce(row[_RES['afd_t0_s']], row[_RES['afd_duration_s']],
-                                           np.array(row[_RES_W_HAT]))
+                    self.isolator.announce(row.t0, row.duration, np.array(row.w_hat))
                 except ValueError as exc:
                     self._error(f"rejected AFD phase: {exc}")
         self._queue(self._res, rows)
@@ -147,7 +157,9 @@ class IsolatorNode(ros.Node):
             + (f", fits {np.round(ident.fit, 3).tolist()}" if ident is not None else ''))
         if result.reason:
             self.get_logger().warn(f"AFD phase t0 = {result.t0:.3f} s: {result.reason}")
-        self._pub.publish(array_msg(result.as_list(), ISOLATION_LAYOUT))
+        report = Isolation(result.stamp, result.t0, result.decision, tuple(result.r), result.isolated_thruster,
+                           tuple(result.w_hat), result.valid)
+        self._pub.publish(array_msg(report.to_values(), ISOLATION_LAYOUT))
 
 
 def main(args=None) -> int:
