@@ -24,7 +24,8 @@ def main():
     os.environ['ROS_DOMAIN_ID'] = str(args.domain)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
-    from rov_msgs_py import msg, ros, type_hash
+    from rclpy_cyclonedds import type_hash
+    from rov_msgs_py import msg, ros
     if ros.BACKEND != 'dds':
         raise SystemExit('this benchmarks the embedded runtime: set ROV_ROS_BACKEND=dds')
 
@@ -47,7 +48,7 @@ def main():
     t_pub = (time.perf_counter() - t0) / args.endpoints
     print(f'create_publisher: {t_pub * 1e3:.3f} ms each ({args.endpoints} publishers, type hash '
           'in USER_DATA, ros_discovery_info republished each time)')
-    from rov_msgs_py._embedded import dds, graph
+    from rclpy_cyclonedds import dds, graph
     qos_hooks, endpoint_hooks = list(dds.QOS_HOOKS), list(dds.ENDPOINT_HOOKS)
     dds.QOS_HOOKS.remove(graph.type_hash_qos_hook)
     dds.ENDPOINT_HOOKS.remove(graph._endpoint_hook)

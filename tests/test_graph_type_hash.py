@@ -1,11 +1,11 @@
-"""RIHS01 type hashes (REP 2011) of rov_msgs_py.type_hash against hashes read from ROS 2 Jazzy."""
+"""RIHS01 type hashes (REP 2011) of rclpy_cyclonedds.type_hash against hashes read from ROS 2 Jazzy."""
 from dataclasses import dataclass
 
 import pytest
 from cyclonedds.idl import IdlStruct
 from cyclonedds.idl import types as t
 
-from rov_msgs_py import type_hash as th
+from rclpy_cyclonedds import type_hash as th
 
 # Read from a ROS 2 Jazzy installation (issue 7); facts, not results of this code.
 JAZZY_HASHES = {

@@ -311,7 +311,7 @@ def test_graph_counts(context, spin_until):
 
 
 def test_dds_hooks_see_nodes_and_endpoints(context):
-    from rov_msgs_py._embedded import dds
+    from rclpy_cyclonedds import dds
     if ros.BACKEND != 'dds':
         pytest.skip('embedded runtime only')
     events = []

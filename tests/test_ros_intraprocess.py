@@ -1,4 +1,4 @@
-"""Intra-process delivery of the embedded runtime (rov_msgs_py._embedded.intraprocess): samples
+"""Intra-process delivery of the embedded runtime (rclpy_cyclonedds.intraprocess): samples
 between nodes of one Context bypass DDS but keep DDS/rclpy semantics (own copy per subscription,
 no duplicates, QoS matching, history depth, transient local, raw bytes, counts, order)."""
 import threading

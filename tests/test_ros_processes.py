@@ -150,7 +150,7 @@ def test_backend_selection():
 
 
 def test_discovery_range_configuration():
-    from rov_msgs_py._embedded import dds
+    from rclpy_cyclonedds import dds
     pytest.importorskip('cyclonedds')
     assert dds.discovery_settings({}) == ('SUBNET', [])
     assert dds.discovery_settings({'ROS_LOCALHOST_ONLY': '1'}) == ('LOCALHOST', [])

@@ -229,7 +229,7 @@ def test_parameter_events_report_declared_and_changed_parameters(context, node, 
 
 @dds_only
 def test_service_endpoints_carry_rmw_cyclonedds_user_data(node):
-    from rov_msgs_py._embedded.graph import _user_data
+    from rclpy_cyclonedds.graph import _user_data
     service = node.create_service(srv.Trigger, 'wired', lambda req, resp: resp)
     client = node.create_client(srv.Trigger, 'wired')
     assert service._reader.topic.get_name() == 'rq/wiredRequest'
@@ -248,7 +248,7 @@ def test_service_endpoints_carry_rmw_cyclonedds_user_data(node):
 
 @dds_only
 def test_request_header_precedes_the_fields():
-    from rov_msgs_py._embedded.service import csid_to_string, pack, unpack
+    from rclpy_cyclonedds.service import csid_to_string, pack, unpack
     response = srv.SetBool.Response(success=True, message='ok')
     data = pack((0x1122334455667788, 7), srv.SetBool.Response, response)
     plain = srv.SetBool.Response._cdr_encode(response)
@@ -263,7 +263,7 @@ def test_request_header_precedes_the_fields():
 @dds_only
 @pytest.mark.parametrize('rosidl_name', sorted(JAZZY_SERVICE_HASHES))
 def test_service_message_types_hash_as_jazzy(rosidl_name):
-    from rov_msgs_py import type_hash
+    from rclpy_cyclonedds import type_hash
     package, _, name = rosidl_name.split('/')
     service, part = name.rsplit('_', 1)
     cls = getattr(getattr(getattr(srv, package), service), part)

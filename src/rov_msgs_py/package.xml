@@ -3,11 +3,15 @@
 <package format="3">
   <name>rov_msgs_py</name>
   <version>0.1.0</version>
-  <description>Wire contract of the ROV fault-tolerant-control graph: message types, topic names, QoS, numpy<->message conversion, and the middleware facade rov_msgs_py.ros (real rclpy, or an embedded ROS 2-compatible runtime on Cyclone DDS).</description>
+  <description>Wire contract of the ROV fault-tolerant-control graph: message types, topic names, QoS, numpy-message conversion, and the middleware facade rov_msgs_py.ros (real rclpy, or the rclpy-compatible runtime rclpy_cyclonedds).</description>
   <maintainer email="maintainers@rov-aftc.example">ROV AFTC maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rclpy_cyclonedds</exec_depend>
+  <exec_depend>ros_param_file</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
@@ -15,7 +19,6 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

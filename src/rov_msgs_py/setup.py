@@ -1,6 +1,4 @@
 """ament_python package rov_msgs_py; also installs with plain `pip install -e`."""
-from glob import glob
-
 from setuptools import find_packages, setup
 
 package_name = 'rov_msgs_py'
@@ -9,18 +7,15 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={package_name: ['config/*.yaml', 'scenarios/*.yaml']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob(package_name + '/config/*.yaml')),
-        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
-    install_requires=['setuptools', 'numpy', 'pyyaml', 'cyclonedds'],
+    install_requires=['setuptools', 'numpy', 'rclpy_cyclonedds', 'ros_param_file'],
     zip_safe=True,
     maintainer='ROV AFTC maintainers',
     maintainer_email='maintainers@rov-aftc.example',
-    description='Wire contract of the ROV fault-tolerant-control graph: message types, topic names, QoS, numpy<->message conversion, and the middleware facade rov_msgs_py.ros (real rclpy, or an embedded ROS 2-compatible runtime on Cyclone DDS).',
+    description='Wire contract of the ROV fault-tolerant-control graph: message types, topic names, QoS, numpy<->message conversion, and the middleware facade rov_msgs_py.ros (real rclpy, or the rclpy-compatible runtime rclpy_cyclonedds).',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

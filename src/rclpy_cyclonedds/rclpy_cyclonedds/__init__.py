@@ -1,4 +1,4 @@
-"""Embedded ROS 2-compatible runtime on Cyclone DDS (rclpy's API subset; see rov_msgs_py.ros).
+"""An rclpy-compatible runtime on Cyclone DDS (rclpy's API subset; see README.md).
 
 Module-level functions mirror rclpy's (Jazzy): init, shutdown, try_shutdown, ok, spin, spin_once,
 spin_until_future_complete, create_node, get_global_executor, get_default_context.

@@ -2,7 +2,7 @@
 
 Supported inside ``--ros-args ... [--]``: ``-p/--param [node:]name:=value`` (the value is YAML,
 typed as rcl types it: ``1`` is an integer, ``1.0`` a double, ``true`` a bool, ``[1.0, 2.0]`` a
-double array), ``--params-file FILE`` (ROS 2 parameter YAML, see rov_msgs_py.param_file),
+double array), ``--params-file FILE`` (ROS 2 parameter YAML, see ros_param_file),
 ``-r/--remap [node:]from:=to`` (topic remaps, ``__ns:=``, ``__node:=``/``__name:=``),
 ``--log-level [name:=]LEVEL``, ``-e/--enclave X`` and the ``--enable/--disable-*-logs`` flags
 (accepted, no effect). Anything else is an error, as in rcl/rclpy.
@@ -49,7 +49,7 @@ def to_parameter_value(value, where):
 
 
 def parse_yaml_value(text, where):
-    from ..param_file import load_yaml      # rcl's typing: 1e-3 is a double
+    from ros_param_file import load_yaml      # rcl's typing: 1e-3 is a double
     try:
         v = load_yaml(text) if text != '' else ''
     except yaml.YAMLError as exc:

@@ -10,7 +10,7 @@ is made here, so that ROS graph features can hook in at one point:
   into USER_DATA as rmw_cyclonedds does);
 * ``ENDPOINT_HOOKS``: callables ``hook(event, kind, participant, ros_topic, msg_type, entity, owner)``
   with event 'created' (after the endpoint exists) or 'deleted' (before it is deleted); ``owner``
-  is the rov_msgs_py Node (or None) — e.g. to publish ``ros_discovery_info``;
+  is the runtime Node (or None) — e.g. to publish ``ros_discovery_info``;
 * ``NODE_HOOKS``: callables ``hook(event, participant, node)``, event 'created' / 'destroyed';
 * ``PARTICIPANT_HOOKS``: callables ``hook(event, participant)``, event 'created' (after the
   DomainParticipant exists) / 'closing' (before it is deleted).

@@ -5,7 +5,7 @@ What a Jazzy rmw_cyclonedds_cpp participant does, and what this module gives the
 - The participant's USER_DATA is ``enclave=/;`` (:func:`participant_qos`). Jazzy only adds remote
   participants carrying an ``enclave`` key to its graph cache.
 - Every publisher/subscription endpoint carries ``typehash=RIHS01_<hex>;`` in USER_DATA
-  (:func:`endpoint_qos`), the REP 2011 hash of its message type (:mod:`rov_msgs_py.type_hash`).
+  (:func:`endpoint_qos`), the REP 2011 hash of its message type (:mod:`rclpy_cyclonedds.type_hash`).
 - A gid is the 16-byte DDS GUID of the entity (``dds_get_guid``, copied into ``rmw_gid_t``), here
   ``entity.guid.bytes`` (:func:`entity_gid`).
 - Each participant publishes its nodes on the DDS topic ``ros_discovery_info`` (no ``rt/`` prefix),
@@ -34,7 +34,7 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
-from .. import type_hash
+from . import type_hash
 from .exceptions import RCLError
 
 __all__ = ['DISCOVERY_TOPIC', 'Gid', 'GraphQueries', 'NodeEntitiesInfo', 'NodeNameNonExistentError',

@@ -418,7 +418,7 @@ class Node(GraphQueries):
 
     def _check_type(self, msg_type):
         if not hasattr(msg_type, '_cdr_encode'):
-            raise TypeError(f'{msg_type!r} is not a message class of rov_msgs_py.msg '
+            raise TypeError(f'{msg_type!r} is not a message class of rclpy_cyclonedds.msgs '
                             '(the embedded runtime only knows its own message classes)')
 
     def create_publisher(self, msg_type, topic, qos_profile, *, callback_group=None, event_callbacks=None,
@@ -585,7 +585,7 @@ class Node(GraphQueries):
 
     # --- parameters -----------------------------------------------------------------------
     def _collect_overrides(self, args):
-        from ..param_file import ParamFileError, params_for_node
+        from ros_param_file import ParamFileError, params_for_node
         out = {}
         for entry in args.params:
             if entry[0] == 'f':

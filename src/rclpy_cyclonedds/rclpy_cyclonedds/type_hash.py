@@ -296,12 +296,12 @@ def rosidl_type_hash(cls: type, resolve=None) -> str:
 
 
 def message_type_hash(cls: type) -> str:
-    """RIHS01 hash of a message class of ``rov_msgs_py.msg``, whichever backend provides it.
+    """RIHS01 hash of a message class, embedded (``rclpy_cyclonedds.msgs``) or rosidl.
 
     Embedded classes (Cyclone DDS IdlStructs) are described from their DDS field annotations, so
     the hash describes what goes on the wire; rosidl-style classes from
-    ``get_fields_and_field_types()``, nested classes looked up in ``rov_msgs_py.msg``'s package
-    namespaces (``msg.std_msgs.Header``) or else imported (``std_msgs.msg``).
+    ``get_fields_and_field_types()``, nested classes looked up in ``rclpy_cyclonedds.msgs``'s package
+    namespaces (``msgs.std_msgs.Header``) or else imported (``std_msgs.msg``).
     """
     if isinstance(getattr(cls, '__idl_typename__', None), str):
         return idl_type_hash(cls)
@@ -309,10 +309,10 @@ def message_type_hash(cls: type) -> str:
 
 
 def resolve_message_class(type_name: str) -> type:
-    """The class of ``pkg/msg/T`` in ``rov_msgs_py.msg`` (``msg.pkg.T``), else imported."""
-    from . import msg
+    """The class of ``pkg/msg/T`` in ``rclpy_cyclonedds.msgs`` (``msgs.pkg.T``), else imported."""
+    from . import msgs
     package, _, name = type_name.split('/')
-    namespace = getattr(msg, package, None)
+    namespace = getattr(msgs, package, None)
     found = getattr(namespace, name, None) if namespace is not None else None
     return found if found is not None else _import_rosidl_class(type_name)
 

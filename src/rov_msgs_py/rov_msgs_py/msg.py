@@ -23,8 +23,8 @@ if BACKEND == 'rclpy':
     import rosgraph_msgs.msg as rosgraph_msgs
     import std_msgs.msg as std_msgs
 else:
-    from ._embedded.msgs import (builtin_interfaces, diagnostic_msgs, geometry_msgs, nav_msgs,  # noqa: F401
-                                 rosgraph_msgs, std_msgs)
+    from rclpy_cyclonedds.msgs import (builtin_interfaces, diagnostic_msgs, geometry_msgs, nav_msgs,  # noqa: F401
+                                       rosgraph_msgs, std_msgs)
 
 Time = builtin_interfaces.Time
 Duration = builtin_interfaces.Duration

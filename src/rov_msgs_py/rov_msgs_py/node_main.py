@@ -9,7 +9,7 @@ import time
 from typing import Callable, Optional
 
 from . import ros
-from .param_file import ParamFileError
+from ros_param_file import ParamFileError
 
 USER_ERRORS = (ValueError, ParamFileError, ros.InvalidParameterTypeException,
                ros.InvalidParameterValueException, ros.RCLError, ros.UnknownROSArgsError)
@@ -63,7 +63,7 @@ def declare_from_file(node: 'ros.Node', descriptions: dict, param_file) -> dict:
     Overrides (`-p`, `--params-file`, launch `parameters=`) apply as in rclpy; a value of the
     wrong type is rclpy's InvalidParameterTypeException.
     """
-    from .param_file import params_for_node
+    from ros_param_file import params_for_node
     defaults = params_for_node(param_file)
     values = {}
     for name, description in descriptions.items():

@@ -28,7 +28,7 @@ Backend: ``ROV_ROS_BACKEND=auto`` (default: rclpy if importable), ``rclpy`` or `
 ``BACKEND`` is 'rclpy' or 'dds'. Asking for rclpy where it cannot be imported raises ImportError
 with one line saying so.
 
-The embedded backend (``dds``, package ``rov_msgs_py._embedded``) is a ROS 2 participant on the
+The embedded backend (``dds``, package ``rclpy_cyclonedds``) is a ROS 2 participant on the
 wire (Cyclone DDS, topic ``rt/<name>``, type ``pkg::msg::dds_::T_``, XCDR1, ROS QoS mapped as
 rmw_cyclonedds_cpp maps it; one DDS participant per Context; ROS_DOMAIN_ID,
 ROS_AUTOMATIC_DISCOVERY_RANGE / ROS_LOCALHOST_ONLY / ROS_STATIC_PEERS). Services and clients
@@ -117,23 +117,24 @@ if _choice == 'rclpy' or (_choice == 'auto' and _have_rclpy()):
         RCLError = RuntimeError
 else:
     BACKEND = 'dds'
-    from ._embedded import (Clock, ClockType, Context, Duration, ExternalShutdownException, FloatingPointRange,
-                            Future, IntegerRange, InvalidParameterTypeException, InvalidParameterValueException,
-                            Node, Parameter, ParameterAlreadyDeclaredException, ParameterDescriptor,
-                            ParameterNotDeclaredException, ParameterType, ParameterUninitializedException,
-                            RCLError, ROSClock, SetParametersResult, Time, UnknownROSArgsError, create_node,
-                            get_default_context, get_global_executor, init, ok, shutdown, spin, spin_once,
-                            spin_until_future_complete, try_shutdown)
-    from ._embedded import context, exceptions, executors, logging, parameter, qos, task
-    from ._embedded import time as clock
-    from ._embedded.arguments import remove_ros_args
-    from ._embedded.parameter import (ListParametersResult, ParameterEvent, ParameterValue,
-                                      parameter_value_to_python)
-    from ._embedded.service import Client, Service
-    from ._embedded.executors import MultiThreadedExecutor, SingleThreadedExecutor
-    from ._embedded.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSDurabilityPolicy,
-                                QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy, ReliabilityPolicy,
-                                qos_profile_sensor_data, qos_profile_system_default)
+    from rclpy_cyclonedds import (Clock, ClockType, Context, Duration, ExternalShutdownException,
+                                  FloatingPointRange, Future, IntegerRange, InvalidParameterTypeException,
+                                  InvalidParameterValueException, Node, Parameter,
+                                  ParameterAlreadyDeclaredException, ParameterDescriptor,
+                                  ParameterNotDeclaredException, ParameterType, ParameterUninitializedException,
+                                  RCLError, ROSClock, SetParametersResult, Time, UnknownROSArgsError, create_node,
+                                  get_default_context, get_global_executor, init, ok, shutdown, spin, spin_once,
+                                  spin_until_future_complete, try_shutdown)
+    from rclpy_cyclonedds import context, exceptions, executors, logging, parameter, qos, task
+    from rclpy_cyclonedds import time as clock
+    from rclpy_cyclonedds.arguments import remove_ros_args
+    from rclpy_cyclonedds.parameter import (ListParametersResult, ParameterEvent, ParameterValue,
+                                            parameter_value_to_python)
+    from rclpy_cyclonedds.service import Client, Service
+    from rclpy_cyclonedds.executors import MultiThreadedExecutor, SingleThreadedExecutor
+    from rclpy_cyclonedds.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSDurabilityPolicy,
+                                      QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy, ReliabilityPolicy,
+                                      qos_profile_sensor_data, qos_profile_system_default)
 
 
 def main_guard(node_factory, args=None, executor=None):

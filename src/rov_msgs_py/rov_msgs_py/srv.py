@@ -12,7 +12,7 @@ if BACKEND == 'rclpy':
     import rcl_interfaces.srv as rcl_interfaces
     import std_srvs.srv as std_srvs
 else:
-    from ._embedded.msgs import SRV_PACKAGES
+    from rclpy_cyclonedds.msgs import SRV_PACKAGES
     rcl_interfaces = SRV_PACKAGES['rcl_interfaces']
     std_srvs = SRV_PACKAGES['std_srvs']
 
