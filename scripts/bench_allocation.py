@@ -33,9 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
-from rov_msgs_py.param_file import params_for_node
-from rov_sim.model import (ModelParameters, ThrusterGeometry, effectiveness_matrix, generalized_force_trig,
-                           null_space_direction)
+from ros_param_file import params_for_node
+from rov_model.model import (ModelParameters, ThrusterGeometry, effectiveness_matrix, generalized_force_trig,
+                             null_space_direction)
 
 import rov_control
 from rov_control.allocation import ActiveSetAllocator, AllocationResult, ControlAllocator, QpsolversAllocator
@@ -237,7 +237,8 @@ def bench_allocation(n: int, repeat: int, seed: int) -> None:
 
 def bench_tracking(seeds: list[int]) -> None:
     try:
-        from rov_sim.plant import Plant, ThrusterParameters
+        from rov_model.model import ThrusterParameters
+        from rov_sim.plant import Plant
         from rov_sim.scenario import load_scenario
     except ImportError as exc:
         print(f"tracking: skipped ({exc})")

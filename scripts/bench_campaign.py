@@ -17,7 +17,7 @@ from pathlib import Path
 
 from rov_bringup.campaign import Cache, execute_all, run_key
 from rov_sim.scenario import SCENARIO_DIR
-from rov_msgs_py.param_file import load_yaml
+from ros_param_file import load_yaml
 
 
 def main(argv=None) -> int:

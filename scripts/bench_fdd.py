@@ -14,7 +14,7 @@ import numpy as np
 
 from rov_fdd.config import DEFAULT_FDD_FILE, build_detector, build_isolator, build_supervisor, load_fdd_params
 from rov_fdd.goertzel import Goertzel, goertzel
-from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
+from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import closed_loop  # noqa: E402  (the sibling script)

@@ -10,8 +10,8 @@ import argparse
 import math
 import time
 
-from rov_sim.model import ModelParameters
-from rov_sim.plant import Plant, ThrusterParameters
+from rov_model.model import ModelParameters, ThrusterParameters
+from rov_sim.plant import Plant
 from rov_sim.scenario import load_scenario
 
 

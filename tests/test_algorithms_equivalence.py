@@ -9,7 +9,7 @@ import pytest
 from rov_control.backstepping import BacksteppingController, BacksteppingGains
 from rov_control.core import ControllerCore
 from rov_control.reference import EllipseReference, HoldableReference, ReferenceSample, wrap_angle
-from rov_sim.model import MarineCurrent, ModelParameters, drift, inertia_matrix, null_space_direction
+from rov_model.model import MarineCurrent, ModelParameters, drift, inertia_matrix, null_space_direction
 
 RTOL = 1e-12
 
@@ -184,8 +184,8 @@ def controller_step_formula(core: ControllerCore, t, x1, x2):
 
 
 def test_controller_step_matches_formula(vehicle):
-    from rov_msgs_py.param_file import params_for_node
-    from rov_sim.plant import ThrusterParameters
+    from ros_param_file import params_for_node
+    from rov_model.model import ThrusterParameters
     from rov_sim.scenario import load_scenario
     from pathlib import Path
     flat = params_for_node(Path(__file__).resolve().parents[1] / 'src' / 'rov_control' / 'rov_control' / 'config'
@@ -250,7 +250,7 @@ def drift_formula(x1, x2, vcx, vcy, p: ModelParameters) -> np.ndarray:
 
 
 def test_drift_matches_formula(vehicle):
-    from rov_sim.model import drift_components, drift_terms, drift_trig, generalized_force_components, \
+    from rov_model.model import drift_components, drift_terms, drift_trig, generalized_force_components, \
         generalized_force_trig, effectiveness_matrix
     rng = np.random.default_rng(6)
     for _ in range(3000):
@@ -271,8 +271,8 @@ def test_drift_matches_formula(vehicle):
 
 def test_plant_step_matches_rk4_of_the_vector_model(vehicle):
     """RK4 of x' = (x2, f(x1, x2, V_c) + M^-1 (B(psi) W f_lag + d)), the lag f_lag exact at the stage times."""
-    from rov_sim.model import effectiveness_matrix
-    from rov_sim.plant import Plant, ThrusterParameters
+    from rov_model.model import ThrusterParameters, effectiveness_matrix
+    from rov_sim.plant import Plant
     from rov_sim.scenario import load_scenario
     thrusters = ThrusterParameters.from_yaml()
     sc = load_scenario('paper')
@@ -457,7 +457,7 @@ def test_supervisor_commands_follow_the_phase(vehicle):
 # ---------------------------------------------------------------- identification (after (15))
 
 def test_effectiveness_matrices_stack_effectiveness_matrix(vehicle):
-    from rov_sim.model import effectiveness_matrices, effectiveness_matrix
+    from rov_model.model import effectiveness_matrices, effectiveness_matrix
     psi = np.random.default_rng(12).uniform(-20.0, 20.0, 3000)
     assert_close(effectiveness_matrices(psi, vehicle), np.stack([effectiveness_matrix(float(p), vehicle) for p in psi]),
           atol=1e-15)
@@ -529,7 +529,7 @@ def test_written_out_inits_keep_the_frozen_dataclass_contract():
 def test_allocator_input_caches_give_the_same_results(vehicle):
     """Re-using the same W_hat / bounds tuples (validated once) gives exactly what fresh copies give."""
     from rov_control.allocation import ActiveSetAllocator
-    from rov_sim.model import effectiveness_matrix
+    from rov_model.model import effectiveness_matrix
     cached, fresh = ActiveSetAllocator(vehicle, 3500.0), ActiveSetAllocator(vehicle, 3500.0)
     rng = np.random.default_rng(15)
     w = (1.0, 1.0, 1.0, 1.0)

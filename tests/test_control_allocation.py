@@ -8,8 +8,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from rov_sim.model import (NULL_SPACE_BASIS, ModelParameters, ThrusterGeometry, effectiveness_matrix,
-                           null_space_direction)
+from rov_model.model import (NULL_SPACE_BASIS, ModelParameters, ThrusterGeometry, effectiveness_matrix,
+                             null_space_direction)
 
 from rov_control.allocation import ActiveSetAllocator, QpsolversAllocator, validate_w_hat
 

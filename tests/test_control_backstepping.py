@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from rov_sim.model import MarineCurrent, ModelParameters, acceleration, drift, effectiveness_matrix
+from rov_model.model import MarineCurrent, ModelParameters, acceleration, drift, effectiveness_matrix
 
 from rov_control.allocation import ActiveSetAllocator
 from rov_control.backstepping import BacksteppingController, BacksteppingGains

@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rov_msgs_py.param_file import params_for_node
-from rov_sim.model import ModelParameters, effectiveness_matrix, null_space_direction
+from ros_param_file import params_for_node
+from rov_model.model import ModelParameters, effectiveness_matrix, null_space_direction
 
 import rov_control
 from rov_control.allocation import ActiveSetAllocator, QpsolversAllocator
@@ -48,7 +48,7 @@ def test_controller_yaml_builds_the_paper_controller(flat, core):
 def test_reference_and_current_overrides_and_solver_choice(flat):
     scenario_ref = {'type': 'ellipse', 'center_x': 1.0, 'center_y': 2.0, 'semi_axis_x': 10.0,
                     'semi_axis_y': 5.0, 'period_s': 60.0, 'heading': 'tangent', 'ramp_s': 5.0}
-    from rov_sim.model import MarineCurrent
+    from rov_model.model import MarineCurrent
     flat = dict(flat, **{'allocation.solver': 'qpsolvers'})
     core = ControllerCore.from_param_dict(flat, PARAMS, U_MAX, reference_dict=scenario_ref,
                                           current_estimate=MarineCurrent(0.1, -0.1))

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from rov_msgs_py.param_file import params_for_node
-from rov_sim.model import rotation
+from ros_param_file import params_for_node
+from rov_model.model import rotation
 from rov_sim.vehicle_driver import (CommandWatchdog, NavConverter, NavSample, SampleGate, ThrustCurve,
                                     ThrusterChannel, ThrusterMap, WorldOrigin, thruster_forces, wrap_angle)
 from rov_sim.vehicle_driver_node import DEFAULT_DRIVER_FILE

@@ -6,7 +6,7 @@ import pytest
 
 from test_fdd_support import VEHICLE
 from rov_fdd.afd import auxiliary_input
-from rov_sim.model import effectiveness_matrix, generalized_force
+from rov_model.model import effectiveness_matrix, generalized_force
 
 
 def test_with_w_hat_equal_w_the_injection_changes_tau_by_less_than_1e_9():

@@ -9,7 +9,7 @@ from test_fdd_support import DT, FDD, VEHICLE, simulate
 from rov_fdd.config import build_detector
 from rov_fdd.lowpass import design_residual_filter
 from rov_fdd.observer import SlidingModeObserver, implicit_unit_injection
-from rov_sim.model import MarineCurrent
+from rov_model.model import MarineCurrent
 
 M = np.array([VEHICLE.p1, VEHICLE.p1, VEHICLE.p6])
 NOISE = [0.01, 0.01, 1e-3, 1e-3, 1e-3, 1.745e-3]

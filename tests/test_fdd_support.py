@@ -1,7 +1,7 @@
 """Shared support for the rov_fdd tests: a small closed loop on the shared model (1)-(3).
 
 Not the project's simulator or controller (those are tested on their own): a plant integrated
-with RK4 on rov_sim.model.acceleration, a first-order thruster lag, and a feedback-linearizing
+with RK4 on rov_model.model.acceleration, a first-order thruster lag, and a feedback-linearizing
 PD station keeper with least-norm allocation, enough to exercise the FDD algorithms on the
 real model with known faults W(t), disturbances d(t) and an optional AFD injection (11).
 """
@@ -12,7 +12,7 @@ import numpy as np
 
 from rov_fdd.afd import auxiliary_input
 from rov_fdd.config import DEFAULT_FDD_FILE, load_fdd_params
-from rov_sim.model import DEFAULT_VEHICLE_FILE, MarineCurrent, ModelParameters, acceleration, drift, \
+from rov_model.model import DEFAULT_VEHICLE_FILE, MarineCurrent, ModelParameters, acceleration, drift, \
     effectiveness_matrix
 
 VEHICLE = ModelParameters.from_yaml(DEFAULT_VEHICLE_FILE)

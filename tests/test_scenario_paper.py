@@ -74,7 +74,7 @@ def check_table2_pattern(summary: dict, c3: float) -> None:
 
 
 def fdd_c3() -> float:
-    from rov_msgs_py.param_file import params_for_node
+    from ros_param_file import params_for_node
     return float(params_for_node(ROOT / 'src/rov_fdd/rov_fdd/config/fdd.yaml')['isolation.c3'])
 
 

@@ -1,4 +1,4 @@
-"""Hand-derived checks of the ROV model (1)-(3) in rov_sim.model (drift f, B(psi), l_alpha)."""
+"""Hand-derived checks of the ROV model (1)-(3) in rov_model.model (drift f, B(psi), l_alpha)."""
 import dataclasses
 import math
 
@@ -7,10 +7,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rov_sim.model import (NULL_SPACE_BASIS, MarineCurrent, ModelParameters, acceleration, drift,
-                           drift_components, effectiveness_matrix, generalized_force_components,
-                           inertia_matrix)
-from rov_sim.plant import Plant, ThrusterParameters
+from rov_model.model import (NULL_SPACE_BASIS, MarineCurrent, ModelParameters, ThrusterParameters, acceleration, drift,
+                             drift_components, effectiveness_matrix, generalized_force_components, inertia_matrix)
+from rov_sim.plant import Plant
 from rov_sim.scenario import scenario_from_dict
 
 P = ModelParameters.from_yaml()

@@ -5,9 +5,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from rov_sim.model import NULL_SPACE_BASIS, MarineCurrent, ModelParameters, acceleration, effectiveness_matrix
+from rov_model.model import (NULL_SPACE_BASIS, MarineCurrent, ModelParameters, ThrusterParameters, acceleration,
+                             effectiveness_matrix)
 from rov_sim.noise import NoiseParameters
-from rov_sim.plant import Measurement, Plant, ThrusterParameters, Truth
+from rov_sim.plant import Measurement, Plant, Truth
 from rov_sim.scenario import load_scenario, scenario_from_dict
 
 P = ModelParameters.from_yaml()

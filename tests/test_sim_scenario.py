@@ -4,7 +4,7 @@ import math
 import pytest
 import yaml
 
-from rov_sim.model import MarineCurrent
+from rov_model.model import MarineCurrent
 from rov_sim.scenario import ScenarioError, bundled_scenarios, load_scenario
 
 ELLIPSE = {'type': 'ellipse', 'center_x': 0.0, 'center_y': 0.0, 'semi_axis_x': 30.0, 'semi_axis_y': 20.0,

@@ -9,14 +9,14 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rov_msgs_py</exec_depend>
-  <exec_depend>rov_sim</exec_depend>
+  <exec_depend>rov_model</exec_depend>
+  <exec_depend>ros_param_file</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -16,7 +16,7 @@ setup(
         ('share/' + package_name + '/config', glob(package_name + '/config/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
-    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'rov_msgs_py', 'rov_sim'],
+    install_requires=['setuptools', 'numpy', 'scipy', 'ros_param_file', 'rov_model', 'rov_msgs_py'],
     zip_safe=True,
     maintainer='ROV AFTC maintainers',
     maintainer_email='maintainers@rov-aftc.example',

@@ -3,22 +3,20 @@
 <package format="3">
   <name>rov_sim</name>
   <version>0.1.0</version>
-  <description>ROV plant simulator: surge/sway/yaw model (1)-(3), thruster dynamics and saturation, faults W(t), marine current and disturbances, IMU-grade sensor noise; simulator node.</description>
+  <description>ROV plant simulator: the model (1)-(3) of rov_model with thruster dynamics and saturation, faults W(t), marine current and disturbances, IMU-grade sensor noise; simulator node.</description>
   <maintainer email="maintainers@rov-aftc.example">ROV AFTC maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rov_msgs_py</exec_depend>
+  <exec_depend>rov_model</exec_depend>
+  <exec_depend>ros_param_file</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>launch</exec_depend>
-  <exec_depend>launch_ros</exec_depend>
-  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

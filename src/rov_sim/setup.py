@@ -14,13 +14,12 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob(package_name + '/config/*.yaml')),
-        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
-    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'rov_msgs_py'],
+    install_requires=['setuptools', 'numpy', 'pyyaml', 'ros_param_file', 'rov_model', 'rov_msgs_py'],
     zip_safe=True,
     maintainer='ROV AFTC maintainers',
     maintainer_email='maintainers@rov-aftc.example',
-    description='ROV plant simulator: surge/sway/yaw model (1)-(3), thruster dynamics and saturation, faults W(t), marine current and disturbances, IMU-grade sensor noise; simulator node.',
+    description='ROV plant simulator: the model (1)-(3) of rov_model with thruster dynamics and saturation, faults W(t), marine current and disturbances, IMU-grade sensor noise; simulator node.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

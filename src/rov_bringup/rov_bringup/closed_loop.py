@@ -34,9 +34,9 @@ import numpy as np
 import rov_control
 from rov_control.core import ControllerCore
 from rov_fdd.config import DEFAULT_FDD_FILE, build_detector, build_isolator, build_supervisor, load_fdd_params
-from rov_msgs_py.param_file import ParamFileError, params_for_node
-from rov_sim.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, ModelParameters
-from rov_sim.plant import Plant, ThrusterParameters
+from ros_param_file import ParamFileError, params_for_node
+from rov_model.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, ModelParameters, ThrusterParameters
+from rov_sim.plant import Plant
 from rov_sim.scenario import Scenario, ScenarioError, load_scenario, scenario_from_dict
 from rov_sim.sensor_link import LinkedPlant
 

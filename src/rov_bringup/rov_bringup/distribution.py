@@ -37,7 +37,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from rov_msgs_py.param_file import ParamFileError, params_for_node
+from ros_param_file import ParamFileError, params_for_node
 from rov_sim.scenario import ScenarioError, load_scenario, scenario_from_dict
 
 DEFAULT_CAMPAIGN_FILE = Path(__file__).with_name('config') / 'campaign.yaml'

@@ -17,7 +17,7 @@ its saturation handling), |u_i| = |v_i| / w_hat_i <= b_i always holds, and the d
 thruster can no longer deliver comes out as `unattained` = tau_c - B(psi) W_hat u_c (the lost authority).
 The stage-2 weights q_i^2 / w_hat_i^2 use max(w_hat_i, w_floor) so they stay finite.
 
-The vehicle enters only through a `rov_sim.model.ThrusterGeometry` (B_alpha, B(psi), its null space n and
+The vehicle enters only through a `rov_model.model.ThrusterGeometry` (B_alpha, B(psi), its null space n and
 u_max, derived there from alpha, l_x, l_y). W_hat is accepted with 0 <= w_i <= 1: w_i = 0 (a thruster
 that has failed completely: a zero column of B(psi) W_hat, rank 2 when two have) closes that thruster's box,
 it is commanded 0 and the others give the least allocation error they can.
@@ -58,7 +58,7 @@ from typing import Sequence
 import numpy as np
 import scipy.sparse as sp
 
-from rov_sim.model import ModelParameters, ThrusterGeometry, effectiveness_matrix
+from rov_model.model import ModelParameters, ThrusterGeometry, effectiveness_matrix
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from rov_sim.model import MarineCurrent, ModelParameters, drift_terms, drift_trig, inertia_matrix
+from rov_model.model import MarineCurrent, ModelParameters, drift_terms, drift_trig, inertia_matrix
 
 from rov_control.reference import ReferenceSample, wrap_angle
 

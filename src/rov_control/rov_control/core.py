@@ -3,7 +3,7 @@
 `ControllerCore` is what the controller node and the pure-Python closed loop call once per sample.
 
 Auxiliary input (11): u_aux = a n_aux sin(2 pi f (t - t0)) for t0 <= t <= t0 + Delta t, else 0, with
-n_aux = W_hat^-1 [1, -1, -1, 1]^T (`rov_sim.model.null_space_direction`), so B(psi) W_hat u_aux = 0.
+n_aux = W_hat^-1 [1, -1, -1, 1]^T (`rov_model.model.null_space_direction`), so B(psi) W_hat u_aux = 0.
 
 Saturation policy for u = u_c + u_aux (the injection only stays in null(B W_hat) if no thruster clips):
  1. during an AFD window, u_c is allocated inside reduced bounds b_i = max(u_max - a |n_aux,i|, 0): the
@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from rov_sim.model import MarineCurrent, ModelParameters, null_space_direction
+from rov_model.model import MarineCurrent, ModelParameters, null_space_direction
 
 from rov_control.allocation import (ActiveSetAllocator, AllocationResult, ControlAllocator, QpsolversAllocator,
                                     validate_w_hat)

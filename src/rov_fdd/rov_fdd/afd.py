@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from rov_sim.model import null_space_direction
+from rov_model.model import null_space_direction
 
 
 def auxiliary_input(t_bar: float, w_hat, amplitude: float, frequency_hz: float,

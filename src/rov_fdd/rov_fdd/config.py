@@ -1,7 +1,7 @@
 """Building the FDD chain from the flat parameters of config/fdd.yaml (ROS 2 parameter format).
 
 The nodes declare the same names as ROS parameters; scripts and tests read the file with
-rov_msgs_py.param_file. Every number comes from the file: this module has no defaults of its own.
+ros_param_file. Every number comes from the file: this module has no defaults of its own.
 The parameters of LATE_PARAMETERS (added with issue 14, real timing) are taken from the bundled
 file when the given dict lacks them, so a node that does not declare them yet keeps working with
 the file's values (declaring them makes them ROS-overridable).
@@ -18,8 +18,8 @@ from rov_fdd.lowpass import FilterSpec, SosFilter, design_residual_filter
 from rov_fdd.observer import SlidingModeObserver
 from rov_fdd.sampling import WindowRule
 from rov_fdd.supervisor import Supervisor
-from rov_msgs_py.param_file import params_for_node
-from rov_sim.model import MarineCurrent, ModelParameters
+from ros_param_file import params_for_node
+from rov_model.model import MarineCurrent, ModelParameters
 
 DEFAULT_FDD_FILE = Path(__file__).with_name('config') / 'fdd.yaml'
 LATE_PARAMETERS = ('isolation.min_coverage', 'isolation.max_gap_periods', 'isolation.min_samples',

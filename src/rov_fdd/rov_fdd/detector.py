@@ -3,7 +3,7 @@
     xi_eq ~ LPF(Gamma s/||s||)                     (9)
     ||Xi xi_eq||_2 > c1 + c2 ||tau_c||_2          (10)   with Xi = M, so Xi xi_eq ~ tau - tau_c in N.
 
-The heading is made continuous (rov_sim.model.ContinuousHeading, from the first sample) before
+The heading is made continuous (rov_model.model.ContinuousHeading, from the first sample) before
 the observer: odometry carries psi in (-pi, pi], while the yaw term p8 |V_c|^2 sin((psi - psi_c)/2)
 of (1) is not 2 pi-periodic and the simulator integrates a continuous psi.
 
@@ -30,7 +30,7 @@ import numpy as np
 
 from rov_fdd.lowpass import SosFilter
 from rov_fdd.observer import SlidingModeObserver
-from rov_sim.model import ContinuousHeading
+from rov_model.model import ContinuousHeading
 
 
 @dataclass

@@ -59,7 +59,7 @@ import scipy.signal
 
 from rov_fdd.goertzel import goertzel
 from rov_fdd.sampling import WindowRule, check_window, on_grid, resample_on_grid
-from rov_sim.model import ModelParameters, effectiveness_matrices
+from rov_model.model import ModelParameters, effectiveness_matrices
 
 
 @dataclass

@@ -11,8 +11,7 @@ from rov_msgs_py import ros
 from rov_msgs_py.convert import stamp_to_sec
 from rov_msgs_py.node_main import declare_from_file
 from rov_msgs_py.qos import COMMAND_QOS, ODOM_QOS
-from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
-from rov_sim.plant import ThrusterParameters
+from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters, ThrusterParameters
 
 DESCRIPTIONS = {
     'fdd.rate_hz': 'sample rate of the SMO, LPF and Goertzel, Hz (paper 5.1)',
@@ -53,7 +52,7 @@ DESCRIPTIONS = {
 NODE_DESCRIPTIONS = {
     'mode': "lockstep (simulation: reliable, deep input queues, no sample may be lost) | realtime "
             "(a vehicle driver: sensor-data QoS on /rov/odom)",
-    'vehicle_file': "ROS parameter file with vehicle.* and thrusters.*; '' = bundled rov_sim vehicle.yaml",
+    'vehicle_file': "ROS parameter file with vehicle.* and thrusters.*; '' = bundled rov_model vehicle.yaml",
     'stale_timeout_s': 'input older than this (s, node clock) is stale: detection stops',
     'log_throttle_s': 'wall s between repeated error messages',
     'queue_depth': 'history depth of lockstep inputs of the detector and the supervisor, samples',

@@ -38,7 +38,7 @@ import math
 
 import numpy as np
 
-from rov_sim.model import MarineCurrent, ModelParameters, drift_terms, drift_trig
+from rov_model.model import MarineCurrent, ModelParameters, drift_terms, drift_trig
 
 
 def implicit_unit_injection(s: tuple[float, float, float], h_gamma: tuple[float, float, float],

@@ -2,7 +2,9 @@
 
 One implementation shared by the simulator, the controller and the observer: the
 controller and the SMO (6) import `ModelParameters`, `inertia_matrix`, `drift` and
-`effectiveness_matrix` from here, never copy them.
+`effectiveness_matrix` from here, never copy them. Also the thruster geometry and limits
+(`ThrusterGeometry`, `ThrusterParameters`) and the heading unwrapping (`ContinuousHeading`);
+the numbers are in config/vehicle.yaml (`DEFAULT_VEHICLE_FILE`). No middleware.
 
 States (2): x1 = [x, y, psi] (world pose), x2 = [x_dot, y_dot, psi_dot] (world-frame
 velocities, the time derivatives of x1). Inputs: tau = [T_x, T_y, M_z] in the world frame.
@@ -17,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from rov_msgs_py.param_file import params_for_node, section
+from ros_param_file import params_for_node, section
 
 NULL_SPACE_BASIS = np.array([1.0, -1.0, -1.0, 1.0])
 """[1, -1, -1, 1]^T spans null(B_alpha), hence null(B(psi)) for every psi (11)."""
@@ -94,6 +96,37 @@ class ModelParameters:
     def from_yaml(cls, path: str | Path = DEFAULT_VEHICLE_FILE) -> 'ModelParameters':
         """Read the `vehicle.*` parameters of a ROS 2 parameter file."""
         return cls.from_dict(section(params_for_node(path), 'vehicle'))
+
+
+@dataclass(frozen=True)
+class ThrusterParameters:
+    """Horizontal thrusters 1..4 of Fig. 2: saturation u_max (N) and first-order lag time constant (s)."""
+
+    u_max: float
+    time_constant: float
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.u_max) and self.u_max > 0.0):
+            raise ValueError(f"thrusters.u_max must be a finite force > 0 N, got {self.u_max}")
+        if not (math.isfinite(self.time_constant) and self.time_constant >= 0.0):
+            raise ValueError(f"thrusters.time_constant must be finite and >= 0 s, got {self.time_constant}")
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> 'ThrusterParameters':
+        names = list(cls.__dataclass_fields__)
+        missing = [n for n in names if n not in values]
+        unknown = [n for n in values if n not in names]
+        if missing or unknown:
+            raise ValueError(f"thruster parameters: missing {missing}, unknown {unknown}")
+        for n in names:
+            if isinstance(values[n], bool) or not isinstance(values[n], (int, float)):
+                raise ValueError(f"thrusters.{n} must be a number, got {values[n]!r}")
+        return cls(**{n: float(values[n]) for n in names})
+
+    @classmethod
+    def from_yaml(cls, path: str | Path = DEFAULT_VEHICLE_FILE) -> 'ThrusterParameters':
+        """Read the `thrusters.*` parameters of a ROS 2 parameter file (default: bundled vehicle.yaml)."""
+        return cls.from_dict(section(params_for_node(path), 'thrusters'))
 
 
 def moment_arm(alpha: float, l_x: float, l_y: float) -> float:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from rov_msgs_py.param_file import params_for_node, section
+from ros_param_file import params_for_node, section
 
 DEFAULT_SIM_FILE = Path(__file__).with_name('config') / 'sim.yaml'
 

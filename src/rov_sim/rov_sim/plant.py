@@ -7,7 +7,7 @@ Per sample k (t_k = k dt), `Plant.step(u_cmd)`:
     stable systems"), integrated exactly (exponential) at every RK4 stage time;
   - tau = B(psi) W f + d (3), with W, d and the true current sampled at t_k and held (they switch on
     at the exact sample, like the command);
-  - x1' = x2, x2' = f(x1, x2, V_c) + M^-1 tau (2), f of (1) from `rov_sim.model`, by classic RK4
+  - x1' = x2, x2' = f(x1, x2, V_c) + M^-1 tau (2), f of (1) from `rov_model.model`, by classic RK4
     (`substeps` RK4 steps per sample; B(psi) and f are re-evaluated at each stage's psi).
 `Plant.measure()` adds the seeded white noise of `rov_sim.noise`; `Plant.truth()` is the exact state.
 
@@ -18,49 +18,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any, Sequence
+from typing import Sequence
 
 import numpy as np
 
-from rov_msgs_py.param_file import params_for_node, section
-from rov_sim.model import (DEFAULT_VEHICLE_FILE, MarineCurrent, ModelParameters, drift_terms, drift_trig,
-                           generalized_force_trig)
+from rov_model.model import (MarineCurrent, ModelParameters, ThrusterParameters, drift_terms, drift_trig,
+                             generalized_force_trig)
 from rov_sim.noise import NoiseParameters, SensorNoise
 from rov_sim.scenario import TIME_EPS, Scenario
 
-__all__ = ['Plant', 'ThrusterParameters', 'Measurement', 'Truth', 'NoiseParameters']
-
-
-@dataclass(frozen=True)
-class ThrusterParameters:
-    """Horizontal thrusters 1..4 of Fig. 2: saturation u_max (N) and first-order lag time constant (s)."""
-
-    u_max: float
-    time_constant: float
-
-    def __post_init__(self) -> None:
-        if not (math.isfinite(self.u_max) and self.u_max > 0.0):
-            raise ValueError(f"thrusters.u_max must be a finite force > 0 N, got {self.u_max}")
-        if not (math.isfinite(self.time_constant) and self.time_constant >= 0.0):
-            raise ValueError(f"thrusters.time_constant must be finite and >= 0 s, got {self.time_constant}")
-
-    @classmethod
-    def from_dict(cls, values: dict[str, Any]) -> 'ThrusterParameters':
-        names = list(cls.__dataclass_fields__)
-        missing = [n for n in names if n not in values]
-        unknown = [n for n in values if n not in names]
-        if missing or unknown:
-            raise ValueError(f"thruster parameters: missing {missing}, unknown {unknown}")
-        for n in names:
-            if isinstance(values[n], bool) or not isinstance(values[n], (int, float)):
-                raise ValueError(f"thrusters.{n} must be a number, got {values[n]!r}")
-        return cls(**{n: float(values[n]) for n in names})
-
-    @classmethod
-    def from_yaml(cls, path: str | Path = DEFAULT_VEHICLE_FILE) -> 'ThrusterParameters':
-        """Read the `thrusters.*` parameters of a ROS 2 parameter file (default: bundled vehicle.yaml)."""
-        return cls.from_dict(section(params_for_node(path), 'thrusters'))
+__all__ = ['Plant', 'Measurement', 'Truth', 'NoiseParameters']
 
 
 @dataclass(frozen=True)

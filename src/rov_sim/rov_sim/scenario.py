@@ -53,7 +53,7 @@ from typing import Any
 
 import yaml
 
-from rov_sim.model import MarineCurrent
+from rov_model.model import MarineCurrent
 
 SCENARIO_DIR = Path(__file__).with_name('scenarios')
 

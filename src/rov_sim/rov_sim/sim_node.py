@@ -27,9 +27,9 @@ from rov_msgs_py.convert import ArrayPublisher, sec_to_stamp, state_to_odometry
 from rov_msgs_py.msg import Clock, Float64MultiArray, Odometry
 from rov_msgs_py.qos import COMMAND_QOS, sensor_qos
 from rov_msgs_py.topics import CLOCK, ODOM, SIM_TRUTH, THRUSTER_CMD, TRUTH_LAYOUT
-from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
+from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters, ThrusterParameters
 from rov_sim.noise import DEFAULT_SIM_FILE, NoiseParameters
-from rov_sim.plant import Plant, ThrusterParameters
+from rov_sim.plant import Plant
 from rov_sim.scenario import load_scenario
 
 MODES = ('lockstep', 'realtime')

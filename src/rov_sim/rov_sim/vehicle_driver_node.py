@@ -23,11 +23,10 @@ from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node
 from rov_msgs_py.convert import array_msg, stamp_to_sec, yaw_to_quaternion
 from rov_msgs_py.msg import Float64MultiArray, Odometry
-from rov_msgs_py.param_file import params_for_node
+from ros_param_file import params_for_node
 from rov_msgs_py.qos import COMMAND_QOS, ODOM_QOS, sensor_qos
 from rov_msgs_py.topics import FRAME_BODY, FRAME_WORLD, ODOM, THRUSTER_CMD
-from rov_sim.model import DEFAULT_VEHICLE_FILE
-from rov_sim.plant import ThrusterParameters
+from rov_model.model import DEFAULT_VEHICLE_FILE, ThrusterParameters
 from rov_sim.vehicle_driver import (THRUSTER_COUNT, CommandWatchdog, NavConverter, NavSample, SampleGate,
                                     ThrustCurve, ThrusterChannel, ThrusterMap, WorldOrigin, thruster_forces)
 

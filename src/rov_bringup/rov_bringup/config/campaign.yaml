@@ -1,5 +1,5 @@
 # Monte Carlo diagnosis campaign (rov_bringup.campaign): the scenario distribution and the scoring.
-# ROS 2 parameter format (read with rov_msgs_py.param_file). Each value states its unit; every bound of
+# ROS 2 parameter format (read with ros_param_file). Each value states its unit; every bound of
 # the distribution is chosen, not from the paper (the paper runs one scenario, Section 5.1), unless said.
 # A range [lo, hi] is drawn uniformly; an integer-looking double carries a decimal point.
 /**:

@@ -7,7 +7,7 @@
   ros__parameters:
     # --- node settings (detector_node, isolator_node, supervisor_node) ---
     mode: lockstep               # lockstep (simulation: reliable deep input queues) | realtime (vehicle driver: sensor-data QoS odometry)
-    vehicle_file: ''             # ROS parameter file with vehicle.* and thrusters.*; '' = the bundled rov_sim vehicle.yaml
+    vehicle_file: ''             # ROS parameter file with vehicle.* and thrusters.*; '' = the bundled rov_model vehicle.yaml
     stale_timeout_s: 0.5         # s (node clock); older input is stale: detection stops. Chosen: 100 samples at 200 Hz
     log_throttle_s: 2.0          # s wall; between repeated error messages. Chosen
     status_period_s: 1.0         # s (residual time); period of /rov/fdd/status besides transitions. Chosen

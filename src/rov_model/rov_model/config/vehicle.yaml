@@ -6,7 +6,7 @@
 # (4000 kg, 3.0 m x 2.0 m x 1.9 m, four vectored horizontal thrusters of 3.5 kN) sized so
 # that the paper's Table 1 is meaningful (a = 500 N injection, c1 = 300 N detection floor,
 # thruster forces of order kN while tracking). The derivation of each value is in
-# src/rov_sim/README.md. Sea water density rho = 1025 kg/m^3.
+# src/rov_model/README.md. Sea water density rho = 1025 kg/m^3.
 #
 # Integer-looking values are written with a decimal point: rclpy rejects an integer for a
 # double parameter.

@@ -1,0 +1,18 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>rov_model</name>
+  <version>0.1.0</version>
+  <description>The ROV as a vehicle description without middleware: surge/sway/yaw model (1)-(3), thruster geometry B(psi) and its null space, thruster limits, heading unwrapping, vehicle.yaml.</description>
+  <maintainer email="maintainers@rov-aftc.example">ROV AFTC maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>ros_param_file</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

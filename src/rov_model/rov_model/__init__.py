@@ -1,0 +1,1 @@
+"""The ROV of the paper as a vehicle description: model (1)-(3), thruster geometry and limits, vehicle.yaml; no middleware."""
