@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Idempotent set-up on a fresh Debian 12 / Ubuntu 24.04 with python3: creates .venv,
-# installs the pinned dependencies and the four packages (editable).
+# installs the pinned dependencies and every package under src/ (editable).
 # Where ROS 2 Jazzy is sourced, the venv sees its rclpy (--system-site-packages), and the
 # colcon path works as well: cd ros2_ws && colcon build --symlink-install
 set -euo pipefail
@@ -31,7 +31,8 @@ fi
 .venv/bin/python -m pip install -q --upgrade pip 'setuptools>=68,<80' wheel
 .venv/bin/python -m pip install -q -r requirements.txt
 .venv/bin/python -m pip install -q --no-deps \
-  -e src/rov_msgs_py -e src/rov_sim -e src/rov_control -e src/rov_fdd -e src/rov_bringup
+  -e src/ros_param_file -e src/rclpy_cyclonedds -e src/rov_msgs_py -e src/rov_model \
+  -e src/rov_sim -e src/rov_control -e src/rov_fdd -e src/rov_bringup
 .venv/bin/python -m pip check >/dev/null || { .venv/bin/python -m pip check; exit 1; }
 echo "$want" > "$stamp"
 echo "setup: done (.venv ready)"

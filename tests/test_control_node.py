@@ -277,23 +277,44 @@ def test_bad_mode_is_a_clear_error(context):
         ControllerNode(context=context, cli_args=['--ros-args', '-p', 'mode:=fast'])
 
 
-def test_scenario_reference_and_nominal_current_replace_the_yaml(context):
+def _scenario_arguments(name: str) -> list[str]:
+    """The controller's reference.* / current_estimate.* arguments for a scenario, as run_graph gives them."""
+    from rov_bringup.graph import controller_parameters, ros_argument
+    from rov_sim.scenario import load_scenario
+    args = []
+    for param, value in controller_parameters(load_scenario(name)).items():
+        args += ['-p', ros_argument(param, value)]
+    return args
+
+
+def test_the_scenario_reference_and_nominal_current_come_as_parameters(context):
     from rov_sim.scenario import load_scenario
     scenario = load_scenario('nominal')
-    node = ControllerNode(context=context, cli_args=['--ros-args', '-p', 'scenario:=nominal',
-                                                     '-p', 'reference.semi_axis_x:=5.0'])
+    node = ControllerNode(context=context, cli_args=['--ros-args', '-p', 'reference.semi_axis_x:=5.0',
+                                                     *_scenario_arguments('nominal')])
     try:
         base = node.core.reference.base
         assert base.semi_axis_x == scenario.reference['semi_axis_x'] != 5.0
         assert node.core.current_estimate.vx == scenario.nominal_current.vx
+        assert not node.has_parameter('scenario')   # the controller never reads a scenario file
     finally:
         node.destroy_node()
+
+
+def test_a_scenario_reference_key_the_controller_lacks_is_an_error():
+    from rov_bringup.graph import controller_parameters
+    from rov_sim.scenario import load_scenario
+    import dataclasses
+    nominal = load_scenario('nominal')
+    scenario = dataclasses.replace(nominal, reference={**nominal.reference, 'spiral_pitch': 1.0})
+    with pytest.raises(ValueError, match='spiral_pitch'):
+        controller_parameters(scenario)
 
 
 def test_lockstep_with_the_simulator_node_tracks_the_ellipse(context, spin_until):
     from rov_sim.sim_node import SimNode
     sim = SimNode(context=context, cli_args=['--ros-args', '-p', 'scenario:=nominal', '-p', 'mode:=lockstep'])
-    ctl = ControllerNode(context=context, cli_args=['--ros-args', '-p', 'scenario:=nominal', '-p', 'mode:=lockstep',
+    ctl = ControllerNode(context=context, cli_args=['--ros-args', *_scenario_arguments('nominal'), '-p', 'mode:=lockstep',
                                                     '-p', 'use_sim_time:=true'])
     ex = ros.executors.SingleThreadedExecutor(context=context)
     ex.add_node(sim)

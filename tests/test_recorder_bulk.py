@@ -286,7 +286,7 @@ class PerMessageRows:
             self.rows['isolation'].append(d)
 
     def record(self, scenario, wall_time_s, c3, mass_diag):
-        from rov_sim.report import RunRecord, Series
+        from rov_bringup.run_report import RunRecord, Series
         t0 = self.time_origin or 0.0
 
         def series(key, width, shift_columns=()):
@@ -358,7 +358,7 @@ def graph_stream(steps: int, origin: float, seed: int = 0) -> list[tuple[str, by
 
 
 def record_with(context, stream, record_truth=True):
-    from rov_sim.recorder import GraphRecorder
+    from rov_bringup.recorder import GraphRecorder
     recorder = GraphRecorder(None, record_truth=record_truth, context=context)
     try:
         callbacks = {sub.topic_name: sub.callback for sub in recorder.subscriptions}

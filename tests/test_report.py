@@ -1,7 +1,7 @@
-"""rov_sim.report on hand-made RunRecords."""
+"""rov_bringup.run_report on hand-made RunRecords."""
 import numpy as np
 
-from rov_sim.report import RunRecord, Series, build_summary, tracking_error
+from rov_bringup.run_report import RunRecord, Series, build_summary, tracking_error
 
 
 def _record(truth_t, truth_xy):

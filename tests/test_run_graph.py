@@ -1,4 +1,4 @@
-"""scripts/run_graph.py pieces: --cpu-affinity (which processes share a CPU, and that pinning takes
+"""rov_bringup.run_graph pieces: --cpu-affinity (which processes share a CPU, and that pinning takes
 effect) and the end-of-run drain."""
 import os
 import subprocess
@@ -8,8 +8,9 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'scripts'))
-import run_graph  # noqa: E402
+from rov_bringup import run_graph
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'scripts'))   # bench_graph
 
 PROCESSES = {name for names, _ in run_graph.CPU_GROUPS for name in names}
 linux_affinity = pytest.mark.skipif(not hasattr(os, 'sched_setaffinity'), reason='no sched_setaffinity here')
@@ -80,7 +81,7 @@ def test_short_lockstep_run_pins_its_nodes_and_stops_at_the_duration(tmp_path):
     from conftest import next_domain_id
     layout = run_graph.cpu_layout(os.sched_getaffinity(0))
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    cmd = [sys.executable, str(Path(run_graph.__file__)), '--scenario', 'nominal', '--duration', '3', '--no-mcap',
+    cmd = [sys.executable, '-m', 'rov_bringup.run_graph', '--scenario', 'nominal', '--duration', '3', '--no-mcap',
            '--no-figures', '--out', str(tmp_path), '--domain', str(next_domain_id())]
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     seen = {}   # name -> the CPUs its threads may use, at the last look (a child starts on ours)
@@ -142,7 +143,7 @@ def test_in_process_run_stops_at_the_duration(tmp_path):
     import json
     from conftest import next_domain_id
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(next_domain_id()))
-    cmd = [sys.executable, str(Path(run_graph.__file__)), '--scenario', 'nominal', '--duration', '2', '--in-process',
+    cmd = [sys.executable, '-m', 'rov_bringup.run_graph', '--scenario', 'nominal', '--duration', '2', '--in-process',
            '--no-mcap', '--no-figures', '--quiet', '--out', str(tmp_path)]
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-3000:]

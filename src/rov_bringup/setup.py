@@ -14,17 +14,20 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob(package_name + '/config/*.yaml')),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
-    install_requires=['setuptools', 'numpy', 'pyyaml', 'matplotlib', 'tqdm', 'dask', 'distributed',
-                      'rov_msgs_py', 'rov_sim', 'rov_control', 'rov_fdd'],
+    install_requires=['setuptools', 'numpy', 'pyyaml', 'matplotlib', 'mcap', 'tqdm', 'dask', 'distributed',
+                      'ros_param_file', 'rov_model', 'rov_msgs_py', 'rov_sim', 'rov_control', 'rov_fdd'],
     zip_safe=True,
     maintainer='ROV AFTC maintainers',
     maintainer_email='maintainers@rov-aftc.example',
-    description='Whole-system tools: the pure-Python closed loop and the Monte Carlo diagnosis campaign '
-                '(local worker processes or a Dask cluster).',
+    description='Whole-system tools: the node graph (its node table, launch file, run_graph with its recorder '
+                'and report), the pure-Python closed loop and the Monte Carlo diagnosis campaign (local worker '
+                'processes or a Dask cluster).',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'run_graph = rov_bringup.run_graph:main',
             'closed_loop = rov_bringup.closed_loop:main',
             'campaign = rov_bringup.campaign:main',
         ],

@@ -4,7 +4,8 @@
 Multi-process by default (every node its own process: `ros2 run` where ROS 2 is sourced, the
 console scripts otherwise), or all nodes in one process on one executor (`--in-process`).
 `--no-sim` leaves the vehicle side to a real driver (or a simulator started elsewhere) that
-honours the topic contract. The recorder runs in this process. See README.md.
+honours the topic contract. The recorder runs in this process. The nodes and their parameter files
+are rov_bringup.graph's. See README.md.
 """
 from __future__ import annotations
 
@@ -18,16 +19,8 @@ import sys
 import time
 from pathlib import Path
 
+from rov_bringup.graph import CONTROLLER, NODES, SIMULATOR, GraphNode, controller_parameters, node, ros_argument
 from rov_msgs_py import topics
-
-ROOT = Path(__file__).resolve().parent.parent
-NODES = (  # (package, executable, parameter file inside the package)
-    ('rov_sim', 'sim_node', 'rov_sim/config/sim.yaml'),
-    ('rov_control', 'controller_node', 'rov_control/config/controller.yaml'),
-    ('rov_fdd', 'detector_node', 'rov_fdd/config/fdd.yaml'),
-    ('rov_fdd', 'isolator_node', 'rov_fdd/config/fdd.yaml'),
-    ('rov_fdd', 'supervisor_node', 'rov_fdd/config/fdd.yaml'),
-)
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -101,23 +94,19 @@ def scenario_label(scenario: str) -> str:
     return Path(scenario).stem if scenario.endswith(('.yaml', '.yml')) else scenario
 
 
-def config_path(package: str, relative: str) -> str:
-    """A package's bundled parameter file (source tree or installed package)."""
-    import importlib
-    mod = importlib.import_module(package)
-    return str(Path(mod.__file__).resolve().parent.parent / relative)
-
-
-def node_arguments(package: str, executable: str, params_file: str, a: argparse.Namespace,
-                   use_sim_time: bool) -> list[str]:
-    args = ['--ros-args', '--params-file', params_file]
+def node_arguments(n: GraphNode, a: argparse.Namespace, use_sim_time: bool, controller: dict) -> list[str]:
+    """--ros-args of one node: its parameter file, the mode; the simulator the scenario and seed, the
+    others use_sim_time; the controller its reference and current estimate (`controller`, from
+    rov_bringup.graph.controller_parameters)."""
+    args = ['--ros-args', '--params-file', str(n.params_path())]
     args += ['-p', f'mode:={a.mode}']
-    if executable == 'sim_node':
+    if n.executable == SIMULATOR:
         args += ['-p', f'scenario:={a.scenario}', '-p', f'seed:={a.seed}']
     else:
         args += ['-p', f'use_sim_time:={"true" if use_sim_time else "false"}']
-    if executable == 'controller_node':
-        args += ['-p', f'scenario:={a.scenario}']
+    if n.executable == CONTROLLER:
+        for name, value in controller.items():
+            args += ['-p', ros_argument(name, value)]
     return args
 
 
@@ -128,7 +117,7 @@ def ros2_available() -> bool:
         return False
     prefixes = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
     marker = Path('share', 'ament_index', 'resource_index', 'packages')
-    return all(any((Path(p) / marker / pkg).exists() for p in prefixes) for pkg in ('rov_sim', 'rov_control', 'rov_fdd'))
+    return all(any((Path(p) / marker / pkg).exists() for p in prefixes) for pkg in {n.package for n in NODES})
 
 
 def node_command(package: str, executable: str, args: list[str]) -> list[str]:
@@ -160,26 +149,28 @@ class Progress:
         self._next = sim_t + 10.0
 
 
-def run(a: argparse.Namespace) -> int:
+def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
+    """The run; its outputs go to --out, else to results/<scenario>."""
+    from rov_bringup.recorder import GraphRecorder
+    from rov_bringup.run_report import write_figures, write_summary, write_table2, write_timeseries
+    from rov_model.model import ModelParameters, inertia_matrix
     from rov_msgs_py import ros
-    from rov_sim.model import ModelParameters, inertia_matrix
-    from rov_sim.recorder import GraphRecorder
-    from rov_sim.report import write_figures, write_summary, write_table2, write_timeseries
     from rov_sim.scenario import ScenarioError, load_scenario
 
     try:
         scenario = load_scenario(a.scenario)
-    except ScenarioError as exc:
+        controller = controller_parameters(scenario)
+    except (ScenarioError, ValueError) as exc:
         print(f'run_graph: {exc}', file=sys.stderr)
         return 2
     duration = a.duration if a.duration is not None else scenario.duration_s
-    out = a.out or ROOT / 'results' / scenario_label(a.scenario)
+    out = a.out or results / scenario_label(a.scenario)
     out.mkdir(parents=True, exist_ok=True)
     if a.domain is not None:
         os.environ['ROS_DOMAIN_ID'] = str(a.domain)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    from rov_msgs_py.param_file import params_for_node
-    fdd_file = config_path('rov_fdd', 'rov_fdd/config/fdd.yaml')
+    from ros_param_file import params_for_node
+    fdd_file = node('isolator_node').params_path()
     c3 = float(params_for_node(fdd_file).get('isolation.c3', float('nan')))
     mass = inertia_matrix(ModelParameters.from_yaml()).diagonal()
 
@@ -210,23 +201,23 @@ def run(a: argparse.Namespace) -> int:
     wall0 = time.monotonic()
     cut_at = None       # time.monotonic() when the run was cut at --duration
     try:
-        selected = [n for n in NODES if not (a.no_sim and n[1] == 'sim_node')]
+        selected = [n for n in NODES if not (a.no_sim and n.executable == SIMULATOR)]
         if a.in_process:
-            nodes = build_in_process_nodes(selected, a, use_sim_time)
+            nodes = build_in_process_nodes(selected, a, use_sim_time, controller)
             for n in nodes:
                 executor.add_node(n)
         else:
             # The simulator starts last, once every other node is discovered, so that no node
             # misses the first lockstep steps.
-            for package, executable, rel in sorted(selected, key=lambda n: n[1] == 'sim_node'):
-                if executable == 'sim_node':
+            for n in sorted(selected, key=lambda n: n.executable == SIMULATOR):
+                executable = n.executable
+                if executable == SIMULATOR:
                     for name, proc in procs:
                         if not wait_for_publisher(executor, recorder, READY_TOPIC[name], proc, START_TIMEOUT_S):
                             failed.append(f'{name} did not come up within {START_TIMEOUT_S:g} s')
                     if failed:
                         break
-                cmd = node_command(package, executable,
-                                   node_arguments(package, executable, config_path(package, rel), a, use_sim_time))
+                cmd = node_command(n.package, executable, node_arguments(n, a, use_sim_time, controller))
                 proc = subprocess.Popen(cmd, start_new_session=True)
                 if executable in layout and not pin_process(proc.pid, layout[executable]):
                     print(f'run_graph: could not pin {executable} to CPUs {sorted(layout[executable])}',
@@ -347,21 +338,9 @@ def wait_for_clock(executor, recorder, timeout_s: float) -> bool:
     return recorder.clock_seen
 
 
-def build_in_process_nodes(selected, a: argparse.Namespace, use_sim_time: bool) -> list:
+def build_in_process_nodes(selected, a: argparse.Namespace, use_sim_time: bool, controller: dict) -> list:
     """Instantiate the graph's node classes with the same arguments the processes get."""
-    import importlib
-    classes = {'sim_node': ('rov_sim.sim_node', 'SimNode'),
-               'controller_node': ('rov_control.controller_node', 'ControllerNode'),
-               'detector_node': ('rov_fdd.detector_node', 'DetectorNode'),
-               'isolator_node': ('rov_fdd.isolator_node', 'IsolatorNode'),
-               'supervisor_node': ('rov_fdd.supervisor_node', 'SupervisorNode')}
-    nodes = []
-    for package, executable, rel in selected:
-        module, cls = classes[executable]
-        node_cls = getattr(importlib.import_module(module), cls)
-        nodes.append(node_cls(cli_args=node_arguments(package, executable, config_path(package, rel), a,
-                                                      use_sim_time)))
-    return nodes
+    return [n.load_class()(cli_args=node_arguments(n, a, use_sim_time, controller)) for n in selected]
 
 
 def stop_processes(procs, failed: list) -> None:
@@ -383,8 +362,9 @@ def stop_processes(procs, failed: list) -> None:
             failed.append(f'{name} did not stop on SIGINT')
 
 
-def main(argv=None) -> int:
-    return run(parse_args(argv))
+def main(argv=None, results: Path = Path('results')) -> int:
+    """results: where --out defaults to (results/<scenario>; scripts/run_graph.py gives the repository's)."""
+    return run(parse_args(argv), results)
 
 
 if __name__ == '__main__':

@@ -36,8 +36,7 @@ from rov_msgs_py.records import RECORD_LIVE_S, RecordStream, record_qos, rows_ms
 from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, CONTROL_RECORD, CONTROL_RECORD_LAYOUT, FDD_COMMAND,
                                 FDD_COMMAND_LAYOUT, FRAME_WORLD, ODOM, REFERENCE, REFERENCE_PATH, THRUSTER_CMD, W_HAT,
                                 WRENCH_CMD)
-from rov_sim.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, MarineCurrent, ModelParameters
-from rov_sim.plant import ThrusterParameters
+from rov_model.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, ModelParameters, ThrusterParameters
 
 from rov_control.allocation import validate_w_hat
 from rov_control.core import ControllerCore
@@ -54,7 +53,6 @@ DESCRIPTIONS = {
     'supervisor_timeout_s': "wall s to wait for the supervisor before proceeding",
     'supervisor_lag_steps': "lockstep: step k applies the supervisor's command answering step k-L (L >= 1)",
     'odom_timeout_s': "odometry older than this (s) -> zero thrust",
-    'scenario': "rov_sim scenario (name or path) whose reference and nominal current replace ours; '' = none",
     'path_points': "poses in the latched /rov/reference/path",
     'log_throttle_s': "wall s between repeated error messages",
     'afd_record_samples': "steps kept for the isolator's AFD record (>= its identification record)",
@@ -112,15 +110,8 @@ class ControllerNode(ros.Node):
         vehicle = Path(values['vehicle_file']) if values['vehicle_file'] else DEFAULT_VEHICLE_FILE
         params = ModelParameters.from_yaml(vehicle)
         u_max = ThrusterParameters.from_yaml(vehicle).u_max
-        reference_dict, current = None, None
-        if values['scenario']:
-            from rov_sim.scenario import load_scenario
-            scenario = load_scenario(values['scenario'])
-            reference_dict = scenario.reference
-            current = MarineCurrent(scenario.nominal_current.vx, scenario.nominal_current.vy)
         flat = {k: v for k, v in values.items() if k.startswith(CORE_PREFIXES)}
-        self.core = ControllerCore.from_param_dict(flat, params, u_max, reference_dict=reference_dict,
-                                                   current_estimate=current)
+        self.core = ControllerCore.from_param_dict(flat, params, u_max)
 
         self.steps = 0
         self.zero_thrust_steps = 0
@@ -164,8 +155,7 @@ class ControllerNode(ros.Node):
         ref = self.core.reference.base
         self.get_logger().info(
             f"mode {self.mode}, allocation {type(self.core.allocator).__name__}, reference "
-            f"{type(ref).__name__} from {'scenario ' + values['scenario'] if values['scenario'] else 'controller.yaml'}"
-            f", current estimate ({self.core.current_estimate.vx:g}, {self.core.current_estimate.vy:g}) m/s")
+            f"{type(ref).__name__}, current estimate ({self.core.current_estimate.vx:g}, {self.core.current_estimate.vy:g}) m/s")
 
     # ------------------------------------------------------------------ inputs
     def _on_odom(self, msg) -> None:

@@ -9,7 +9,6 @@
     supervisor_timeout_s: 2.0   # s wall; chosen: then log and proceed with the last command
     supervisor_lag_steps: 4   # steps; lockstep: step k applies the supervisor's answer to step k-L; chosen
     odom_timeout_s: 0.5         # s; odometry older than this -> zero thrust (issue 4, safety)
-    scenario: ''                # optional rov_sim scenario (name or path) whose `reference` block replaces ours
     path_points: 400            # number of poses in the latched /rov/reference/path (plots, RViz); chosen
     log_throttle_s: 1.0         # s wall; minimum interval between repeated error messages; chosen
     # steps (30 s at 200 Hz); the controller keeps its rows (odometry used, u_c, u_aux, tau_c) of this many
@@ -17,7 +16,7 @@
     # record is identification.preroll_s + supervisor.settle_s + afd.duration_s + 1 s = 29 s (fdd.yaml,
     # rov_fdd.config.build_isolator: 5801 samples) and reaches 11 s before the detection. Chosen: 29 s + 1 s.
     afd_record_samples: 6000
-    vehicle_file: ''            # ROS parameter file with vehicle.* and thrusters.*; '' = rov_sim's bundled vehicle.yaml
+    vehicle_file: ''            # ROS parameter file with vehicle.* and thrusters.*; '' = rov_model's bundled vehicle.yaml
     gains:
       # Two-step backstepping law (backstepping.py); per axis [x, y, psi]. The tracking error obeys
       # e'' + (k1 + k2) e' + (k1 k2 + lambda) e = 0: natural frequency sqrt(0.5 * 1.0 + 0.1) = 0.77 rad/s,
@@ -36,6 +35,8 @@
       vy: 0.2                   # m/s; nominal current V_cy known to the controller (paper 5.1)
     reference:
       # Counter-clockwise ellipse of Fig. 5 (the paper gives no numbers; these are the team's paper scenario).
+      # Whoever starts the graph (run_graph, graph.launch.py) passes a scenario's reference block and nominal
+      # current as these reference.* and current_estimate.* parameters.
       type: ellipse
       center_x: 0.0             # m; chosen
       center_y: 0.0             # m; chosen

@@ -1,0 +1,82 @@
+"""The node graph of the ROV, written once: its nodes, and the parameters whoever starts them passes.
+
+`run_graph` (one process per node, or all in one process) and `launch/graph.launch.py` both read
+`NODES` and `controller_parameters`. The simulator gets the scenario; the controller gets only the
+scenario's reference and nominal current, as its `reference.*` and `current_estimate.*` parameters:
+it never reads a scenario file, so the code that must not know the fault schedule cannot see it.
+No middleware here (the launch file and run_graph each start the nodes their own way).
+"""
+from __future__ import annotations
+
+import importlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ros_param_file import params_for_node
+
+
+@dataclass(frozen=True)
+class GraphNode:
+    """One node of the graph: its ament package and console script, its node name (the name the
+    node gives itself, so that `ros2 node list` shows the same names however the graph was
+    started), its parameter file in the package's config/ folder, and its class as
+    'module:Class' (for all nodes in one process)."""
+
+    package: str
+    executable: str
+    name: str
+    params_file: str
+    node_class: str
+
+    def params_path(self) -> Path:
+        """The parameter file next to the package's modules (source tree or installed package)."""
+        return Path(importlib.import_module(self.package).__file__).resolve().parent / 'config' / self.params_file
+
+    def load_class(self) -> type:
+        module, _, cls = self.node_class.partition(':')
+        return getattr(importlib.import_module(module), cls)
+
+
+NODES = (
+    GraphNode('rov_sim', 'sim_node', 'rov_sim', 'sim.yaml', 'rov_sim.sim_node:SimNode'),
+    GraphNode('rov_control', 'controller_node', 'rov_control', 'controller.yaml',
+              'rov_control.controller_node:ControllerNode'),
+    GraphNode('rov_fdd', 'detector_node', 'rov_fdd_detector', 'fdd.yaml', 'rov_fdd.detector_node:DetectorNode'),
+    GraphNode('rov_fdd', 'isolator_node', 'rov_fdd_isolator', 'fdd.yaml', 'rov_fdd.isolator_node:IsolatorNode'),
+    GraphNode('rov_fdd', 'supervisor_node', 'rov_fdd_supervisor', 'fdd.yaml',
+              'rov_fdd.supervisor_node:SupervisorNode'),
+)
+SIMULATOR = 'sim_node'
+"""The executable left out when a vehicle driver provides /rov/odom (run_graph --no-sim, launch sim:=false)."""
+CONTROLLER = 'controller_node'
+
+
+def node(executable: str) -> GraphNode:
+    return next(n for n in NODES if n.executable == executable)
+
+
+def controller_parameters(scenario) -> dict[str, Any]:
+    """The controller's `reference.*` and `current_estimate.*` parameters for a scenario
+    (`rov_sim.scenario.Scenario`): each key of its `reference` block (keys it leaves out keep
+    controller.yaml's values) and its nominal current. Numbers are given as doubles, the type the
+    controller declares them with. A reference key the controller does not declare is an error
+    (ValueError), as the controller itself would reject it."""
+    declared = {k for k in params_for_node(node(CONTROLLER).params_path()) if k.startswith('reference.')}
+    out: dict[str, Any] = {}
+    for key, value in scenario.reference.items():
+        name = f'reference.{key}'
+        if name not in declared:
+            raise ValueError(f"scenario {scenario.name!r}: reference key {key!r} is not a controller parameter "
+                             f"(expected some of {sorted(k.split('.', 1)[1] for k in declared)})")
+        out[name] = float(value) if isinstance(value, int) and not isinstance(value, bool) else value
+    out['current_estimate.vx'] = float(scenario.nominal_current.vx)
+    out['current_estimate.vy'] = float(scenario.nominal_current.vy)
+    return out
+
+
+def ros_argument(name: str, value: Any) -> str:
+    """`name:=value` for `--ros-args -p`, the value written so that rcl's YAML reads it back as the
+    same type and number (JSON: strings quoted, floats in their shortest exact form)."""
+    return f'{name}:={json.dumps(value)}'
