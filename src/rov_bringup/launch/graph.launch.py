@@ -1,20 +1,25 @@
 """ROS 2 launch file for the whole graph, equivalent to scripts/run_graph.sh (multi-process).
 
-    ros2 launch rov_bringup graph.launch.py scenario:=paper mode:=lockstep seed:=0 record:=true
+    ros2 launch rov_bringup graph.launch.py scenario:=paper mode:=lockstep seed:=0
 
 The nodes are rov_bringup.graph's (NODES: package, executable, node name, parameter file). Each node
 gets its package's parameter file, then the launch arguments; the controller gets the scenario's
 reference and nominal current as parameters (rov_bringup.graph.controller_parameters), the simulator
-the scenario itself. With sim:=false the simulator is left out and a vehicle driver provides
-/rov/odom (use_sim_time:=false then). Recording uses `ros2 bag record` (MCAP storage) instead of
-run_graph's built-in recorder.
+the scenario itself. As in run_graph, the simulator starts only once the other nodes are discovered
+(their first publishers), so that none misses the first lockstep steps, and the launch ends when the
+simulator has finished the scenario. With sim:=false the simulator is left out and a vehicle driver
+provides /rov/odom (use_sim_time:=false then). record:=true records every topic with `ros2 bag record`
+(MCAP) where rosbag2 is installed, and is refused with a clear error where it is not;
+scripts/run_graph.sh writes its own MCAP recording.
 """
 import os
+import sys
 
-from ament_index_python.packages import get_package_share_directory
+from ament_index_python.packages import get_package_share_directory, get_packages_with_prefixes
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, ExecuteProcess, OpaqueFunction, Shutdown
+from launch.actions import DeclareLaunchArgument, ExecuteProcess, OpaqueFunction, RegisterEventHandler, Shutdown
 from launch.conditions import IfCondition
+from launch.event_handlers import OnProcessExit
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
@@ -27,27 +32,49 @@ def _config(package: str, name: str) -> str:
     return os.path.join(get_package_share_directory(package), 'config', name)
 
 
-def _nodes(context) -> list:
+def _start_simulator(sim_node):
+    def on_exit(event, context):
+        if event.returncode != 0:
+            raise RuntimeError('the graph did not come up (see the output of rov_graph_start); '
+                               'the simulator is not started')
+        return [sim_node]
+    return on_exit
+
+
+def _recording(context):
+    if LaunchConfiguration('record').perform(context).lower() not in ('true', '1', 'yes'):
+        return []
+    if 'rosbag2' not in get_packages_with_prefixes():
+        raise RuntimeError('record:=true needs rosbag2 (ros2 bag), which this ROS 2 install does not have; '
+                           'scripts/run_graph.sh --scenario ... writes an MCAP recording of every topic itself')
+    return [ExecuteProcess(cmd=['ros2', 'bag', 'record', '-a', '-s', 'mcap'], output='screen')]
+
+
+def _graph(context):
+    """The nodes of rov_bringup.graph; the simulator once the others are up (sim:=true)."""
     scenario = LaunchConfiguration('scenario')
     mode = ParameterValue(LaunchConfiguration('mode'), value_type=str)
     sim_time = {'use_sim_time': ParameterValue(LaunchConfiguration('use_sim_time'), value_type=bool), 'mode': mode}
     controller = controller_parameters(load_scenario(scenario.perform(context)))
-    actions = []
+    actions, sim_node = [], None
     for n in NODES:
         parameters = [_config(n.package, n.params_file)]
-        extra = {}
         if n.executable == SIMULATOR:
-            parameters.append({'scenario': ParameterValue(scenario, value_type=str), 'mode': mode,
-                               'seed': ParameterValue(LaunchConfiguration('seed'), value_type=int)})
-            extra = {'condition': IfCondition(LaunchConfiguration('sim')),
-                     'on_exit': Shutdown(reason='scenario complete')}
-        else:
-            parameters.append(sim_time)
+            sim_node = Node(package=n.package, executable=n.executable, name=n.name, output='screen',
+                            parameters=parameters + [{
+                                'scenario': ParameterValue(scenario, value_type=str), 'mode': mode,
+                                'seed': ParameterValue(LaunchConfiguration('seed'), value_type=int)}],
+                            on_exit=Shutdown(reason='scenario complete'))
+            continue
+        parameters.append(sim_time)
         if n.executable == CONTROLLER:
             parameters.append(controller)
-        actions.append(Node(package=n.package, executable=n.executable, name=n.name, parameters=parameters,
-                            **extra))
-    return actions
+        actions.append(Node(package=n.package, executable=n.executable, name=n.name, output='screen',
+                            parameters=parameters))
+    ready = [n.ready_topic for n in NODES if n.ready_topic]
+    wait = ExecuteProcess(cmd=[sys.executable, __file__, LaunchConfiguration('start_timeout_s'), *ready],
+                          name='rov_graph_start', output='screen', condition=IfCondition(LaunchConfiguration('sim')))
+    return actions + [wait, RegisterEventHandler(OnProcessExit(target_action=wait, on_exit=_start_simulator(sim_node)))]
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -57,7 +84,36 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument('seed', default_value='0', description='noise seed of the simulator'),
         DeclareLaunchArgument('sim', default_value='true', description='start the simulator'),
         DeclareLaunchArgument('use_sim_time', default_value='true', description='follow /clock'),
-        DeclareLaunchArgument('record', default_value='false', description='ros2 bag record -a (MCAP)'),
-        OpaqueFunction(function=_nodes),
-        ExecuteProcess(cmd=['ros2', 'bag', 'record', '-a', '-s', 'mcap'], condition=IfCondition(LaunchConfiguration('record'))),
+        DeclareLaunchArgument('record', default_value='false',
+                              description='ros2 bag record -a (MCAP); needs rosbag2'),
+        DeclareLaunchArgument('start_timeout_s', default_value='60.0',
+                              description='s wall; how long the other nodes may take to come up before the '
+                                          'simulator starts (run_graph START_TIMEOUT_S; chosen)'),
+        OpaqueFunction(function=_recording),
+        OpaqueFunction(function=_graph),
     ])
+
+
+def wait_for_publishers(timeout_s: str, *names: str) -> int:
+    """This file run as a script: exit 0 once every topic has a publisher, 1 after timeout_s."""
+    import time
+    from rov_msgs_py import ros
+    ros.init(args=[])
+    node = ros.create_node('rov_graph_start')
+    deadline = time.monotonic() + float(timeout_s)
+    try:
+        while True:
+            missing = [t for t in names if node.count_publishers(t) < 1]
+            if not missing:
+                return 0
+            if time.monotonic() > deadline:
+                print(f"no publisher on {', '.join(missing)} within {timeout_s} s", file=sys.stderr)
+                return 1
+            time.sleep(0.1)
+    finally:
+        node.destroy_node()
+        ros.try_shutdown()
+
+
+if __name__ == '__main__':
+    sys.exit(wait_for_publishers(*sys.argv[1:]))

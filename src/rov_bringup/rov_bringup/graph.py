@@ -4,7 +4,8 @@
 `NODES` and `controller_parameters`. The simulator gets the scenario; the controller gets only the
 scenario's reference and nominal current, as its `reference.*` and `current_estimate.*` parameters:
 it never reads a scenario file, so the code that must not know the fault schedule cannot see it.
-No middleware here (the launch file and run_graph each start the nodes their own way).
+No middleware here (the launch file and run_graph each start the nodes their own way; rov_msgs_py.topics
+is only names).
 """
 from __future__ import annotations
 
@@ -15,20 +16,23 @@ from pathlib import Path
 from typing import Any
 
 from ros_param_file import params_for_node
+from rov_msgs_py import topics
 
 
 @dataclass(frozen=True)
 class GraphNode:
     """One node of the graph: its ament package and console script, its node name (the name the
     node gives itself, so that `ros2 node list` shows the same names however the graph was
-    started), its parameter file in the package's config/ folder, and its class as
-    'module:Class' (for all nodes in one process)."""
+    started), its parameter file in the package's config/ folder, its class as 'module:Class'
+    (for all nodes in one process), and the topic whose discovered publisher says it is up (the
+    simulator, started last, has none)."""
 
     package: str
     executable: str
     name: str
     params_file: str
     node_class: str
+    ready_topic: str | None = None
 
     def params_path(self) -> Path:
         """The parameter file next to the package's modules (source tree or installed package)."""
@@ -42,12 +46,15 @@ class GraphNode:
 NODES = (
     GraphNode('rov_sim', 'sim_node', 'rov_sim', 'sim.yaml', 'rov_sim.sim_node:SimNode'),
     GraphNode('rov_control', 'controller_node', 'rov_control', 'controller.yaml',
-              'rov_control.controller_node:ControllerNode'),
-    GraphNode('rov_fdd', 'detector_node', 'rov_fdd_detector', 'fdd.yaml', 'rov_fdd.detector_node:DetectorNode'),
-    GraphNode('rov_fdd', 'isolator_node', 'rov_fdd_isolator', 'fdd.yaml', 'rov_fdd.isolator_node:IsolatorNode'),
+              'rov_control.controller_node:ControllerNode', topics.THRUSTER_CMD),
+    GraphNode('rov_fdd', 'detector_node', 'rov_fdd_detector', 'fdd.yaml', 'rov_fdd.detector_node:DetectorNode',
+              topics.RESIDUAL),
+    GraphNode('rov_fdd', 'isolator_node', 'rov_fdd_isolator', 'fdd.yaml', 'rov_fdd.isolator_node:IsolatorNode',
+              topics.ISOLATION),
     GraphNode('rov_fdd', 'supervisor_node', 'rov_fdd_supervisor', 'fdd.yaml',
-              'rov_fdd.supervisor_node:SupervisorNode'),
+              'rov_fdd.supervisor_node:SupervisorNode', topics.FDD_COMMAND),
 )
+"""The simulator first: the one that starts last (once every other node's ready_topic has a publisher)."""
 SIMULATOR = 'sim_node'
 """The executable left out when a vehicle driver provides /rov/odom (run_graph --no-sim, launch sim:=false)."""
 CONTROLLER = 'controller_node'
