@@ -1,9 +1,9 @@
-"""rov_msgs_py.param_file without middleware: rcl's entry names, scalar typing and rclpy's matching."""
+"""ros_param_file without middleware: rcl's entry names, scalar typing and rclpy's matching."""
 import math
 
 import pytest
 
-from rov_msgs_py.param_file import ParamFileError, node_name_matches, params_for_node, rcl_scalar, read_param_file
+from ros_param_file import ParamFileError, node_name_matches, params_for_node, rcl_scalar, read_param_file
 
 
 def test_entries_are_named_by_their_keys_in_first_appearance_order(tmp_path):

@@ -370,7 +370,7 @@ def test_graph_counts(context, spin_until):
 
 @embedded_only
 def test_dds_hooks_see_nodes_and_endpoints(context):
-    from rov_msgs_py._embedded import dds
+    from rclpy_cyclonedds import dds
     events = []
 
     def qos_hook(kind, topic, msg_type, dds_qos):

@@ -40,8 +40,7 @@ from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS, sensor_qos
 from rov_msgs_py.records import RECORD_LIVE_S, RecordStream, record_qos, rows_msgs
 from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, CONTROL_RECORD, CONTROL_RECORD_LAYOUT, FDD_COMMAND,
                                 FRAME_WORLD, ODOM, REFERENCE, REFERENCE_PATH, THRUSTER_CMD, WRENCH_CMD)
-from rov_sim.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, MarineCurrent, ModelParameters
-from rov_sim.plant import ThrusterParameters
+from rov_model.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, ModelParameters, ThrusterParameters
 
 from rov_control.allocation import validate_w_hat
 from rov_control.core import ControllerCore
@@ -59,7 +58,6 @@ PARAMETERS = (
     Param('supervisor_lag_steps', "lockstep: step k applies the supervisor's command answering step k-L",
           range=(1, 100)),
     Param('odom_timeout_s', "odometry older than this (s) -> zero thrust", range=(0.001, 60.0)),
-    Param('scenario', "rov_sim scenario (name or path) whose reference and nominal current replace ours; '' = none"),
     Param('path_points', "poses in the latched /rov/reference/path", range=(2, 100000)),
     Param('log_throttle_s', "wall s between repeated error messages", range=(0.01, 3600.0)),
     Param('afd_record_samples', "steps kept for the isolator's AFD record (>= its identification record)",
@@ -107,15 +105,8 @@ class ControllerNode(ros.Node):
         vehicle = Path(settings.vehicle_file) if settings.vehicle_file else DEFAULT_VEHICLE_FILE
         params = ModelParameters.from_yaml(vehicle)
         u_max = ThrusterParameters.from_yaml(vehicle).u_max
-        reference_dict, current = None, None
-        if settings.scenario:
-            from rov_sim.scenario import load_scenario
-            scenario = load_scenario(settings.scenario)
-            reference_dict = scenario.reference
-            current = MarineCurrent(scenario.nominal_current.vx, scenario.nominal_current.vy)
         flat = {k: v for k, v in settings.as_dict().items() if k.startswith(CORE_PREFIXES)}
-        self.core = ControllerCore.from_param_dict(flat, params, u_max, reference_dict=reference_dict,
-                                                   current_estimate=current)
+        self.core = ControllerCore.from_param_dict(flat, params, u_max)
 
         self.steps = 0
         self.zero_thrust_steps = 0
@@ -154,8 +145,7 @@ class ControllerNode(ros.Node):
         ref = self.core.reference.base
         self.get_logger().info(
             f"mode {self.mode}, allocation {type(self.core.allocator).__name__}, reference "
-            f"{type(ref).__name__} from {'scenario ' + settings.scenario if settings.scenario else 'controller.yaml'}"
-            f", current estimate ({self.core.current_estimate.vx:g}, {self.core.current_estimate.vy:g}) m/s")
+            f"{type(ref).__name__}, current estimate ({self.core.current_estimate.vx:g}, {self.core.current_estimate.vy:g}) m/s")
 
     def _gain_tuner(self, field: str):
         """Validates a new K1 / K2 / Lambda (BacksteppingGains: ValueError with the reason) and applies

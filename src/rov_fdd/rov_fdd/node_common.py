@@ -11,8 +11,7 @@ from rov_msgs_py import ros
 from rov_msgs_py.convert import stamp_to_sec
 from rov_msgs_py.node_main import Param, declare_settings
 from rov_msgs_py.qos import COMMAND_QOS, ODOM_QOS
-from rov_sim.model import DEFAULT_VEHICLE_FILE, ModelParameters
-from rov_sim.plant import ThrusterParameters
+from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters, ThrusterParameters
 
 MODES = ('lockstep', 'realtime')
 FDD_PARAMETERS = {p.name: p for p in (
@@ -72,7 +71,7 @@ them (a restart with -p changes both consistently)."""
 NODE_PARAMETERS = (
     Param('mode', "lockstep: simulation, reliable deep input queues, no sample may be lost; realtime: a "
                   "vehicle driver, sensor-data QoS on /rov/odom", choices=MODES),
-    Param('vehicle_file', "ROS parameter file with vehicle.* and thrusters.*; '' = bundled rov_sim vehicle.yaml"),
+    Param('vehicle_file', "ROS parameter file with vehicle.* and thrusters.*; '' = bundled rov_model vehicle.yaml"),
     Param('stale_timeout_s', 'input older than this (s, node clock) is stale: detection stops', range=(0.001, 60.0)),
     Param('log_throttle_s', 'wall s between repeated error messages', range=(0.01, 3600.0)),
     Param('queue_depth',

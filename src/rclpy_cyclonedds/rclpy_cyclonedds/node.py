@@ -421,7 +421,7 @@ class Node(GraphQueries):
 
     def _check_type(self, msg_type):
         if not hasattr(msg_type, '_cdr_encode'):
-            raise TypeError(f'{msg_type!r} is not a message class of rov_msgs_py.msg '
+            raise TypeError(f'{msg_type!r} is not a message class of rclpy_cyclonedds.msgs '
                             '(the embedded runtime only knows its own message classes)')
 
     def create_publisher(self, msg_type, topic, qos_profile, *, callback_group=None, event_callbacks=None,
@@ -589,8 +589,8 @@ class Node(GraphQueries):
     # --- parameters -----------------------------------------------------------------------
     def _collect_overrides(self, arg_sets):
         """rclpy's parameter overrides: each set of arguments' --params-file and -p entries as
-        rcl collects them (rov_msgs_py.param_file.ParamOverrides), the later set overriding."""
-        from ..param_file import ParamFileError, ParamOverrides
+        rcl collects them (ros_param_file.ParamOverrides), the later set overriding."""
+        from ros_param_file import ParamFileError, ParamOverrides
         out = {}
         for args in arg_sets:
             overrides = ParamOverrides()

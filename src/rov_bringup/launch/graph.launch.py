@@ -1,13 +1,16 @@
 """ROS 2 launch file for the whole graph, equivalent to scripts/run_graph.sh (multi-process).
 
-    ros2 launch rov_sim graph.launch.py scenario:=paper mode:=lockstep seed:=0
+    ros2 launch rov_bringup graph.launch.py scenario:=paper mode:=lockstep seed:=0
 
-Each node gets its package's parameter file, then the launch arguments. As in run_graph, the
-simulator starts only once the other nodes are discovered (their first publishers), so that none
-misses the first lockstep steps, and the launch ends when the simulator has finished the scenario.
-With sim:=false the simulator is left out and a vehicle driver provides /rov/odom (use_sim_time:=false
-then). record:=true records every topic with `ros2 bag record` (MCAP) where rosbag2 is installed, and
-is refused with a clear error where it is not; scripts/run_graph.sh writes its own MCAP recording.
+The nodes are rov_bringup.graph's (NODES: package, executable, node name, parameter file). Each node
+gets its package's parameter file, then the launch arguments; the controller gets the scenario's
+reference and nominal current as parameters (rov_bringup.graph.controller_parameters), the simulator
+the scenario itself. As in run_graph, the simulator starts only once the other nodes are discovered
+(their first publishers), so that none misses the first lockstep steps, and the launch ends when the
+simulator has finished the scenario. With sim:=false the simulator is left out and a vehicle driver
+provides /rov/odom (use_sim_time:=false then). record:=true records every topic with `ros2 bag record`
+(MCAP) where rosbag2 is installed, and is refused with a clear error where it is not;
+scripts/run_graph.sh writes its own MCAP recording.
 """
 import os
 import sys
@@ -21,11 +24,8 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 
-from rov_msgs_py import topics
-
-READY_TOPICS = (topics.FDD_COMMAND, topics.ISOLATION, topics.RESIDUAL, topics.THRUSTER_CMD)
-"""A node is up once its publisher on one of these is discovered (supervisor, isolator, detector,
-controller: run_graph's READY_TOPIC)."""
+from rov_bringup.graph import CONTROLLER, NODES, SIMULATOR, controller_parameters
+from rov_sim.scenario import load_scenario
 
 
 def _config(package: str, name: str) -> str:
@@ -50,23 +50,34 @@ def _recording(context):
     return [ExecuteProcess(cmd=['ros2', 'bag', 'record', '-a', '-s', 'mcap'], output='screen')]
 
 
-def generate_launch_description() -> LaunchDescription:
+def _graph(context):
+    """The nodes of rov_bringup.graph; the simulator once the others are up (sim:=true)."""
     scenario = LaunchConfiguration('scenario')
-    mode = LaunchConfiguration('mode')
-    seed = LaunchConfiguration('seed')
-    use_sim_time = LaunchConfiguration('use_sim_time')
-    with_sim = IfCondition(LaunchConfiguration('sim'))
-    sim_time = {'use_sim_time': ParameterValue(use_sim_time, value_type=bool),
-                'mode': ParameterValue(mode, value_type=str)}
-    fdd = _config('rov_fdd', 'fdd.yaml')
-    sim_node = Node(package='rov_sim', executable='sim_node', name='rov_sim', output='screen',
-                    parameters=[_config('rov_sim', 'sim.yaml'), {
-                        'scenario': ParameterValue(scenario, value_type=str),
-                        'mode': ParameterValue(mode, value_type=str),
-                        'seed': ParameterValue(seed, value_type=int)}],
-                    on_exit=Shutdown(reason='scenario complete'))
-    wait = ExecuteProcess(cmd=[sys.executable, __file__, LaunchConfiguration('start_timeout_s'), *READY_TOPICS],
-                          name='rov_graph_start', output='screen', condition=with_sim)
+    mode = ParameterValue(LaunchConfiguration('mode'), value_type=str)
+    sim_time = {'use_sim_time': ParameterValue(LaunchConfiguration('use_sim_time'), value_type=bool), 'mode': mode}
+    controller = controller_parameters(load_scenario(scenario.perform(context)))
+    actions, sim_node = [], None
+    for n in NODES:
+        parameters = [_config(n.package, n.params_file)]
+        if n.executable == SIMULATOR:
+            sim_node = Node(package=n.package, executable=n.executable, name=n.name, output='screen',
+                            parameters=parameters + [{
+                                'scenario': ParameterValue(scenario, value_type=str), 'mode': mode,
+                                'seed': ParameterValue(LaunchConfiguration('seed'), value_type=int)}],
+                            on_exit=Shutdown(reason='scenario complete'))
+            continue
+        parameters.append(sim_time)
+        if n.executable == CONTROLLER:
+            parameters.append(controller)
+        actions.append(Node(package=n.package, executable=n.executable, name=n.name, output='screen',
+                            parameters=parameters))
+    ready = [n.ready_topic for n in NODES if n.ready_topic]
+    wait = ExecuteProcess(cmd=[sys.executable, __file__, LaunchConfiguration('start_timeout_s'), *ready],
+                          name='rov_graph_start', output='screen', condition=IfCondition(LaunchConfiguration('sim')))
+    return actions + [wait, RegisterEventHandler(OnProcessExit(target_action=wait, on_exit=_start_simulator(sim_node)))]
+
+
+def generate_launch_description() -> LaunchDescription:
     return LaunchDescription([
         DeclareLaunchArgument('scenario', default_value='paper', description='scenario name or YAML path'),
         DeclareLaunchArgument('mode', default_value='lockstep', description='lockstep or realtime'),
@@ -79,17 +90,7 @@ def generate_launch_description() -> LaunchDescription:
                               description='s wall; how long the other nodes may take to come up before the '
                                           'simulator starts (run_graph START_TIMEOUT_S; chosen)'),
         OpaqueFunction(function=_recording),
-        Node(package='rov_control', executable='controller_node', name='rov_control', output='screen',
-             parameters=[_config('rov_control', 'controller.yaml'), sim_time, {
-                 'scenario': ParameterValue(scenario, value_type=str)}]),
-        Node(package='rov_fdd', executable='detector_node', name='rov_detector', output='screen',
-             parameters=[fdd, sim_time]),
-        Node(package='rov_fdd', executable='isolator_node', name='rov_isolator', output='screen',
-             parameters=[fdd, sim_time]),
-        Node(package='rov_fdd', executable='supervisor_node', name='rov_supervisor', output='screen',
-             parameters=[fdd, sim_time]),
-        wait,
-        RegisterEventHandler(OnProcessExit(target_action=wait, on_exit=_start_simulator(sim_node))),
+        OpaqueFunction(function=_graph),
     ])
 
 
