@@ -130,7 +130,7 @@ def declare_settings(node: 'ros.Node', table, param_file, class_name: str = 'Set
     names = [p.name for p in table]
     if len(set(names)) != len(names):
         raise ValueError(f"Param table: duplicate names in {names}")
-    from .param_file import params_for_node
+    from ros_param_file import params_for_node
     defaults = params_for_node(param_file)
     fields = []
     out = {}
