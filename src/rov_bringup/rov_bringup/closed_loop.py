@@ -1,6 +1,6 @@
 """Plant + controller + FDD chain in pure Python (no middleware), one scenario, deterministic.
 
-The same per-step data flow as the lockstep graph (README, DESIGN.md):
+The same per-step data flow as the lockstep graph (docs/ARCHITECTURE.md):
   1. the plant's measurement at t_k (sim -> /rov/odom);
   2. the controller applies the supervisor's newest command answering a step <= k-L (hold/release,
      AFD window, and the W_hat published with it), L = controller.yaml `supervisor_lag_steps` as the

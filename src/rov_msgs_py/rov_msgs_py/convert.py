@@ -1,6 +1,6 @@
 """numpy <-> message conversion for the graph, valid for either backend's classes.
 
-State convention (DESIGN.md, REP 105): x1 = (x, y, psi) pose in ``world``; x2 = (x_dot, y_dot,
+State convention (docs/ARCHITECTURE.md, REP 105): x1 = (x, y, psi) pose in ``world``; x2 = (x_dot, y_dot,
 psi_dot) world-frame rates. Odometry carries the pose in ``world`` and the twist in the child
 frame ``base_link``: v_body = R(psi)^T v_world, and the yaw rate is the same in both.
 """

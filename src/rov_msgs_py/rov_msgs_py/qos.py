@@ -1,4 +1,4 @@
-"""QoS profiles of the topic contract (DESIGN.md), for either backend.
+"""QoS profiles of the topic contract (docs/ARCHITECTURE.md), for either backend.
 
 * ``ODOM_QOS``: sensor-data semantics (rclpy's qos_profile_sensor_data: best effort, volatile,
   keep last 5) for /rov/odom, so a real driver publishing with sensor-data QoS matches.

@@ -1,12 +1,12 @@
 """Topic names and Float64MultiArray layouts of the graph, in one place.
 
-The first rows are the public contract of DESIGN.md (a vehicle driver honours ODOM,
+The first rows are the public contract of docs/ARCHITECTURE.md (a vehicle driver honours ODOM,
 THRUSTER_CMD and CLOCK); the rest are the graph's internal topics under /rov/.
 A Float64MultiArray layout below lists the meaning of each element in order; publishers
 also put these names in `layout.dim[0].label` (comma separated) for tools.
 """
 
-# --- public contract (DESIGN.md) ---
+# --- public contract (docs/ARCHITECTURE.md) ---
 ODOM = '/rov/odom'                      # nav_msgs/Odometry, 200 Hz, sensor-data QoS
 THRUSTER_CMD = '/rov/thrusters/cmd'     # std_msgs/Float64MultiArray, u = u_c + u_aux (4), N
 CLOCK = '/clock'                        # rosgraph_msgs/Clock, simulator only

@@ -1,6 +1,6 @@
 """Simulator node `rov_sim` (console script `sim_node`): the plant of rov_sim.plant on the graph.
 
-Publishes /clock, /rov/odom (measured state, DESIGN.md contract) and /rov/sim/truth
+Publishes /clock, /rov/odom (measured state, docs/ARCHITECTURE.md contract) and /rov/sim/truth
 (TRUTH_LAYOUT), subscribes /rov/thrusters/cmd. Parameters: config/sim.yaml.
 
 lockstep: publish /rov/odom for step k (preceded by /clock on every `clock_period_s`-th step, on

@@ -1,7 +1,7 @@
 """Real-vehicle driver algorithms: navigation frame conversion, thrust curves, command watchdog.
 
 The driver (`vehicle_driver_node`) replaces the simulator by honouring the first three rows of the
-topic contract (DESIGN.md): it publishes /rov/odom, consumes /rov/thrusters/cmd and never publishes
+topic contract (docs/ARCHITECTURE.md): it publishes /rov/odom, consumes /rov/thrusters/cmd and never publishes
 /clock. This module holds everything it computes, with no middleware:
 
 * `NavConverter`: a lab's navigation solution (nav_msgs/Odometry, ENU/FLU per REP 103/105 or marine

@@ -1,7 +1,7 @@
 """Real-vehicle driver node `rov_vehicle_driver` (console script `vehicle_driver_node`).
 
 Replaces the simulator on a real vehicle by honouring the first three rows of the topic contract
-(DESIGN.md): publishes /rov/odom (pose in `world`, twist in `base_link`, the state of (2)) from the
+(docs/ARCHITECTURE.md): publishes /rov/odom (pose in `world`, twist in `base_link`, the state of (2)) from the
 lab's navigation (nav_msgs/Odometry on `nav_odom_topic`, ENU or NED), subscribes /rov/thrusters/cmd
 (the 4 forces u of (3), N, Fig. 2) and publishes one normalized command per vehicle channel on
 `thruster_output_topic`. It never publishes /clock or /rov/sim/truth: the graph runs on wall time.
