@@ -101,8 +101,8 @@ class IsolatorNode(ros.Node):
                 self._error(f"rejected residual record row: {exc}")
                 continue
             if row.afd_active:
-                if not all(0.0 < v <= 1.0 for v in row.w_hat):
-                    self._error(f"rejected AFD phase: W_hat {list(row.w_hat)} needs 4 values in (0, 1]")
+                if not all(0.0 <= v <= 1.0 for v in row.w_hat):
+                    self._error(f"rejected AFD phase: W_hat {list(row.w_hat)} needs 4 values in [0, 1]")
                     continue
                 try:
                     self.isolator.announce(row.t0, row.duration, np.array(row.w_hat))
