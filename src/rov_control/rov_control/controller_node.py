@@ -16,7 +16,21 @@ lockstep: event-driven on odometry. On odom_k, once a supervisor command has eve
   `wait_for_supervisor` is true, the step waits (without blocking the executor) for the command
   answering step k-1 (stamp_s >= t_{k-1}); after `supervisor_timeout_s` of wall time it logs and
   proceeds with the last command.
-realtime: a `realtime_rate_hz` timer computes u from the latest odometry and command.
+realtime: event-driven on odometry too (each fresh sample is answered at once, so every sample the
+  FDD chain sees has its tau_c and record row with the same stamp; a timer beating against the
+  vehicle's 200 Hz skipped and repeated samples); the latest supervisor command is in force.
+Both modes take only odometry newer than the newest taken (rov_msgs_py.stamp_order: a late or
+reordered sample is dropped, counted in `stale_odometry`; a stamp more than `stamp_resync_s`
+behind is a restarted vehicle or simulator: the node resynchronises on it, logged).
+FDD chain missing (rov_control.fdd_link): a step computed more than `supervisor_timeout_s` of wall
+time after the last supervisor command marks the FDD unavailable: the controller publishes
+/rov/fdd/status (DiagnosticArray, name 'rov_control: fdd link', level ERROR; the supervisor, the
+topic's owner, cannot report its own absence), keeps tracking with the last W_hat and, in lockstep,
+stops waiting for the supervisor; the next command makes it available again (status OK).
+W_hat in force: published on /rov/control/w_hat (transient local) at start and on every change,
+so a restarted supervisor starts from it; a restarted controller gets it back from the
+supervisor's transient-local commands. `reference_origin_s` (realtime; NaN = the first valid
+odometry) lets a restarted controller continue the mission's reference instead of starting it again.
 W_hat travels in the command, so the step it takes effect at is the step that applies that command,
 whatever the order in which the middleware delivers two topics (rclpy's executor takes the ready
 subscriptions of a node in creation order, not in arrival order).
@@ -35,17 +49,20 @@ import numpy as np
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import declare_from_file, run_node
 from rov_msgs_py.convert import ArrayPublisher, odometry_to_state, sec_to_stamp, yaw_to_quaternion
-from rov_msgs_py.msg import Float64MultiArray, Odometry, Path as PathMsg, PoseStamped, WrenchStamped
+from rov_msgs_py.msg import (DiagnosticArray, DiagnosticStatus, Float64MultiArray, KeyValue, Odometry,
+                             Path as PathMsg, PoseStamped, WrenchStamped)
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS, sensor_qos
 from rov_msgs_py.records import RECORD_LIVE_S, RecordStream, record_qos, rows_msgs
 from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, CONTROL_RECORD, CONTROL_RECORD_LAYOUT, FDD_COMMAND,
                                 FDD_COMMAND_LAYOUT, FRAME_WORLD, ODOM, REFERENCE, REFERENCE_PATH, THRUSTER_CMD,
-                                WRENCH_CMD)
+                                WRENCH_CMD, CONTROL_W_HAT, STATUS)
+from rov_msgs_py.stamp_order import NEW, RESYNC, StampOrder
 from rov_sim.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, MarineCurrent, ModelParameters
 from rov_sim.plant import ThrusterParameters
 
 from rov_control.allocation import validate_w_hat
 from rov_control.core import ControllerCore
+from rov_control.fdd_link import FddLink
 
 DEFAULT_CONTROLLER_FILE = Path(__file__).with_name('config') / 'controller.yaml'
 MODES = ('lockstep', 'realtime')
@@ -55,7 +72,10 @@ STAMP_EPS = 1e-6  # s; stamps are integer nanoseconds, this absorbs float round 
 RECORD_QOS_DEPTH = 2000   # record messages queued for the isolator (not in the lockstep chain, may lag); chosen
 DESCRIPTIONS = {
     'mode': "lockstep (event-driven on /rov/odom) | realtime (timer at realtime_rate_hz)",
-    'realtime_rate_hz': "control rate in realtime mode, Hz",
+    'realtime_rate_hz': "realtime: the vehicle's odometry rate, Hz (the loop is event-driven on /rov/odom; a gap "
+                        "over 1.5 periods counts as a missed deadline)",
+    'stamp_resync_s': "odometry this far (s) behind the newest is a new time base, not a late sample",
+    'reference_origin_s': "realtime: reference time origin, s (NaN = the first valid odometry's stamp)",
     'wait_for_supervisor': "lockstep: wait for the supervisor's command answering step k-1",
     'supervisor_timeout_s': "wall s to wait for the supervisor before proceeding",
     'supervisor_lag_steps': "lockstep: step k applies the supervisor's command answering step k-L (L >= 1)",
@@ -86,6 +106,7 @@ DESCRIPTIONS = {
     'allocation.w_floor': "w_hat floor in the stage-2 cost weights",
     'allocation.max_iterations': "active-set iteration cap",
 }
+FDD_LINK_STATUS = 'rov_control: fdd link'
 CORE_PREFIXES = ('gains.', 'current_estimate.', 'reference.', 'hold.', 'allocation.')
 
 
@@ -111,6 +132,12 @@ class ControllerNode(ros.Node):
         if not (isinstance(values['path_points'], int) and values['path_points'] >= 2):
             raise ValueError(f"parameter path_points: expected an integer >= 2, got {values['path_points']!r}")
         self.wait_for_supervisor = bool(values['wait_for_supervisor'])
+        self.odom_period_s = 1.0 / float(values['realtime_rate_hz'])
+        self.order = StampOrder(float(values['stamp_resync_s']))
+        self.fdd_link = FddLink(float(values['supervisor_timeout_s']), time.monotonic())
+        self.missed_deadlines = 0   # realtime: odometry gaps over 1.5 periods
+        self._odom_wall = None      # time.monotonic() of the last valid odometry
+        origin = float(values['reference_origin_s'])
         self.supervisor_timeout_s = float(values['supervisor_timeout_s'])
         self.odom_timeout_s = float(values['odom_timeout_s'])
         self.log_throttle_s = float(values['log_throttle_s'])
@@ -141,7 +168,6 @@ class ControllerNode(ros.Node):
         self._command = None       # the FDD command in force
         self._w_hat = tuple(self.core.w_hat.tolist())  # the diag(W_hat) the allocation uses
         self._heading = ContinuousHeading()  # f(.) of (2) needs the continuous heading
-        self._last_sample = None   # lockstep: (t, x1, x2) last answered, to ignore re-published steps
         self._command_stamp = -math.inf
         self.record = RecordStream(n_record)    # the isolator's rows of the last steps, sent while held
 
@@ -154,6 +180,9 @@ class ControllerNode(ros.Node):
                                               ALLOCATION_LAYOUT)
         self._record_pub = self.create_publisher(
             Float64MultiArray, CONTROL_RECORD, record_qos(RECORD_QOS_DEPTH))
+        self._w_hat_pub = ArrayPublisher(self.create_publisher(Float64MultiArray, CONTROL_W_HAT, LATCHED_QOS),
+                                         ('w1', 'w2', 'w3', 'w4'))
+        self._status_pub = self.create_publisher(DiagnosticArray, STATUS, COMMAND_QOS)
         # lockstep: reliable like the simulator's publisher (a lost sample would stall the run);
         # realtime: sensor-data best effort, which also matches a vehicle driver's publisher
         self.create_subscription(Odometry, ODOM, self._on_odom,
@@ -164,8 +193,14 @@ class ControllerNode(ros.Node):
             # wall-clock watchdog: sim time does not advance while the step waits for the supervisor
             self._watchdog = self.create_timer(self.supervisor_timeout_s / 4.0, self._on_watchdog, clock=steady)
         else:
-            self._timer = self.create_timer(1.0 / float(values['realtime_rate_hz']), self._on_tick)
+            if math.isfinite(origin):
+                self.core.set_time_origin(origin)
+                self.get_logger().info(f"reference origin t = {origin:.3f} s (parameter reference_origin_s)")
+            self._origin_set = math.isfinite(origin)
+            # wall clock: with use_sim_time and the simulator gone, ROS time stops too
+            self._timer = self.create_timer(self.odom_timeout_s / 4.0, self._on_tick, clock=steady)
         self._publish_path(int(values['path_points']))
+        self._w_hat_pub.publish(list(self._w_hat))
         ref = self.core.reference.base
         self.get_logger().info(
             f"mode {self.mode}, allocation {type(self.core.allocator).__name__}, reference "
@@ -180,20 +215,30 @@ class ControllerNode(ros.Node):
             self._publish_zero(msg.header.stamp)
             return
         t, x1, x2 = state
+        order = self.order.check(t)
+        if order == RESYNC:
+            self.get_logger().warn(f"odometry stamp {t:.3f} s is more than {self.order.resync_s:g} s behind the newest: "
+                                   "a new time base (vehicle or simulator restarted); resynchronised")
+            self._recent_t.clear()
+            self._commands.clear()
+            self._pending = None
+        elif order != NEW:
+            return  # late, reordered or re-published (the simulator repeats step 0 until it hears us)
         psi = float(x1[2])   # measured heading (the isolator's), before it is made continuous
-        if self.mode == 'lockstep':
-            last = self._last_sample
-            if last is not None and abs(t - last[0]) <= STAMP_EPS and np.array_equal(x1, last[1]) \
-                    and np.array_equal(x2, last[2]):
-                return  # the same step re-published (the simulator repeats step 0 until it hears us)
-            self._last_sample = (t, x1.copy(), x2.copy())
         x1[2] = self._heading(x1[2])
-        if self.mode == 'realtime' and self._latest_odom is None:
-            self.core.set_time_origin(t)  # on wall time the reference starts at the first valid odometry
-            self.get_logger().info(f"reference started at t = {t:.3f} s")
+        now_wall = time.monotonic()
+        if self.mode == 'realtime':
+            if self._odom_wall is not None and now_wall - self._odom_wall > 1.5 * self.odom_period_s:
+                self.missed_deadlines += 1
+            if not self._origin_set:
+                self._origin_set = True
+                self.core.set_time_origin(t)  # on wall time the reference starts at the first valid odometry
+                self.get_logger().info(f"reference started at t = {t:.3f} s")
+        self._odom_wall = now_wall
         self._latest_odom = (msg, t, x1, x2)
         self._latest_psi = psi
         if self.mode != 'lockstep':
+            self._compute(msg, t, x1, x2, psi)
             return
         if self._pending is not None:
             self.get_logger().warn("new odometry while the previous step still waited for the supervisor; "
@@ -213,6 +258,9 @@ class ControllerNode(ros.Node):
             self.get_logger().error(f"rejected FDD command: {reason}", throttle_duration_sec=self.log_throttle_s)
             return
         cmd = dict(zip(FDD_COMMAND_LAYOUT, values))
+        if self.fdd_link.on_command(time.monotonic()):
+            self.get_logger().info("FDD commands again: FDD available")
+            self._publish_fdd_status(DiagnosticStatus.OK, 'FDD available')
         try:
             cmd['w_hat'] = validate_w_hat(values[_W_HAT])
         except ValueError as exc:
@@ -241,13 +289,13 @@ class ControllerNode(ros.Node):
             self._run_pending()
 
     def _on_tick(self) -> None:
-        latest = self._latest_odom
-        if latest is None:
-            self.get_logger().error("no valid odometry yet: zero thrust", throttle_duration_sec=self.log_throttle_s)
-            self._publish_zero(sec_to_stamp(self._now()))
+        """Realtime watchdog (wall clock): zero thrust while no valid odometry came for odom_timeout_s."""
+        if self._odom_wall is not None and time.monotonic() - self._odom_wall <= self.odom_timeout_s:
             return
-        msg, t, x1, x2 = latest
-        self._compute(msg, t, x1, x2, self._latest_psi)
+        what = "no valid odometry yet" if self._odom_wall is None else \
+            f"no valid odometry for {time.monotonic() - self._odom_wall:.2f} s"
+        self.get_logger().error(f"{what}: zero thrust", throttle_duration_sec=self.log_throttle_s)
+        self._publish_zero(sec_to_stamp(self._now()))
 
     # ------------------------------------------------------------------ step
     def _required_stamp(self):
@@ -256,7 +304,8 @@ class ControllerNode(ros.Node):
 
     def _must_wait(self) -> bool:
         required = self._required_stamp()
-        return (self.wait_for_supervisor and self._command_stamp > -math.inf and required is not None
+        return (self.wait_for_supervisor and self.fdd_link.available and self._command_stamp > -math.inf
+                and required is not None
                 and self._command_stamp < required - STAMP_EPS)
 
     def _select_command(self) -> None:
@@ -305,6 +354,7 @@ class ControllerNode(ros.Node):
         if cmd['w_hat'] != self._w_hat:
             self._w_hat = cmd['w_hat']
             self.core.set_w_hat(self._w_hat)
+            self._w_hat_pub.publish(list(self._w_hat))
             self.get_logger().info(f"W_hat = {self.core.w_hat.tolist()}")
         if cmd['hold'] >= 0.5 and not self.core.held:
             self.core.hold(t, x1)
@@ -350,6 +400,11 @@ class ControllerNode(ros.Node):
         self.steps += 1
         # the thruster command first: in lockstep the simulator (the critical path) waits for it
         self._thrust_pub.publish(u)
+        if self.fdd_link.on_step(time.monotonic()):
+            text = (f"no FDD command for {self.fdd_link.timeout_s:g} s: FDD unavailable; tracking with the last "
+                    f"W_hat = {list(self._w_hat)}")
+            self.get_logger().error(text)
+            self._publish_fdd_status(DiagnosticStatus.ERROR, text)
         tau_c = out.tau_c.tolist()
         self._wrench_pub.publish(_wrench(msg.header.stamp, tau_c))
         self._reference_pub.publish(_pose(msg.header.stamp, out.reference.pos))
@@ -374,6 +429,21 @@ class ControllerNode(ros.Node):
     def _send_record(self, rows: list) -> None:
         for m in rows_msgs(rows, CONTROL_RECORD_LAYOUT):
             self._record_pub.publish(m)
+
+    def _publish_fdd_status(self, level, text: str) -> None:
+        st = DiagnosticStatus()
+        st.level = level
+        st.name = FDD_LINK_STATUS
+        st.hardware_id = 'rov'
+        st.message = text
+        st.values = [KeyValue(key='fdd_available', value=str(self.fdd_link.available)),
+                     KeyValue(key='w_hat', value=','.join(f'{v:.4f}' for v in self._w_hat)),
+                     KeyValue(key='outages', value=str(self.fdd_link.outages))]
+        arr = DiagnosticArray()
+        t = self._latest_odom[1] if self._latest_odom is not None else self._now()
+        arr.header.stamp = sec_to_stamp(max(t, 0.0))
+        arr.status = [st]
+        self._status_pub.publish(arr)
 
     def _publish_zero(self, stamp) -> None:
         self.zero_thrust_steps += 1
