@@ -35,10 +35,11 @@ class DetectorNode(ros.Node):
         self.detector = build_detector(values, vehicle)
         self.stale_timeout_s = float(values['stale_timeout_s'])
         self.log_throttle_s = float(values['log_throttle_s'])
-        self.sync = StampSync(('odom', 'wrench'))
+        self.sync = StampSync(('odom', 'wrench'), resync_s=float(values['stamp_resync_s']))
         self.samples = 0
         self.invalid_samples = 0
         self.detections = 0
+        self._resyncs = 0
         self._pub = ArrayPublisher(self.create_publisher(Float64MultiArray, RESIDUAL, COMMAND_QOS), RESIDUAL_LAYOUT)
         mode = values['mode']
         self.create_subscription(Odometry, ODOM, self._on_odom, input_qos(mode, values['queue_depth'], sensor=True))
@@ -69,6 +70,11 @@ class DetectorNode(ros.Node):
         self._emit(self.sync.add('wrench', t, tau))
 
     def _emit(self, pairs) -> None:
+        if self.sync.resyncs != self._resyncs:
+            self._resyncs = self.sync.resyncs
+            self.detector.reset()
+            self.get_logger().warn("odometry stamps jumped back: a new time base (vehicle or simulator restarted); "
+                                   "observer restarted")
         for t, parts in pairs:
             x1, x2 = parts['odom']
             tau = parts['wrench']

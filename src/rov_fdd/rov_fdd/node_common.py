@@ -64,6 +64,8 @@ NODE_DESCRIPTIONS = {
     'queue_depth_isolator': 'history depth of the lockstep inputs of the isolator, samples',
     'status_period_s': 'residual time between periodic /rov/fdd/status messages, s',
     'isolation_timeout_wall_s': 'wall s to wait for an isolation result before abandoning the phase',
+    'w_hat_restore_wall_s': "wall s a starting supervisor waits for the controller's W_hat in force",
+    'stamp_resync_s': 's; a stamp this far behind the newest is a new time base (resynchronise)',
 }
 MODES = ('lockstep', 'realtime')
 
@@ -81,7 +83,8 @@ def declare_parameters(node, names) -> dict:
     values.update(declare_from_file(node, NODE_DESCRIPTIONS, DEFAULT_FDD_FILE))
     if values['mode'] not in MODES:
         raise ValueError(f"parameter mode: expected lockstep | realtime, got {values['mode']!r}")
-    for name in ('stale_timeout_s', 'log_throttle_s', 'status_period_s', 'isolation_timeout_wall_s'):
+    for name in ('stale_timeout_s', 'log_throttle_s', 'status_period_s', 'isolation_timeout_wall_s',
+                 'w_hat_restore_wall_s', 'stamp_resync_s'):
         v = values[name]
         if not (isinstance(v, float) and math.isfinite(v) and v > 0.0):
             raise ValueError(f"parameter {name}: expected a number > 0, got {v!r}")
@@ -116,21 +119,28 @@ class StampSync:
     """Pairs the messages of several topics by stamp; emits each complete set once, in stamp order.
 
     A set older than the newest complete one can never be emitted any more (time order): it is
-    dropped and counted in `dropped`.
+    dropped and counted in `dropped`; one more than `resync_s` older is a new time base (a restarted
+    vehicle or simulator): the pending sets are cleared and pairing starts again from it (`resyncs`).
     """
 
-    def __init__(self, names, max_pending: int = 400) -> None:
+    def __init__(self, names, max_pending: int = 400, resync_s: float = math.inf) -> None:
         self.names = tuple(names)
         self.max_pending = int(max_pending)
+        self.resync_ns = resync_s * 1e9
         self._pending: dict[int, dict] = {}
         self._last: int | None = None
         self.dropped = 0
+        self.resyncs = 0
 
     def add(self, name: str, t: float, value) -> list[tuple[float, dict]]:
         key = stamp_key(t)
         if self._last is not None and key <= self._last:
-            self.dropped += 1
-            return []
+            if self._last - key <= self.resync_ns:
+                self.dropped += 1
+                return []
+            self.resyncs += 1
+            self._last = None
+            self._pending.clear()
         entry = self._pending.setdefault(key, {})
         entry[name] = value
         if len(entry) < len(self.names):

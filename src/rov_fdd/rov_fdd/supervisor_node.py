@@ -15,6 +15,13 @@ the last ones),
 phase). In the deciding phase the residual samples are deferred until the isolation result
 for the phase arrives (lockstep step 5); `isolation_timeout_wall_s` of wall time without it
 abandons the phase (no decision, W_hat unchanged). Parameters: config/fdd.yaml.
+
+Restarts: at start the node waits up to `w_hat_restore_wall_s` for the controller's W_hat in force
+(/rov/control/w_hat, transient local) and starts from it (else from supervisor.w_hat_initial); its
+start-up command and /rov/fdd/w_hat go out then, and the residual samples of the wait are answered
+afterwards, in order. Residual stamps go through rov_msgs_py.stamp_order: a sample not after the
+newest is dropped (counted, no per-sample log), one more than `stamp_resync_s` behind is a new time
+base: the state machine starts again (nominal, warm-up) with the W_hat in force, logged as a warning.
 """
 import math
 import time
@@ -32,7 +39,8 @@ from rov_msgs_py.convert import ArrayPublisher, array_msg, array_values, float_v
 from rov_msgs_py.msg import DiagnosticArray, DiagnosticStatus, Float64MultiArray, KeyValue
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS
 from rov_msgs_py.topics import (FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION, ISOLATION_LAYOUT, RESIDUAL,
-                                RESIDUAL_LAYOUT, STATUS, W_HAT)
+                                RESIDUAL_LAYOUT, STATUS, W_HAT, CONTROL_W_HAT)
+from rov_msgs_py.stamp_order import NEW, RESYNC, StampOrder
 
 PARAMETERS = ('afd.amplitude_n', 'afd.frequency_hz', 'afd.duration_s', 'supervisor.w_hat_initial',
               'supervisor.settle_s', 'supervisor.identify_hold_s', 'supervisor.persistence_s', 'supervisor.rearm_s',
@@ -53,7 +61,14 @@ class SupervisorNode(ros.Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_fdd_supervisor', **kwargs)
         values = declare_parameters(self, PARAMETERS)
+        self._values = values
         self.supervisor = build_supervisor(values)
+        self.order = StampOrder(float(values['stamp_resync_s']))
+        self.restored_w_hat = None          # the controller's W_hat in force, if it came in time
+        self._started = False               # start-up command sent (after the W_hat restore wait)
+        self._waiting: list = []            # residual messages received before that
+        self._start_wall = time.monotonic()
+        self.w_hat_restore_wall_s = float(values['w_hat_restore_wall_s'])
         self.stale_timeout_s = float(values['stale_timeout_s'])
         self.log_throttle_s = float(values['log_throttle_s'])
         self.status_period_s = float(values['status_period_s'])
@@ -75,15 +90,42 @@ class SupervisorNode(ros.Node):
         self._status_pub = self.create_publisher(DiagnosticArray, STATUS, COMMAND_QOS)
         self.create_subscription(Float64MultiArray, RESIDUAL, self._on_residual, input_qos(values['mode'], values['queue_depth']))
         self.create_subscription(Float64MultiArray, ISOLATION, self._on_isolation, COMMAND_QOS)
+        self.create_subscription(Float64MultiArray, CONTROL_W_HAT, self._on_control_w_hat, LATCHED_QOS)
         steady = ros.Clock(clock_type=ros.ClockType.STEADY_TIME)
         self.create_timer(0.25, self._on_watchdog, clock=steady)
+
+    def _start(self, why: str) -> None:
+        """End the W_hat restore wait: publish W_hat and the start-up command, answer the waiting samples."""
+        self._started = True
+        self.get_logger().info(f"starting with W_hat = {self.supervisor.w_hat.tolist()} ({why})")
         self._w_pub.publish(array_msg(self.supervisor.w_hat, W_HAT_LABELS))
         self._cmd_pub.publish(self.supervisor.startup_command().as_list() + self.supervisor.w_hat.tolist())
         self._publish_status(0.0)
+        waiting, self._waiting = self._waiting, []
+        for msg in waiting:
+            self._on_residual(msg)
+
+    def _on_control_w_hat(self, msg) -> None:
+        if self._started:
+            return
+        try:
+            w = array_values(msg, 4)
+        except ValueError as exc:
+            self.get_logger().error(f"malformed W_hat from the controller ({exc}): ignored")
+            return
+        if not (np.all(np.isfinite(w)) and np.all((w > 0.0) & (w <= 1.0))):
+            self.get_logger().error(f"W_hat from the controller {w.tolist()} is not 4 values in (0, 1]: ignored")
+            return
+        self.restored_w_hat = w.copy()
+        self.supervisor.w_hat = w.copy()
+        self._start("the controller's W_hat in force")
 
     # ------------------------------------------------------------------ inputs
     def _on_residual(self, msg) -> None:
         self._last_residual_wall = time.monotonic()
+        if not self._started:
+            self._waiting.append(msg)
+            return
         try:
             v = float_values(msg, len(RESIDUAL_LAYOUT))
         except ValueError as exc:
@@ -97,6 +139,18 @@ class SupervisorNode(ros.Node):
                                     throttle_duration_sec=self.log_throttle_s)
             self._set_problem(DiagnosticStatus.WARN, 'residual without a finite stamp')
             return
+        order = self.order.check(t)
+        if order == RESYNC:
+            w = self.supervisor.w_hat.copy()
+            self.supervisor = build_supervisor(self._values)
+            self.supervisor.w_hat = w
+            self._results.clear()
+            self._deciding_since = None
+            self.get_logger().warn(f"residual stamp {t:.3f} s is more than {self.order.resync_s:g} s behind the newest: "
+                                   f"a new time base; state machine restarted (nominal, warm-up), W_hat kept")
+            self._set_problem(DiagnosticStatus.WARN, 'residual stamps jumped back: resynchronised')
+        elif order != NEW:
+            return   # a repeated or late sample: answered already (counted in self.order.stale)
         norm, threshold = v[_RES['norm_Xi_xi_eq']], v[_RES['threshold']]
         valid = (math.isfinite(norm) and math.isfinite(threshold) and math.isfinite(v[0]) and math.isfinite(v[1])
                  and math.isfinite(v[2]))
@@ -131,6 +185,10 @@ class SupervisorNode(ros.Node):
 
     def _on_watchdog(self) -> None:
         now = time.monotonic()
+        if not self._started:
+            if now - self._start_wall >= self.w_hat_restore_wall_s:
+                self._start(f"no W_hat from the controller within {self.w_hat_restore_wall_s:g} s: the initial one")
+            return
         sup = self.supervisor
         if sup.waiting_for_isolation and self._deciding_since is not None \
                 and now - self._deciding_since > self.isolation_timeout_wall_s:
