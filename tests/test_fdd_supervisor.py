@@ -181,10 +181,13 @@ def test_isolation_timeout_is_an_invalid_result_and_never_changes_w_hat():
     assert s.k == len(s.commands) and np.all(sup.w_hat == 1.0)
     sup3 = build_supervisor(FDD)
     s3 = Script(sup3)
-    s3.run(30.0, lambda t: 800.0 if t >= 5.0 else 100.0,
+    s3.run(5.0 + SETTLE + TRIES * (DURATION + 0.1) + 1.0, lambda t: 800.0 if t >= 5.0 else 100.0,
            on_deciding=lambda sup, t: sup.on_isolation(sup.current_t0, 'fault', [1e-2] * 3, None, sup.w_hat, True,
                                                        'not identified'))
-    assert sup3.phases[0].decision == 'fault' and sup3.take_w_hat_update() is None
+    # a fault isolated but not identified is injected again while tries are left, then closed as a fault
+    assert sup3.phases[0].decision == 'fault' and sup3.phases[0].tries == TRIES
+    assert sup3.take_w_hat_update() is None
+    assert all('not identified' in r for r in sup3.phases[0].invalid_reasons)
 
 
 def test_one_try_keeps_the_old_behaviour_and_old_calls_work():

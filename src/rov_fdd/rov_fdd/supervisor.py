@@ -22,7 +22,8 @@ The time counts from that sample's stamp, not from t = 0, so it holds on a vehic
 (stamps ~1.7e9 s) as in simulation.
 
 Invalid phases: an isolation result that cannot decide (too few samples in the window, a gap,
-no result in time: the isolator's reason) does not end the phase as a disturbance. The vehicle
+no result in time: the isolator's reason), or a fault isolated but not identified (a gap in the
+identification record), does not end the phase as a disturbance. The vehicle
 is still held and settled, so the injection is repeated at once with a new t0, up to `afd_tries`
 injections in all; each retry is an event (level 'warn', code 'afd_retry') with the reason. After
 the last try the phase's decision is 'invalid' with the reason (level 'error', code 'afd_invalid'),
@@ -331,7 +332,11 @@ class Supervisor:
         else:
             ok = (isolated_thruster in (1, 2, 3, 4) and w_new.shape == (4,) and np.all(np.isfinite(w_new))
                   and np.all((w_new > 0.0) & (w_new <= 1.0)))
-            if not ok:
+            if not ok and self.phases[-1].tries < self.afd_tries:
+                # the vehicle is still held: a window with a gap (lost samples on a loaded vehicle
+                # computer) gets another injection, as an invalid isolation window does
+                self._undecided(t, r, f'fault isolated but not identified ({reason or "no estimate"})')
+            elif not ok:
                 self._log(t, 'error', f'decision: fault (r = {r}) but not identified ({reason or "no estimate"}): '
                                       f'W_hat unchanged')
                 self._close_phase(t, 'fault', r, None, reason)
