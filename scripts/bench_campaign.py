@@ -15,9 +15,10 @@ import tempfile
 import time
 from pathlib import Path
 
+import yaml
+
 from rov_bringup.campaign import Cache, execute_all, run_key
 from rov_sim.scenario import SCENARIO_DIR
-from rov_msgs_py.param_file import load_yaml
 
 
 def main(argv=None) -> int:
@@ -27,7 +28,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if a.runs < 1 or any(w < 1 for w in a.workers):
         ap.error('--runs and --workers must be >= 1')
-    paper = load_yaml((SCENARIO_DIR / 'paper.yaml').read_text())
+    paper = yaml.safe_load((SCENARIO_DIR / 'paper.yaml').read_text())   # as rov_sim.scenario reads it
     rates = {}
     for workers in a.workers:
         runs = {run_key(r, f'bench-{workers}'): r for r in

@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rov_msgs_py.param_file import params_for_node
-from rov_sim.model import ModelParameters, effectiveness_matrix, null_space_direction
+from ros_param_file import params_for_node
+from rov_model.model import ModelParameters, effectiveness_matrix, null_space_direction
 
 import rov_control
 from rov_control.allocation import ActiveSetAllocator, QpsolversAllocator
@@ -48,7 +48,7 @@ def test_controller_yaml_builds_the_paper_controller(flat, core):
 def test_reference_and_current_overrides_and_solver_choice(flat):
     scenario_ref = {'type': 'ellipse', 'center_x': 1.0, 'center_y': 2.0, 'semi_axis_x': 10.0,
                     'semi_axis_y': 5.0, 'period_s': 60.0, 'heading': 'tangent', 'ramp_s': 5.0}
-    from rov_sim.model import MarineCurrent
+    from rov_model.model import MarineCurrent
     flat = dict(flat, **{'allocation.solver': 'qpsolvers'})
     core = ControllerCore.from_param_dict(flat, PARAMS, U_MAX, reference_dict=scenario_ref,
                                           current_estimate=MarineCurrent(0.1, -0.1))
@@ -81,7 +81,7 @@ def test_fault_free_step_attains_the_demand(core):
     np.testing.assert_allclose(effectiveness_matrix(x1[2], PARAMS) @ out.u_c, out.tau_c, atol=1e-6)
 
 
-@pytest.mark.parametrize('w', [[0.0, 1, 1, 1], [1, 1, 1.01, 1], [1, 1, 1], [math.nan, 1, 1, 1], [-0.5, 1, 1, 1]])
+@pytest.mark.parametrize('w', [[-1e-12, 1, 1, 1], [1, 1, 1.01, 1], [1, 1, 1], [math.nan, 1, 1, 1], [-0.5, 1, 1, 1]])
 def test_invalid_w_hat_is_rejected_and_the_previous_kept(core, w):
     core.set_w_hat([1.0, 0.4, 0.7, 1.0])
     with pytest.raises(ValueError, match='w_hat'):

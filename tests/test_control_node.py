@@ -81,21 +81,21 @@ def test_lockstep_step_publishes_thrust_wrench_reference_and_allocation(make):
     h.send_odom(t, x1, x2)
     assert h.wait_thrust(1)
     x1[0] += 0.2
-    h.send_odom(t + 1e-3, x1, x2)    # a sample with the same stamp would be stale: dropped
+    h.send_odom(t + 1e-5, x1, x2)    # a sample with the same stamp would be stale: dropped
     assert h.wait_thrust(2)
     assert h.spin_until(h.ex, lambda: len(h.wrench) == 2 and len(h.alloc) == 2 and h.ref)
     u = np.array(h.thrust[1])
     assert u.shape == (4,) and np.all(np.isfinite(u)) and np.any(np.abs(u) > 1.0)
     w = h.wrench[1]
     assert w.header.frame_id == 'world'
-    assert convert.stamp_to_sec(w.header.stamp) == pytest.approx(t + 1e-3, abs=1e-6)  # stamp = odometry stamp (ns, epoch-scale float)
+    assert convert.stamp_to_sec(w.header.stamp) == pytest.approx(t + 1e-5, abs=1e-6)  # stamp = odometry stamp (ns, epoch-scale float)
     # 0.2 m ahead in x: the backstepping demand is pulled back by M (lambda + k1 k2) 0.2 = 6000 * 0.6 * 0.2 N
     # (plus the tether's p4 0.2). The wrench is the attained tau_c (4); where the ellipse's phase at this
     # wall-clock stamp saturates the thrusters, demand = tau_c + the unattained part in the allocation topic
     ux = ALLOCATION_LAYOUT.index('unattained_x')
     pull = (w.wrench.force.x + h.alloc[1][ux]) - (h.wrench[0].wrench.force.x + h.alloc[0][ux])
-    assert pull == pytest.approx(-6000.0 * 0.6 * 0.2 + 2.0 * 0.2, abs=5.0)  # the reference moved 1 ms on
-    assert len(h.alloc[1]) == len(ALLOCATION_LAYOUT) and h.alloc[1][-1] == pytest.approx(t + 1e-3, abs=1e-6)
+    assert pull == pytest.approx(-6000.0 * 0.6 * 0.2 + 2.0 * 0.2, abs=1.0)  # the reference moved 10 us on
+    assert len(h.alloc[1]) == len(ALLOCATION_LAYOUT) and h.alloc[1][-1] == pytest.approx(t + 1e-5, abs=1e-6)
     np.testing.assert_allclose(h.alloc[1][:4], u)  # no AFD: u = u_c
 
 
@@ -167,10 +167,10 @@ def test_a_command_with_an_invalid_w_hat_is_rejected_and_the_previous_kept(make)
     x1, x2 = on_track(h, 0.0)
     h.send_odom(h.now(), x1, x2)
     h.command.publish(command(0.0, w=(1.0, 0.5, 1.0, 1.0)))
-    assert h.spin_until(h.ex, lambda: h.node.fdd_link.last_command > 0.0 and h.node._command is not None)
+    assert h.spin_until(h.ex, lambda: h.node.fdd_link.last_command > 0.0 and h.node._latest_command is not None)
     h.send_odom(h.now(), x1, x2)                  # the next step applies the latest command
     assert h.spin_until(h.ex, lambda: h.node.core.w_hat[1] == 0.5)
-    for bad in ([0.0, 1.0, 1.0, 1.0], [1.0, 1.5, 1.0, 1.0], [1.0, -0.5, 1.0, 1.0]):
+    for bad in ([-1e-12, 1.0, 1.0, 1.0], [1.0, 1.5, 1.0, 1.0], [1.0, -0.5, 1.0, 1.0]):
         before = h.node.rejected_w_hat
         h.command.publish(command(0.0, hold=1.0, w=bad))
         assert h.spin_until(h.ex, lambda: h.node.rejected_w_hat == before + 1)
@@ -191,7 +191,7 @@ def test_lockstep_waits_for_the_supervisor_answer_to_the_previous_step(make):
     h.send_odom(t, x1, x2)                          # step 0: no command ever seen, no wait
     assert h.wait_thrust(1)
     h.command.publish(command(t))                   # supervisor answers step 0
-    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t - 1e-9)
+    assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t - 1e-9)
     h.send_odom(t + dt, x1, x2)                     # step 1: the answer to step 0 is there
     assert h.wait_thrust(2)
     h.send_odom(t + 2 * dt, x1, x2)                 # step 2: waits for the answer to step 1
@@ -214,9 +214,9 @@ def test_lockstep_waits_for_the_supervisor_answer_to_the_previous_step(make):
     h.spin_for(h.ex, 0.3)
     assert len(h.thrust) == 4
     assert h.wait_thrust(5, timeout=3.0)
-    assert h.node.supervisor_timeouts == 1
+    assert h.node.schedule.timeouts == 1
     h.command.publish(command(t + 4 * dt + 0.5, hold=0.0))
-    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + 4 * dt + 0.5 - 1e-9)
+    assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t + 4 * dt + 0.5 - 1e-9)
     h.send_odom(t + 5 * dt + 0.5, x1, x2)
     assert h.wait_thrust(6)
     assert not h.node.core.held
@@ -234,7 +234,7 @@ def test_lockstep_lag_applies_the_answer_to_step_k_minus_l(make):
         assert h.wait_thrust(k + 1)
     h.command.publish(command(t))                    # answer to step 0: no hold
     h.command.publish(command(t + dt, hold=1.0))     # answer to step 1: hold
-    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + dt - 1e-9)
+    assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t + dt - 1e-9)
     h.send_odom(t + 3 * dt, x1, x2)                  # step 3 applies the answer to step 0
     assert h.wait_thrust(4)
     assert not h.node.core.held
@@ -260,7 +260,7 @@ def test_lockstep_w_hat_takes_effect_with_the_command_that_carries_it(make):
     h.w_hat.publish(convert.array_msg([1.0, 0.5, 1.0, 1.0]))      # the topic does not change the allocation
     h.command.publish(command(t))
     h.command.publish(command(t + dt, w=(1.0, 1.0, 0.7, 1.0)))     # answers step 1, ahead of step 3
-    assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + dt - 1e-9)
+    assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t + dt - 1e-9)
     h.spin_for(h.ex, 0.05)
     assert h.node.core.w_hat.tolist() == [1.0, 1.0, 1.0, 1.0]
     h.send_odom(t + 2 * dt, x1, x2)                  # applies the answer to step 0
@@ -290,23 +290,44 @@ def test_bad_mode_is_a_clear_error(context):
         ControllerNode(context=context, cli_args=['--ros-args', '-p', 'mode:=fast'])
 
 
-def test_scenario_reference_and_nominal_current_replace_the_yaml(context):
+def _scenario_arguments(name: str) -> list[str]:
+    """The controller's reference.* / current_estimate.* arguments for a scenario, as run_graph gives them."""
+    from rov_bringup.graph import controller_parameters, ros_argument
+    from rov_sim.scenario import load_scenario
+    args = []
+    for param, value in controller_parameters(load_scenario(name)).items():
+        args += ['-p', ros_argument(param, value)]
+    return args
+
+
+def test_the_scenario_reference_and_nominal_current_come_as_parameters(context):
     from rov_sim.scenario import load_scenario
     scenario = load_scenario('nominal')
-    node = ControllerNode(context=context, cli_args=['--ros-args', '-p', 'scenario:=nominal',
-                                                     '-p', 'reference.semi_axis_x:=5.0'])
+    node = ControllerNode(context=context, cli_args=['--ros-args', '-p', 'reference.semi_axis_x:=5.0',
+                                                     *_scenario_arguments('nominal')])
     try:
         base = node.core.reference.base
         assert base.semi_axis_x == scenario.reference['semi_axis_x'] != 5.0
         assert node.core.current_estimate.vx == scenario.nominal_current.vx
+        assert not node.has_parameter('scenario')   # the controller never reads a scenario file
     finally:
         node.destroy_node()
+
+
+def test_a_scenario_reference_key_the_controller_lacks_is_an_error():
+    from rov_bringup.graph import controller_parameters
+    from rov_sim.scenario import load_scenario
+    import dataclasses
+    nominal = load_scenario('nominal')
+    scenario = dataclasses.replace(nominal, reference={**nominal.reference, 'spiral_pitch': 1.0})
+    with pytest.raises(ValueError, match='spiral_pitch'):
+        controller_parameters(scenario)
 
 
 def test_lockstep_with_the_simulator_node_tracks_the_ellipse(context, spin_until):
     from rov_sim.sim_node import SimNode
     sim = SimNode(context=context, cli_args=['--ros-args', '-p', 'scenario:=nominal', '-p', 'mode:=lockstep'])
-    ctl = ControllerNode(context=context, cli_args=['--ros-args', '-p', 'scenario:=nominal', '-p', 'mode:=lockstep',
+    ctl = ControllerNode(context=context, cli_args=['--ros-args', *_scenario_arguments('nominal'), '-p', 'mode:=lockstep',
                                                     '-p', 'use_sim_time:=true'])
     ex = ros.executors.SingleThreadedExecutor(context=context)
     ex.add_node(sim)
@@ -364,7 +385,7 @@ def test_lockstep_thrust_first_and_the_afd_record_only_while_held(make):
         assert h.spin_until(h.ex, lambda: len(h.alloc) == k + 1 and len(h.wrench) == k + 1)
         # the answer to step k: hold for the answers to steps 2 and 3 (in force at steps 3 and 4)
         h.command.publish(command(t + k * dt, hold=1.0 if k in (2, 3) else 0.0))
-        assert h.spin_until(h.ex, lambda: h.node._command_stamp >= t + k * dt - 1e-9)
+        assert h.spin_until(h.ex, lambda: h.node.schedule.newest_stamp >= t + k * dt - 1e-9)
     h.spin_for(h.ex, 0.1)
     steps = [order[i:i + 4] for i, name in enumerate(order) if name == '_thrust_pub']
     assert len(steps) == 7 and all(s == ['_thrust_pub', '_wrench_pub', '_reference_pub', '_allocation_pub']
@@ -381,3 +402,46 @@ def test_lockstep_thrust_first_and_the_afd_record_only_while_held(make):
         w = h.wrench[k].wrench
         assert list(r[13:16]) == [w.force.x, w.force.y, w.torque.z]
     assert rows[-1][1] < -3.0          # the measured heading wrapped past pi
+
+
+def test_a_gain_set_at_run_time_changes_the_next_thrust_command(make):
+    h = make('mode:=lockstep', 'odom_timeout_s:=60.0')   # both samples carry stamp ~t: never stale on a slow machine
+    t = h.now()
+    x1, x2 = on_track(h, t)
+    h.send_odom(t, x1, x2)          # on track: z1 = 0, the gains do not enter the demand
+    assert h.wait_thrust(1)
+    (result,) = h.node.set_parameters([ros.Parameter('gains.k1', value=[1.5, 1.5, 1.5])])
+    assert result.successful, result.reason
+    assert list(h.node.get_parameter('gains.k1').value) == [1.5, 1.5, 1.5]
+    x1[0] += 0.2
+    h.send_odom(t + 1e-5, x1, x2)    # a sample with the same stamp would be stale: dropped
+    assert h.wait_thrust(2) and h.spin_until(h.ex, lambda: len(h.wrench) == 2 and len(h.alloc) == 2)
+    # 0.2 m ahead in x: pulled back by M (lambda + k1 k2) 0.2 with the new k1 (0.1 + 1.5 * 1.0), not 0.6
+    ux = ALLOCATION_LAYOUT.index('unattained_x')
+    pull = (h.wrench[1].wrench.force.x + h.alloc[1][ux]) - (h.wrench[0].wrench.force.x + h.alloc[0][ux])
+    assert pull == pytest.approx(-6000.0 * 1.6 * 0.2 + 2.0 * 0.2, abs=1.0)  # the reference moved 10 us on
+
+
+@pytest.mark.parametrize('name, value, reason', [
+    ('gains.k2', [1.0, -1.0, 1.0], 'gains.k2'),             # refused by the node's callback
+    ('gains.lambda', [0.1, 0.1], 'gains.lambda'),
+    ('supervisor_timeout_s', 5.0, 'read-only'),              # refused by the backend (descriptor)
+    ('mode', 'realtime', 'read-only'),
+])
+def test_an_invalid_or_read_only_parameter_is_refused_with_a_reason(make, name, value, reason):
+    h = make('mode:=lockstep')
+    before = h.node.get_parameter(name).value
+    gains = h.node.core.law.gains
+    (result,) = h.node.set_parameters([ros.Parameter(name, value=value)])
+    assert not result.successful and reason in result.reason.lower().replace('read only', 'read-only')
+    after = h.node.get_parameter(name).value
+    assert (list(after) if hasattr(after, 'tolist') else after) == (list(before) if hasattr(before, 'tolist')
+                                                                   else before)
+    assert h.node.core.law.gains is gains
+
+
+def test_a_yaml_default_outside_its_range_fails_at_start_up(context):
+    with pytest.raises(ros.InvalidParameterValueException):
+        ControllerNode(context=context, cli_args=['--ros-args', '-p', 'supervisor_lag_steps:=0'])
+    with pytest.raises(ValueError, match='mode'):
+        ControllerNode(context=context, cli_args=['--ros-args', '-p', 'mode:=fast'])

@@ -41,7 +41,7 @@ import yaml
 from scipy.integrate import solve_ivp
 
 ROOT = Path(__file__).resolve().parent.parent
-VEHICLE_FILE = ROOT / 'src/rov_sim/rov_sim/config/vehicle.yaml'
+VEHICLE_FILE = ROOT / 'src/rov_model/rov_model/config/vehicle.yaml'
 SCENARIO_DIR = ROOT / 'src/rov_sim/rov_sim/scenarios'
 SIGMA = np.array([0.01, 0.01, 1.0e-3, 1.0e-3, 1.0e-3, 1.745e-3])   # x, y m; psi rad; xd, yd m/s; psid rad/s (sim.yaml)
 

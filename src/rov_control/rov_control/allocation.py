@@ -17,7 +17,7 @@ its saturation handling), |u_i| = |v_i| / w_hat_i <= b_i always holds, and the d
 thruster can no longer deliver comes out as `unattained` = tau_c - B(psi) W_hat u_c (the lost authority).
 The stage-2 weights q_i^2 / w_hat_i^2 use max(w_hat_i, w_floor) so they stay finite.
 
-The vehicle enters only through a `rov_sim.model.ThrusterGeometry` (B_alpha, B(psi), its null space n and
+The vehicle enters only through a `rov_model.model.ThrusterGeometry` (B_alpha, B(psi), its null space n and
 u_max, derived there from alpha, l_x, l_y). W_hat is accepted with 0 <= w_i <= 1: w_i = 0 (a thruster
 that has failed completely: a zero column of B(psi) W_hat, rank 2 when two have) closes that thruster's box,
 it is commanded 0 and the others give the least allocation error they can.
@@ -58,7 +58,7 @@ from typing import Sequence
 import numpy as np
 import scipy.sparse as sp
 
-from rov_sim.model import ModelParameters, ThrusterGeometry, effectiveness_matrix
+from rov_model.model import ModelParameters, ThrusterGeometry, effectiveness_matrix
 
 
 @dataclass(frozen=True)
@@ -94,13 +94,18 @@ def _number(name: str, value: object) -> float:
 
 
 def validate_w_hat(w_hat: Sequence[float]) -> tuple[float, float, float, float]:
-    """diag(W_hat) as 4 floats; raises ValueError unless 4 finite values with 0 < w_i <= 1."""
+    """diag(W_hat) as 4 floats; raises ValueError unless 4 finite values with 0 <= w_i <= 1.
+
+    w_i = 0 is a thruster identified as failed (rov_fdd identification): the allocators take it (module
+    docstring) and run on the other thrusters. null(B(psi) W_hat) is then span(e_i), so the auxiliary
+    input (11) has no direction that excites a working thruster without moving the vehicle: the FDD
+    supervisor stops AFD once a w_hat_i is 0 (rov_fdd README "Total failure")."""
     try:
         w = tuple(float(x) for x in w_hat)
     except (TypeError, ValueError):
-        raise ValueError(f"w_hat must be 4 numbers in (0, 1], got {w_hat!r}") from None
-    if len(w) != 4 or not all(0.0 < x <= 1.0 for x in w):
-        raise ValueError(f"w_hat must be 4 numbers in (0, 1], got {list(w)}")
+        raise ValueError(f"w_hat must be 4 numbers in [0, 1], got {w_hat!r}") from None
+    if len(w) != 4 or not all(0.0 <= x <= 1.0 for x in w):
+        raise ValueError(f"w_hat must be 4 numbers in [0, 1], got {list(w)}")
     return w  # type: ignore[return-value]
 
 

@@ -1,7 +1,7 @@
 """Building the FDD chain from the flat parameters of config/fdd.yaml (ROS 2 parameter format).
 
 The nodes declare the same names as ROS parameters; scripts and tests read the file with
-rov_msgs_py.param_file. Every number comes from the file: this module has no defaults of its own.
+ros_param_file. Every number comes from the file: this module has no defaults of its own.
 """
 from pathlib import Path
 from typing import Any
@@ -15,8 +15,8 @@ from rov_fdd.lowpass import FilterSpec, SosFilter, design_residual_filter
 from rov_fdd.observer import SlidingModeObserver
 from rov_fdd.sampling import WindowRule
 from rov_fdd.supervisor import Supervisor
-from rov_msgs_py.param_file import params_for_node
-from rov_sim.model import MarineCurrent, ModelParameters
+from ros_param_file import params_for_node
+from rov_model.model import MarineCurrent, ModelParameters
 
 DEFAULT_FDD_FILE = Path(__file__).with_name('config') / 'fdd.yaml'
 
@@ -92,7 +92,9 @@ def build_identifier(p: dict[str, Any], vehicle: ModelParameters) -> FaultIdenti
                            _float(p, 'identification.thruster_time_constant_s'), _float(p, 'identification.skip_s'),
                            _float(p, 'identification.w_min'), _float(p, 'identification.min_fit'),
                            _float(p, 'identification.min_response_n'), rule=window_rule(p),
-                           max_gap_s=_float(p, 'detection.max_gap_s'))
+                           max_gap_s=_float(p, 'detection.max_gap_s'), max_drift=_float(p, 'identification.max_drift'),
+                           pair_margin=_float(p, 'identification.pair_margin'),
+                           consistent_fit=_float(p, 'identification.consistent_fit'))
 
 
 def build_isolator(p: dict[str, Any], vehicle: ModelParameters) -> ActiveFaultIsolator:
@@ -111,4 +113,4 @@ def build_supervisor(p: dict[str, Any]) -> Supervisor:
                       _float(p, 'supervisor.rearm_s'), _float(p, 'supervisor.rearm_delay_s'),
                       _float(p, 'supervisor.rearm_rise_n'),
                       _float(p, 'supervisor.decision_timeout_s'), warmup_s=_float(p, 'detection.warmup_s'),
-                      afd_tries=_int(p, 'supervisor.afd_tries'))
+                      afd_tries=_int(p, 'supervisor.afd_tries'), rearm_max_s=_float(p, 'supervisor.rearm_max_s'))

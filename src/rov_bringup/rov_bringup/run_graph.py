@@ -1,0 +1,422 @@
+#!/usr/bin/env python3
+"""Run the whole node graph on a scenario and write summary.json, figures, Table 2 and an MCAP.
+
+Multi-process by default (every node its own process: `ros2 run` where ROS 2 is sourced, the
+console scripts otherwise), or all nodes in one process on one executor (`--in-process`).
+`--no-sim` leaves the vehicle side to a real driver (or a simulator started elsewhere) that
+honours the topic contract. The recorder runs in this process. The nodes and their parameter files
+are rov_bringup.graph's. See README.md.
+A node process that crashes is restarted (rov_bringup.restarts.RestartPolicy: --max-restarts per
+node, logged); node processes die with the runner, even when it is SIGKILLed (PR_SET_PDEATHSIG).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from rov_bringup.graph import CONTROLLER, NODES, SIMULATOR, GraphNode, controller_parameters, node, ros_argument
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog='run_graph.sh', description=__doc__.splitlines()[0])
+    p.add_argument('--scenario', default='paper', help='bundled scenario name or a YAML path (default: paper)')
+    p.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep')
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--out', type=Path, default=None, help='output folder (default: results/<scenario>)')
+    p.add_argument('--domain', type=int, default=None, help='ROS_DOMAIN_ID (default: inherited, else 0)')
+    p.add_argument('--in-process', action='store_true', help='all nodes in one process, one executor')
+    p.add_argument('--no-sim', action='store_true', help='no simulator: a vehicle driver provides /rov/odom')
+    p.add_argument('--duration', type=float, default=None, help='stop after this much time (default: scenario)')
+    p.add_argument('--no-mcap', action='store_true', help='do not write the MCAP recording')
+    p.add_argument('--no-figures', action='store_true', help='do not draw the PNG figures')
+    p.add_argument('--cpu-affinity', choices=('auto', 'off'), default='auto',
+                   help='lockstep, multi-process: processes that hand each step to each other share a CPU '
+                        '(auto, the default; see CPU_GROUPS) or the kernel places them (off)')
+    p.add_argument('--max-restarts', type=int, default=3,
+                   help='restarts of a crashed node process before the run fails (default: 3)')
+    p.add_argument('--quiet', action='store_true')
+    a = p.parse_args(argv)
+    if a.domain is not None and not 0 <= a.domain <= 232:
+        p.error(f'--domain must be in 0..232, got {a.domain}')
+    return a
+
+
+CPU_GROUPS = (  # (processes that share a CPU, their CPU seconds in one multi-process `paper` run)
+    (('sim_node', 'controller_node'), 17.0),       # the lockstep pair: each step is sim -> controller -> sim
+    (('detector_node', 'supervisor_node'), 12.5),  # the FDD chain: residual -> supervisor each step
+    (('recorder',), 7.0),                          # this process: every topic to MCAP
+    (('isolator_node',), 2.0),                     # idle outside AFD phases
+)
+"""--cpu-affinity auto. A message between two processes on the same CPU wakes its receiver
+without an inter-processor interrupt, the dearest part of a hand-off in a VM: on the 2-core
+machine of scripts/bench_graph.py, three pairs of paper runs one after the other took 21.9, 26.5
+and 27.9 s pinned so against 29.4, 35.0 and 34.1 s placed by the kernel. The weights are measured CPU seconds (bench_graph.py; chosen, not from
+the paper); they only decide which groups share a CPU when there are fewer CPUs than groups."""
+
+
+def cpu_layout(cpus) -> dict[str, frozenset]:
+    """The CPU set of each process of CPU_GROUPS: heaviest group first, each on the least loaded
+    of ``cpus`` (ties: the lowest number). Empty with fewer than 2 CPUs (nothing to separate)."""
+    cpus = sorted(set(cpus))
+    if len(cpus) < 2:
+        return {}
+    load = dict.fromkeys(cpus, 0.0)
+    layout = {}
+    for names, weight in CPU_GROUPS:
+        cpu = min(cpus, key=lambda c: (load[c], c))
+        load[cpu] += weight
+        layout.update(dict.fromkeys(names, frozenset({cpu})))
+    return layout
+
+
+def pin_process(pid: int, cpus: frozenset) -> bool:
+    """Restrict every thread of process ``pid`` to ``cpus`` (threads it starts later inherit it);
+    False if the system does not allow it."""
+    try:
+        tids = os.listdir(f'/proc/{pid}/task')
+    except OSError:
+        return False
+    for tid in tids:
+        try:
+            os.sched_setaffinity(int(tid), cpus)
+        except ProcessLookupError:
+            continue            # a thread that ended meanwhile
+        except (AttributeError, OSError):
+            return False
+    return True
+
+
+def scenario_label(scenario: str) -> str:
+    return Path(scenario).stem if scenario.endswith(('.yaml', '.yml')) else scenario
+
+
+def node_arguments(n: GraphNode, a: argparse.Namespace, use_sim_time: bool, controller: dict) -> list[str]:
+    """--ros-args of one node: its parameter file, the mode; the simulator the scenario and seed, the
+    others use_sim_time; the controller its reference and current estimate (`controller`, from
+    rov_bringup.graph.controller_parameters)."""
+    args = ['--ros-args', '--params-file', str(n.params_path())]
+    args += ['-p', f'mode:={a.mode}']
+    if n.executable == SIMULATOR:
+        args += ['-p', f'scenario:={a.scenario}', '-p', f'seed:={a.seed}']
+    else:
+        args += ['-p', f'use_sim_time:={"true" if use_sim_time else "false"}']
+    if n.executable == CONTROLLER:
+        for name, value in controller.items():
+            args += ['-p', ros_argument(name, value)]
+    return args
+
+
+def ros2_available() -> bool:
+    """ROS 2 is sourced, rclpy is the backend, and the colcon workspace with our packages is sourced."""
+    if not os.environ.get('ROS_DISTRO') or shutil.which('ros2') is None \
+            or os.environ.get('ROV_ROS_BACKEND', 'auto') == 'dds':
+        return False
+    prefixes = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+    marker = Path('share', 'ament_index', 'resource_index', 'packages')
+    return all(any((Path(p) / marker / pkg).exists() for p in prefixes) for pkg in {n.package for n in NODES})
+
+
+def node_command(package: str, executable: str, args: list[str]) -> list[str]:
+    if ros2_available():
+        # the installed executable itself (what `ros2 run` would exec), so that it is our child:
+        # PR_SET_PDEATHSIG reaches a child, not the grandchild that `ros2 run` would start
+        for prefix in filter(None, os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)):
+            exe = Path(prefix) / 'lib' / package / executable
+            if exe.exists():
+                return [str(exe), *args]
+        return ['ros2', 'run', package, executable, *args]
+    exe = Path(sys.executable).parent / executable
+    if not exe.exists():
+        raise SystemExit(f'run_graph: {executable} not found next to {sys.executable}; run scripts/setup.sh')
+    return [str(exe), *args]
+
+
+class Progress:
+    def __init__(self, duration: float, quiet: bool):
+        self.duration, self.quiet = duration, quiet
+        self._next = 0.0
+
+    def status(self, line: str) -> None:
+        if not self.quiet:
+            print(f'  [fdd] {line}', flush=True)
+
+    def tick(self, sim_t: float, wall0=None) -> None:
+        """A progress line every 10 s of the run's time; wall0: time.monotonic() of the first
+        sample (None before it: nothing to report yet)."""
+        if self.quiet or wall0 is None or sim_t < self._next:
+            return
+        wall = time.monotonic() - wall0
+        print(f'  sim {sim_t:6.1f} / {self.duration:.0f} s   wall {wall:6.1f} s   '
+              f'x{sim_t / max(wall, 1e-9):5.1f} real time', flush=True)
+        self._next = sim_t + 10.0
+
+
+def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
+    """The run; its outputs go to --out, else to results/<scenario>."""
+    from rov_bringup.recorder import GraphRecorder
+    from rov_bringup.run_report import write_figures, write_summary, write_table2, write_timeseries
+    from rov_model.model import ModelParameters, inertia_matrix
+    from rov_msgs_py import ros
+    from rov_sim.scenario import ScenarioError, load_scenario
+    from rov_bringup.restarts import RestartPolicy, die_with_parent
+
+    try:
+        scenario = load_scenario(a.scenario)
+        controller = controller_parameters(scenario)
+    except (ScenarioError, ValueError) as exc:
+        print(f'run_graph: {exc}', file=sys.stderr)
+        return 2
+    duration = a.duration if a.duration is not None else scenario.duration_s
+    out = a.out or results / scenario_label(a.scenario)
+    out.mkdir(parents=True, exist_ok=True)
+    if a.domain is not None:
+        os.environ['ROS_DOMAIN_ID'] = str(a.domain)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    from ros_param_file import params_for_node
+    fdd_file = node('isolator_node').params_path()
+    c3 = float(params_for_node(fdd_file).get('isolation.c3', float('nan')))
+    mass = inertia_matrix(ModelParameters.from_yaml()).diagonal()
+
+    label = 'in one process' if a.in_process else 'multi-process'
+    if not a.quiet:
+        print(f'run_graph: scenario {scenario_label(a.scenario)} ({duration:.0f} s), {a.mode}, seed {a.seed}, '
+              f'{label}, backend {ros.BACKEND}, domain {os.environ.get("ROS_DOMAIN_ID", "0")}', flush=True)
+    progress = Progress(duration, a.quiet)
+    ros.init(args=None)
+    recorder = GraphRecorder(None if a.no_mcap else out / 'recording.mcap', on_status=progress.status,
+                             record_truth=not a.no_sim)
+    executor = ros.executors.SingleThreadedExecutor()
+    executor.add_node(recorder)
+    layout = {}
+    if a.cpu_affinity == 'auto' and a.mode == 'lockstep' and not a.in_process and hasattr(os, 'sched_getaffinity'):
+        layout = cpu_layout(os.sched_getaffinity(0))
+        if layout and not pin_process(os.getpid(), layout['recorder']):
+            layout = {}
+        if layout and not a.quiet:
+            print('run_graph: CPUs ' + ', '.join(f'{name} {sorted(c)}' for name, c in layout.items()), flush=True)
+    use_sim_time = not a.no_sim or wait_for_clock(executor, recorder, CLOCK_WAIT_S)
+    if a.no_sim and not a.quiet:
+        print(f'run_graph: --no-sim: {"/clock found, nodes on its time" if use_sim_time else "no /clock, nodes on wall time"}',
+              flush=True)
+    procs: list[tuple[str, subprocess.Popen]] = []
+    commands: dict[str, list[str]] = {}
+    policy = RestartPolicy(max_restarts=a.max_restarts)
+    pending_restarts: dict[str, float] = {}   # node -> time.monotonic() of its restart
+    preexec = die_with_parent()
+
+    def spawn(executable: str, cmd: list[str]) -> subprocess.Popen:
+        proc = subprocess.Popen(cmd, start_new_session=True, preexec_fn=preexec)
+        if executable in layout and not pin_process(proc.pid, layout[executable]):
+            print(f'run_graph: could not pin {executable} to CPUs {sorted(layout[executable])}',
+                  file=sys.stderr, flush=True)
+        return proc
+    nodes = []
+    failed = []
+    wall0 = time.monotonic()
+    cut_at = None       # time.monotonic() when the run was cut at --duration
+    try:
+        selected = [n for n in NODES if not (a.no_sim and n.executable == SIMULATOR)]
+        if a.in_process:
+            nodes = build_in_process_nodes(selected, a, use_sim_time, controller)
+            for n in nodes:
+                executor.add_node(n)
+        else:
+            # The simulator starts last, once every other node is discovered, so that no node
+            # misses the first lockstep steps.
+            for n in sorted(selected, key=lambda n: n.executable == SIMULATOR):
+                executable = n.executable
+                if executable == SIMULATOR:
+                    for name, proc in procs:
+                        if not wait_for_publisher(executor, recorder, READY_TOPIC[name], proc, START_TIMEOUT_S):
+                            failed.append(f'{name} did not come up within {START_TIMEOUT_S:g} s')
+                    if failed:
+                        break
+                cmd = node_command(n.package, executable, node_arguments(n, a, use_sim_time, controller))
+                commands[executable] = cmd
+                procs.append((executable, spawn(executable, cmd)))
+        next_check = 0.0
+        while ros.ok() and recorder.elapsed < duration - 1e-9:
+            if a.in_process:
+                executor.spin_once(timeout_sec=0.05)
+            else:
+                # The recorder is not in the lockstep chain: let its samples queue up and take them
+                # in batches, so that this process wakes ~1/RECORDER_BATCH_S times a second instead
+                # of once per sample (each wake-up costs ~100 us of CPU that the graph needs).
+                drain(executor, recorder)
+                time.sleep(RECORDER_BATCH_S)
+            now = time.monotonic()
+            if now < next_check:
+                continue
+            next_check = now + 0.1
+            progress.tick(recorder.elapsed, recorder.first_sample_wall)
+            over = False
+            for name, proc in procs:
+                if proc.poll() is None or name in pending_restarts:
+                    continue
+                decision = policy.on_exit(name, proc.returncode, now)
+                print(f'run_graph: {decision.message}', file=sys.stderr, flush=True)
+                if decision.action == 'restart':
+                    pending_restarts[name] = decision.at
+                else:
+                    if decision.action == 'give_up':
+                        failed.append(decision.message)
+                    over = True
+            for name, at in list(pending_restarts.items()):
+                if now >= at:
+                    del pending_restarts[name]
+                    cmd = restart_command(name, commands[name], a, recorder)
+                    i = next(i for i, (n, _) in enumerate(procs) if n == name)
+                    procs[i] = (name, spawn(name, cmd))
+            if over or (a.in_process and any(getattr(n, 'finished', False) for n in nodes)):
+                break
+        sim_done = any(name == 'sim_node' for name, proc in procs if proc.poll() is not None) or \
+            any(getattr(n, 'finished', False) for n in nodes)
+        if sim_done or recorder.elapsed < duration - 1e-9:
+            drain(executor, recorder, quiet_s=0.1)    # what is in flight: the FDD chain's last steps
+        else:
+            # cut at --duration while the vehicle side still runs (a shorter --duration, or --no-sim):
+            # stop our nodes first, then take what is in flight, which a vehicle never stops sending
+            cut_at = time.monotonic()
+            stop_processes(procs, failed)
+            for n in nodes:
+                executor.remove_node(n)
+            drain(executor, recorder, quiet_s=0.1, max_s=CUT_DRAIN_S)
+    except KeyboardInterrupt:
+        print('run_graph: interrupted', file=sys.stderr)
+        failed.append('interrupted')
+    finally:
+        end = time.monotonic() if cut_at is None else cut_at
+        total_wall = time.monotonic() - wall0
+        wall = end - (recorder.first_sample_wall or wall0)  # the scenario itself, without start-up
+        stop_processes(procs, failed)
+        for n in nodes:
+            executor.remove_node(n)
+            n.destroy_node()
+        recorder.close()
+    record = recorder.record(scenario_label(a.scenario), wall, c3, mass)
+    executor.remove_node(recorder)
+    recorder.destroy_node()
+    ros.try_shutdown()
+    summary = write_summary(record, out)
+    write_table2(summary, c3, out)
+    write_timeseries(record, out)
+    if not a.no_figures:
+        write_figures(record, summary, out)
+    if not a.quiet:
+        print(json.dumps({k: summary[k] for k in ('sim_time_s', 'wall_time_s', 'tracking_rmse_m')}))
+        for i, ph in enumerate(summary['afd_phases'], 1):
+            what = ph['decision'] + (f" (thruster {ph['isolated_thruster']})" if ph['isolated_thruster'] else '')
+            what += f": {ph['reason']}" if ph.get('reason') else ''
+            print(f"  AFD {i}: detect {ph['t_detect']:.2f} s, {what}, r={ph['r']}, w_hat={ph['w_hat']}")
+        print('run_graph: recorded ' + ', '.join(f'{t} {n}' for t, n in recorder.counts.items()))
+        print(f'run_graph: results in {out} ({total_wall:.1f} s wall including start-up)')
+    if failed:
+        print('run_graph: ' + '; '.join(failed), file=sys.stderr)
+        return 1
+    return 0
+
+
+def restart_command(name: str, cmd: list[str], a: argparse.Namespace, recorder) -> list[str]:
+    """The command of a restarted node: the first one, and for a real-time controller the run's
+    reference origin (the first stamp the recorder saw) so the mission's reference continues."""
+    if name == CONTROLLER and a.mode == 'realtime' and recorder.time_origin is not None:
+        return [*cmd, '-p', f'reference_origin_s:={float(recorder.time_origin)!r}']
+    return list(cmd)
+
+
+READY_TOPIC = {n.executable: n.ready_topic for n in NODES if n.ready_topic}
+"""A node is up once its publisher on this topic is discovered (rov_bringup.graph)."""
+START_TIMEOUT_S = 60.0
+
+
+def wait_for_publisher(executor, recorder, topic: str, proc, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while recorder.count_publishers(topic) < 1:
+        if time.monotonic() > deadline or proc.poll() is not None:
+            return False
+        executor.spin_once(timeout_sec=0.05)
+    return True
+
+
+RECORDER_BATCH_S = 0.02
+"""Multi-process: the recorder takes its queued samples every this much wall time, s (its queues
+hold RECORDER_DEPTH = 1000 samples a topic: 0.5 s of a 2000 steps/s graph)."""
+DRAIN_MAX_S = 5.0
+"""Longest wait for the samples in flight at the end of a run, s (chosen)."""
+CUT_DRAIN_S = 0.2
+"""The same when the run is cut at --duration, s: a vehicle (or a simulator with a longer scenario)
+never goes quiet, and what it sends after the duration is not part of the run (chosen)."""
+
+
+def drain(executor, recorder, quiet_s: float = 0.0, max_s: float = DRAIN_MAX_S) -> None:
+    """Run the recorder's callbacks until none is ready (and none came for quiet_s seconds), for
+    at most max_s seconds.
+
+    Only two spin_once calls in a row without a sample mean that none is ready: rclpy's
+    spin_once(timeout_sec=0) runs the callbacks of one wait (one sample per subscription), and the
+    call after the last of them reports a timeout without looking for more (rclpy/executors.py,
+    _wait_for_ready_callbacks: `timeout_nsec == 0` raises TimeoutException after the cycle), so
+    stopping at the first call without a sample took one sample per topic per batch."""
+    deadline = time.monotonic() + max_s
+    last = time.monotonic()
+    idle = 0
+    while time.monotonic() < deadline:
+        before = recorder.samples
+        executor.spin_once(timeout_sec=0.0 if quiet_s <= 0.0 else quiet_s / 4.0)
+        if recorder.samples != before:
+            last, idle = time.monotonic(), 0
+            continue
+        idle += 1
+        if idle >= 2 and time.monotonic() - last >= quiet_s:
+            return
+
+
+CLOCK_WAIT_S = 2.0
+"""How long --no-sim listens for a driver's /clock before choosing wall time, s."""
+
+
+def wait_for_clock(executor, recorder, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while not recorder.clock_seen and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    return recorder.clock_seen
+
+
+def build_in_process_nodes(selected, a: argparse.Namespace, use_sim_time: bool, controller: dict) -> list:
+    """Instantiate the graph's node classes with the same arguments the processes get."""
+    return [n.load_class()(cli_args=node_arguments(n, a, use_sim_time, controller)) for n in selected]
+
+
+def stop_processes(procs, failed: list) -> None:
+    """SIGINT every node, then SIGTERM/SIGKILL the ones that do not stop: no orphans."""
+    for _, proc in procs:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGINT)
+    deadline = time.monotonic() + 5.0
+    for name, proc in procs:
+        try:
+            proc.wait(timeout=max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGTERM)
+            try:
+                proc.wait(timeout=2.0)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+            failed.append(f'{name} did not stop on SIGINT')
+
+
+def main(argv=None, results: Path = Path('results')) -> int:
+    """results: where --out defaults to (results/<scenario>; scripts/run_graph.py gives the repository's)."""
+    return run(parse_args(argv), results)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
