@@ -200,3 +200,12 @@ def test_mcap_recording_decodes_as_ros2(paper_in_process):
         assert counts.get(topic, 0) > 0, f'{topic} missing from the recording: {counts}'
     assert counts['/rov/odom'] >= 150 * 200
     assert odom_stamps == sorted(odom_stamps)
+
+
+def test_paper_summary_equals_the_copy_stored_before_the_package_moves(paper_in_process):
+    """Issue 13 moved and split the packages with behaviour unchanged: the paper run's summary.json,
+    but wall_time_s, equals the one `scripts/run_graph.sh --scenario paper --in-process --seed 0`
+    wrote at commit 3891ae3 (before rov_model, rov_bringup, rclpy_cyclonedds, the thin nodes and the
+    codecs), float for float."""
+    stored = json.loads((Path(__file__).parent / 'data' / 'paper_summary_3891ae3.json').read_text())
+    assert {k: v for k, v in paper_in_process.items() if k not in ('wall_time_s', '_out')} == stored
