@@ -125,35 +125,3 @@ def test_bad_settings_are_refused(kwargs, match):
     args = {'lag': 1, 'wait': True, 'timeout_s': 1.0, **kwargs}
     with pytest.raises(ValueError, match=match):
         LockstepSchedule(**args)
-
-
-def test_stamp_order_drops_stale_odometry_and_resyncs_on_a_new_time_base():
-    """Issue 14: only odometry newer than the newest is computed; a stamp over resync_s behind is a
-    restarted vehicle: the schedule starts again (nothing waits, old commands dropped, W_hat kept)."""
-    from rov_msgs_py.stamp_order import NEW, RESYNC, STALE
-    s = LockstepSchedule(lag=1, wait=True, timeout_s=1.0, resync_s=1.0)
-    s.on_command(cmd(-1.0))
-    assert s.check_stamp(100.0) == NEW
-    s.on_odometry(100.0, 's0', now=0.0)
-    s.on_command(cmd(200.0))                       # a command of the old time base, running ahead
-    assert s.check_stamp(100.0) == STALE and s.check_stamp(99.5) == STALE and s.stale == 2
-    assert s.check_stamp(100.0 + DT) == NEW
-    assert steps(s.on_odometry(100.0 + DT, 's1', now=0.0)) == [(100.0 + DT, -1.0)]   # 200 s stays queued
-    assert s.check_stamp(0.0) == RESYNC
-    assert s.required_stamp is None and not s.waiting and s.newest_stamp == float('-inf')
-    assert s.in_force.stamp == -1.0                # the command in force (its W_hat) stays
-    assert steps(s.on_odometry(0.0, 'r0', now=0.0)) == [(0.0, -1.0)]   # the queued 200 s one was dropped
-
-
-def test_no_step_waits_while_the_fdd_link_is_unavailable():
-    from rov_control.fdd_link import FddLink
-    link = FddLink(timeout_s=1.0, now=0.0)
-    s = LockstepSchedule(lag=1, wait=True, timeout_s=1.0, resync_s=1.0, link=link)
-    s.on_command(cmd(-1.0))
-    s.on_odometry(t(0), 's0', now=0.0)
-    assert s.on_odometry(t(1), 's1', now=0.0) == [] and s.waiting     # waits for the answer to step 0
-    assert steps(s.poll(now=1.0)) == [(t(1), -1.0)]
-    assert link.on_step(now=1.5) and not link.available                 # no command for 1.5 s
-    assert steps(s.on_odometry(t(2), 's2', now=1.5)) == [(t(2), -1.0)]  # computed at once
-    assert not link.on_command(now=1.6) or link.available               # the next command: available
-    assert s.on_odometry(t(3), 's3', now=1.6) == [] and s.waiting       # waits again

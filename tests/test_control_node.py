@@ -81,21 +81,21 @@ def test_lockstep_step_publishes_thrust_wrench_reference_and_allocation(make):
     h.send_odom(t, x1, x2)
     assert h.wait_thrust(1)
     x1[0] += 0.2
-    h.send_odom(t + 1e-5, x1, x2)    # a sample with the same stamp would be stale: dropped
+    h.send_odom(t, x1, x2)
     assert h.wait_thrust(2)
     assert h.spin_until(h.ex, lambda: len(h.wrench) == 2 and len(h.alloc) == 2 and h.ref)
     u = np.array(h.thrust[1])
     assert u.shape == (4,) and np.all(np.isfinite(u)) and np.any(np.abs(u) > 1.0)
     w = h.wrench[1]
     assert w.header.frame_id == 'world'
-    assert convert.stamp_to_sec(w.header.stamp) == pytest.approx(t + 1e-5, abs=1e-6)  # stamp = odometry stamp (ns, epoch-scale float)
+    assert convert.stamp_to_sec(w.header.stamp) == pytest.approx(t, abs=1e-6)  # stamp = odometry stamp (ns, epoch-scale float)
     # 0.2 m ahead in x: the backstepping demand is pulled back by M (lambda + k1 k2) 0.2 = 6000 * 0.6 * 0.2 N
     # (plus the tether's p4 0.2). The wrench is the attained tau_c (4); where the ellipse's phase at this
     # wall-clock stamp saturates the thrusters, demand = tau_c + the unattained part in the allocation topic
     ux = ALLOCATION_LAYOUT.index('unattained_x')
     pull = (w.wrench.force.x + h.alloc[1][ux]) - (h.wrench[0].wrench.force.x + h.alloc[0][ux])
-    assert pull == pytest.approx(-6000.0 * 0.6 * 0.2 + 2.0 * 0.2, abs=1.0)  # the reference moved 10 us on
-    assert len(h.alloc[1]) == len(ALLOCATION_LAYOUT) and h.alloc[1][-1] == pytest.approx(t + 1e-5, abs=1e-6)
+    assert pull == pytest.approx(-6000.0 * 0.6 * 0.2 + 2.0 * 0.2, rel=1e-6)
+    assert len(h.alloc[1]) == len(ALLOCATION_LAYOUT) and h.alloc[1][-1] == pytest.approx(t, abs=1e-6)
     np.testing.assert_allclose(h.alloc[1][:4], u)  # no AFD: u = u_c
 
 
@@ -150,9 +150,8 @@ def test_realtime_timer_zero_thrust_when_odometry_stops(make):
     assert h.spin_until(h.ex, lambda: any(any(abs(v) > 1.0 for v in u) for u in h.thrust))
     assert h.node.core.time_origin == pytest.approx(t, abs=1e-6)  # reference starts at the first odometry
     n = len(h.thrust)
-    assert len(h.thrust) == n        # event-driven: one command per odometry sample
-    h.spin_for(h.ex, 0.8)  # no new odometry: after 0.3 s the wall-clock watchdog commands zero thrust
-    assert len(h.thrust) > n + 3
+    h.spin_for(h.ex, 0.8)  # no new odometry: after 0.3 s the timer commands zero thrust
+    assert len(h.thrust) > n + 10
     assert h.thrust[-1] == [0.0, 0.0, 0.0, 0.0]
     h.send_odom(h.now(), x1 + [0.3, 0.0, 0.0], x2)
     assert h.spin_until(h.ex, lambda: any(abs(v) > 1.0 for v in h.thrust[-1]))
@@ -165,10 +164,8 @@ def command(stamp, hold=0.0, afd=0.0, t0=0.0, a=0.0, f=0.0, dur=0.0, w=(1.0, 1.0
 def test_a_command_with_an_invalid_w_hat_is_rejected_and_the_previous_kept(make):
     h = make('mode:=realtime')
     x1, x2 = on_track(h, 0.0)
-    h.send_odom(h.now(), x1, x2)
+    h.send_odom(h.now(), x1, x2)                  # the timer computes with the latest command
     h.command.publish(command(0.0, w=(1.0, 0.5, 1.0, 1.0)))
-    assert h.spin_until(h.ex, lambda: h.node.fdd_link.last_command > 0.0 and h.node._latest_command is not None)
-    h.send_odom(h.now(), x1, x2)                  # the next step applies the latest command
     assert h.spin_until(h.ex, lambda: h.node.core.w_hat[1] == 0.5)
     for bad in ([-1e-12, 1.0, 1.0, 1.0], [1.0, 1.5, 1.0, 1.0], [1.0, -0.5, 1.0, 1.0]):
         before = h.node.rejected_w_hat
@@ -405,7 +402,7 @@ def test_lockstep_thrust_first_and_the_afd_record_only_while_held(make):
 
 
 def test_a_gain_set_at_run_time_changes_the_next_thrust_command(make):
-    h = make('mode:=lockstep', 'odom_timeout_s:=60.0')   # both samples carry stamp ~t: never stale on a slow machine
+    h = make('mode:=lockstep', 'odom_timeout_s:=60.0')   # both samples carry stamp t: never stale on a slow machine
     t = h.now()
     x1, x2 = on_track(h, t)
     h.send_odom(t, x1, x2)          # on track: z1 = 0, the gains do not enter the demand
@@ -414,12 +411,12 @@ def test_a_gain_set_at_run_time_changes_the_next_thrust_command(make):
     assert result.successful, result.reason
     assert list(h.node.get_parameter('gains.k1').value) == [1.5, 1.5, 1.5]
     x1[0] += 0.2
-    h.send_odom(t + 1e-5, x1, x2)    # a sample with the same stamp would be stale: dropped
+    h.send_odom(t, x1, x2)
     assert h.wait_thrust(2) and h.spin_until(h.ex, lambda: len(h.wrench) == 2 and len(h.alloc) == 2)
     # 0.2 m ahead in x: pulled back by M (lambda + k1 k2) 0.2 with the new k1 (0.1 + 1.5 * 1.0), not 0.6
     ux = ALLOCATION_LAYOUT.index('unattained_x')
     pull = (h.wrench[1].wrench.force.x + h.alloc[1][ux]) - (h.wrench[0].wrench.force.x + h.alloc[0][ux])
-    assert pull == pytest.approx(-6000.0 * 1.6 * 0.2 + 2.0 * 0.2, abs=1.0)  # the reference moved 10 us on
+    assert pull == pytest.approx(-6000.0 * 1.6 * 0.2 + 2.0 * 0.2, rel=1e-6)
 
 
 @pytest.mark.parametrize('name, value, reason', [

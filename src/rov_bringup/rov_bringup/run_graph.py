@@ -6,8 +6,6 @@ console scripts otherwise), or all nodes in one process on one executor (`--in-p
 `--no-sim` leaves the vehicle side to a real driver (or a simulator started elsewhere) that
 honours the topic contract. The recorder runs in this process. The nodes and their parameter files
 are rov_bringup.graph's. See README.md.
-A node process that crashes is restarted (rov_bringup.restarts.RestartPolicy: --max-restarts per
-node, logged); node processes die with the runner, even when it is SIGKILLed (PR_SET_PDEATHSIG).
 """
 from __future__ import annotations
 
@@ -39,8 +37,6 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument('--cpu-affinity', choices=('auto', 'off'), default='auto',
                    help='lockstep, multi-process: processes that hand each step to each other share a CPU '
                         '(auto, the default; see CPU_GROUPS) or the kernel places them (off)')
-    p.add_argument('--max-restarts', type=int, default=3,
-                   help='restarts of a crashed node process before the run fails (default: 3)')
     p.add_argument('--quiet', action='store_true')
     a = p.parse_args(argv)
     if a.domain is not None and not 0 <= a.domain <= 232:
@@ -125,12 +121,6 @@ def ros2_available() -> bool:
 
 def node_command(package: str, executable: str, args: list[str]) -> list[str]:
     if ros2_available():
-        # the installed executable itself (what `ros2 run` would exec), so that it is our child:
-        # PR_SET_PDEATHSIG reaches a child, not the grandchild that `ros2 run` would start
-        for prefix in filter(None, os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)):
-            exe = Path(prefix) / 'lib' / package / executable
-            if exe.exists():
-                return [str(exe), *args]
         return ['ros2', 'run', package, executable, *args]
     exe = Path(sys.executable).parent / executable
     if not exe.exists():
@@ -165,7 +155,6 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
     from rov_model.model import ModelParameters, inertia_matrix
     from rov_msgs_py import ros
     from rov_sim.scenario import ScenarioError, load_scenario
-    from rov_bringup.restarts import RestartPolicy, die_with_parent
 
     try:
         scenario = load_scenario(a.scenario)
@@ -206,17 +195,6 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
         print(f'run_graph: --no-sim: {"/clock found, nodes on its time" if use_sim_time else "no /clock, nodes on wall time"}',
               flush=True)
     procs: list[tuple[str, subprocess.Popen]] = []
-    commands: dict[str, list[str]] = {}
-    policy = RestartPolicy(max_restarts=a.max_restarts)
-    pending_restarts: dict[str, float] = {}   # node -> time.monotonic() of its restart
-    preexec = die_with_parent()
-
-    def spawn(executable: str, cmd: list[str]) -> subprocess.Popen:
-        proc = subprocess.Popen(cmd, start_new_session=True, preexec_fn=preexec)
-        if executable in layout and not pin_process(proc.pid, layout[executable]):
-            print(f'run_graph: could not pin {executable} to CPUs {sorted(layout[executable])}',
-                  file=sys.stderr, flush=True)
-        return proc
     nodes = []
     failed = []
     wall0 = time.monotonic()
@@ -239,8 +217,11 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
                     if failed:
                         break
                 cmd = node_command(n.package, executable, node_arguments(n, a, use_sim_time, controller))
-                commands[executable] = cmd
-                procs.append((executable, spawn(executable, cmd)))
+                proc = subprocess.Popen(cmd, start_new_session=True)
+                if executable in layout and not pin_process(proc.pid, layout[executable]):
+                    print(f'run_graph: could not pin {executable} to CPUs {sorted(layout[executable])}',
+                          file=sys.stderr, flush=True)
+                procs.append((executable, proc))
         next_check = 0.0
         while ros.ok() and recorder.elapsed < duration - 1e-9:
             if a.in_process:
@@ -256,25 +237,9 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
                 continue
             next_check = now + 0.1
             progress.tick(recorder.elapsed, recorder.first_sample_wall)
-            over = False
-            for name, proc in procs:
-                if proc.poll() is None or name in pending_restarts:
-                    continue
-                decision = policy.on_exit(name, proc.returncode, now)
-                print(f'run_graph: {decision.message}', file=sys.stderr, flush=True)
-                if decision.action == 'restart':
-                    pending_restarts[name] = decision.at
-                else:
-                    if decision.action == 'give_up':
-                        failed.append(decision.message)
-                    over = True
-            for name, at in list(pending_restarts.items()):
-                if now >= at:
-                    del pending_restarts[name]
-                    cmd = restart_command(name, commands[name], a, recorder)
-                    i = next(i for i, (n, _) in enumerate(procs) if n == name)
-                    procs[i] = (name, spawn(name, cmd))
-            if over or (a.in_process and any(getattr(n, 'finished', False) for n in nodes)):
+            exited = [(name, proc.returncode) for name, proc in procs if proc.poll() is not None]
+            failed += [f'{name} exited with status {rc}' for name, rc in exited if rc != 0 or name != 'sim_node']
+            if exited or (a.in_process and any(getattr(n, 'finished', False) for n in nodes)):
                 break
         sim_done = any(name == 'sim_node' for name, proc in procs if proc.poll() is not None) or \
             any(getattr(n, 'finished', False) for n in nodes)
@@ -321,14 +286,6 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
         print('run_graph: ' + '; '.join(failed), file=sys.stderr)
         return 1
     return 0
-
-
-def restart_command(name: str, cmd: list[str], a: argparse.Namespace, recorder) -> list[str]:
-    """The command of a restarted node: the first one, and for a real-time controller the run's
-    reference origin (the first stamp the recorder saw) so the mission's reference continues."""
-    if name == CONTROLLER and a.mode == 'realtime' and recorder.time_origin is not None:
-        return [*cmd, '-p', f'reference_origin_s:={float(recorder.time_origin)!r}']
-    return list(cmd)
 
 
 READY_TOPIC = {n.executable: n.ready_topic for n in NODES if n.ready_topic}

@@ -15,23 +15,7 @@ the injection on. Parameters: config/controller.yaml.
 lockstep: event-driven on odometry; `rov_control.lockstep.LockstepSchedule` decides which sample to
   compute when (waiting, without blocking the executor, for the supervisor's command answering step
   k-L, `supervisor_lag_steps`; `supervisor_timeout_s` of wall time) and which command is in force.
-realtime: event-driven on odometry too (each fresh sample is answered at once, so every sample the
-  FDD chain sees has its tau_c and record row with the same stamp; a timer beating against the
-  vehicle's 200 Hz skipped and repeated samples); the latest supervisor command is in force; a
-  wall-clock watchdog gives zero thrust while no valid odometry came for `odom_timeout_s`.
-Both modes take only odometry newer than the newest taken (LockstepSchedule.check_stamp,
-rov_msgs_py.stamp_order: a late or reordered sample is dropped, counted in `schedule.stale`; a stamp
-more than `stamp_resync_s` behind is a restarted vehicle or simulator: the node resynchronises on
-it, logged).
-FDD chain missing (rov_control.fdd_link): a step computed more than `supervisor_timeout_s` of wall
-time after the last supervisor command marks the FDD unavailable: the controller publishes
-/rov/fdd/status (DiagnosticArray, name 'rov_control: fdd link', level ERROR; the supervisor, the
-topic's owner, cannot report its own absence), keeps tracking with the last W_hat and, in lockstep,
-stops waiting for the supervisor; the next command makes it available again (status OK).
-W_hat in force: published on /rov/control/w_hat (transient local) at start and on every change,
-so a restarted supervisor starts from it; a restarted controller gets it back from the
-supervisor's transient-local commands. `reference_origin_s` (realtime; NaN = the first valid
-odometry) lets a restarted controller continue the mission's reference instead of starting it again.
+realtime: a `realtime_rate_hz` timer computes u from the latest odometry and command.
 W_hat travels in the command, so the step it takes effect at is the step that applies that command,
 whatever the order in which the middleware delivers two topics (rclpy's executor takes the ready
 subscriptions of a node in creation order, not in arrival order).
@@ -51,19 +35,15 @@ from rov_msgs_py import ros
 from rov_msgs_py.node_main import Param, declare_settings, run_node, tunable_parameters
 from rov_msgs_py.codecs import CodecError, FddCommand
 from rov_msgs_py.convert import ArrayPublisher, odometry_to_state, sec_to_stamp, yaw_to_quaternion
-from rov_msgs_py.msg import (DiagnosticArray, DiagnosticStatus, Float64MultiArray, KeyValue, Odometry,
-                             Path as PathMsg, PoseStamped, WrenchStamped)
+from rov_msgs_py.msg import Float64MultiArray, Odometry, Path as PathMsg, PoseStamped, WrenchStamped
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS, ODOM_QOS, sensor_qos
 from rov_msgs_py.records import RECORD_LIVE_S, RecordStream, record_qos, rows_msgs
-from rov_msgs_py.stamp_order import NEW, RESYNC
-from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, CONTROL_RECORD, CONTROL_RECORD_LAYOUT, CONTROL_W_HAT,
-                                FDD_COMMAND, FRAME_WORLD, ODOM, REFERENCE, REFERENCE_PATH, STATUS, THRUSTER_CMD,
-                                WRENCH_CMD)
+from rov_msgs_py.topics import (ALLOCATION, ALLOCATION_LAYOUT, CONTROL_RECORD, CONTROL_RECORD_LAYOUT, FDD_COMMAND,
+                                FRAME_WORLD, ODOM, REFERENCE, REFERENCE_PATH, THRUSTER_CMD, WRENCH_CMD)
 from rov_model.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, ModelParameters, ThrusterParameters
 
 from rov_control.allocation import validate_w_hat
 from rov_control.core import ControllerCore
-from rov_control.fdd_link import FddLink
 from rov_control.lockstep import LockstepSchedule
 
 DEFAULT_CONTROLLER_FILE = Path(__file__).with_name('config') / 'controller.yaml'
@@ -71,13 +51,8 @@ MODES = ('lockstep', 'realtime')
 THRUSTER_LABELS = ('u1', 'u2', 'u3', 'u4')
 RECORD_QOS_DEPTH = 2000   # record messages queued for the isolator (not in the lockstep chain, may lag); chosen
 PARAMETERS = (
-    Param('mode', "lockstep: event-driven on /rov/odom, waits for the supervisor; realtime: event-driven on "
-                  "/rov/odom, the latest command in force", choices=MODES),
-    Param('realtime_rate_hz', "realtime: the vehicle's odometry rate, Hz (a gap over 1.5 periods counts as a "
-                              "missed deadline)", range=(1.0, 1000.0)),
-    Param('stamp_resync_s', "odometry this far (s) behind the newest is a new time base, not a late sample",
-          range=(0.001, 3600.0)),
-    Param('reference_origin_s', "realtime: reference time origin, s (NaN = the first valid odometry's stamp)"),
+    Param('mode', "lockstep: event-driven on /rov/odom; realtime: timer at realtime_rate_hz", choices=MODES),
+    Param('realtime_rate_hz', "control rate in realtime mode, Hz", range=(1.0, 1000.0)),
     Param('wait_for_supervisor', "lockstep: wait for the supervisor's command answering step k-L"),
     Param('supervisor_timeout_s', "wall s to wait for the supervisor before proceeding", range=(0.01, 600.0)),
     Param('supervisor_lag_steps', "lockstep: step k applies the supervisor's command answering step k-L",
@@ -112,8 +87,6 @@ PARAMETERS = (
 """The controller's parameters (defaults: config/controller.yaml). Read-only but the backstepping
 gains, which `ros2 param set` changes at run time (from the next step on); the reference and
 allocation blocks are checked by ControllerCore.from_param_dict, which names the key."""
-FDD_LINK_STATUS = 'rov_control: fdd link'
-W_HAT_LABELS = ('w1', 'w2', 'w3', 'w4')
 CORE_PREFIXES = ('gains.', 'current_estimate.', 'reference.', 'hold.', 'allocation.')
 
 
@@ -139,15 +112,9 @@ class ControllerNode(ros.Node):
         self.zero_thrust_steps = 0
         self.rejected_w_hat = 0
         self.rejected_commands = 0
-        self.fdd_link = FddLink(settings.supervisor_timeout_s, time.monotonic())
         self.schedule = LockstepSchedule(settings.supervisor_lag_steps, settings.wait_for_supervisor,
-                                         settings.supervisor_timeout_s, resync_s=settings.stamp_resync_s,
-                                         link=self.fdd_link)
-        self.odom_period_s = 1.0 / settings.realtime_rate_hz
-        self.missed_deadlines = 0   # realtime: odometry gaps over 1.5 periods
-        self._odom_wall = None      # time.monotonic() of the last valid odometry
-        self._w_hat = tuple(self.core.w_hat.tolist())  # the diag(W_hat) in force, as last published
-        self._latest = None         # (msg, t, x1, x2, psi) of the last valid odometry taken
+                                         settings.supervisor_timeout_s)
+        self._latest = None         # realtime: (msg, t, x1, x2, psi) of the last valid odometry
         self._latest_command = None  # realtime: the last valid FDD command
         self._heading = ContinuousHeading()  # f(.) of (2) needs the continuous heading
         self.record = RecordStream(settings.afd_record_samples)  # the isolator's rows of the last steps, sent while held
@@ -161,9 +128,6 @@ class ControllerNode(ros.Node):
                                               ALLOCATION_LAYOUT)
         self._record_pub = self.create_publisher(
             Float64MultiArray, CONTROL_RECORD, record_qos(RECORD_QOS_DEPTH))
-        self._w_hat_pub = ArrayPublisher(self.create_publisher(Float64MultiArray, CONTROL_W_HAT, LATCHED_QOS),
-                                         W_HAT_LABELS)
-        self._status_pub = self.create_publisher(DiagnosticArray, STATUS, COMMAND_QOS)
         # lockstep: reliable like the simulator's publisher (a lost sample would stall the run);
         # realtime: sensor-data best effort, which also matches a vehicle driver's publisher
         self.create_subscription(Odometry, ODOM, self._on_odom,
@@ -174,15 +138,8 @@ class ControllerNode(ros.Node):
             # wall-clock watchdog: sim time does not advance while the step waits for the supervisor
             self._watchdog = self.create_timer(self.supervisor_timeout_s / 4.0, self._on_watchdog, clock=steady)
         else:
-            origin = float(settings.reference_origin_s)
-            if math.isfinite(origin):
-                self.core.set_time_origin(origin)
-                self.get_logger().info(f"reference origin t = {origin:.3f} s (parameter reference_origin_s)")
-            self._origin_set = math.isfinite(origin)
-            # wall clock: with use_sim_time and the simulator gone, ROS time stops too
-            self._timer = self.create_timer(self.odom_timeout_s / 4.0, self._on_tick, clock=steady)
+            self._timer = self.create_timer(1.0 / settings.realtime_rate_hz, self._on_tick)
         self._publish_path(settings.path_points)
-        self._w_hat_pub.publish(list(self._w_hat))
         tunable_parameters(self, {'gains.k1': self._gain_tuner('k1'), 'gains.k2': self._gain_tuner('k2'),
                                   'gains.lambda': self._gain_tuner('lam')})
         ref = self.core.reference.base
@@ -206,26 +163,15 @@ class ControllerNode(ros.Node):
             self._publish_zero(msg.header.stamp)
             return
         t, x1, x2 = state
-        order = self.schedule.check_stamp(t)
-        if order == RESYNC:
-            self.get_logger().warn(f"odometry stamp {t:.3f} s is more than {self.schedule.order.resync_s:g} s behind "
-                                   "the newest: a new time base (vehicle or simulator restarted); resynchronised")
-        elif order != NEW:
-            return  # late, reordered or re-published (the simulator repeats step 0 until it hears us)
         psi = float(x1[2])   # measured heading (the isolator's), before it is made continuous
+        if self.mode == 'lockstep' and self.schedule.is_repeat(t, x1, x2):
+            return  # the same step re-published (the simulator repeats step 0 until it hears us)
         x1[2] = self._heading(x1[2])
-        now_wall = time.monotonic()
         if self.mode == 'realtime':
-            if self._odom_wall is not None and now_wall - self._odom_wall > 1.5 * self.odom_period_s:
-                self.missed_deadlines += 1
-            if not self._origin_set:
-                self._origin_set = True
+            if self._latest is None:
                 self.core.set_time_origin(t)  # on wall time the reference starts at the first valid odometry
                 self.get_logger().info(f"reference started at t = {t:.3f} s")
-        self._odom_wall = now_wall
-        self._latest = (msg, t, x1, x2, psi)
-        if self.mode == 'realtime':
-            self._compute(msg, t, x1, x2, psi, self._latest_command)
+            self._latest = (msg, t, x1, x2, psi)
             return
         overruns = self.schedule.overruns
         ready = self.schedule.on_odometry(t, (msg, x1, x2, psi), time.monotonic())
@@ -241,9 +187,6 @@ class ControllerNode(ros.Node):
             self.rejected_commands += 1
             self.get_logger().error(f"rejected FDD command: {exc}", throttle_duration_sec=self.log_throttle_s)
             return
-        if self.fdd_link.on_command(time.monotonic()):
-            self.get_logger().info("FDD commands again: FDD available")
-            self._publish_fdd_status(DiagnosticStatus.OK, 'FDD available')
         try:
             validate_w_hat(cmd.w_hat)
         except ValueError as exc:
@@ -267,13 +210,18 @@ class ControllerNode(ros.Node):
         self._run(ready)
 
     def _on_tick(self) -> None:
-        """Realtime watchdog (wall clock): zero thrust while no valid odometry came for odom_timeout_s."""
-        if self._odom_wall is not None and time.monotonic() - self._odom_wall <= self.odom_timeout_s:
+        if self._latest is None:
+            self.get_logger().error("no valid odometry yet: zero thrust", throttle_duration_sec=self.log_throttle_s)
+            self._publish_zero(sec_to_stamp(self._now()))
             return
-        what = "no valid odometry yet" if self._odom_wall is None else \
-            f"no valid odometry for {time.monotonic() - self._odom_wall:.2f} s"
-        self.get_logger().error(f"{what}: zero thrust", throttle_duration_sec=self.log_throttle_s)
-        self._publish_zero(sec_to_stamp(self._now()))
+        msg, t, x1, x2, psi = self._latest
+        age = self._now() - t
+        if age > self.odom_timeout_s:
+            self.get_logger().error(f"stale odometry ({age:.3f} s old > {self.odom_timeout_s:g} s): zero thrust "
+                                    "until fresh odometry returns", throttle_duration_sec=self.log_throttle_s)
+            self._publish_zero(sec_to_stamp(self._now()))
+            return
+        self._compute(msg, t, x1, x2, psi, self._latest_command)
 
     # ------------------------------------------------------------------ step
     def _run(self, ready) -> None:
@@ -310,10 +258,6 @@ class ControllerNode(ros.Node):
             if refused:
                 self.rejected_commands += 1
                 self.get_logger().error(f"rejected AFD command: {refused}", throttle_duration_sec=self.log_throttle_s)
-            w_hat = tuple(self.core.w_hat.tolist())
-            if w_hat != self._w_hat:
-                self._w_hat = w_hat
-                self._w_hat_pub.publish(list(w_hat))   # latched: a restarted supervisor starts from it
         v = x2.tolist()
         try:
             out = self.core.step(t, x1, x2)
@@ -331,11 +275,6 @@ class ControllerNode(ros.Node):
         self.steps += 1
         # the thruster command first: in lockstep the simulator (the critical path) waits for it
         self._thrust_pub.publish(u)
-        if self.fdd_link.on_step(time.monotonic()):
-            text = (f"no FDD command for {self.fdd_link.timeout_s:g} s: FDD unavailable; tracking with the last "
-                    f"W_hat = {list(self._w_hat)}")
-            self.get_logger().error(text)
-            self._publish_fdd_status(DiagnosticStatus.ERROR, text)
         tau_c = out.tau_c.tolist()
         self._wrench_pub.publish(_wrench(msg.header.stamp, tau_c))
         self._reference_pub.publish(_pose(msg.header.stamp, out.reference.pos))
@@ -358,21 +297,6 @@ class ControllerNode(ros.Node):
     def _send_record(self, rows: list) -> None:
         for m in rows_msgs(rows, CONTROL_RECORD_LAYOUT):
             self._record_pub.publish(m)
-
-    def _publish_fdd_status(self, level, text: str) -> None:
-        st = DiagnosticStatus()
-        st.level = level
-        st.name = FDD_LINK_STATUS
-        st.hardware_id = 'rov'
-        st.message = text
-        st.values = [KeyValue(key='fdd_available', value=str(self.fdd_link.available)),
-                     KeyValue(key='w_hat', value=','.join(f'{v:.4f}' for v in self._w_hat)),
-                     KeyValue(key='outages', value=str(self.fdd_link.outages))]
-        arr = DiagnosticArray()
-        t = self._latest[1] if self._latest is not None else self._now()
-        arr.header.stamp = sec_to_stamp(max(t, 0.0))
-        arr.status = [st]
-        self._status_pub.publish(arr)
 
     def _publish_zero(self, stamp) -> None:
         self.zero_thrust_steps += 1

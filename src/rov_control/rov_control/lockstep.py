@@ -7,13 +7,6 @@ controller published step k-L (the residual of step k-L needs its wrench). So:
 
 * a sample re-published with the same stamp and state (the simulator repeats step 0 until it
   hears the controller) is not computed twice (`is_repeat`);
-* stamp order (`check_stamp`, rov_msgs_py.stamp_order, both modes): only odometry newer than the
-  newest taken is computed (a late, reordered or repeated sample is STALE: dropped); a stamp more
-  than `resync_s` behind is a new time base (a restarted vehicle or simulator, RESYNC): the steps
-  before it are not waited for and the queued commands of the old time base are dropped (the
-  command in force stays, with its W_hat);
-* FDD link (`link`, rov_control.fdd_link.FddLink): while the FDD chain is unavailable (no command
-  for the link's timeout while steps are computed) no step waits for the supervisor;
 * once a command has ever been received and `wait` is on, odom_k waits (without blocking) until a
   command answers t_{k-L}, i.e. has stamp >= t_{k-L}; a command arriving then releases it;
 * a new sample arriving while one still waits releases the waiting one first (`overruns`), and
@@ -31,8 +24,6 @@ import math
 from collections import deque
 from dataclasses import dataclass
 from typing import Any, Generic, Protocol, Sequence, TypeVar
-
-from rov_msgs_py.stamp_order import RESYNC, StampOrder
 
 STAMP_EPS = 1e-6  # s; stamps are integer nanoseconds, this absorbs float round trips
 
@@ -55,18 +46,14 @@ class Ready(Generic[C]):
 
 
 class LockstepSchedule(Generic[C]):
-    """See the module docstring. `lag` L >= 1 steps, `wait` for the supervisor, `timeout_s` > 0 wall s;
-    `resync_s` > 0 s (stamp order; None: no stamp order, only `is_repeat`), `link`: an FddLink (or
-    anything with `available`) or None (always available)."""
+    """See the module docstring. `lag` L >= 1 steps, `wait` for the supervisor, `timeout_s` > 0 wall s."""
 
-    def __init__(self, lag: int, wait: bool, timeout_s: float, resync_s: float | None = None, link=None) -> None:
+    def __init__(self, lag: int, wait: bool, timeout_s: float) -> None:
         if isinstance(lag, bool) or not isinstance(lag, int) or lag < 1:
             raise ValueError(f"lockstep lag must be an integer >= 1 step, got {lag!r}")
         if not (isinstance(timeout_s, (int, float)) and math.isfinite(timeout_s) and timeout_s > 0.0):
             raise ValueError(f"lockstep timeout must be a finite time > 0 s, got {timeout_s!r}")
         self.lag = lag
-        self.order = StampOrder(resync_s) if resync_s is not None else None
-        self.link = link
         self.wait = bool(wait)
         self.timeout_s = float(timeout_s)
         self.timeouts = 0          # waiting steps released by `poll`
@@ -100,7 +87,7 @@ class LockstepSchedule(Generic[C]):
 
     def _must_wait(self) -> bool:
         required = self.required_stamp
-        return (self.wait and (self.link is None or self.link.available) and self._newest_stamp > -math.inf and required is not None
+        return (self.wait and self._newest_stamp > -math.inf and required is not None
                 and self._newest_stamp < required - STAMP_EPS)
 
     # ------------------------------------------------------------------ inputs
@@ -112,23 +99,6 @@ class LockstepSchedule(Generic[C]):
             return True
         self._last = (t, x1, x2)
         return False
-
-    def check_stamp(self, t: float) -> str:
-        """Stamp order of odometry stamp t (s): NEW, STALE (drop the sample) or RESYNC (a new time
-        base: taken, the schedule starts again, the command in force kept). Needs `resync_s`."""
-        order = self.order.check(t)
-        if order == RESYNC:
-            self._recent_t.clear()
-            self._queue.clear()
-            self._pending = None
-            self._newest_stamp = -math.inf
-            self._last = None
-        return order
-
-    @property
-    def stale(self) -> int:
-        """Odometry samples dropped by `check_stamp` as not newer than the newest."""
-        return 0 if self.order is None else self.order.stale
 
     def skip(self) -> None:
         """A sample without valid odometry: no step is computed for it and no residual will answer

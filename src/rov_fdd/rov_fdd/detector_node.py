@@ -36,11 +36,10 @@ class DetectorNode(ros.Node):
         self.detector = build_detector(settings.as_dict(), vehicle)
         self.stale_timeout_s = settings.stale_timeout_s
         self.log_throttle_s = settings.log_throttle_s
-        self.sync = StampSync(('odom', 'wrench'), resync_s=settings.stamp_resync_s)
+        self.sync = StampSync(('odom', 'wrench'))
         self.samples = 0
         self.invalid_samples = 0
         self.detections = 0
-        self._resyncs = 0
         self._pub = ArrayPublisher(self.create_publisher(Float64MultiArray, RESIDUAL, COMMAND_QOS), RESIDUAL_LAYOUT)
         mode, depth = settings.mode, settings.queue_depth
         self.create_subscription(Odometry, ODOM, self._on_odom, input_qos(mode, depth, sensor=True))
@@ -84,11 +83,6 @@ class DetectorNode(ros.Node):
         self._emit(self.sync.add('wrench', t, tau))
 
     def _emit(self, pairs) -> None:
-        if self.sync.resyncs != self._resyncs:
-            self._resyncs = self.sync.resyncs
-            self.detector.reset()
-            self.get_logger().warn("odometry stamps jumped back: a new time base (vehicle or simulator restarted); "
-                                   "observer restarted")
         for t, parts in pairs:
             x1, x2 = parts['odom']
             tau = parts['wrench']

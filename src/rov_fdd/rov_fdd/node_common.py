@@ -80,10 +80,6 @@ NODE_PARAMETERS = (
     Param('status_period_s', 'residual time between periodic /rov/fdd/status messages, s', range=(0.01, 3600.0)),
     Param('isolation_timeout_wall_s',
           'wall s to wait for an isolation result before abandoning the phase', range=(0.01, 3600.0)),
-    Param('w_hat_restore_wall_s',
-          "wall s a starting supervisor waits for the controller's W_hat in force", range=(0.01, 3600.0)),
-    Param('stamp_resync_s',
-          's; a stamp this far behind the newest is a new time base (resynchronise)', range=(0.001, 3600.0)),
 )
 
 
@@ -126,28 +122,21 @@ class StampSync:
     """Pairs the messages of several topics by stamp; emits each complete set once, in stamp order.
 
     A set older than the newest complete one can never be emitted any more (time order): it is
-    dropped and counted in `dropped`; one more than `resync_s` older is a new time base (a restarted
-    vehicle or simulator): the pending sets are cleared and pairing starts again from it (`resyncs`).
+    dropped and counted in `dropped`.
     """
 
-    def __init__(self, names, max_pending: int = 400, resync_s: float = math.inf) -> None:
+    def __init__(self, names, max_pending: int = 400) -> None:
         self.names = tuple(names)
         self.max_pending = int(max_pending)
-        self.resync_ns = resync_s * 1e9
         self._pending: dict[int, dict] = {}
         self._last: int | None = None
         self.dropped = 0
-        self.resyncs = 0
 
     def add(self, name: str, t: float, value) -> list[tuple[float, dict]]:
         key = stamp_key(t)
         if self._last is not None and key <= self._last:
-            if self._last - key <= self.resync_ns:
-                self.dropped += 1
-                return []
-            self.resyncs += 1
-            self._last = None
-            self._pending.clear()
+            self.dropped += 1
+            return []
         entry = self._pending.setdefault(key, {})
         entry[name] = value
         if len(entry) < len(self.names):

@@ -22,8 +22,7 @@ The time counts from that sample's stamp, not from t = 0, so it holds on a vehic
 (stamps ~1.7e9 s) as in simulation.
 
 Invalid phases: an isolation result that cannot decide (too few samples in the window, a gap,
-no result in time: the isolator's reason), or a fault isolated but not identified (a gap in the
-identification record), does not end the phase as a disturbance. The vehicle
+no result in time: the isolator's reason) does not end the phase as a disturbance. The vehicle
 is still held and settled, so the injection is repeated at once with a new t0, up to `afd_tries`
 injections in all; each retry is an event (level 'warn', code 'afd_retry') with the reason. After
 the last try the phase's decision is 'invalid' with the reason (level 'error', code 'afd_invalid'),

@@ -15,13 +15,6 @@ the last ones),
 phase). In the deciding phase the residual samples are deferred until the isolation result
 for the phase arrives (lockstep step 5); `isolation_timeout_wall_s` of wall time without it
 abandons the phase (no decision, W_hat unchanged). Parameters: config/fdd.yaml.
-
-Restarts: at start the node waits up to `w_hat_restore_wall_s` for the controller's W_hat in force
-(/rov/control/w_hat, transient local) and starts from it (else from supervisor.w_hat_initial); its
-start-up command and /rov/fdd/w_hat go out then, and the residual samples of the wait are answered
-afterwards, in order. Residual stamps go through rov_msgs_py.stamp_order: a sample not after the
-newest is dropped (counted, no per-sample log), one more than `stamp_resync_s` behind is a new time
-base: the state machine starts again (nominal, warm-up) with the W_hat in force, logged as a warning.
 """
 import math
 import time
@@ -36,11 +29,10 @@ from rov_fdd.supervisor import Phase
 from rov_msgs_py import ros
 from rov_msgs_py.node_main import run_node
 from rov_msgs_py.codecs import CodecError, Isolation, Residual, ResidualRecordRow
-from rov_msgs_py.convert import ArrayPublisher, array_msg, array_values, sec_to_stamp
+from rov_msgs_py.convert import ArrayPublisher, array_msg, sec_to_stamp
 from rov_msgs_py.msg import DiagnosticArray, DiagnosticStatus, Float64MultiArray, KeyValue
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS
-from rov_msgs_py.topics import CONTROL_W_HAT, FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION, RESIDUAL, STATUS, W_HAT
-from rov_msgs_py.stamp_order import NEW, RESYNC, StampOrder
+from rov_msgs_py.topics import FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION, RESIDUAL, STATUS, W_HAT
 
 PARAMETERS = ('afd.amplitude_n', 'afd.frequency_hz', 'afd.duration_s', 'supervisor.w_hat_initial',
               'supervisor.settle_s', 'supervisor.identify_hold_s', 'supervisor.persistence_s', 'supervisor.rearm_s',
@@ -60,14 +52,7 @@ class SupervisorNode(ros.Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_fdd_supervisor', **kwargs)
         settings = declare_parameters(self, PARAMETERS, 'SupervisorSettings')
-        self._settings = settings
         self.supervisor = build_supervisor(settings.as_dict())
-        self.order = StampOrder(settings.stamp_resync_s)
-        self.restored_w_hat = None          # the controller's W_hat in force, if it came in time
-        self._started = False               # start-up command sent (after the W_hat restore wait)
-        self._waiting: list = []            # residual messages received before that
-        self._start_wall = time.monotonic()
-        self.w_hat_restore_wall_s = settings.w_hat_restore_wall_s
         self.stale_timeout_s = settings.stale_timeout_s
         self.log_throttle_s = settings.log_throttle_s
         self.status_period_s = settings.status_period_s
@@ -90,42 +75,15 @@ class SupervisorNode(ros.Node):
         self.create_subscription(Float64MultiArray, RESIDUAL, self._on_residual,
                                  input_qos(settings.mode, settings.queue_depth))
         self.create_subscription(Float64MultiArray, ISOLATION, self._on_isolation, COMMAND_QOS)
-        self.create_subscription(Float64MultiArray, CONTROL_W_HAT, self._on_control_w_hat, LATCHED_QOS)
         steady = ros.Clock(clock_type=ros.ClockType.STEADY_TIME)
         self.create_timer(0.25, self._on_watchdog, clock=steady)
-
-    def _start(self, why: str) -> None:
-        """End the W_hat restore wait: publish W_hat and the start-up command, answer the waiting samples."""
-        self._started = True
-        self.get_logger().info(f"starting with W_hat = {self.supervisor.w_hat.tolist()} ({why})")
         self._w_pub.publish(array_msg(self.supervisor.w_hat, W_HAT_LABELS))
         self._cmd_pub.publish(self.supervisor.startup_command().with_w_hat(self.supervisor.w_hat).to_values())
         self._publish_status(0.0)
-        waiting, self._waiting = self._waiting, []
-        for msg in waiting:
-            self._on_residual(msg)
-
-    def _on_control_w_hat(self, msg) -> None:
-        if self._started:
-            return
-        try:
-            w = array_values(msg, 4)
-        except ValueError as exc:
-            self.get_logger().error(f"malformed W_hat from the controller ({exc}): ignored")
-            return
-        if not (np.all(np.isfinite(w)) and np.all((w >= 0.0) & (w <= 1.0))):
-            self.get_logger().error(f"W_hat from the controller {w.tolist()} is not 4 values in [0, 1]: ignored")
-            return
-        self.restored_w_hat = w.copy()
-        self.supervisor.w_hat = w.copy()
-        self._start("the controller's W_hat in force")
 
     # ------------------------------------------------------------------ inputs
     def _on_residual(self, msg) -> None:
         self._last_residual_wall = time.monotonic()
-        if not self._started:
-            self._waiting.append(msg)
-            return
         try:
             res = Residual.from_values(msg.data)
         except CodecError as exc:
@@ -134,18 +92,6 @@ class SupervisorNode(ros.Node):
             self._set_problem(DiagnosticStatus.WARN, f'malformed residual: {exc}')
             return
         t, valid = res.stamp, res.valid
-        order = self.order.check(t)
-        if order == RESYNC:
-            w = self.supervisor.w_hat.copy()
-            self.supervisor = build_supervisor(self._settings.as_dict())
-            self.supervisor.w_hat = w
-            self._results.clear()
-            self._deciding_since = None
-            self.get_logger().warn(f"residual stamp {t:.3f} s is more than {self.order.resync_s:g} s behind the newest: "
-                                   f"a new time base; state machine restarted (nominal, warm-up), W_hat kept")
-            self._set_problem(DiagnosticStatus.WARN, 'residual stamps jumped back: resynchronised')
-        elif order != NEW:
-            return   # a repeated or late sample: answered already (counted in self.order.stale)
         if not valid:
             self._set_problem(DiagnosticStatus.WARN, f'invalid residual at t = {t:.3f} s: detection suspended')
         elif self._level == DiagnosticStatus.WARN and self.supervisor.input_ok:
@@ -170,10 +116,6 @@ class SupervisorNode(ros.Node):
 
     def _on_watchdog(self) -> None:
         now = time.monotonic()
-        if not self._started:
-            if now - self._start_wall >= self.w_hat_restore_wall_s:
-                self._start(f"no W_hat from the controller within {self.w_hat_restore_wall_s:g} s: the initial one")
-            return
         sup = self.supervisor
         if sup.waiting_for_isolation and self._deciding_since is not None \
                 and now - self._deciding_since > self.isolation_timeout_wall_s:

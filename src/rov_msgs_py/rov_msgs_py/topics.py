@@ -24,7 +24,6 @@ ISOLATION = '/rov/fdd/isolation'        # std_msgs/Float64MultiArray, ISOLATION_
 ALLOCATION = '/rov/control/allocation'  # std_msgs/Float64MultiArray, ALLOCATION_LAYOUT (controller diagnostics)
 CONTROL_RECORD = '/rov/control/afd_record'  # Float64MultiArray rows, CONTROL_RECORD_LAYOUT (controller -> isolator, rov_msgs_py.records)
 RESIDUAL_RECORD = '/rov/fdd/afd_record'     # Float64MultiArray rows, RESIDUAL_RECORD_LAYOUT (supervisor -> isolator)
-CONTROL_W_HAT = '/rov/control/w_hat'   # Float64MultiArray, the diag(W_hat) in force in the allocation (4), transient-local (controller -> a restarted supervisor)
 
 FRAME_WORLD = 'world'
 FRAME_BODY = 'base_link'

@@ -13,13 +13,6 @@ The per-step sim time travels in the odometry stamp (every header stamp in the g
 it); in lockstep /clock only keeps the nodes' ROS time current to within `clock_period_s`: a node's
 now() is then at most, never more than, what it would be with a per-step /clock, so an input
 staleness check (now - stamp > timeout) sees a sample as younger or equally old, never older.
-Timing faults (scenario key `timing`, rov_sim.sensor_link) sit between the plant and the graph in
-both modes (rov_sim.link_schedule): each step's odometry goes through the SensorLink (dropped,
-late, out of order) and is published when it arrives, in real time at the first step at or after
-its arrival (latencies round up to whole periods); each command through the CommandLink. In
-lockstep the simulator waits only for the commands answering the samples delivered at a step (a
-step whose samples were all lost advances at once, no deadlock); step 0 and its start-up
-re-publications bypass the link.
 A command that is not 4 finite numbers is rejected (counted, logged throttled, previous command
 held) and never integrated. At the scenario's duration the node logs "scenario complete" and sets
 `finished`; `main` then stops spinning and exits 0.
@@ -36,7 +29,6 @@ from rov_msgs_py.qos import COMMAND_QOS, sensor_qos
 from rov_msgs_py.topics import CLOCK, ODOM, SIM_TRUTH, THRUSTER_CMD, TRUTH_LAYOUT
 from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters, ThrusterParameters
 from rov_sim.noise import DEFAULT_SIM_FILE, NoiseParameters
-from rov_sim.link_schedule import LinkSchedule
 from rov_sim.plant import Plant
 from rov_sim.scenario import load_scenario
 
@@ -103,7 +95,6 @@ class SimNode(ros.Node):
         self.timeouts = 0
         self.commands_received = 0
         self._command = [0.0, 0.0, 0.0, 0.0]
-        self.schedule = LinkSchedule.for_scenario(self.scenario, values['seed'], self._command)
         self._published_wall = time.monotonic()
         # lockstep: /clock on every clock_every-th step (and on step 0 and the final one); realtime: every step
         self.clock_every = max(1, int(round(period * rate))) if self.mode == 'lockstep' else 1
@@ -132,9 +123,8 @@ class SimNode(ros.Node):
             self._step_timer = self.create_timer(1.0 / rate, self._on_realtime_tick)
         self.get_logger().info(
             f"scenario '{self.scenario.name}' ({self.scenario.duration_s:g} s, {self.scenario.source}), "
-            f"mode {self.mode}, {rate:g} Hz, seed {values['seed']}"
-            + ('' if self.schedule.perfect else f", timing faults {self.scenario.timing}"))
-        self._publish(direct=True)
+            f"mode {self.mode}, {rate:g} Hz, seed {values['seed']}")
+        self._publish()
 
     # ------------------------------------------------------------------ callbacks
     def _on_command(self, msg) -> None:
@@ -150,16 +140,14 @@ class SimNode(ros.Node):
             return
         self._command = values
         self.commands_received += 1
-        complete = self.schedule.answered(self.plant.t, values)
         if self.mode == 'lockstep':
             if self.commands_received == 1:
                 self._startup_timer.cancel()
-            if complete:
-                self._advance()
+            self._advance()
 
     def _on_startup_timer(self) -> None:
         if self.commands_received == 0 and not self.finished:
-            self._publish(direct=True)
+            self._publish()
 
     def _on_watchdog(self) -> None:
         if self.commands_received == 0 or self.finished:
@@ -178,16 +166,13 @@ class SimNode(ros.Node):
 
     # ------------------------------------------------------------------ plant and outputs
     def _advance(self) -> None:
-        """One step (lockstep: and the next ones at once while no sample of theirs was delivered)."""
-        while not (self.plant.done and self.exit_on_complete):
-            self.plant.step(self.schedule.command(self.plant.t))
-            self._publish()
-            if self.mode != 'lockstep' or self.schedule.expected > 0 or self.finished:
-                return
+        if self.plant.done and self.exit_on_complete:
+            return
+        self.plant.step(self._command)
+        self._publish()
 
-    def _publish(self, direct: bool = False) -> None:
-        """/clock (on its steps), then /rov/odom (through the odometry link unless `direct`), then
-        /rov/sim/truth for the current step."""
+    def _publish(self) -> None:
+        """/clock (on its steps), then /rov/odom, then /rov/sim/truth for the current step."""
         m = self.plant.measure()
         tr = self.plant.truth()
         final = self.plant.done and not self._final_clock_sent
@@ -195,13 +180,7 @@ class SimNode(ros.Node):
             self._final_clock_sent = self._final_clock_sent or final
             self.clock_published += 1
             self._clock_pub.publish(Clock(clock=sec_to_stamp(m.t)))
-        odom = state_to_odometry(m.t, m.x1, m.x2)
-        if direct:
-            self.schedule.expected = 1
-            self._odom_pub.publish(odom)
-        else:
-            for msg in self.schedule.outputs(self.plant.t, m.t, odom):
-                self._odom_pub.publish(msg)
+        self._odom_pub.publish(state_to_odometry(m.t, m.x1, m.x2))
         self._truth_pub.publish([*tr.x1.tolist(), *tr.x2.tolist(), *tr.w.tolist(), *tr.d.tolist(),
                                  float(tr.current.vx), float(tr.current.vy), float(tr.t)])
         self._published_wall = time.monotonic()
@@ -213,8 +192,7 @@ class SimNode(ros.Node):
                     timer.cancel()
             self.get_logger().info(
                 f"scenario complete at t = {self.plant.t:.3f} s ({self.plant.k} steps, "
-                f"{self.rejected_commands} rejected commands, {self.timeouts} lockstep timeouts"
-                + ('' if self.schedule.perfect else f", odometry link {self.schedule.odometry.stats}") + ")")
+                f"{self.rejected_commands} rejected commands, {self.timeouts} lockstep timeouts)")
 
 
 def _forces(data) -> list[float] | None:
