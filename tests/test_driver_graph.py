@@ -37,9 +37,10 @@ def test_driver_and_realtime_controller_close_the_loop_on_wall_time(context, spi
     for n in (driver, controller, lab):
         ex.add_node(n)
     try:
-        assert spin_until(ex, lambda: controller.steps >= 20 and driver.odom_forwarded >= 20, timeout=15.0)
+        # the driver maps each command when its own callback runs: wait for it too, not only the controller
+        assert spin_until(ex, lambda: controller.steps >= 20 and driver.odom_forwarded >= 20
+                          and driver.outputs_published >= 20, timeout=15.0)
         assert driver.rejected_odometry == 0
-        assert driver.outputs_published >= 20
         u = np.array(cmds[-1])
         assert np.all(np.isfinite(u)) and np.any(np.abs(u) > 50.0)    # the vehicle is off the reference
         spin_for(ex, 0.1)
