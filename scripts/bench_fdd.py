@@ -1,23 +1,30 @@
 #!/usr/bin/env python3
-"""Per-sample cost of the FDD chain (detector, isolator, supervisor) and Goertzel vs FFT.
+"""
+Per-sample cost of the FDD chain (detector, isolator, supervisor) and Goertzel vs FFT.
 
 Prints numbers (no timed asserts). Target (issue 5): the whole FDD chain below 50 us per 200 Hz
 sample on one core.
 
     .venv/bin/python scripts/bench_fdd.py
 """
+
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
-
-from rov_fdd.config import DEFAULT_FDD_FILE, build_detector, build_isolator, build_supervisor, load_fdd_params
+from rov_fdd.config import (
+    build_detector,
+    build_isolator,
+    build_supervisor,
+    DEFAULT_FDD_FILE,
+    load_fdd_params,
+)
 from rov_fdd.goertzel import Goertzel, goertzel
 from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import closed_loop  # noqa: E402  (the sibling script)
+import closed_loop  # noqa: E402, I100 (after the sys.path entry for closed_loop)
 
 
 def per_call_us(fn, n):
@@ -84,19 +91,36 @@ def main() -> int:
     fft_us = (time.perf_counter() - start) / reps * 1e6
     err = np.max(np.abs(goertzel(window, 2.0) - np.fft.fft(window, axis=0)[2]))
 
-    print(f"detector (SMO + LPF + (10))        {det_us:7.1f} us/sample")
-    print(f"isolator, no AFD phase (recording) {idle_us:7.1f} us/sample")
-    print(f"isolator, during the injection     {inject_us:7.1f} us/sample (Goertzel on the last 4 s)")
-    print(f"isolator, end of phase             {finish_ms:7.2f} ms once (decision + identification)")
-    print(f"supervisor                          {sup_us:7.1f} us/sample")
-    print(f"FDD chain, worst per-sample        {det_us + inject_us + sup_us:7.1f} us/sample (target < 50)")
-    print(f"Goertzel streaming, 800 x 3        {stream_us:7.1f} us per window ({stream_us / 800:.2f} us/sample)")
-    print(f"Goertzel batch (numpy), 800 x 3    {batch_us:7.1f} us per window")
-    print(f"numpy FFT, 800 x 3 (whole spectrum){fft_us:7.1f} us per window   |Goertzel - FFT| = {err:.1e}")
+    print(f'detector (SMO + LPF + (10))        {det_us:7.1f} us/sample')
+    print(f'isolator, no AFD phase (recording) {idle_us:7.1f} us/sample')
+    print(
+        f'isolator, during the injection     {inject_us:7.1f} us/sample (Goertzel on the last 4 s)'
+    )
+    print(
+        f'isolator, end of phase             {finish_ms:7.2f} ms once (decision + identification)'
+    )
+    print(f'supervisor                          {sup_us:7.1f} us/sample')
+    print(
+        f'FDD chain, worst per-sample        {det_us + inject_us + sup_us:7.1f} us/sample (target '
+        '< 50)'
+    )
+    print(
+        f'Goertzel streaming, 800 x 3        {stream_us:7.1f} us per window '
+        f'({stream_us / 800:.2f} us/sample)'
+    )
+    print(f'Goertzel batch (numpy), 800 x 3    {batch_us:7.1f} us per window')
+    print(
+        f'numpy FFT, 800 x 3 (whole spectrum){fft_us:7.1f} us per window   |Goertzel - FFT| = '
+        f'{err:.1e}'
+    )
     s = closed_loop.run('paper', 0)
-    print(f"closed loop 'paper' (plant + controller + FDD): {s['wall_time_s']:.2f} s wall for {s['sim_time_s']:.0f} s, "
-          f"{s['sim_time_s'] / s['wall_time_s']:.1f}x real time; FDD chain {s['fdd_us_per_sample']:.1f} us/sample "
-          f"on average")
+    print(
+        f"closed loop 'paper' (plant + controller + FDD): {s['wall_time_s']:.2f} s wall for "
+        f'{s["sim_time_s"]:.0f} s, '
+        f'{s["sim_time_s"] / s["wall_time_s"]:.1f}x real time; FDD chain '
+        f'{s["fdd_us_per_sample"]:.1f} us/sample '
+        f'on average'
+    )
     return 0
 
 

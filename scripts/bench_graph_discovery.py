@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Benchmark of the embedded runtime's ROS 2 graph support (issue 7); prints numbers, asserts nothing.
+"""
+Benchmark of the embedded runtime's ROS 2 graph support (issue 7); prints numbers, asserts nothing.
 
 - RIHS01 type hash computation of every message class (uncached);
 - publisher creation cost (USER_DATA type hash + ros_discovery_info republication);
@@ -9,6 +10,7 @@
 
 Usage: .venv/bin/python scripts/bench_graph_discovery.py [--domain N] [--endpoints N] [--trials N]
 """
+
 import argparse
 import os
 import statistics
@@ -26,18 +28,24 @@ def main():
 
     from rclpy_cyclonedds import type_hash
     from rov_msgs_py import msg, ros
+
     if ros.BACKEND != 'dds':
         raise SystemExit('this benchmarks the embedded runtime: set ROV_ROS_BACKEND=dds')
 
-    classes = [getattr(msg, n) for n in dir(msg) if isinstance(getattr(msg, n), type)
-               and hasattr(getattr(msg, n), '__idl_typename__')]
+    classes = [
+        getattr(msg, n)
+        for n in dir(msg)
+        if isinstance(getattr(msg, n), type) and hasattr(getattr(msg, n), '__idl_typename__')
+    ]
     type_hash.clear_hash_cache()
     t0 = time.perf_counter()
     for cls in classes:
         type_hash.idl_type_hash(cls)
     t_hash = time.perf_counter() - t0
-    print(f'type hashes: {len(classes)} message classes in {t_hash * 1e3:.2f} ms '
-          f'({t_hash / len(classes) * 1e6:.0f} us each, uncached)')
+    print(
+        f'type hashes: {len(classes)} message classes in {t_hash * 1e3:.2f} ms '
+        f'({t_hash / len(classes) * 1e6:.0f} us each, uncached)'
+    )
 
     ctx = ros.context.Context()
     ros.init(args=[], context=ctx)
@@ -46,16 +54,21 @@ def main():
     for i in range(args.endpoints):
         node.create_publisher(msg.Float64MultiArray, f'/bench/t{i}', 10)
     t_pub = (time.perf_counter() - t0) / args.endpoints
-    print(f'create_publisher: {t_pub * 1e3:.3f} ms each ({args.endpoints} publishers, type hash '
-          'in USER_DATA, ros_discovery_info republished each time)')
+    print(
+        f'create_publisher: {t_pub * 1e3:.3f} ms each ({args.endpoints} publishers, type hash '
+        'in USER_DATA, ros_discovery_info republished each time)'
+    )
     from rclpy_cyclonedds import dds, graph
+
     qos_hooks, endpoint_hooks = list(dds.QOS_HOOKS), list(dds.ENDPOINT_HOOKS)
     dds.QOS_HOOKS.remove(graph.type_hash_qos_hook)
     dds.ENDPOINT_HOOKS.remove(graph._endpoint_hook)
     try:
         t0 = time.perf_counter()
-        bare = [node.create_publisher(msg.Float64MultiArray, f'/bench/bare{i}', 10)
-                for i in range(args.endpoints)]
+        bare = [
+            node.create_publisher(msg.Float64MultiArray, f'/bench/bare{i}', 10)
+            for i in range(args.endpoints)
+        ]
         t_bare = (time.perf_counter() - t0) / args.endpoints
         for pub in bare:
             node.destroy_publisher(pub)
@@ -63,16 +76,20 @@ def main():
         dds.QOS_HOOKS[:], dds.ENDPOINT_HOOKS[:] = qos_hooks, endpoint_hooks
     print(f'create_publisher without the graph hooks: {t_bare * 1e3:.3f} ms each (for comparison)')
 
-    for label, query in (('get_node_names_and_namespaces', node.get_node_names_and_namespaces),
-                         ('get_topic_names_and_types', node.get_topic_names_and_types),
-                         ('count_publishers', lambda: node.count_publishers('/bench/t0'))):
+    for label, query in (
+        ('get_node_names_and_namespaces', node.get_node_names_and_namespaces),
+        ('get_topic_names_and_types', node.get_topic_names_and_types),
+        ('count_publishers', lambda: node.count_publishers('/bench/t0')),
+    ):
         samples = []
         for _ in range(200):
             t0 = time.perf_counter()
             query()
             samples.append(time.perf_counter() - t0)
-        print(f'{label}: median {statistics.median(samples) * 1e6:.1f} us, '
-              f'max {max(samples) * 1e6:.1f} us ({args.endpoints} endpoints)')
+        print(
+            f'{label}: median {statistics.median(samples) * 1e6:.1f} us, '
+            f'max {max(samples) * 1e6:.1f} us ({args.endpoints} endpoints)'
+        )
 
     latencies = []
     for trial in range(args.trials):
@@ -88,9 +105,11 @@ def main():
         latencies.append(time.perf_counter() - t0)
         probe.destroy_node()
         ros.try_shutdown(context=other)
-    print(f'discovery latency (new participant + node -> listed): median '
-          f'{statistics.median(latencies) * 1e3:.1f} ms, max {max(latencies) * 1e3:.1f} ms '
-          f'({args.trials} trials, localhost)')
+    print(
+        f'discovery latency (new participant + node -> listed): median '
+        f'{statistics.median(latencies) * 1e3:.1f} ms, max {max(latencies) * 1e3:.1f} ms '
+        f'({args.trials} trials, localhost)'
+    )
     node.destroy_node()
     ros.try_shutdown(context=ctx)
 

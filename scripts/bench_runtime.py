@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Benchmark of the embedded ROS 2 runtime (rov_msgs_py.ros on Cyclone DDS).
+"""
+Benchmark of the embedded ROS 2 runtime (rov_msgs_py.ros on Cyclone DDS).
 
 1. Round trip of nav_msgs/Odometry between two processes through the runtime (a node publishes
    /bench/ping, an echo node in a child process republishes it on /bench/pong), p50/p99;
@@ -10,9 +11,10 @@
 4. with --write-cost: the wall time of one reliable Odometry publish() against 0..N reader
    processes (the cost a lockstep step pays per remote subscriber of each topic).
 
-Usage: .venv/bin/python scripts/bench_runtime.py [--n 2000] [--inproc-n 20000] [--write-cost 4] [--json out.json]
-Targets (issue 2): runtime RTT <= 1.3 x raw RTT; in-process < 30 us per message.
+Usage: .venv/bin/python scripts/bench_runtime.py [--n 2000] [--inproc-n 20000] [--write-cost 4]
+[--json out.json] Targets (issue 2): runtime RTT <= 1.3 x raw RTT; in-process < 30 us per message.
 """
+
 import argparse
 import json
 import os
@@ -21,13 +23,17 @@ import subprocess
 import sys
 import time
 
-LOCALHOST_XML = ('<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/>'
-                 '</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery>'
-                 '<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>100</MaxAutoParticipantIndex>'
-                 '<Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>')
+LOCALHOST_XML = (
+    '<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/>'
+    '</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery>'
+    '<ParticipantIndex>auto</ParticipantIndex>'
+    '<MaxAutoParticipantIndex>100</MaxAutoParticipantIndex>'
+    '<Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'
+)
 
 
 # --- raw cyclonedds side ----------------------------------------------------------------------
+
 
 def raw_types():
     from dataclasses import dataclass, field
@@ -80,7 +86,9 @@ def raw_types():
         angular: Vector3 = field(default_factory=Vector3)
 
     @dataclass
-    class TwistWithCovariance(IdlStruct, typename='geometry_msgs::msg::dds_::TwistWithCovariance_'):
+    class TwistWithCovariance(
+        IdlStruct, typename='geometry_msgs::msg::dds_::TwistWithCovariance_'
+    ):
         twist: Twist = field(default_factory=Twist)
         covariance: t.array[t.float64, 36] = field(default_factory=lambda: [0.0] * 36)
 
@@ -90,27 +98,47 @@ def raw_types():
         child_frame_id: str = ''
         pose: PoseWithCovariance = field(default_factory=PoseWithCovariance)
         twist: TwistWithCovariance = field(default_factory=TwistWithCovariance)
+
     return Odometry
 
 
 def raw_endpoints(domain, in_topic, out_topic):
-    from cyclonedds.core import InstanceState, Policy, Qos, ReadCondition, SampleState, ViewState, WaitSet
+    from cyclonedds.core import (
+        InstanceState,
+        Policy,
+        Qos,
+        ReadCondition,
+        SampleState,
+        ViewState,
+        WaitSet,
+    )
     from cyclonedds.domain import Domain, DomainParticipant
     from cyclonedds.pub import DataWriter
     from cyclonedds.sub import DataReader
     from cyclonedds.topic import Topic
     from cyclonedds.util import duration
+
     Odometry = raw_types()
     dom = Domain(domain, LOCALHOST_XML)
     dp = DomainParticipant(domain)
-    qos = Qos(Policy.Reliability.Reliable(duration(milliseconds=100)), Policy.Durability.Volatile,
-              Policy.History.KeepLast(10))
+    qos = Qos(
+        Policy.Reliability.Reliable(duration(milliseconds=100)),
+        Policy.Durability.Volatile,
+        Policy.History.KeepLast(10),
+    )
     reader = DataReader(dp, Topic(dp, in_topic, Odometry), qos)
     writer = DataWriter(dp, Topic(dp, out_topic, Odometry), qos)
     cond = ReadCondition(reader, SampleState.NotRead | ViewState.Any | InstanceState.Any)
     ws = WaitSet(dp)
     ws.attach(cond)
-    return dict(dom=dom, dp=dp, reader=reader, writer=writer, ws=ws, Odometry=Odometry)
+    return {
+        'dom': dom,
+        'dp': dp,
+        'reader': reader,
+        'writer': writer,
+        'ws': ws,
+        'Odometry': Odometry,
+    }
 
 
 def raw_echo(domain):
@@ -131,9 +159,13 @@ def raw_client(domain, n, warmup):
     msg = e['Odometry']()
     msg.header.frame_id = 'world'
     msg.child_frame_id = 'base_link'
-    _wait_match(lambda: w.get_publication_matched_status().current_count > 0 and
-                r.get_subscription_matched_status().current_count > 0)
-    time.sleep(0.5)     # let the echo's writer match our reader too (asymmetric discovery)
+    _wait_match(
+        lambda: (
+            w.get_publication_matched_status().current_count > 0
+            and r.get_subscription_matched_status().current_count > 0
+        )
+    )
+    time.sleep(0.5)  # let the echo's writer match our reader too (asymmetric discovery)
     rtts = []
     for i in range(n + warmup):
         msg.header.stamp.sec = i
@@ -154,9 +186,11 @@ def raw_client(domain, n, warmup):
 
 # --- runtime side -------------------------------------------------------------------------------
 
+
 def runtime_echo(domain):
     os.environ['ROS_DOMAIN_ID'] = str(domain)
     from rov_msgs_py import msg, qos, ros
+
     ros.init(args=[])
     node = ros.create_node('bench_echo')
     pub = node.create_publisher(msg.Odometry, '/bench/pong', qos.COMMAND_QOS)
@@ -167,6 +201,7 @@ def runtime_echo(domain):
             done.append(1)
             return
         pub.publish(m)
+
     node.create_subscription(msg.Odometry, '/bench/ping', on_ping, qos.COMMAND_QOS)
     print('ready', flush=True)
     ex = ros.executors.SingleThreadedExecutor()
@@ -179,9 +214,10 @@ def runtime_echo(domain):
 
 
 def runtime_reader(domain):
-    """A reader process for --write-cost: subscribes /bench/wcost and spins until killed."""
+    """Return a reader process for --write-cost: subscribes /bench/wcost and spins until killed."""
     os.environ['ROS_DOMAIN_ID'] = str(domain)
     from rov_msgs_py import msg, qos, ros
+
     ros.init(args=[])
     node = ros.create_node(f'bench_reader_{os.getpid()}')
     node.create_subscription(msg.Odometry, '/bench/wcost', lambda m: None, qos.COMMAND_QOS)
@@ -199,6 +235,7 @@ def write_cost(domain, max_readers, n=3000, period_s=0.0005):
     """{readers: p50 publish() wall time in us}, for 0..max_readers reader processes."""
     os.environ['ROS_DOMAIN_ID'] = str(domain)
     from rov_msgs_py import msg, qos, ros
+
     ctx = ros.context.Context()
     ros.init(args=[], context=ctx)
     node = ros.create_node('bench_writer', context=ctx)
@@ -210,8 +247,18 @@ def write_cost(domain, max_readers, n=3000, period_s=0.0005):
     try:
         for k in range(max_readers + 1):
             if k:
-                child = subprocess.Popen([sys.executable, os.path.abspath(__file__), '--reader', '--domain', str(domain)],
-                                         stdout=subprocess.PIPE, text=True, env=env)
+                child = subprocess.Popen(
+                    [
+                        sys.executable,
+                        os.path.abspath(__file__),
+                        '--reader',
+                        '--domain',
+                        str(domain),
+                    ],
+                    stdout=subprocess.PIPE,
+                    text=True,
+                    env=env,
+                )
                 children.append(child)
                 if child.stdout.readline().strip() != 'ready':
                     raise RuntimeError('reader process did not start')
@@ -240,6 +287,7 @@ def write_cost(domain, max_readers, n=3000, period_s=0.0005):
 def runtime_client(domain, n, warmup):
     os.environ['ROS_DOMAIN_ID'] = str(domain)
     from rov_msgs_py import msg, qos, ros
+
     ctx = ros.context.Context()
     ros.init(args=[], context=ctx)
     node = ros.create_node('bench_client', context=ctx)
@@ -272,10 +320,15 @@ def runtime_client(domain, n, warmup):
 
 
 def inprocess_cost(domain, n, idle_subscriptions=0):
-    """Best-of-5 mean publish -> callback time in one executor; ``idle_subscriptions`` more
-    subscriptions (on topics nobody publishes) measure the executor's cost per ready check."""
+    """
+    Best-of-5 mean publish -> callback time in one executor.
+
+    ``idle_subscriptions`` more subscriptions (on topics nobody publishes) measure the
+    executor's cost per ready check.
+    """
     os.environ['ROS_DOMAIN_ID'] = str(domain)
     from rov_msgs_py import msg, qos, ros
+
     ctx = ros.context.Context()
     ros.init(args=[], context=ctx)
     a = ros.create_node('bench_pub', context=ctx)
@@ -284,6 +337,7 @@ def inprocess_cost(domain, n, idle_subscriptions=0):
 
     def cb(m):
         count[0] += 1
+
     b.create_subscription(msg.Odometry, '/bench/inproc', cb, qos.COMMAND_QOS)
     for i in range(idle_subscriptions):
         b.create_subscription(msg.Float64MultiArray, f'/bench/idle{i}', cb, qos.COMMAND_QOS)
@@ -327,9 +381,12 @@ def _pct(values, q):
 
 
 def _run_pair(kind, domain, n, warmup):
-    child = subprocess.Popen([sys.executable, os.path.abspath(__file__), '--echo', kind, '--domain', str(domain)],
-                             stdout=subprocess.PIPE, text=True,
-                             env=dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST'))
+    child = subprocess.Popen(
+        [sys.executable, os.path.abspath(__file__), '--echo', kind, '--domain', str(domain)],
+        stdout=subprocess.PIPE,
+        text=True,
+        env=dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST'),
+    )
     try:
         if child.stdout.readline().strip() != 'ready':
             raise RuntimeError(f'{kind} echo did not start')
@@ -346,11 +403,20 @@ def main(argv=None):
     ap.add_argument('--n', type=int, default=2000, help='round trips per variant')
     ap.add_argument('--warmup', type=int, default=200)
     ap.add_argument('--inproc-n', type=int, default=20000)
-    ap.add_argument('--inproc-idle', type=int, default=30,
-                    help='idle subscriptions in the second in-process variant (the graph has ~30)')
+    ap.add_argument(
+        '--inproc-idle',
+        type=int,
+        default=30,
+        help='idle subscriptions in the second in-process variant (the graph has ~30)',
+    )
     ap.add_argument('--domain', type=int, default=None)
-    ap.add_argument('--write-cost', type=int, default=0, metavar='N',
-                    help='also time publish() against 0..N reader processes')
+    ap.add_argument(
+        '--write-cost',
+        type=int,
+        default=0,
+        metavar='N',
+        help='also time publish() against 0..N reader processes',
+    )
     ap.add_argument('--echo', choices=['raw', 'runtime'], help=argparse.SUPPRESS)
     ap.add_argument('--reader', action='store_true', help=argparse.SUPPRESS)
     ap.add_argument('--json', help='write the numbers to this file')
@@ -367,20 +433,34 @@ def main(argv=None):
     results = {}
     for kind, dom in (('raw', domain), ('runtime', domain + 1)):
         rtts = _run_pair(kind, dom, args.n, args.warmup)
-        results[kind] = {'p50_ms': statistics.median(rtts) * 1e3, 'p99_ms': _pct(rtts, 0.99) * 1e3,
-                         'mean_ms': statistics.fmean(rtts) * 1e3, 'n': len(rtts)}
+        results[kind] = {
+            'p50_ms': statistics.median(rtts) * 1e3,
+            'p99_ms': _pct(rtts, 0.99) * 1e3,
+            'mean_ms': statistics.fmean(rtts) * 1e3,
+            'n': len(rtts),
+        }
     results['runtime_over_raw_p50'] = results['runtime']['p50_ms'] / results['raw']['p50_ms']
     results['inprocess_us_per_msg'] = inprocess_cost(domain + 2, args.inproc_n) * 1e6
     results['inprocess_idle_subs'] = args.inproc_idle
-    results['inprocess_us_per_msg_with_idle'] = inprocess_cost(domain + 3, args.inproc_n, args.inproc_idle) * 1e6
-    print(f"Odometry round trip, 2 processes, loopback ({args.n} after {args.warmup} warm-up):")
+    results['inprocess_us_per_msg_with_idle'] = (
+        inprocess_cost(domain + 3, args.inproc_n, args.inproc_idle) * 1e6
+    )
+    print(f'Odometry round trip, 2 processes, loopback ({args.n} after {args.warmup} warm-up):')
     for kind in ('raw', 'runtime'):
         r = results[kind]
-        print(f"  {kind:8s} p50 {r['p50_ms']:.3f} ms   p99 {r['p99_ms']:.3f} ms   mean {r['mean_ms']:.3f} ms")
-    print(f"  runtime / raw (p50): {results['runtime_over_raw_p50']:.2f}  (target <= 1.30)")
-    print(f"in-process publish -> callback: {results['inprocess_us_per_msg']:.1f} us/message (target < 30)")
-    print(f"  with {args.inproc_idle} idle subscriptions in the executor: "
-          f"{results['inprocess_us_per_msg_with_idle']:.1f} us/message")
+        print(
+            f'  {kind:8s} p50 {r["p50_ms"]:.3f} ms   p99 {r["p99_ms"]:.3f} ms   mean '
+            f'{r["mean_ms"]:.3f} ms'
+        )
+    print(f'  runtime / raw (p50): {results["runtime_over_raw_p50"]:.2f}  (target <= 1.30)')
+    print(
+        f'in-process publish -> callback: {results["inprocess_us_per_msg"]:.1f} us/message '
+        '(target < 30)'
+    )
+    print(
+        f'  with {args.inproc_idle} idle subscriptions in the executor: '
+        f'{results["inprocess_us_per_msg_with_idle"]:.1f} us/message'
+    )
     if args.write_cost:
         results['publish_us_by_readers'] = write_cost(domain + 4, args.write_cost)
         print('reliable Odometry publish() (p50 wall time, 2 kHz) by number of reader processes:')

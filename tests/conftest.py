@@ -1,4 +1,5 @@
-"""Shared fixtures.
+"""
+Shared fixtures.
 
 * every test gets its own ROS_DOMAIN_ID (so tests, and concurrent runs on one host, do not see
   each other: a domain id is claimed with an flock on a file per id, see next_domain_id) with
@@ -6,13 +7,14 @@
 * ``context``: an initialized rov_msgs_py.ros context, shut down after the test, as rclpy's own
   tests use per-test contexts: ``node = ros.create_node('n', context=context)``.
 """
+
 import fcntl
 import itertools
 import os
+from pathlib import Path
 import random
 import tempfile
 import time
-from pathlib import Path
 
 import pytest
 
@@ -22,13 +24,17 @@ _DOMAINS = itertools.cycle(_IDS)
 for _ in range(random.Random(os.getpid()).randrange(len(_IDS))):
     next(_DOMAINS)
 _CLAIMS = Path(tempfile.gettempdir()) / 'rov_aftc-ros-domain-ids'
-_held = {}          # domain id -> its open, flock'ed claim file
+_held = {}  # domain id -> its open, flock'ed claim file
 
 
 def next_domain_id() -> int:
-    """A domain id that no other process on this host has claimed (an exclusive flock on a file
+    """
+    Return a domain id that no other process on this host has claimed.
+
+    Return a domain id that no other process on this host has claimed (an exclusive flock on a file
     per id, held until release_domain_id or the end of this process: the test subprocesses do not
-    inherit it); the next id in turn if every id is claimed."""
+    inherit it); the next id in turn if every id is claimed.
+    """
     _CLAIMS.mkdir(exist_ok=True)
     for _ in _IDS:
         domain = next(_DOMAINS)
@@ -53,7 +59,7 @@ def release_domain_id(domain: int) -> None:
 
 @pytest.fixture(autouse=True)
 def ros_domain(monkeypatch):
-    """A fresh ROS_DOMAIN_ID for this test, localhost-only discovery; yields the domain id."""
+    """Set a fresh ROS_DOMAIN_ID for this test, localhost-only discovery; yield the domain id."""
     domain = next_domain_id()
     monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -65,8 +71,9 @@ def ros_domain(monkeypatch):
 
 @pytest.fixture
 def context(ros_domain):
-    """An initialized ros.context.Context on this test's domain (no global ROS args)."""
+    """Return an initialized ros.context.Context on this test's domain (no global ROS args)."""
     from rov_msgs_py import ros
+
     ctx = ros.context.Context()
     ros.init(args=[], context=ctx)
     yield ctx
@@ -75,8 +82,9 @@ def context(ros_domain):
 
 @pytest.fixture
 def make_context(ros_domain):
-    """Factory for further contexts: make_context(args=None, domain_id=None)."""
+    """Return a factory of further contexts (keyword arguments args=None, domain_id=None)."""
     from rov_msgs_py import ros
+
     made = []
 
     def make(args=None, domain_id=None):
@@ -84,13 +92,14 @@ def make_context(ros_domain):
         ros.init(args=args or [], context=ctx, domain_id=domain_id)
         made.append(ctx)
         return ctx
+
     yield make
     for ctx in made:
         ros.try_shutdown(context=ctx)
 
 
 def _spin_until(executor, predicate, timeout=5.0, step=0.05):
-    """Spin ``executor`` until predicate() is true or ``timeout`` (s) passes; returns predicate()."""
+    """Spin ``executor`` until predicate() or ``timeout`` (s) passes; return predicate()."""
     end = time.monotonic() + timeout
     while not predicate():
         left = end - time.monotonic()

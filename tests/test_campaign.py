@@ -1,27 +1,39 @@
-"""The Monte Carlo campaign (rov_bringup): distribution, scoring, cache/resume, local and Dask execution."""
+"""
+The Monte Carlo campaign (rov_bringup).
+
+Distribution, scoring, cache/resume, local and Dask execution.
+"""
+
 import json
 import math
 
 import pytest
-
 from rov_bringup import campaign
-from rov_bringup.distribution import CATEGORIES, FAULT_CATEGORIES, CampaignError, Params, draw_scenarios, \
-    fault_free_twin, sensor_timing_supported
+from rov_bringup.distribution import (
+    CampaignError,
+    CATEGORIES,
+    draw_scenarios,
+    FAULT_CATEGORIES,
+    fault_free_twin,
+    Params,
+    sensor_timing_supported,
+)
 from rov_bringup.scoring import aggregate, confusion, score_run
 from rov_sim.scenario import scenario_from_dict
 
 PARAMS = Params.load()
-SHORT_S = 6.0   # simulated seconds per run in the execution tests (a run is then ~0.1 s)
+SHORT_S = 6.0  # simulated seconds per run in the execution tests (a run is then ~0.1 s)
 
 
 def test_distribution_is_seeded_and_reproducible():
     a = draw_scenarios(PARAMS, 12, seed=3)
     assert draw_scenarios(PARAMS, 12, seed=3) == a
-    assert draw_scenarios(PARAMS, 5, seed=3) == a[:5]     # scenario i does not depend on N
+    assert draw_scenarios(PARAMS, 5, seed=3) == a[:5]  # scenario i does not depend on N
     b = draw_scenarios(PARAMS, 12, seed=4)
     assert [s['scenario'] for s in b] != [s['scenario'] for s in a]
-    assert len({s['seed'] for s in a}) == len(a)
-    assert [s['category'] for s in a[:len(PARAMS.categories())]] == PARAMS.categories()
+    pool = PARAMS.number('campaign.noise_seeds')
+    assert all(0 <= s['seed'] < pool for s in a) and len({s['seed'] for s in a}) > 1
+    assert [s['category'] for s in a[: len(PARAMS.categories())]] == PARAMS.categories()
 
 
 @pytest.mark.parametrize('category', [c for c in CATEGORIES if c != 'sensor_timing'])
@@ -32,8 +44,13 @@ def test_every_category_gives_scenarios_the_simulator_accepts(category):
         twin = scenario_from_dict(fault_free_twin(spec['scenario']))
         assert not twin.faults and not twin.disturbances and not twin.current_changes
         assert twin.reference == sc.reference and twin.initial_x1 == sc.initial_x1
-        n_faults = {'single': 1, 'incipient': 1, 'failure': 1, 'two_faults': 2, 'three_faults': 3}.get(
-            category, 1 if category in FAULT_CATEGORIES else 0)
+        n_faults = {
+            'single': 1,
+            'incipient': 1,
+            'failure': 1,
+            'two_faults': 2,
+            'three_faults': 3,
+        }.get(category, 1 if category in FAULT_CATEGORIES else 0)
         assert len(sc.faults) == n_faults
         assert len({f.thruster for f in sc.faults}) == n_faults
         events = len(sc.disturbances) + len(sc.current_changes)
@@ -58,7 +75,9 @@ def test_sensor_timing_plugs_in_only_where_the_simulator_supports_it():
     else:
         with pytest.raises(CampaignError, match="'timing' block"):
             draw_scenarios(PARAMS, 3, seed=1, categories=['sensor_timing'])
-    assert 'sensor_timing' in PARAMS.categories() and sensor_timing_supported()   # in the default mix (issue 15)
+    assert (
+        'sensor_timing' in PARAMS.categories() and sensor_timing_supported()
+    )  # in the default mix (issue 15)
 
 
 def test_bad_parameter_files_and_options_give_clear_errors(tmp_path, capsys):
@@ -72,9 +91,19 @@ def test_bad_parameter_files_and_options_give_clear_errors(tmp_path, capsys):
         Params.load(bad)
     assert campaign.main(['--params', str(bad), '--runs', '1', '--out', str(tmp_path / 'o')]) == 2
     assert "'fault.w'" in capsys.readouterr().err
-    assert campaign.main(['--categories', 'single,bogus', '--runs', '2', '--out', str(tmp_path / 'o')]) == 2
+    assert (
+        campaign.main(
+            ['--categories', 'single,bogus', '--runs', '2', '--out', str(tmp_path / 'o')]
+        )
+        == 2
+    )
     assert "unknown category 'bogus'" in capsys.readouterr().err
-    for argv in (['--runs', '0'], ['--workers', '0'], ['--duration', 'nan'], ['--workers', '2', '--scheduler', 'x']):
+    for argv in (
+        ['--runs', '0'],
+        ['--workers', '0'],
+        ['--duration', 'nan'],
+        ['--workers', '2', '--scheduler', 'x'],
+    ):
         with pytest.raises(SystemExit) as exc:
             campaign.parse_args(argv)
         assert exc.value.code == 2
@@ -82,19 +111,36 @@ def test_bad_parameter_files_and_options_give_clear_errors(tmp_path, capsys):
 
 # ---------------------------------------------------------------- scoring on hand-made results
 
+
 def _spec(category, faults=(), duration=150.0):
-    return {'id': f'hand-{category}', 'category': category, 'seed': 0,
-            'scenario': {'duration_s': duration, 'faults': list(faults)}}
+    return {
+        'id': f'hand-{category}',
+        'category': category,
+        'seed': 0,
+        'scenario': {'duration_s': duration, 'faults': list(faults)},
+    }
 
 
 def _phase(t_detect, decision, thruster=None):
-    return {'t_detect': t_detect, 't_start': t_detect + 8.0, 't_end': t_detect + 18.0, 'decision': decision,
-            'r': [0.0] * 3, 'isolated_thruster': thruster, 'w_hat': [1.0] * 4}
+    return {
+        't_detect': t_detect,
+        't_start': t_detect + 8.0,
+        't_end': t_detect + 18.0,
+        'decision': decision,
+        'r': [0.0] * 3,
+        'isolated_thruster': thruster,
+        'w_hat': [1.0] * 4,
+    }
 
 
 def _result(phases, w_hat, w_true, rmse=0.2):
-    return {'sim_time_s': 150.0, 'afd_phases': phases, 'w_hat_final': w_hat, 'w_true_final': w_true,
-            'tracking_rmse_m': rmse}
+    return {
+        'sim_time_s': 150.0,
+        'afd_phases': phases,
+        'w_hat_final': w_hat,
+        'w_true_final': w_true,
+        'tracking_rmse_m': rmse,
+    }
 
 
 FAULT3 = {'thruster': 3, 't': 70.0, 'kind': 'abrupt', 'w': 0.7}
@@ -106,17 +152,43 @@ def _score(spec, result):
 
 
 def test_scoring_correct_wrong_thruster_missed_and_false_alarm():
-    correct = _score(_spec('single', [FAULT3]), _result([_phase(71.0, 'fault', 3)], [1, 1, 0.69, 1], [1, 1, 0.7, 1]))
-    wrong = _score(_spec('single', [FAULT3]), _result([_phase(71.0, 'fault', 2)], [1, 0.7, 1, 1], [1, 1, 0.7, 1]))
+    correct = _score(
+        _spec('single', [FAULT3]),
+        _result([_phase(71.0, 'fault', 3)], [1, 1, 0.69, 1], [1, 1, 0.7, 1]),
+    )
+    wrong = _score(
+        _spec('single', [FAULT3]),
+        _result([_phase(71.0, 'fault', 2)], [1, 0.7, 1, 1], [1, 1, 0.7, 1]),
+    )
     missed = _score(_spec('single', [FAULT3]), _result([], [1, 1, 1, 1], [1, 1, 0.7, 1]))
-    false_alarm = _score(_spec('disturbance'), _result([_phase(40.0, 'fault', 1)], [0.8, 1, 1, 1], [1, 1, 1, 1]))
-    quiet = _score(_spec('current'), _result([_phase(40.0, 'disturbance')], [1, 1, 1, 1], [1, 1, 1, 1]))
-    assert [s['correct'] for s in (correct, wrong, missed, false_alarm, quiet)] == [True, False, False, False, True]
+    false_alarm = _score(
+        _spec('disturbance'), _result([_phase(40.0, 'fault', 1)], [0.8, 1, 1, 1], [1, 1, 1, 1])
+    )
+    quiet = _score(
+        _spec('current'), _result([_phase(40.0, 'disturbance')], [1, 1, 1, 1], [1, 1, 1, 1])
+    )
+    assert [s['correct'] for s in (correct, wrong, missed, false_alarm, quiet)] == [
+        True,
+        False,
+        False,
+        False,
+        True,
+    ]
     m = confusion([correct, wrong, missed, false_alarm, quiet])
-    assert m['fault'] == {'right thruster': 1, 'wrong thruster': 1, 'disturbance': 0, 'invalid': 0,
-                          'not detected': 1}
-    assert m['no fault'] == {'right thruster': 0, 'wrong thruster': 1, 'disturbance': 1, 'invalid': 0,
-                             'not detected': 0}
+    assert m['fault'] == {
+        'right thruster': 1,
+        'wrong thruster': 1,
+        'disturbance': 0,
+        'invalid': 0,
+        'not detected': 1,
+    }
+    assert m['no fault'] == {
+        'right thruster': 0,
+        'wrong thruster': 1,
+        'disturbance': 1,
+        'invalid': 0,
+        'not detected': 0,
+    }
     assert correct['faults'][0]['detection_delay_s'] == pytest.approx(1.0)
     assert correct['faults'][0]['diagnosis_delay_s'] == pytest.approx(19.0)
     assert correct['rmse_excess_m'] == pytest.approx(0.05)
@@ -128,14 +200,30 @@ def test_scoring_correct_wrong_thruster_missed_and_false_alarm():
 
 def test_scoring_sequential_faults_and_failure_clamp():
     spec = _spec('two_faults', [FAULT3, {'thruster': 1, 't': 100.0, 'kind': 'abrupt', 'w': 0.5}])
-    both = _score(spec, _result([_phase(71.0, 'fault', 3), _phase(101.0, 'fault', 1)],
-                                [0.52, 1, 0.7, 1], [0.5, 1, 0.7, 1]))
+    both = _score(
+        spec,
+        _result(
+            [_phase(71.0, 'fault', 3), _phase(101.0, 'fault', 1)],
+            [0.52, 1, 0.7, 1],
+            [0.5, 1, 0.7, 1],
+        ),
+    )
     assert both['correct'] and [e[1] for e in both['entries']] == ['right thruster'] * 2
-    # a disturbance decision on a phase while a fault is pending: the fault stays pending, a later phase isolates it
-    late = _score(spec, _result([_phase(71.0, 'disturbance'), _phase(101.0, 'fault', 3), _phase(130.0, 'fault', 1)],
-                                [0.5, 1, 0.7, 1], [0.5, 1, 0.7, 1]))
-    assert [e for e in late['entries']] == [['fault', 'disturbance'], ['fault', 'right thruster'],
-                                            ['fault', 'right thruster']]
+    # a disturbance decision on a phase while a fault is pending: the fault stays pending, a later
+    # phase isolates it
+    late = _score(
+        spec,
+        _result(
+            [_phase(71.0, 'disturbance'), _phase(101.0, 'fault', 3), _phase(130.0, 'fault', 1)],
+            [0.5, 1, 0.7, 1],
+            [0.5, 1, 0.7, 1],
+        ),
+    )
+    assert list(late['entries']) == [
+        ['fault', 'disturbance'],
+        ['fault', 'right thruster'],
+        ['fault', 'right thruster'],
+    ]
     failure = _spec('failure', [{'thruster': 4, 't': 50.0, 'kind': 'failure'}])
     clamped = _score(failure, _result([_phase(51.0, 'fault', 4)], [1, 1, 1, 0.05], [1, 1, 1, 0.0]))
     assert clamped['correct'] is False and 'W_hat reports 0.050' in clamped['reason']
@@ -147,25 +235,33 @@ def test_scoring_sequential_faults_and_failure_clamp():
 
 # ---------------------------------------------------------------- execution, cache, Dask
 
+
 @pytest.fixture(scope='module')
 def short_specs():
-    return draw_scenarios(PARAMS, 3, seed=11, categories=['single', 'current', 'fault_free'], duration_s=SHORT_S)
+    return draw_scenarios(
+        PARAMS, 3, seed=11, categories=['single', 'current', 'fault_free'], duration_s=SHORT_S
+    )
 
 
 def _comparable(scores):
     return json.dumps(scores, sort_keys=True)
 
 
+def _distinct_runs(specs):
+    """Scenarios + their twins, one per noise seed (a fault_free scenario is its own twin)."""
+    return len({s['seed'] for s in specs}) + sum(1 for s in specs if s['category'] != 'fault_free')
+
+
 def test_cache_resumes_and_a_second_call_runs_nothing(tmp_path, short_specs):
+    n = _distinct_runs(short_specs)
     first = campaign.run_campaign(short_specs, PARAMS, tmp_path / 'cache')
-    # the fault_free scenario is its own twin: 3 scenarios + 2 distinct twins
-    assert first['executed'] == 5 and first['cached'] == 0
+    assert first['executed'] == n and first['cached'] == 0
     assert all(s['correct'] is not None for s in first['scores'])
     again = campaign.run_campaign(short_specs, PARAMS, tmp_path / 'cache')
-    assert again['executed'] == 0 and again['cached'] == 5
+    assert again['executed'] == 0 and again['cached'] == n
     assert _comparable(again['scores']) == _comparable(first['scores'])
     victim = sorted((tmp_path / 'cache').glob('*.json'))[0]
-    victim.unlink()                                      # an interrupted campaign: one result missing
+    victim.unlink()  # an interrupted campaign: one result missing
     resumed = campaign.run_campaign(short_specs, PARAMS, tmp_path / 'cache')
     assert resumed['executed'] == 1
     assert _comparable(resumed['scores']) == _comparable(first['scores'])
@@ -174,28 +270,64 @@ def test_cache_resumes_and_a_second_call_runs_nothing(tmp_path, short_specs):
 def test_dask_local_cluster_gives_the_same_results_as_local_workers(tmp_path, short_specs):
     distributed = pytest.importorskip('distributed')
     local = campaign.run_campaign(short_specs, PARAMS, tmp_path / 'local', workers=2)
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cl, \
-            distributed.Client(cl) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+        ) as cl,
+        distributed.Client(cl) as client,
+    ):
         on_dask = campaign.run_campaign(short_specs, PARAMS, tmp_path / 'dask', scheduler=client)
-    assert on_dask['executed'] == local['executed'] == 5
+    assert on_dask['executed'] == local['executed'] == _distinct_runs(short_specs)
     assert _comparable(on_dask['scores']) == _comparable(local['scores'])
 
 
 def test_cli_writes_markdown_json_and_plots(tmp_path):
     out = tmp_path / 'out'
-    rc = campaign.main(['--runs', '2', '--seed', '2', '--workers', '1', '--duration', str(SHORT_S), '--out', str(out),
-                        '--no-progress', '--categories', 'single,disturbance'])
+    rc = campaign.main(
+        [
+            '--runs',
+            '2',
+            '--seed',
+            '2',
+            '--workers',
+            '1',
+            '--duration',
+            str(SHORT_S),
+            '--out',
+            str(out),
+            '--no-progress',
+            '--categories',
+            'single,disturbance',
+        ]
+    )
     assert rc == 0
     md = (out / 'campaign.md').read_text()
     assert '| single | 1 |' in md and '| disturbance | 1 |' in md and '| fault |' in md
 
     def no_nan(name):
         raise AssertionError(f'{name} in campaign.json')
+
     data = json.loads((out / 'campaign.json').read_text(), parse_constant=no_nan)
     assert data['summary']['overall']['runs'] == 2 and len(data['runs']) == 2
     for name in ('campaign_correct.png', 'campaign_delays.png', 'campaign_confusion.png'):
         assert (out / name).stat().st_size > 1000
     assert math.isclose(data['meta']['duration_s'], SHORT_S)
+
+
+def test_cached_only_reports_the_finished_part_of_an_interrupted_campaign(tmp_path):
+    out = tmp_path / 'out'
+    common = ['--seed', '2', '--workers', '1', '--duration', str(SHORT_S), '--out', str(out)]
+    common += ['--no-progress', '--categories', 'single,disturbance']
+    assert campaign.main(['--runs', '2'] + common) == 0
+    assert campaign.main(['--runs', '4', '--cached-only'] + common) == 0
+    data = json.loads((out / 'campaign.json').read_text())
+    # the two scenarios run first are reported, the two never run are not, and nothing ran
+    assert data['meta']['runs'] == 2 and data['meta']['requested_runs'] == 4
+    assert data['meta']['executed'] == 0 and data['meta']['missing'] >= 2
+    assert [r['id'] for r in data['runs']] == [
+        s['id'] for s in draw_scenarios(PARAMS, 2, 2, ['single', 'disturbance'], SHORT_S)
+    ]
+    assert 'Interrupted campaign' in (out / 'campaign.md').read_text()
 
 
 def test_a_second_identification_correcting_a_wrong_estimate_is_not_a_false_alarm():
@@ -205,7 +337,12 @@ def test_a_second_identification_correcting_a_wrong_estimate_is_not_a_false_alar
     corrected = _score(spec, _result([first, second], [1, 1, 0.7, 1], [1, 1, 0.7, 1]))
     assert corrected['correct'] and corrected['false_fault_decisions'] == 0
     assert corrected['entries'] == [['fault', 'right thruster'], ['fault', 'right thruster']]
-    first['w_hat'] = [1, 1, 0.71, 1]        # the first estimate was right: a second fault decision is false
+    first['w_hat'] = [
+        1,
+        1,
+        0.71,
+        1,
+    ]  # the first estimate was right: a second fault decision is false
     repeated = _score(spec, _result([first, second], [1, 1, 0.7, 1], [1, 1, 0.7, 1]))
     assert not repeated['correct'] and repeated['false_fault_decisions'] == 1
     assert repeated['entries'][1] == ['no fault', 'wrong thruster']
@@ -217,6 +354,6 @@ def test_an_identification_that_also_fixes_another_pending_fault_isolates_it():
     phase['w_hat'] = [1, 0.84, 0.7, 1]
     both = _score(spec, _result([phase], [1, 0.84, 0.7, 1], [1, 0.85, 0.7, 1]))
     assert both['correct'] and all(f['isolated'] for f in both['faults'])
-    phase['w_hat'] = [1, 1, 0.7, 1]         # thruster 2 left at 1: still pending, never isolated
+    phase['w_hat'] = [1, 1, 0.7, 1]  # thruster 2 left at 1: still pending, never isolated
     one = _score(spec, _result([phase], [1, 1, 0.7, 1], [1, 0.85, 0.7, 1]))
     assert not one['correct'] and 'covered by a phase but never isolated' in one['reason']

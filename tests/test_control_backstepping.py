@@ -1,41 +1,66 @@
-"""Backstepping law on the plant model (2)-(3), integrated here with RK4 (noise-free, no lag, no fault, current
-equal to its estimate): exponential convergence at the rate the gains set, and freeze/resume without a jump."""
+"""
+Backstepping law on the plant model (2)-(3), integrated here with RK4.
+
+Backstepping law on the plant model (2)-(3), integrated here with RK4 (noise-free, no lag, no
+fault, current equal to its estimate): exponential convergence at the rate the gains set, and
+freeze/resume without a jump.
+"""
+
 import math
 
 import numpy as np
 import pytest
-from scipy.linalg import expm
-
-from rov_model.model import MarineCurrent, ModelParameters, acceleration, drift, effectiveness_matrix
-
 from rov_control.allocation import ActiveSetAllocator
 from rov_control.backstepping import BacksteppingController, BacksteppingGains
 from rov_control.core import ControllerCore
 from rov_control.reference import EllipseReference, HoldableReference, ReferenceSample
+from rov_model.model import (
+    acceleration,
+    drift,
+    effectiveness_matrix,
+    MarineCurrent,
+    ModelParameters,
+)
+from scipy.linalg import expm
 
 PARAMS = ModelParameters.from_yaml()
 U_MAX = 3500.0
 CURRENT = MarineCurrent(0.2, 0.2)
 DT = 0.005
-ELLIPSE = {'type': 'ellipse', 'center_x': 0.0, 'center_y': 0.0, 'semi_axis_x': 30.0, 'semi_axis_y': 20.0,
-           'period_s': 120.0, 'heading': 'tangent', 'ramp_s': 10.0}
+ELLIPSE = {
+    'type': 'ellipse',
+    'center_x': 0.0,
+    'center_y': 0.0,
+    'semi_axis_x': 30.0,
+    'semi_axis_y': 20.0,
+    'period_s': 120.0,
+    'heading': 'tangent',
+    'ramp_s': 10.0,
+}
 
 
 def rk4_step(x1, x2, u, w, dt=DT):
-    """One sample of the plant (2)-(3) with the thrust u held (zero-order hold), tau = B(psi) W u."""
+    """One sample of the plant (2)-(3), thrust u held (zero-order hold), tau = B(psi) W u."""
+
     def f(a, b):
         tau = effectiveness_matrix(a[2], PARAMS) @ (w * u)
         return b, acceleration(a, b, tau, CURRENT, PARAMS)
+
     k1a, k1b = f(x1, x2)
     k2a, k2b = f(x1 + 0.5 * dt * k1a, x2 + 0.5 * dt * k1b)
     k3a, k3b = f(x1 + 0.5 * dt * k2a, x2 + 0.5 * dt * k2b)
     k4a, k4b = f(x1 + dt * k3a, x2 + dt * k3b)
-    return (x1 + dt / 6.0 * (k1a + 2 * k2a + 2 * k3a + k4a), x2 + dt / 6.0 * (k1b + 2 * k2b + 2 * k3b + k4b))
+    return (
+        x1 + dt / 6.0 * (k1a + 2 * k2a + 2 * k3a + k4a),
+        x2 + dt / 6.0 * (k1b + 2 * k2b + 2 * k3b + k4b),
+    )
 
 
 def make_core(gains, ref=None):
     reference = HoldableReference(ref or EllipseReference.from_dict(ELLIPSE))
-    return ControllerCore(PARAMS, U_MAX, gains, reference, ActiveSetAllocator(PARAMS, U_MAX), CURRENT)
+    return ControllerCore(
+        PARAMS, U_MAX, gains, reference, ActiveSetAllocator(PARAMS, U_MAX), CURRENT
+    )
 
 
 @pytest.mark.parametrize('k1, k2, lam', [(0.5, 1.0, 0.1), (1.0, 2.0, 0.5)])
@@ -60,7 +85,8 @@ def test_tracking_error_converges_exponentially_at_the_rate_of_the_gains(k1, k2,
         v = core.law.lyapunov(x1, x2, out.reference)
         if v0 is None:
             v0 = v
-        # Lyapunov bound V(t) <= V(0) exp(-2 min(k1, k2) t), down to the floor the 200 Hz zero-order hold leaves
+        # Lyapunov bound V(t) <= V(0) exp(-2 min(k1, k2) t), down to the floor the 200 Hz
+        # zero-order hold leaves
         assert v <= v0 * math.exp(-2.0 * rate * t) * 1.02 + 1e-5 * v0
         if k in checks:
             phi = expm(a * t)
@@ -72,15 +98,21 @@ def test_tracking_error_converges_exponentially_at_the_rate_of_the_gains(k1, k2,
 
 
 def test_zero_error_gives_the_model_feedforward():
-    law = BacksteppingController(PARAMS, BacksteppingGains(k1=[0.5] * 3, k2=[1.0] * 3, lam=[0.1] * 3))
+    law = BacksteppingController(
+        PARAMS, BacksteppingGains(k1=[0.5] * 3, k2=[1.0] * 3, lam=[0.1] * 3)
+    )
     ref = EllipseReference.from_dict(ELLIPSE).sample(37.0)
     tau = law.wrench(ref.pos, ref.vel, ref, CURRENT)
-    expected = np.array([PARAMS.p1, PARAMS.p1, PARAMS.p6]) * (ref.acc - drift(ref.pos, ref.vel, CURRENT, PARAMS))
+    expected = np.array([PARAMS.p1, PARAMS.p1, PARAMS.p6]) * (
+        ref.acc - drift(ref.pos, ref.vel, CURRENT, PARAMS)
+    )
     np.testing.assert_allclose(tau, expected, rtol=1e-12)
-    # the heading error is wrapped: a vehicle heading a full turn away is on track (4 pi: the weathervane
-    # term sin((psi - psi_c) / 2) of (1) has period 4 pi)
+    # the heading error is wrapped: a vehicle heading a full turn away is on track (4 pi: the
+    # weathervane term sin((psi - psi_c) / 2) of (1) has period 4 pi)
     shifted = ref.pos + [0.0, 0.0, 4 * math.pi]
-    np.testing.assert_allclose(law.wrench(shifted, ref.vel, ref, CURRENT), expected, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(
+        law.wrench(shifted, ref.vel, ref, CURRENT), expected, rtol=1e-9, atol=1e-9
+    )
 
 
 def test_wrench_responds_to_each_error_with_its_gain():
@@ -95,7 +127,8 @@ def test_wrench_responds_to_each_error_with_its_gain():
         x1 = np.zeros(3)
         x1[i] = dx
         tau = law.wrench(x1, np.zeros(3), zero, still)
-        # position error: tau_i = -M (lambda + k1 k2) dx - M f_i(dx) change (tether stiffness p4 on x, y)
+        # position error: tau_i = -M (lambda + k1 k2) dx - M f_i(dx) change (tether stiffness p4 on
+        # x, y)
         stiff = PARAMS.p4 * dx if i < 2 else 0.0
         expected = -m[i] * (gains.lam[i] + gains.k1[i] * gains.k2[i]) * dx + stiff
         assert tau[i] - base[i] == pytest.approx(expected, rel=1e-9)

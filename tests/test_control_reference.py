@@ -1,13 +1,21 @@
 """Reference generator (Fig. 5 ellipse) and freeze/hold/resume (Section 4, Fig. 8)."""
+
 import math
 
 import numpy as np
 import pytest
-
 from rov_control.reference import EllipseReference, HoldableReference, smoothstep, wrap_angle
 
-PAPER = {'type': 'ellipse', 'center_x': 5.0, 'center_y': -3.0, 'semi_axis_x': 30.0, 'semi_axis_y': 20.0,
-         'period_s': 120.0, 'heading': 'tangent', 'ramp_s': 10.0}
+PAPER = {
+    'type': 'ellipse',
+    'center_x': 5.0,
+    'center_y': -3.0,
+    'semi_axis_x': 30.0,
+    'semi_axis_y': 20.0,
+    'period_s': 120.0,
+    'heading': 'tangent',
+    'ramp_s': 10.0,
+}
 
 
 def ref(**over):
@@ -33,7 +41,9 @@ def test_counter_clockwise_and_periodic_after_the_ramp():
     for t in np.linspace(12.0, 200.0, 50):
         s = r.sample(t)
         rel = s.pos[:2] - [5.0, -3.0]
-        assert rel[0] * s.vel[1] - rel[1] * s.vel[0] > 0.0  # angular momentum about the centre > 0: CCW
+        assert (
+            rel[0] * s.vel[1] - rel[1] * s.vel[0] > 0.0
+        )  # angular momentum about the centre > 0: CCW
         np.testing.assert_allclose(((rel[0] / 30.0) ** 2 + (rel[1] / 20.0) ** 2), 1.0, atol=1e-12)
         later = r.sample(t + 120.0)
         np.testing.assert_allclose(later.pos[:2], s.pos[:2], atol=1e-9)
@@ -70,7 +80,9 @@ def test_ramp_speed_grows_smoothly_to_the_nominal_rate():
     assert theta[2][1] == pytest.approx(r.rate) and theta[2][2] == pytest.approx(0.0, abs=1e-15)
     assert theta[3][0] == pytest.approx(r.rate * (5.0 + 20.0))  # R/2 lost to the ramp
     integral, s, ds, dds = smoothstep(0.5)
-    assert (s, ds) == (0.5, 1.875) and integral == pytest.approx(0.25 * 0.5 ** 4 * 10 - 0.5 ** 5 * 3 + 0.5 ** 6)
+    assert (s, ds) == (0.5, 1.875) and integral == pytest.approx(
+        0.25 * 0.5**4 * 10 - 0.5**5 * 3 + 0.5**6
+    )
     assert dds == pytest.approx(0.0)
 
 
@@ -79,19 +91,24 @@ def test_fixed_heading_and_no_ramp():
     s = r.sample(3.0)
     assert s.pos[2] == 0.7 and s.vel[2] == 0.0 and s.acc[2] == 0.0
     np.testing.assert_allclose(np.hypot(*((s.pos[:2] - [5.0, -3.0]) / [30.0, 20.0])), 1.0)
-    np.testing.assert_allclose(r.sample(1e-9).vel[1], 20.0 * r.rate, rtol=1e-6)  # jumps to full speed
+    np.testing.assert_allclose(
+        r.sample(1e-9).vel[1], 20.0 * r.rate, rtol=1e-6
+    )  # jumps to full speed
 
 
-@pytest.mark.parametrize('bad, match', [
-    ({'type': 'circle'}, 'type'),
-    ({'semi_axis_x': -1.0}, 'semi_axis_x'),
-    ({'period_s': 0.0}, 'period_s'),
-    ({'ramp_s': -2.0}, 'ramp_s'),
-    ({'heading': 'north'}, 'heading'),
-    ({'center_x': 'zero'}, 'center_x'),
-    ({'center_y': float('nan')}, 'center_y'),
-    ({'speed': 1.0}, 'unknown'),
-])
+@pytest.mark.parametrize(
+    'bad, match',
+    [
+        ({'type': 'circle'}, 'type'),
+        ({'semi_axis_x': -1.0}, 'semi_axis_x'),
+        ({'period_s': 0.0}, 'period_s'),
+        ({'ramp_s': -2.0}, 'ramp_s'),
+        ({'heading': 'north'}, 'heading'),
+        ({'center_x': 'zero'}, 'center_x'),
+        ({'center_y': float('nan')}, 'center_y'),
+        ({'speed': 1.0}, 'unknown'),
+    ],
+)
 def test_bad_reference_blocks_are_rejected_with_the_key_named(bad, match):
     with pytest.raises(ValueError, match=match):
         ref(**bad)
@@ -114,7 +131,9 @@ def test_hold_freezes_at_the_vehicle_pose():
     for t in (40.0, 45.0, 80.0):
         s = h.sample(t)
         np.testing.assert_allclose(s.pos[:2], vehicle[:2])
-        assert s.pos[2] == pytest.approx(before.pos[2] + 0.05)  # equivalent heading nearest the reference
+        assert s.pos[2] == pytest.approx(
+            before.pos[2] + 0.05
+        )  # equivalent heading nearest the reference
         np.testing.assert_allclose(s.vel, 0.0)
         np.testing.assert_allclose(s.acc, 0.0)
     h.hold(50.0, vehicle + 1.0)  # already held: first pose kept

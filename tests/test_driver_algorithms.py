@@ -1,17 +1,31 @@
-"""Vehicle driver algorithms (rov_sim.vehicle_driver): NED/ENU -> contract conversion on hand-derived cases,
-world origin, sample gate, thrust curves (interpolation, sign, deadband, clamping, validation), thruster map,
-command validation and the watchdog."""
+"""
+Vehicle driver algorithms (rov_sim.vehicle_driver).
+
+NED/ENU -> contract conversion on hand-derived cases, world origin, sample gate, thrust curves
+(interpolation, sign, deadband, clamping, validation), thruster map, command validation and the
+watchdog.
+"""
+
 import math
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
-
 from ros_param_file import params_for_node
 from rov_model.model import rotation
-from rov_sim.vehicle_driver import (CommandWatchdog, NavConverter, NavSample, SampleGate, ThrustCurve,
-                                    ThrusterChannel, ThrusterMap, WorldOrigin, thruster_forces, wrap_angle)
+from rov_sim.vehicle_driver import (
+    CommandWatchdog,
+    NavConverter,
+    NavSample,
+    SampleGate,
+    ThrustCurve,
+    thruster_forces,
+    ThrusterChannel,
+    ThrusterMap,
+    WorldOrigin,
+    wrap_angle,
+)
 from rov_sim.vehicle_driver_node import DEFAULT_DRIVER_FILE
+from scipy.spatial.transform import Rotation
 
 IDENTITY = (0.0, 0.0, 0.0, 1.0)
 
@@ -20,38 +34,56 @@ def yaw_q(yaw):
     return (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
 
 
-def sample(t=1.0, position=(0.0, 0.0, 0.0), orientation=IDENTITY, linear=(0.0, 0.0, 0.0), angular=(0.0, 0.0, 0.0)):
+def sample(
+    t=1.0,
+    position=(0.0, 0.0, 0.0),
+    orientation=IDENTITY,
+    linear=(0.0, 0.0, 0.0),
+    angular=(0.0, 0.0, 0.0),
+):
     return NavSample(t, tuple(position), tuple(orientation), tuple(linear), tuple(angular))
 
 
 # ---------------------------------------------------------------------------- NED -> contract
 def test_ned_heading_north_is_psi_half_pi_and_east_is_zero():
     ned = NavConverter('ned')
-    assert ned.convert(sample(orientation=IDENTITY)).psi == pytest.approx(math.pi / 2)          # north
-    assert ned.convert(sample(orientation=yaw_q(math.pi / 2))).psi == pytest.approx(0.0, abs=1e-12)  # east
-    assert ned.convert(sample(orientation=yaw_q(math.pi))).psi == pytest.approx(-math.pi / 2)   # south
-    assert abs(ned.convert(sample(orientation=yaw_q(-math.pi / 2))).psi) == pytest.approx(math.pi)  # west
+    assert ned.convert(sample(orientation=IDENTITY)).psi == pytest.approx(math.pi / 2)  # north
+    assert ned.convert(sample(orientation=yaw_q(math.pi / 2))).psi == pytest.approx(
+        0.0, abs=1e-12
+    )  # east
+    assert ned.convert(sample(orientation=yaw_q(math.pi))).psi == pytest.approx(
+        -math.pi / 2
+    )  # south
+    assert abs(ned.convert(sample(orientation=yaw_q(-math.pi / 2))).psi) == pytest.approx(
+        math.pi
+    )  # west
     # heading 030 (clockwise from north) is 60 deg counter-clockwise from east
-    assert ned.convert(sample(orientation=yaw_q(math.radians(30)))).psi == pytest.approx(math.radians(60))
+    assert ned.convert(sample(orientation=yaw_q(math.radians(30)))).psi == pytest.approx(
+        math.radians(60)
+    )
 
 
 def test_ned_position_north_east_becomes_x_east_y_north():
-    s = NavConverter('ned').convert(sample(position=(10.0, 3.0, 25.0)))   # 10 m north, 3 m east, 25 m deep
+    s = NavConverter('ned').convert(
+        sample(position=(10.0, 3.0, 25.0))
+    )  # 10 m north, 3 m east, 25 m deep
     assert (s.x, s.y) == pytest.approx((3.0, 10.0))
 
 
 def test_ned_body_sway_to_starboard_is_negative_flu_sway_and_moves_east_when_heading_north():
-    s = NavConverter('ned').convert(sample(orientation=IDENTITY, linear=(0.0, 0.5, 0.0)))   # FRD: +y starboard
+    s = NavConverter('ned').convert(
+        sample(orientation=IDENTITY, linear=(0.0, 0.5, 0.0))
+    )  # FRD: +y starboard
     assert s.u == pytest.approx(0.0) and s.v == pytest.approx(-0.5)
     # heading north, moving to starboard = moving east = +x of world
     assert s.x2 == pytest.approx([0.5, 0.0, 0.0], abs=1e-12)
     s = NavConverter('ned').convert(sample(orientation=yaw_q(math.pi / 2), linear=(2.0, 0.0, 0.0)))
-    assert s.x2 == pytest.approx([2.0, 0.0, 0.0], abs=1e-12)        # heading east at 2 m/s surge
+    assert s.x2 == pytest.approx([2.0, 0.0, 0.0], abs=1e-12)  # heading east at 2 m/s surge
 
 
 def test_ned_clockwise_turn_is_a_negative_yaw_rate_consistent_with_the_heading_change():
     ned = NavConverter('ned')
-    dt, r_frd = 0.01, 0.2                                      # turning clockwise (heading increases)
+    dt, r_frd = 0.01, 0.2  # turning clockwise (heading increases)
     a = ned.convert(sample(t=0.0, orientation=yaw_q(0.3), angular=(0.0, 0.0, r_frd)))
     b = ned.convert(sample(t=dt, orientation=yaw_q(0.3 + r_frd * dt), angular=(0.0, 0.0, r_frd)))
     assert a.r == pytest.approx(-0.2)
@@ -78,10 +110,11 @@ def test_ned_world_frame_twist_is_rotated_into_the_body():
     # heading east, moving north at 1 m/s: north is the vehicle's left -> FLU sway +1
     s = ned.convert(sample(orientation=yaw_q(math.pi / 2), linear=(1.0, 0.0, 0.0)))
     assert (s.u, s.v) == pytest.approx((0.0, 1.0), abs=1e-12)
-    assert s.x2 == pytest.approx([0.0, 1.0, 0.0], abs=1e-12)      # world: +y is north
+    assert s.x2 == pytest.approx([0.0, 1.0, 0.0], abs=1e-12)  # world: +y is north
 
 
-# ---------------------------------------------------------------------------- ENU passthrough, origin
+# ---------------------------------------------------------------------------- ENU passthrough,
+# origin
 def test_enu_is_passed_through():
     rng = np.random.default_rng(3)
     enu = NavConverter('enu')
@@ -89,26 +122,35 @@ def test_enu_is_passed_through():
         pos, lin, ang = rng.normal(size=3) * 10, rng.normal(size=3), rng.normal(size=3)
         yaw = rng.uniform(-math.pi, math.pi)
         s = enu.convert(sample(position=pos, orientation=yaw_q(yaw), linear=lin, angular=ang))
-        assert (s.x, s.y, s.u, s.v, s.r) == pytest.approx((pos[0], pos[1], lin[0], lin[1], ang[2]), abs=1e-12)
+        assert (s.x, s.y, s.u, s.v, s.r) == pytest.approx(
+            (pos[0], pos[1], lin[0], lin[1], ang[2]), abs=1e-12
+        )
         assert s.psi == pytest.approx(yaw, abs=1e-12)
         np.testing.assert_allclose(s.x2, rotation(yaw) @ [lin[0], lin[1], ang[2]], atol=1e-12)
 
 
 def test_enu_world_frame_twist_gives_the_same_world_rates():
-    s = NavConverter('enu', twist_frame='world').convert(sample(orientation=yaw_q(0.5), linear=(0.3, -0.2, 0.0),
-                                                                angular=(0.0, 0.0, 0.1)))
+    s = NavConverter('enu', twist_frame='world').convert(
+        sample(orientation=yaw_q(0.5), linear=(0.3, -0.2, 0.0), angular=(0.0, 0.0, 0.1))
+    )
     assert s.x2 == pytest.approx([0.3, -0.2, 0.1], abs=1e-12)
 
 
 def test_world_origin_rebases_the_pose_and_keeps_the_body_twist():
     conv = NavConverter('enu', WorldOrigin(10.0, 5.0, math.pi / 2))
-    s = conv.convert(sample(position=(10.0, 15.0, 0.0), orientation=yaw_q(math.pi / 2), linear=(1.0, 0.5, 0.0),
-                            angular=(0.0, 0.0, 0.05)))
+    s = conv.convert(
+        sample(
+            position=(10.0, 15.0, 0.0),
+            orientation=yaw_q(math.pi / 2),
+            linear=(1.0, 0.5, 0.0),
+            angular=(0.0, 0.0, 0.05),
+        )
+    )
     # 10 m along the lab's y from the origin = 10 m along world X (rotated by +90 deg)
     assert (s.x, s.y, s.psi) == pytest.approx((10.0, 0.0, 0.0), abs=1e-12)
     assert (s.u, s.v, s.r) == pytest.approx((1.0, 0.5, 0.05))
     ned = NavConverter('ned', WorldOrigin(2.0, 1.0, 0.0)).convert(sample(position=(4.0, 3.0, 0.0)))
-    assert (ned.x, ned.y) == pytest.approx((1.0, 3.0))               # ENU (3, 4) minus (2, 1)
+    assert (ned.x, ned.y) == pytest.approx((1.0, 3.0))  # ENU (3, 4) minus (2, 1)
 
 
 def test_converter_rejects_a_bad_quaternion_and_bad_names():
@@ -131,11 +173,18 @@ def test_gate_rejects_non_finite_out_of_order_and_stale_samples():
     assert 'non-finite' in gate.check((10.1, math.nan), 10.1, 10.2)
     assert 'non-finite' in gate.check((10.1, math.inf), 10.1, 10.2)
     assert 'not newer' in gate.check((9.9, 0.0), 9.9, 10.2)
-    assert 'not newer' in gate.check((10.0, 0.0), 10.0, 10.2)      # a repeated stamp is not forwarded twice
-    assert 'beyond' in gate.check((10.2, 0.0), 10.2, 11.0)         # 0.8 s old
-    assert 'beyond' in gate.check((12.0, 0.0), 12.0, 11.0)         # 1 s in the future
+    assert 'not newer' in gate.check(
+        (10.0, 0.0), 10.0, 10.2
+    )  # a repeated stamp is not forwarded twice
+    assert 'beyond' in gate.check((10.2, 0.0), 10.2, 11.0)  # 0.8 s old
+    assert 'beyond' in gate.check((12.0, 0.0), 12.0, 11.0)  # 1 s in the future
     assert gate.check((10.6, 0.0), 10.6, 11.0) is None
-    assert (gate.accepted, gate.rejected_non_finite, gate.rejected_out_of_order, gate.rejected_stale) == (2, 2, 2, 2)
+    assert (
+        gate.accepted,
+        gate.rejected_non_finite,
+        gate.rejected_out_of_order,
+        gate.rejected_stale,
+    ) == (2, 2, 2, 2)
     assert gate.last_t == 10.6
     with pytest.raises(ValueError, match='max_odom_age_s'):
         SampleGate(0.0)
@@ -148,10 +197,15 @@ COMMANDS = [-1.0, -0.4, -0.1, 0.0, 0.1, 0.4, 0.5, 1.0]
 
 def test_curve_interpolates_linearly_between_table_points():
     curve = ThrustCurve(FORCES, COMMANDS, deadband_n=10.0)
-    assert curve.command(700.0) == (pytest.approx(0.4 + (700.0 - 560.0) / (875.0 - 560.0) * 0.1), False)
+    assert curve.command(700.0) == (
+        pytest.approx(0.4 + (700.0 - 560.0) / (875.0 - 560.0) * 0.1),
+        False,
+    )
     assert curve.command(560.0) == (pytest.approx(0.4), False)
     assert curve.command(-300.0)[0] == pytest.approx(-0.1 - (300.0 - 35.0) / (560.0 - 35.0) * 0.3)
-    assert curve.command(2000.0)[0] == pytest.approx(0.5 + (2000.0 - 875.0) / (3500.0 - 875.0) * 0.5)
+    assert curve.command(2000.0)[0] == pytest.approx(
+        0.5 + (2000.0 - 875.0) / (3500.0 - 875.0) * 0.5
+    )
 
 
 def test_curve_deadband_and_clamping():
@@ -164,27 +218,46 @@ def test_curve_deadband_and_clamping():
 
 
 def test_direction_sign_uses_the_thrusters_own_curve():
-    asym = ThrustCurve([-2000.0, 0.0, 3500.0], [-1.0, 0.0, 1.0])     # weaker in reverse
-    tmap = ThrusterMap([ThrusterChannel(0, -1, asym), ThrusterChannel(1, 1, asym),
-                        ThrusterChannel(2, 1, asym), ThrusterChannel(3, 1, asym)], 4)
+    asym = ThrustCurve([-2000.0, 0.0, 3500.0], [-1.0, 0.0, 1.0])  # weaker in reverse
+    tmap = ThrusterMap(
+        [
+            ThrusterChannel(0, -1, asym),
+            ThrusterChannel(1, 1, asym),
+            ThrusterChannel(2, 1, asym),
+            ThrusterChannel(3, 1, asym),
+        ],
+        4,
+    )
     out, clamped = tmap.map([1000.0, 1000.0, 0.0, 0.0])
-    assert out[0] == pytest.approx(-0.5) and out[1] == pytest.approx(1000.0 / 3500.0)   # reversed: own -1000 N
+    assert out[0] == pytest.approx(-0.5) and out[1] == pytest.approx(
+        1000.0 / 3500.0
+    )  # reversed: own -1000 N
     assert clamped == []
     out, clamped = tmap.map([3000.0, -3000.0, 0.0, 0.0])
-    assert out[:2] == pytest.approx([-1.0, -1.0]) and clamped == [1, 2]   # both beyond -2000 N of their own curve
+    assert out[:2] == pytest.approx([-1.0, -1.0]) and clamped == [
+        1,
+        2,
+    ]  # both beyond -2000 N of their own curve
     assert tmap.clamped_commands == 1 and tmap.clamped_per_thruster == [1, 1, 0, 0]
     assert tmap.uncovered(2000.0) == [] and tmap.uncovered(3500.0) == [1, 2, 3, 4]
 
 
-@pytest.mark.parametrize('forces, commands, match', [
-    ([-100.0, 50.0, 0.0, 100.0], [-1.0, -0.5, 0.0, 1.0], 'curve_force_n is not strictly increasing.*index 2'),
-    ([-100.0, 0.0, 100.0], [-1.0, 0.0, -0.5], 'curve_command is not strictly increasing'),
-    ([-100.0, 0.0, 100.0], [-1.0, 0.0, 1.5], r'in \[-1, 1\]'),
-    ([-100.0, 0.0, 100.0], [-1.0, 0.1, 1.0], 'neutral command 0'),
-    ([10.0, 100.0], [0.1, 1.0], 'contain 0 N'),
-    ([-100.0, 0.0, 100.0], [-1.0, 0.0], 'same length'),
-    ([-100.0, 0.0, math.nan], [-1.0, 0.0, 1.0], 'non-finite'),
-])
+@pytest.mark.parametrize(
+    'forces, commands, match',
+    [
+        (
+            [-100.0, 50.0, 0.0, 100.0],
+            [-1.0, -0.5, 0.0, 1.0],
+            'curve_force_n is not strictly increasing.*index 2',
+        ),
+        ([-100.0, 0.0, 100.0], [-1.0, 0.0, -0.5], 'curve_command is not strictly increasing'),
+        ([-100.0, 0.0, 100.0], [-1.0, 0.0, 1.5], r'in \[-1, 1\]'),
+        ([-100.0, 0.0, 100.0], [-1.0, 0.1, 1.0], 'neutral command 0'),
+        ([10.0, 100.0], [0.1, 1.0], 'contain 0 N'),
+        ([-100.0, 0.0, 100.0], [-1.0, 0.0], 'same length'),
+        ([-100.0, 0.0, math.nan], [-1.0, 0.0, 1.0], 'non-finite'),
+    ],
+)
 def test_curve_validation_errors(forces, commands, match):
     with pytest.raises(ValueError, match=match):
         ThrustCurve(forces, commands, name='thrusters.t3')
@@ -209,13 +282,16 @@ def test_map_routes_thrusters_to_their_channels_and_leaves_the_others_neutral():
     assert tmap.neutral().tolist() == [0.0] * 6
 
 
-@pytest.mark.parametrize('channels, directions, count, match', [
-    ((0, 1, 2, 4), (1, 1, 1, 1), 4, 'out of range 0..3'),
-    ((0, 1, 2, -1), (1, 1, 1, 1), 4, 'out of range'),
-    ((0, 1, 1, 3), (1, 1, 1, 1), 4, 'duplicate'),
-    ((0, 1, 2, 3), (1, 0, 1, 1), 4, 'direction'),
-    ((0, 1, 2, 3), (1, 1, 1, 1), 0, 'channel_count'),
-])
+@pytest.mark.parametrize(
+    'channels, directions, count, match',
+    [
+        ((0, 1, 2, 4), (1, 1, 1, 1), 4, 'out of range 0..3'),
+        ((0, 1, 2, -1), (1, 1, 1, 1), 4, 'out of range'),
+        ((0, 1, 1, 3), (1, 1, 1, 1), 4, 'duplicate'),
+        ((0, 1, 2, 3), (1, 0, 1, 1), 4, 'direction'),
+        ((0, 1, 2, 3), (1, 1, 1, 1), 0, 'channel_count'),
+    ],
+)
 def test_map_validation_errors(channels, directions, count, match):
     with pytest.raises(ValueError, match=match):
         ThrusterMap([ThrusterChannel(c, d, lin()) for c, d in zip(channels, directions)], count)
@@ -229,8 +305,11 @@ def test_map_needs_four_thrusters():
 def test_bundled_example_curve_is_valid_symmetric_and_reaches_u_max():
     p = params_for_node(DEFAULT_DRIVER_FILE)
     for i in range(1, 5):
-        curve = ThrustCurve(p[f'thrusters.t{i}.curve_force_n'], p[f'thrusters.t{i}.curve_command'],
-                            p[f'thrusters.t{i}.deadband_n'])
+        curve = ThrustCurve(
+            p[f'thrusters.t{i}.curve_force_n'],
+            p[f'thrusters.t{i}.curve_command'],
+            p[f'thrusters.t{i}.deadband_n'],
+        )
         assert curve.force_range == (-3500.0, 3500.0)
         # the example is command = sqrt(F / 3500 N) at the table points
         for f in (35.0, 875.0, 2240.0):
@@ -239,8 +318,18 @@ def test_bundled_example_curve_is_valid_symmetric_and_reaches_u_max():
 
 
 # ---------------------------------------------------------------------------- commands, watchdog
-@pytest.mark.parametrize('data', [[1.0, 2.0, 3.0], [1.0] * 5, [], [math.nan, 0.0, 0.0, 0.0],
-                                  [0.0, math.inf, 0.0, 0.0], ['a', 0.0, 0.0, 0.0], None])
+@pytest.mark.parametrize(
+    'data',
+    [
+        [1.0, 2.0, 3.0],
+        [1.0] * 5,
+        [],
+        [math.nan, 0.0, 0.0, 0.0],
+        [0.0, math.inf, 0.0, 0.0],
+        ['a', 0.0, 0.0, 0.0],
+        None,
+    ],
+)
 def test_bad_commands_are_rejected(data):
     assert thruster_forces(data) is None
 
@@ -251,11 +340,11 @@ def test_good_command_is_returned():
 
 def test_watchdog_expires_after_the_timeout_and_recovers():
     dog = CommandWatchdog(0.25)
-    assert dog.expired(0.0)                     # no command yet
-    assert dog.feed(1.0) is True                # first command ends the start-up expiry
+    assert dog.expired(0.0)  # no command yet
+    assert dog.feed(1.0) is True  # first command ends the start-up expiry
     assert not dog.expired(1.2) and not dog.expired(1.25)
     assert dog.expired(1.26) and dog.expirations == 1
-    assert dog.expired(5.0) and dog.expirations == 1          # one expiry, however long it lasts
+    assert dog.expired(5.0) and dog.expirations == 1  # one expiry, however long it lasts
     assert dog.feed(5.1) is True and not dog.expired(5.2)
     assert dog.feed(5.2) is False
     assert dog.expired(5.6) and dog.expirations == 2

@@ -1,6 +1,12 @@
-"""The vehicle driver node in-process (one executor) with a peer node standing in for the lab's navigation,
-the controller and the ESC interface: odometry conversion and gating, thrust mapping, bad commands, the
-watchdog, neutral on shutdown, parameter validation; and the console script in a subprocess."""
+"""
+The vehicle driver node in-process with a peer node standing in for the lab.
+
+The vehicle driver node in-process (one executor) with a peer node standing in for the lab's
+navigation, the controller and the ESC interface: odometry conversion and gating, thrust mapping,
+bad commands, the watchdog, neutral on shutdown, parameter validation; and the console script in a
+subprocess.
+"""
+
 import math
 import os
 import signal
@@ -10,7 +16,6 @@ import time
 
 import numpy as np
 import pytest
-
 from rov_msgs_py import convert, msg, qos, ros
 from rov_msgs_py.topics import ODOM, THRUSTER_CMD
 from rov_sim.vehicle_driver_node import VehicleDriverNode
@@ -24,16 +29,24 @@ def nav_msg(t, position=(0.0, 0.0, 0.0), yaw=0.0, linear=(0.0, 0.0, 0.0), yaw_ra
     m.header.stamp = convert.sec_to_stamp(t)
     m.header.frame_id = 'odom'
     m.child_frame_id = 'base_link'
-    m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z = (float(v) for v in position)
+    m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z = (
+        float(v) for v in position
+    )
     m.pose.pose.orientation = convert.yaw_to_quaternion(yaw)
-    m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z = (float(v) for v in linear)
+    m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z = (
+        float(v) for v in linear
+    )
     m.twist.twist.angular.z = float(yaw_rate)
     return m
 
 
 class Lab:
-    """The driver plus a peer: navigation publisher (reliable, as robot_localization), controller stand-in
-    publishing /rov/thrusters/cmd, and subscribers to /rov/odom and the normalized outputs."""
+    """
+    The driver plus a peer.
+
+    Navigation publisher (reliable, as robot_localization), controller stand-in publishing
+    /rov/thrusters/cmd, and subscribers to /rov/odom and the normalized outputs.
+    """
 
     def __init__(self, context, spin_until, spin_for, *params):
         args = ['--ros-args']
@@ -45,15 +58,23 @@ class Lab:
         self.nav = self.peer.create_publisher(msg.Odometry, NAV, qos.COMMAND_QOS)
         self.cmd = self.peer.create_publisher(msg.Float64MultiArray, THRUSTER_CMD, qos.COMMAND_QOS)
         self.peer.create_subscription(msg.Odometry, ODOM, self.odom.append, qos.ODOM_QOS)
-        self.peer.create_subscription(msg.Float64MultiArray, OUT, lambda m: self.out.append(list(m.data)),
-                                      qos.COMMAND_QOS)
+        self.peer.create_subscription(
+            msg.Float64MultiArray, OUT, lambda m: self.out.append(list(m.data)), qos.COMMAND_QOS
+        )
         self.ex = ros.executors.SingleThreadedExecutor(context=context)
         self.ex.add_node(self.driver)
         self.ex.add_node(self.peer)
         self.spin_until, self.spin_for = spin_until, spin_for
-        assert spin_until(self.ex, lambda: self.nav.get_subscription_count() >= 1
-                          and self.cmd.get_subscription_count() >= 1 and len(self.out) >= 1
-                          and self.driver._odom_pub.get_subscription_count() >= 1, timeout=10.0)
+        assert spin_until(
+            self.ex,
+            lambda: (
+                self.nav.get_subscription_count() >= 1
+                and self.cmd.get_subscription_count() >= 1
+                and len(self.out) >= 1
+                and self.driver._odom_pub.get_subscription_count() >= 1
+            ),
+            timeout=10.0,
+        )
 
     def now(self):
         return self.driver.get_clock().now().nanoseconds * 1e-9
@@ -79,6 +100,7 @@ def make(context, spin_until, spin_for):
         lab = Lab(context, spin_until, spin_for, *params)
         made.append(lab)
         return lab
+
     yield factory
     for lab in made:
         lab.close()
@@ -90,18 +112,30 @@ def test_enu_odometry_is_forwarded_with_its_stamp_in_world_and_base_link(make):
     lab.nav.publish(nav_msg(t, (3.0, -4.0, -2.0), 0.8, (0.5, 0.1, 0.05), 0.02))
     assert lab.wait(lambda: len(lab.odom) >= 1)
     o = lab.odom[0]
-    assert (o.header.stamp.sec, o.header.stamp.nanosec) == (convert.sec_to_stamp(t).sec,
-                                                           convert.sec_to_stamp(t).nanosec)
+    assert (o.header.stamp.sec, o.header.stamp.nanosec) == (
+        convert.sec_to_stamp(t).sec,
+        convert.sec_to_stamp(t).nanosec,
+    )
     assert o.header.frame_id == 'world' and o.child_frame_id == 'base_link'
-    assert (o.pose.pose.position.x, o.pose.pose.position.y, o.pose.pose.position.z) == (3.0, -4.0, 0.0)
+    assert (o.pose.pose.position.x, o.pose.pose.position.y, o.pose.pose.position.z) == (
+        3.0,
+        -4.0,
+        0.0,
+    )
     assert convert.quaternion_to_yaw(o.pose.pose.orientation) == pytest.approx(0.8)
-    assert (o.twist.twist.linear.x, o.twist.twist.linear.y, o.twist.twist.angular.z) == (0.5, 0.1, 0.02)
+    assert (o.twist.twist.linear.x, o.twist.twist.linear.y, o.twist.twist.angular.z) == (
+        0.5,
+        0.1,
+        0.02,
+    )
 
 
 def test_ned_heading_north_with_starboard_sway_arrives_as_psi_half_pi_moving_east(make):
     lab = make('nav_frame_convention:=ned', 'world_origin.x_m:=1.0')
     t = lab.now()
-    lab.nav.publish(nav_msg(t, (10.0, 3.0, 5.0), 0.0, (0.0, 0.5, 0.0), 0.1))   # NED: north, starboard, CW turn
+    lab.nav.publish(
+        nav_msg(t, (10.0, 3.0, 5.0), 0.0, (0.0, 0.5, 0.0), 0.1)
+    )  # NED: north, starboard, CW turn
     assert lab.wait(lambda: len(lab.odom) >= 1)
     _, x1, x2 = convert.odometry_to_state(lab.odom[0])
     assert x1 == pytest.approx([3.0 - 1.0, 10.0, math.pi / 2])
@@ -112,13 +146,13 @@ def test_ned_heading_north_with_starboard_sway_arrives_as_psi_half_pi_moving_eas
 def test_nan_out_of_order_and_stale_odometry_are_not_forwarded(make, spin_for):
     lab = make()
     t = lab.now()
-    lab.nav.publish(nav_msg(t - 10.0, (3.0, 0.0, 0.0)))       # stale (10 s old)
+    lab.nav.publish(nav_msg(t - 10.0, (3.0, 0.0, 0.0)))  # stale (10 s old)
     assert lab.wait(lambda: lab.driver.rejected_odometry == 1)
     lab.nav.publish(nav_msg(t, (1.0, 0.0, 0.0)))
     assert lab.wait(lambda: len(lab.odom) == 1)
     lab.nav.publish(nav_msg(t + 0.01, (math.nan, 0.0, 0.0)))
     lab.nav.publish(nav_msg(t + 0.02, yaw_rate=math.inf))
-    lab.nav.publish(nav_msg(t - 0.01, (2.0, 0.0, 0.0)))              # older than the last forwarded
+    lab.nav.publish(nav_msg(t - 0.01, (2.0, 0.0, 0.0)))  # older than the last forwarded
     bad_q = nav_msg(t + 0.04)
     bad_q.pose.pose.orientation.w = 0.0
     lab.nav.publish(bad_q)
@@ -126,8 +160,12 @@ def test_nan_out_of_order_and_stale_odometry_are_not_forwarded(make, spin_for):
     spin_for(lab.ex, 0.2)
     assert len(lab.odom) == 1
     g = lab.driver.gate
-    assert (g.rejected_non_finite, g.rejected_out_of_order, g.rejected_stale, lab.driver.rejected_quaternions) == \
-        (2, 1, 1, 1)
+    assert (
+        g.rejected_non_finite,
+        g.rejected_out_of_order,
+        g.rejected_stale,
+        lab.driver.rejected_quaternions,
+    ) == (2, 1, 1, 1)
     lab.nav.publish(nav_msg(lab.now(), (4.0, 0.0, 0.0)))
     assert lab.wait(lambda: len(lab.odom) == 2)
     assert all(np.isfinite(convert.odometry_to_state(o)[1]).all() for o in lab.odom)
@@ -135,13 +173,20 @@ def test_nan_out_of_order_and_stale_odometry_are_not_forwarded(make, spin_for):
 
 
 def test_thrust_command_is_mapped_through_the_curves_channels_and_signs(make):
-    lab = make('channel_count:=6', 'thrusters.t1.channel:=5', 'thrusters.t1.direction:=-1',
-               'thrusters.t3.channel:=4', 'command_timeout_s:=5.0')
-    lab.send([875.0, -560.0, 35.0, 5.0])     # table points of the bundled sqrt curve; 5 N is in the deadband
+    lab = make(
+        'channel_count:=6',
+        'thrusters.t1.channel:=5',
+        'thrusters.t1.direction:=-1',
+        'thrusters.t3.channel:=4',
+        'command_timeout_s:=5.0',
+    )
+    lab.send(
+        [875.0, -560.0, 35.0, 5.0]
+    )  # table points of the bundled sqrt curve; 5 N is in the deadband
     assert lab.wait(lambda: any(v != [0.0] * 6 for v in lab.out))
     got = [v for v in lab.out if v != [0.0] * 6][0]
     np.testing.assert_allclose(got, [0.0, -0.4, 0.0, 0.0, 0.1, -0.5])
-    lab.send([4000.0, 0.0, 0.0, 0.0])        # beyond the table: clamped and counted
+    lab.send([4000.0, 0.0, 0.0, 0.0])  # beyond the table: clamped and counted
     assert lab.wait(lambda: lab.out[-1][5] == -1.0)
     assert lab.driver.thruster_map.clamped_commands == 1
 
@@ -156,14 +201,18 @@ def test_bad_command_keeps_the_last_good_output_until_the_watchdog(make, spin_fo
         lab.send(bad)
     assert lab.wait(lambda: lab.driver.rejected_commands == 4)
     spin_for(lab.ex, 0.3)
-    assert lab.out == [] and lab.driver.neutral_published == neutral_before   # no neutral on a bad message
+    assert (
+        lab.out == [] and lab.driver.neutral_published == neutral_before
+    )  # no neutral on a bad message
     assert lab.driver._last_output.tolist() == [0.5] * 4
-    assert lab.wait(lambda: lab.out and lab.out[-1] == [0.0] * 4, timeout=3.0)     # then the watchdog fires
+    assert lab.wait(
+        lambda: lab.out and lab.out[-1] == [0.0] * 4, timeout=3.0
+    )  # then the watchdog fires
 
 
 def test_watchdog_publishes_neutral_after_the_timeout_and_recovers(make, spin_for):
-    lab = make()                             # command_timeout_s 0.25 s, output_rate_hz 50 Hz
-    assert lab.out[0] == [0.0] * 4           # neutral before any command
+    lab = make()  # command_timeout_s 0.25 s, output_rate_hz 50 Hz
+    assert lab.out[0] == [0.0] * 4  # neutral before any command
     lab.send([140.0, 140.0, 140.0, 140.0])
     assert lab.wait(lambda: lab.out[-1] == [0.2] * 4)
     sent = time.monotonic()
@@ -171,7 +220,7 @@ def test_watchdog_publishes_neutral_after_the_timeout_and_recovers(make, spin_fo
     assert time.monotonic() - sent >= 0.25
     lab.out.clear()
     spin_for(lab.ex, 0.5)
-    assert len(lab.out) >= 5 and all(v == [0.0] * 4 for v in lab.out)    # neutral keeps coming
+    assert len(lab.out) >= 5 and all(v == [0.0] * 4 for v in lab.out)  # neutral keeps coming
     assert lab.driver.watchdog.expirations == 1
     lab.send([-140.0, 0.0, 0.0, 0.0])
     assert lab.wait(lambda: lab.out[-1] == [-0.2, 0.0, 0.0, 0.0])
@@ -192,21 +241,46 @@ def test_driver_publishes_neither_clock_nor_truth(make):
     lab = make()
     topics = {p.topic_name for p in lab.driver.publishers}
     assert topics == {ODOM, OUT} | (topics & {'/rosout', '/parameter_events'})
-    assert lab.peer.count_publishers('/clock') == 0 and lab.peer.count_publishers('/rov/sim/truth') == 0
+    assert (
+        lab.peer.count_publishers('/clock') == 0
+        and lab.peer.count_publishers('/rov/sim/truth') == 0
+    )
 
 
-@pytest.mark.parametrize('override, text', [
-    ('nav_frame_convention:=nwu', 'nav_frame_convention'),
-    ('thrusters.t2.channel:=3', 'duplicate channels'),
-    ('thrusters.t4.channel:=7', 'out of range 0..3'),
-    ('thrusters.t3.curve_command:=[-1.0, -0.9, -0.8, -0.7, -0.6, -0.5, -0.4, -0.3, -0.2, -0.1, 0.0, '
-     '0.1, 0.2, 0.3, 0.4, 0.6, 0.5, 0.7, 0.8, 0.9, 1.0]', 'thrusters.t3: curve_command is not strictly increasing'),
-    ('thrusters.t1.direction:=2', 'direction'),
-    ('command_timeout_s:=0.0', 'command_timeout_s'),
-    ('thruster_output_topic:=/rov/odom', 'contract topic'),
-])
+@pytest.mark.parametrize(
+    'override, text',
+    [
+        ('nav_frame_convention:=nwu', 'nav_frame_convention'),
+        ('thrusters.t2.channel:=3', 'duplicate channels'),
+        ('thrusters.t4.channel:=7', 'out of range 0..3'),
+        (
+            'thrusters.t3.curve_command:=[-1.0, -0.9, -0.8, -0.7, -0.6, -0.5, -0.4, -0.3, -0.2, '
+            '-0.1, 0.0, '
+            '0.1, 0.2, 0.3, 0.4, 0.6, 0.5, 0.7, 0.8, 0.9, 1.0]',
+            'thrusters.t3: curve_command is not strictly increasing',
+        ),
+        ('thruster_output_topic:=/rov/odom', 'contract topic'),
+    ],
+)
 def test_bad_parameters_raise_a_clear_error(context, override, text):
     with pytest.raises(ValueError, match=text):
+        VehicleDriverNode(context=context, cli_args=['--ros-args', '-p', override])
+
+
+@pytest.mark.parametrize(
+    'override',
+    [
+        'thrusters.t1.direction:=2',
+        'thrusters.t1.direction:=0',
+        'command_timeout_s:=0.0',
+        'output_rate_hz:=0.0',
+        'max_odom_age_s:=-1.0',
+        'channel_count:=0',
+        'thrusters.t2.deadband_n:=-5.0',
+    ],
+)
+def test_a_parameter_outside_its_descriptor_range_is_refused(context, override):
+    with pytest.raises(ros.InvalidParameterValueException, match=override.split(':=')[0]):
         VehicleDriverNode(context=context, cli_args=['--ros-args', '-p', override])
 
 
@@ -227,7 +301,9 @@ def test_console_script_reports_bad_parameters_without_traceback():
 def test_sigterm_sends_neutral_and_exits_zero(context, spin_until):
     peer = ros.create_node('esc_interface', context=context)
     out = []
-    peer.create_subscription(msg.Float64MultiArray, OUT, lambda m: out.append(list(m.data)), qos.COMMAND_QOS)
+    peer.create_subscription(
+        msg.Float64MultiArray, OUT, lambda m: out.append(list(m.data)), qos.COMMAND_QOS
+    )
     cmd = peer.create_publisher(msg.Float64MultiArray, THRUSTER_CMD, qos.COMMAND_QOS)
     ex = ros.executors.SingleThreadedExecutor(context=context)
     ex.add_node(peer)

@@ -1,12 +1,16 @@
-"""The auxiliary input (11): a null-space injection, invisible with W_hat = W (13), visible otherwise (14)."""
+"""
+The auxiliary input (11).
+
+a null-space injection, invisible with W_hat = W (13), visible otherwise (14).
+"""
+
 import math
 
 import numpy as np
 import pytest
-
-from test_fdd_support import VEHICLE
 from rov_fdd.afd import auxiliary_input
 from rov_model.model import effectiveness_matrix, generalized_force
+from test_fdd_support import VEHICLE
 
 
 def test_with_w_hat_equal_w_the_injection_changes_tau_by_less_than_1e_9():
@@ -35,7 +39,7 @@ def test_with_a_wrong_estimate_the_injection_propagates_as_in_14():
 
 def test_shape_timing_and_amplitude():
     w_hat = np.array([1.0, 0.5, 1.0, 1.0])
-    peak = auxiliary_input(0.5, w_hat, 500.0, 0.5, 10.0)    # sin(pi/2) = 1
+    peak = auxiliary_input(0.5, w_hat, 500.0, 0.5, 10.0)  # sin(pi/2) = 1
     np.testing.assert_allclose(peak, 500.0 * np.array([1.0, -2.0, -1.0, 1.0]))
     assert np.all(auxiliary_input(-0.01, w_hat, 500.0, 0.5, 10.0) == 0.0)
     assert np.all(auxiliary_input(10.0, w_hat, 500.0, 0.5, 10.0) == 0.0)

@@ -1,29 +1,39 @@
-"""Issue 15: runs of `scripts/campaign.py --runs 200 --seed 1` that the diagnosis got wrong before its fixes,
-rerun in the closed loop (`rov_bringup.closed_loop.run(scenario_dict, seed)`) and scored against their truth.
-
-Each scenario is the campaign's document (mission of the bundled `paper`, the run's events and noise seed),
-cut to the time its diagnosis needs. What failed before is in each test's docstring.
 """
+Issue 15: the campaign runs the diagnosis got wrong before its fixes.
+
+Issue 15: runs of `scripts/campaign.py --runs 200 --seed 1` that the diagnosis got wrong before its
+fixes, rerun in the closed loop (`rov_bringup.closed_loop.run(scenario_dict, seed)`) and scored
+against their truth.
+
+Each scenario is the campaign's document (mission of the bundled `paper`, the run's events and
+noise seed), cut to the time its diagnosis needs. What failed before is in each test's docstring.
+"""
+
 import copy
 
 import pytest
-from test_fdd_support import FDD
-
 from rov_bringup import closed_loop
 from rov_bringup.scoring import score_run
 from rov_sim.scenario import load_scenario
+from test_fdd_support import FDD
 
-W_TOL = 0.05       # campaign.yaml scoring.w_tolerance
+W_TOL = 0.05  # campaign.yaml scoring.w_tolerance
 FAILED_MAX = 0.01  # campaign.yaml scoring.failure_w_hat_max
 
 
 def mission(duration_s: float, **events) -> dict:
     sc = load_scenario('paper')
-    doc = {'name': 'issue15', 'duration_s': duration_s,
-           'initial_state': {'x1': list(sc.initial_x1), 'x2': list(sc.initial_x2)},
-           'current': {'nominal': [sc.nominal_current.vx, sc.nominal_current.vy],
-                       'actual': [sc.actual_current.vx, sc.actual_current.vy]},
-           'noise': {'scale': sc.noise_scale}, 'reference': copy.deepcopy(sc.reference)}
+    doc = {
+        'name': 'issue15',
+        'duration_s': duration_s,
+        'initial_state': {'x1': list(sc.initial_x1), 'x2': list(sc.initial_x2)},
+        'current': {
+            'nominal': [sc.nominal_current.vx, sc.nominal_current.vy],
+            'actual': [sc.actual_current.vx, sc.actual_current.vy],
+        },
+        'noise': {'scale': sc.noise_scale},
+        'reference': copy.deepcopy(sc.reference),
+    }
     if 'changes' in events:
         doc['current']['changes'] = events.pop('changes')
     doc.update(events)
@@ -37,21 +47,39 @@ def run_and_score(category: str, doc: dict, seed: int) -> tuple[dict, dict]:
 
 
 def test_run_3_total_failure_is_identified_as_zero_and_the_allocation_uses_three_thrusters():
-    """failure: w2 = 0 at 15.9 s was reported at the w_min clamp 0.05 (every failure run of the baseline)."""
-    s, score = run_and_score('failure', mission(40.0, faults=[{'thruster': 2, 't': 15.89, 'kind': 'failure'}]),
-                             30212171)
+    """
+    failure: w2 = 0 at 15.9 s was reported at the w_min clamp 0.05.
+
+    So was every failure run of the baseline.
+    """
+    s, score = run_and_score(
+        'failure', mission(40.0, faults=[{'thruster': 2, 't': 15.89, 'kind': 'failure'}]), 30212171
+    )
     assert score['correct'], score['reason']
     assert s['w_hat_final'] == [1.0, 0.0, 1.0, 1.0]
-    assert s['tracking_rmse_m'] < 1.0     # the vehicle keeps tracking on the other three
+    assert s['tracking_rmse_m'] < 1.0  # the vehicle keeps tracking on the other three
 
 
 def test_run_20_fault_inside_the_injection_repeats_the_phase():
-    """fault_in_afd: w4 = 0.515 begins at 50.9 s, inside the injection of the step force's phase (49.2-59.2 s):
-    W_hat moved only part of the way (0.594). Now the two halves of the window disagree, the injection is
-    repeated and identifies it."""
-    doc = mission(72.0, faults=[{'thruster': 4, 't': 50.858, 'kind': 'abrupt', 'w': 0.515}],
-                  disturbances=[{'kind': 'step', 't_start': 39.302, 't_end': 76.005,
-                                 'force': [-206.285, -755.39, -0.946]}])
+    """
+    fault_in_afd.
+
+    w4 = 0.515 begins at 50.9 s, inside the injection of the step force's phase (49.2-59.2 s):
+    W_hat moved only part of the way (0.594). Now the two halves of the window disagree, the
+    injection is repeated and identifies it.
+    """
+    doc = mission(
+        72.0,
+        faults=[{'thruster': 4, 't': 50.858, 'kind': 'abrupt', 'w': 0.515}],
+        disturbances=[
+            {
+                'kind': 'step',
+                't_start': 39.302,
+                't_end': 76.005,
+                'force': [-206.285, -755.39, -0.946],
+            }
+        ],
+    )
     s, score = run_and_score('fault_in_afd', doc, 916762164)
     assert score['correct'], score['reason']
     ph = s['afd_phases'][0]
@@ -59,21 +87,35 @@ def test_run_20_fault_inside_the_injection_repeats_the_phase():
 
 
 def test_run_54_fault_in_the_rearm_blackout_is_detected():
-    """fault_in_rearm: w4 = 0.422 at 41.9 s, after the disturbance decision of a current change: the re-arm
-    reference included the fault and it stayed +1300 N over the threshold, never detected."""
-    doc = mission(78.0, faults=[{'thruster': 4, 't': 41.906, 'kind': 'abrupt', 'w': 0.422}],
-                  changes=[{'t_start': 17.978, 't_end': 77.578, 'value': [0.404, 0.294]}])
+    """
+    fault_in_rearm.
+
+    w4 = 0.422 at 41.9 s, after the disturbance decision of a current change: the re-arm
+    reference included the fault and it stayed +1300 N over the threshold, never detected.
+    """
+    doc = mission(
+        78.0,
+        faults=[{'thruster': 4, 't': 41.906, 'kind': 'abrupt', 'w': 0.422}],
+        changes=[{'t_start': 17.978, 't_end': 77.578, 'value': [0.404, 0.294]}],
+    )
     s, score = run_and_score('fault_in_rearm', doc, 978584173)
     assert score['correct'], score['reason']
     first, second = s['afd_phases'][:2]
     assert first['decision'] == 'disturbance' and second['isolated_thruster'] == 4
     released = s['phases_detail'][0]['t_resume']
-    assert second['t_detect'] <= released + FDD['supervisor.rearm_max_s'] + FDD['supervisor.persistence_s'] + 0.01
+    assert (
+        second['t_detect']
+        <= released + FDD['supervisor.rearm_max_s'] + FDD['supervisor.persistence_s'] + 0.01
+    )
 
 
 def test_run_105_current_change_ending_in_the_window_is_no_fault():
-    """current: the change ends at 120.3 s, inside the isolation window of its phase: decided 'fault'
-    (not identified). Now the unidentified fault repeats the injection, which decides 'disturbance'."""
+    """
+    current: the change ends at 120.3 s, inside the isolation window of its phase.
+
+    Decided 'fault' (not identified). Now the unidentified fault repeats the injection, which
+    decides 'disturbance'.
+    """
     doc = mission(130.0, changes=[{'t_start': 71.836, 't_end': 120.337, 'value': [0.258, 0.236]}])
     s, score = run_and_score('current', doc, 1142102743)
     assert score['correct'], score['reason']
@@ -82,10 +124,19 @@ def test_run_105_current_change_ending_in_the_window_is_no_fault():
 
 
 def test_run_15_an_undetected_small_fault_is_not_absorbed_into_the_next():
-    """two_faults: w3 = 0.886 at 28.9 s stays under the threshold; at the phase of w1 = 0.736 (65.8 s) the single
-    hypothesis absorbed it (w_hat1 = 0.816). The two-thruster fit now finds both."""
-    doc = mission(88.0, faults=[{'thruster': 3, 't': 28.873, 'kind': 'abrupt', 'w': 0.886},
-                                {'thruster': 1, 't': 65.776, 'kind': 'abrupt', 'w': 0.736}])
+    """
+    two_faults: w3 = 0.886 at 28.9 s stays under the threshold.
+
+    At the phase of w1 = 0.736 (65.8 s) the single hypothesis absorbed it (w_hat1 = 0.816). The
+    two-thruster fit now finds both.
+    """
+    doc = mission(
+        88.0,
+        faults=[
+            {'thruster': 3, 't': 28.873, 'kind': 'abrupt', 'w': 0.886},
+            {'thruster': 1, 't': 65.776, 'kind': 'abrupt', 'w': 0.736},
+        ],
+    )
     s, score = run_and_score('two_faults', doc, 1548098116)
     assert score['correct'], score['reason']
     assert s['w_hat_final'][0] == pytest.approx(0.736, abs=W_TOL)
@@ -93,8 +144,25 @@ def test_run_15_an_undetected_small_fault_is_not_absorbed_into_the_next():
 
 
 def test_no_detection_in_the_warm_up():
-    """single: a fault at 1.0 s (inside the 5 s warm-up) is detected only after it, then identified."""
+    """single: a fault at 1.0 s (in the 5 s warm-up) is detected only after it, identified."""
     doc = mission(30.0, faults=[{'thruster': 1, 't': 1.0, 'kind': 'abrupt', 'w': 0.3}])
     s, score = run_and_score('single', doc, 5)
     assert s['afd_phases'][0]['t_detect'] >= FDD['detection.warmup_s']
     assert score['correct'], score['reason']
+
+
+def test_run_57_saturation_through_the_thruster_lag_is_no_new_fault():
+    """
+    Run 57 of the 200-run campaign: saturation through the lag is no new fault.
+
+    Incipient (11-category mix): w3 ramps to 0.535 by 25.2 s and is identified (0.553). At 75.9 s
+    three thrusters at u_max and an allocation switch of several kN reached the observer as tau_c
+    at once, the thrusters delivered it 0.15 s later: the mismatch crossed (10) and a second phase
+    named thruster 3 again without a new fault. The observer now takes tau_c through the lag.
+    """
+    doc = mission(
+        80.0, faults=[{'thruster': 3, 't': 1.326, 'kind': 'ramp', 't_end': 25.158, 'w': 0.535}]
+    )
+    s, score = run_and_score('incipient', doc, 2126228053)
+    assert score['correct'], score['reason']
+    assert len(s['afd_phases']) == 1 and s['afd_phases'][0]['isolated_thruster'] == 3

@@ -1,12 +1,15 @@
-"""The FDD chain in the pure-Python closed loop (plant + controller, lockstep data flow) on the paper's scenario.
+"""
+The FDD chain in the pure-Python closed loop on the paper's scenario.
+
+Plant + controller, lockstep data flow.
 
 The acceptance of issue 6 (the same criteria through the node graph is the scenario test's job).
 """
+
 import numpy as np
 import pytest
-from test_fdd_support import FDD
-
 from rov_bringup import closed_loop
+from test_fdd_support import FDD
 
 C3 = FDD['isolation.c3']
 
@@ -43,7 +46,9 @@ def test_same_decisions_for_three_seeds(paper_runs):
     ref = decisions(paper_runs[0])
     for seed in (1, 2):
         assert decisions(paper_runs[seed]) == ref
-        np.testing.assert_allclose(paper_runs[seed]['w_hat_final'], paper_runs[0]['w_hat_final'], atol=0.02)
+        np.testing.assert_allclose(
+            paper_runs[seed]['w_hat_final'], paper_runs[0]['w_hat_final'], atol=0.02
+        )
 
 
 def test_no_afd_phase_on_nominal():

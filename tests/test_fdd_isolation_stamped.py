@@ -1,13 +1,13 @@
-"""Isolation (15) on stamped windows: the validity rule, the typed result, jitter / loss / reordering."""
+"""Isolation (15) on stamped windows: validity rule, typed result, jitter / loss / reordering."""
+
 import math
 
 import numpy as np
 import pytest
-
-from test_fdd_support import FDD, VEHICLE
 from rov_fdd.config import build_isolator, window_rule
 from rov_fdd.goertzel import goertzel
-from rov_fdd.sampling import WindowRule, check_window, on_grid, resample_on_grid
+from rov_fdd.sampling import check_window, on_grid, resample_on_grid, WindowRule
+from test_fdd_support import FDD, VEHICLE
 
 RATE = FDD['fdd.rate_hz']
 F = FDD['afd.frequency_hz']
@@ -23,9 +23,11 @@ def grid(start=0.0, end=WINDOW):
 
 
 def test_the_rule_of_fdd_yaml():
-    assert RULE == WindowRule(min_coverage=FDD['isolation.min_coverage'],
-                              max_gap_periods=FDD['isolation.max_gap_periods'],
-                              min_samples=FDD['isolation.min_samples'])
+    assert RULE == WindowRule(
+        min_coverage=FDD['isolation.min_coverage'],
+        max_gap_periods=FDD['isolation.max_gap_periods'],
+        min_samples=FDD['isolation.min_samples'],
+    )
     assert 0.0 < RULE.min_coverage <= 1.0 and RULE.min_samples >= 3
     with pytest.raises(ValueError):
         WindowRule(min_coverage=0.0, max_gap_periods=0.5, min_samples=16)
@@ -41,17 +43,28 @@ def test_a_full_uniform_window_is_valid():
 
 @pytest.mark.parametrize('keep_every,valid', [(2, True), (3, False)])
 def test_coverage_at_the_bound(keep_every, valid):
-    """Every 2nd sample: coverage 0.5 = min_coverage, valid; every 3rd: 0.33, invalid with the numbers."""
+    """
+    Every 2nd sample.
+
+    Coverage 0.5 = min_coverage, valid; every 3rd: 0.33, invalid with the numbers.
+    """
     t = grid()[::keep_every]
     c = check_window(t, 0.0, WINDOW, RATE, F, RULE)
     assert c.valid is valid and c.coverage == pytest.approx(1.0 / keep_every, abs=1e-3)
     if not valid:
-        assert 'coverage 0.33 below min_coverage 0.50' in c.reason and f'{t.shape[0]} of {EXPECTED}' in c.reason
+        assert (
+            'coverage 0.33 below min_coverage 0.50' in c.reason
+            and f'{t.shape[0]} of {EXPECTED}' in c.reason
+        )
 
 
 @pytest.mark.parametrize('where', ['start', 'middle', 'end'])
 def test_largest_gap_relative_to_the_period(where):
-    """A gap of max_gap_periods / f is accepted, one 10 ms longer is not, wherever it is (edges count)."""
+    """
+    A gap of max_gap_periods / f is accepted, one 10 ms longer is not.
+
+    Wherever it is (the edges count).
+    """
     limit = RULE.max_gap_periods / F
     for length, valid in ((limit - 1.0 / RATE, True), (limit + 0.01, False)):
         at = {'start': 0.0, 'middle': 1.3, 'end': WINDOW - length}[where]
@@ -78,8 +91,8 @@ def test_resampling_leaves_a_grid_record_alone_and_holds_or_interpolates_the_res
     lossy = np.delete(np.arange(t.shape[0]), [5, 6, 7, 300])
     t2, out = resample_on_grid(t[lossy], 1.0 / RATE, {'u': u[lossy]}, {'x': 2.0 * t[lossy]})
     np.testing.assert_allclose(t2, t, atol=1e-12)
-    assert out['u'][6, 0] == 4.0 and out['u'][300, 0] == 299.0        # held: the last command sent
-    np.testing.assert_allclose(out['x'], 2.0 * t, atol=1e-12)          # a straight line is exact
+    assert out['u'][6, 0] == 4.0 and out['u'][300, 0] == 299.0  # held: the last command sent
+    np.testing.assert_allclose(out['x'], 2.0 * t, atol=1e-12)  # a straight line is exact
 
 
 def isolator():
@@ -123,8 +136,11 @@ def test_jittered_lossy_bursty_reordered_phase_decides_like_the_uniform_one(seed
     stamps = stamps[keep]
     swap = rng.choice(stamps.shape[0] - 1, 10, replace=False)
     order = np.arange(stamps.shape[0])
-    order[swap], order[swap + 1] = swap + 1, swap           # 10 samples arrive after their successor
-    for amp, decision in ((np.array([2e-4, 9e-4, 3e-3]), 'fault'), (np.array([1e-4, 2e-4, 1e-4]), 'disturbance')):
+    order[swap], order[swap + 1] = swap + 1, swap  # 10 samples arrive after their successor
+    for amp, decision in (
+        (np.array([2e-4, 9e-4, 3e-3]), 'fault'),
+        (np.array([1e-4, 2e-4, 1e-4]), 'disturbance'),
+    ):
         iso = isolator()
         res = run_phase(iso, stamps[order], velocity(amp))
         assert res.valid and res.decision == decision
@@ -135,9 +151,12 @@ def test_jittered_lossy_bursty_reordered_phase_decides_like_the_uniform_one(seed
 def test_a_window_starved_of_samples_is_invalid_with_the_reason():
     stamps = T0 - 1.0 + np.arange(int((DURATION + 1.5) * RATE)) / RATE
     window = (stamps >= T0 + DURATION - WINDOW) & (stamps < T0 + DURATION)
-    starved = stamps[~window | (np.arange(stamps.shape[0]) % 5 == 0)]    # 20 % of the window left
+    starved = stamps[~window | (np.arange(stamps.shape[0]) % 5 == 0)]  # 20 % of the window left
     res = run_phase(isolator(), starved, velocity(np.array([2e-4, 9e-4, 3e-3])))
     assert not res.valid and res.decision is None and res.isolated_thruster is None
-    assert res.reason.startswith('isolation window invalid: 160 of 800 samples') and 'coverage 0.20' in res.reason
+    assert (
+        res.reason.startswith('isolation window invalid: 160 of 800 samples')
+        and 'coverage 0.20' in res.reason
+    )
     assert res.as_list()[-1] == 0.0 and res.as_list()[2] == 0.0
-    assert np.all(np.isfinite(res.r))                      # r is still reported, not used
+    assert np.all(np.isfinite(res.r))  # r is still reported, not used

@@ -1,24 +1,37 @@
-"""The LPF (9): designed from the paper's spec (5.1), order 8, per-sample SOS = the design, tf form unusable."""
+"""
+The LPF (9): designed from the paper's spec (5.1), order 8.
+
+The per-sample SOS equals the design; the tf form is unusable.
+"""
+
 import math
 
 import numpy as np
 import pytest
+from rov_fdd.lowpass import design_residual_filter, FilterSpec, SosFilter
 import scipy.signal
-
-from rov_fdd.lowpass import FilterSpec, SosFilter, design_residual_filter
 
 FS = 200.0
 
 
 def measured_gain(frequency_hz, seconds=60.0):
-    """Steady-state gain of the per-sample SOS filter on a sinusoid (least-squares amplitude of the output)."""
+    """
+    Return the steady-state gain of the per-sample SOS filter on a sinusoid.
+
+    The least-squares amplitude of the output.
+    """
     sos, _, _ = design_residual_filter()
     filt = SosFilter(sos, 3)
     t = np.arange(int(seconds * FS)) / FS
     x = np.sin(2 * math.pi * frequency_hz * t)
     y = np.array([filt.step((v, 0.0, -v))[0] for v in x])
     tail = t > seconds / 2
-    basis = np.column_stack([np.sin(2 * math.pi * frequency_hz * t[tail]), np.cos(2 * math.pi * frequency_hz * t[tail])])
+    basis = np.column_stack(
+        [
+            np.sin(2 * math.pi * frequency_hz * t[tail]),
+            np.cos(2 * math.pi * frequency_hz * t[tail]),
+        ]
+    )
     coef, *_ = np.linalg.lstsq(basis, y[tail], rcond=None)
     return float(np.hypot(*coef))
 
@@ -39,8 +52,8 @@ def test_sos_form_matches_the_analog_butterworth_design():
     sos, order, cutoff = design_residual_filter()
     f = np.array([0.05, 0.2, 0.5, 0.66, 1.0, 2.0, 5.0])
     _, h = scipy.signal.sosfreqz(sos, worN=f, fs=FS)
-    # bilinear transform of the analog Butterworth |H(j Omega)|^2 = 1 / (1 + (Omega / Omega_c)^(2N)),
-    # Omega = tan(pi f / fs) (pre-warped cutoff)
+    # bilinear transform of the analog Butterworth |H(j Omega)|^2 = 1 / (1 + (Omega /
+    # Omega_c)^(2N)), Omega = tan(pi f / fs) (pre-warped cutoff)
     ratio = np.tan(math.pi * f / FS) / math.tan(math.pi * cutoff / FS)
     expected = 1.0 / np.sqrt(1.0 + ratio ** (2 * order))
     np.testing.assert_allclose(np.abs(h), expected, rtol=1e-6, atol=1e-12)
@@ -51,8 +64,13 @@ def test_sos_form_matches_the_analog_butterworth_design():
 
 def test_transfer_function_form_is_numerically_unusable():
     spec = FilterSpec()
-    order, cutoff = scipy.signal.buttord(spec.passband_hz, spec.stopband_hz, spec.passband_attenuation_db,
-                                         spec.stopband_attenuation_db, fs=FS)
+    order, cutoff = scipy.signal.buttord(
+        spec.passband_hz,
+        spec.stopband_hz,
+        spec.passband_attenuation_db,
+        spec.stopband_attenuation_db,
+        fs=FS,
+    )
     b, a = scipy.signal.butter(order, cutoff, output='ba', fs=FS)
     # the expanded denominator no longer places the poles: some leave the unit circle
     assert np.max(np.abs(np.roots(a))) > 1.0
@@ -90,8 +108,9 @@ def test_reset_to_steady_state_of_a_constant_input():
     np.testing.assert_allclose(y, [2.0, -1.0, 0.5], rtol=1e-9)
 
 
-@pytest.mark.parametrize('kwargs', [dict(passband_hz=6.0), dict(stopband_hz=150.0),
-                                    dict(passband_attenuation_db=200.0)])
+@pytest.mark.parametrize(
+    'kwargs', [{'passband_hz': 6.0}, {'stopband_hz': 150.0}, {'passband_attenuation_db': 200.0}]
+)
 def test_bad_specification_is_rejected(kwargs):
     with pytest.raises(ValueError):
         FilterSpec(**kwargs)

@@ -1,15 +1,15 @@
 """The SMO (6)-(7) with its implicit discretization, on the plant model (1)-(3)."""
+
 import math
 
 import numpy as np
 import pytest
-import scipy.signal
-
-from test_fdd_support import DT, FDD, VEHICLE, simulate
 from rov_fdd.config import build_detector
 from rov_fdd.lowpass import design_residual_filter
-from rov_fdd.observer import SlidingModeObserver, implicit_unit_injection
+from rov_fdd.observer import implicit_unit_injection, SlidingModeObserver
 from rov_model.model import MarineCurrent
+import scipy.signal
+from test_fdd_support import DT, FDD, simulate, VEHICLE
 
 M = np.array([VEHICLE.p1, VEHICLE.p1, VEHICLE.p6])
 NOISE = [0.01, 0.01, 1e-3, 1e-3, 1e-3, 1.745e-3]
@@ -32,8 +32,14 @@ def test_implicit_injection_dead_beat_inside_and_unit_vector_outside():
 
 
 def observer():
-    return SlidingModeObserver(VEHICLE, MarineCurrent(0.2, 0.2), FDD['observer.k'], FDD['observer.rho'],
-                               FDD['observer.gamma'], DT)
+    return SlidingModeObserver(
+        VEHICLE,
+        MarineCurrent(0.2, 0.2),
+        FDD['observer.k'],
+        FDD['observer.rho'],
+        FDD['observer.gamma'],
+        DT,
+    )
 
 
 def test_sliding_variable_reaches_the_discrete_sliding_set_in_finite_time_and_errors_vanish():
@@ -48,8 +54,12 @@ def test_sliding_variable_reaches_the_discrete_sliding_set_in_finite_time_and_er
         for name in ('s', 's_post', 'e1', 'e2'):
             record[name].append(np.array(getattr(smo, name)))
 
-    run = simulate(20.0, d_of_t=lambda t: [900.0, -600.0, 250.0], w_of_t=lambda t: [1.0, 0.5, 1.0, 1.0],
-                   on_sample=on)
+    run = simulate(
+        20.0,
+        d_of_t=lambda t: [900.0, -600.0, 250.0],
+        w_of_t=lambda t: [1.0, 0.5, 1.0, 1.0],
+        on_sample=on,
+    )
     delta = (run.tau_true - run.tau_c) / M
     rho_actual = np.max(np.linalg.norm(delta, axis=1))
     assert rho_actual < FDD['observer.rho']
@@ -61,7 +71,8 @@ def test_sliding_variable_reaches_the_discrete_sliding_set_in_finite_time_and_er
     # once reached: the a-posteriori sliding variable is exactly zero and s stays O(h rho)
     assert np.max(np.linalg.norm(np.array(record['s_post'])[reached:], axis=1)) < 1e-12
     assert np.max(np.linalg.norm(s[reached + 1:], axis=1)) <= DT * rho_actual * 1.01
-    # and the observation errors vanish: e2 -> 0, e1 -> the one-step offset h Delta / K of s = h Delta
+    # and the observation errors vanish: e2 -> 0, e1 -> the one-step offset h Delta / K of s = h
+    # Delta
     assert np.max(np.abs(np.array(record['e2'])[-400:])) < 1e-6
     offset = DT * delta[-401:-1] / np.array(FDD['observer.k'])
     np.testing.assert_allclose(np.array(record['e1'])[-400:], offset, atol=1e-6)
@@ -72,23 +83,47 @@ def equivalent_injection_run(step_kind, noise):
     det = build_detector(FDD, VEHICLE)
     outs = []
     if step_kind == 'W':
-        w_of_t, d_of_t = (lambda t: [1.0, 0.4 if t >= 10.0 else 1.0, 1.0, 1.0]), (lambda t: [700.0, -500.0, 300.0])
+        w_of_t, d_of_t = (
+            (lambda t: [1.0, 0.4 if t >= 10.0 else 1.0, 1.0, 1.0]),
+            (lambda t: [700.0, -500.0, 300.0]),
+        )
     else:
         w_of_t, d_of_t = None, (lambda t: [800.0, -500.0, 300.0] if t >= 10.0 else [0.0, 0.0, 0.0])
-    run = simulate(25.0, w_of_t=w_of_t, d_of_t=d_of_t, noise=noise, x1_0=(2.0, -1.0, 0.3),
-                   on_sample=lambda k, t, x1, x2, tau_c, u: outs.append(det.step(t, x1, x2, tau_c)))
+    run = simulate(
+        25.0,
+        w_of_t=w_of_t,
+        d_of_t=d_of_t,
+        noise=noise,
+        x1_0=(2.0, -1.0, 0.3),
+        on_sample=lambda k, t, x1, x2, tau_c, u: outs.append(det.step(t, x1, x2, tau_c)),
+    )
     xi = np.array([o.xi_eq for o in outs])
     sos, _, _ = design_residual_filter()
-    filtered_truth = scipy.signal.sosfilt(sos, (run.tau_true - run.tau_c) / M, axis=0)
-    step = np.linalg.norm(((run.tau_true - run.tau_c)[-1] - (run.tau_true - run.tau_c)[int(9.0 / DT)]))
+    # the observer takes tau_c through the thrusters' lag (its step average, as the plant does):
+    # xi_eq estimates M^-1 (tau - tau_delivered), the mismatch a fault or a disturbance makes
+    delivered = lagged_step_average(run.tau_c, det.thruster_time_constant_s)
+    mismatch = run.tau_true - delivered
+    filtered_truth = scipy.signal.sosfilt(sos, mismatch / M, axis=0)
+    step = np.linalg.norm(mismatch[-1] - mismatch[int(9.0 / DT)])
     return run, xi, filtered_truth, step
+
+
+def lagged_step_average(tau_c, tc):
+    """Return the step averages of a first-order lag tc (s) driven by tau_c held per step."""
+    alpha = math.exp(-DT / tc)
+    mean = tc / DT * (1.0 - alpha)
+    out, state = np.empty_like(tau_c), tau_c[0].copy()
+    for k, u in enumerate(tau_c):
+        out[k] = u + (state - u) * mean
+        state = alpha * state + (1.0 - alpha) * u
+    return out
 
 
 @pytest.mark.parametrize('step_kind', ['W', 'd'])
 def test_xi_eq_tracks_the_filtered_mismatch_for_a_step(step_kind):
     run, xi, truth, step = equivalent_injection_run(step_kind, None)
     assert step > 150.0
-    err = np.abs(xi[1:] - truth[:-1]) * M     # xi_eq at k+1 answers the mismatch of step k
+    err = np.abs(xi[1:] - truth[:-1]) * M  # xi_eq at k+1 answers the mismatch of step k
     assert np.max(err[int(1.0 / DT):]) < 0.01 * step
     assert np.max(err[-int(5.0 / DT):]) < 1.0
     # after the filter settles, xi_eq is M^-1 (tau - tau_c) itself (8)
@@ -105,8 +140,14 @@ def test_xi_eq_tracks_with_sensor_noise(step_kind):
 
 def test_bad_gains_are_rejected():
     with pytest.raises(ValueError):
-        SlidingModeObserver(VEHICLE, MarineCurrent(0.2, 0.2), [1.0, 0.0, 1.0], 6.0, [1.0, 1.0, 1.0], DT)
+        SlidingModeObserver(
+            VEHICLE, MarineCurrent(0.2, 0.2), [1.0, 0.0, 1.0], 6.0, [1.0, 1.0, 1.0], DT
+        )
     with pytest.raises(ValueError):
-        SlidingModeObserver(VEHICLE, MarineCurrent(0.2, 0.2), [500.0, 1.0, 1.0], 6.0, [1.0, 1.0, 1.0], DT)
+        SlidingModeObserver(
+            VEHICLE, MarineCurrent(0.2, 0.2), [500.0, 1.0, 1.0], 6.0, [1.0, 1.0, 1.0], DT
+        )
     with pytest.raises(ValueError):
-        SlidingModeObserver(VEHICLE, MarineCurrent(0.2, 0.2), [1.0, 1.0, 1.0], 6.0, [1.0, -1.0, 1.0], DT)
+        SlidingModeObserver(
+            VEHICLE, MarineCurrent(0.2, 0.2), [1.0, 1.0, 1.0], 6.0, [1.0, -1.0, 1.0], DT
+        )

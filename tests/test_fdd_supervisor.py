@@ -1,12 +1,12 @@
 """The supervisor's state machine on scripted residual and isolation inputs."""
+
 import math
 
 import numpy as np
 import pytest
-
-from test_fdd_support import DT, FDD
 from rov_fdd.config import build_supervisor
 from rov_fdd.supervisor import Phase, Supervisor
+from test_fdd_support import DT, FDD
 
 SETTLE = FDD['supervisor.settle_s']
 DURATION = FDD['afd.duration_s']
@@ -35,7 +35,9 @@ class Script:
 
 
 def disturbance(sup, t):
-    return sup.on_isolation(sup.current_t0, 'disturbance', [1e-4, 2e-4, 1e-4], None, sup.w_hat, True)
+    return sup.on_isolation(
+        sup.current_t0, 'disturbance', [1e-4, 2e-4, 1e-4], None, sup.w_hat, True
+    )
 
 
 def fault_on_3(sup, t):
@@ -60,8 +62,14 @@ def test_full_cycle_detect_settle_inject_decide_resume_and_commands():
     assert not by_t[round(5.0, 6)].hold
     c = by_t[round(ph.t_start + 1.0, 6)]
     assert c.hold and c.afd_active and c.t0 == ph.t_start
-    assert (c.amplitude, c.frequency, c.duration) == (FDD['afd.amplitude_n'], FDD['afd.frequency_hz'], DURATION)
-    assert by_t[round(ph.t_detect + 1.0, 6)].hold and not by_t[round(ph.t_detect + 1.0, 6)].afd_active
+    assert (c.amplitude, c.frequency, c.duration) == (
+        FDD['afd.amplitude_n'],
+        FDD['afd.frequency_hz'],
+        DURATION,
+    )
+    assert (
+        by_t[round(ph.t_detect + 1.0, 6)].hold and not by_t[round(ph.t_detect + 1.0, 6)].afd_active
+    )
     assert not by_t[round(ph.t_end + 0.5, 6)].hold
     # the residual stayed high until 25 s: no second phase (detection re-armed only after it fell)
     events = [e.message for e in sup.drain_events()]
@@ -72,9 +80,15 @@ def test_full_cycle_detect_settle_inject_decide_resume_and_commands():
 def test_persistent_disturbance_gives_one_phase_then_rearms_and_detects_again():
     sup = build_supervisor(FDD)
     s = Script(sup)
-    s.run(80.0, lambda t: 800.0 if (10.0 <= t < 40.0 or t >= 60.0) else 100.0, on_deciding=disturbance)
+    s.run(
+        80.0,
+        lambda t: 800.0 if (10.0 <= t < 40.0 or t >= 60.0) else 100.0,
+        on_deciding=disturbance,
+    )
     assert len(sup.phases) == 2
-    assert sup.phases[1].t_detect == pytest.approx(60.0 + FDD['supervisor.persistence_s'], abs=2 * DT)
+    assert sup.phases[1].t_detect == pytest.approx(
+        60.0 + FDD['supervisor.persistence_s'], abs=2 * DT
+    )
 
 
 def test_fault_identification_publishes_w_hat_once_and_holds_for_identify_hold():
@@ -87,19 +101,27 @@ def test_fault_identification_publishes_w_hat_once_and_holds_for_identify_hold()
     np.testing.assert_allclose(sup.take_w_hat_update(), [1.0, 1.0, 0.7, 1.0])
     assert sup.take_w_hat_update() is None
     identifying = [t for t, p in s.phases if p is Phase.IDENTIFYING]
-    assert identifying and identifying[-1] - identifying[0] == pytest.approx(FDD['supervisor.identify_hold_s'],
-                                                                             abs=2 * DT)
+    assert identifying and identifying[-1] - identifying[0] == pytest.approx(
+        FDD['supervisor.identify_hold_s'], abs=2 * DT
+    )
     resume = {round(c.stamp, 6): c for c in s.commands}
-    assert resume[round(identifying[0], 6)].hold and not resume[round(identifying[-1] + DT, 6)].hold
+    assert (
+        resume[round(identifying[0], 6)].hold and not resume[round(identifying[-1] + DT, 6)].hold
+    )
 
 
 def test_fault_during_the_hold_of_a_disturbance_phase():
     """A fault appears while the vehicle is held for a disturbance: the same phase diagnoses it."""
     sup = build_supervisor(FDD)
     s = Script(sup)
-    # disturbance from 10 s; at 12 s (during the settle hold) a fault adds to it; the script's residual stays
-    # high, so it ends before the re-arm bound rearm_max_s after the release (29.1 s) would start a new phase
-    s.run(29.1 + FDD['supervisor.rearm_max_s'] - 1.0, lambda t: 100.0 if t < 10.0 else (700.0 if t < 12.0 else 1200.0), on_deciding=fault_on_3)
+    # disturbance from 10 s; at 12 s (during the settle hold) a fault adds to it; the script's
+    # residual stays high, so it ends before the re-arm bound rearm_max_s after the release (29.1
+    # s) would start a new phase
+    s.run(
+        29.1 + FDD['supervisor.rearm_max_s'] - 1.0,
+        lambda t: 100.0 if t < 10.0 else (700.0 if t < 12.0 else 1200.0),
+        on_deciding=fault_on_3,
+    )
     assert len(sup.phases) == 1
     assert sup.phases[0].decision == 'fault' and sup.phases[0].isolated_thruster == 3
     assert sup.w_hat[2] == 0.7
@@ -121,7 +143,7 @@ def test_deferral_buffers_samples_until_the_isolation_result():
     n_buffered = s.k - len(s.commands)
     assert n_buffered > 0
     out = sup.on_isolation(sup.current_t0 + 1.0, 'fault', [1, 1, 1], 3, [1, 1, 0.7, 1], True)
-    assert out == [] and sup.waiting_for_isolation      # a result for another phase is ignored
+    assert out == [] and sup.waiting_for_isolation  # a result for another phase is ignored
     out = disturbance(sup, 0.0)
     assert len(out) == n_buffered and not sup.waiting_for_isolation
     assert [c.stamp for c in out] == pytest.approx([k * DT for k in range(len(s.commands), s.k)])
@@ -131,20 +153,34 @@ TRIES = FDD['supervisor.afd_tries']
 
 
 def invalid_window(sup, t):
-    return sup.on_isolation(sup.current_t0, None, [2e-4, 1e-4, 1e-4], None, sup.w_hat, False,
-                            'isolation window invalid: 310 of 800 samples')
+    return sup.on_isolation(
+        sup.current_t0,
+        None,
+        [2e-4, 1e-4, 1e-4],
+        None,
+        sup.w_hat,
+        False,
+        'isolation window invalid: 310 of 800 samples',
+    )
 
 
 def test_an_invalid_window_is_repeated_then_the_decision_is_invalid():
     sup = build_supervisor(FDD)
     s = Script(sup)
     t_detect = 5.0 + FDD['supervisor.persistence_s']
-    s.run(t_detect + SETTLE + TRIES * DURATION + 5.0, lambda t: 800.0 if t >= 5.0 else 100.0,
-          on_deciding=invalid_window)
+    s.run(
+        t_detect + SETTLE + TRIES * DURATION + 5.0,
+        lambda t: 800.0 if t >= 5.0 else 100.0,
+        on_deciding=invalid_window,
+    )
     assert TRIES >= 2 and len(sup.phases) == 1
     ph = sup.phases[0]
     assert ph.decision == 'invalid' and ph.tries == TRIES and '310 of 800' in ph.reason
-    assert ph.isolated_thruster is None and np.all(sup.w_hat == 1.0) and sup.take_w_hat_update() is None
+    assert (
+        ph.isolated_thruster is None
+        and np.all(sup.w_hat == 1.0)
+        and sup.take_w_hat_update() is None
+    )
     d = ph.as_dict()
     assert d['decision'] == 'invalid' and d['tries'] == TRIES and d['reason'] == ph.reason
     # each retry injects again at once, from the sample the invalid result answered
@@ -154,18 +190,23 @@ def test_an_invalid_window_is_repeated_then_the_decision_is_invalid():
     assert ph.t_start == pytest.approx(starts[-1]) and ph.t_resume >= starts[-1] + DURATION - DT
     events = sup.drain_events()
     retries = [e for e in events if e.code == 'afd_retry']
-    assert len(retries) == TRIES - 1 and all(e.level == 'warn' and '310 of 800' in e.message for e in retries)
+    assert len(retries) == TRIES - 1 and all(
+        e.level == 'warn' and '310 of 800' in e.message for e in retries
+    )
     final = [e for e in events if e.code == 'afd_invalid']
     assert len(final) == 1 and final[0].level == 'error'
-    assert s.k == len(s.commands)      # every residual sample answered
+    assert s.k == len(s.commands)  # every residual sample answered
 
 
 def test_a_repeated_injection_that_decides_ends_the_phase_with_that_decision():
     sup = build_supervisor(FDD)
     s = Script(sup)
     answers = iter([invalid_window, fault_on_3])
-    s.run(60.0, lambda t: 800.0 if 5.0 <= t < 30.0 else 100.0,
-          on_deciding=lambda sup, t: next(answers)(sup, t))
+    s.run(
+        60.0,
+        lambda t: 800.0 if 5.0 <= t < 30.0 else 100.0,
+        on_deciding=lambda sup, t: next(answers)(sup, t),
+    )
     ph = sup.phases[0]
     assert ph.decision == 'fault' and ph.isolated_thruster == 3 and ph.tries == 2
     assert sup.w_hat[2] == 0.7
@@ -175,33 +216,55 @@ def test_isolation_timeout_is_an_invalid_result_and_never_changes_w_hat():
     sup = build_supervisor(FDD)
     s = Script(sup)
     timeout = FDD['supervisor.decision_timeout_s']
-    s.run(5.0 + SETTLE + TRIES * (DURATION + timeout + 0.1) + 1.0, lambda t: 800.0 if t >= 5.0 else 100.0)
+    s.run(
+        5.0 + SETTLE + TRIES * (DURATION + timeout + 0.1) + 1.0,
+        lambda t: 800.0 if t >= 5.0 else 100.0,
+    )
     assert not sup.waiting_for_isolation and sup.phases[0].decision == 'invalid'
     assert sup.phases[0].tries == TRIES and 'no isolation result' in sup.phases[0].reason
-    assert any(e.level == 'error' and 'no isolation result' in e.message for e in sup.drain_events())
+    assert any(
+        e.level == 'error' and 'no isolation result' in e.message for e in sup.drain_events()
+    )
     assert s.k == len(s.commands) and np.all(sup.w_hat == 1.0)
 
 
 def test_a_fault_that_is_not_identified_repeats_the_injection_then_stays_unidentified():
-    """r over c3 without a consistent fault (a current change ending in the window, issue 15 run 57's kind; a
-    fault beginning inside the injection): the held vehicle is injected again, up to afd_tries in all."""
+    """
+    R over c3 without a consistent fault: the held vehicle is injected again.
+
+    R over c3 without a consistent fault (a current change ending in the window, issue 15 run 57's
+    kind; a fault beginning inside the injection): the held vehicle is injected again, up to
+    afd_tries in all.
+    """
     sup = build_supervisor(FDD)
     s = Script(sup)
-    s.run(5.0 + SETTLE + TRIES * DURATION + 2.0, lambda t: 800.0 if t >= 5.0 else 100.0,
-          on_deciding=lambda sup, t: sup.on_isolation(sup.current_t0, 'fault', [1e-2] * 3, None, sup.w_hat, True,
-                                                      'not identified'))
+    s.run(
+        5.0 + SETTLE + TRIES * DURATION + 2.0,
+        lambda t: 800.0 if t >= 5.0 else 100.0,
+        on_deciding=lambda sup, t: sup.on_isolation(
+            sup.current_t0, 'fault', [1e-2] * 3, None, sup.w_hat, True, 'not identified'
+        ),
+    )
     ph = sup.phases[0]
     assert ph.decision == 'fault' and ph.tries == TRIES and sup.take_w_hat_update() is None
-    assert len(ph.invalid_reasons) == TRIES - 1 and all('not identified' in r for r in ph.invalid_reasons)
+    assert len(ph.invalid_reasons) == TRIES - 1 and all(
+        'not identified' in r for r in ph.invalid_reasons
+    )
     # the repeat that decides 'disturbance' (the disturbance is over) ends the phase so
     sup2 = build_supervisor(FDD)
     answers = iter([('fault', None), ('disturbance', None)])
 
     def answer(sup, t):
         decision, thruster = next(answers)
-        return sup.on_isolation(sup.current_t0, decision, [1e-2] * 3, thruster, sup.w_hat, True, 'not identified')
-    Script(sup2).run(5.0 + SETTLE + 2 * DURATION + 2.0, lambda t: 800.0 if 5.0 <= t < 20.0 else 100.0,
-                     on_deciding=answer)
+        return sup.on_isolation(
+            sup.current_t0, decision, [1e-2] * 3, thruster, sup.w_hat, True, 'not identified'
+        )
+
+    Script(sup2).run(
+        5.0 + SETTLE + 2 * DURATION + 2.0,
+        lambda t: 800.0 if 5.0 <= t < 20.0 else 100.0,
+        on_deciding=answer,
+    )
     assert sup2.phases[0].decision == 'disturbance' and sup2.phases[0].tries == 2
 
 
@@ -210,13 +273,17 @@ def test_one_try_keeps_the_old_behaviour_and_old_calls_work():
     sup = Supervisor([1.0] * 4, 500.0, 0.5, DURATION, SETTLE, 1.0, 0.1, 1.0, 10.0, 300.0, 1.0)
     s = Script(sup)
     s.run(40.0, lambda t: 800.0 if t >= 0.5 else 100.0, on_deciding=invalid_window)
-    assert sup.phases[0].t_detect == pytest.approx(0.6, abs=2 * DT)      # no warm-up
+    assert sup.phases[0].t_detect == pytest.approx(0.6, abs=2 * DT)  # no warm-up
     assert sup.phases[0].decision == 'invalid' and sup.phases[0].tries == 1
 
 
 def test_warmup_from_the_first_stamp_on_a_vehicle_clock():
-    """Stamps from a wall clock (1.7e9 s): a residual over the threshold from the start is not a detection
-    until warmup_s after the first sample; after invalid samples the warm-up starts again."""
+    """
+    Stamps from a wall clock (1.7e9 s).
+
+    a residual over the threshold from the start is not a detection until warmup_s after the
+    first sample; after invalid samples the warm-up starts again.
+    """
     warm = FDD['detection.warmup_s']
     t0 = 1.7e9
     sup = build_supervisor(FDD)
@@ -240,13 +307,17 @@ def test_warmup_from_the_first_stamp_on_a_vehicle_clock():
     for k in range(int((warm - 0.5) / DT), int((warm + 1.0) / DT)):
         sup.step(restart + k * DT, 800.0, 400.0, True)
     assert len(sup.phases) == 1
-    assert sup.phases[0].t_detect - restart == pytest.approx(warm + FDD['supervisor.persistence_s'], abs=2 * DT)
+    assert sup.phases[0].t_detect - restart == pytest.approx(
+        warm + FDD['supervisor.persistence_s'], abs=2 * DT
+    )
 
 
 def test_invalid_residual_never_detects_and_is_reported():
     sup = build_supervisor(FDD)
     s = Script(sup)
-    s.run(20.0, lambda t: 5000.0 if 5.0 <= t < 10.0 else 100.0, valid=lambda t: not (5.0 <= t < 10.0))
+    s.run(
+        20.0, lambda t: 5000.0 if 5.0 <= t < 10.0 else 100.0, valid=lambda t: not (5.0 <= t < 10.0)
+    )
     assert sup.phases == []
     events = sup.drain_events()
     assert sum(e.level == 'error' for e in events) == 1
@@ -263,19 +334,26 @@ def test_bad_configuration_is_rejected():
 
 
 def test_no_rearm_while_the_vehicle_re_accelerates_after_the_release():
-    """C1-like: the residual of a drag-borne disturbance vanishes while held and grows back with speed."""
+    """
+    C1-like: no re-arm while the vehicle re-accelerates.
+
+    The residual of a drag-borne disturbance vanishes while held and grows back with speed.
+    """
     sup = build_supervisor(FDD)
     s = Script(sup)
     t_resume = 10.0 + FDD['supervisor.persistence_s'] + SETTLE + DURATION
     dip_end = t_resume + 0.8 * FDD['supervisor.rearm_delay_s']
-    t_gone = t_resume + FDD['supervisor.rearm_max_s'] - 2.0   # the disturbance ends before the re-arm bound
+    t_gone = (
+        t_resume + FDD['supervisor.rearm_max_s'] - 2.0
+    )  # the disturbance ends before the re-arm bound
 
     def level(t):
         if t < 10.0 or t >= t_gone:
             return 100.0
         if t < t_resume or t >= dip_end:
             return 800.0
-        return 100.0          # held and re-accelerating: the disturbance is not visible
+        return 100.0  # held and re-accelerating: the disturbance is not visible
+
     s.run(t_gone + 10.0, level, on_deciding=disturbance)
     assert len(sup.phases) == 1
     assert any('re-armed' in e.message and e.t > t_gone for e in sup.drain_events())
@@ -292,28 +370,43 @@ def test_requested_afd_phase_without_detection():
 
 
 def test_a_fault_in_the_rearm_blackout_cannot_mask_itself():
-    """Issue 15, run 54 of `campaign --runs 200 --seed 1` (fault_in_rearm): a fault lands after the disturbance
-    decision, before the re-arm reference is taken; the residual then stays ~1300 N over the threshold, never
-    under it and never rising above the reference it set. Detection re-arms rearm_max_s after the release."""
+    """
+    Issue 15, run 54 of `campaign --runs 200 --seed 1` (fault_in_rearm).
+
+    a fault lands after the disturbance decision, before the re-arm reference is taken; the
+    residual then stays ~1300 N over the threshold, never under it and never rising above the
+    reference it set. Detection re-arms rearm_max_s after the release.
+    """
     sup = build_supervisor(FDD)
     s = Script(sup)
     t_resume = 10.0 + FDD['supervisor.persistence_s'] + SETTLE + DURATION
     t_fault = t_resume + 0.5 * FDD['supervisor.rearm_delay_s']
-    s.run(t_resume + FDD['supervisor.rearm_max_s'] + 5.0,
-          lambda t: 100.0 if t < 10.0 else (800.0 if t < t_fault else 1700.0), on_deciding=disturbance)
+    s.run(
+        t_resume + FDD['supervisor.rearm_max_s'] + 5.0,
+        lambda t: 100.0 if t < 10.0 else (800.0 if t < t_fault else 1700.0),
+        on_deciding=disturbance,
+    )
     assert len(sup.phases) == 2
-    assert sup.phases[1].t_detect == pytest.approx(t_resume + FDD['supervisor.rearm_max_s']
-                                                   + FDD['supervisor.persistence_s'], abs=3 * DT)
+    assert sup.phases[1].t_detect == pytest.approx(
+        t_resume + FDD['supervisor.rearm_max_s'] + FDD['supervisor.persistence_s'], abs=3 * DT
+    )
     # without the bound (the rule before issue 15) the fault is masked for good
     old = build_supervisor({**FDD, 'supervisor.rearm_max_s': math.inf})
-    Script(old).run(t_resume + FDD['supervisor.rearm_max_s'] + 5.0,
-                    lambda t: 100.0 if t < 10.0 else (800.0 if t < t_fault else 1700.0), on_deciding=disturbance)
+    Script(old).run(
+        t_resume + FDD['supervisor.rearm_max_s'] + 5.0,
+        lambda t: 100.0 if t < 10.0 else (800.0 if t < t_fault else 1700.0),
+        on_deciding=disturbance,
+    )
     assert len(old.phases) == 1
 
 
 def test_a_failed_thruster_is_taken_and_stops_afd():
-    """w_hat_i = 0 (a total failure) is a valid identification; a later detection decides 'invalid' at once,
-    without holding the vehicle: null(B W_hat) = span(e_i) holds no injection exciting the other three."""
+    """
+    w_hat_i = 0 (a total failure) is a valid identification.
+
+    a later detection decides 'invalid' at once, without holding the vehicle: null(B W_hat) =
+    span(e_i) holds no injection exciting the other three.
+    """
     sup = build_supervisor(FDD)
     s = Script(sup)
 
@@ -321,11 +414,16 @@ def test_a_failed_thruster_is_taken_and_stops_afd():
         w = sup.w_hat.copy()
         w[2] = 0.0
         return sup.on_isolation(sup.current_t0, 'fault', [3e-4, 2e-3, 3e-3], 3, w, True)
-    s.run(60.0, lambda t: 900.0 if (10.0 <= t < 25.0 or t >= 50.0) else 100.0, on_deciding=failed_3)
+
+    s.run(
+        60.0, lambda t: 900.0 if (10.0 <= t < 25.0 or t >= 50.0) else 100.0, on_deciding=failed_3
+    )
     assert sup.phases[0].decision == 'fault' and sup.phases[0].w_hat == [1.0, 1.0, 0.0, 1.0]
     assert not sup.afd_possible
     second = sup.phases[1]
-    assert second.decision == 'invalid' and 'failed' in second.reason and math.isnan(second.t_start)
+    assert (
+        second.decision == 'invalid' and 'failed' in second.reason and math.isnan(second.t_start)
+    )
     late = [c for c in s.commands if c.stamp > second.t_detect]
     assert late and not any(c.hold or c.afd_active for c in late)
     assert any(e.code == 'afd_unavailable' for e in sup.drain_events())

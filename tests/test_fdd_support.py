@@ -1,19 +1,26 @@
-"""Shared support for the rov_fdd tests: a small closed loop on the shared model (1)-(3).
+"""
+Shared support for the rov_fdd tests: a small closed loop on the shared model (1)-(3).
 
 Not the project's simulator or controller (those are tested on their own): a plant integrated
 with RK4 on rov_model.model.acceleration, a first-order thruster lag, and a feedback-linearizing
 PD station keeper with least-norm allocation, enough to exercise the FDD algorithms on the
 real model with known faults W(t), disturbances d(t) and an optional AFD injection (11).
 """
-import math
+
 from dataclasses import dataclass, field
+import math
 
 import numpy as np
-
 from rov_fdd.afd import auxiliary_input
 from rov_fdd.config import DEFAULT_FDD_FILE, load_fdd_params
-from rov_model.model import DEFAULT_VEHICLE_FILE, MarineCurrent, ModelParameters, acceleration, drift, \
-    effectiveness_matrix
+from rov_model.model import (
+    acceleration,
+    DEFAULT_VEHICLE_FILE,
+    drift,
+    effectiveness_matrix,
+    MarineCurrent,
+    ModelParameters,
+)
 
 VEHICLE = ModelParameters.from_yaml(DEFAULT_VEHICLE_FILE)
 FDD = load_fdd_params(DEFAULT_FDD_FILE)
@@ -38,10 +45,24 @@ class Run:
     extra: dict = field(default_factory=dict)
 
 
-def simulate(duration_s, w_of_t=None, d_of_t=None, current_of_t=None, w_hat=(1.0, 1.0, 1.0, 1.0),
-             afd=None, noise=None, seed=0, x1_0=(0.0, 0.0, 0.3), setpoint=(0.0, 0.0, 0.3), lag_s=0.15,
-             kp=0.4, kd=1.2, on_sample=None):
-    """Station keeping at `setpoint`; returns a Run. afd = (t0, a, f, duration); noise = 6 sigmas.
+def simulate(
+    duration_s,
+    w_of_t=None,
+    d_of_t=None,
+    current_of_t=None,
+    w_hat=(1.0, 1.0, 1.0, 1.0),
+    afd=None,
+    noise=None,
+    seed=0,
+    x1_0=(0.0, 0.0, 0.3),
+    setpoint=(0.0, 0.0, 0.3),
+    lag_s=0.15,
+    kp=0.4,
+    kd=1.2,
+    on_sample=None,
+):
+    """
+    Station keeping at `setpoint`; returns a Run. afd = (t0, a, f, duration); noise = 6 sigmas.
 
     on_sample(k, t, x1_meas, x2_meas, tau_c, u) is called every sample (the FDD chain under test).
     """
@@ -88,6 +109,7 @@ def simulate(duration_s, w_of_t=None, d_of_t=None, current_of_t=None, w_hat=(1.0
 
         def deriv(a1, a2):
             return a2, acceleration(a1, a2, tau, cur, VEHICLE)
+
         k1 = deriv(x1, x2)
         k2 = deriv(x1 + 0.5 * DT * k1[0], x2 + 0.5 * DT * k1[1])
         k3 = deriv(x1 + 0.5 * DT * k2[0], x2 + 0.5 * DT * k2[1])

@@ -1,10 +1,15 @@
-"""rov_msgs_py.codecs: one typed codec per structured Float64MultiArray layout (middleware-free)."""
+"""rov_msgs_py.codecs: one typed codec per Float64MultiArray layout (middleware-free)."""
+
 import math
 
 import pytest
-
 from rov_msgs_py.codecs import CodecError, FddCommand, Isolation, Residual, ResidualRecordRow
-from rov_msgs_py.topics import FDD_COMMAND_LAYOUT, ISOLATION_LAYOUT, RESIDUAL_LAYOUT, RESIDUAL_RECORD_LAYOUT
+from rov_msgs_py.topics import (
+    FDD_COMMAND_LAYOUT,
+    ISOLATION_LAYOUT,
+    RESIDUAL_LAYOUT,
+    RESIDUAL_RECORD_LAYOUT,
+)
 
 COMMAND = FddCommand(12.5, True, True, 10.0, 500.0, 0.5, 10.0, (1.0, 0.4, 1.0, 1.0))
 RESIDUAL = Residual((0.1, -0.2, 0.003), 310.0, 300.5, 7.005)
@@ -12,8 +17,15 @@ ISOLATION = Isolation(20.0, 10.0, 'fault', (1e-4, 2e-3, 3e-5), 2, (1.0, 0.4, 1.0
 ROW = ResidualRecordRow(11.0, (0.1, 0.2, 0.3), True, 10.0, 10.0, (1.0, 1.0, 0.7, 1.0))
 
 
-@pytest.mark.parametrize('obj, layout', [(COMMAND, FDD_COMMAND_LAYOUT), (RESIDUAL, RESIDUAL_LAYOUT),
-                                         (ISOLATION, ISOLATION_LAYOUT), (ROW, RESIDUAL_RECORD_LAYOUT)])
+@pytest.mark.parametrize(
+    'obj, layout',
+    [
+        (COMMAND, FDD_COMMAND_LAYOUT),
+        (RESIDUAL, RESIDUAL_LAYOUT),
+        (ISOLATION, ISOLATION_LAYOUT),
+        (ROW, RESIDUAL_RECORD_LAYOUT),
+    ],
+)
 def test_values_round_trip_in_layout_order(obj, layout):
     values = obj.to_values()
     assert len(values) == len(layout) and all(type(v) is float for v in values)
@@ -34,7 +46,9 @@ def test_the_supervisor_command_gets_its_w_hat_in_one_place():
     assert bare.with_w_hat([1, 0.5, 1, 1]).to_values()[7:] == [1.0, 0.5, 1.0, 1.0]
 
 
-@pytest.mark.parametrize('cls, n', [(FddCommand, 11), (Residual, 6), (Isolation, 12), (ResidualRecordRow, 11)])
+@pytest.mark.parametrize(
+    'cls, n', [(FddCommand, 11), (Residual, 6), (Isolation, 12), (ResidualRecordRow, 11)]
+)
 def test_a_wrong_length_is_a_clear_error(cls, n):
     with pytest.raises(CodecError, match=f'{n - 1} values, expected {n}'):
         cls.from_values([0.0] * (n - 1))

@@ -1,9 +1,9 @@
 """rov_msgs_py.convert and rov_msgs_py.qos."""
+
 import math
 
 import numpy as np
 import pytest
-
 from rov_msgs_py import convert, msg, qos, ros
 
 
@@ -11,12 +11,14 @@ from rov_msgs_py import convert, msg, qos, ros
 def test_yaw_quaternion_round_trip(yaw):
     q = convert.yaw_to_quaternion(yaw)
     assert isinstance(q, msg.Quaternion)
-    assert math.isclose(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2, 1.0)
+    assert math.isclose(q.x**2 + q.y**2 + q.z**2 + q.w**2, 1.0)
     assert math.isclose(convert.quaternion_to_yaw(q), yaw, abs_tol=1e-12)
 
 
 def test_yaw_wraps_into_pi():
-    assert math.isclose(convert.quaternion_to_yaw(convert.yaw_to_quaternion(3 * math.pi / 2)), -math.pi / 2)
+    assert math.isclose(
+        convert.quaternion_to_yaw(convert.yaw_to_quaternion(3 * math.pi / 2)), -math.pi / 2
+    )
 
 
 @pytest.mark.parametrize('t', [0.0, 1.5, 12345.000000001, 0.999999999, 1.9999999996])
@@ -69,26 +71,37 @@ def test_qos_profiles():
     assert qos.ODOM_QOS.durability == ros.DurabilityPolicy.VOLATILE and qos.ODOM_QOS.depth == 5
     assert qos.ODOM_QOS == ros.qos_profile_sensor_data
     assert qos.sensor_qos(lockstep=True).reliability == ros.ReliabilityPolicy.RELIABLE
-    assert qos.COMMAND_QOS.reliability == ros.ReliabilityPolicy.RELIABLE and qos.COMMAND_QOS.depth == 10
-    assert qos.LATCHED_QOS.durability == ros.DurabilityPolicy.TRANSIENT_LOCAL and qos.LATCHED_QOS.depth == 1
-    assert qos.CLOCK_QOS.reliability == ros.ReliabilityPolicy.BEST_EFFORT and qos.CLOCK_QOS.depth == 1
+    assert (
+        qos.COMMAND_QOS.reliability == ros.ReliabilityPolicy.RELIABLE
+        and qos.COMMAND_QOS.depth == 10
+    )
+    assert (
+        qos.LATCHED_QOS.durability == ros.DurabilityPolicy.TRANSIENT_LOCAL
+        and qos.LATCHED_QOS.depth == 1
+    )
+    assert (
+        qos.CLOCK_QOS.reliability == ros.ReliabilityPolicy.BEST_EFFORT and qos.CLOCK_QOS.depth == 1
+    )
 
 
 def test_record_stream_sends_the_ring_then_batches_then_the_rest_at_the_end():
     from rov_msgs_py.records import RECORD_BATCH_ROWS, RecordStream
+
     rs = RecordStream(3)
     assert rs.add((0,), False, False) == [] and rs.add((1,), False, False) == []
-    assert rs.add((2,), True, False) == [[(0,), (1,), (2,)]]          # the ring at the first active row
+    assert rs.add((2,), True, False) == [[(0,), (1,), (2,)]]  # the ring at the first active row
     sent = [rs.add((k,), True, False) for k in range(3, 3 + RECORD_BATCH_ROWS)]
-    assert sent[:-1] == [[]] * (RECORD_BATCH_ROWS - 1) and sent[-1] == [[(k,) for k in range(3, 3 + RECORD_BATCH_ROWS)]]
-    assert rs.add((100,), True, True) == [[(100,)]]                     # live: at once
+    assert sent[:-1] == [[]] * (RECORD_BATCH_ROWS - 1) and sent[-1] == [
+        [(k,) for k in range(3, 3 + RECORD_BATCH_ROWS)]
+    ]
+    assert rs.add((100,), True, True) == [[(100,)]]  # live: at once
     assert rs.add((101,), True, False) == []
-    assert rs.add((102,), False, False) == [[(101,)]] and not rs.recording   # the rest at the end
+    assert rs.add((102,), False, False) == [[(101,)]] and not rs.recording  # the rest at the end
     assert rs.rows_sent == 3 + RECORD_BATCH_ROWS + 2
 
 
 def test_array_publisher_builds_the_layout_once_and_checks_the_length():
-    from rov_msgs_py.convert import ArrayPublisher, array_values
+    from rov_msgs_py.convert import array_values, ArrayPublisher
 
     class Sink:
         topic_name = '/x'
@@ -98,6 +111,7 @@ def test_array_publisher_builds_the_layout_once_and_checks_the_length():
 
         def publish(self, m):
             self.sent.append(m)
+
     sink = Sink()
     pub = ArrayPublisher(sink, ('a', 'b'))
     pub.publish([1, 2.5])

@@ -1,11 +1,11 @@
 """rov_msgs_py.msg: rosidl-compatible fields, defaults, constructors, checks and the CDR codec."""
+
 import array
 import copy
 from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
-
 from rov_msgs_py import msg
 from rov_msgs_py.ros import BACKEND
 
@@ -40,7 +40,12 @@ def test_defaults_are_rosidl_defaults():
 def test_diagnostic_levels_are_bytes_like_rosidl():
     S = msg.DiagnosticStatus
     assert (S.OK, S.WARN, S.ERROR, S.STALE) == (b'\x00', b'\x01', b'\x02', b'\x03')
-    s = S(level=S.ERROR, name='fdd', message='fault', values=[msg.KeyValue(key='thruster', value='2')])
+    s = S(
+        level=S.ERROR,
+        name='fdd',
+        message='fault',
+        values=[msg.KeyValue(key='thruster', value='2')],
+    )
     assert s.level == S.ERROR and s.values[0].value == '2'
 
 
@@ -62,23 +67,23 @@ def test_non_portable_usage_fails_as_rosidl_does():
         msg.Point(1.0, 2.0, 3.0)
     p = msg.Point()
     with pytest.raises(AssertionError, match="'x' field must be of type 'float'"):
-        p.x = 1                     # an int for a float64 field
+        p.x = 1  # an int for a float64 field
     with pytest.raises(AssertionError):
         msg.Time(sec=1.5)
     with pytest.raises(AssertionError):
         msg.Time(nanosec=-1)
     with pytest.raises(AssertionError):
-        msg.Float64MultiArray(data=np.zeros(3))    # rosidl wants a sequence of floats
+        msg.Float64MultiArray(data=np.zeros(3))  # rosidl wants a sequence of floats
     with pytest.raises(AssertionError):
-        msg.Float64MultiArray(data=[1, 2])         # ints are not floats
+        msg.Float64MultiArray(data=[1, 2])  # ints are not floats
     with pytest.raises(AssertionError):
         msg.Odometry(header=msg.PoseStamped())
     with pytest.raises(AssertionError):
-        msg.DiagnosticStatus(level=1)             # byte fields take bytes
+        msg.DiagnosticStatus(level=1)  # byte fields take bytes
     with pytest.raises(AssertionError):
         msg.PoseWithCovariance(covariance=[0.0] * 35)
     with pytest.raises(AttributeError):
-        p.w = 1.0                                 # no such field
+        p.w = 1.0  # no such field
 
 
 def test_portable_assignments():
@@ -90,7 +95,7 @@ def test_portable_assignments():
     assert isinstance(c.covariance, np.ndarray) and c.covariance[35] == 0.5
     c.covariance = np.eye(6).ravel()
     assert c.covariance[7] == 1.0
-    p = msg.Point(x=np.float64(1.25))              # numpy float64 is a float
+    p = msg.Point(x=np.float64(1.25))  # numpy float64 is a float
     assert p.x == 1.25
 
 
@@ -113,22 +118,32 @@ def test_equality_and_copy():
 
 @embedded
 def test_rosidl_introspection():
-    O = msg.Odometry
-    assert O._ROSIDL_NAME == 'nav_msgs/msg/Odometry'
-    assert O._DDS_TYPENAME == 'nav_msgs::msg::dds_::Odometry_'
-    assert O.get_fields_and_field_types() == {
-        'header': 'std_msgs/Header', 'child_frame_id': 'string',
-        'pose': 'geometry_msgs/PoseWithCovariance', 'twist': 'geometry_msgs/TwistWithCovariance'}
+    odom = msg.Odometry
+    assert odom._ROSIDL_NAME == 'nav_msgs/msg/Odometry'
+    assert odom._DDS_TYPENAME == 'nav_msgs::msg::dds_::Odometry_'
+    assert odom.get_fields_and_field_types() == {
+        'header': 'std_msgs/Header',
+        'child_frame_id': 'string',
+        'pose': 'geometry_msgs/PoseWithCovariance',
+        'twist': 'geometry_msgs/TwistWithCovariance',
+    }
     assert msg.PoseWithCovariance.get_fields_and_field_types()['covariance'] == 'double[36]'
     assert msg.Float64MultiArray.get_fields_and_field_types()['data'] == 'sequence<double>'
-    assert [f.name for f in msg.DiagnosticStatus._FIELDS] == ['level', 'name', 'message', 'hardware_id', 'values']
+    assert [f.name for f in msg.DiagnosticStatus._FIELDS] == [
+        'level',
+        'name',
+        'message',
+        'hardware_id',
+        'values',
+    ]
     assert msg.DiagnosticStatus._CONSTANTS['WARN'] == ('byte', b'\x01')
 
 
 # --- codec: bit-exact against cyclonedds' own (generic) serializer ---------------------------
 
+
 def _reference_types():
-    """Independent cyclonedds definitions of a few ROS 2 types (as a ROS peer would declare them)."""
+    """Independent cyclonedds definitions of a few ROS 2 types (as a ROS peer declares them)."""
     from cyclonedds.idl import IdlStruct
     from cyclonedds.idl import types as t
 
@@ -180,8 +195,17 @@ def _reference_types():
     class Boolean(IdlStruct, typename='std_msgs::msg::dds_::Bool_'):
         data: bool = False
 
-    return dict(Header=Header, Dim=Dim, Layout=Layout, F64A=F64A, KeyValue=KeyValue, Status=Status,
-                DArray=DArray, Bool=Boolean, Time=Time)
+    return {
+        'Header': Header,
+        'Dim': Dim,
+        'Layout': Layout,
+        'F64A': F64A,
+        'KeyValue': KeyValue,
+        'Status': Status,
+        'DArray': DArray,
+        'Bool': Boolean,
+        'Time': Time,
+    }
 
 
 def _wire(sample):
@@ -194,21 +218,41 @@ def test_codec_bit_exact_float64multiarray_and_diagnostics():
     R = _reference_types()
     ours = msg.Float64MultiArray(data=[1.0, -2.5, 3e-9])
     ours.layout.dim = [msg.MultiArrayDimension(label='x,y,z', size=3, stride=3)]
-    ref = R['F64A'](layout=R['Layout'](dim=[R['Dim'](label='x,y,z', size=3, stride=3)]), data=[1.0, -2.5, 3e-9])
+    ref = R['F64A'](
+        layout=R['Layout'](dim=[R['Dim'](label='x,y,z', size=3, stride=3)]), data=[1.0, -2.5, 3e-9]
+    )
     assert msg.Float64MultiArray._cdr_encode(ours) == _wire(ref)
     back = msg.Float64MultiArray._cdr_decode(ref.serialize())
     assert back == ours
 
     S = msg.DiagnosticStatus
-    ours = msg.DiagnosticArray(status=[S(level=S.WARN, name='a', message='m', hardware_id='h',
-                                         values=[msg.KeyValue(key='k', value='v'), msg.KeyValue()]),
-                                       S(level=S.STALE)])
+    ours = msg.DiagnosticArray(
+        status=[
+            S(
+                level=S.WARN,
+                name='a',
+                message='m',
+                hardware_id='h',
+                values=[msg.KeyValue(key='k', value='v'), msg.KeyValue()],
+            ),
+            S(level=S.STALE),
+        ]
+    )
     ours.header.frame_id = 'world'
     ours.header.stamp.sec = 7
-    ref = R['DArray'](header=R['Header'](stamp=R['Time'](sec=7), frame_id='world'),
-                      status=[R['Status'](level=1, name='a', message='m', hardware_id='h',
-                                          values=[R['KeyValue'](key='k', value='v'), R['KeyValue']()]),
-                              R['Status'](level=3)])
+    ref = R['DArray'](
+        header=R['Header'](stamp=R['Time'](sec=7), frame_id='world'),
+        status=[
+            R['Status'](
+                level=1,
+                name='a',
+                message='m',
+                hardware_id='h',
+                values=[R['KeyValue'](key='k', value='v'), R['KeyValue']()],
+            ),
+            R['Status'](level=3),
+        ],
+    )
     assert msg.DiagnosticArray._cdr_encode(ours) == _wire(ref)
     assert msg.DiagnosticArray._cdr_decode(ref.serialize()) == ours
     # what a cyclonedds DataWriter puts on the wire: the payload padded to a multiple of 4
@@ -216,8 +260,20 @@ def test_codec_bit_exact_float64multiarray_and_diagnostics():
 
 
 @embedded
-@pytest.mark.parametrize('name', ['Odometry', 'Path', 'WrenchStamped', 'Clock', 'PoseStamped', 'String',
-                                  'Float64MultiArray', 'DiagnosticArray', 'Duration'])
+@pytest.mark.parametrize(
+    'name',
+    [
+        'Odometry',
+        'Path',
+        'WrenchStamped',
+        'Clock',
+        'PoseStamped',
+        'String',
+        'Float64MultiArray',
+        'DiagnosticArray',
+        'Duration',
+    ],
+)
 def test_codec_round_trip(name):
     cls = getattr(msg, name)
     m = cls()

@@ -1,19 +1,29 @@
-"""The recorder's bulk decoding (rov_msgs_py.cdr_columns) gives the floats of per-message decoding.
+"""
+The recorder's bulk decoding (rov_msgs_py.cdr_columns) gives the floats of per-message decoding.
 
 Equality is bitwise (shape, dtype and bytes, so NaN, -0.0 and last-bit differences count): the
 cdr_columns functions against deserialize_message on hand-made samples, and GraphRecorder.record()
 against the per-message row building the recorder used before, fed the same byte stream.
 """
+
 import collections
 import functools
 import math
 
 import numpy as np
 import pytest
-
 from rov_msgs_py import cdr_columns, convert, topics
-from rov_msgs_py.msg import (Clock, DiagnosticArray, DiagnosticStatus, Float64MultiArray, KeyValue, Odometry,
-                             PoseStamped, Time, WrenchStamped)
+from rov_msgs_py.msg import (
+    Clock,
+    DiagnosticArray,
+    DiagnosticStatus,
+    Float64MultiArray,
+    KeyValue,
+    Odometry,
+    PoseStamped,
+    Time,
+    WrenchStamped,
+)
 from rov_msgs_py.serialization import deserialize_message, serialize_message
 
 DECODE_ARRAY = functools.partial(deserialize_message, msg_type=Float64MultiArray)
@@ -25,17 +35,22 @@ HAVE_BIG_ENDIAN = hasattr(Float64MultiArray, '_cdr_encode_be')
 
 def assert_bits_equal(a, b, what=''):
     a, b = np.asarray(a), np.asarray(b)
-    assert a.shape == b.shape and a.dtype == b.dtype, f'{what}: {a.shape} {a.dtype} vs {b.shape} {b.dtype}'
+    assert a.shape == b.shape and a.dtype == b.dtype, (
+        f'{what}: {a.shape} {a.dtype} vs {b.shape} {b.dtype}'
+    )
     if a.tobytes() != b.tobytes():
         bits_a = np.frombuffer(a.tobytes(), dtype=np.uint8).reshape(a.size, a.itemsize)
         bits_b = np.frombuffer(b.tobytes(), dtype=np.uint8).reshape(b.size, b.itemsize)
         differ = np.flatnonzero(np.any(bits_a != bits_b, axis=1))
-        pytest.fail(f'{what}: {len(differ)} of {a.size} values not bit-equal, first at flat index {differ[0]}: '
-                    f'{a.ravel()[differ[0]]!r} vs {b.ravel()[differ[0]]!r}')
+        pytest.fail(
+            f'{what}: {len(differ)} of {a.size} values not bit-equal, first at flat index '
+            f'{differ[0]}: '
+            f'{a.ravel()[differ[0]]!r} vs {b.ravel()[differ[0]]!r}'
+        )
 
 
 def big_endian(msg) -> bytes:
-    """The message's CDR bytes, big endian."""
+    """Return the message's CDR bytes, big endian."""
     data = type(msg)._cdr_encode_be(msg)
     assert data[:2] == b'\x00\x00'
     return data
@@ -45,27 +60,49 @@ def array_sample(values, labels=None) -> bytes:
     return serialize_message(convert.array_msg(values, labels))
 
 
-def odometry_sample(rng, frame_id='world', child_frame_id='base_link', quaternion=None) -> Odometry:
+def odometry_sample(
+    rng, frame_id='world', child_frame_id='base_link', quaternion=None
+) -> Odometry:
     m = Odometry()
-    m.header.stamp = Time(sec=int(rng.integers(-5, 2_000_000_000)), nanosec=int(rng.integers(0, 1_000_000_000)))
+    m.header.stamp = Time(
+        sec=int(rng.integers(-5, 2_000_000_000)), nanosec=int(rng.integers(0, 1_000_000_000))
+    )
     m.header.frame_id = frame_id
     m.child_frame_id = child_frame_id
-    m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z = (float(v) for v in rng.normal(size=3))
-    q = rng.normal(size=4) if quaternion is None else quaternion    # not unit: yaw's formula still applies
-    m.pose.pose.orientation.x, m.pose.pose.orientation.y, m.pose.pose.orientation.z, m.pose.pose.orientation.w = \
-        (float(v) for v in q)
-    m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z = (float(v) for v in rng.normal(size=3))
-    m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z = (float(v) for v in rng.normal(size=3))
+    m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z = (
+        float(v) for v in rng.normal(size=3)
+    )
+    q = (
+        rng.normal(size=4) if quaternion is None else quaternion
+    )  # not unit: yaw's formula still applies
+    (
+        m.pose.pose.orientation.x,
+        m.pose.pose.orientation.y,
+        m.pose.pose.orientation.z,
+        m.pose.pose.orientation.w,
+    ) = (float(v) for v in q)
+    m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z = (
+        float(v) for v in rng.normal(size=3)
+    )
+    m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z = (
+        float(v) for v in rng.normal(size=3)
+    )
     return m
 
 
 def pose_sample(rng, frame_id='world', quaternion=None) -> PoseStamped:
     m = PoseStamped()
-    m.header.stamp = Time(sec=int(rng.integers(0, 200)), nanosec=int(rng.integers(0, 1_000_000_000)))
+    m.header.stamp = Time(
+        sec=int(rng.integers(0, 200)), nanosec=int(rng.integers(0, 1_000_000_000))
+    )
     m.header.frame_id = frame_id
-    m.pose.position.x, m.pose.position.y, m.pose.position.z = (float(v) for v in rng.normal(size=3))
+    m.pose.position.x, m.pose.position.y, m.pose.position.z = (
+        float(v) for v in rng.normal(size=3)
+    )
     q = rng.normal(size=4) if quaternion is None else quaternion
-    m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w = (float(v) for v in q)
+    m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w = (
+        float(v) for v in q
+    )
     return m
 
 
@@ -73,9 +110,17 @@ def odometry_per_message(samples) -> np.ndarray:
     rows = []
     for s in samples:
         m = deserialize_message(s, Odometry)
-        rows.append([convert.stamp_to_sec(m.header.stamp), m.pose.pose.position.x, m.pose.pose.position.y,
-                     convert.quaternion_to_yaw(m.pose.pose.orientation), m.twist.twist.linear.x,
-                     m.twist.twist.linear.y, m.twist.twist.angular.z])
+        rows.append(
+            [
+                convert.stamp_to_sec(m.header.stamp),
+                m.pose.pose.position.x,
+                m.pose.pose.position.y,
+                convert.quaternion_to_yaw(m.pose.pose.orientation),
+                m.twist.twist.linear.x,
+                m.twist.twist.linear.y,
+                m.twist.twist.angular.z,
+            ]
+        )
     return np.array(rows, dtype=float).reshape(len(rows), 7)
 
 
@@ -83,12 +128,19 @@ def pose_per_message(samples) -> np.ndarray:
     rows = []
     for s in samples:
         m = deserialize_message(s, PoseStamped)
-        rows.append([convert.stamp_to_sec(m.header.stamp), m.pose.position.x, m.pose.position.y,
-                     convert.quaternion_to_yaw(m.pose.orientation)])
+        rows.append(
+            [
+                convert.stamp_to_sec(m.header.stamp),
+                m.pose.position.x,
+                m.pose.position.y,
+                convert.quaternion_to_yaw(m.pose.orientation),
+            ]
+        )
     return np.array(rows, dtype=float).reshape(len(rows), 4)
 
 
 # --- cdr_columns against per-message decoding ---
+
 
 def test_float64_multiarray_one_layout():
     rng = np.random.default_rng(0)
@@ -111,11 +163,13 @@ def test_float64_multiarray_mixed_layouts_keep_the_order():
         if kind == 0:
             s = array_sample(v, topics.RESIDUAL_LAYOUT)
         elif kind == 1:
-            s = array_sample(v, [f'label_{j}' * (i % 3 + 1) for j in range(n)])    # other label lengths
+            s = array_sample(
+                v, [f'label_{j}' * (i % 3 + 1) for j in range(n)]
+            )  # other label lengths
         elif kind == 2:
-            s = serialize_message(Float64MultiArray(data=v))                      # no dims at all
+            s = serialize_message(Float64MultiArray(data=v))  # no dims at all
         elif kind == 3:
-            s = array_sample(v)                                                   # another length
+            s = array_sample(v)  # another length
         else:
             m = convert.array_msg(v, topics.RESIDUAL_LAYOUT)
             s = big_endian(m) if HAVE_BIG_ENDIAN else serialize_message(m)
@@ -128,7 +182,9 @@ def test_float64_multiarray_mixed_layouts_keep_the_order():
     assert_bits_equal(six, np.array([expected[i] for i in index.tolist()]), 'six')
     four, index = cdr_columns.float64_multiarray_select(samples, DECODE_ARRAY, 4)
     assert index.tolist() == list(range(3, 200, 5))
-    assert_bits_equal(four, np.array([list(DECODE_ARRAY(samples[i]).data) for i in range(3, 200, 5)]), 'four')
+    assert_bits_equal(
+        four, np.array([list(DECODE_ARRAY(samples[i]).data) for i in range(3, 200, 5)]), 'four'
+    )
     none, index = cdr_columns.float64_multiarray_select(samples, DECODE_ARRAY, 7)
     assert none.shape == (0, 7) and index.shape == (0,)
 
@@ -147,7 +203,9 @@ def test_float64_multiarray_many_layouts_and_empty_data():
 
 @pytest.mark.skipif(not HAVE_BIG_ENDIAN, reason='no big-endian encoder on this backend')
 def test_float64_multiarray_big_endian_only():
-    samples = [big_endian(convert.array_msg([1.5, float('nan'), -0.0], ['a', 'b', 'c'])) for _ in range(3)]
+    samples = [
+        big_endian(convert.array_msg([1.5, float('nan'), -0.0], ['a', 'b', 'c'])) for _ in range(3)
+    ]
     out = cdr_columns.float64_multiarray_data(samples, DECODE_ARRAY)
     assert_bits_equal(out, np.array([list(DECODE_ARRAY(s).data) for s in samples]), 'big endian')
 
@@ -161,7 +219,10 @@ def test_last_value_reader():
         assert last(array_sample(v, topics.TRUTH_LAYOUT if i % 2 else None)) == v[-1]
     assert last(array_sample([1.0, 2.0])) is None
     if HAVE_BIG_ENDIAN:
-        assert last(big_endian(convert.array_msg([float(i) for i in range(n)], topics.TRUTH_LAYOUT))) == n - 1.0
+        assert (
+            last(big_endian(convert.array_msg([float(i) for i in range(n)], topics.TRUTH_LAYOUT)))
+            == n - 1.0
+        )
     assert math.isnan(last(array_sample([0.0] * (n - 1) + [float('nan')], topics.TRUTH_LAYOUT)))
     assert last(array_sample([])) is None
 
@@ -177,7 +238,9 @@ def test_leading_stamp():
         odom = Odometry()
         odom.header.stamp = stamp
         assert cdr_columns.leading_stamp(serialize_message(odom)) == expected
-    assert cdr_columns.leading_stamp(b'\x00\x07\x00\x00' + bytes(8)) is None     # XCDR2: not read in place
+    assert (
+        cdr_columns.leading_stamp(b'\x00\x07\x00\x00' + bytes(8)) is None
+    )  # XCDR2: not read in place
 
 
 def test_odometry_columns():
@@ -211,7 +274,7 @@ def test_pose_stamped_columns():
 
 
 def test_yaw_is_math_atan2_not_only_close():
-    """Bit-equal to convert.quaternion_to_yaw on inputs where np.arctan2 (SIMD) may round otherwise."""
+    """Bit-equal to convert.quaternion_to_yaw where np.arctan2 (SIMD) may round otherwise."""
     rng = np.random.default_rng(5)
     msgs = [pose_sample(rng) for _ in range(5000)]
     out = cdr_columns.pose_stamped_columns([serialize_message(m) for m in msgs], DECODE_POSE)
@@ -220,21 +283,36 @@ def test_yaw_is_math_atan2_not_only_close():
 
 # --- GraphRecorder.record() against the per-message rows it built before ---
 
+
 class PerMessageRows:
     """The recorder's previous per-message decoding and row building (the reference)."""
 
     def __init__(self):
-        self.rows = {k: [] for k in ('odom', 'reference', 'thrust', 'residual', 'command', 'isolation', 'w_hat',
-                                     'truth')}
+        self.rows = {
+            k: []
+            for k in (
+                'odom',
+                'reference',
+                'thrust',
+                'residual',
+                'command',
+                'isolation',
+                'w_hat',
+                'truth',
+            )
+        }
         self.sim_time = 0.0
         self.time_origin = None
-        self.handlers = {topics.CLOCK: (Clock, self._on_clock), topics.ODOM: (Odometry, self._on_odom),
-                         topics.THRUSTER_CMD: (Float64MultiArray, self._on_thrust),
-                         topics.RESIDUAL: (Float64MultiArray, self._on_residual),
-                         topics.SIM_TRUTH: (Float64MultiArray, self._on_truth),
-                         topics.REFERENCE: (PoseStamped, self._on_reference),
-                         topics.FDD_COMMAND: (Float64MultiArray, self._on_command),
-                         topics.ISOLATION: (Float64MultiArray, self._on_isolation)}
+        self.handlers = {
+            topics.CLOCK: (Clock, self._on_clock),
+            topics.ODOM: (Odometry, self._on_odom),
+            topics.THRUSTER_CMD: (Float64MultiArray, self._on_thrust),
+            topics.RESIDUAL: (Float64MultiArray, self._on_residual),
+            topics.SIM_TRUTH: (Float64MultiArray, self._on_truth),
+            topics.REFERENCE: (PoseStamped, self._on_reference),
+            topics.FDD_COMMAND: (Float64MultiArray, self._on_command),
+            topics.ISOLATION: (Float64MultiArray, self._on_isolation),
+        }
 
     def feed(self, topic, data):
         if topic in self.handlers:
@@ -269,8 +347,14 @@ class PerMessageRows:
             self._advance(d[-1])
 
     def _on_reference(self, msg):
-        self.rows['reference'].append([convert.stamp_to_sec(msg.header.stamp), msg.pose.position.x,
-                                       msg.pose.position.y, convert.quaternion_to_yaw(msg.pose.orientation)])
+        self.rows['reference'].append(
+            [
+                convert.stamp_to_sec(msg.header.stamp),
+                msg.pose.position.x,
+                msg.pose.position.y,
+                convert.quaternion_to_yaw(msg.pose.orientation),
+            ]
+        )
 
     def _on_command(self, msg):
         d = list(msg.data)
@@ -285,6 +369,7 @@ class PerMessageRows:
 
     def record(self, scenario, wall_time_s, c3, mass_diag):
         from rov_bringup.run_report import RunRecord, Series
+
         t0 = self.time_origin or 0.0
 
         def series(key, width, shift_columns=()):
@@ -296,34 +381,62 @@ class PerMessageRows:
 
         n_cmd, n_iso = len(topics.FDD_COMMAND_LAYOUT) - 1, len(topics.ISOLATION_LAYOUT) - 1
         return RunRecord(
-            scenario=scenario, wall_time_s=wall_time_s,
-            odom=series('odom', 6), reference=series('reference', 3), thrust=series('thrust', 4),
-            residual=series('residual', 5), command=series('command', n_cmd, shift_columns=(2,)),
-            isolation=series('isolation', n_iso, shift_columns=(0,)), w_hat=series('w_hat', 4),
+            scenario=scenario,
+            wall_time_s=wall_time_s,
+            odom=series('odom', 6),
+            reference=series('reference', 3),
+            thrust=series('thrust', 4),
+            residual=series('residual', 5),
+            command=series('command', n_cmd, shift_columns=(2,)),
+            isolation=series('isolation', n_iso, shift_columns=(0,)),
+            w_hat=series('w_hat', 4),
             truth=series('truth', len(topics.TRUTH_LAYOUT) - 1) if self.rows['truth'] else None,
-            c3=c3, mass_matrix_diag=tuple(mass_diag))
+            c3=c3,
+            mass_matrix_diag=tuple(mass_diag),
+        )
 
 
 def status_sample(phase: str) -> bytes:
-    values = [KeyValue(key='phase', value=phase), KeyValue(key='decision', value='fault'),
-              KeyValue(key='r1', value='0.1')]
-    return serialize_message(DiagnosticArray(status=[DiagnosticStatus(name='sup', message=phase, values=values)]))
+    values = [
+        KeyValue(key='phase', value=phase),
+        KeyValue(key='decision', value='fault'),
+        KeyValue(key='r1', value='0.1'),
+    ]
+    return serialize_message(
+        DiagnosticArray(status=[DiagnosticStatus(name='sup', message=phase, values=values)])
+    )
 
 
 def graph_stream(steps: int, origin: float, seed: int = 0) -> list[tuple[str, bytes]]:
-    """(topic, CDR bytes) in the order a graph run delivers them, with the odd ones the recorder must
-    handle: residuals, commands and isolation results of another length, big-endian samples, another
-    label, epoch stamps when origin > 0."""
+    """
+    Return (topic, CDR bytes) in the order a graph run delivers them.
+
+    (topic, CDR bytes) in the order a graph run delivers them, with the odd ones the recorder must
+    handle: residuals, commands and isolation results of another length, big-endian samples,
+    another label, epoch stamps when origin > 0.
+    """
     rng = np.random.default_rng(seed)
     out = []
     for k in range(steps):
         t = origin + 0.005 * k
         if k % 10 == 0:
             out.append((topics.CLOCK, serialize_message(Clock(clock=convert.sec_to_stamp(t)))))
-        truth = convert.array_msg(rng.normal(size=len(topics.TRUTH_LAYOUT) - 1).tolist() + [t], topics.TRUTH_LAYOUT)
-        out.append((topics.SIM_TRUTH, big_endian(truth) if HAVE_BIG_ENDIAN and k == 7 else serialize_message(truth)))
+        truth = convert.array_msg(
+            rng.normal(size=len(topics.TRUTH_LAYOUT) - 1).tolist() + [t], topics.TRUTH_LAYOUT
+        )
+        out.append(
+            (
+                topics.SIM_TRUTH,
+                big_endian(truth) if HAVE_BIG_ENDIAN and k == 7 else serialize_message(truth),
+            )
+        )
         odom = convert.state_to_odometry(t, rng.normal(size=3) * [5, 5, 3], rng.normal(size=3))
-        out.append((topics.ODOM, big_endian(odom) if HAVE_BIG_ENDIAN and k == 3 else serialize_message(odom)))
+        out.append(
+            (
+                topics.ODOM,
+                big_endian(odom) if HAVE_BIG_ENDIAN and k == 3 else serialize_message(odom),
+            )
+        )
         thrust = rng.normal(size=4) * 100
         if k == 11:
             thrust[1] = float('nan')
@@ -331,33 +444,70 @@ def graph_stream(steps: int, origin: float, seed: int = 0) -> list[tuple[str, by
         out.append((topics.WRENCH_CMD, serialize_message(WrenchStamped())))
         residual = rng.normal(size=len(topics.RESIDUAL_LAYOUT) - 1).tolist() + [t]
         if k % 17 == 5:
-            out.append((topics.RESIDUAL, array_sample(residual[:-2])))                  # another length: left out
+            out.append((topics.RESIDUAL, array_sample(residual[:-2])))  # another length: left out
         elif k % 13 == 4:
-            out.append((topics.RESIDUAL, array_sample(residual)))                        # no labels
+            out.append((topics.RESIDUAL, array_sample(residual)))  # no labels
         else:
             out.append((topics.RESIDUAL, array_sample(residual, topics.RESIDUAL_LAYOUT)))
         ref = pose_sample(rng)
         ref.header.stamp = convert.sec_to_stamp(t)
-        out.append((topics.REFERENCE, big_endian(ref) if HAVE_BIG_ENDIAN and k == 9 else serialize_message(ref)))
-        command = [t, float(k % 50 > 30), float(k % 50 > 35), t - 0.1, 500.0, 0.5, 10.0,
-                   *rng.uniform(0.3, 1.0, size=4)]
-        out.append((topics.FDD_COMMAND, array_sample(command if k % 23 != 2 else command[:3],
-                                                     topics.FDD_COMMAND_LAYOUT if k % 23 != 2 else None)))
-        out.append((topics.ALLOCATION, array_sample(rng.normal(size=len(topics.ALLOCATION_LAYOUT)),
-                                                    topics.ALLOCATION_LAYOUT)))
+        out.append(
+            (
+                topics.REFERENCE,
+                big_endian(ref) if HAVE_BIG_ENDIAN and k == 9 else serialize_message(ref),
+            )
+        )
+        command = [
+            t,
+            float(k % 50 > 30),
+            float(k % 50 > 35),
+            t - 0.1,
+            500.0,
+            0.5,
+            10.0,
+            *rng.uniform(0.3, 1.0, size=4),
+        ]
+        out.append(
+            (
+                topics.FDD_COMMAND,
+                array_sample(
+                    command if k % 23 != 2 else command[:3],
+                    topics.FDD_COMMAND_LAYOUT if k % 23 != 2 else None,
+                ),
+            )
+        )
+        out.append(
+            (
+                topics.ALLOCATION,
+                array_sample(
+                    rng.normal(size=len(topics.ALLOCATION_LAYOUT)), topics.ALLOCATION_LAYOUT
+                ),
+            )
+        )
         if k % 40 == 0:
-            out.append((topics.W_HAT, array_sample(rng.uniform(0.3, 1.0, size=4), ('w1', 'w2', 'w3', 'w4'))))
+            out.append(
+                (
+                    topics.W_HAT,
+                    array_sample(rng.uniform(0.3, 1.0, size=4), ('w1', 'w2', 'w3', 'w4')),
+                )
+            )
         if k % 25 == 0:
-            out.append((topics.STATUS, status_sample(('nominal', 'detected', 'deciding', 'nominal')[k // 25 % 4])))
+            out.append(
+                (
+                    topics.STATUS,
+                    status_sample(('nominal', 'detected', 'deciding', 'nominal')[k // 25 % 4]),
+                )
+            )
         if k % 60 == 59:
             iso = [t, t - 1.0, 1.0, 0.1, 0.2, 0.3, 3.0, 1.0, 1.0, 0.7, 1.0, 1.0]
             out.append((topics.ISOLATION, array_sample(iso, topics.ISOLATION_LAYOUT)))
-            out.append((topics.ISOLATION, array_sample(iso[:5])))                        # another length: left out
+            out.append((topics.ISOLATION, array_sample(iso[:5])))  # another length: left out
     return out
 
 
 def record_with(context, stream, record_truth=True):
     from rov_bringup.recorder import GraphRecorder
+
     recorder = GraphRecorder(None, record_truth=record_truth, context=context)
     try:
         callbacks = {sub.topic_name: sub.callback for sub in recorder.subscriptions}
@@ -370,15 +520,28 @@ def record_with(context, stream, record_truth=True):
 
 
 def assert_records_bit_equal(new, old):
-    for name in ('odom', 'reference', 'thrust', 'residual', 'command', 'isolation', 'w_hat', 'truth'):
+    for name in (
+        'odom',
+        'reference',
+        'thrust',
+        'residual',
+        'command',
+        'isolation',
+        'w_hat',
+        'truth',
+    ):
         a, b = getattr(new, name), getattr(old, name)
         if b is None:
             assert a is None, name
             continue
         assert_bits_equal(a.t, b.t, f'{name}.t')
         assert_bits_equal(a.v, b.v, f'{name}.v')
-    assert (new.scenario, new.wall_time_s, new.c3, new.mass_matrix_diag) == \
-        (old.scenario, old.wall_time_s, old.c3, old.mass_matrix_diag)
+    assert (new.scenario, new.wall_time_s, new.c3, new.mass_matrix_diag) == (
+        old.scenario,
+        old.wall_time_s,
+        old.c3,
+        old.mass_matrix_diag,
+    )
 
 
 @pytest.mark.parametrize('origin', [0.0, 1_700_000_000.25])
@@ -390,13 +553,18 @@ def test_record_bit_equal_to_per_message_rows(context, origin):
         reference.feed(topic, data)
     old = reference.record('test', 1.0, 0.5, (1.0, 2.0, 3.0))
     assert_records_bit_equal(new, old)
-    assert len(new.residual) < 400 and len(new.command) < 400 and len(new.isolation) == 6    # filters applied
-    assert recorder.sim_time == reference.sim_time and recorder.time_origin == reference.time_origin
+    assert (
+        len(new.residual) < 400 and len(new.command) < 400 and len(new.isolation) == 6
+    )  # filters applied
+    assert (
+        recorder.sim_time == reference.sim_time and recorder.time_origin == reference.time_origin
+    )
     assert recorder.samples == len(stream) and recorder.clock_seen
     sent = collections.Counter(topic for topic, _ in stream)
-    assert {t: n for t, n in recorder.counts.items() if n} == sent   # every sample, per topic
-    assert [line.split('FDD phase ')[1].split('  ')[0] for line in recorder.status_log] == \
-        ['- -> nominal'] + ['nominal -> detected', 'detected -> deciding', 'deciding -> nominal'] * 4
+    assert {t: n for t, n in recorder.counts.items() if n} == sent  # every sample, per topic
+    assert [line.split('FDD phase ')[1].split('  ')[0] for line in recorder.status_log] == [
+        '- -> nominal'
+    ] + ['nominal -> detected', 'detected -> deciding', 'deciding -> nominal'] * 4
     assert 'decision fault' in recorder.status_log[3]
 
 

@@ -1,7 +1,7 @@
 """rov_bringup.run_report on hand-made RunRecords."""
-import numpy as np
 
-from rov_bringup.run_report import RunRecord, Series, build_summary, tracking_error
+import numpy as np
+from rov_bringup.run_report import build_summary, RunRecord, Series, tracking_error
 
 
 def _record(truth_t, truth_xy):
@@ -11,11 +11,18 @@ def _record(truth_t, truth_xy):
     truth_v[:, :2] = truth_xy
     truth_v[:, 6:10] = 1.0
     ref_t = np.array([0.0, 1.0])
-    return RunRecord(scenario='hand', wall_time_s=1.0, odom=Series(np.array(truth_t, float), truth_v[:, :6]),
-                     reference=Series(ref_t, np.zeros((2, 3))), thrust=Series(ref_t, np.zeros((2, 4))),
-                     residual=empty, command=Series(np.zeros(0), np.zeros((0, 6))),
-                     isolation=Series(np.zeros(0), np.zeros((0, 11))), w_hat=empty,
-                     truth=Series(np.array(truth_t, float), truth_v))
+    return RunRecord(
+        scenario='hand',
+        wall_time_s=1.0,
+        odom=Series(np.array(truth_t, float), truth_v[:, :6]),
+        reference=Series(ref_t, np.zeros((2, 3))),
+        thrust=Series(ref_t, np.zeros((2, 4))),
+        residual=empty,
+        command=Series(np.zeros(0), np.zeros((0, 6))),
+        isolation=Series(np.zeros(0), np.zeros((0, 11))),
+        w_hat=empty,
+        truth=Series(np.array(truth_t, float), truth_v),
+    )
 
 
 def test_a_repeated_step_counts_once():

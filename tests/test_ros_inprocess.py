@@ -1,9 +1,13 @@
-"""rov_msgs_py.ros in one process: pub/sub through one executor, timers, sim time, transient
-local, isolation of contexts/domains, bad input."""
+"""
+rov_msgs_py.ros in one process.
+
+pub/sub through one executor, timers, sim time, transient local, isolation of contexts/domains, bad
+input.
+"""
+
 import operator
 
 import pytest
-
 from rov_msgs_py import convert, msg, qos, ros
 
 embedded_only = pytest.mark.skipif(ros.BACKEND != 'dds', reason='checks the embedded runtime')
@@ -14,7 +18,9 @@ def test_two_nodes_exchange_odometry_and_arrays(context, spin_until):
     b = ros.create_node('consumer', context=context)
     odoms, arrays = [], []
     b.create_subscription(msg.Odometry, '/rov/odom', odoms.append, qos.sensor_qos(lockstep=True))
-    b.create_subscription(msg.Float64MultiArray, 'rov/residual', arrays.append, 10)   # relative name
+    b.create_subscription(
+        msg.Float64MultiArray, 'rov/residual', arrays.append, 10
+    )  # relative name
     p_odom = a.create_publisher(msg.Odometry, '/rov/odom', qos.sensor_qos(lockstep=True))
     p_arr = a.create_publisher(msg.Float64MultiArray, '/rov/residual', qos.COMMAND_QOS)
     ex = ros.executors.SingleThreadedExecutor(context=context)
@@ -35,7 +41,7 @@ def test_two_nodes_exchange_odometry_and_arrays(context, spin_until):
 
 
 def _interleaved_on_two_topics(context, spin_until):
-    """Publish 0..5 alternately on 'b' and 'a' before spinning; the (topic, data) callbacks seen."""
+    """Publish 0..5 alternately on 'b' and 'a' before spinning; the (topic, data) seen."""
     n = ros.create_node('order', context=context)
     seen = []
     n.create_subscription(msg.String, 'a', lambda m: seen.append(('a', m.data)), 10)
@@ -73,6 +79,7 @@ def test_wall_timer_and_spin_until_future_complete(context):
         ticks.append(n.get_clock().now())
         if len(ticks) == 3:
             fut.set_result(len(ticks))
+
     t = n.create_timer(0.02, tick)
     ex = ros.executors.SingleThreadedExecutor(context=context)
     ex.add_node(n)
@@ -84,7 +91,9 @@ def test_wall_timer_and_spin_until_future_complete(context):
 
 
 def test_sim_time_timer_fires_from_clock_only(context, spin_until, spin_for):
-    sim = ros.create_node('sim', context=context, parameter_overrides=[ros.Parameter('use_sim_time', value=True)])
+    sim = ros.create_node(
+        'sim', context=context, parameter_overrides=[ros.Parameter('use_sim_time', value=True)]
+    )
     driver = ros.create_node('clock_driver', context=context)
     assert sim.get_parameter('use_sim_time').value is True
     assert sim.get_clock().ros_time_is_active
@@ -94,7 +103,7 @@ def test_sim_time_timer_fires_from_clock_only(context, spin_until, spin_for):
     ex = ros.executors.SingleThreadedExecutor(context=context)
     ex.add_node(sim)
     ex.add_node(driver)
-    spin_for(ex, 0.3)                       # 0.3 s of wall time, no /clock: no tick
+    spin_for(ex, 0.3)  # 0.3 s of wall time, no /clock: no tick
     assert fired == []
 
     def publish_clock(t):
@@ -106,7 +115,7 @@ def test_sim_time_timer_fires_from_clock_only(context, spin_until, spin_for):
     publish_clock(0.1)
     assert spin_until(ex, lambda: len(fired) == 1)
     assert fired == [100_000_000]
-    publish_clock(1.0)                       # a jump fires once (missed periods are skipped)
+    publish_clock(1.0)  # a jump fires once (missed periods are skipped)
     assert spin_until(ex, lambda: len(fired) == 2)
     publish_clock(1.05)
     assert spin_until(ex, lambda: sim.get_clock().now().nanoseconds == 1_050_000_000)
@@ -120,7 +129,7 @@ def test_transient_local_reaches_late_subscriber(context, spin_until):
     pub_node = ros.create_node('supervisor', context=context)
     pub = pub_node.create_publisher(msg.Float64MultiArray, '/rov/fdd/w_hat', qos.LATCHED_QOS)
     pub.publish(convert.array_msg([1.0, 0.5, 1.0, 1.0]))
-    pub.publish(convert.array_msg([1.0, 0.25, 1.0, 1.0]))       # keep last 1: only this one
+    pub.publish(convert.array_msg([1.0, 0.25, 1.0, 1.0]))  # keep last 1: only this one
     late = ros.create_node('late', context=context)
     got = []
     late.create_subscription(msg.Float64MultiArray, '/rov/fdd/w_hat', got.append, qos.LATCHED_QOS)
@@ -131,7 +140,7 @@ def test_transient_local_reaches_late_subscriber(context, spin_until):
 
 
 def test_two_domains_do_not_see_each_other(make_context, ros_domain, spin_until, spin_for):
-    ctx_a = make_context()                                  # this test's domain
+    ctx_a = make_context()  # this test's domain
     ctx_b = make_context(domain_id=(ros_domain % 230) + 1)  # a neighbour domain
     assert ctx_a.get_domain_id() != ctx_b.get_domain_id()
     a = ros.create_node('a', context=ctx_a)
@@ -218,6 +227,7 @@ def test_logger_format(context, capfd):
 
 def test_spin_raises_external_shutdown(make_context):
     import threading
+
     ctx = make_context()
     n = ros.create_node('spinner', context=ctx)
     ex = ros.executors.SingleThreadedExecutor(context=ctx)
@@ -250,7 +260,7 @@ def test_default_context_can_be_initialized_again_after_shutdown(ros_domain):
     finally:
         ros.shutdown()
     assert not first.ok()
-    ros.init(args=[])                  # rclpy gives the default context a fresh start
+    ros.init(args=[])  # rclpy gives the default context a fresh start
     try:
         assert ros.ok() and ros.get_default_context() is not first
         node = ros.create_node('second')
@@ -259,7 +269,7 @@ def test_default_context_can_be_initialized_again_after_shutdown(ros_domain):
     finally:
         ros.try_shutdown()
     assert not ros.ok()
-    ros.try_shutdown()                 # nothing running: no error
+    ros.try_shutdown()  # nothing running: no error
     ros.init(args=[])
     ros.shutdown()
     with pytest.raises(RuntimeError):  # an explicit context is still initialized only once
@@ -309,14 +319,16 @@ def test_node_moves_between_executors(context, spin_until):
     ex1 = ros.executors.SingleThreadedExecutor(context=context)
     ex2 = ros.executors.MultiThreadedExecutor(context=context)
     ex1.add_node(n)
-    ex2.add_node(n)                     # as rclpy: the node leaves ex1
+    ex2.add_node(n)  # as rclpy: the node leaves ex1
     assert n.executor is ex2 and ex1.get_nodes() == [] and ex2.get_nodes() == [n]
     pub.publish(msg.String(data='x'))
     assert spin_until(ex2, lambda: got)
 
 
 def test_use_sim_time_from_ros_args_and_at_runtime(context, spin_until):
-    sim = ros.create_node('argsim', context=context, cli_args=['--ros-args', '-p', 'use_sim_time:=true'])
+    sim = ros.create_node(
+        'argsim', context=context, cli_args=['--ros-args', '-p', 'use_sim_time:=true']
+    )
     assert sim.get_clock().ros_time_is_active and sim.get_clock().now().nanoseconds == 0
     wall = ros.create_node('wallnode', context=context)
     assert not wall.get_clock().ros_time_is_active
@@ -327,16 +339,24 @@ def test_use_sim_time_from_ros_args_and_at_runtime(context, spin_until):
     ex.add_node(sim)
     ex.add_node(wall)
     pub.publish(msg.Clock(clock=msg.Time(sec=12, nanosec=5)))
-    assert spin_until(ex, lambda: wall.get_clock().now().nanoseconds == 12_000_000_005 and
-                      sim.get_clock().now().nanoseconds == 12_000_000_005)
+    assert spin_until(
+        ex,
+        lambda: (
+            wall.get_clock().now().nanoseconds == 12_000_000_005
+            and sim.get_clock().now().nanoseconds == 12_000_000_005
+        ),
+    )
     assert wall.set_parameters([ros.Parameter('use_sim_time', value=False)])[0].successful
     assert abs(wall.get_clock().now().nanoseconds / 1e9 - __import__('time').time()) < 5
     with pytest.raises(ros.InvalidParameterTypeException):
-        ros.create_node('badsim', context=context, cli_args=['--ros-args', '-p', 'use_sim_time:=1'])
+        ros.create_node(
+            'badsim', context=context, cli_args=['--ros-args', '-p', 'use_sim_time:=1']
+        )
 
 
 def test_executor_spin_in_thread_and_shutdown(context, spin_until):
     import threading
+
     n = ros.create_node('threaded', context=context)
     got = []
     n.create_subscription(msg.String, 't', got.append, 10)
@@ -371,6 +391,7 @@ def test_graph_counts(context, spin_until):
 @embedded_only
 def test_dds_hooks_see_nodes_and_endpoints(context):
     from rclpy_cyclonedds import dds
+
     events = []
 
     def qos_hook(kind, topic, msg_type, dds_qos):
@@ -382,6 +403,7 @@ def test_dds_hooks_see_nodes_and_endpoints(context):
 
     def node_hook(event, participant, node):
         events.append((event, 'node', node.get_fully_qualified_name()))
+
     dds.QOS_HOOKS.append(qos_hook)
     dds.ENDPOINT_HOOKS.append(ep_hook)
     dds.NODE_HOOKS.append(node_hook)

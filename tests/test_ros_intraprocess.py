@@ -1,11 +1,15 @@
-"""Intra-process delivery of the embedded runtime (rclpy_cyclonedds.intraprocess): samples
-between nodes of one Context bypass DDS but keep DDS/rclpy semantics (own copy per subscription,
-no duplicates, QoS matching, history depth, transient local, raw bytes, counts, order)."""
+"""
+Intra-process delivery of the embedded runtime (rclpy_cyclonedds.intraprocess).
+
+Samples between nodes of one Context bypass DDS but keep DDS/rclpy semantics (own copy per
+subscription, no duplicates, QoS matching, history depth, transient local, raw bytes, counts,
+order).
+"""
+
 import threading
 import time
 
 import pytest
-
 from rov_msgs_py import msg, ros
 from rov_msgs_py.serialization import serialize_message
 
@@ -13,8 +17,11 @@ pytestmark = pytest.mark.skipif(ros.BACKEND != 'dds', reason='embedded runtime i
 
 RELIABLE = ros.QoSProfile(depth=10, reliability=ros.ReliabilityPolicy.RELIABLE)
 BEST_EFFORT = ros.QoSProfile(depth=10, reliability=ros.ReliabilityPolicy.BEST_EFFORT)
-LATCHED = ros.QoSProfile(depth=2, reliability=ros.ReliabilityPolicy.RELIABLE,
-                         durability=ros.DurabilityPolicy.TRANSIENT_LOCAL)
+LATCHED = ros.QoSProfile(
+    depth=2,
+    reliability=ros.ReliabilityPolicy.RELIABLE,
+    durability=ros.DurabilityPolicy.TRANSIENT_LOCAL,
+)
 
 
 def _executor(context, *nodes):
@@ -24,7 +31,9 @@ def _executor(context, *nodes):
     return ex
 
 
-def test_each_subscription_gets_its_own_copy_and_the_publisher_may_reuse_its_message(context, spin_until, spin_for):
+def test_each_subscription_gets_its_own_copy_and_the_publisher_may_reuse_its_message(
+    context, spin_until, spin_for
+):
     a = ros.create_node('pub', context=context)
     b = ros.create_node('sub', context=context)
     first, second = [], []
@@ -33,7 +42,7 @@ def test_each_subscription_gets_its_own_copy_and_the_publisher_may_reuse_its_mes
     pub = a.create_publisher(msg.Float64MultiArray, '/x', RELIABLE)
     m = msg.Float64MultiArray(data=[1.0, 2.0])
     pub.publish(m)
-    m.data = [9.0]                   # reused after publish: the sample already sent must not change
+    m.data = [9.0]  # reused after publish: the sample already sent must not change
     pub.publish(m)
     ex = _executor(context, a, b)
     assert spin_until(ex, lambda: len(first) == 2 and len(second) == 2)
@@ -42,11 +51,13 @@ def test_each_subscription_gets_its_own_copy_and_the_publisher_may_reuse_its_mes
     first[0].data = [5.0]
     assert list(second[0].data) == [1.0, 2.0]
     spin_for(ex, 0.2)
-    assert len(first) == 2 and len(second) == 2          # no duplicate through DDS
+    assert len(first) == 2 and len(second) == 2  # no duplicate through DDS
     assert pub.get_subscription_count() == 2
 
 
-def test_a_sample_reaches_local_and_other_context_subscribers_exactly_once(context, make_context, spin_until, spin_for):
+def test_a_sample_reaches_local_and_other_context_subscribers_exactly_once(
+    context, make_context, spin_until, spin_for
+):
     other = make_context()
     a = ros.create_node('pub', context=context)
     local = ros.create_node('local', context=context)
@@ -78,7 +89,7 @@ def test_requested_offered_rules_apply_locally(context, spin_until, spin_for):
     ex = _executor(context, a, b)
     assert spin_until(ex, lambda: len(best_effort_got) == 1)
     spin_for(ex, 0.2)
-    assert reliable_got == []        # a reliable subscription does not match a best-effort publisher
+    assert reliable_got == []  # a reliable subscription does not match a best-effort publisher
     assert pub.get_subscription_count() == 1
 
 
@@ -96,7 +107,9 @@ def test_keep_last_depth_keeps_the_newest_samples(context, spin_until, spin_for)
     assert [m.data for m in got] == ['3', '4']
 
 
-def test_transient_local_late_joiner_gets_the_kept_samples_and_a_volatile_one_does_not(context, spin_until, spin_for):
+def test_transient_local_late_joiner_gets_the_kept_samples_and_a_volatile_one_does_not(
+    context, spin_until, spin_for
+):
     a = ros.create_node('pub', context=context)
     pub = a.create_publisher(msg.String, '/latched', LATCHED)
     for i in range(3):
@@ -108,7 +121,7 @@ def test_transient_local_late_joiner_gets_the_kept_samples_and_a_volatile_one_do
     ex = _executor(context, a, b)
     assert spin_until(ex, lambda: len(latched) == 2)
     spin_for(ex, 0.1)
-    assert [m.data for m in latched] == ['1', '2']        # the publisher's depth is 2
+    assert [m.data for m in latched] == ['1', '2']  # the publisher's depth is 2
     assert volatile == []
 
 
@@ -123,14 +136,18 @@ def test_a_transient_local_subscription_does_not_match_a_volatile_publisher(cont
     assert got == [] and pub.get_subscription_count() == 0
 
 
-def test_raw_subscription_gets_the_cdr_bytes_locally_and_from_another_context(context, make_context, spin_until):
+def test_raw_subscription_gets_the_cdr_bytes_locally_and_from_another_context(
+    context, make_context, spin_until
+):
     other = make_context()
     a = ros.create_node('pub', context=context)
     local = ros.create_node('local', context=context)
     remote = ros.create_node('remote', context=other)
     got_local, got_remote = [], []
     local.create_subscription(msg.Float64MultiArray, '/raw', got_local.append, RELIABLE, raw=True)
-    remote.create_subscription(msg.Float64MultiArray, '/raw', got_remote.append, RELIABLE, raw=True)
+    remote.create_subscription(
+        msg.Float64MultiArray, '/raw', got_remote.append, RELIABLE, raw=True
+    )
     pub = a.create_publisher(msg.Float64MultiArray, '/raw', RELIABLE)
     ex, ex_other = _executor(context, a, local), _executor(other, remote)
     assert spin_until(ex, lambda: pub.get_subscription_count() == 2, timeout=10.0)
@@ -151,7 +168,9 @@ def test_publisher_count_of_a_subscription_includes_local_publishers(context):
     assert sub.get_publisher_count() == 0
 
 
-def test_samples_wait_for_a_node_added_later_and_destroyed_subscriptions_get_nothing(context, spin_until, spin_for):
+def test_samples_wait_for_a_node_added_later_and_destroyed_subscriptions_get_nothing(
+    context, spin_until, spin_for
+):
     a = ros.create_node('pub', context=context)
     b = ros.create_node('sub', context=context)
     got, dropped = [], []

@@ -1,8 +1,8 @@
 """Parameters (typed as rclpy/rcl type them), --ros-args parsing, remapping."""
+
 import re
 
 import pytest
-
 from rov_msgs_py import msg, ros
 
 PARAMS_YAML = """\
@@ -33,8 +33,26 @@ def _node(context, args, name='controller', namespace='rov', **kw):
 
 
 def test_p_overrides_typed_like_rcl(context):
-    n = _node(context, ['--ros-args', '-p', 'k:=2.5', '-p', 'n:=3', '-p', 'flag:=true', '-p', 'name:=abc',
-                        '-p', 'v:=[1.0, 2.0]', '-p', 'iv:=[1, 2]', '-p', 'small:=1e-3'])
+    n = _node(
+        context,
+        [
+            '--ros-args',
+            '-p',
+            'k:=2.5',
+            '-p',
+            'n:=3',
+            '-p',
+            'flag:=true',
+            '-p',
+            'name:=abc',
+            '-p',
+            'v:=[1.0, 2.0]',
+            '-p',
+            'iv:=[1, 2]',
+            '-p',
+            'small:=1e-3',
+        ],
+    )
     assert n.declare_parameter('k', 1.0).value == 2.5
     assert n.declare_parameter('n', 1).value == 3
     assert n.declare_parameter('flag', False).value is True
@@ -50,7 +68,7 @@ def test_int_for_double_is_an_error_as_in_rclpy(context):
     n = _node(context, ['--ros-args', '-p', 'gain:=1'])
     with pytest.raises(ros.InvalidParameterTypeException) as exc:
         n.declare_parameter('gain', 1.0)
-    assert "gain" in str(exc.value) and 'DOUBLE' in str(exc.value)
+    assert 'gain' in str(exc.value) and 'DOUBLE' in str(exc.value)
     m = _node(context, ['--ros-args', '-p', 'gain:=abc'], name='other')
     with pytest.raises(ros.InvalidParameterTypeException):
         m.declare_parameter('gain', 1.0)
@@ -60,10 +78,31 @@ def test_params_file_typed_and_node_matched(context, tmp_path):
     f = tmp_path / 'controller.yaml'
     f.write_text(PARAMS_YAML)
     n = _node(context, ['--ros-args', '--params-file', str(f)])
-    got = n.declare_parameters('', [('gains.k1', 0.0), ('gains.k2', 0.0), ('mode', ''), ('limits', [0.0]),
-                                    ('enabled', False), ('count', 0), ('shared', 0), ('tolerance', 1.0),
-                                    ('big', 1.0)])
-    assert [p.value for p in got] == [2.0, 0.5, 'lockstep', [1.0, 2.0, 3.0], True, 3, 7, 0.001, 1e6]
+    got = n.declare_parameters(
+        '',
+        [
+            ('gains.k1', 0.0),
+            ('gains.k2', 0.0),
+            ('mode', ''),
+            ('limits', [0.0]),
+            ('enabled', False),
+            ('count', 0),
+            ('shared', 0),
+            ('tolerance', 1.0),
+            ('big', 1.0),
+        ],
+    )
+    assert [p.value for p in got] == [
+        2.0,
+        0.5,
+        'lockstep',
+        [1.0, 2.0, 3.0],
+        True,
+        3,
+        7,
+        0.001,
+        1e6,
+    ]
     assert n.get_parameters_by_prefix('gains')['k1'].value == 2.0
     with pytest.raises(ros.InvalidParameterTypeException):
         n.declare_parameter('wrong_double', 0.0)
@@ -107,6 +146,7 @@ def test_on_set_parameters_callback(context):
         seen.extend((p.name, p.value) for p in params)
         ok = all(p.value > 0 for p in params)
         return ros.SetParametersResult(successful=ok, reason='' if ok else 'must be positive')
+
     n.add_on_set_parameters_callback(cb)
     assert n.set_parameters([ros.Parameter('threshold', value=2.0)])[0].successful
     r = n.set_parameters([ros.Parameter('threshold', value=-1.0)])[0]
@@ -124,9 +164,21 @@ def test_statically_typed_without_default(context):
 
 
 def test_remaps_ns_node_and_topics(context):
-    n = ros.create_node('controller', context=context,
-                        cli_args=['--ros-args', '-r', '__ns:=/vehicle', '-r', '__node:=ctl',
-                                  '-r', 'odom:=/rov/odom', '-r', '/in:=/out'])
+    n = ros.create_node(
+        'controller',
+        context=context,
+        cli_args=[
+            '--ros-args',
+            '-r',
+            '__ns:=/vehicle',
+            '-r',
+            '__node:=ctl',
+            '-r',
+            'odom:=/rov/odom',
+            '-r',
+            '/in:=/out',
+        ],
+    )
     assert n.get_name() == 'ctl' and n.get_namespace() == '/vehicle'
     assert n.create_subscription(msg.Odometry, 'odom', lambda m: None, 1).topic_name == '/rov/odom'
     assert n.create_publisher(msg.String, '/in', 1).topic_name == '/out'
@@ -134,26 +186,47 @@ def test_remaps_ns_node_and_topics(context):
 
 
 def test_global_args_apply_to_nodes(make_context):
-    ctx = make_context(args=['prog', 'user_arg', '--ros-args', '-p', 'x:=4.0', '--log-level', 'warn', '--',
-                             'tail'])
+    ctx = make_context(
+        args=[
+            'prog',
+            'user_arg',
+            '--ros-args',
+            '-p',
+            'x:=4.0',
+            '--log-level',
+            'warn',
+            '--',
+            'tail',
+        ]
+    )
     n = ros.create_node('g', context=ctx)
     assert n.declare_parameter('x', 0.0).value == 4.0
     assert ros.remove_ros_args(['prog', '--ros-args', '-p', 'a:=1', '--', 'b']) == ['prog', 'b']
     ros.logging.set_logger_level('', ros.logging.LoggingSeverity.INFO)
 
 
-@pytest.mark.parametrize('args, match', [   # rcl's wording, which both backends use
-    (['--ros-args', '--bogus'], "'--bogus'"),
-    (['--ros-args', '-p', 'novalue'], "Couldn't parse parameter override rule: '-p novalue'"),
-    (['--ros-args', '-p'], "Couldn't parse trailing -p flag. No parameter override rule found"),
-    (['--ros-args', '-p', 'x:=[1, 2.0]'],
-     r"parameter override rule: '-p x:=\[1, 2.0\]'.*Sequence should be of same type"),
-    (['--ros-args', '-r', 'a'], "Couldn't parse remap rule: '-r a'"),
-    (['--ros-args', '-r'], "Couldn't parse trailing -r flag. No remap rule found"),
-    (['--ros-args', '--log-level', 'loud'], "Couldn't parse log level: '--log-level loud'"),
-    (['--ros-args', '--params-file', '/nonexistent/params.yaml'],
-     "Couldn't parse params file: '--params-file /nonexistent/params.yaml'"),
-])
+@pytest.mark.parametrize(
+    'args, match',
+    [  # rcl's wording, which both backends use
+        (['--ros-args', '--bogus'], "'--bogus'"),
+        (['--ros-args', '-p', 'novalue'], "Couldn't parse parameter override rule: '-p novalue'"),
+        (
+            ['--ros-args', '-p'],
+            "Couldn't parse trailing -p flag. No parameter override rule found",
+        ),
+        (
+            ['--ros-args', '-p', 'x:=[1, 2.0]'],
+            r"parameter override rule: '-p x:=\[1, 2.0\]'.*Sequence should be of same type",
+        ),
+        (['--ros-args', '-r', 'a'], "Couldn't parse remap rule: '-r a'"),
+        (['--ros-args', '-r'], "Couldn't parse trailing -r flag. No remap rule found"),
+        (['--ros-args', '--log-level', 'loud'], "Couldn't parse log level: '--log-level loud'"),
+        (
+            ['--ros-args', '--params-file', '/nonexistent/params.yaml'],
+            "Couldn't parse params file: '--params-file /nonexistent/params.yaml'",
+        ),
+    ],
+)
 def test_invalid_ros_args_are_clear_errors(context, args, match):
     with pytest.raises((ros.RCLError, ros.UnknownROSArgsError), match=match):
         ros.create_node('bad', context=context, cli_args=args)
@@ -165,8 +238,12 @@ def test_invalid_global_args_fail_in_init(ros_domain):
 
 
 def test_allow_undeclared_and_auto_declare(context):
-    n = ros.create_node('auto', context=context, cli_args=['--ros-args', '-p', 'a:=1.5'],
-                        automatically_declare_parameters_from_overrides=True)
+    n = ros.create_node(
+        'auto',
+        context=context,
+        cli_args=['--ros-args', '-p', 'a:=1.5'],
+        automatically_declare_parameters_from_overrides=True,
+    )
     assert n.get_parameter('a').value == 1.5
     u = ros.create_node('undeclared', context=context, allow_undeclared_parameters=True)
     assert u.get_parameter('whatever').type_ == ros.Parameter.Type.NOT_SET
@@ -174,17 +251,39 @@ def test_allow_undeclared_and_auto_declare(context):
 
 def _ranged_node(context):
     node = ros.create_node('ranged', context=context)
-    node.declare_parameter('gain', 1.0, ros.ParameterDescriptor(floating_point_range=[
-        ros.FloatingPointRange(from_value=0.0, to_value=2.0, step=0.25)]))
-    node.declare_parameter('count', 4, ros.ParameterDescriptor(integer_range=[
-        ros.IntegerRange(from_value=10, to_value=0, step=2)]))     # from > to: rclpy swaps them
+    node.declare_parameter(
+        'gain',
+        1.0,
+        ros.ParameterDescriptor(
+            floating_point_range=[ros.FloatingPointRange(from_value=0.0, to_value=2.0, step=0.25)]
+        ),
+    )
+    node.declare_parameter(
+        'count',
+        4,
+        ros.ParameterDescriptor(
+            integer_range=[ros.IntegerRange(from_value=10, to_value=0, step=2)]
+        ),
+    )  # from > to: rclpy swaps them
     return node
 
 
-@pytest.mark.parametrize('name, value, refusal', [
-    ('gain', 1.25, None), ('gain', 1.3, 'step'), ('gain', 2.0, None), ('gain', 0.0, None),
-    ('gain', 2.1, 'out of range'), ('gain', -0.25, 'out of range'),
-    ('count', 6, None), ('count', 5, 'step'), ('count', 10, None), ('count', 0, None), ('count', 12, 'out of range')])
+@pytest.mark.parametrize(
+    'name, value, refusal',
+    [
+        ('gain', 1.25, None),
+        ('gain', 1.3, 'step'),
+        ('gain', 2.0, None),
+        ('gain', 0.0, None),
+        ('gain', 2.1, 'out of range'),
+        ('gain', -0.25, 'out of range'),
+        ('count', 6, None),
+        ('count', 5, 'step'),
+        ('count', 10, None),
+        ('count', 0, None),
+        ('count', 12, 'out of range'),
+    ],
+)
 def test_range_and_step_are_enforced_on_set(context, name, value, refusal):
     node = _ranged_node(context)
     before = node.get_parameter(name).value
@@ -199,8 +298,15 @@ def test_range_and_step_are_enforced_on_set(context, name, value, refusal):
 def test_declaring_off_the_step_is_refused(context):
     node = ros.create_node('off_step', context=context)
     with pytest.raises(ros.InvalidParameterValueException):
-        node.declare_parameter('gain', 0.3, ros.ParameterDescriptor(floating_point_range=[
-            ros.FloatingPointRange(from_value=0.0, to_value=1.0, step=0.25)]))
+        node.declare_parameter(
+            'gain',
+            0.3,
+            ros.ParameterDescriptor(
+                floating_point_range=[
+                    ros.FloatingPointRange(from_value=0.0, to_value=1.0, step=0.25)
+                ]
+            ),
+        )
     assert not node.has_parameter('gain')
     node.destroy_node()
 
@@ -215,6 +321,7 @@ def test_a_runtime_set_reaches_the_callback_and_a_refusal_keeps_the_value(contex
             return ros.SetParametersResult(successful=False, reason='gain must be > 0')
         applied.extend(p.value for p in params)
         return ros.SetParametersResult(successful=True)
+
     node.add_on_set_parameters_callback(on_set)
     assert node.set_parameters([ros.Parameter('gain', value=3.0)])[0].successful
     refused = node.set_parameters([ros.Parameter('gain', value=-1.0)])[0]
@@ -257,31 +364,57 @@ ctl:
   ros__parameters:
     w: 9
 """
-NAMES = ('every', 'any_ns', 'gains.k1', 'exact', 'nested', 'for_other', 'root_only', 'one_token', 'w', 'x', 'q')
+NAMES = (
+    'every',
+    'any_ns',
+    'gains.k1',
+    'exact',
+    'nested',
+    'for_other',
+    'root_only',
+    'one_token',
+    'w',
+    'x',
+    'q',
+)
 
 
 def _overrides(context, name, namespace, args):
-    """The parameters a node gets from its --ros-args (declared from the overrides)."""
-    n = ros.create_node(name, namespace=namespace, context=context, cli_args=args,
-                        automatically_declare_parameters_from_overrides=True)
+    """Return the parameters a node gets from its --ros-args (declared from the overrides)."""
+    n = ros.create_node(
+        name,
+        namespace=namespace,
+        context=context,
+        cli_args=args,
+        automatically_declare_parameters_from_overrides=True,
+    )
     got = {k: n.get_parameter(k).value for k in NAMES if n.has_parameter(k)}
     n.destroy_node()
     return got
 
 
-@pytest.mark.parametrize('name, namespace, expected', [
-    ('ctl', '/rov', {'every': 1, 'any_ns': 2, 'gains.k1': 0.5, 'exact': 3, 'nested': 4, 'one_token': 7}),
-    ('ctl', None, {'every': 1, 'any_ns': 2, 'gains.k1': 0.5, 'root_only': 6}),
-    ('other', '/rov', {'every': 1, 'for_other': 5, 'one_token': 7}),
-    ('ctl', '/rov/sub', {'every': 1, 'any_ns': 2, 'gains.k1': 0.5}),   # '*' is one token only
-    ('deep', None, {'every': 1, 'w': 8}),                                # '/**/' includes none
-    ('deep', '/a', {'every': 1, 'w': 9}),                                # the later entry wins
-    ('deep', '/b/c', {'every': 1, 'w': 8}),
-])
+@pytest.mark.parametrize(
+    'name, namespace, expected',
+    [
+        (
+            'ctl',
+            '/rov',
+            {'every': 1, 'any_ns': 2, 'gains.k1': 0.5, 'exact': 3, 'nested': 4, 'one_token': 7},
+        ),
+        ('ctl', None, {'every': 1, 'any_ns': 2, 'gains.k1': 0.5, 'root_only': 6}),
+        ('other', '/rov', {'every': 1, 'for_other': 5, 'one_token': 7}),
+        ('ctl', '/rov/sub', {'every': 1, 'any_ns': 2, 'gains.k1': 0.5}),  # '*' is one token only
+        ('deep', None, {'every': 1, 'w': 8}),  # '/**/' includes none
+        ('deep', '/a', {'every': 1, 'w': 9}),  # the later entry wins
+        ('deep', '/b/c', {'every': 1, 'w': 8}),
+    ],
+)
 def test_params_file_forms_and_node_matching(context, tmp_path, name, namespace, expected):
     f = tmp_path / 'forms.yaml'
     f.write_text(FORMS_YAML)
-    assert _overrides(context, name, namespace, ['--ros-args', '--params-file', str(f)]) == expected
+    assert (
+        _overrides(context, name, namespace, ['--ros-args', '--params-file', str(f)]) == expected
+    )
 
 
 def test_override_order_is_rcls_entry_order(context, tmp_path):
@@ -289,8 +422,12 @@ def test_override_order_is_rcls_entry_order(context, tmp_path):
     # the file's later 'ctl' entry still overrides it for /ctl
     f = tmp_path / 'order.yaml'
     f.write_text('/**:\n  ros__parameters: {x: 1}\nctl:\n  ros__parameters: {x: 2}\n')
-    assert _overrides(context, 'ctl', None, ['--ros-args', '--params-file', str(f), '-p', 'x:=3']) == {'x': 2}
-    assert _overrides(context, 'sim', None, ['--ros-args', '--params-file', str(f), '-p', 'x:=3']) == {'x': 3}
+    assert _overrides(
+        context, 'ctl', None, ['--ros-args', '--params-file', str(f), '-p', 'x:=3']
+    ) == {'x': 2}
+    assert _overrides(
+        context, 'sim', None, ['--ros-args', '--params-file', str(f), '-p', 'x:=3']
+    ) == {'x': 3}
     # a node-prefixed -p names a node in the root namespace, as a file's 'ctl:' entry does
     args = ['--ros-args', '-p', 'ctl:q:=1.5']
     assert _overrides(context, 'ctl', None, args) == {'q': 1.5}
@@ -307,31 +444,77 @@ def test_node_arguments_override_global_ones(make_context, tmp_path):
 
 def test_params_file_values_typed_as_rcl(context, tmp_path):
     f = tmp_path / 'types.yaml'
-    f.write_text('/**:\n  ros__parameters:\n    hex: 0x10\n    octal: 010\n    under: 1_000\n    exp: 1e3\n'
-                 '    half: .5\n    y: y\n    off: off\n    quoted: "1"\n    nul: null\n    tilde: ~\n'
-                 '    seq: [1, 2]\n    words: [a, "b"]\n    inf: .inf\n')
-    n = ros.create_node('typed', context=context, cli_args=['--ros-args', '--params-file', str(f)],
-                        automatically_declare_parameters_from_overrides=True)
-    got = {k: n.get_parameter(k).value for k in ('hex', 'octal', 'under', 'exp', 'half', 'y', 'off', 'quoted',
-                                                  'nul', 'tilde', 'seq', 'words', 'inf')}
-    assert got == {'hex': 16, 'octal': 8, 'under': '1_000', 'exp': 1000.0, 'half': 0.5, 'y': True, 'off': False,
-                   'quoted': '1', 'nul': 'null', 'tilde': '~', 'seq': [1, 2], 'words': ['a', 'b'],
-                   'inf': float('inf')}
+    f.write_text(
+        '/**:\n  ros__parameters:\n    hex: 0x10\n    octal: 010\n    under: 1_000\n    exp: 1e3\n'
+        '    half: .5\n    y: y\n    off: off\n    quoted: "1"\n    nul: null\n    tilde: ~\n'
+        '    seq: [1, 2]\n    words: [a, "b"]\n    inf: .inf\n'
+    )
+    n = ros.create_node(
+        'typed',
+        context=context,
+        cli_args=['--ros-args', '--params-file', str(f)],
+        automatically_declare_parameters_from_overrides=True,
+    )
+    got = {
+        k: n.get_parameter(k).value
+        for k in (
+            'hex',
+            'octal',
+            'under',
+            'exp',
+            'half',
+            'y',
+            'off',
+            'quoted',
+            'nul',
+            'tilde',
+            'seq',
+            'words',
+            'inf',
+        )
+    }
+    assert got == {
+        'hex': 16,
+        'octal': 8,
+        'under': '1_000',
+        'exp': 1000.0,
+        'half': 0.5,
+        'y': True,
+        'off': False,
+        'quoted': '1',
+        'nul': 'null',
+        'tilde': '~',
+        'seq': [1, 2],
+        'words': ['a', 'b'],
+        'inf': float('inf'),
+    }
     assert type(got['exp']) is float and type(got['hex']) is int
 
 
-@pytest.mark.parametrize('text, match', [
-    ('9node:\n  ros__parameters: {x: 1}\n', 'node name must not start with a number'),
-    ('node-x:\n  ros__parameters: {x: 1}\n', "node name must not contain characters other than alphanumerics"),
-    ('no_params:\n  x: 1\n', 'Cannot have a value before ros__parameters'),
-    ('ros__parameters:\n  x: 1\n', 'There are no node names before ros__parameters'),
-    ('/**:\n  ros__parameters: {x: [1, 2.0]}\n', "Sequence should be of same type. Value type 'double'"),
-    ('a: &x\n  ros__parameters: {x: 1}\nb: *x\n', 'Will not support aliasing'),
-    ('/**:\n  ros__parameters: [1, 2]\n', 'ros__parameters'),
-    ('/**:\n  ros__parameters: {x: 1\n', 'line 2'),
-])
+@pytest.mark.parametrize(
+    'text, match',
+    [
+        ('9node:\n  ros__parameters: {x: 1}\n', 'node name must not start with a number'),
+        (
+            'node-x:\n  ros__parameters: {x: 1}\n',
+            'node name must not contain characters other than alphanumerics',
+        ),
+        ('no_params:\n  x: 1\n', 'Cannot have a value before ros__parameters'),
+        ('ros__parameters:\n  x: 1\n', 'There are no node names before ros__parameters'),
+        (
+            '/**:\n  ros__parameters: {x: [1, 2.0]}\n',
+            "Sequence should be of same type. Value type 'double'",
+        ),
+        ('a: &x\n  ros__parameters: {x: 1}\nb: *x\n', 'Will not support aliasing'),
+        ('/**:\n  ros__parameters: [1, 2]\n', 'ros__parameters'),
+        ('/**:\n  ros__parameters: {x: 1\n', 'line 2'),
+    ],
+)
 def test_bad_params_files_are_clear_errors(context, tmp_path, text, match):
     f = tmp_path / 'bad.yaml'
     f.write_text(text)
-    with pytest.raises(ros.RCLError, match=f"Couldn't parse params file: '--params-file {re.escape(str(f))}'.*{match}"):
+    with pytest.raises(
+        ros.RCLError,
+        match=f"Couldn't parse params file: '--params-file {re.escape(str(f))}'.*{match}",
+    ):
         ros.create_node('bad', context=context, cli_args=['--ros-args', '--params-file', str(f)])

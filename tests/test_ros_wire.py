@@ -1,6 +1,11 @@
-"""Wire format: a raw cyclonedds participant written here (not through rov_msgs_py), with ROS 2's
+"""
+Wire format: a raw cyclonedds participant exchanges Odometry with a runtime node.
+
+Wire format: a raw cyclonedds participant written here (not through rov_msgs_py), with ROS 2's
 topic and type names and its own definition of nav_msgs/Odometry, exchanges Odometry with a
-runtime node in both directions, every field checked."""
+runtime node in both directions, every field checked.
+"""
+
 import json
 import os
 import subprocess
@@ -10,12 +15,11 @@ import time
 
 import numpy as np
 import pytest
-
 from rov_msgs_py import msg, qos, ros
 
 pytestmark = pytest.mark.skipif(ros.BACKEND != 'dds', reason='embedded runtime test')
 
-RAW_PEER = textwrap.dedent('''
+RAW_PEER = textwrap.dedent("""
     import json, os, sys, time
     from dataclasses import dataclass, field
     from cyclonedds.core import Policy, Qos
@@ -64,7 +68,8 @@ RAW_PEER = textwrap.dedent('''
         linear: Vector3 = field(default_factory=Vector3)
         angular: Vector3 = field(default_factory=Vector3)
     @dataclass
-    class TwistWithCovariance(IdlStruct, typename='geometry_msgs::msg::dds_::TwistWithCovariance_'):
+    class TwistWithCovariance(IdlStruct,
+                              typename='geometry_msgs::msg::dds_::TwistWithCovariance_'):
         twist: Twist = field(default_factory=Twist)
         covariance: t.array[t.float64, 36] = field(default_factory=lambda: [0.0] * 36)
     @dataclass
@@ -77,9 +82,11 @@ RAW_PEER = textwrap.dedent('''
     domain = int(os.environ['ROS_DOMAIN_ID'])
     # loopback-only discovery, as ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (keep the Domain object
     # alive: a collected Domain is deleted and the participant would get Cyclone's defaults)
-    the_domain = Domain(domain, '<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/>'
+    the_domain = Domain(domain, '<CycloneDDS><Domain Id="any"><General><Interfaces>'
+                   '<NetworkInterface address="127.0.0.1"/>'
                    '</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery>'
-                   '<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>100</MaxAutoParticipantIndex>'
+                   '<ParticipantIndex>auto</ParticipantIndex>'
+                   '<MaxAutoParticipantIndex>100</MaxAutoParticipantIndex>'
                    '<Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>')
     dp = DomainParticipant(domain)
     qos = Qos(Policy.Reliability.Reliable(duration(milliseconds=100)), Policy.Durability.Volatile,
@@ -94,11 +101,14 @@ RAW_PEER = textwrap.dedent('''
             if not reported:
                 print(json.dumps({'frame_id': s.header.frame_id, 'child': s.child_frame_id,
                                   'sec': s.header.stamp.sec, 'nanosec': s.header.stamp.nanosec,
-                                  'pos': [s.pose.pose.position.x, s.pose.pose.position.y, s.pose.pose.position.z],
+                                  'pos': [s.pose.pose.position.x, s.pose.pose.position.y,
+                                          s.pose.pose.position.z],
                                   'quat': [s.pose.pose.orientation.x, s.pose.pose.orientation.y,
                                            s.pose.pose.orientation.z, s.pose.pose.orientation.w],
-                                  'pcov': list(s.pose.covariance), 'tcov': list(s.twist.covariance),
-                                  'lin': [s.twist.twist.linear.x, s.twist.twist.linear.y, s.twist.twist.linear.z],
+                                  'pcov': list(s.pose.covariance),
+                                  'tcov': list(s.twist.covariance),
+                                  'lin': [s.twist.twist.linear.x, s.twist.twist.linear.y,
+                                          s.twist.twist.linear.z],
                                   'ang': [s.twist.twist.angular.x, s.twist.twist.angular.y,
                                           s.twist.twist.angular.z]}), flush=True)
                 reported = True
@@ -116,7 +126,7 @@ RAW_PEER = textwrap.dedent('''
             reply.twist.covariance = [-float(i) for i in range(36)]
             writer.write(reply)
         time.sleep(0.01)
-''')
+""")
 
 
 def _sent():
@@ -138,8 +148,13 @@ def _sent():
 
 
 def test_raw_cyclonedds_peer_exchanges_odometry_both_ways(context, spin_until):
-    proc = subprocess.Popen([sys.executable, '-c', RAW_PEER], env=dict(os.environ), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, '-c', RAW_PEER],
+        env=dict(os.environ),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert proc.stdout.readline().strip() == 'ready'
         node = ros.create_node('wire', context=context)
@@ -159,7 +174,11 @@ def test_raw_cyclonedds_peer_exchanges_odometry_both_ways(context, spin_until):
         # raw -> runtime: every field
         r = got[0]
         assert isinstance(r, msg.Odometry)
-        assert (r.header.stamp.sec, r.header.stamp.nanosec, r.header.frame_id) == (1700000000, 999999999, 'raw_world')
+        assert (r.header.stamp.sec, r.header.stamp.nanosec, r.header.frame_id) == (
+            1700000000,
+            999999999,
+            'raw_world',
+        )
         assert r.child_frame_id == 'raw_child'
         p, q = r.pose.pose.position, r.pose.pose.orientation
         assert (p.x, p.y, p.z) == (-1.25, 2.5e-300, 1e300)
@@ -185,8 +204,9 @@ def test_raw_cyclonedds_peer_exchanges_odometry_both_ways(context, spin_until):
 
 
 def test_inprocess_raw_participant_reads_runtime_bytes(context, spin_until, ros_domain):
-    """Same exchange with a raw participant in this process (its own cyclonedds codec decodes ours)."""
+    """Same exchange with a raw participant in this process (its cyclonedds codec decodes ours)."""
     from dataclasses import dataclass
+
     from cyclonedds.core import Policy, Qos
     from cyclonedds.domain import DomainParticipant
     from cyclonedds.idl import IdlStruct
@@ -209,8 +229,13 @@ def test_inprocess_raw_participant_reads_runtime_bytes(context, spin_until, ros_
     r = DataReader(dp, Topic(dp, 'rt/chatter_back', String), q)
     ex = ros.executors.SingleThreadedExecutor(context=context)
     ex.add_node(node)
-    assert spin_until(ex, lambda: w.get_publication_matched_status().current_count == 1 and
-                      pub.get_subscription_count() == 1)
+    assert spin_until(
+        ex,
+        lambda: (
+            w.get_publication_matched_status().current_count == 1
+            and pub.get_subscription_count() == 1
+        ),
+    )
     w.write(String(data='raw → ros ✓'))
     assert spin_until(ex, lambda: got)
     assert got[0].data == 'raw → ros ✓'

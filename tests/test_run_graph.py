@@ -1,19 +1,25 @@
-"""rov_bringup.run_graph pieces: --cpu-affinity (which processes share a CPU, and that pinning takes
-effect) and the end-of-run drain."""
+"""
+rov_bringup.run_graph pieces.
+
+--cpu-affinity (which processes share a CPU, and that pinning takes effect) and the end-of-run
+drain.
+"""
+
 import os
+from pathlib import Path
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
-
 from rov_bringup import run_graph
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'scripts'))   # bench_graph
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'scripts'))  # bench_graph
 
 PROCESSES = {name for names, _ in run_graph.CPU_GROUPS for name in names}
-linux_affinity = pytest.mark.skipif(not hasattr(os, 'sched_setaffinity'), reason='no sched_setaffinity here')
+linux_affinity = pytest.mark.skipif(
+    not hasattr(os, 'sched_setaffinity'), reason='no sched_setaffinity here'
+)
 
 
 def test_one_cpu_pins_nothing():
@@ -31,7 +37,7 @@ def test_two_cpus_keep_each_hand_off_on_one_cpu():
 
 
 def test_enough_cpus_give_every_group_its_own():
-    layout = run_graph.cpu_layout([4, 2, 9, 7])     # any CPU numbers, in any order
+    layout = run_graph.cpu_layout([4, 2, 9, 7])  # any CPU numbers, in any order
     cpus = [layout[names[0]] for names, _ in run_graph.CPU_GROUPS]
     assert cpus == [frozenset({2}), frozenset({4}), frozenset({7}), frozenset({9})]
     for names, _ in run_graph.CPU_GROUPS:
@@ -41,10 +47,12 @@ def test_enough_cpus_give_every_group_its_own():
 @linux_affinity
 def test_pin_process_restricts_every_thread_of_a_child():
     cpu = min(os.sched_getaffinity(0))
-    code = ('import threading, time\n'
-            'threading.Thread(target=time.sleep, args=(30,), daemon=True).start()\n'
-            'print("ready", flush=True)\n'
-            'time.sleep(30)\n')
+    code = (
+        'import threading, time\n'
+        'threading.Thread(target=time.sleep, args=(30,), daemon=True).start()\n'
+        'print("ready", flush=True)\n'
+        'time.sleep(30)\n'
+    )
     child = subprocess.Popen([sys.executable, '-c', code], stdout=subprocess.PIPE, text=True)
     try:
         assert child.stdout.readline().strip() == 'ready'
@@ -74,26 +82,55 @@ def test_cpu_affinity_option():
 @linux_affinity
 @pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason='needs 2 CPUs')
 def test_short_lockstep_run_pins_its_nodes_and_stops_at_the_duration(tmp_path):
-    """A multi-process lockstep run shorter than its scenario: the node processes get the CPUs of
-    cpu_layout, and the record ends at --duration (the simulator would go on: it is stopped)."""
+    """
+    A multi-process lockstep run shorter than its scenario.
+
+    The node processes get the CPUs of cpu_layout, and the record ends at --duration (the
+    simulator would go on: it is stopped).
+    """
     import json
+
     from bench_graph import descendants
     from conftest import next_domain_id
+
     layout = run_graph.cpu_layout(os.sched_getaffinity(0))
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    cmd = [sys.executable, '-m', 'rov_bringup.run_graph', '--scenario', 'nominal', '--duration', '3', '--no-mcap',
-           '--no-figures', '--out', str(tmp_path), '--domain', str(next_domain_id())]
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    seen = {}   # name -> the CPUs its threads may use, at the last look (a child starts on ours)
+    cmd = [
+        sys.executable,
+        '-m',
+        'rov_bringup.run_graph',
+        '--scenario',
+        'nominal',
+        '--layout',
+        'per-node',  # the layout whose processes are pinned
+        '--duration',
+        '3',
+        '--no-mcap',
+        '--no-figures',
+        '--out',
+        str(tmp_path),
+        '--domain',
+        str(next_domain_id()),
+    ]
+    proc = subprocess.Popen(
+        cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+    seen = {}  # name -> the CPUs its threads may use, at the last look (a child starts on ours)
     try:
         while proc.poll() is None:
             for pid in descendants(proc.pid):
                 try:
                     argv = Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')
-                    name = next((Path(a.decode()).name for a in argv if a.endswith(b'_node')), None)
+                    name = next(
+                        (Path(a.decode()).name for a in argv if a.endswith(b'_node')), None
+                    )
                     if name in layout:
-                        seen[name] = set().union(*(os.sched_getaffinity(int(t))
-                                                   for t in os.listdir(f'/proc/{pid}/task')))
+                        seen[name] = set().union(
+                            *(
+                                os.sched_getaffinity(int(t))
+                                for t in os.listdir(f'/proc/{pid}/task')
+                            )
+                        )
                 except (OSError, StopIteration):
                     continue
             time.sleep(0.05)
@@ -141,10 +178,27 @@ def test_drain_returns_once_quiet():
 
 def test_in_process_run_stops_at_the_duration(tmp_path):
     import json
+
     from conftest import next_domain_id
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(next_domain_id()))
-    cmd = [sys.executable, '-m', 'rov_bringup.run_graph', '--scenario', 'nominal', '--duration', '2', '--in-process',
-           '--no-mcap', '--no-figures', '--quiet', '--out', str(tmp_path)]
+
+    env = dict(
+        os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(next_domain_id())
+    )
+    cmd = [
+        sys.executable,
+        '-m',
+        'rov_bringup.run_graph',
+        '--scenario',
+        'nominal',
+        '--duration',
+        '2',
+        '--in-process',
+        '--no-mcap',
+        '--no-figures',
+        '--quiet',
+        '--out',
+        str(tmp_path),
+    ]
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert json.loads((tmp_path / 'summary.json').read_text())['sim_time_s'] == 2.0

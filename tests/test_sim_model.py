@@ -1,14 +1,24 @@
 """Hand-derived checks of the ROV model (1)-(3) in rov_model.model (drift f, B(psi), l_alpha)."""
+
 import dataclasses
 import math
 
-import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from rov_model.model import (NULL_SPACE_BASIS, MarineCurrent, ModelParameters, ThrusterParameters, acceleration, drift,
-                             drift_components, effectiveness_matrix, generalized_force_components, inertia_matrix)
+import numpy as np
+import pytest
+from rov_model.model import (
+    acceleration,
+    drift,
+    drift_components,
+    effectiveness_matrix,
+    generalized_force_components,
+    inertia_matrix,
+    MarineCurrent,
+    ModelParameters,
+    NULL_SPACE_BASIS,
+    ThrusterParameters,
+)
 from rov_sim.plant import Plant
 from rov_sim.scenario import scenario_from_dict
 
@@ -29,8 +39,9 @@ def test_inertia_matrix_is_diag_p1_p1_p6():
 
 
 def test_drift_at_rest_pushes_along_the_current():
-    # psi = 0, at the origin, current (0.2, 0): p1 xdd = p2 * 0.2 * 0.2 + p5 * 0.2 * 0.2, no sway, no yaw
-    # moment from the current since psi = psi_c = 0 (sin(0) = 0); only the bias -p9 turns it.
+    # psi = 0, at the origin, current (0.2, 0): p1 xdd = p2 * 0.2 * 0.2 + p5 * 0.2 * 0.2, no sway,
+    # no yaw moment from the current since psi = psi_c = 0 (sin(0) = 0); only the bias -p9 turns
+    # it.
     f = drift(np.zeros(3), np.zeros(3), MarineCurrent(0.2, 0.0), P)
     assert f[0] == pytest.approx((1950.0 * 0.04 + 300.0 * 0.04) / 6000.0)
     assert f[1] == pytest.approx(0.0, abs=1e-15)
@@ -54,30 +65,65 @@ def test_restoring_term_p4_and_quadratic_yaw_damping_p7():
 
 
 def test_yaw_moment_term_sin_half_angle_to_current():
-    # Current along +Y (psi_c = pi/2), psi = 0: p6 psidd = -p8 |Vc|^2 sin(-pi/4) - p9 (turns towards the current).
+    # Current along +Y (psi_c = pi/2), psi = 0: p6 psidd = -p8 |Vc|^2 sin(-pi/4) - p9 (turns
+    # towards the current).
     f = drift(np.zeros(3), np.zeros(3), MarineCurrent(0.0, 0.2), P)
-    assert f[2] == pytest.approx((-300.0 * 0.04 * math.sin(-math.pi / 4.0) - 10.0) / 6000.0, rel=1e-12)
+    assert f[2] == pytest.approx(
+        (-300.0 * 0.04 * math.sin(-math.pi / 4.0) - 10.0) / 6000.0, rel=1e-12
+    )
     # As written, the term is 4 pi periodic in psi, not 2 pi: psi + 2 pi flips its sign.
     g = drift(np.array([0.0, 0.0, 2.0 * math.pi]), np.zeros(3), MarineCurrent(0.0, 0.2), P)
-    assert g[2] == pytest.approx((300.0 * 0.04 * math.sin(-math.pi / 4.0) - 10.0) / 6000.0, rel=1e-12)
+    assert g[2] == pytest.approx(
+        (300.0 * 0.04 * math.sin(-math.pi / 4.0) - 10.0) / 6000.0, rel=1e-12
+    )
 
 
 @settings(max_examples=200, deadline=None)
-@given(x=finite, y=finite, psi=angle, xd=speed, yd=speed, psid=speed,
-       vcx=st.floats(-1.0, 1.0), vcy=st.floats(-1.0, 1.0), tx=force, ty=force, mz=force)
-def test_acceleration_satisfies_equation_1_as_written(x, y, psi, xd, yd, psid, vcx, vcy, tx, ty, mz):
+@given(
+    x=finite,
+    y=finite,
+    psi=angle,
+    xd=speed,
+    yd=speed,
+    psid=speed,
+    vcx=st.floats(-1.0, 1.0),
+    vcy=st.floats(-1.0, 1.0),
+    tx=force,
+    ty=force,
+    mz=force,
+)
+def test_acceleration_satisfies_equation_1_as_written(
+    x, y, psi, xd, yd, psid, vcx, vcy, tx, ty, mz
+):
     """Plug x2_dot = f + M^-1 tau back into the left-hand sides of (1): they must equal tau."""
-    xdd, ydd, psidd = acceleration(np.array([x, y, psi]), np.array([xd, yd, psid]), np.array([tx, ty, mz]),
-                                   MarineCurrent(vcx, vcy), P)
+    xdd, ydd, psidd = acceleration(
+        np.array([x, y, psi]),
+        np.array([xd, yd, psid]),
+        np.array([tx, ty, mz]),
+        MarineCurrent(vcx, vcy),
+        P,
+    )
     rel = math.sqrt((vcx - xd) ** 2 + (vcy - yd) ** 2)
-    vc = math.sqrt(vcx ** 2 + vcy ** 2)
+    vc = math.sqrt(vcx**2 + vcy**2)
     psi_c = math.atan2(vcy, vcx)
-    lhs_x = (P.p1 * xdd - (P.p2 * abs(math.cos(psi)) + P.p3 * abs(math.sin(psi))) * (vcx - xd) * rel
-             + P.p4 * x - P.p5 * vcx * vc)
-    lhs_y = (P.p1 * ydd - (P.p2 * abs(math.sin(psi)) + P.p3 * abs(math.cos(psi))) * (vcy - yd) * rel
-             + P.p4 * y - P.p5 * vcy * vc)
-    lhs_psi = (P.p6 * psidd + P.p7 * psid * abs(psid) + P.p8 * (vcx ** 2 + vcy ** 2) * math.sin((psi - psi_c) / 2.0)
-               + P.p9)
+    lhs_x = (
+        P.p1 * xdd
+        - (P.p2 * abs(math.cos(psi)) + P.p3 * abs(math.sin(psi))) * (vcx - xd) * rel
+        + P.p4 * x
+        - P.p5 * vcx * vc
+    )
+    lhs_y = (
+        P.p1 * ydd
+        - (P.p2 * abs(math.sin(psi)) + P.p3 * abs(math.cos(psi))) * (vcy - yd) * rel
+        + P.p4 * y
+        - P.p5 * vcy * vc
+    )
+    lhs_psi = (
+        P.p6 * psidd
+        + P.p7 * psid * abs(psid)
+        + P.p8 * (vcx**2 + vcy**2) * math.sin((psi - psi_c) / 2.0)
+        + P.p9
+    )
     assert lhs_x == pytest.approx(tx, abs=1e-6)
     assert lhs_y == pytest.approx(ty, abs=1e-6)
     assert lhs_psi == pytest.approx(mz, abs=1e-6)
@@ -100,19 +146,29 @@ def test_scalar_force_path_equals_effectiveness_matrix(psi, g):
 
 def test_scalar_drift_path_equals_numpy_wrapper():
     x1, x2 = np.array([3.0, -2.0, 0.7]), np.array([0.4, -0.1, 0.02])
-    assert np.array_equal(drift(x1, x2, MarineCurrent(0.3, 0.1), P),
-                          np.array(drift_components(*x1, *x2, 0.3, 0.1, P)))
+    assert np.array_equal(
+        drift(x1, x2, MarineCurrent(0.3, 0.1), P),
+        np.array(drift_components(*x1, *x2, 0.3, 0.1, P)),
+    )
 
 
 def test_steady_drift_speed_under_current_with_zero_thrust():
-    """Zero thrust, no restoring spring (p4 = 0), no yaw bias (p9 = 0), heading along the current:
-    xdd = 0 in (1) gives p2 (Vc - v)|Vc - v| + p5 Vc |Vc| = 0, i.e. v = Vc (1 + sqrt(p5 / p2))."""
+    """
+    Zero thrust, no restoring spring (p4 = 0), no yaw bias (p9 = 0), heading along the current.
+
+    Xdd = 0 in (1) gives p2 (Vc - v)|Vc - v| + p5 Vc |Vc| = 0, i.e. v = Vc (1 + sqrt(p5 / p2)).
+    """
     params = dataclasses.replace(P, p4=0.0, p9=0.0)
     vc = 0.3
-    scenario = scenario_from_dict({
-        'name': 'drift', 'duration_s': 400.0, 'noise': False,
-        'initial_state': {'x1': [0.0, 0.0, 0.0], 'x2': [0.0, 0.0, 0.0]},
-        'current': {'nominal': [vc, 0.0]}})
+    scenario = scenario_from_dict(
+        {
+            'name': 'drift',
+            'duration_s': 400.0,
+            'noise': False,
+            'initial_state': {'x1': [0.0, 0.0, 0.0], 'x2': [0.0, 0.0, 0.0]},
+            'current': {'nominal': [vc, 0.0]},
+        }
+    )
     plant = Plant(params, ThrusterParameters.from_yaml(), scenario, seed=0, dt=0.05)
     for _ in range(8000):
         plant.step([0.0, 0.0, 0.0, 0.0])

@@ -1,15 +1,21 @@
 """Plant behaviour: thruster lag and saturation, W(t), exact-sample switching, noise, RK4 order."""
+
 import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
-
-from rov_model.model import (NULL_SPACE_BASIS, MarineCurrent, ModelParameters, ThrusterParameters, acceleration,
-                             effectiveness_matrix)
+from rov_model.model import (
+    acceleration,
+    effectiveness_matrix,
+    MarineCurrent,
+    ModelParameters,
+    NULL_SPACE_BASIS,
+    ThrusterParameters,
+)
 from rov_sim.noise import NoiseParameters
 from rov_sim.plant import Measurement, Plant, Truth
 from rov_sim.scenario import load_scenario, scenario_from_dict
+from scipy.integrate import solve_ivp
 
 P = ModelParameters.from_yaml()
 TH = ThrusterParameters.from_yaml()
@@ -18,8 +24,12 @@ DT = 1.0 / 200.0
 
 
 def make(doc_extra=None, x1=(0.0, 0.0, 0.0), x2=(0.0, 0.0, 0.0), seed=0, **kw):
-    doc = {'name': 'test', 'duration_s': 200.0, 'noise': False,
-           'initial_state': {'x1': list(x1), 'x2': list(x2)}}
+    doc = {
+        'name': 'test',
+        'duration_s': 200.0,
+        'noise': False,
+        'initial_state': {'x1': list(x1), 'x2': list(x2)},
+    }
     doc.update(doc_extra or {})
     return Plant(P, TH, scenario_from_dict(doc), seed=seed, **kw)
 
@@ -68,7 +78,7 @@ def test_saturation_limits_command_and_delivered_thrust():
 
 
 def test_health_scales_delivered_force():
-    """tau = B W f: half health on thruster 1 moves the vehicle exactly like half the command."""
+    """Tau = B W f: half health on thruster 1 moves the vehicle exactly like half the command."""
     faulty = make({'faults': [{'thruster': 1, 't': 0.0, 'kind': 'abrupt', 'w': 0.5}]})
     healthy = make()
     for _ in range(400):
@@ -94,7 +104,9 @@ def test_null_space_command_has_no_effect_when_healthy_but_does_when_faulty():
     run(moved, u, 600)
     run(idle, [0.0] * 4, 600)
     assert np.allclose(moved.truth().x1, idle.truth().x1, atol=1e-9)
-    faulty = make({'faults': [{'thruster': 3, 't': 0.0, 'kind': 'abrupt', 'w': 0.7}]}, x2=(0.5, 0.2, 0.05))
+    faulty = make(
+        {'faults': [{'thruster': 3, 't': 0.0, 'kind': 'abrupt', 'w': 0.7}]}, x2=(0.5, 0.2, 0.05)
+    )
     run(faulty, u, 600)
     assert np.linalg.norm(faulty.truth().x1 - idle.truth().x1) > 1e-2
 
@@ -114,7 +126,9 @@ def test_fault_changes_the_trajectory_from_the_fault_sample_on():
     """Same runs with and without C2: identical up to sample t = 70 s, different right after it."""
     t_fault = 2.0
     doc = {'current': {'nominal': [0.2, 0.2]}}
-    with_fault = make({**doc, 'faults': [{'thruster': 3, 't': t_fault, 'kind': 'abrupt', 'w': 0.7}]})
+    with_fault = make(
+        {**doc, 'faults': [{'thruster': 3, 't': t_fault, 'kind': 'abrupt', 'w': 0.7}]}
+    )
     without = make(doc)
     u = [800.0, 600.0, 900.0, 700.0]
     n = round(t_fault / DT)
@@ -130,11 +144,27 @@ def test_fault_changes_the_trajectory_from_the_fault_sample_on():
 
 
 def test_impulse_step_and_sinusoid_disturbances_at_exact_samples():
-    plant = make({'disturbances': [
-        {'kind': 'impulse', 't_start': 0.5, 'duration': 0.25, 'force': [100.0, -200.0, 30.0]},
-        {'kind': 'step', 't_start': 1.0, 'force': [0.0, 50.0, 0.0]},
-        {'kind': 'sinusoid', 't_start': 2.0, 't_end': 4.0, 'force': [10.0, 0.0, -20.0],
-         'frequency_hz': 0.5, 'phase_rad': 0.0}]})
+    plant = make(
+        {
+            'disturbances': [
+                {
+                    'kind': 'impulse',
+                    't_start': 0.5,
+                    'duration': 0.25,
+                    'force': [100.0, -200.0, 30.0],
+                },
+                {'kind': 'step', 't_start': 1.0, 'force': [0.0, 50.0, 0.0]},
+                {
+                    'kind': 'sinusoid',
+                    't_start': 2.0,
+                    't_end': 4.0,
+                    'force': [10.0, 0.0, -20.0],
+                    'frequency_hz': 0.5,
+                    'phase_rad': 0.0,
+                },
+            ]
+        }
+    )
     seen = {}
     for _ in range(1000):
         seen[plant.k] = plant.truth().d
@@ -152,9 +182,14 @@ def test_impulse_step_and_sinusoid_disturbances_at_exact_samples():
 
 
 def test_impulse_changes_momentum_by_its_integral():
-    """2000 N for 0.5 s along Y on a vehicle of p1 = 6000 kg at rest, no current: dv ~ 1000/6000 m/s."""
-    plant = make({'disturbances': [{'kind': 'impulse', 't_start': 0.1, 'duration': 0.5,
-                                    'force': [0.0, 2000.0, 0.0]}]})
+    """2000 N for 0.5 s along Y on p1 = 6000 kg at rest, no current: dv ~ 1000/6000 m/s."""
+    plant = make(
+        {
+            'disturbances': [
+                {'kind': 'impulse', 't_start': 0.1, 'duration': 0.5, 'force': [0.0, 2000.0, 0.0]}
+            ]
+        }
+    )
     run(plant, [0.0] * 4, 120)
     assert plant.truth().x2[1] == pytest.approx(1000.0 / 6000.0, rel=0.02)
 
@@ -171,8 +206,14 @@ def test_incipient_ramp_fault_is_linear():
 
 
 def test_current_change_applies_to_truth_and_dynamics():
-    plant = make({'current': {'nominal': [0.2, 0.2], 'changes': [
-        {'t_start': 0.5, 't_end': 1.0, 'value': [0.3, 0.1]}]}})
+    plant = make(
+        {
+            'current': {
+                'nominal': [0.2, 0.2],
+                'changes': [{'t_start': 0.5, 't_end': 1.0, 'value': [0.3, 0.1]}],
+            }
+        }
+    )
     run(plant, [0.0] * 4, 100)
     assert plant.truth().current == MarineCurrent(0.3, 0.1)
     assert plant.scenario.nominal_current == MarineCurrent(0.2, 0.2)
@@ -180,15 +221,29 @@ def test_current_change_applies_to_truth_and_dynamics():
     assert plant.truth().current == MarineCurrent(0.2, 0.2)
 
 
-@pytest.mark.parametrize('bad', [[1.0, 2.0, 3.0], [1.0] * 5, [math.nan, 0.0, 0.0, 0.0],
-                                 [0.0, math.inf, 0.0, 0.0], ['a', 0.0, 0.0, 0.0], None, 3.0])
+@pytest.mark.parametrize(
+    'bad',
+    [
+        [1.0, 2.0, 3.0],
+        [1.0] * 5,
+        [math.nan, 0.0, 0.0, 0.0],
+        [0.0, math.inf, 0.0, 0.0],
+        ['a', 0.0, 0.0, 0.0],
+        None,
+        3.0,
+    ],
+)
 def test_bad_command_raises_and_leaves_state_unchanged(bad):
     plant = run(make(x2=(0.1, 0.0, 0.0)), [100.0] * 4, 3)
     before = plant.truth()
     with pytest.raises(ValueError, match='thruster command'):
         plant.step(bad)
     after = plant.truth()
-    assert plant.k == 3 and np.array_equal(before.x1, after.x1) and np.array_equal(before.thrust, after.thrust)
+    assert (
+        plant.k == 3
+        and np.array_equal(before.x1, after.x1)
+        and np.array_equal(before.thrust, after.thrust)
+    )
 
 
 def _noise_errors(plant, n):
@@ -219,7 +274,7 @@ def test_noise_statistics_match_sim_yaml_figures():
 def test_noise_is_reproducible_per_seed_and_sample_whatever_the_call_pattern():
     a = _noise_errors(make({'noise': True}, seed=3), 5000)
     b = make({'noise': True}, seed=3)
-    run(b, [0.0] * 4, 4999)       # never measured before sample 4999
+    run(b, [0.0] * 4, 4999)  # never measured before sample 4999
     m, tr = b.measure(), b.truth()
     assert np.allclose(m.x2 - tr.x2, a[4999, 3:], atol=1e-15)
     c = _noise_errors(make({'noise': True}, seed=4), 100)
@@ -234,24 +289,34 @@ def test_noise_scale_and_off():
 
 
 def _reference_solution(plant_doc, u, t_end):
-    """The same plant as one ODE (pose, velocity, thrust lag states) solved by scipy to 1e-13."""
+    """Return the same plant as one ODE (pose, velocity, thrust lag) solved by scipy to 1e-13."""
     current = MarineCurrent(*plant_doc['current']['nominal'])
     u = np.array(u)
 
     def rhs(_t, s):
         x1, x2, f = s[:3], s[3:6], s[6:]
         tau = effectiveness_matrix(x1[2], P) @ f
-        return np.concatenate([x2, acceleration(x1, x2, tau, current, P), (u - f) / TH.time_constant])
+        return np.concatenate(
+            [x2, acceleration(x1, x2, tau, current, P), (u - f) / TH.time_constant]
+        )
 
-    s0 = np.concatenate([plant_doc['initial_state']['x1'], plant_doc['initial_state']['x2'], np.zeros(4)])
+    s0 = np.concatenate(
+        [plant_doc['initial_state']['x1'], plant_doc['initial_state']['x2'], np.zeros(4)]
+    )
     sol = solve_ivp(rhs, (0.0, t_end), s0, method='DOP853', rtol=1e-13, atol=1e-13)
     return sol.y[:6, -1]
 
 
 def test_rk4_converges_with_fourth_order_against_solve_ivp():
-    # a smooth stretch of (1): psi in (0, pi/2), psi_dot > 0, vehicle moving relative to the current
-    doc = {'name': 'order', 'duration_s': 10.0, 'noise': False, 'current': {'nominal': [0.2, 0.2]},
-           'initial_state': {'x1': [1.0, 2.0, 0.4], 'x2': [0.8, 0.3, 0.05]}}
+    # a smooth stretch of (1): psi in (0, pi/2), psi_dot > 0, vehicle moving relative to the
+    # current
+    doc = {
+        'name': 'order',
+        'duration_s': 10.0,
+        'noise': False,
+        'current': {'nominal': [0.2, 0.2]},
+        'initial_state': {'x1': [1.0, 2.0, 0.4], 'x2': [0.8, 0.3, 0.05]},
+    }
     u = [1500.0, 1200.0, 900.0, 1300.0]
     t_end = 2.0
     ref = _reference_solution(doc, u, t_end)
@@ -272,8 +337,13 @@ def test_rk4_converges_with_fourth_order_against_solve_ivp():
 
 
 def test_substeps_equal_a_finer_sample_period():
-    doc = {'name': 'sub', 'duration_s': 10.0, 'noise': False, 'current': {'nominal': [0.2, 0.2]},
-           'initial_state': {'x1': [1.0, 2.0, 0.4], 'x2': [0.8, 0.3, 0.05]}}
+    doc = {
+        'name': 'sub',
+        'duration_s': 10.0,
+        'noise': False,
+        'current': {'nominal': [0.2, 0.2]},
+        'initial_state': {'x1': [1.0, 2.0, 0.4], 'x2': [0.8, 0.3, 0.05]},
+    }
     u = [1500.0, 1200.0, 900.0, 1300.0]
     a = run(Plant(P, TH, scenario_from_dict(doc), seed=0, dt=0.02, substeps=2), u, 50)
     b = run(Plant(P, TH, scenario_from_dict(doc), seed=0, dt=0.01), u, 100)
@@ -297,12 +367,18 @@ def test_invalid_plant_construction():
 
 
 def test_velocity_noise_floor_of_the_4s_dft_is_below_table_2_threshold():
-    """r = 2|X(f)|/N of (15) over 4 s at 200 Hz (N = 800, f = 0.5 Hz is bin 2) on noise alone:
-    rms 2 sigma / sqrt(N), about 7e-5 m/s for sigma_v = 1e-3 m/s, far below c3 = 1e-3 (Table 1)."""
+    """
+    R = 2|X(f)|/N of (15) over 4 s at 200 Hz (N = 800, f = 0.5 Hz is bin 2) on noise alone.
+
+    Rms 2 sigma / sqrt(N), about 7e-5 m/s for sigma_v = 1e-3 m/s, far below c3 = 1e-3 (Table
+    1).
+    """
     n, windows = 800, 25
     errors = _noise_errors(make({'noise': True}, seed=11), n * windows)
     phasor = np.exp(-2j * np.pi * 2.0 * np.arange(n) / n)
-    r = np.array([2.0 * np.abs(phasor @ errors[i * n:(i + 1) * n, 3:]) / n for i in range(windows)])
-    rms = np.sqrt(np.mean(r ** 2, axis=0))
+    r = np.array(
+        [2.0 * np.abs(phasor @ errors[i * n:(i + 1) * n, 3:]) / n for i in range(windows)]
+    )
+    rms = np.sqrt(np.mean(r**2, axis=0))
     assert np.allclose(rms, 2.0 * NOISE.sigmas[3:] / math.sqrt(n), rtol=0.35)
     assert r.max() < 1e-3

@@ -1,18 +1,22 @@
-"""Timing faults (rov_sim.sensor_link): per-sample decisions, deterministic under a seed; the closed loop
-behind them gives the paper's decisions."""
+"""
+Timing faults (rov_sim.sensor_link).
+
+per-sample decisions, deterministic under a seed; the closed loop behind them gives the paper's
+decisions.
+"""
+
 import math
-import sys
 from pathlib import Path
+import sys
 
 import numpy as np
 import pytest
+from rov_sim.scenario import ControllerTiming, load_scenario, OdometryTiming
+from rov_sim.sensor_link import CommandLink, SensorLink
 import yaml
 
-from rov_sim.scenario import ControllerTiming, OdometryTiming, load_scenario
-from rov_sim.sensor_link import CommandLink, SensorLink
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'scripts'))
-import closed_loop  # noqa: E402
+import closed_loop  # noqa: E402, I100 (after the sys.path entry for closed_loop)
 
 DT = 0.005
 STAMPS = np.arange(20000) * DT
@@ -40,20 +44,24 @@ def test_random_loss_and_bursts_at_their_rates():
     kept_out_of_bursts = len(out) - len(burst_lost)
     assert abs(random_lost - 0.2 * kept_out_of_bursts) < 4 * math.sqrt(kept_out_of_bursts * 0.16)
     starts = [t for i, t in enumerate(burst_lost) if i == 0 or t - burst_lost[i - 1] > DT * 1.5]
-    assert abs(len(starts) - 0.5 * duration) < 4 * math.sqrt(0.5 * duration)          # Poisson
+    assert abs(len(starts) - 0.5 * duration) < 4 * math.sqrt(0.5 * duration)  # Poisson
     runs = np.split(np.array(burst_lost), np.flatnonzero(np.diff(burst_lost) > 1.5 * DT) + 1)
-    assert 9.5 <= np.median([len(r) for r in runs]) <= 11      # 50 ms = 10 samples (runs may touch)
+    assert 9.5 <= np.median([len(r) for r in runs]) <= 11  # 50 ms = 10 samples (runs may touch)
 
 
 def test_latency_jitter_and_reordering():
-    timing = OdometryTiming(latency_s=0.003, jitter_s=0.002, reorder_rate=0.05, reorder_delay_s=0.012)
+    timing = OdometryTiming(
+        latency_s=0.003, jitter_s=0.002, reorder_rate=0.05, reorder_delay_s=0.012
+    )
     link = SensorLink(timing, seed=2)
     received = []
     for t in STAMPS[:4000]:
         d = link.send(t, t)
-        assert not d.dropped and t + 0.003 <= d.arrival <= t + 0.003 + 0.002 + (0.012 if d.reordered else 0.0)
+        assert not d.dropped and t + 0.003 <= d.arrival <= t + 0.003 + 0.002 + (
+            0.012 if d.reordered else 0.0
+        )
         received += link.receive(t)
-    assert len(received) < 4000 and sorted(received) == list(STAMPS[:len(received)])   # none lost
+    assert len(received) < 4000 and sorted(received) == list(STAMPS[: len(received)])  # none lost
     late = sum(1 for i in range(1, len(received)) if received[i] < received[i - 1])
     assert abs(late - 0.05 * len(received)) < 4 * math.sqrt(len(received) * 0.05)
     assert link.stats.held_back > 0
@@ -100,10 +108,21 @@ def test_closed_loop_on_real_timing_gives_the_papers_decisions(scenario):
 
 
 def test_closed_loop_repeats_an_injection_whose_window_lost_its_samples(tmp_path, monkeypatch):
-    """A link that loses 70 % of the samples from 44 s to 50 s (the C1 phase's isolation window): the
-    supervisor repeats the injection, the repeat decides (disturbance, as in the paper)."""
-    doc = yaml.safe_load((Path(closed_loop.__file__).parents[1] / 'src' / 'rov_sim' / 'rov_sim' / 'scenarios'
-                          / 'paper.yaml').read_text())
+    """
+    A link that loses 70 % of the samples from 44 s to 50 s (the C1 phase's isolation window).
+
+    The supervisor repeats the injection, the repeat decides (disturbance, as in the paper).
+    """
+    doc = yaml.safe_load(
+        (
+            Path(closed_loop.__file__).parents[1]
+            / 'src'
+            / 'rov_sim'
+            / 'rov_sim'
+            / 'scenarios'
+            / 'paper.yaml'
+        ).read_text()
+    )
     doc['name'] = 'paper_starved'
     doc['duration_s'] = 65.0
     path = tmp_path / 'paper_starved.yaml'
@@ -115,9 +134,12 @@ def test_closed_loop_repeats_an_injection_whose_window_lost_its_samples(tmp_path
         if 44.0 <= stamp < 50.0 and (round(stamp / DT) % 10) < 7:
             return type(d)(stamp, True, 'test')
         return d
+
     monkeypatch.setattr(SensorLink, 'decide', starved)
+    # the closed loop skips the link of a scenario without timing faults: this one has its own
+    monkeypatch.setattr(OdometryTiming, 'perfect', property(lambda self: False))
     s = closed_loop.run(str(path), 0)
     assert len(s['afd_phases']) == 1
     c1 = s['afd_phases'][0]
     assert c1['tries'] == 2 and c1['decision'] == 'disturbance' and max(c1['r']) < 7.0e-4
-    assert c1['t_start'] == pytest.approx(c1['t_detect'] + 8.0 + 10.0, abs=0.1)   # the repeat's t0
+    assert c1['t_start'] == pytest.approx(c1['t_detect'] + 8.0 + 10.0, abs=0.1)  # the repeat's t0

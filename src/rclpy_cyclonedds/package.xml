@@ -14,6 +14,11 @@
        it is imported only where the embedded backend is used (ROV_ROS_BACKEND=dds, or no rclpy) -->
 
   <test_depend>python3-pytest</test_depend>
+  <!-- the linter pytest marker of the lint tests -->
+  <test_depend>ament_lint</test_depend>
+  <!-- test/test_flake8.py, test_pep257.py: ruff,
+       pinned in the repository's requirements.txt (pip: scripts/setup.sh); ament_flake8's
+       flake8 plugins and ament_pep257's pydocstyle are not in ROS 2 Jazzy's install -->
 
   <export>
     <build_type>ament_python</build_type>

@@ -1,4 +1,5 @@
 """ament_python package rov_bringup; also installs with plain `pip install -e`."""
+
 from glob import glob
 
 from setuptools import find_packages, setup
@@ -16,20 +17,39 @@ setup(
         ('share/' + package_name + '/config', glob(package_name + '/config/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
-    install_requires=['setuptools', 'numpy', 'pyyaml', 'matplotlib', 'mcap', 'tqdm', 'dask', 'distributed',
-                      'ros_param_file', 'rov_model', 'rov_msgs_py', 'rov_sim', 'rov_control', 'rov_fdd'],
+    install_requires=[
+        'setuptools',
+        'numpy',
+        'pyyaml',
+        'matplotlib',
+        'mcap',
+        'tqdm',
+        'dask',
+        'distributed',
+        'ros_param_file',
+        'rov_model',
+        'rov_msgs_py',
+        'rov_sim',
+        'rov_control',
+        'rov_fdd',
+    ],
+    # colcon test runs test/ with pytest when pytest is a test dependency
+    extras_require={'test': ['pytest']},
     zip_safe=True,
     maintainer='ROV AFTC maintainers',
     maintainer_email='maintainers@rov-aftc.example',
-    description='Whole-system tools: the node graph (its node table, launch file, run_graph with its recorder '
-                'and report), the pure-Python closed loop and the Monte Carlo diagnosis campaign (local worker '
-                'processes or a Dask cluster).',
+    description='Whole-system tools: the node graph (its node table, launch file, run_graph with '
+    'its recorder '
+    'and report), the pure-Python closed loop and the Monte Carlo diagnosis campaign (local '
+    'worker '
+    'processes or a Dask cluster).',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
             'run_graph = rov_bringup.run_graph:main',
             'closed_loop = rov_bringup.closed_loop:main',
             'campaign = rov_bringup.campaign:main',
+            'rov_container = rov_bringup.container:main',
         ],
     },
 )

@@ -1,4 +1,5 @@
 """ament_python package rov_control; also installs with plain `pip install -e`."""
+
 from glob import glob
 
 from setuptools import find_packages, setup
@@ -15,11 +16,22 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob(package_name + '/config/*.yaml')),
     ],
-    install_requires=['setuptools', 'numpy', 'scipy', 'qpsolvers', 'osqp', 'rov_model', 'rov_msgs_py'],
+    install_requires=[
+        'setuptools',
+        'numpy',
+        'scipy',
+        'qpsolvers',
+        'osqp',
+        'rov_model',
+        'rov_msgs_py',
+    ],
+    # colcon test runs test/ with pytest when pytest is a test dependency
+    extras_require={'test': ['pytest']},
     zip_safe=True,
     maintainer='ROV AFTC maintainers',
     maintainer_email='maintainers@rov-aftc.example',
-    description='Backstepping trajectory-tracking controller, reference generator with freeze/hold, constrained control allocation (4)-(5); controller node.',
+    description='Backstepping trajectory-tracking controller, reference generator with '
+    'freeze/hold, constrained control allocation (4)-(5); controller node.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

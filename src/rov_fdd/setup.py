@@ -1,4 +1,5 @@
 """ament_python package rov_fdd; also installs with plain `pip install -e`."""
+
 from glob import glob
 
 from setuptools import find_packages, setup
@@ -16,11 +17,22 @@ setup(
         ('share/' + package_name + '/config', glob(package_name + '/config/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
-    install_requires=['setuptools', 'numpy', 'scipy', 'ros_param_file', 'rov_model', 'rov_msgs_py'],
+    install_requires=[
+        'setuptools',
+        'numpy',
+        'scipy',
+        'ros_param_file',
+        'rov_model',
+        'rov_msgs_py',
+    ],
+    # colcon test runs test/ with pytest when pytest is a test dependency
+    extras_require={'test': ['pytest']},
     zip_safe=True,
     maintainer='ROV AFTC maintainers',
     maintainer_email='maintainers@rov-aftc.example',
-    description='Fault detection and diagnosis: sliding mode observer detector (6)-(10), null-space active fault diagnosis (11), Goertzel isolation (15), fault identification, FDD supervisor; their nodes.',
+    description='Fault detection and diagnosis: sliding mode observer detector (6)-(10), '
+    'null-space active fault diagnosis (11), Goertzel isolation (15), fault '
+    'identification, FDD supervisor; their nodes.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

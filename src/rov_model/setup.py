@@ -1,4 +1,5 @@
 """ament_python package rov_model; also installs with plain `pip install -e`."""
+
 from glob import glob
 
 from setuptools import find_packages, setup
@@ -16,10 +17,13 @@ setup(
         ('share/' + package_name + '/config', glob(package_name + '/config/*.yaml')),
     ],
     install_requires=['setuptools', 'numpy', 'ros_param_file'],
+    # colcon test runs test/ with pytest when pytest is a test dependency
+    extras_require={'test': ['pytest']},
     zip_safe=True,
     maintainer='ROV AFTC maintainers',
     maintainer_email='maintainers@rov-aftc.example',
-    description='The ROV as a vehicle description without middleware: surge/sway/yaw model (1)-(3), thruster '
-                'geometry B(psi) and its null space, thruster limits, heading unwrapping, vehicle.yaml.',
+    description='The ROV as a vehicle description without middleware: surge/sway/yaw model '
+    '(1)-(3), thruster '
+    'geometry B(psi) and its null space, thruster limits, heading unwrapping, vehicle.yaml.',
     license='Apache-2.0',
 )

@@ -1,4 +1,5 @@
 """ament_python package rov_msgs_py; also installs with plain `pip install -e`."""
+
 from setuptools import find_packages, setup
 
 package_name = 'rov_msgs_py'
@@ -12,13 +13,16 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     install_requires=['setuptools', 'numpy', 'rclpy_cyclonedds', 'ros_param_file'],
+    # colcon test runs test/ with pytest when pytest is a test dependency
+    extras_require={'test': ['pytest']},
     zip_safe=True,
     maintainer='ROV AFTC maintainers',
     maintainer_email='maintainers@rov-aftc.example',
-    description='Wire contract of the ROV fault-tolerant-control graph: message types, topic names, QoS, numpy<->message conversion, and the middleware facade rov_msgs_py.ros (real rclpy, or the rclpy-compatible runtime rclpy_cyclonedds).',
+    description='Wire contract of the ROV fault-tolerant-control graph: message types, topic '
+    'names, QoS, numpy<->message conversion, and the middleware facade '
+    'rov_msgs_py.ros (real rclpy, or the rclpy-compatible runtime rclpy_cyclonedds).',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [
-        ],
+        'console_scripts': [],
     },
 )

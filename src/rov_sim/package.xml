@@ -20,6 +20,11 @@
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <!-- the linter pytest marker of the lint tests -->
+  <test_depend>ament_lint</test_depend>
+  <!-- test/test_flake8.py, test_pep257.py: ruff,
+       pinned in the repository's requirements.txt (pip: scripts/setup.sh); ament_flake8's
+       flake8 plugins and ament_pep257's pydocstyle are not in ROS 2 Jazzy's install -->
 
   <export>
     <build_type>ament_python</build_type>

@@ -1,4 +1,5 @@
 """ament_python package rov_sim; also installs with plain `pip install -e`."""
+
 from glob import glob
 
 from setuptools import find_packages, setup
@@ -15,11 +16,22 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob(package_name + '/config/*.yaml')),
     ],
-    install_requires=['setuptools', 'numpy', 'pyyaml', 'ros_param_file', 'rov_model', 'rov_msgs_py'],
+    install_requires=[
+        'setuptools',
+        'numpy',
+        'pyyaml',
+        'ros_param_file',
+        'rov_model',
+        'rov_msgs_py',
+    ],
+    # colcon test runs test/ with pytest when pytest is a test dependency
+    extras_require={'test': ['pytest']},
     zip_safe=True,
     maintainer='ROV AFTC maintainers',
     maintainer_email='maintainers@rov-aftc.example',
-    description='ROV plant simulator: the model (1)-(3) of rov_model with thruster dynamics and saturation, faults W(t), marine current and disturbances, IMU-grade sensor noise; simulator node.',
+    description='ROV plant simulator: the model (1)-(3) of rov_model with thruster dynamics and '
+    'saturation, faults W(t), marine current and disturbances, IMU-grade sensor '
+    'noise; simulator node.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -1,4 +1,5 @@
-"""``--ros-args`` parsing as rcl does it (the subset nodes use).
+"""
+``--ros-args`` parsing as rcl does it (the subset nodes use).
 
 Supported inside ``--ros-args ... [--]``: ``-p/--param [node:]name:=value`` (the value is YAML,
 typed as rcl types it: ``1`` is an integer, ``1.0`` a double, ``true`` a bool, ``[1.0, 2.0]`` a
@@ -7,21 +8,28 @@ double array), ``--params-file FILE`` (ROS 2 parameter YAML, see ros_param_file)
 ``--log-level [name:=]LEVEL``, ``-e/--enclave X`` and the ``--enable/--disable-*-logs`` flags
 (accepted, no effect). Anything else is an error, as in rcl/rclpy.
 """
+
 import re
 
 from .exceptions import RCLError, UnknownROSArgsError
 
-_FLAGS_NO_VALUE = {'--enable-rosout-logs', '--disable-rosout-logs', '--enable-stdout-logs',
-                   '--disable-stdout-logs', '--enable-external-lib-logs', '--disable-external-lib-logs'}
+_FLAGS_NO_VALUE = {
+    '--enable-rosout-logs',
+    '--disable-rosout-logs',
+    '--enable-stdout-logs',
+    '--disable-stdout-logs',
+    '--enable-external-lib-logs',
+    '--disable-external-lib-logs',
+}
 
 
 class RosArguments:
     """The parsed ROS arguments of a context or node, in order of appearance."""
 
     def __init__(self):
-        self.params = []        # ('p', node_or_None, name, value) | ('f', path)
-        self.remaps = []        # (node_or_None, from, to)
-        self.log_levels = []    # (logger_name_or_'', level)
+        self.params = []  # ('p', node_or_None, name, value) | ('f', path)
+        self.remaps = []  # (node_or_None, from, to)
+        self.log_levels = []  # (logger_name_or_'', level)
         self.enclave = None
 
     def extend(self, other):
@@ -32,7 +40,7 @@ class RosArguments:
 
 
 def to_parameter_value(value, where):
-    """A YAML-loaded value -> a parameter value rcl would produce, or RCLError."""
+    """Convert a YAML-loaded value to a parameter value rcl would produce, or RCLError."""
     if isinstance(value, (bool, int, float, str)):
         return value
     if value is None:
@@ -42,22 +50,30 @@ def to_parameter_value(value, where):
             return []
         kinds = {bool if isinstance(v, bool) else type(v) for v in value}
         if len(kinds) != 1 or next(iter(kinds)) not in (bool, int, float, str):
-            raise RCLError(f'{where}: Sequence should be of same type (bool, integer, double or string), '
-                           f'got {value!r}')
+            raise RCLError(
+                f'{where}: Sequence should be of same type (bool, integer, double or string), '
+                f'got {value!r}'
+            )
         return list(value)
     raise RCLError(f'{where}: unsupported parameter value {value!r}')
 
 
 def parse_yaml_value(text, where):
-    """A -p value typed as rcl types it (ros_param_file: 1e-3 is a double, 0x10 is 16)."""
+    """Return a -p value typed as rcl types it (ros_param_file: 1e-3 is a double, 0x10 is 16)."""
     from ros_param_file import ParamFileError, parse_value
+
     try:
         return to_parameter_value(parse_value(text), where)
     except ParamFileError as exc:
         raise RCLError(f'{where}: {exc}') from None
 
 
-_RULE_KIND = {'-p': 'parameter override', '--param': 'parameter override', '-r': 'remap', '--remap': 'remap'}
+_RULE_KIND = {
+    '-p': 'parameter override',
+    '--param': 'parameter override',
+    '-r': 'remap',
+    '--remap': 'remap',
+}
 
 
 def _rule_error(flag, rule, why):
@@ -82,10 +98,16 @@ def _split_rule(flag, rule):
 
 
 # rcl's message for a flag at the end of the arguments, by flag
-_TRAILING = {'-p': 'No parameter override rule found.', '--param': 'No parameter override rule found.',
-             '-r': 'No remap rule found.', '--remap': 'No remap rule found.',
-             '--params-file': 'No file path provided.', '--log-config-file': 'No file path provided.',
-             '-e': 'No enclave path provided.', '--enclave': 'No enclave path provided.'}
+_TRAILING = {
+    '-p': 'No parameter override rule found.',
+    '--param': 'No parameter override rule found.',
+    '-r': 'No remap rule found.',
+    '--remap': 'No remap rule found.',
+    '--params-file': 'No file path provided.',
+    '--log-config-file': 'No file path provided.',
+    '-e': 'No enclave path provided.',
+    '--enclave': 'No enclave path provided.',
+}
 
 
 def parse_ros_args(args):
@@ -112,11 +134,14 @@ def parse_ros_args(args):
             continue
 
         def value(flag):
-            if i + 1 >= n:      # rcl takes the next argument, whatever it is, as the flag's value
+            if i + 1 >= n:  # rcl takes the next argument, whatever it is, as the flag's value
                 if flag == '--log-level':
-                    raise RCLError(f"Couldn't parse trailing log level flag: '{flag}'. No log level provided.")
+                    raise RCLError(
+                        f"Couldn't parse trailing log level flag: '{flag}'. No log level provided."
+                    )
                 raise RCLError(f"Couldn't parse trailing {flag} flag. {_TRAILING[flag]}")
             return args[i + 1]
+
         if a in ('-p', '--param', '-r', '--remap'):
             rule = value(a)
             node, lhs, text = _split_rule(a, rule)
@@ -134,7 +159,8 @@ def parse_ros_args(args):
         elif a == '--log-level':
             v = value(a)
             from .logging import get_logging_severity_from_string
-            name, lvl = (v.split(':=', 1) if ':=' in v else ('', v))
+
+            name, lvl = v.split(':=', 1) if ':=' in v else ('', v)
             try:
                 ros.log_levels.append((name, get_logging_severity_from_string(lvl)))
             except ValueError as exc:

@@ -1,4 +1,5 @@
 """rclpy.context.Context, init/shutdown and rclpy's signal handling for the embedded runtime."""
+
 import os
 import signal
 import sys
@@ -8,12 +9,16 @@ import weakref
 from .arguments import parse_ros_args
 from .exceptions import RCLError
 
-_contexts = weakref.WeakSet()     # every initialized context (the signal handler shuts them down)
+_contexts = weakref.WeakSet()  # every initialized context (the signal handler shuts them down)
 
 
 class Context:
-    """rclpy.context.Context: ``init(args=None, *, initialize_logging=True, domain_id=None)``,
-    ``ok()``, ``shutdown()``, ``try_shutdown()``, ``on_shutdown(cb)``, ``get_domain_id()``."""
+    """
+    rclpy.context.Context.
+
+    ``init(args=None, *, initialize_logging=True, domain_id=None)``, ``ok()``, ``shutdown()``,
+    ``try_shutdown()``, ``on_shutdown(cb)``, ``get_domain_id()``.
+    """
 
     def __init__(self):
         self._lock = threading.RLock()
@@ -30,7 +35,9 @@ class Context:
             if self._initialized:
                 raise RuntimeError('Context.init() must only be called once')
             argv = list(sys.argv if args is None else args)
-            self.ros_arguments, self.non_ros_args = parse_ros_args(argv[1:] if args is None else argv)
+            self.ros_arguments, self.non_ros_args = parse_ros_args(
+                argv[1:] if args is None else argv
+            )
             if domain_id is None:
                 env = os.environ.get('ROS_DOMAIN_ID', '').strip()
                 try:
@@ -41,6 +48,7 @@ class Context:
                 raise RCLError(f'domain id {domain_id} out of range [0, 232]')
             self._domain_id = domain_id
             from .logging import set_logger_level
+
             for name, lvl in self.ros_arguments.log_levels:
                 set_logger_level(name, lvl)
             self._initialized = True
@@ -61,12 +69,13 @@ class Context:
 
     @property
     def participant(self):
-        """The context's DDS participant (made on first use)."""
+        """Return the context's DDS participant, made on first use."""
         with self._lock:
             if not self.ok():
                 raise RuntimeError('Context must be initialized before it can be used')
             if self._participant is None:
                 from .dds import DdsParticipant
+
                 self._participant = DdsParticipant(self._domain_id)
             return self._participant
 
@@ -111,7 +120,7 @@ class Context:
         with self._lock:
             if not self.ok():
                 p, self._participant = self._participant, None
-                if p is not None:       # shut down by a signal: release DDS now
+                if p is not None:  # shut down by a signal: release DDS now
                     p.close()
                 return
         self._do_shutdown()
@@ -135,9 +144,13 @@ _default_lock = threading.Lock()
 
 
 def get_default_context(*, shutting_down=False):
-    """rclpy.utilities.get_default_context: the default context, made on first use; with
-    shutting_down=True it is handed out one last time and the next call makes a fresh one, so
-    that ``init(); shutdown(); init()`` works as in rclpy."""
+    """
+    rclpy.utilities.get_default_context.
+
+    The default context, made on first use; with shutting_down=True it is handed out one last
+    time and the next call makes a fresh one, so that ``init(); shutdown(); init()`` works as
+    in rclpy.
+    """
     global _default_context
     with _default_lock:
         if _default_context is None:
@@ -149,8 +162,11 @@ def get_default_context(*, shutting_down=False):
 
 
 def try_shutdown_default():
-    """rclpy.utilities.try_shutdown for the default context: shut it down if it is running and
-    replace it by a fresh one once it is down."""
+    """
+    rclpy.utilities.try_shutdown for the default context.
+
+    Shut it down if it is running and replace it by a fresh one once it is down.
+    """
     global _default_context
     with _default_lock:
         if _default_context is None:
@@ -161,6 +177,7 @@ def try_shutdown_default():
 
 
 # --- signal handling (rclpy.signals, SignalHandlerOptions.ALL) ------------------------------
+
 
 class SignalHandlerOptions:
     NO = 0

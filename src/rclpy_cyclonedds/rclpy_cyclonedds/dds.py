@@ -1,4 +1,5 @@
-"""The one place where the embedded runtime creates Cyclone DDS entities.
+"""
+The one place where the embedded runtime creates Cyclone DDS entities.
 
 Every domain, participant, topic, reader, writer, guard condition and wait set of the runtime
 is made here, so that ROS graph features can hook in at one point:
@@ -8,9 +9,9 @@ is made here, so that ROS graph features can hook in at one point:
 * ``QOS_HOOKS``: callables ``hook(kind, ros_topic, msg_type, dds_qos) -> dds_qos`` applied
   before a reader ('reader') or writer ('writer') is created (e.g. to put the RIHS01 type hash
   into USER_DATA as rmw_cyclonedds does);
-* ``ENDPOINT_HOOKS``: callables ``hook(event, kind, participant, ros_topic, msg_type, entity, owner)``
-  with event 'created' (after the endpoint exists) or 'deleted' (before it is deleted); ``owner``
-  is the runtime Node (or None) — e.g. to publish ``ros_discovery_info``;
+* ``ENDPOINT_HOOKS``: callables ``hook(event, kind, participant, ros_topic, msg_type, entity,
+  owner)`` with event 'created' (after the endpoint exists) or 'deleted' (before it is deleted);
+  ``owner`` is the runtime Node (or None) — e.g. to publish ``ros_discovery_info``;
 * ``NODE_HOOKS``: callables ``hook(event, participant, node)``, event 'created' / 'destroyed';
 * ``PARTICIPANT_HOOKS``: callables ``hook(event, participant)``, event 'created' (after the
   DomainParticipant exists) / 'closing' (before it is deleted).
@@ -22,11 +23,19 @@ Discovery follows ROS 2 Jazzy's environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOV
 multicast discovery; OFF: loopback, no peers, so only this process), ROS_STATIC_PEERS and the
 deprecated ROS_LOCALHOST_ONLY=1 (= LOCALHOST when the range is unset).
 """
+
 import os
 import threading
 
 from cyclonedds._clayer import ddspy_take, ddspy_write
-from cyclonedds.core import GuardCondition, InstanceState, ReadCondition, SampleState, ViewState, WaitSet
+from cyclonedds.core import (
+    GuardCondition,
+    InstanceState,
+    ReadCondition,
+    SampleState,
+    ViewState,
+    WaitSet,
+)
 from cyclonedds.domain import Domain, DomainParticipant
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
@@ -34,8 +43,20 @@ from cyclonedds.topic import Topic
 
 from .intraprocess import LocalBus
 
-__all__ = ['PARTICIPANT_QOS_HOOKS', 'QOS_HOOKS', 'ENDPOINT_HOOKS', 'NODE_HOOKS', 'PARTICIPANT_HOOKS', 'DdsParticipant', 'discovery_settings',
-           'cyclone_config', 'ros_topic_to_dds', 'ddspy_take', 'ddspy_write', 'TAKE_MASK']
+__all__ = [
+    'PARTICIPANT_QOS_HOOKS',
+    'QOS_HOOKS',
+    'ENDPOINT_HOOKS',
+    'NODE_HOOKS',
+    'PARTICIPANT_HOOKS',
+    'DdsParticipant',
+    'discovery_settings',
+    'cyclone_config',
+    'ros_topic_to_dds',
+    'ddspy_take',
+    'ddspy_write',
+    'TAKE_MASK',
+]
 
 PARTICIPANT_QOS_HOOKS = []
 QOS_HOOKS = []
@@ -44,7 +65,8 @@ NODE_HOOKS = []
 PARTICIPANT_HOOKS = []
 
 TAKE_MASK = SampleState.Any | ViewState.Any | InstanceState.Any
-_domains = {}          # domain id -> [Domain, config, users]: a Cyclone domain is configured once per process
+# domain id -> [Domain, config, users]: a Cyclone domain is configured once per process
+_domains = {}
 _domains_lock = threading.Lock()
 
 
@@ -55,24 +77,35 @@ def discovery_settings(env=None):
     if rng in ('', 'SYSTEM_DEFAULT'):
         rng = 'LOCALHOST' if env.get('ROS_LOCALHOST_ONLY', '').strip() == '1' else 'SUBNET'
     if rng not in ('LOCALHOST', 'SUBNET', 'OFF'):
-        raise ValueError(f"ROS_AUTOMATIC_DISCOVERY_RANGE={rng!r}: expected LOCALHOST, SUBNET, OFF or SYSTEM_DEFAULT")
-    peers = [p.strip() for p in env.get('ROS_STATIC_PEERS', '').replace(',', ';').split(';') if p.strip()]
+        raise ValueError(
+            f'ROS_AUTOMATIC_DISCOVERY_RANGE={rng!r}: expected LOCALHOST, SUBNET, OFF or '
+            'SYSTEM_DEFAULT'
+        )
+    peers = [
+        p.strip()
+        for p in env.get('ROS_STATIC_PEERS', '').replace(',', ';').split(';')
+        if p.strip()
+    ]
     return rng, peers
 
 
 def cyclone_config(rng, peers):
-    """The Cyclone DDS XML configuration for a discovery range (None = Cyclone's defaults)."""
+    """Return the Cyclone DDS XML for a discovery range (None = Cyclone's defaults)."""
     if rng == 'SUBNET' and not peers:
         return None
     parts = ['<CycloneDDS><Domain Id="any">']
     if rng in ('LOCALHOST', 'OFF'):
-        parts.append('<General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>'
-                     '<AllowMulticast>false</AllowMulticast></General>')
+        parts.append(
+            '<General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>'
+            '<AllowMulticast>false</AllowMulticast></General>'
+        )
     all_peers = list(peers)
     if rng == 'LOCALHOST':
         all_peers = ['127.0.0.1'] + all_peers
-    parts.append('<Discovery><ParticipantIndex>auto</ParticipantIndex>'
-                 '<MaxAutoParticipantIndex>100</MaxAutoParticipantIndex>')
+    parts.append(
+        '<Discovery><ParticipantIndex>auto</ParticipantIndex>'
+        '<MaxAutoParticipantIndex>100</MaxAutoParticipantIndex>'
+    )
     if all_peers:
         parts.append('<Peers>' + ''.join(f'<Peer address="{p}"/>' for p in all_peers) + '</Peers>')
     parts.append('</Discovery></Domain></CycloneDDS>')
@@ -85,8 +118,12 @@ def ros_topic_to_dds(name):
 
 
 def _acquire_domain(domain_id, config):
-    """Configure the Cyclone domain once per process while participants use it (reference counted:
-    a configured domain keeps its threads and sockets until released)."""
+    """
+    Configure the Cyclone domain once per process while participants use it.
+
+    Configure the Cyclone domain once per process while participants use it (reference counted:
+    a configured domain keeps its threads and sockets until released).
+    """
     with _domains_lock:
         entry = _domains.get(domain_id)
         if entry is None:
@@ -125,19 +162,27 @@ class DdsParticipant:
         for hook in PARTICIPANT_QOS_HOOKS:
             pqos = hook(pqos)
         try:
-            self.dp = DomainParticipant(domain_id, qos=pqos) if pqos is not None else DomainParticipant(domain_id)
+            self.dp = (
+                DomainParticipant(domain_id, qos=pqos)
+                if pqos is not None
+                else DomainParticipant(domain_id)
+            )
         except Exception:
             _release_domain(domain_id)
             raise
         self._topics = {}
         self._lock = threading.Lock()
         self._csid = 0
-        self.local = LocalBus()     # intra-process delivery between this participant's nodes
+        self.local = LocalBus()  # intra-process delivery between this participant's nodes
         for hook in PARTICIPANT_HOOKS:
             hook('created', self)
 
     def topic(self, ros_topic, msg_type, dds_topic=None):
-        """The DDS topic of a ROS topic (``rt/<name>``, or ``dds_topic``: a service's ``rq/...Request``)."""
+        """
+        Return the DDS topic of a ROS topic.
+
+        ``rt/<name>``, or ``dds_topic``: a service's ``rq/...Request``.
+        """
         dds_topic = ros_topic_to_dds(ros_topic) if dds_topic is None else dds_topic
         key = (dds_topic, msg_type)
         with self._lock:
@@ -147,16 +192,22 @@ class DdsParticipant:
             return t
 
     def next_client_service_id(self):
-        """rmw_cyclonedds_cpp's get_unique_csid: the participant's GUID prefix (12 bytes) and a
-        big-endian per-participant counter (4 bytes)."""
+        """
+        rmw_cyclonedds_cpp's get_unique_csid.
+
+        The participant's GUID prefix (12 bytes) and a big-endian per-participant counter
+        (4 bytes).
+        """
         with self._lock:
             self._csid += 1
             return self.dp.guid.bytes[:12] + self._csid.to_bytes(4, 'big')
 
-    def writer(self, ros_topic, msg_type, dds_qos, owner=None, dds_topic=None):
+    def writer(self, ros_topic, msg_type, dds_qos, owner=None, dds_topic=None, listener=None):
         for hook in QOS_HOOKS:
             dds_qos = hook('writer', ros_topic, msg_type, dds_qos)
-        w = DataWriter(self.dp, self.topic(ros_topic, msg_type, dds_topic), dds_qos)
+        w = DataWriter(
+            self.dp, self.topic(ros_topic, msg_type, dds_topic), dds_qos, listener=listener
+        )
         w._rov_ros_topic, w._rov_msg_type = ros_topic, msg_type
         for hook in ENDPOINT_HOOKS:
             hook('created', 'writer', self, ros_topic, msg_type, w, owner)
@@ -177,8 +228,15 @@ class DdsParticipant:
         """Delete a reader ('reader', with its read condition) or writer ('writer') now."""
         if self.dp is not None:
             for hook in ENDPOINT_HOOKS:
-                hook('deleted', kind, self, getattr(entity, '_rov_ros_topic', None),
-                     getattr(entity, '_rov_msg_type', None), entity, owner)
+                hook(
+                    'deleted',
+                    kind,
+                    self,
+                    getattr(entity, '_rov_ros_topic', None),
+                    getattr(entity, '_rov_msg_type', None),
+                    entity,
+                    owner,
+                )
         for e in (condition, entity):
             if e is not None:
                 try:
@@ -207,7 +265,7 @@ class DdsParticipant:
         self._topics.clear()
         if dp is not None:
             try:
-                dp.__del__()     # delete the participant and all its children now
+                dp.__del__()  # delete the participant and all its children now
             except Exception:
                 pass
             _release_domain(self.domain_id)

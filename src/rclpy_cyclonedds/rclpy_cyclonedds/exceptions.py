@@ -13,7 +13,8 @@ class NoTypeSupportImportedException(Exception):
 class NameValidationException(Exception):
     def __init__(self, name_type, name, error_msg, invalid_index, *args):
         msg = "Invalid {name_type}: {error_msg}:\n  '{name}'\n   {indent}^".format(
-            name_type=name_type, name=name, error_msg=error_msg, indent=' ' * invalid_index)
+            name_type=name_type, name=name, error_msg=error_msg, indent=' ' * invalid_index
+        )
         Exception.__init__(self, msg)
 
 
@@ -51,7 +52,9 @@ class ParameterException(Exception):
 
 class ParameterNotDeclaredException(ParameterException):
     def __init__(self, parameters, *args):
-        ParameterException.__init__(self, 'Invalid access to undeclared parameter(s)', parameters, *args)
+        ParameterException.__init__(
+            self, 'Invalid access to undeclared parameter(s)', parameters, *args
+        )
 
 
 class ParameterAlreadyDeclaredException(ParameterException):
@@ -70,14 +73,20 @@ class InvalidParameterTypeException(ParameterException):
     def __init__(self, desired_parameter, expected_type, *args):
         Exception.__init__(
             self,
-            f"Trying to set parameter '{desired_parameter.name}' to '{desired_parameter.value}' of type "
-            f"'{desired_parameter.type_.name}', expecting type '{expected_type}'", *args)
+            f"Trying to set parameter '{desired_parameter.name}' to '{desired_parameter.value}' "
+            'of type '
+            f"'{desired_parameter.type_.name}', expecting type '{expected_type}'",
+            *args,
+        )
 
 
 class InvalidParameterValueException(ParameterException):
     def __init__(self, parameter, value, reason, *args):
         Exception.__init__(
-            self, 'Value {} for parameter {} is invalid, reason: {}'.format(value, parameter, reason), *args)
+            self,
+            'Value {} for parameter {} is invalid, reason: {}'.format(value, parameter, reason),
+            *args,
+        )
 
 
 class ParameterImmutableException(ParameterException):

@@ -1,4 +1,5 @@
-"""rclpy.executors for the embedded runtime.
+"""
+rclpy.executors for the embedded runtime.
 
 An executor waits on one Cyclone DDS WaitSet holding a ReadCondition per subscription and a
 guard condition (triggered by new entities, timer changes, tasks, wake() and context shutdown);
@@ -14,26 +15,58 @@ zero-timeout one when no time is left): the wait set's answer (the triggered rea
 each attached with its subscription's id) says which readers have data, so a sample costs one
 wait and one take. spin_once() runs one callback, as rclpy does.
 """
+
+import atexit
+from collections import deque
 import ctypes
+import json
+import os
 import threading
 import time as _time
-from collections import deque
 
 from cyclonedds.core import DDSException
 
 from .context import get_default_context
-from .dds import TAKE_MASK, ddspy_take
+from .dds import ddspy_take, TAKE_MASK
 from .task import Task
 
-__all__ = ['Executor', 'SingleThreadedExecutor', 'MultiThreadedExecutor', 'ExternalShutdownException',
-           'ShutdownException', 'TimeoutException']
+__all__ = [
+    'Executor',
+    'SingleThreadedExecutor',
+    'MultiThreadedExecutor',
+    'ExternalShutdownException',
+    'ShutdownException',
+    'TimeoutException',
+]
 
 _MAIN_SLICE_NS = 500_000_000
 _TAKE_N = 1 << 16
-_GUARD_ARG = 1                  # the guard's attach argument (subscriptions are attached with their id())
-_NOT_WAITED = object()          # _collect before the first wait of a spin: no DDS take
-_DDS_PERIOD_NS = 1_000_000      # DDS readers are looked at at least this often during local work
-_TAKEN_KINDS = ('s', 'r', 'p')  # work holding a taken sample: subscription, service request, client reply
+_GUARD_ARG = 1  # the guard's attach argument (subscriptions are attached with their id())
+_NOT_WAITED = object()  # _collect before the first wait of a spin: no DDS take
+_DDS_PERIOD_NS = 1_000_000  # DDS readers are looked at at least this often during local work
+_TAKEN_KINDS = (
+    's',
+    'r',
+    'p',
+)  # work holding a taken sample: subscription, service request, client reply
+
+
+DELIVERIES = {'local': 0, 'dds': 0}
+"""Samples this process's executors took for subscriptions: from publishers of the same Context
+(intraprocess) and through DDS (other processes or Contexts). With ROV_RUNTIME_STATS=<folder>
+they are written to <folder>/<pid>.json when the process exits (scripts/bench_graph.py)."""
+
+
+def _write_deliveries(folder):
+    try:
+        with open(os.path.join(folder, f'{os.getpid()}.json'), 'w') as fh:
+            json.dump(DELIVERIES, fh)
+    except OSError:
+        pass
+
+
+if os.environ.get('ROV_RUNTIME_STATS'):
+    atexit.register(_write_deliveries, os.environ['ROV_RUNTIME_STATS'])
 
 
 class ExternalShutdownException(Exception):
@@ -58,7 +91,9 @@ class Executor:
         self._nodes = []
         self._lock = threading.RLock()
         self._ready = deque()
-        self._local_pending = deque()   # subscriptions with samples from this Context (intraprocess)
+        self._local_pending = (
+            deque()
+        )  # subscriptions with samples from this Context (intraprocess)
         self._dds_checked_ns = 0
         self._tasks = []
         self._is_shutdown = False
@@ -67,9 +102,11 @@ class Executor:
         self._attached = {}
         self._synced = False
         self._xs = None
-        self._timers = []           # the nodes' timers (rebuilt by _sync)
-        self._timer_left_ns = None  # ns to the earliest wall-clock timer deadline (set by _collect)
-        self._waiters = 0       # threads inside _wait_for_ready_callbacks (wake() only matters to them)
+        self._timers = []  # the nodes' timers (rebuilt by _sync)
+        self._timer_left_ns = (
+            None  # ns to the earliest wall-clock timer deadline (set by _collect)
+        )
+        self._waiters = 0  # threads inside _wait_for_ready_callbacks (wake() only matters to them)
         self._on_shutdown_cb = self._context.on_shutdown(self.wake) if self._context.ok() else None
 
     @property
@@ -83,7 +120,7 @@ class Executor:
             self._guard = p.guard_condition()
             ret = self._ws._waitset_attach(self._ws._ref, self._guard._ref, _GUARD_ARG)
             if ret < 0:
-                raise DDSException(ret, 'Occurred when attaching the executor\'s guard condition')
+                raise DDSException(ret, "Occurred when attaching the executor's guard condition")
 
     def add_node(self, node):
         old = node._executor
@@ -95,8 +132,8 @@ class Executor:
             self._nodes.append(node)
             node._executor = self
             self._synced = False
-            # work taken for this node by an executor it was removed from (e.g. rclpy.spin_once(node)
-            # adds and removes the node each call): it must not be lost
+            # work taken for this node by an executor it was removed from (e.g.
+            # rclpy.spin_once(node) adds and removes the node each call): it must not be lost
             pending = getattr(node, '_orphaned_work', None)
             if pending:
                 self._ready.extendleft(reversed(pending))
@@ -135,9 +172,13 @@ class Executor:
         return list(self._nodes)
 
     def wake(self):
-        """Make a thread waiting in this executor re-check its work. Nobody waiting: nothing to do,
-        the next wait starts by collecting the current state (saves a spurious wake-up per
-        rclpy.spin_once(node), which adds and removes the node)."""
+        """
+        Make a thread waiting in this executor re-check its work.
+
+        Nobody waiting: nothing to do, the next wait starts by collecting the current state
+        (saves a spurious wake-up per rclpy.spin_once(node), which adds and removes the
+        node).
+        """
         g = self._guard
         if g is not None and self._waiters:
             try:
@@ -226,9 +267,12 @@ class Executor:
             pass
 
     def _sync(self):
-        """Attach the read conditions of the nodes' subscriptions, detach the others. Cheap when
-        nothing changed: add_node/remove_node and Node._changed() (an entity created or
-        destroyed) clear ``_synced``."""
+        """
+        Attach the read conditions of the nodes' subscriptions, detach the others.
+
+        Cheap when nothing changed: add_node/remove_node and Node._changed() (an entity
+        created or destroyed) clear ``_synced``.
+        """
         if self._synced:
             return
         self._ensure_waitset()
@@ -248,15 +292,21 @@ class Executor:
                 # attach argument = id(subscription): the wait reports which readers have data
                 ret = ws._waitset_attach(ws._ref, c._ref, k)
                 if ret < 0:
-                    raise DDSException(ret, f'Occurred when attaching the read condition of {s.topic}')
+                    raise DDSException(
+                        ret, f'Occurred when attaching the read condition of {s.topic}'
+                    )
                 self._attached[k] = (s, c)
         self._xs = (ctypes.c_void_p * (len(self._attached) + 2))()
         self._timers = [(t, n) for n in self._nodes for t in n._timers]
         self._synced = True
 
     def _triggered(self, timeout_ns):
-        """Wait on the wait set; the ids of the subscriptions whose read condition is triggered,
-        or None when more entities triggered than the array holds (then take from all)."""
+        """
+        Wait on the wait set.
+
+        The ids of the subscriptions whose read condition is triggered, or None when more
+        entities triggered than the array holds (then take from all).
+        """
         ws, xs = self._ws, self._xs
         n = ws._waitset_wait(ws._ref, xs, len(xs), timeout_ns)
         if n < 0:
@@ -266,26 +316,31 @@ class Executor:
         return {xs[i] for i in range(n)}
 
     def _collect(self, triggered=None):
-        """Queue everything ready now; returns True if anything was queued. ``triggered``: the
-        ids of the DDS readers to take from (a wait's answer), None for all of them, or
-        _NOT_WAITED before the first wait of a spin (then no DDS take: the wait that follows
-        returns at once if a reader has data).
+        """
+        Queue everything ready now; returns True if anything was queued.
+
+        ``triggered``: the ids of the DDS readers to take from (a wait's answer), None for
+        all of them, or _NOT_WAITED before the first wait of a spin (then no DDS take: the
+        wait that follows returns at once if a reader has data).
 
         Samples from this Context's publishers (intraprocess.LocalBus) are queued first. While a
         local chain keeps going (lockstep in one process) no wait happens, so the DDS readers are
-        polled at least every _DDS_PERIOD_NS: remote samples are never starved."""
+        polled at least every _DDS_PERIOD_NS: remote samples are never starved.
+        """
         batch = []
         pending = self._local_pending
         local = bool(pending)
+        counts = DELIVERIES
         while pending:
             s = pending.popleft()
             q, n = s._local, s._node
             if not q or n._executor is not self:
                 continue
-            dec = None if s.raw else s._decode
-            while q:
+            while q:  # each sample already in the form its callback gets (node.Publisher)
                 stamp, data = q.popleft()
-                batch.append((stamp, len(batch), ('s', s, n, data if dec is None else dec(data))))
+                batch.append((stamp, len(batch), ('s', s, n, data)))
+        n_local = len(batch)
+        counts['local'] += n_local
         if triggered is _NOT_WAITED:
             now = _time.monotonic_ns()
             if local and now - self._dds_checked_ns >= _DDS_PERIOD_NS and self._attached:
@@ -295,8 +350,11 @@ class Executor:
             self._dds_checked_ns = _time.monotonic_ns()
         if triggered is not _NOT_WAITED:
             attached = self._attached
-            for entry in (attached.values() if triggered is None else
-                          [attached[k] for k in triggered if k in attached]):
+            for entry in (
+                attached.values()
+                if triggered is None
+                else [attached[k] for k in triggered if k in attached]
+            ):
                 s = entry[0]
                 ref = s._ref
                 if ref is None:
@@ -306,17 +364,30 @@ class Executor:
                     continue
                 n = s._node
                 kind = s._kind
-                if kind != 's':     # a service's request or a client's reply, with its writer's handle
+                if (
+                    kind != 's'
+                ):  # a service's request or a client's reply, with its writer's handle
                     for data, info in got:
                         if info.valid_data:
-                            batch.append((info.source_timestamp, len(batch),
-                                          (kind, s, n, (data, info.publication_handle))))
+                            batch.append(
+                                (
+                                    info.source_timestamp,
+                                    len(batch),
+                                    (kind, s, n, (data, info.publication_handle)),
+                                )
+                            )
                     continue
                 dec = None if s.raw else s._decode
                 for data, info in got:
                     if info.valid_data:
-                        batch.append((info.source_timestamp, len(batch),
-                                      ('s', s, n, data if dec is None else dec(data))))
+                        batch.append(
+                            (
+                                info.source_timestamp,
+                                len(batch),
+                                ('s', s, n, data if dec is None else dec(data)),
+                            )
+                        )
+        counts['dds'] += len(batch) - n_local
         if batch:
             if len(batch) > 1:
                 batch.sort(key=lambda x: (x[0], x[1]))
@@ -353,7 +424,11 @@ class Executor:
                 self._waiters -= 1
 
     def _wait_loop(self, timeout_sec, future):
-        end = None if timeout_sec is None or timeout_sec < 0 else _time.monotonic_ns() + int(timeout_sec * 1e9)
+        end = (
+            None
+            if timeout_sec is None or timeout_sec < 0
+            else _time.monotonic_ns() + int(timeout_sec * 1e9)
+        )
         main = threading.current_thread() is threading.main_thread()
         triggered = _NOT_WAITED
         while True:
@@ -400,8 +475,12 @@ class SingleThreadedExecutor(Executor):
 
 
 class MultiThreadedExecutor(Executor):
-    """rclpy's MultiThreadedExecutor signature; callbacks run one at a time in the spinning
-    thread (each node's default callback group is mutually exclusive in rclpy as well)."""
+    """
+    rclpy's MultiThreadedExecutor signature.
+
+    Callbacks run one at a time in the spinning thread (each node's default callback group is
+    mutually exclusive in rclpy as well).
+    """
 
     def __init__(self, num_threads=None, *, context=None):
         super().__init__(context=context)
@@ -415,7 +494,11 @@ _global_lock = threading.Lock()
 def get_global_executor():
     global _global_executor
     with _global_lock:
-        if _global_executor is None or _global_executor._is_shutdown or \
-                _global_executor._context is not get_default_context() or not _global_executor._context.ok():
+        if (
+            _global_executor is None
+            or _global_executor._is_shutdown
+            or _global_executor._context is not get_default_context()
+            or not _global_executor._context.ok()
+        ):
             _global_executor = SingleThreadedExecutor()
         return _global_executor

@@ -1,12 +1,20 @@
-"""Intra-process delivery between the publishers and subscriptions of one Context.
+"""
+Intra-process delivery between the publishers and subscriptions of one Context.
 
 With rmw_cyclonedds_cpp, a sample from a publisher to a subscription of the same participant is
 delivered inside Cyclone DDS (no socket). Here it goes straight from ``publish()`` to the
-subscription's queue: ``publish()`` encodes the message to CDR once, and each matched local
-subscription decodes its own copy when the executor takes it (as rclpy's take does, so a
-publisher may reuse and change its message object after publishing). The DDS endpoints of nodes are
-created with IgnoreLocal(participant), so Cyclone does not deliver the same sample a second time;
-endpoints in other processes or other Contexts still get it through DDS.
+subscription's queue, without encoding: ``publish()`` puts into each matched local
+subscription's queue its own deep copy of the message (msgdef.copy_message: nested messages and
+arrays copied, no CDR), so a publisher may reuse and change its message object after publishing
+and a callback that changes its message changes nobody else's (rclpy's semantics: each take
+decodes its own message). A raw subscription (``raw=True``, e.g. a recorder) gets the CDR bytes,
+encoded once per publish and shared (bytes cannot change). The message is encoded at all only for
+a raw subscription, a transient-local history or DDS; it is written to DDS only while a DDS reader
+(another process or Context) is matched with the writer (node.RemoteMatches: the writer's
+publication-matched listener), or always for a transient-local writer, whose DDS history must
+serve readers that join later. The DDS endpoints of nodes are created with
+IgnoreLocal(participant), so Cyclone does not deliver the same sample a second time; endpoints in
+other processes or other Contexts still get it through DDS.
 
 Matching follows DDS's requested/offered rules as Cyclone applies them: same type, and a reliable
 subscription does not match a best-effort publisher, a transient-local subscription does not match
@@ -18,9 +26,10 @@ Written by hand because no library provides this for a Python DDS binding: Cyclo
 delivery still costs a write, a take and a wait-set round per sample (measured: intra-process
 publish-to-callback 14 us through Cyclone), which is most of an in-process graph's time.
 """
+
+from collections import deque
 import threading
 import time
-from collections import deque
 
 from .qos import DurabilityPolicy, HistoryPolicy, ReliabilityPolicy
 
@@ -29,17 +38,21 @@ __all__ = ['LocalBus', 'compatible']
 
 def compatible(pub_profile, sub_profile) -> bool:
     """DDS request/offered compatibility of reliability and durability."""
-    if sub_profile.reliability == ReliabilityPolicy.RELIABLE and \
-            pub_profile.reliability == ReliabilityPolicy.BEST_EFFORT:
+    if (
+        sub_profile.reliability == ReliabilityPolicy.RELIABLE
+        and pub_profile.reliability == ReliabilityPolicy.BEST_EFFORT
+    ):
         return False
-    if sub_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL and \
-            pub_profile.durability != DurabilityPolicy.TRANSIENT_LOCAL:
+    if (
+        sub_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        and pub_profile.durability != DurabilityPolicy.TRANSIENT_LOCAL
+    ):
         return False
     return True
 
 
 def history_depth(profile):
-    """Samples a KEEP_LAST endpoint keeps (None: KEEP_ALL, unbounded)."""
+    """Return the number of samples a KEEP_LAST endpoint keeps (None: KEEP_ALL, unbounded)."""
     if profile.history == HistoryPolicy.KEEP_ALL:
         return None
     return max(1, int(profile.depth))
@@ -49,7 +62,7 @@ class LocalBus:
     """The local publishers and subscriptions of one participant, by topic name."""
 
     def __init__(self):
-        self._topics = {}          # topic -> ([publishers], [subscriptions])
+        self._topics = {}  # topic -> ([publishers], [subscriptions])
         self._lock = threading.Lock()
 
     def _entry(self, topic):
@@ -94,7 +107,7 @@ class LocalBus:
                         late.extend(p._history)
         late.sort(key=lambda item: item[0])
         for stamp, data in late:
-            sub._push(stamp, data)
+            sub._push(stamp, data if sub.raw else sub._decode(data))
 
     def remove_subscription(self, sub):
         with self._lock:
@@ -116,10 +129,10 @@ class LocalBus:
 
 
 now_ns = time.time_ns
-"""Source timestamp of a local sample: the wall clock, as Cyclone stamps DDS samples (an alias, not a
-wrapper: it is called on every publish)."""
+"""Source timestamp of a local sample: the wall clock, as Cyclone stamps DDS samples (an alias, not
+a wrapper: it is called on every publish)."""
 
 
 def new_queue(profile):
-    """A subscription's local sample queue, bounded as its DDS reader history."""
+    """Return a subscription's local sample queue, bounded as its DDS reader history."""
     return deque(maxlen=history_depth(profile))

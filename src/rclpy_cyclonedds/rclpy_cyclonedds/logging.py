@@ -1,11 +1,16 @@
-"""rclpy.logging for the embedded runtime: rcutils-style loggers printing
-``[INFO] [1700000000.123456789] [node_name]: msg`` to stderr (RCUTILS_CONSOLE_OUTPUT_FORMAT's
-default), with rclpy's ``throttle_duration_sec``, ``once`` and ``skip_first`` options."""
+"""
+rclpy.logging for the embedded runtime.
+
+rcutils-style loggers printing ``[INFO] [1700000000.123456789] [node_name]: msg`` to stderr
+(RCUTILS_CONSOLE_OUTPUT_FORMAT's default), with rclpy's ``throttle_duration_sec``, ``once`` and
+``skip_first`` options.
+"""
+
+from enum import IntEnum
 import os
 import sys
 import threading
 import time
-from enum import IntEnum
 
 
 class LoggingSeverity(IntEnum):
@@ -26,7 +31,9 @@ def get_logging_severity_from_string(name):
     try:
         return LoggingSeverity[name.strip().upper().replace('WARNING', 'WARN')]
     except KeyError:
-        raise ValueError(f"Unknown logging severity '{name}' (use debug, info, warn, error or fatal)") from None
+        raise ValueError(
+            f"Unknown logging severity '{name}' (use debug, info, warn, error or fatal)"
+        ) from None
 
 
 def set_logger_level(name, level):
@@ -95,13 +102,20 @@ class RcutilsLogger:
         throttle = kwargs.get('throttle_duration_sec')
         if throttle:
             clock = kwargs.get('throttle_time_source_type')
-            now = clock.now().nanoseconds / 1e9 if clock is not None and hasattr(clock, 'now') else time.monotonic()
+            now = (
+                clock.now().nanoseconds / 1e9
+                if clock is not None and hasattr(clock, 'now')
+                else time.monotonic()
+            )
             last = self._last.get(key)
             if last is not None and now - last < throttle:
                 return False
             self._last[key] = now
         ns = time.time_ns()
-        line = f'[{severity.name}] [{ns // 1000000000}.{ns % 1000000000:09d}] [{self.name}]: {message}\n'
+        line = (
+            f'[{severity.name}] [{ns // 1000000000}.{ns % 1000000000:09d}] '
+            f'[{self.name}]: {message}\n'
+        )
         with _lock:
             try:
                 sys.stderr.write(line)

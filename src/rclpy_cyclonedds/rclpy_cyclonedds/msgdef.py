@@ -1,5 +1,8 @@
-"""Message classes of the embedded runtime: rosidl-compatible Python classes that are also
-Cyclone DDS ``IdlStruct`` types, plus a generated XCDR1 codec.
+"""
+Message classes of the embedded runtime.
+
+rosidl-compatible Python classes that are also Cyclone DDS ``IdlStruct`` types, plus a generated
+XCDR1 codec.
 
 Each class is made by :func:`define` from a field table and is
 
@@ -24,18 +27,19 @@ primitive fields are packed with one ``struct.Struct`` and alignment follows XCD
 as rmw_cyclonedds_cpp writes it. It is an order of magnitude faster than the generic
 cyclonedds Python serializer, which matters for in-process dispatch.
 """
+
 import array
+from collections import UserList, UserString
+from collections.abc import Sequence, Set
 import math
 import struct
 import sys
-from collections import UserList, UserString
-from collections.abc import Sequence, Set
 
-import numpy as np
 from cyclonedds.idl import IdlMeta, IdlStruct
 from cyclonedds.idl import types as _t
+import numpy as np
 
-__all__ = ['Field', 'RosMessage', 'define', 'PRIMITIVES']
+__all__ = ['Field', 'RosMessage', 'copy_message', 'define', 'PRIMITIVES']
 
 # rosidl primitive name -> (struct char, size, cyclonedds annotation, python kind, default)
 PRIMITIVES = {
@@ -54,34 +58,71 @@ PRIMITIVES = {
     'float64': ('d', 8, _t.float64, 'float', 0.0),
 }
 _INT_RANGE = {
-    'char': (0, 255), 'int8': (-128, 127), 'uint8': (0, 255), 'int16': (-32768, 32767),
-    'uint16': (0, 65535), 'int32': (-2**31, 2**31 - 1), 'uint32': (0, 2**32 - 1),
-    'int64': (-2**63, 2**63 - 1), 'uint64': (0, 2**64 - 1),
+    'char': (0, 255),
+    'int8': (-128, 127),
+    'uint8': (0, 255),
+    'int16': (-32768, 32767),
+    'uint16': (0, 65535),
+    'int32': (-(2**31), 2**31 - 1),
+    'uint32': (0, 2**32 - 1),
+    'int64': (-(2**63), 2**63 - 1),
+    'uint64': (0, 2**64 - 1),
 }
-_FLOAT_MAX = {'float32': 3.402823466e+38, 'float64': 1.7976931348623157e+308}
+_FLOAT_MAX = {'float32': 3.402823466e38, 'float64': 1.7976931348623157e308}
 # rosidl's names in get_fields_and_field_types()
 _ROSIDL_TYPE_NAME = {'float64': 'double', 'float32': 'float', 'byte': 'octet', 'bool': 'boolean'}
-_NP_DTYPE = {'float64': np.float64, 'float32': np.float32, 'int32': np.int32, 'uint32': np.uint32,
-             'int64': np.int64, 'uint64': np.uint64, 'int16': np.int16, 'uint16': np.uint16,
-             'int8': np.int8, 'uint8': np.uint8, 'bool': np.bool_}
-_ARRAY_TYPECODE = {'float64': 'd', 'float32': 'f', 'int32': 'i', 'uint32': 'I', 'int64': 'q',
-                   'uint64': 'Q', 'int16': 'h', 'uint16': 'H', 'int8': 'b', 'uint8': 'B'}
+_NP_DTYPE = {
+    'float64': np.float64,
+    'float32': np.float32,
+    'int32': np.int32,
+    'uint32': np.uint32,
+    'int64': np.int64,
+    'uint64': np.uint64,
+    'int16': np.int16,
+    'uint16': np.uint16,
+    'int8': np.int8,
+    'uint8': np.uint8,
+    'bool': np.bool_,
+}
+_ARRAY_TYPECODE = {
+    'float64': 'd',
+    'float32': 'f',
+    'int32': 'i',
+    'uint32': 'I',
+    'int64': 'q',
+    'uint64': 'Q',
+    'int16': 'h',
+    'uint16': 'H',
+    'int8': 'b',
+    'uint8': 'B',
+}
 _LITTLE = sys.byteorder == 'little'
 
 
 class Field:
-    """One field of a message: ``name``; ``kind`` 'prim' | 'string' | 'msg'; ``type`` the
-    rosidl primitive name, 'string', or the message class; ``container`` None | 'array' |
-    'sequence'; ``size`` the array length (or the sequence bound, 0 = unbounded)."""
+    """
+    One field of a message.
+
+    ``name``; ``kind`` 'prim' | 'string' | 'msg'; ``type`` the rosidl primitive name, 'string',
+    or the message class; ``container`` None | 'array' | 'sequence'; ``size`` the array length
+    (or the sequence bound, 0 = unbounded).
+    """
+
     __slots__ = ('name', 'kind', 'type', 'container', 'size', 'default')
 
     def __init__(self, name, kind, type_, container=None, size=0, default=None):
-        self.name, self.kind, self.type, self.container, self.size = name, kind, type_, container, size
+        self.name, self.kind, self.type, self.container, self.size = (
+            name,
+            kind,
+            type_,
+            container,
+            size,
+        )
         self.default = default
 
     @property
     def type_name(self):
-        """rosidl's spelling, as in get_fields_and_field_types()."""
+        """Rosidl's spelling, as in get_fields_and_field_types()."""
         if self.kind == 'msg':
             base = self.type._ROSIDL_NAME.replace('/msg/', '/')
         elif self.kind == 'string':
@@ -102,9 +143,13 @@ _new = object.__new__
 
 
 class RosMessage:
-    """Mixin of the embedded message classes (see the module docstring). Deliberately not an
-    IdlStruct itself: an IdlStruct base would become an XTypes base type and change the type
-    information, and peers with the plain ROS 2 definition would not match."""
+    """
+    Mixin of the embedded message classes (see the module docstring).
+
+    Deliberately not an IdlStruct itself: an IdlStruct base would become an XTypes base type
+    and change the type information, and peers with the plain ROS 2 definition would not match.
+    """
+
     _ROSIDL_NAME = ''
     _DDS_TYPENAME = ''
     _FIELDS = ()
@@ -114,9 +159,10 @@ class RosMessage:
     def __init__(self, **kwargs):
         fields = self._FIELD_NAMES
         if kwargs:
-            assert all(k in fields for k in kwargs), \
-                'Invalid arguments passed to constructor: %s' % ', '.join(
-                    sorted(k for k in kwargs if k not in fields))
+            assert all(k in fields for k in kwargs), (
+                'Invalid arguments passed to constructor: %s'
+                % ', '.join(sorted(k for k in kwargs if k not in fields))
+            )
         for f in self._FIELDS:
             if f.name in kwargs:
                 setattr(self, f.name, kwargs[f.name])
@@ -154,7 +200,7 @@ class RosMessage:
         return c
 
     def __deepcopy__(self, memo):
-        return type(self)._cdr_decode(type(self)._cdr_encode(self))
+        return copy_message(self)
 
     @classmethod
     def get_fields_and_field_types(cls):
@@ -169,11 +215,102 @@ class RosMessage:
         return cls._cdr_decode(bytes(data))
 
 
+def copy_message(msg):
+    """
+    Return a deep copy of a message, without a CDR round trip and without setter checks.
+
+    Every mutable value is copied (nested messages, ``numpy`` arrays, ``array.array`` and list
+    sequences); strings and bytes are shared, as they cannot change. The values were checked
+    when they were set, so the copy skips the checks. The copy holds what a CDR round trip would
+    give: a float64 field set to a float subclass (a ``numpy.float64``) becomes a plain float, a
+    float32 field is rounded to single precision, so a subscriber computes with the same numbers
+    whether its publisher is in its process or not. The copier of each type is
+    generated straight-line source with nested messages inlined (one call per message, not per
+    nested message). Intra-process delivery gives each subscription its own copy made this way
+    (intraprocess.py).
+    """
+    cls = type(msg)
+    copier = _COPIERS.get(cls)
+    if copier is None:
+        copier = _COPIERS[cls] = _make_copier(cls)
+    return copier(msg)
+
+
+_COPIERS = {}
+_IMMUTABLE = (bytes, str, tuple, int, float, bool)
+
+
+def _copy_values(v):
+    """Copy a primitive array or sequence as stored (ndarray, array.array, list...)."""
+    t = type(v)
+    if t is np.ndarray:
+        return v.copy()
+    if t is array.array or t is list:
+        return v[:]
+    return v if t in _IMMUTABLE else list(v)
+
+
+def _copy_messages(v):
+    return [copy_message(x) for x in v]
+
+
+_F32 = struct.Struct('<f')
+
+
+def _float32(v):
+    """Round a float to single precision, as CDR float32 carries it."""
+    return _F32.unpack(_F32.pack(v))[0]
+
+
+def _make_copier(cls):
+    """Generate the copier of ``cls`` (see copy_message)."""
+    env = {
+        '_new': _new,
+        '_copy_values': _copy_values,
+        '_copy_messages': _copy_messages,
+        '_float': float,
+        '_float32': _float32,
+    }
+    lines = []
+    counter = [0]
+
+    def emit(typ, src):
+        """Lines that copy message ``src`` (an expression) of ``typ``; the copy's name."""
+        i = counter[0]
+        counter[0] += 1
+        env[f'T{i}'] = typ
+        lines.append(f'    s{i} = {src}.__dict__')
+        lines.append(f'    c{i} = _new(T{i})')
+        lines.append(f'    d{i} = c{i}.__dict__')
+        lines.append(f'    d{i}.update(s{i})')
+        for f in typ._FIELDS:
+            key = repr(f.name)
+            if f.container is None and f.kind == 'msg':
+                sub = emit(f.type, f's{i}[{key}]')
+                lines.append(f'    d{i}[{key}] = {sub}')
+            elif f.container is not None:
+                how = '_copy_messages' if f.kind == 'msg' else '_copy_values'
+                lines.append(f'    d{i}[{key}] = {how}(s{i}[{key}])')
+            elif f.kind == 'prim' and f.type in ('float64', 'float32'):
+                how = '_float' if f.type == 'float64' else '_float32'
+                lines.append(f'    d{i}[{key}] = {how}(s{i}[{key}])')
+        return f'c{i}'
+
+    result = emit(cls, 'm')
+    source = 'def copier(m):\n' + '\n'.join(lines) + f'\n    return {result}\n'
+    exec(compile(source, f'<copier {cls._ROSIDL_NAME}>', 'exec'), env)
+    return env['copier']
+
+
 def _default(f):
     d = f.default
     if f.container == 'array':
         if f.kind == 'prim':
-            arr = np.zeros(f.size, dtype=_NP_DTYPE[f.type]) if f.type in _NP_DTYPE else [PRIMITIVES[f.type][4]] * f.size
+            arr = (
+                np.zeros(f.size, dtype=_NP_DTYPE[f.type])
+                if f.type in _NP_DTYPE
+                else [PRIMITIVES[f.type][4]] * f.size
+            )
             if d is not None:
                 arr[:] = d
             return arr
@@ -199,9 +336,11 @@ _LIST_TUPLE = (list, tuple)
 
 
 def _seq_like(value):
-    if type(value) in _LIST_TUPLE:      # the common case, without the slower ABC checks
+    if type(value) in _LIST_TUPLE:  # the common case, without the slower ABC checks
         return True
-    return ((isinstance(value, (Sequence, Set, UserList))) and not isinstance(value, (str, UserString)))
+    return (isinstance(value, (Sequence, Set, UserList))) and not isinstance(
+        value, (str, UserString)
+    )
 
 
 def _make_check(f, cls_name):
@@ -217,22 +356,31 @@ def _make_check(f, cls_name):
                 def ok(v):
                     return isinstance(v, float)
             else:
+
                 def ok(v):
-                    return isinstance(v, float) and (-lim <= v <= lim or math.isinf(v) or math.isnan(v))
+                    return isinstance(v, float) and (
+                        -lim <= v <= lim or math.isinf(v) or math.isnan(v)
+                    )
+
             desc = f"of type 'float' and in [{-lim}, {lim}]"
         elif kind == 'int':
             lo, hi = _INT_RANGE[prim]
 
             def ok(v):
                 return isinstance(v, int) and lo <= v <= hi
+
             desc = f"of type 'int' and an integer in [{lo}, {hi}]"
         elif kind == 'bool':
+
             def ok(v):
                 return isinstance(v, bool)
+
             desc = "of type 'bool'"
         else:  # byte
+
             def ok(v):
                 return isinstance(v, bytes) and len(v) == 1
+
             desc = "of type 'bytes' of length 1"
         return ok, desc
 
@@ -244,6 +392,7 @@ def _make_check(f, cls_name):
                 assert isinstance(v, typ), msg_prefix + f"a sub message of type '{typ.__name__}'"
                 return v
         elif f.kind == 'string':
+
             def check(v):
                 assert isinstance(v, str), msg_prefix + "of type 'str'"
                 return v
@@ -253,6 +402,7 @@ def _make_check(f, cls_name):
             def check(v):
                 assert ok(v), msg_prefix + desc
                 return v
+
         return check
 
     if f.kind == 'prim':
@@ -263,65 +413,90 @@ def _make_check(f, cls_name):
 
             def check(v):
                 if isinstance(v, np.ndarray):
-                    assert v.dtype == dtype and v.size == n, \
-                        msg_prefix + f"a numpy array with dtype '{np.dtype(dtype).name}' and size {n}"
+                    assert v.dtype == dtype and v.size == n, (
+                        msg_prefix
+                        + f"a numpy array with dtype '{np.dtype(dtype).name}' and size {n}"
+                    )
                     return v
-                assert _seq_like(v) and len(v) == n and all(ok(x) for x in v), \
-                    msg_prefix + f"a set or sequence with length {n} and each value {desc}"
+                assert _seq_like(v) and len(v) == n and all(ok(x) for x in v), (
+                    msg_prefix + f'a set or sequence with length {n} and each value {desc}'
+                )
                 return np.array(v, dtype=dtype)
+
             return check
         typecode = _ARRAY_TYPECODE.get(f.type)
         bound = f.size
         plain = {float} if f.type == 'float64' else None
 
         def check(v):
-            if plain is not None and type(v) in _LIST_TUPLE and (not bound or len(v) <= bound) \
-                    and set(map(type, v)) <= plain:
-                return array.array(typecode, v)     # fast path, same result as the general one
+            if (
+                plain is not None
+                and type(v) in _LIST_TUPLE
+                and (not bound or len(v) <= bound)
+                and set(map(type, v)) <= plain
+            ):
+                return array.array(typecode, v)  # fast path, same result as the general one
             if typecode is not None and isinstance(v, array.array):
-                assert v.typecode == typecode, \
+                assert v.typecode == typecode, (
                     msg_prefix + f"an array.array with typecode '{typecode}'"
+                )
                 return v
-            assert _seq_like(v) and (not bound or len(v) <= bound) and all(ok(x) for x in v), \
-                msg_prefix + f"a set or sequence and each value {desc}"
+            assert _seq_like(v) and (not bound or len(v) <= bound) and all(ok(x) for x in v), (
+                msg_prefix + f'a set or sequence and each value {desc}'
+            )
             return array.array(typecode, v) if typecode is not None else list(v)
+
         return check
 
     # arrays / sequences of strings or messages
     if f.kind == 'string':
+
         def elem_ok(x):
             return isinstance(x, str)
+
         desc = "of type 'str'"
     else:
         typ = f.type
 
         def elem_ok(x):
             return isinstance(x, typ)
+
         desc = f"of type '{typ.__name__}'"
     n = f.size
     fixed = f.container == 'array'
 
     def check(v):
-        assert _seq_like(v) and all(elem_ok(x) for x in v) and \
-            (len(v) == n if fixed else (not n or len(v) <= n)), \
-            msg_prefix + (f"a set or sequence with length {n} and each value " if fixed
-                          else "a set or sequence and each value ") + desc
-        return v            # stored as given, as rosidl does
+        assert (
+            _seq_like(v)
+            and all(elem_ok(x) for x in v)
+            and (len(v) == n if fixed else (not n or len(v) <= n))
+        ), (
+            msg_prefix
+            + (
+                f'a set or sequence with length {n} and each value '
+                if fixed
+                else 'a set or sequence and each value '
+            )
+            + desc
+        )
+        return v  # stored as given, as rosidl does
+
     return check
 
 
 # --- XCDR1 codec generation -----------------------------------------------------------
 
+
 class _Gen:
     """Emits straight-line encode/decode source for one message type."""
 
     def __init__(self, endian):
-        self.e = endian          # '<' or '>'
+        self.e = endian  # '<' or '>'
         self.lines = []
         self.consts = {}
         self.n = 0
-        self.run = []            # pending primitive run: [(fmtchars, expr_or_target)]
-        self.A, self.r = 8, 0    # offset == r (mod A), relative to the payload start
+        self.run = []  # pending primitive run: [(fmtchars, expr_or_target)]
+        self.A, self.r = 8, 0  # offset == r (mod A), relative to the payload start
 
     _serial = iter(range(1, 1 << 62))
 
@@ -353,7 +528,7 @@ def _leaf_size(f):
 def _gen_encoder(cls, endian):
     g = _Gen(endian)
     body = []
-    run = []   # list of (fmt, expr)
+    run = []  # list of (fmt, expr)
 
     def flush(ind):
         if not run:
@@ -364,7 +539,11 @@ def _gen_encoder(cls, endian):
         if exprs:
             body.append(f'{ind}b += {s}.pack({", ".join(exprs)})')
         else:
-            body.append(f'{ind}b += _Z[{g.consts[s].size}]' if g.consts[s].size < 8 else f'{ind}b += bytes({g.consts[s].size})')
+            body.append(
+                f'{ind}b += _Z[{g.consts[s].size}]'
+                if g.consts[s].size < 8
+                else f'{ind}b += bytes({g.consts[s].size})'
+            )
         run.clear()
 
     def align(a, ind):
@@ -394,7 +573,10 @@ def _gen_encoder(cls, endian):
                 flush(ind)
                 tv = g.tmp()
                 body.append(f'{ind}{tv} = {fe}.encode()')
-                body.append(f"{ind}b += _U32{endian == '<' and 'L' or 'B'}(len({tv}) + 1); b += {tv}; b += b'\\x00'")
+                body.append(
+                    f'{ind}b += _U32{endian == "<" and "L" or "B"}(len({tv}) + 1); b += {tv}; b '
+                    "+= b'\\x00'"
+                )
                 g._unknown()
             else:
                 if len(f.type._FIELDS) > 0 and _flat_ok(f.type):
@@ -414,7 +596,14 @@ def _gen_encoder(cls, endian):
                 ch, size = PRIMITIVES[f.type][0], PRIMITIVES[f.type][1]
                 align(size, ind)
                 flush(ind)
-                conv = g.const((np.dtype(_NP_DTYPE[f.type]).newbyteorder(endian), n, struct.Struct(endian + ch * n)), '_A')
+                conv = g.const(
+                    (
+                        np.dtype(_NP_DTYPE[f.type]).newbyteorder(endian),
+                        n,
+                        struct.Struct(endian + ch * n),
+                    ),
+                    '_A',
+                )
                 body.append(f'{ind}b += _arr_bytes({fe}, {conv})')
                 g._advance(size * n)
                 return
@@ -429,7 +618,7 @@ def _gen_encoder(cls, endian):
         flush(ind)
         tv = g.tmp()
         body.append(f'{ind}{tv} = {fe}')
-        body.append(f"{ind}b += _U32{endian == '<' and 'L' or 'B'}(len({tv}))")
+        body.append(f'{ind}b += _U32{endian == "<" and "L" or "B"}(len({tv}))')
         if f.kind == 'prim':
             ch, size = PRIMITIVES[f.type][0], PRIMITIVES[f.type][1]
             if size > 1:
@@ -447,7 +636,10 @@ def _gen_encoder(cls, endian):
             tv = g.tmp()
             body.append(f'{ind}b += _Z[(4 - len(b)) & 3]')
             body.append(f'{ind}{tv} = {ev}.encode()')
-            body.append(f"{ind}b += _U32{endian == '<' and 'L' or 'B'}(len({tv}) + 1); b += {tv}; b += b'\\x00'")
+            body.append(
+                f'{ind}b += _U32{endian == "<" and "L" or "B"}(len({tv}) + 1); b += {tv}; b += '
+                "b'\\x00'"
+            )
         else:
             fn = g.const(f.type, '_T')
             body.append(f'{ind}{fn}._cdr_enc_into{endian == "<" and "L" or "B"}(b, {ev})')
@@ -471,7 +663,7 @@ def _compile_encoder(cls, endian, entry_unknown):
 def _compile_decoder(cls, endian, entry_unknown):
     g = _Gen(endian)
     body = []
-    run = []   # list of (fmt, target or None)
+    run = []  # list of (fmt, target or None)
     pending = []  # object builds waiting for the run that fills their leaves
     E = endian == '<' and 'L' or 'B'
 
@@ -484,7 +676,9 @@ def _compile_decoder(cls, endian, entry_unknown):
         targets = [x[1] for x in run if x[1] is not None]
         s = g.const(struct.Struct(endian + fmt), '_S')
         if targets:
-            body.append(f'{ind}({", ".join(targets)},) = {s}.unpack_from(d, o); o += {g.consts[s].size}')
+            body.append(
+                f'{ind}({", ".join(targets)},) = {s}.unpack_from(d, o); o += {g.consts[s].size}'
+            )
         else:
             body.append(f'{ind}o += {g.consts[s].size}')
         run.clear()
@@ -502,7 +696,7 @@ def _compile_decoder(cls, endian, entry_unknown):
             g._advance(pad)
 
     def emit_struct(c, ind):
-        """Emits code leaving the new object in a variable; returns its name."""
+        """Emit code leaving the new object in a variable; returns its name."""
         names = []
         for f in c._FIELDS:
             names.append((f.name, emit_field(f, ind)))
@@ -539,7 +733,10 @@ def _compile_decoder(cls, endian, entry_unknown):
                 flush(ind)
                 tv = g.tmp()
                 dt = g.const(np.dtype(_NP_DTYPE[f.type]).newbyteorder(endian), '_D')
-                body.append(f'{ind}{tv} = _np_from(d, {dt}, {n}, o).astype({g.const(np.dtype(_NP_DTYPE[f.type]), "_D")}); o += {size * n}')
+                body.append(
+                    f'{ind}{tv} = _np_from(d, {dt}, {n}, '
+                    f'o).astype({g.const(np.dtype(_NP_DTYPE[f.type]), "_D")}); o += {size * n}'
+                )
                 g._advance(size * n)
                 return tv
             flush(ind)
@@ -593,13 +790,13 @@ _Z = tuple(b'\x00' * i for i in range(8))
 
 
 def _rd_strL(d, o):
-    n, = _U32L_unpack(d, o)
+    (n,) = _U32L_unpack(d, o)
     o += 4
     return d[o:o + n - 1].decode(), o + n
 
 
 def _rd_strB(d, o):
-    n, = _U32B_unpack(d, o)
+    (n,) = _U32B_unpack(d, o)
     o += 4
     return d[o:o + n - 1].decode(), o + n
 
@@ -644,9 +841,18 @@ def _np_from(d, dtype, n, o):
 
 
 _CODEC_GLOBALS = {
-    '_U32L': _U32L, '_U32B': _U32B, '_U32L_unpack': _U32L_unpack, '_U32B_unpack': _U32B_unpack,
-    '_Z': _Z, '_rd_strL': _rd_strL, '_rd_strB': _rd_strB, '_arr_bytes': _arr_bytes,
-    '_seq_bytes': _seq_bytes, '_seq_from': _seq_from, '_np_from': _np_from, '_new': _new,
+    '_U32L': _U32L,
+    '_U32B': _U32B,
+    '_U32L_unpack': _U32L_unpack,
+    '_U32B_unpack': _U32B_unpack,
+    '_Z': _Z,
+    '_rd_strL': _rd_strL,
+    '_rd_strB': _rd_strB,
+    '_arr_bytes': _arr_bytes,
+    '_seq_bytes': _seq_bytes,
+    '_seq_from': _seq_from,
+    '_np_from': _np_from,
+    '_new': _new,
 }
 
 
@@ -658,8 +864,11 @@ def _build_codec(cls):
         g, body = _compile_encoder(cls, endian, entry_unknown=False)
         ns.update(g.consts)
         hdr = b'\x00\x01\x00\x00' if endian == '<' else b'\x00\x00\x00\x00'
-        src.append(f'def _enc{E}(m):\n    b = bytearray({hdr!r})\n' + '\n'.join(body) +
-                   "\n    if len(b) & 3: b += _Z[4 - (len(b) & 3)]\n    return bytes(b)\n")
+        src.append(
+            f'def _enc{E}(m):\n    b = bytearray({hdr!r})\n'
+            + '\n'.join(body)
+            + '\n    if len(b) & 3: b += _Z[4 - (len(b) & 3)]\n    return bytes(b)\n'
+        )
         # element form (inside a sequence): alignment unknown on entry
         g, body = _compile_encoder(cls, endian, entry_unknown=True)
         ns.update(g.consts)
@@ -680,8 +889,10 @@ def _build_codec(cls):
             return decL(data)
         if data[1] == 0:
             return decB(data)
-        raise ValueError(f'{cls._ROSIDL_NAME}: unsupported CDR encapsulation {bytes(data[:2]).hex()} '
-                         '(only XCDR1 plain CDR, as ROS 2 uses)')
+        raise ValueError(
+            f'{cls._ROSIDL_NAME}: unsupported CDR encapsulation {bytes(data[:2]).hex()} '
+            '(only XCDR1 plain CDR, as ROS 2 uses)'
+        )
 
     cls._cdr_encode = staticmethod(encL)
     cls._cdr_encode_be = staticmethod(ns['_encB'])
@@ -694,11 +905,13 @@ def _build_codec(cls):
 
 
 def _default_expr(f, consts):
-    """Source of an expression that makes a fresh default value of field ``f`` (as ``_default``)."""
+    """Source of an expression making a fresh default of field ``f`` (as ``_default``)."""
+
     def const(value):
         name = f'_I{len(consts)}'
         consts[name] = value
         return name
+
     d = f.default
     if f.container == 'array':
         if f.kind == 'prim' and f.type in _NP_DTYPE:
@@ -712,26 +925,36 @@ def _default_expr(f, consts):
         return f'list({const(tuple(d or ()))})'
     if f.kind == 'msg':
         return f'{const(f.type)}()'
-    return const(_default(f))       # immutable scalar or string
+    return const(_default(f))  # immutable scalar or string
 
 
 def _build_init(cls):
-    """A straight-line ``__init__`` for ``cls`` with RosMessage.__init__'s semantics (keyword
+    """
+    Return a straight-line ``__init__`` for ``cls`` with RosMessage.__init__'s semantics.
+
+    Return a straight-line ``__init__`` for ``cls`` with RosMessage.__init__'s semantics (keyword
     values checked by the field setters, rosidl defaults for the others), generated because the
-    generic loop dominated message construction in the node callbacks."""
+    generic loop dominated message construction in the node callbacks.
+    """
     consts = {'_CHECKS': cls._CHECKS, '_NAMES': cls._FIELD_NAMES}
     plain, keyed = [], []
     for f in cls._FIELDS:
         expr = _default_expr(f, consts)
         plain.append(f'{f.name!r}: {expr}')
-        keyed.append(f'    d[{f.name!r}] = _CHECKS[{f.name!r}](kw[{f.name!r}]) if {f.name!r} in kw else {expr}')
-    src = ('def __init__(self, **kw):\n'
-           '    if not kw:\n'
-           f'        self.__dict__.update({{{", ".join(plain)}}})\n'
-           '        return\n'
-           "    assert _NAMES.issuperset(kw), 'Invalid arguments passed to constructor: %s' % ', '.join(\n"
-           '        sorted(k for k in kw if k not in _NAMES))\n'
-           '    d = self.__dict__\n' + '\n'.join(keyed) + '\n')
+        keyed.append(
+            f'    d[{f.name!r}] = _CHECKS[{f.name!r}](kw[{f.name!r}]) if {f.name!r} in kw else '
+            f'{expr}'
+        )
+    src = (
+        'def __init__(self, **kw):\n'
+        '    if not kw:\n'
+        f'        self.__dict__.update({{{", ".join(plain)}}})\n'
+        '        return\n'
+        "    assert _NAMES.issuperset(kw), 'Invalid arguments passed to constructor: %s' % ', "
+        "'.join(\n"
+        '        sorted(k for k in kw if k not in _NAMES))\n'
+        '    d = self.__dict__\n' + '\n'.join(keyed) + '\n'
+    )
     exec(compile(src, f'<init {cls._ROSIDL_NAME}>', 'exec'), consts)
     return consts['__init__']
 
@@ -771,7 +994,10 @@ def parse_type(spec, registry):
 
 
 def define(rosidl_name, fields, registry, constants=None):
-    """Make the class for ``pkg/msg/T`` (or a service's ``pkg/srv/T_Request`` / ``T_Response``,
+    """
+    Make the class for ``pkg/msg/T`` (or a service's request / response) from ``fields``.
+
+    Make the class for ``pkg/msg/T`` (or a service's ``pkg/srv/T_Request`` / ``T_Response``,
     DDS type ``pkg::srv::dds_::T_Request_``) from ``fields`` = [(name, type spec[, default])].
 
     ``registry`` maps 'pkg/T' to already defined classes (for nested types) and gets the new one.
@@ -813,11 +1039,15 @@ _WIRE_TYPES = {}
 
 
 def service_wire_type(cls):
-    """The DDS type of a service request/reply topic carrying ``cls`` (``pkg/srv/T_Request`` ...):
-    rmw_cyclonedds_cpp's request header ``uint64 guid; int64 seq`` and then ``cls``'s fields,
+    """
+    Return the DDS type of a service request/reply topic carrying ``cls``.
+
+    Return the DDS type of a service request/reply topic carrying ``cls`` (``pkg/srv/T_Request``
+    ...): rmw_cyclonedds_cpp's request header ``uint64 guid; int64 seq`` and then ``cls``'s fields,
     under ``cls``'s DDS type name. The samples are encoded by hand (service.py), but Cyclone DDS
     checks written data against the topic type, so the type has to describe the header too.
-    ``_ROS_MESSAGE`` is ``cls``: the endpoints' type hash is the message's, as in Jazzy."""
+    ``_ROS_MESSAGE`` is ``cls``: the endpoints' type hash is the message's, as in Jazzy.
+    """
     wire = _WIRE_TYPES.get(cls)
     if wire is None:
         name = cls.__name__
@@ -826,5 +1056,9 @@ def service_wire_type(cls):
         for f in cls._FIELDS:
             namespace['__annotations__'][f.name] = _annotation(f)
         wire = _WIRE_TYPES[cls] = IdlMeta(name, (IdlStruct,), namespace)
-        wire._ROS_MESSAGE, wire._ROSIDL_NAME, wire._DDS_TYPENAME = cls, cls._ROSIDL_NAME, cls._DDS_TYPENAME
+        wire._ROS_MESSAGE, wire._ROSIDL_NAME, wire._DDS_TYPENAME = (
+            cls,
+            cls._ROSIDL_NAME,
+            cls._DDS_TYPENAME,
+        )
     return wire

@@ -1,7 +1,12 @@
-"""rclpy.parameter.Parameter and the rcl_interfaces.msg types the parameter API uses
+"""
+rclpy.parameter.Parameter and the rcl_interfaces.msg types the parameter API uses.
+
+rclpy.parameter.Parameter and the rcl_interfaces.msg types the parameter API uses
 (ParameterDescriptor, SetParametersResult, FloatingPointRange, IntegerRange, ParameterValue,
 ParameterEvent, ListParametersResult: the embedded message classes, which the parameter services
-send on the wire; ParameterType: its constants)."""
+send on the wire; ParameterType: its constants).
+"""
+
 import array
 from enum import Enum
 
@@ -41,13 +46,17 @@ def parameter_value_to_python(parameter_value):
     return list(value) if parameter_value.type >= ParameterType.PARAMETER_BYTE_ARRAY else value
 
 
-_VALUE_FIELD = {ParameterType.PARAMETER_BOOL: 'bool_value', ParameterType.PARAMETER_INTEGER: 'integer_value',
-                ParameterType.PARAMETER_DOUBLE: 'double_value', ParameterType.PARAMETER_STRING: 'string_value',
-                ParameterType.PARAMETER_BYTE_ARRAY: 'byte_array_value',
-                ParameterType.PARAMETER_BOOL_ARRAY: 'bool_array_value',
-                ParameterType.PARAMETER_INTEGER_ARRAY: 'integer_array_value',
-                ParameterType.PARAMETER_DOUBLE_ARRAY: 'double_array_value',
-                ParameterType.PARAMETER_STRING_ARRAY: 'string_array_value'}
+_VALUE_FIELD = {
+    ParameterType.PARAMETER_BOOL: 'bool_value',
+    ParameterType.PARAMETER_INTEGER: 'integer_value',
+    ParameterType.PARAMETER_DOUBLE: 'double_value',
+    ParameterType.PARAMETER_STRING: 'string_value',
+    ParameterType.PARAMETER_BYTE_ARRAY: 'byte_array_value',
+    ParameterType.PARAMETER_BOOL_ARRAY: 'bool_array_value',
+    ParameterType.PARAMETER_INTEGER_ARRAY: 'integer_array_value',
+    ParameterType.PARAMETER_DOUBLE_ARRAY: 'double_array_value',
+    ParameterType.PARAMETER_STRING_ARRAY: 'string_array_value',
+}
 
 
 class Parameter:
@@ -89,8 +98,12 @@ class Parameter:
                 if all(isinstance(v, str) for v in parameter_value):
                     return Parameter.Type.STRING_ARRAY
                 raise TypeError(
-                    f'The given value is not a list of one of the allowed types "{parameter_value}".')
-            raise TypeError(f'The given value is not one of the allowed types "{parameter_value}".')
+                    'The given value is not a list of one of the allowed types '
+                    f'"{parameter_value}".'
+                )
+            raise TypeError(
+                f'The given value is not one of the allowed types "{parameter_value}".'
+            )
 
         def check(self, parameter_value):
             T = Parameter.Type
@@ -110,7 +123,9 @@ class Parameter:
             if T.BOOL_ARRAY == self:
                 return seq and all(isinstance(v, bool) for v in parameter_value)
             if T.INTEGER_ARRAY == self:
-                return seq and all(isinstance(v, int) and not isinstance(v, bool) for v in parameter_value)
+                return seq and all(
+                    isinstance(v, int) and not isinstance(v, bool) for v in parameter_value
+                )
             if T.DOUBLE_ARRAY == self:
                 return seq and all(isinstance(v, float) for v in parameter_value)
             if T.STRING_ARRAY == self:
@@ -130,7 +145,7 @@ class Parameter:
 
     @classmethod
     def from_parameter_msg(cls, param_msg):
-        """rclpy: the parameter of an rcl_interfaces/msg/Parameter (arrays as the message holds them)."""
+        """rclpy: the parameter of an rcl_interfaces/msg/Parameter (arrays as in the message)."""
         type_ = Parameter.Type(value=param_msg.value.type)
         attr = _VALUE_FIELD.get(type_.value)
         return cls(param_msg.name, type_, getattr(param_msg.value, attr) if attr else None)
@@ -161,5 +176,9 @@ class Parameter:
         return f'Parameter(name={self._name!r}, type_={self._type_}, value={self._value!r})'
 
     def __eq__(self, other):
-        return (isinstance(other, Parameter) and self._name == other._name and
-                self._type_ == other._type_ and self._value == other._value)
+        return (
+            isinstance(other, Parameter)
+            and self._name == other._name
+            and self._type_ == other._type_
+            and self._value == other._value
+        )

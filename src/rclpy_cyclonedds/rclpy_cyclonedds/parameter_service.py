@@ -1,12 +1,15 @@
-"""rclpy.parameter_service.ParameterService for the embedded runtime: the six services
-``<node>/describe_parameters``, ``get_parameter_types``, ``get_parameters``, ``list_parameters``,
-``set_parameters`` and ``set_parameters_atomically`` (rcl_interfaces/srv, QoS
-qos_profile_parameters), answered from the node's parameter API as rclpy (Jazzy) answers them,
-so ``ros2 param list|get|set|dump|describe`` work on embedded nodes.
+"""
+rclpy.parameter_service.ParameterService for the embedded runtime.
+
+The six services ``<node>/describe_parameters``, ``get_parameter_types``, ``get_parameters``,
+``list_parameters``, ``set_parameters`` and ``set_parameters_atomically`` (rcl_interfaces/srv, QoS
+qos_profile_parameters), answered from the node's parameter API as rclpy (Jazzy) answers them, so
+``ros2 param list|get|set|dump|describe`` work on embedded nodes.
 
 The services are idle DDS readers: they cost the executor nothing until a request arrives
 (their read conditions sit in the wait set like a subscription's).
 """
+
 import weakref
 
 from .exceptions import ParameterNotDeclaredException, ParameterUninitializedException
@@ -18,19 +21,24 @@ _srv = SRV_PACKAGES['rcl_interfaces']
 
 
 class ParameterService:
-
     def __init__(self, node):
         self._node_weak_ref = weakref.ref(node)
         name = node.get_name()
         for srv_type, service, callback in (
-                (_srv.DescribeParameters, 'describe_parameters', self._describe_parameters_callback),
-                (_srv.GetParameters, 'get_parameters', self._get_parameters_callback),
-                (_srv.GetParameterTypes, 'get_parameter_types', self._get_parameter_types_callback),
-                (_srv.ListParameters, 'list_parameters', self._list_parameters_callback),
-                (_srv.SetParameters, 'set_parameters', self._set_parameters_callback),
-                (_srv.SetParametersAtomically, 'set_parameters_atomically',
-                 self._set_parameters_atomically_callback)):
-            node.create_service(srv_type, f'{name}/{service}', callback, qos_profile=qos_profile_parameters)
+            (_srv.DescribeParameters, 'describe_parameters', self._describe_parameters_callback),
+            (_srv.GetParameters, 'get_parameters', self._get_parameters_callback),
+            (_srv.GetParameterTypes, 'get_parameter_types', self._get_parameter_types_callback),
+            (_srv.ListParameters, 'list_parameters', self._list_parameters_callback),
+            (_srv.SetParameters, 'set_parameters', self._set_parameters_callback),
+            (
+                _srv.SetParametersAtomically,
+                'set_parameters_atomically',
+                self._set_parameters_atomically_callback,
+            ),
+        ):
+            node.create_service(
+                srv_type, f'{name}/{service}', callback, qos_profile=qos_profile_parameters
+            )
 
     def _describe_parameters_callback(self, request, response):
         node = self._get_node()
@@ -87,7 +95,8 @@ class ParameterService:
         node = self._get_node()
         try:
             response.result = node.set_parameters_atomically(
-                [Parameter.from_parameter_msg(p) for p in request.parameters])
+                [Parameter.from_parameter_msg(p) for p in request.parameters]
+            )
         except ParameterNotDeclaredException as e:
             response.result = SetParametersResult(successful=False, reason=str(e))
         return response

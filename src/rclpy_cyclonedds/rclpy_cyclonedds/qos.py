@@ -1,14 +1,32 @@
-"""rclpy.qos for the embedded runtime: QoSProfile, policies, presets, and the ROS -> DDS mapping
-(the one rmw_cyclonedds_cpp applies)."""
+"""
+rclpy.qos for the embedded runtime.
+
+QoSProfile, policies, presets, and the ROS -> DDS mapping (the one rmw_cyclonedds_cpp applies).
+"""
+
 from enum import IntEnum
 
 from .time import Duration
 
-__all__ = ['QoSProfile', 'HistoryPolicy', 'ReliabilityPolicy', 'DurabilityPolicy', 'LivelinessPolicy',
-           'QoSHistoryPolicy', 'QoSReliabilityPolicy', 'QoSDurabilityPolicy', 'QoSLivelinessPolicy',
-           'qos_profile_sensor_data', 'qos_profile_system_default', 'qos_profile_services_default',
-           'qos_profile_parameters', 'qos_profile_parameter_events', 'qos_profile_rosout_default',
-           'QoSPresetProfiles', 'InvalidQoSProfileException']
+__all__ = [
+    'QoSProfile',
+    'HistoryPolicy',
+    'ReliabilityPolicy',
+    'DurabilityPolicy',
+    'LivelinessPolicy',
+    'QoSHistoryPolicy',
+    'QoSReliabilityPolicy',
+    'QoSDurabilityPolicy',
+    'QoSLivelinessPolicy',
+    'qos_profile_sensor_data',
+    'qos_profile_system_default',
+    'qos_profile_services_default',
+    'qos_profile_parameters',
+    'qos_profile_parameter_events',
+    'qos_profile_rosout_default',
+    'QoSPresetProfiles',
+    'InvalidQoSProfileException',
+]
 
 
 class InvalidQoSProfileException(Exception):
@@ -56,21 +74,39 @@ _INFINITE = Duration(seconds=0)
 
 
 class QoSProfile:
-    """rclpy.qos.QoSProfile: ``QoSProfile(depth=10)`` or ``QoSProfile(history=..., depth=...,
-    reliability=..., durability=..., ...)``; history or depth is required, as in rclpy."""
+    """
+    rclpy.qos.QoSProfile.
 
-    __slots__ = ['_history', '_depth', '_reliability', '_durability', '_lifespan', '_deadline',
-                 '_liveliness', '_liveliness_lease_duration', '_avoid_ros_namespace_conventions']
+    ``QoSProfile(depth=10)`` or ``QoSProfile(history=..., depth=..., reliability=...,
+    durability=..., ...)``; history or depth is required, as in rclpy.
+    """
+
+    __slots__ = [
+        '_history',
+        '_depth',
+        '_reliability',
+        '_durability',
+        '_lifespan',
+        '_deadline',
+        '_liveliness',
+        '_liveliness_lease_duration',
+        '_avoid_ros_namespace_conventions',
+    ]
 
     def __init__(self, **kwargs):
-        assert all('_' + key in self.__slots__ for key in kwargs.keys()), \
+        assert all('_' + key in self.__slots__ for key in kwargs.keys()), (
             'Invalid arguments passed to constructor: %r' % kwargs.keys()
+        )
         if 'history' not in kwargs:
             if 'depth' not in kwargs:
                 raise InvalidQoSProfileException('History and/or depth settings are required.')
             kwargs['history'] = HistoryPolicy.KEEP_LAST
         self.history = kwargs.get('history')
-        if HistoryPolicy.KEEP_LAST == self.history and kwargs.get('depth', 0) <= 0 and 'depth' not in kwargs:
+        if (
+            HistoryPolicy.KEEP_LAST == self.history
+            and kwargs.get('depth', 0) <= 0
+            and 'depth' not in kwargs
+        ):
             raise InvalidQoSProfileException('History set to KEEP_LAST without a depth setting.')
         self.depth = kwargs.get('depth', 0)
         self.reliability = kwargs.get('reliability', ReliabilityPolicy.RELIABLE)
@@ -82,10 +118,15 @@ class QoSProfile:
         self.avoid_ros_namespace_conventions = kwargs.get('avoid_ros_namespace_conventions', False)
 
     history = property(lambda s: s._history, lambda s, v: setattr(s, '_history', HistoryPolicy(v)))
-    reliability = property(lambda s: s._reliability,
-                           lambda s, v: setattr(s, '_reliability', ReliabilityPolicy(v)))
-    durability = property(lambda s: s._durability, lambda s, v: setattr(s, '_durability', DurabilityPolicy(v)))
-    liveliness = property(lambda s: s._liveliness, lambda s, v: setattr(s, '_liveliness', LivelinessPolicy(v)))
+    reliability = property(
+        lambda s: s._reliability, lambda s, v: setattr(s, '_reliability', ReliabilityPolicy(v))
+    )
+    durability = property(
+        lambda s: s._durability, lambda s, v: setattr(s, '_durability', DurabilityPolicy(v))
+    )
+    liveliness = property(
+        lambda s: s._liveliness, lambda s, v: setattr(s, '_liveliness', LivelinessPolicy(v))
+    )
 
     @property
     def depth(self):
@@ -98,10 +139,14 @@ class QoSProfile:
 
     lifespan = property(lambda s: s._lifespan, lambda s, v: setattr(s, '_lifespan', v))
     deadline = property(lambda s: s._deadline, lambda s, v: setattr(s, '_deadline', v))
-    liveliness_lease_duration = property(lambda s: s._liveliness_lease_duration,
-                                         lambda s, v: setattr(s, '_liveliness_lease_duration', v))
-    avoid_ros_namespace_conventions = property(lambda s: s._avoid_ros_namespace_conventions,
-                                               lambda s, v: setattr(s, '_avoid_ros_namespace_conventions', v))
+    liveliness_lease_duration = property(
+        lambda s: s._liveliness_lease_duration,
+        lambda s, v: setattr(s, '_liveliness_lease_duration', v),
+    )
+    avoid_ros_namespace_conventions = property(
+        lambda s: s._avoid_ros_namespace_conventions,
+        lambda s, v: setattr(s, '_avoid_ros_namespace_conventions', v),
+    )
 
     def __eq__(self, other):
         if not isinstance(other, QoSProfile):
@@ -109,30 +154,48 @@ class QoSProfile:
         return all(getattr(self, s) == getattr(other, s) for s in self.__slots__)
 
     def __repr__(self):
-        return (f'QoSProfile(history={self.history!r}, depth={self.depth}, reliability={self.reliability!r}, '
-                f'durability={self.durability!r})')
+        return (
+            f'QoSProfile(history={self.history!r}, depth={self.depth}, '
+            f'reliability={self.reliability!r}, '
+            f'durability={self.durability!r})'
+        )
 
 
 def _preset(**kw):
     return QoSProfile(**kw)
 
 
-qos_profile_system_default = _preset(history=HistoryPolicy.SYSTEM_DEFAULT,
-                                     reliability=ReliabilityPolicy.SYSTEM_DEFAULT,
-                                     durability=DurabilityPolicy.SYSTEM_DEFAULT, depth=0)
-qos_profile_sensor_data = _preset(history=HistoryPolicy.KEEP_LAST, depth=5,
-                                  reliability=ReliabilityPolicy.BEST_EFFORT,
-                                  durability=DurabilityPolicy.VOLATILE)
-qos_profile_services_default = _preset(history=HistoryPolicy.KEEP_LAST, depth=10,
-                                       reliability=ReliabilityPolicy.RELIABLE,
-                                       durability=DurabilityPolicy.VOLATILE)
-qos_profile_parameters = _preset(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                                 reliability=ReliabilityPolicy.RELIABLE,
-                                 durability=DurabilityPolicy.VOLATILE)
+qos_profile_system_default = _preset(
+    history=HistoryPolicy.SYSTEM_DEFAULT,
+    reliability=ReliabilityPolicy.SYSTEM_DEFAULT,
+    durability=DurabilityPolicy.SYSTEM_DEFAULT,
+    depth=0,
+)
+qos_profile_sensor_data = _preset(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=5,
+    reliability=ReliabilityPolicy.BEST_EFFORT,
+    durability=DurabilityPolicy.VOLATILE,
+)
+qos_profile_services_default = _preset(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+qos_profile_parameters = _preset(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1000,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
 qos_profile_parameter_events = qos_profile_parameters
-qos_profile_rosout_default = _preset(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                                     reliability=ReliabilityPolicy.RELIABLE,
-                                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+qos_profile_rosout_default = _preset(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1000,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
 
 
 class QoSPresetProfiles:
@@ -148,7 +211,7 @@ class QoSPresetProfiles:
 
 
 def as_profile(qos_or_depth):
-    """rclpy's handling of the qos_profile argument: a QoSProfile or an int depth."""
+    """Rclpy's handling of the qos_profile argument: a QoSProfile or an int depth."""
     if isinstance(qos_or_depth, QoSProfile):
         return qos_or_depth
     if isinstance(qos_or_depth, int) and not isinstance(qos_or_depth, bool):
@@ -159,12 +222,17 @@ def as_profile(qos_or_depth):
 
 
 def to_dds_qos(profile, ignore_local=False):
-    """ROS QoS -> a cyclonedds Qos, as rmw_cyclonedds_cpp maps it (reliability with a max
+    """
+    Map a ROS QoS profile to a cyclonedds Qos as rmw_cyclonedds_cpp does.
+
+    ROS QoS -> a cyclonedds Qos, as rmw_cyclonedds_cpp maps it (reliability with a max
     blocking time of 100 ms, durability, history; system defaults = reliable/volatile/keep last 1
     at depth 0, as rmw's defaults; deadline/lifespan/liveliness are applied when set).
-    ignore_local: no DDS matching inside the participant (node endpoints: see intraprocess.py)."""
+    ignore_local: no DDS matching inside the participant (node endpoints: see intraprocess.py).
+    """
     from cyclonedds.core import Policy, Qos
     from cyclonedds.util import duration
+
     pol = []
     if profile.reliability == ReliabilityPolicy.BEST_EFFORT:
         pol.append(Policy.Reliability.BestEffort)

@@ -1,4 +1,7 @@
-"""rclpy.service.Service and rclpy.client.Client for the embedded runtime, on ROS 2's request/reply
+"""
+rclpy.service.Service and rclpy.client.Client for the embedded runtime.
+
+rclpy.service.Service and rclpy.client.Client for the embedded runtime, on ROS 2's request/reply
 mapping as rmw_cyclonedds_cpp (Jazzy) lays it out:
 
 * DDS topics ``rq/<service>Request`` and ``rr/<service>Reply``, types
@@ -19,24 +22,28 @@ mapping as rmw_cyclonedds_cpp (Jazzy) lays it out:
 * the endpoints match inside the participant (no IgnoreLocal): a client and a service of one
   process talk through Cyclone DDS.
 """
+
 import struct
 import threading
 import time
 
 from .dds import ddspy_write
-from .graph import SERVICE_REPLY_PREFIX, SERVICE_REQUEST_PREFIX
 from .graph import _user_data as _user_data_of
+from .graph import SERVICE_REPLY_PREFIX, SERVICE_REQUEST_PREFIX
 from .task import Future
 
 __all__ = ['Client', 'Service', 'csid_to_string', 'request_topic', 'reply_topic']
 
-_HEADER = {1: struct.Struct('<Qq'), 0: struct.Struct('>Qq')}   # by the encapsulation's byte-order flag
+_HEADER = {
+    1: struct.Struct('<Qq'),
+    0: struct.Struct('>Qq'),
+}  # by the encapsulation's byte-order flag
 _HEADER_SIZE = 16
 # rmw_send_response: wait for the client's reply reader at most this long, in these steps
 _REPLY_READER_WAIT_S = 0.100
 _REPLY_READER_STEP_S = 0.010
 _sequence_lock = threading.Lock()
-_sequence = 0       # rmw_send_request's process-wide counter
+_sequence = 0  # rmw_send_request's process-wide counter
 
 
 def request_topic(service_name):
@@ -48,7 +55,11 @@ def reply_topic(service_name):
 
 
 def csid_to_string(csid: bytes) -> str:
-    """rmw_cyclonedds_cpp's csid_to_string: hex octets joined by '.', the first padded to 2 with a space."""
+    """
+    rmw_cyclonedds_cpp's csid_to_string.
+
+    Hex octets joined by '.', the first padded to 2 with a space.
+    """
     return f'{csid[0]:2x}' + ''.join(f'.{b:x}' for b in csid[1:])
 
 
@@ -57,7 +68,7 @@ def _user_data(qos, key):
 
 
 def pack(header, msg_type, msg):
-    """CDR sample of ``msg`` with the request header ``(guid, seq)`` (little-endian, as encoded)."""
+    """CDR sample of ``msg`` with the request header ``(guid, seq)`` (little-endian)."""
     data = msg_type._cdr_encode(msg)
     return data[:4] + _HEADER[data[1] & 1].pack(*header) + data[4:]
 
@@ -69,13 +80,17 @@ def unpack(msg_type, data):
 
 
 class _Endpoints:
-    """The reader/writer pair of a service or client, as the executor sees it: ``_ref``,
-    ``_condition`` and ``_node`` like a Subscription's, ``_kind`` tells it how to dispatch."""
+    """
+    The reader/writer pair of a service or client, as the executor sees it.
+
+    ``_ref``, ``_condition`` and ``_node`` like a Subscription's, ``_kind`` tells it how to
+    dispatch.
+    """
 
     def __init__(self, node, srv_type, srv_name, qos_profile, reader, condition, writer, resolved):
         self._node = node
         self.srv_type = srv_type
-        self.srv_name = srv_name        # as given, as rclpy keeps it; service_name is the resolved one
+        self.srv_name = srv_name  # as given, as rclpy keeps it; service_name is the resolved one
         self._service_name = resolved
         self.qos_profile = qos_profile
         self._reader, self._ref, self._condition = reader, reader._ref, condition
@@ -104,10 +119,15 @@ class _Endpoints:
 
 class Service(_Endpoints):
     """rclpy.service.Service: ``callback(request, response) -> response`` runs in the executor."""
+
     _kind = 'r'
 
-    def __init__(self, node, srv_type, srv_name, callback, qos_profile, reader, condition, writer, resolved):
-        super().__init__(node, srv_type, srv_name, qos_profile, reader, condition, writer, resolved)
+    def __init__(
+        self, node, srv_type, srv_name, callback, qos_profile, reader, condition, writer, resolved
+    ):
+        super().__init__(
+            node, srv_type, srv_name, qos_profile, reader, condition, writer, resolved
+        )
         self.callback = callback
 
     def _handle(self, sample):
@@ -124,11 +144,17 @@ class Service(_Endpoints):
             return
         ret = ddspy_write(self._writer._ref, pack(guid_seq, self.srv_type.Response, response))
         if ret < 0:
-            self._node.get_logger().error(f'failed to send response on {self._service_name} (DDS error {ret})')
+            self._node.get_logger().error(
+                f'failed to send response on {self._service_name} (DDS error {ret})'
+            )
 
     def _client_present(self, publication_handle):
-        """rmw_send_response's wait for the client's reply reader; False: the client is gone or
-        did not show its reader in time (the reply is not sent, as rmw does)."""
+        """
+        rmw_send_response's wait for the client's reply reader.
+
+        False: the client is gone or did not show its reader in time (the reply is not
+        sent, as rmw does).
+        """
         end = time.monotonic() + _REPLY_READER_WAIT_S
         while True:
             try:
@@ -139,25 +165,34 @@ class Service(_Endpoints):
                 return False
             client_id = _user_data(request_writer.qos, 'clientid')
             if client_id is None or any(
-                    _user_data(getattr(self._writer.get_matched_subscription_data(h), 'qos', None),
-                               'clientid') == client_id
-                    for h in self._writer.get_matched_subscriptions()):
+                _user_data(
+                    getattr(self._writer.get_matched_subscription_data(h), 'qos', None), 'clientid'
+                )
+                == client_id
+                for h in self._writer.get_matched_subscriptions()
+            ):
                 return True
             if time.monotonic() >= end:
                 self._node.get_logger().warning(
-                    f'{self._service_name}: the client\'s reply reader did not match in '
-                    f'{_REPLY_READER_WAIT_S:g} s, response not sent')
+                    f"{self._service_name}: the client's reply reader did not match in "
+                    f'{_REPLY_READER_WAIT_S:g} s, response not sent'
+                )
                 return False
             time.sleep(_REPLY_READER_STEP_S)
 
 
 class Client(_Endpoints):
-    """rclpy.client.Client: call_async() -> Future, call(), service_is_ready(), wait_for_service()."""
+    """rclpy.client.Client: call_async() -> Future, call(), wait_for_service(), ...."""
+
     _kind = 'p'
 
     def __init__(self, node, srv_type, srv_name, qos_profile, reader, condition, writer, resolved):
-        super().__init__(node, srv_type, srv_name, qos_profile, reader, condition, writer, resolved)
-        self._guid = writer.get_instance_handle() & 0xFFFF_FFFF_FFFF_FFFF   # rmw: the request writer's instance handle (uint64)
+        super().__init__(
+            node, srv_type, srv_name, qos_profile, reader, condition, writer, resolved
+        )
+        self._guid = (
+            writer.get_instance_handle() & 0xFFFF_FFFF_FFFF_FFFF
+        )  # rmw: the request writer's instance handle (uint64)
         self._pending_requests = {}
         self._lock = threading.Lock()
 
@@ -178,16 +213,22 @@ class Client(_Endpoints):
         future.add_done_callback(self.remove_pending_request)
         if self._writer is None:
             raise RuntimeError('client was destroyed')
-        ret = ddspy_write(self._writer._ref, pack((self._guid, seq), self.srv_type.Request, request))
+        ret = ddspy_write(
+            self._writer._ref, pack((self._guid, seq), self.srv_type.Request, request)
+        )
         if ret < 0:
             self.remove_pending_request(future)
             from cyclonedds.core import DDSException
+
             raise DDSException(ret, f'Occurred while sending a request on {self._service_name}')
         return future
 
     def call(self, request, timeout_sec=None):
-        """Send a request and wait for its response (an executor must spin the node in another
-        thread); None on timeout."""
+        """
+        Send a request and wait for its response; None on timeout.
+
+        An executor must spin the node in another thread.
+        """
         if not isinstance(request, self.srv_type.Request):
             raise TypeError()
         event = threading.Event()
@@ -210,7 +251,7 @@ class Client(_Endpoints):
         data, _publication_handle = sample
         (guid, seq), response = unpack(self.srv_type.Response, data)
         if guid != self._guid:
-            return      # a reply to another client of this service
+            return  # a reply to another client of this service
         with self._lock:
             future = self._pending_requests.pop(seq, None)
         if future is not None and not future.done():
@@ -222,12 +263,21 @@ class Client(_Endpoints):
             return False
         readers = self._writer.get_matched_subscriptions()
         writers = self._reader.get_matched_publications()
-        ids = {_user_data(getattr(self._writer.get_matched_subscription_data(h), 'qos', None), 'serviceid')
-               for h in readers} - {None}
+        ids = {
+            _user_data(
+                getattr(self._writer.get_matched_subscription_data(h), 'qos', None), 'serviceid'
+            )
+            for h in readers
+        } - {None}
         if not ids:
             return bool(readers) and bool(writers)
-        return any(_user_data(getattr(self._reader.get_matched_publication_data(h), 'qos', None), 'serviceid')
-                   in ids for h in writers)
+        return any(
+            _user_data(
+                getattr(self._reader.get_matched_publication_data(h), 'qos', None), 'serviceid'
+            )
+            in ids
+            for h in writers
+        )
 
     def wait_for_service(self, timeout_sec=None):
         """rclpy's: look every 0.25 s until the service is ready or ``timeout_sec`` passed."""

@@ -1,4 +1,5 @@
 """rclpy.task.Future (the subset the runtime uses)."""
+
 import threading
 
 
@@ -51,6 +52,7 @@ class Future:
                 cb(self)
             except Exception as e:  # as rclpy: report, do not propagate
                 import sys
+
                 print(f'Unhandled exception in done callback: {e!r}', file=sys.stderr)
         ex = self._executor
         if ex is not None:

@@ -1,7 +1,8 @@
 """rclpy.time / rclpy.duration / rclpy.clock for the embedded runtime."""
+
+from enum import IntEnum
 import threading
 import time as _time
-from enum import IntEnum
 
 S_TO_NS = 1000 * 1000 * 1000
 
@@ -16,7 +17,7 @@ class ClockType(IntEnum):
 class Duration:
     def __init__(self, *, seconds=0, nanoseconds=0):
         total = int(seconds * S_TO_NS) + int(nanoseconds)
-        if total <= -2**63 or total >= 2**63:
+        if total <= -(2**63) or total >= 2**63:
             raise OverflowError('Total nanoseconds value is too large to store in C duration.')
         self._nanoseconds = total
 
@@ -68,6 +69,7 @@ class Duration:
 
     def to_msg(self):
         from .msgs import builtin_interfaces
+
         seconds, nanoseconds = divmod(self._nanoseconds, S_TO_NS)
         return builtin_interfaces.Duration(sec=seconds, nanosec=nanoseconds)
 
@@ -112,7 +114,9 @@ class Time:
 
     def __add__(self, other):
         if isinstance(other, Duration):
-            return Time(nanoseconds=self._nanoseconds + other.nanoseconds, clock_type=self._clock_type)
+            return Time(
+                nanoseconds=self._nanoseconds + other.nanoseconds, clock_type=self._clock_type
+            )
         return NotImplemented
 
     __radd__ = __add__
@@ -123,11 +127,13 @@ class Time:
                 raise TypeError("Can't subtract times with different clock types")
             return Duration(nanoseconds=self._nanoseconds - other._nanoseconds)
         if isinstance(other, Duration):
-            return Time(nanoseconds=self._nanoseconds - other.nanoseconds, clock_type=self._clock_type)
+            return Time(
+                nanoseconds=self._nanoseconds - other.nanoseconds, clock_type=self._clock_type
+            )
         return NotImplemented
 
     def _cmp(self, other):
-        """self - other in ns for another Time of the same clock type, else NotImplemented."""
+        """Self - other in ns for another Time of the same clock type, else NotImplemented."""
         if not isinstance(other, Time):
             return NotImplemented
         if self._clock_type != other._clock_type:
@@ -163,6 +169,7 @@ class Time:
 
     def to_msg(self):
         from .msgs import builtin_interfaces
+
         seconds, nanoseconds = self.seconds_nanoseconds()
         return builtin_interfaces.Time(sec=seconds, nanosec=nanoseconds)
 
@@ -182,9 +189,9 @@ class Clock:
         else:
             self = super().__new__(cls)
         self._clock_type = clock_type
-        self._override_ns = None        # ROS time override (sim time) when active
+        self._override_ns = None  # ROS time override (sim time) when active
         self._ros_time_active = False
-        self._listeners = []            # called (no args) when the override time changes
+        self._listeners = []  # called (no args) when the override time changes
         self._lock = threading.Lock()
         return self
 
@@ -212,10 +219,13 @@ class Clock:
     def sleep_for(self, rel_time, context=None):
         if isinstance(rel_time, Duration):
             rel_time = rel_time.nanoseconds
-        return self.sleep_until(Time(nanoseconds=self._now_ns() + rel_time, clock_type=self._clock_type), context)
+        return self.sleep_until(
+            Time(nanoseconds=self._now_ns() + rel_time, clock_type=self._clock_type), context
+        )
 
     def sleep_until(self, until, context=None):
         from .context import get_default_context
+
         context = context or get_default_context()
         ev = threading.Event()
         self._listeners.append(ev.set)

@@ -1,12 +1,13 @@
-"""RIHS01 interface type hashes (ROS REP 2011), computed the way ROS 2 Jazzy computes them.
+"""
+RIHS01 interface type hashes (ROS REP 2011), computed the way ROS 2 Jazzy computes them.
 
-ROS 2 Jazzy tools and rmw_cyclonedds_cpp read a message type's hash from the ``typehash=RIHS01_<hex>;``
-entry of each endpoint's DDS USER_DATA. The hash is defined by ``rosidl_generator_type_description``
-(package version 4.6, the Jazzy release): the SHA-256 of a canonical JSON text of the type's
-``type_description_interfaces/msg/TypeDescription`` (the type itself plus every type it references,
-transitively, sorted by name), each field reduced to name, field type id, capacity, string capacity
-and nested type name (default values are removed before hashing). This module reproduces that
-algorithm on a structural description of the type.
+ROS 2 Jazzy tools and rmw_cyclonedds_cpp read a message type's hash from the
+``typehash=RIHS01_<hex>;`` entry of each endpoint's DDS USER_DATA. The hash is defined by
+``rosidl_generator_type_description`` (package version 4.6, the Jazzy release): the SHA-256 of a
+canonical JSON text of the type's ``type_description_interfaces/msg/TypeDescription`` (the type
+itself plus every type it references, transitively, sorted by name), each field reduced to name,
+field type id, capacity, string capacity and nested type name (default values are removed before
+hashing). This module reproduces that algorithm on a structural description of the type.
 
 It is hand-written because no maintained PyPI package computes REP 2011 hashes without a ROS 2
 installation (``rosidl_generator_type_description`` needs ``rosidl_parser`` and ``.idl`` files).
@@ -23,11 +24,11 @@ There is no middleware import in the hashing itself; only :func:`describe_idl_st
 Cyclone DDS type annotations.
 """
 
+from dataclasses import dataclass
 import hashlib
 import json
 import re
 import typing
-from dataclasses import dataclass
 from typing import Dict, Iterable, List, Mapping, Tuple
 
 RIHS01_PREFIX = 'RIHS01_'
@@ -66,30 +67,50 @@ UNBOUNDED_SEQUENCE_OFFSET = 144
 
 # rosidl basic type names (as in IDL and in rosidl's get_fields_and_field_types()).
 _ROSIDL_BASIC_TYPE_IDS = {
-    'int8': FIELD_TYPE_INT8, 'uint8': FIELD_TYPE_UINT8,
-    'int16': FIELD_TYPE_INT16, 'uint16': FIELD_TYPE_UINT16,
-    'int32': FIELD_TYPE_INT32, 'uint32': FIELD_TYPE_UINT32,
-    'int64': FIELD_TYPE_INT64, 'uint64': FIELD_TYPE_UINT64,
-    'float': FIELD_TYPE_FLOAT, 'double': FIELD_TYPE_DOUBLE, 'long double': FIELD_TYPE_LONG_DOUBLE,
-    'char': FIELD_TYPE_CHAR, 'wchar': FIELD_TYPE_WCHAR,
-    'boolean': FIELD_TYPE_BOOLEAN, 'octet': FIELD_TYPE_BYTE,
+    'int8': FIELD_TYPE_INT8,
+    'uint8': FIELD_TYPE_UINT8,
+    'int16': FIELD_TYPE_INT16,
+    'uint16': FIELD_TYPE_UINT16,
+    'int32': FIELD_TYPE_INT32,
+    'uint32': FIELD_TYPE_UINT32,
+    'int64': FIELD_TYPE_INT64,
+    'uint64': FIELD_TYPE_UINT64,
+    'float': FIELD_TYPE_FLOAT,
+    'double': FIELD_TYPE_DOUBLE,
+    'long double': FIELD_TYPE_LONG_DOUBLE,
+    'char': FIELD_TYPE_CHAR,
+    'wchar': FIELD_TYPE_WCHAR,
+    'boolean': FIELD_TYPE_BOOLEAN,
+    'octet': FIELD_TYPE_BYTE,
     # .msg spellings, accepted for convenience; .msg 'char' is uint8 and 'byte' is octet in rosidl.
-    'float32': FIELD_TYPE_FLOAT, 'float64': FIELD_TYPE_DOUBLE, 'bool': FIELD_TYPE_BOOLEAN,
+    'float32': FIELD_TYPE_FLOAT,
+    'float64': FIELD_TYPE_DOUBLE,
+    'bool': FIELD_TYPE_BOOLEAN,
     'byte': FIELD_TYPE_BYTE,
 }
 
 # Cyclone DDS Python annotation tags (cyclonedds.idl.types) -> field type id.
 _IDL_BASIC_TYPE_IDS = {
-    'int8': FIELD_TYPE_INT8, 'uint8': FIELD_TYPE_UINT8,
-    'int16': FIELD_TYPE_INT16, 'uint16': FIELD_TYPE_UINT16,
-    'int32': FIELD_TYPE_INT32, 'uint32': FIELD_TYPE_UINT32,
-    'int64': FIELD_TYPE_INT64, 'uint64': FIELD_TYPE_UINT64,
-    'float32': FIELD_TYPE_FLOAT, 'float64': FIELD_TYPE_DOUBLE,
-    'char': FIELD_TYPE_CHAR, 'wchar': FIELD_TYPE_WCHAR, 'byte': FIELD_TYPE_BYTE,
+    'int8': FIELD_TYPE_INT8,
+    'uint8': FIELD_TYPE_UINT8,
+    'int16': FIELD_TYPE_INT16,
+    'uint16': FIELD_TYPE_UINT16,
+    'int32': FIELD_TYPE_INT32,
+    'uint32': FIELD_TYPE_UINT32,
+    'int64': FIELD_TYPE_INT64,
+    'uint64': FIELD_TYPE_UINT64,
+    'float32': FIELD_TYPE_FLOAT,
+    'float64': FIELD_TYPE_DOUBLE,
+    'char': FIELD_TYPE_CHAR,
+    'wchar': FIELD_TYPE_WCHAR,
+    'byte': FIELD_TYPE_BYTE,
 }
 # Plain Python annotations as Cyclone DDS maps them (int is int64, float is float64).
 _PY_BASIC_TYPE_IDS = {
-    bool: FIELD_TYPE_BOOLEAN, int: FIELD_TYPE_INT64, float: FIELD_TYPE_DOUBLE, str: FIELD_TYPE_STRING,
+    bool: FIELD_TYPE_BOOLEAN,
+    int: FIELD_TYPE_INT64,
+    float: FIELD_TYPE_DOUBLE,
+    str: FIELD_TYPE_STRING,
 }
 
 _DDS_TYPENAME = re.compile(r'^(\w+)::(msg|srv|action)::dds_::(\w+)_$')
@@ -97,11 +118,12 @@ _DDS_TYPENAME = re.compile(r'^(\w+)::(msg|srv|action)::dds_::(\w+)_$')
 
 @dataclass(frozen=True)
 class FieldDescription:
-    """One field of a type description (type_description_interfaces/msg/Field + FieldType).
+    """
+    One field of a type description (type_description_interfaces/msg/Field + FieldType).
 
-    ``capacity`` is the array size or sequence bound (0 if none); ``string_capacity`` the bound of a
-    bounded string or of the strings in a container (0 if none); ``nested_type_name`` the rosidl name
-    (``pkg/msg/T``) of a nested message type, else ''.
+    ``capacity`` is the array size or sequence bound (0 if none); ``string_capacity`` the bound of
+    a bounded string or of the strings in a container (0 if none); ``nested_type_name`` the rosidl
+    name (``pkg/msg/T``) of a nested message type, else ''.
     """
 
     name: str
@@ -111,7 +133,7 @@ class FieldDescription:
     nested_type_name: str = ''
 
     def to_dict(self) -> dict:
-        """The field as rosidl_generator_type_description serializes it for hashing."""
+        """Return the field as rosidl_generator_type_description serializes it for hashing."""
         return {
             'name': self.name,
             'type': {
@@ -138,7 +160,10 @@ TypeMap = Mapping[str, IndividualTypeDescription]
 
 
 def full_type_description(type_name: str, type_map: TypeMap) -> dict:
-    """The TypeDescription of ``type_name``: the type and all types it references, sorted by name.
+    """
+    Return the TypeDescription of ``type_name``.
+
+    The type and all types it references, sorted by name.
 
     Mirrors ``extract_full_type_description`` of rosidl_generator_type_description. Raises KeyError
     naming the type when a referenced type is missing from ``type_map``.
@@ -150,8 +175,11 @@ def full_type_description(type_name: str, type_map: TypeMap) -> dict:
         name = queue.pop()
         if name not in references:
             references.add(name)
-            queue.extend(f.nested_type_name for f in _lookup(name, type_map, type_name).fields
-                         if f.nested_type_name)
+            queue.extend(
+                f.nested_type_name
+                for f in _lookup(name, type_map, type_name).fields
+                if f.nested_type_name
+            )
     return {
         'type_description': top.to_dict(),
         'referenced_type_descriptions': [type_map[n].to_dict() for n in sorted(references)],
@@ -159,18 +187,29 @@ def full_type_description(type_name: str, type_map: TypeMap) -> dict:
 
 
 def hash_full_description(description: dict) -> str:
-    """RIHS01 string of a full TypeDescription dict (as returned by :func:`full_type_description`).
+    """
+    RIHS01 string of a full TypeDescription dict (as returned by :func:`full_type_description`).
 
-    Same JSON settings as ``calculate_type_hash``: no indentation, ', ' and ': ' separators, keys in
-    insertion order, ASCII only. ``default_value`` entries, if present, are not part of the hash.
+    Same JSON settings as ``calculate_type_hash``: no indentation, ', ' and ': ' separators, keys
+    in insertion order, ASCII only. ``default_value`` entries, if present, are not part of the
+    hash.
     """
     stripped = {
         'type_description': _strip_defaults(description['type_description']),
         'referenced_type_descriptions': [
-            _strip_defaults(d) for d in description['referenced_type_descriptions']],
+            _strip_defaults(d) for d in description['referenced_type_descriptions']
+        ],
     }
-    text = json.dumps(stripped, skipkeys=False, ensure_ascii=True, check_circular=True,
-                      allow_nan=False, indent=None, separators=(', ', ': '), sort_keys=False)
+    text = json.dumps(
+        stripped,
+        skipkeys=False,
+        ensure_ascii=True,
+        check_circular=True,
+        allow_nan=False,
+        indent=None,
+        separators=(', ', ': '),
+        sort_keys=False,
+    )
     return RIHS01_PREFIX + hashlib.sha256(text.encode('utf-8')).hexdigest()
 
 
@@ -180,7 +219,7 @@ def type_hash(type_name: str, type_map: TypeMap) -> str:
 
 
 def parse_type_hash(rihs: str) -> bytes:
-    """The 32 hash bytes of a ``RIHS01_<64 hex>`` string; ValueError for anything else."""
+    """Return the 32 hash bytes of a ``RIHS01_<64 hex>`` string; ValueError for anything else."""
     match = RIHS01_PATTERN.match(rihs)
     if match is None:
         raise ValueError(f'not a RIHS01 type hash string: {rihs!r}')
@@ -194,7 +233,8 @@ def user_data_entry(rihs: str) -> bytes:
 
 
 def parse_user_data(data: bytes) -> Dict[str, str]:
-    """Parse ``key=value;key=value;`` USER_DATA (rmw's key/value encoding) into a dict.
+    """
+    Parse ``key=value;key=value;`` USER_DATA (rmw's key/value encoding) into a dict.
 
     Entries without '=' are ignored, as rmw::impl::cpp::parse_key_value does.
     """
@@ -211,16 +251,19 @@ def rosidl_name_from_dds_typename(typename: str) -> str:
     match = _DDS_TYPENAME.match(typename)
     if match is None:
         raise ValueError(
-            f"DDS type name {typename!r} does not follow ROS 2's 'pkg::msg::dds_::T_' mapping")
+            f"DDS type name {typename!r} does not follow ROS 2's 'pkg::msg::dds_::T_' mapping"
+        )
     return f'{match.group(1)}/{match.group(2)}/{match.group(3)}'
 
 
 def describe_idl_struct(cls: type) -> Dict[str, IndividualTypeDescription]:
-    """Type descriptions of a Cyclone DDS IdlStruct class and every struct it nests, by rosidl name.
+    """
+    Type descriptions of a Cyclone DDS IdlStruct class and every struct it nests, by rosidl name.
 
-    The class must carry a ROS 2 DDS type name (``typename='pkg::msg::dds_::T_'``). Field types come
-    from the class annotations (cyclonedds.idl.types): basic types, ``str``/``bounded_str[N]``,
-    ``array[T, N]``, ``sequence[T]``, ``sequence[T, N]``, typedefs and nested IdlStructs.
+    The class must carry a ROS 2 DDS type name (``typename='pkg::msg::dds_::T_'``). Field types
+    come from the class annotations (cyclonedds.idl.types): basic types,
+    ``str``/``bounded_str[N]``, ``array[T, N]``, ``sequence[T]``, ``sequence[T, N]``, typedefs and
+    nested IdlStructs.
     """
     out: Dict[str, IndividualTypeDescription] = {}
     _describe_idl_into(cls, out)
@@ -241,9 +284,11 @@ def clear_hash_cache() -> None:
     _IDL_HASH_CACHE.clear()
 
 
-def describe_rosidl_fields(type_name: str, fields_and_types: Iterable[Tuple[str, str]]
-                           ) -> IndividualTypeDescription:
-    """Description of one type from rosidl-style (field name, type string) pairs.
+def describe_rosidl_fields(
+    type_name: str, fields_and_types: Iterable[Tuple[str, str]]
+) -> IndividualTypeDescription:
+    """
+    Describe one type from rosidl-style (field name, type string) pairs.
 
     Type strings as rosidl's generated Python ``get_fields_and_field_types()`` gives them:
     ``int32``, ``double``, ``octet``, ``boolean``, ``string``, ``string<256>`` (or the .msg
@@ -252,16 +297,19 @@ def describe_rosidl_fields(type_name: str, fields_and_types: Iterable[Tuple[str,
     ``sequence<diagnostic_msgs/KeyValue>``.
     """
     return IndividualTypeDescription(
-        type_name, tuple(_rosidl_field(name, spec) for name, spec in fields_and_types))
+        type_name, tuple(_rosidl_field(name, spec) for name, spec in fields_and_types)
+    )
 
 
 def describe_rosidl_class(cls: type, resolve=None) -> Dict[str, IndividualTypeDescription]:
-    """Descriptions of a rosidl-style message class and the message classes it references.
+    """
+    Descriptions of a rosidl-style message class and the message classes it references.
 
     ``cls`` must provide ``get_fields_and_field_types()`` (ordered). Its rosidl name is read from
-    ``cls._ROSIDL_NAME`` (or ``cls._rosidl_type_name``) if present, else derived from a rosidl module path
-    (``nav_msgs.msg._odometry`` -> ``nav_msgs/msg/Odometry``). ``resolve(type_name)`` returns the
-    class of a nested ``pkg/msg/T``; by default it imports ``pkg.msg`` and takes attribute ``T``.
+    ``cls._ROSIDL_NAME`` (or ``cls._rosidl_type_name``) if present, else derived from a rosidl
+    module path (``nav_msgs.msg._odometry`` -> ``nav_msgs/msg/Odometry``). ``resolve(type_name)``
+    returns the class of a nested ``pkg/msg/T``; by default it imports ``pkg.msg`` and takes
+    attribute ``T``.
     """
     resolve = resolve or _import_rosidl_class
     out: Dict[str, IndividualTypeDescription] = {}
@@ -296,12 +344,13 @@ def rosidl_type_hash(cls: type, resolve=None) -> str:
 
 
 def message_type_hash(cls: type) -> str:
-    """RIHS01 hash of a message class, embedded (``rclpy_cyclonedds.msgs``) or rosidl.
+    """
+    RIHS01 hash of a message class, embedded (``rclpy_cyclonedds.msgs``) or rosidl.
 
     Embedded classes (Cyclone DDS IdlStructs) are described from their DDS field annotations, so
     the hash describes what goes on the wire; rosidl-style classes from
-    ``get_fields_and_field_types()``, nested classes looked up in ``rclpy_cyclonedds.msgs``'s package
-    namespaces (``msgs.std_msgs.Header``) or else imported (``std_msgs.msg``).
+    ``get_fields_and_field_types()``, nested classes looked up in ``rclpy_cyclonedds.msgs``'s
+    package namespaces (``msgs.std_msgs.Header``) or else imported (``std_msgs.msg``).
     """
     if isinstance(getattr(cls, '__idl_typename__', None), str):
         return idl_type_hash(cls)
@@ -309,8 +358,9 @@ def message_type_hash(cls: type) -> str:
 
 
 def resolve_message_class(type_name: str) -> type:
-    """The class of ``pkg/msg/T`` in ``rclpy_cyclonedds.msgs`` (``msgs.pkg.T``), else imported."""
+    """Return the class of ``pkg/msg/T`` in ``rclpy_cyclonedds.msgs``, else imported."""
     from . import msgs
+
     package, _, name = type_name.split('/')
     namespace = getattr(msgs, package, None)
     found = getattr(namespace, name, None) if namespace is not None else None
@@ -328,13 +378,17 @@ def _lookup(name: str, type_map: TypeMap, top: str) -> IndividualTypeDescription
     try:
         return type_map[name]
     except KeyError:
-        raise KeyError(f'type description of {name!r} (referenced by {top!r}) is missing') from None
+        raise KeyError(
+            f'type description of {name!r} (referenced by {top!r}) is missing'
+        ) from None
 
 
 def _strip_defaults(individual: dict) -> dict:
     return {
         'type_name': individual['type_name'],
-        'fields': [{k: v for k, v in f.items() if k != 'default_value'} for f in individual['fields']],
+        'fields': [
+            {k: v for k, v in f.items() if k != 'default_value'} for f in individual['fields']
+        ],
     }
 
 
@@ -349,7 +403,11 @@ def _rosidl_value_type(spec: str) -> Tuple[int, int, str]:
         return FIELD_TYPE_WSTRING, 0, ''
     bounded = _BOUNDED_STRING_SPEC.match(spec)
     if bounded:
-        kind = FIELD_TYPE_BOUNDED_STRING if bounded.group(1) == 'string' else FIELD_TYPE_BOUNDED_WSTRING
+        kind = (
+            FIELD_TYPE_BOUNDED_STRING
+            if bounded.group(1) == 'string'
+            else FIELD_TYPE_BOUNDED_WSTRING
+        )
         return kind, int(bounded.group(2) or bounded.group(3)), ''
     parts = spec.split('/')
     if len(parts) == 2 and all(parts):
@@ -365,20 +423,29 @@ def _rosidl_field(name: str, spec: str) -> FieldDescription:
     if sequence:
         value_id, string_capacity, nested = _rosidl_value_type(sequence.group(1))
         if sequence.group(2) is not None:
-            return FieldDescription(name, value_id + BOUNDED_SEQUENCE_OFFSET, int(sequence.group(2)),
-                                    string_capacity, nested)
-        return FieldDescription(name, value_id + UNBOUNDED_SEQUENCE_OFFSET, 0, string_capacity, nested)
+            return FieldDescription(
+                name,
+                value_id + BOUNDED_SEQUENCE_OFFSET,
+                int(sequence.group(2)),
+                string_capacity,
+                nested,
+            )
+        return FieldDescription(
+            name, value_id + UNBOUNDED_SEQUENCE_OFFSET, 0, string_capacity, nested
+        )
     array = _ARRAY_SPEC.match(spec)
     if array:
         value_id, string_capacity, nested = _rosidl_value_type(array.group(1))
-        return FieldDescription(name, value_id + ARRAY_OFFSET, int(array.group(2)), string_capacity,
-                                nested)
+        return FieldDescription(
+            name, value_id + ARRAY_OFFSET, int(array.group(2)), string_capacity, nested
+        )
     value_id, string_capacity, nested = _rosidl_value_type(spec)
     return FieldDescription(name, value_id, 0, string_capacity, nested)
 
 
 def _import_rosidl_class(type_name: str) -> type:
     import importlib
+
     package, kind, name = type_name.split('/')
     return getattr(importlib.import_module(f'{package}.{kind}'), name)
 
@@ -392,6 +459,7 @@ def _idl_rosidl_name(cls: type) -> str:
 
 def _is_idl_struct(annotation) -> bool:
     from cyclonedds.idl import IdlStruct
+
     return isinstance(annotation, type) and issubclass(annotation, IdlStruct)
 
 
@@ -410,6 +478,7 @@ def _describe_idl_into(cls: type, out: Dict[str, IndividualTypeDescription]) -> 
 def _idl_value_type(annotation, out, owner) -> Tuple[int, int, str]:
     """(value type id, string capacity, nested type name) of a non-container IDL annotation."""
     from cyclonedds.idl import types as idl_types
+
     if _is_idl_struct(annotation):
         return FIELD_TYPE_NESTED_TYPE, 0, _describe_idl_into(annotation, out)
     if annotation in _PY_BASIC_TYPE_IDS:
@@ -423,25 +492,35 @@ def _idl_value_type(annotation, out, owner) -> Tuple[int, int, str]:
                 return FIELD_TYPE_BOUNDED_STRING, tag.max_length, ''
             if isinstance(tag, idl_types.typedef):
                 return _idl_value_type(tag.subtype, out, owner)
-    raise TypeError(f'{owner.__qualname__}: unsupported field annotation {annotation!r} for a ROS type')
+    raise TypeError(
+        f'{owner.__qualname__}: unsupported field annotation {annotation!r} for a ROS type'
+    )
 
 
 def _idl_field(name: str, annotation, out, owner) -> FieldDescription:
     from cyclonedds.idl import types as idl_types
+
     if typing.get_origin(annotation) is typing.Annotated:
         for tag in typing.get_args(annotation)[1:]:
             if isinstance(tag, idl_types.typedef):
                 return _idl_field(name, tag.subtype, out, owner)
             if isinstance(tag, idl_types.array):
                 value_id, string_capacity, nested = _idl_value_type(tag.subtype, out, owner)
-                return FieldDescription(name, value_id + ARRAY_OFFSET, tag.length, string_capacity,
-                                        nested)
+                return FieldDescription(
+                    name, value_id + ARRAY_OFFSET, tag.length, string_capacity, nested
+                )
             if isinstance(tag, idl_types.sequence):
                 value_id, string_capacity, nested = _idl_value_type(tag.subtype, out, owner)
                 if tag.max_length:
-                    return FieldDescription(name, value_id + BOUNDED_SEQUENCE_OFFSET, tag.max_length,
-                                            string_capacity, nested)
-                return FieldDescription(name, value_id + UNBOUNDED_SEQUENCE_OFFSET, 0,
-                                        string_capacity, nested)
+                    return FieldDescription(
+                        name,
+                        value_id + BOUNDED_SEQUENCE_OFFSET,
+                        tag.max_length,
+                        string_capacity,
+                        nested,
+                    )
+                return FieldDescription(
+                    name, value_id + UNBOUNDED_SEQUENCE_OFFSET, 0, string_capacity, nested
+                )
     value_id, string_capacity, nested = _idl_value_type(annotation, out, owner)
     return FieldDescription(name, value_id, 0, string_capacity, nested)

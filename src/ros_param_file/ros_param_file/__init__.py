@@ -1,4 +1,5 @@
-"""Reading ROS 2 parameter files without ROS, by rcl_yaml_param_parser's rules (rcl 9, Jazzy).
+r"""
+Reading ROS 2 parameter files without ROS, by rcl_yaml_param_parser's rules (rcl 9, Jazzy).
 
 A file maps node names to ``ros__parameters``. The keys above ``ros__parameters`` are joined
 with '/' into the entry's node name, so all of these are entries::
@@ -20,7 +21,7 @@ then what strtod reads whole is a double (1e-3, .5, inf, and .inf/.nan); anythin
 text, null, ~, 1_000) is a string. A sequence takes the type of its first item and must keep it.
 
 Which entries apply to a node is rclpy's rule: the entry's name, made absolute, read as a regular
-expression with '/*' -> '(/\\w+)' (so '/**' -> '(/\\w+)*'), must match the node's fully qualified
+expression with '/*' -> '(/\w+)' (so '/**' -> '(/\w+)*'), must match the node's fully qualified
 name. Entries apply in the order their names first appeared, later ones overriding earlier ones;
 entries of the same name are one entry whose later values replace earlier ones in place (so in one
 set of arguments ``-p x:=3``, an entry '/**', does not override a file's earlier 'my_node' entry).
@@ -28,11 +29,12 @@ set of arguments ``-p x:=3``, an entry '/**', does not override a file's earlier
 Pure Python and middleware-free so that algorithm packages, tests and benchmarks read the same
 files the nodes get, typed and flattened the same way.
 """
+
 from __future__ import annotations
 
 import math
-import re
 from pathlib import Path
+import re
 from typing import Any
 
 import yaml
@@ -40,12 +42,21 @@ import yaml
 PARAMS_KEY = 'ros__parameters'
 _TRUE = frozenset('Y y yes Yes YES true True TRUE on On ON'.split())
 _FALSE = frozenset('N n no No NO false False FALSE off Off OFF'.split())
-_YAML_SPECIAL = {**dict.fromkeys(('.nan', '.NaN', '.NAN'), math.nan),
-                 **{s + v: (-math.inf if s == '-' else math.inf)
-                    for s in ('', '+', '-') for v in ('.inf', '.Inf', '.INF')}}
+_YAML_SPECIAL = {
+    **dict.fromkeys(('.nan', '.NaN', '.NAN'), math.nan),
+    **{
+        s + v: (-math.inf if s == '-' else math.inf)
+        for s in ('', '+', '-')
+        for v in ('.inf', '.Inf', '.INF')
+    },
+}
 _STRTOL = re.compile(r'([+-]?)(0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*)')
-_STRTOD = re.compile(r'[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf(?:inity)?|nan)', re.I)
-_STRTOD_HEX = re.compile(r'[+-]?0[xX](?:[0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)(?:[pP][+-]?[0-9]+)?')
+_STRTOD = re.compile(
+    r'[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf(?:inity)?|nan)', re.I
+)
+_STRTOD_HEX = re.compile(
+    r'[+-]?0[xX](?:[0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)(?:[pP][+-]?[0-9]+)?'
+)
 _TYPE_NAMES = {bool: 'bool', int: 'integer', float: 'double', str: 'string'}
 _TOKEN = re.compile(r'[A-Za-z_][A-Za-z0-9_]*')
 
@@ -59,16 +70,18 @@ class _Loader(yaml.SafeLoader):
 
     def compose_node(self, parent, index):
         if self.check_event(yaml.AliasEvent):
-            raise ParamFileError(f'Will not support aliasing at line {self.peek_event().start_mark.line + 1}')
+            raise ParamFileError(
+                f'Will not support aliasing at line {self.peek_event().start_mark.line + 1}'
+            )
         return super().compose_node(parent, index)
 
 
-def _line(node) -> int:
+def _line(node: yaml.Node) -> int:
     return node.start_mark.line + 1
 
 
 def rcl_scalar(text: str, quoted: bool = False) -> bool | int | float | str:
-    """A scalar's value as rcl_yaml_param_parser types it (see the module docstring)."""
+    """Return a scalar's value as rcl_yaml_param_parser types it (see the module docstring)."""
     if quoted:
         return text
     if text in _TRUE:
@@ -79,21 +92,21 @@ def rcl_scalar(text: str, quoted: bool = False) -> bool | int | float | str:
     if m:
         body = m.group(2)
         base = 16 if body[:2] in ('0x', '0X') else 8 if len(body) > 1 and body[0] == '0' else 10
-        value = int(m.group(1) + (body[2:] if base == 16 else body), base)
-        if -2**63 <= value < 2**63:          # else strtol fails with ERANGE and strtod reads it
+        value: int | float = int(m.group(1) + (body[2:] if base == 16 else body), base)
+        if -(2**63) <= value < 2**63:  # else strtol fails with ERANGE and strtod reads it
             return value
     if text in _YAML_SPECIAL:
         return _YAML_SPECIAL[text]
     if _STRTOD.fullmatch(text):
         value = float(text)
-        if not math.isinf(value) or 'inf' in text.lower():     # an overflow is ERANGE: a string
+        if not math.isinf(value) or 'inf' in text.lower():  # an overflow is ERANGE: a string
             return value
     elif _STRTOD_HEX.fullmatch(text):
         return float.fromhex(text)
     return text
 
 
-def _scalar(node) -> bool | int | float | str:
+def _scalar(node: yaml.Node) -> bool | int | float | str:
     if not isinstance(node, yaml.ScalarNode):
         raise ParamFileError(f'a mapping is not a parameter value (line {_line(node)})')
     quoted = node.style in ("'", '"')
@@ -102,11 +115,11 @@ def _scalar(node) -> bool | int | float | str:
     return rcl_scalar(node.value, quoted)
 
 
-def _sequence(node) -> list:
+def _sequence(node: yaml.SequenceNode) -> list:
     values: list = []
     kind = None
     stack = list(reversed(node.value))
-    while stack:                             # nested sequences flatten, as in rcl
+    while stack:  # nested sequences flatten, as in rcl
         item = stack.pop()
         if isinstance(item, yaml.SequenceNode):
             stack.extend(reversed(item.value))
@@ -115,28 +128,32 @@ def _sequence(node) -> list:
         if kind is None:
             kind = type(value)
         elif type(value) is not kind:
-            raise ParamFileError(f"Sequence should be of same type. Value type '{_TYPE_NAMES[type(value)]}' "
-                                 f"do not belong at line_num {_line(item)}")
+            raise ParamFileError(
+                f"Sequence should be of same type. Value type '{_TYPE_NAMES[type(value)]}' "
+                f'do not belong at line_num {_line(item)}'
+            )
         values.append(value)
     return values
 
 
-def _value(node) -> Any:
+def _value(node: yaml.Node) -> Any:
     return _sequence(node) if isinstance(node, yaml.SequenceNode) else _scalar(node)
 
 
 def parse_value(text: str) -> Any:
-    """The value of ``-p name:=text`` as rcl types it (a YAML scalar or sequence)."""
+    """Return the value of ``-p name:=text`` as rcl types it (a YAML scalar or sequence)."""
     if text == '':
         return ''
     try:
         node = yaml.compose(text, Loader=_Loader)
     except yaml.YAMLError as exc:
-        raise ParamFileError(f"cannot parse '{text}' as YAML: {' '.join(str(exc).split())}") from None
+        raise ParamFileError(
+            f"cannot parse '{text}' as YAML: {' '.join(str(exc).split())}"
+        ) from None
     return '' if node is None else _value(node)
 
 
-def _flatten(prefix: str, node, out: dict[str, Any]) -> None:
+def _flatten(prefix: str, node: yaml.Node, out: dict[str, Any]) -> None:
     for key, sub in node.value:
         if not isinstance(key, yaml.ScalarNode) or key.value == '':
             raise ParamFileError(f'No key at line {_line(key)}')
@@ -148,7 +165,7 @@ def _flatten(prefix: str, node, out: dict[str, Any]) -> None:
 
 
 def _check_node_name(name: str, line: int) -> None:
-    """rcl's check of an entry's name (namespace/node), which lets '*' and '**' tokens through."""
+    """Rcl's check of an entry's name (namespace/node), which lets '*' and '**' tokens through."""
     if name == '/**':
         return
     namespace, _, node = name.rpartition('/')
@@ -176,7 +193,7 @@ def _check_node_name(name: str, line: int) -> None:
         raise ParamFileError(f'{why} ({name!r}, line {line})')
 
 
-def _entries(node, path: list[str], out: dict[str, dict[str, Any]]) -> None:
+def _entries(node: yaml.Node, path: list[str], out: dict[str, dict[str, Any]]) -> None:
     for key, sub in node.value:
         if not isinstance(key, yaml.ScalarNode):
             raise ParamFileError(f'Sequences cannot be key at line {_line(key)}')
@@ -184,37 +201,49 @@ def _entries(node, path: list[str], out: dict[str, dict[str, Any]]) -> None:
             raise ParamFileError(f'No key at line {_line(key)}')
         if key.value == PARAMS_KEY:
             if not path:
-                raise ParamFileError(f'There are no node names before {PARAMS_KEY} at line {_line(key)}')
+                raise ParamFileError(
+                    f'There are no node names before {PARAMS_KEY} at line {_line(key)}'
+                )
             name = '/'.join(path)
             _check_node_name(name, _line(key))
             if not isinstance(sub, yaml.MappingNode):
-                raise ParamFileError(f'{name}: {PARAMS_KEY} must be a mapping of parameters (line {_line(sub)})')
+                raise ParamFileError(
+                    f'{name}: {PARAMS_KEY} must be a mapping of parameters (line {_line(sub)})'
+                )
             _flatten('', sub, out.setdefault(name, {}))
         elif isinstance(sub, yaml.MappingNode):
             _entries(sub, path + [key.value], out)
         else:
-            raise ParamFileError(f"Cannot have a value before {PARAMS_KEY} at line {_line(sub)} "
-                                 f"('{'/'.join(path + [key.value])}' has no {PARAMS_KEY})")
+            raise ParamFileError(
+                f'Cannot have a value before {PARAMS_KEY} at line {_line(sub)} '
+                f"('{'/'.join(path + [key.value])}' has no {PARAMS_KEY})"
+            )
 
 
 def read_param_file(path: str | Path) -> dict[str, dict[str, Any]]:
-    """Parse a ROS 2 parameter file into {entry node name: {flat_name: value}}, the entries in the
-    order their names first appear (the file's YAML documents one after the other)."""
+    """
+    Parse a ROS 2 parameter file into {entry node name: {flat_name: value}}.
+
+    Parse a ROS 2 parameter file into {entry node name: {flat_name: value}}, the entries in the
+    order their names first appear (the file's YAML documents one after the other).
+    """
     path = Path(path)
     try:
         text = path.read_text()
     except OSError as exc:
-        raise ParamFileError(f"cannot read parameter file {path}: {exc.strerror}") from None
+        raise ParamFileError(f'cannot read parameter file {path}: {exc.strerror}') from None
     result: dict[str, dict[str, Any]] = {}
     try:
         for doc in yaml.compose_all(text, Loader=_Loader):
             if doc is None:
                 continue
             if not isinstance(doc, yaml.MappingNode):
-                raise ParamFileError(f"expected a mapping of node names to '{PARAMS_KEY}' (line {_line(doc)})")
+                raise ParamFileError(
+                    f"expected a mapping of node names to '{PARAMS_KEY}' (line {_line(doc)})"
+                )
             _entries(doc, [], result)
     except yaml.YAMLError as exc:
-        raise ParamFileError(f"{path}: malformed YAML: {' '.join(str(exc).split())}") from None
+        raise ParamFileError(f'{path}: malformed YAML: {" ".join(str(exc).split())}') from None
     except ParamFileError as exc:
         raise ParamFileError(f'{path}: {exc}') from None
     return result
@@ -223,12 +252,17 @@ def read_param_file(path: str | Path) -> dict[str, dict[str, Any]]:
 def node_name_matches(entry_name: str, fully_qualified_name: str) -> bool:
     """Whether a parameter entry applies to a node (rclpy's regular expression, see above)."""
     pattern = entry_name if entry_name.startswith('/') else '/' + entry_name
-    return re.fullmatch(pattern.replace('/*', r'(/\w+)'), fully_qualified_name, re.ASCII) is not None
+    return (
+        re.fullmatch(pattern.replace('/*', r'(/\w+)'), fully_qualified_name, re.ASCII) is not None
+    )
 
 
 class ParamOverrides:
-    """The parameter overrides of one set of ROS arguments (rcl's rcl_params_t): every
-    ``--params-file`` and ``-p`` in order, then ``for_node(fqn)``."""
+    """
+    The parameter overrides of one set of ROS arguments (rcl's rcl_params_t).
+
+    Every ``--params-file`` and ``-p`` in order, then ``for_node(fqn)``.
+    """
 
     def __init__(self):
         self._entries: dict[str, dict[str, Any]] = {}
@@ -249,8 +283,11 @@ class ParamOverrides:
 
 
 def params_for_node(path: str | Path, fully_qualified_name: str = '/**') -> dict[str, Any]:
-    """The flat parameters of `path` that apply to a node; with the default '/**', those of
-    every entry (a package reading its own configuration)."""
+    """
+    Return the flat parameters of `path` that apply to a node.
+
+    With the default '/**', those of every entry (a package reading its own configuration).
+    """
     if fully_qualified_name == '/**':
         merged: dict[str, Any] = {}
         for params in read_param_file(path).values():
@@ -262,6 +299,6 @@ def params_for_node(path: str | Path, fully_qualified_name: str = '/**') -> dict
 
 
 def section(params: dict[str, Any], prefix: str) -> dict[str, Any]:
-    """The entries of a flat parameter dict under `prefix.`, with the prefix removed."""
+    """Return the entries of a flat parameter dict under `prefix.`, with the prefix removed."""
     p = prefix + '.'
     return {k[len(p):]: v for k, v in params.items() if k.startswith(p)}

@@ -1,30 +1,61 @@
-"""ROS 2 launch file for the whole graph, equivalent to scripts/run_graph.sh (multi-process).
-
-    ros2 launch rov_bringup graph.launch.py scenario:=paper mode:=lockstep seed:=0
-
-The nodes are rov_bringup.graph's (NODES: package, executable, node name, parameter file). Each node
-gets its package's parameter file, then the launch arguments; the controller gets the scenario's
-reference and nominal current as parameters (rov_bringup.graph.controller_parameters), the simulator
-the scenario itself. As in run_graph, the simulator starts only once the other nodes are discovered
-(their first publishers), so that none misses the first lockstep steps, and the launch ends when the
-simulator has finished the scenario. With sim:=false the simulator is left out and a vehicle driver
-provides /rov/odom (use_sim_time:=false then). record:=true records every topic with `ros2 bag record`
-(MCAP) where rosbag2 is installed, and is refused with a clear error where it is not;
-scripts/run_graph.sh writes its own MCAP recording.
 """
+ROS 2 launch file for the whole graph, equivalent to scripts/run_graph.sh (multi-process).
+
+    ros2 launch rov_bringup graph.launch.py scenario:=paper mode:=lockstep layout:=composed
+
+The nodes are rov_bringup.graph's (NODES: package, executable, node name, parameter file). Each
+node gets its package's parameter file, then the launch arguments; the controller gets the
+scenario's reference and nominal current as parameters (rov_bringup.graph.controller_parameters),
+the simulator the scenario itself. As in run_graph, the simulator starts only once the other nodes
+are discovered (their first publishers), so that none misses the first lockstep steps, and the
+launch ends when the simulator has finished the scenario. With sim:=false the simulator is left out
+and a vehicle driver provides /rov/odom (use_sim_time:=false then). record:=true records every
+topic with `ros2 bag record` (MCAP) where rosbag2 is installed, and is refused with a clear error
+where it is not; scripts/run_graph.sh writes its own MCAP recording.
+
+layout:= is the process layout of rov_bringup.graph.LAYOUTS, as run_graph's --layout (there is no
+recorder process here): per-node (the default here: every node its own `Node` action), composed
+(the simulator with the controller, the FDD chain together) or single (every node in one
+process). A group of several nodes runs in one `rov_container` (rov_bringup.container), started
+as an ExecuteProcess action with each node's own `--ros-args` (a launch_ros `Node` action would
+append its own `--ros-args` to the last node's): launch_ros'
+ComposableNodeContainer loads rclcpp components through rclcpp_components' LoadNode service, which
+rclpy has no counterpart of, so the Python container takes its nodes on its command line. Each
+node keeps its name, parameters and topics in every layout.
+"""
+
 import os
 import sys
 
-from ament_index_python.packages import get_package_share_directory, get_packages_with_prefixes
+from ament_index_python.packages import (
+    get_package_prefix,
+    get_package_share_directory,
+    get_packages_with_prefixes,
+)
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, ExecuteProcess, OpaqueFunction, RegisterEventHandler, Shutdown
+from launch.actions import (
+    DeclareLaunchArgument,
+    ExecuteProcess,
+    OpaqueFunction,
+    RegisterEventHandler,
+    Shutdown,
+)
 from launch.conditions import IfCondition
 from launch.event_handlers import OnProcessExit
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-
-from rov_bringup.graph import CONTROLLER, NODES, SIMULATOR, controller_parameters
+from rov_bringup.graph import (
+    CONTROLLER,
+    controller_parameters,
+    layout_groups,
+    LAYOUTS,
+    node,
+    NODES,
+    ros_argument,
+    RUNNER,
+    SIMULATOR,
+)
 from rov_sim.scenario import load_scenario
 
 
@@ -35,9 +66,12 @@ def _config(package: str, name: str) -> str:
 def _start_simulator(sim_node):
     def on_exit(event, context):
         if event.returncode != 0:
-            raise RuntimeError('the graph did not come up (see the output of rov_graph_start); '
-                               'the simulator is not started')
+            raise RuntimeError(
+                'the graph did not come up (see the output of rov_graph_start); '
+                'the simulator is not started'
+            )
         return [sim_node]
+
     return on_exit
 
 
@@ -45,59 +79,188 @@ def _recording(context):
     if LaunchConfiguration('record').perform(context).lower() not in ('true', '1', 'yes'):
         return []
     if 'rosbag2' not in get_packages_with_prefixes():
-        raise RuntimeError('record:=true needs rosbag2 (ros2 bag), which this ROS 2 install does not have; '
-                           'scripts/run_graph.sh --scenario ... writes an MCAP recording of every topic itself')
+        raise RuntimeError(
+            'record:=true needs rosbag2 (ros2 bag), which this ROS 2 install does not have; '
+            'scripts/run_graph.sh --scenario ... writes an MCAP recording of every topic itself'
+        )
     return [ExecuteProcess(cmd=['ros2', 'bag', 'record', '-a', '-s', 'mcap'], output='screen')]
 
 
+def _container_arguments(context, n, controller) -> list:
+    """Return one node's `--node ... --ros-args ...` for a rov_container (as run_graph's)."""
+    args = [
+        '--node',
+        n.executable,
+        '--ros-args',
+        '--params-file',
+        _config(n.package, n.params_file),
+    ]
+    args += ['-p', f'mode:={LaunchConfiguration("mode").perform(context)}']
+    if n.executable == SIMULATOR:
+        args += ['-p', f'scenario:={LaunchConfiguration("scenario").perform(context)}']
+        args += ['-p', f'seed:={int(LaunchConfiguration("seed").perform(context))}']
+    else:
+        sim_time = LaunchConfiguration('use_sim_time').perform(context).lower() in ('true', '1')
+        args += ['-p', f'use_sim_time:={"true" if sim_time else "false"}']
+    if n.executable == CONTROLLER:
+        for name, value in controller.items():
+            args += ['-p', ros_argument(name, value)]
+    return args
+
+
 def _graph(context):
-    """The nodes of rov_bringup.graph; the simulator once the others are up (sim:=true)."""
+    """Start the graph's nodes in the layout's processes, the simulator's last (sim:=true)."""
+    layout = LaunchConfiguration('layout').perform(context)
+    if layout not in LAYOUTS:
+        raise RuntimeError(f'layout:={layout}: expected one of {", ".join(LAYOUTS)}')
+    if layout != 'per-node':
+        return _composed_graph(context, layout)
     scenario = LaunchConfiguration('scenario')
     mode = ParameterValue(LaunchConfiguration('mode'), value_type=str)
-    sim_time = {'use_sim_time': ParameterValue(LaunchConfiguration('use_sim_time'), value_type=bool), 'mode': mode}
+    sim_time = {
+        'use_sim_time': ParameterValue(LaunchConfiguration('use_sim_time'), value_type=bool),
+        'mode': mode,
+    }
     controller = controller_parameters(load_scenario(scenario.perform(context)))
     actions, sim_node = [], None
     for n in NODES:
         parameters = [_config(n.package, n.params_file)]
         if n.executable == SIMULATOR:
-            sim_node = Node(package=n.package, executable=n.executable, name=n.name, output='screen',
-                            parameters=parameters + [{
-                                'scenario': ParameterValue(scenario, value_type=str), 'mode': mode,
-                                'seed': ParameterValue(LaunchConfiguration('seed'), value_type=int)}],
-                            on_exit=Shutdown(reason='scenario complete'))
+            sim_node = Node(
+                package=n.package,
+                executable=n.executable,
+                name=n.name,
+                output='screen',
+                parameters=parameters
+                + [
+                    {
+                        'scenario': ParameterValue(scenario, value_type=str),
+                        'mode': mode,
+                        'seed': ParameterValue(LaunchConfiguration('seed'), value_type=int),
+                    }
+                ],
+                on_exit=Shutdown(reason='scenario complete'),
+            )
             continue
         parameters.append(sim_time)
         if n.executable == CONTROLLER:
             parameters.append(controller)
-        actions.append(Node(package=n.package, executable=n.executable, name=n.name, output='screen',
-                            parameters=parameters))
+        actions.append(
+            Node(
+                package=n.package,
+                executable=n.executable,
+                name=n.name,
+                output='screen',
+                parameters=parameters,
+            )
+        )
     ready = [n.ready_topic for n in NODES if n.ready_topic]
-    wait = ExecuteProcess(cmd=[sys.executable, __file__, LaunchConfiguration('start_timeout_s'), *ready],
-                          name='rov_graph_start', output='screen', condition=IfCondition(LaunchConfiguration('sim')))
-    return actions + [wait, RegisterEventHandler(OnProcessExit(target_action=wait, on_exit=_start_simulator(sim_node)))]
+    wait = ExecuteProcess(
+        cmd=[sys.executable, __file__, LaunchConfiguration('start_timeout_s'), *ready],
+        name='rov_graph_start',
+        output='screen',
+        condition=IfCondition(LaunchConfiguration('sim')),
+    )
+    return actions + [
+        wait,
+        RegisterEventHandler(
+            OnProcessExit(target_action=wait, on_exit=_start_simulator(sim_node))
+        ),
+    ]
+
+
+def _composed_graph(context, layout):
+    """Start each process group in a rov_container, the simulator's once the others are up."""
+    with_sim = LaunchConfiguration('sim').perform(context).lower() in ('true', '1', 'yes')
+    controller = controller_parameters(
+        load_scenario(LaunchConfiguration('scenario').perform(context))
+    )
+    actions, sim_group, others = [], None, []
+    for group in layout_groups(layout, no_sim=not with_sim):
+        members = [node(e) for e in group if e != RUNNER]
+        if not members:
+            continue
+        arguments = [a for n in members for a in _container_arguments(context, n, controller)]
+        is_sim = any(n.executable == SIMULATOR for n in members)
+        action = ExecuteProcess(
+            cmd=[
+                os.path.join(
+                    get_package_prefix('rov_bringup'), 'lib', 'rov_bringup', 'rov_container'
+                )
+            ]
+            + arguments,
+            name='+'.join(n.executable for n in members),
+            output='screen',
+            on_exit=Shutdown(reason='scenario complete') if is_sim else None,
+        )
+        if is_sim:
+            sim_group = action
+        else:
+            actions.append(action)
+            others += [n.ready_topic for n in members if n.ready_topic]
+    if sim_group is None:
+        return actions
+    if not others:
+        return actions + [sim_group]
+    wait = ExecuteProcess(
+        cmd=[sys.executable, __file__, LaunchConfiguration('start_timeout_s'), *others],
+        name='rov_graph_start',
+        output='screen',
+    )
+    return actions + [
+        wait,
+        RegisterEventHandler(
+            OnProcessExit(target_action=wait, on_exit=_start_simulator(sim_group))
+        ),
+    ]
 
 
 def generate_launch_description() -> LaunchDescription:
-    return LaunchDescription([
-        DeclareLaunchArgument('scenario', default_value='paper', description='scenario name or YAML path'),
-        DeclareLaunchArgument('mode', default_value='lockstep', description='lockstep or realtime'),
-        DeclareLaunchArgument('seed', default_value='0', description='noise seed of the simulator'),
-        DeclareLaunchArgument('sim', default_value='true', description='start the simulator'),
-        DeclareLaunchArgument('use_sim_time', default_value='true', description='follow /clock'),
-        DeclareLaunchArgument('record', default_value='false',
-                              description='ros2 bag record -a (MCAP); needs rosbag2'),
-        DeclareLaunchArgument('start_timeout_s', default_value='60.0',
-                              description='s wall; how long the other nodes may take to come up before the '
-                                          'simulator starts (run_graph START_TIMEOUT_S; chosen)'),
-        OpaqueFunction(function=_recording),
-        OpaqueFunction(function=_graph),
-    ])
+    return LaunchDescription(
+        [
+            DeclareLaunchArgument(
+                'scenario', default_value='paper', description='scenario name or YAML path'
+            ),
+            DeclareLaunchArgument(
+                'mode', default_value='lockstep', description='lockstep or realtime'
+            ),
+            DeclareLaunchArgument(
+                'seed', default_value='0', description='noise seed of the simulator'
+            ),
+            DeclareLaunchArgument('sim', default_value='true', description='start the simulator'),
+            DeclareLaunchArgument(
+                'layout',
+                default_value='per-node',
+                description='process layout: '
+                + ', '.join(LAYOUTS)
+                + ' (rov_bringup.graph.LAYOUTS)',
+            ),
+            DeclareLaunchArgument(
+                'use_sim_time', default_value='true', description='follow /clock'
+            ),
+            DeclareLaunchArgument(
+                'record',
+                default_value='false',
+                description='ros2 bag record -a (MCAP); needs rosbag2',
+            ),
+            DeclareLaunchArgument(
+                'start_timeout_s',
+                default_value='60.0',
+                description='s wall; how long the other nodes may take to come up before the '
+                'simulator starts (run_graph START_TIMEOUT_S; chosen)',
+            ),
+            OpaqueFunction(function=_recording),
+            OpaqueFunction(function=_graph),
+        ]
+    )
 
 
 def wait_for_publishers(timeout_s: str, *names: str) -> int:
-    """This file run as a script: exit 0 once every topic has a publisher, 1 after timeout_s."""
+    """Run this file as a script: exit 0 once every topic has a publisher, 1 after timeout_s."""
     import time
+
     from rov_msgs_py import ros
+
     ros.init(args=[])
     node = ros.create_node('rov_graph_start')
     deadline = time.monotonic() + float(timeout_s)
@@ -107,7 +270,9 @@ def wait_for_publishers(timeout_s: str, *names: str) -> int:
             if not missing:
                 return 0
             if time.monotonic() > deadline:
-                print(f"no publisher on {', '.join(missing)} within {timeout_s} s", file=sys.stderr)
+                print(
+                    f'no publisher on {", ".join(missing)} within {timeout_s} s', file=sys.stderr
+                )
                 return 1
             time.sleep(0.1)
     finally:

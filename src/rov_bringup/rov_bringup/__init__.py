@@ -1,1 +1,5 @@
-"""Whole-system tools: the pure-Python closed loop (plant + controller + FDD) and the Monte Carlo campaign."""
+"""
+Whole-system tools.
+
+The pure-Python closed loop (plant + controller + FDD) and the Monte Carlo campaign.
+"""

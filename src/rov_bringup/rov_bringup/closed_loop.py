@@ -1,11 +1,12 @@
-"""Plant + controller + FDD chain in pure Python (no middleware), one scenario, deterministic.
+"""
+Plant + controller + FDD chain in pure Python (no middleware), one scenario, deterministic.
 
 The same per-step data flow as the lockstep graph (docs/ARCHITECTURE.md):
   1. the plant's measurement at t_k (sim -> /rov/odom);
   2. the controller applies the supervisor's newest command answering a step <= k-L (hold/release,
-     AFD window, and the W_hat published with it), L = controller.yaml `supervisor_lag_steps` as the
-     controller node does (L = 1: the previous step), then computes u_k and tau_c_k
-     (-> /rov/wrench/cmd, /rov/thrusters/cmd);
+     AFD window, and the W_hat published with it), L = controller.yaml `supervisor_lag_steps` as
+     the controller node does (L = 1: the previous step), then computes u_k and tau_c_k (->
+     /rov/wrench/cmd, /rov/thrusters/cmd);
   3. the detector pairs (t_k, x_k, tau_c_k) -> residual_k (-> /rov/fdd/residual);
   4. the isolator records sample k (velocities, psi, u_k, tau_c_k, xi_eq_k) for the phase the
      supervisor announced, and at the first t_k >= t0 + Delta t returns the isolation result;
@@ -21,40 +22,81 @@ tracking RMS. `--json` writes the same as summary.json's keys (plus per-phase de
 `run()` also takes a scenario document (a dict in rov_sim.scenario's schema) or a validated
 `Scenario`, which is how the campaign (rov_bringup.campaign) hands it its generated scenarios.
 """
+
 import argparse
+from collections import deque
 import json
 import math
+from pathlib import Path
 import sys
 import time
-from collections import deque
-from pathlib import Path
 
 import numpy as np
-
+from ros_param_file import ParamFileError, params_for_node
 import rov_control
 from rov_control.core import ControllerCore
-from rov_fdd.config import DEFAULT_FDD_FILE, build_detector, build_isolator, build_supervisor, load_fdd_params
-from ros_param_file import ParamFileError, params_for_node
-from rov_model.model import DEFAULT_VEHICLE_FILE, ContinuousHeading, ModelParameters, ThrusterParameters
+from rov_fdd.config import (
+    build_detector,
+    build_isolator,
+    build_supervisor,
+    DEFAULT_FDD_FILE,
+    load_fdd_params,
+)
+from rov_model.model import (
+    ContinuousHeading,
+    DEFAULT_VEHICLE_FILE,
+    ModelParameters,
+    ThrusterParameters,
+)
 from rov_sim.plant import Plant
-from rov_sim.scenario import Scenario, ScenarioError, load_scenario, scenario_from_dict
+from rov_sim.scenario import load_scenario, Scenario, scenario_from_dict, ScenarioError
 from rov_sim.sensor_link import LinkedPlant
 
 CONTROLLER_FILE = Path(rov_control.__file__).with_name('config') / 'controller.yaml'
 
 
+class DirectPlant:
+    """
+    Give the Plant LinkedPlant's loop interface for a perfect link (no timing fault).
+
+    Every sample is delivered at once and every command applied on the next step, as LinkedPlant
+    does then, without its per-sample random draws and queues (10 % of a run's CPU time).
+    """
+
+    def __init__(self, plant: Plant) -> None:
+        self.plant = plant
+        self.measure, self.truth, self.step = plant.measure, plant.truth, plant.step
+
+    def deliveries(self, n_steps: int):
+        """Step indices 0 .. n_steps - 1; the loop calls `step(u)` once per index."""
+        return range(n_steps)
+
+
 def as_scenario(scenario: str | Path | dict | Scenario) -> Scenario:
-    """A bundled name or YAML path (load_scenario), a scenario document (validated) or a Scenario."""
+    """
+    Return a Scenario from a name, a YAML path, a scenario document or a Scenario.
+
+    Return a bundled name or YAML path (load_scenario), a scenario document (validated) or a
+    Scenario.
+    """
     if isinstance(scenario, Scenario):
         return scenario
     if isinstance(scenario, dict):
-        return scenario_from_dict(scenario, f"<{scenario.get('name', 'dict')}>")
+        return scenario_from_dict(scenario, f'<{scenario.get("name", "dict")}>')
     return load_scenario(scenario)
 
 
-def run(scenario: str | Path | dict | Scenario, seed: int = 0, fdd_params: dict | None = None, record: bool = False,
-        forced_afd: tuple[float, ...] = (), progress: bool = False, supervisor_lag: int | None = None) -> dict:
-    """Run one scenario; returns summary.json's keys (+ 'phases_detail', and 'trace' when record).
+def run(
+    scenario: str | Path | dict | Scenario,
+    seed: int = 0,
+    fdd_params: dict | None = None,
+    record: bool = False,
+    forced_afd: tuple[float, ...] = (),
+    progress: bool = False,
+    supervisor_lag: int | None = None,
+) -> dict:
+    """
+    Run one scenario; returns summary.json's keys (+ 'phases_detail', and 'trace' when record).
 
     forced_afd: times at which an AFD phase is started regardless of (10) (noise-floor measurements
     for c3 on fault-free and disturbance-only runs); detection is then disabled.
@@ -66,11 +108,24 @@ def run(scenario: str | Path | dict | Scenario, seed: int = 0, fdd_params: dict 
     p = dict(load_fdd_params(DEFAULT_FDD_FILE)) if fdd_params is None else dict(fdd_params)
     rate = float(p['fdd.rate_hz'])
     dt = 1.0 / rate
-    plant = LinkedPlant.for_scenario(Plant(vehicle, thrusters, sc, seed, dt=dt), sc, seed)  # timing faults
+    plant = Plant(vehicle, thrusters, sc, seed, dt=dt)
+    if not (sc.timing.odometry.perfect and sc.timing.controller.perfect):
+        plant = LinkedPlant.for_scenario(plant, sc, seed)  # timing faults
+    else:
+        plant = DirectPlant(plant)
     controller_params = params_for_node(CONTROLLER_FILE)
-    core = ControllerCore.from_param_dict(controller_params, vehicle, thrusters.u_max,
-                                          reference_dict=sc.reference, current_estimate=sc.nominal_current)
-    lag = int(controller_params.get('supervisor_lag_steps', 1)) if supervisor_lag is None else int(supervisor_lag)
+    core = ControllerCore.from_param_dict(
+        controller_params,
+        vehicle,
+        thrusters.u_max,
+        reference_dict=sc.reference,
+        current_estimate=sc.nominal_current,
+    )
+    lag = (
+        int(controller_params.get('supervisor_lag_steps', 1))
+        if supervisor_lag is None
+        else int(supervisor_lag)
+    )
     heading = ContinuousHeading()
     detector = build_detector(p, vehicle)
     isolator = build_isolator(p, vehicle)
@@ -79,18 +134,20 @@ def run(scenario: str | Path | dict | Scenario, seed: int = 0, fdd_params: dict 
     if forced:
         supervisor.detection_enabled = False
     command = None
-    queued = deque([(supervisor.startup_command(), None)])   # (command, W_hat published with it)
+    queued = deque([(supervisor.startup_command(), None)])  # (command, W_hat published with it)
     recent_t = deque(maxlen=lag)
     held = False
     afd_t0 = None
     results = {}
-    trace = {k: [] for k in ('t', 'x1', 'ref', 'norm', 'threshold', 'xi_eq', 'u', 'w', 'w_hat', 'phase')}
+    trace = {
+        k: [] for k in ('t', 'x1', 'ref', 'norm', 'threshold', 'xi_eq', 'u', 'w', 'w_hat', 'phase')
+    }
     err2 = []
     max_err = 0.0
     n_steps = int(round(sc.duration_s / dt))
     next_report = 10.0
     fdd_time = 0.0
-    for k in plant.deliveries(n_steps):   # once per odometry sample delivered (rov_sim.sensor_link)
+    for k in plant.deliveries(n_steps):  # once per odometry sample delivered (rov_sim.sensor_link)
         m = plant.measure()
         t = m.t
         # odometry carries the heading in (-pi, pi] (a quaternion); the controller node makes it
@@ -100,7 +157,8 @@ def run(scenario: str | Path | dict | Scenario, seed: int = 0, fdd_params: dict 
         x1 = np.array([px, py, psi])
         x1_cont = np.array([px, py, heading(psi)])
         x2 = m.x2
-        # 2. the controller applies the newest command answering a step <= t_{k-L}, then computes u_k
+        # 2. the controller applies the newest command answering a step <= t_{k-L}, then computes
+        #    u_k
         limit = recent_t[0] + 1e-6 if len(recent_t) == lag else -math.inf
         while queued and (queued[0][0].stamp <= limit or command is None):
             command, w_new = queued.popleft()
@@ -114,7 +172,9 @@ def run(scenario: str | Path | dict | Scenario, seed: int = 0, fdd_params: dict 
                 core.release(t)
                 held = False
             if command.afd_active and afd_t0 != command.t0:
-                core.set_afd(True, command.t0, command.amplitude, command.frequency, command.duration)
+                core.set_afd(
+                    True, command.t0, command.amplitude, command.frequency, command.duration
+                )
                 afd_t0 = command.t0
             elif not command.afd_active and afd_t0 is not None:
                 core.set_afd(False)
@@ -134,10 +194,14 @@ def run(scenario: str | Path | dict | Scenario, seed: int = 0, fdd_params: dict 
         cmds = supervisor.step(t, res.norm, res.threshold, res.valid)
         if supervisor.waiting_for_isolation and supervisor.current_t0 in results:
             r = results.pop(supervisor.current_t0)
-            cmds += supervisor.on_isolation(r.t0, r.decision, r.r, r.isolated_thruster, r.w_hat, r.valid, r.reason)
+            cmds += supervisor.on_isolation(
+                r.t0, r.decision, r.r, r.isolated_thruster, r.w_hat, r.valid, r.reason
+            )
         for c in cmds:
             if c.afd_active:
-                isolator.announce(c.t0, c.duration, supervisor.w_hat)   # the isolator hears the command at once
+                isolator.announce(
+                    c.t0, c.duration, supervisor.w_hat
+                )  # the isolator hears the command at once
         w_new = supervisor.take_w_hat_update()
         for i, c in enumerate(cmds):
             queued.append((c, w_new if i == len(cmds) - 1 else None))
@@ -148,9 +212,18 @@ def run(scenario: str | Path | dict | Scenario, seed: int = 0, fdd_params: dict 
         err2.append(e * e)
         max_err = max(max_err, e)
         if record:
-            for name, val in (('t', t), ('x1', truth.x1), ('ref', out.reference.pos), ('norm', res.norm),
-                              ('threshold', res.threshold), ('xi_eq', res.xi_eq), ('u', out.u), ('w', truth.w),
-                              ('w_hat', core.w_hat), ('phase', supervisor.phase.value)):
+            for name, val in (
+                ('t', t),
+                ('x1', truth.x1),
+                ('ref', out.reference.pos),
+                ('norm', res.norm),
+                ('threshold', res.threshold),
+                ('xi_eq', res.xi_eq),
+                ('u', out.u),
+                ('w', truth.w),
+                ('w_hat', core.w_hat),
+                ('phase', supervisor.phase.value),
+            ):
                 trace[name].append(val)
         if progress and t >= next_report:
             print(f'  t = {t:6.1f} s  phase {supervisor.phase.value}', file=sys.stderr)
@@ -170,7 +243,9 @@ def run(scenario: str | Path | dict | Scenario, seed: int = 0, fdd_params: dict 
         'tracking_rmse_m': math.sqrt(sum(err2) / len(err2)),
         'max_tracking_error_m': max_err,
         'fdd_us_per_sample': fdd_time / n_steps * 1e6,
-        'phases_detail': [{'t_resume': ph.t_resume, 'reason': ph.reason} for ph in supervisor.phases],
+        'phases_detail': [
+            {'t_resume': ph.t_resume, 'reason': ph.reason} for ph in supervisor.phases
+        ],
     }
     if record:
         summary['trace'] = {k: np.array(v) for k, v in trace.items()}
@@ -178,33 +253,49 @@ def run(scenario: str | Path | dict | Scenario, seed: int = 0, fdd_params: dict 
 
 
 def format_summary(s: dict) -> str:
-    lines = [f"scenario {s['scenario']}: {s['sim_time_s']:.1f} s simulated in {s['wall_time_s']:.1f} s wall "
-             f"({s['sim_time_s'] / s['wall_time_s']:.1f}x real time)"]
+    lines = [
+        f'scenario {s["scenario"]}: {s["sim_time_s"]:.1f} s simulated in {s["wall_time_s"]:.1f} s '
+        'wall '
+        f'({s["sim_time_s"] / s["wall_time_s"]:.1f}x real time)'
+    ]
     for i, ph in enumerate(s['afd_phases'], 1):
         r = ', '.join(f'{v:.3e}' for v in ph['r'])
         w = ', '.join(f'{v:.3f}' for v in ph['w_hat'])
-        lines.append(f"  AFD {i}: t_detect {ph['t_detect']:7.2f}  t_start {ph['t_start']:7.2f}  t_end {ph['t_end']:7.2f}"
-                     f"  {str(ph['decision']):11s} r = [{r}]  thruster {ph['isolated_thruster']}  W_hat = [{w}]")
+        lines.append(
+            f'  AFD {i}: t_detect {ph["t_detect"]:7.2f}  t_start {ph["t_start"]:7.2f}  t_end '
+            f'{ph["t_end"]:7.2f}'
+            f'  {str(ph["decision"]):11s} r = [{r}]  thruster {ph["isolated_thruster"]}  W_hat = '
+            f'[{w}]'
+        )
     if not s['afd_phases']:
         lines.append('  no AFD phase')
-    lines.append(f"  W_hat final {np.round(s['w_hat_final'], 3).tolist()}  W true final {s['w_true_final']}")
-    lines.append(f"  tracking RMS {s['tracking_rmse_m']:.3f} m, max {s['max_tracking_error_m']:.3f} m")
+    lines.append(
+        f'  W_hat final {np.round(s["w_hat_final"], 3).tolist()}  W true final {s["w_true_final"]}'
+    )
+    lines.append(
+        f'  tracking RMS {s["tracking_rmse_m"]:.3f} m, max {s["max_tracking_error_m"]:.3f} m'
+    )
     return '\n'.join(lines)
 
 
-NOISE_FLOOR_RUNS = (('nominal', (15.0, 40.0, 65.0, 90.0, 115.0)),
-                    ('disturbance_only', (32.0, 57.0, 82.0, 107.0)))
-"""Forced AFD phases for the noise floor of r: fault-free (nominal) and disturbance-only (C1 in [30, 60] s,
-so the phases at 32 s and 57 s inject while the current error acts), at different points of the ellipse."""
+NOISE_FLOOR_RUNS = (
+    ('nominal', (15.0, 40.0, 65.0, 90.0, 115.0)),
+    ('disturbance_only', (32.0, 57.0, 82.0, 107.0)),
+)
+"""Forced AFD phases for the noise floor of r: fault-free (nominal) and disturbance-only (C1 in
+[30, 60] s, so the phases at 32 s and 57 s inject while the current error acts), at different
+points of the ellipse."""
 
 
 def noise_floor(seeds, fdd_params: dict, false_alarm: float) -> dict:
-    """r of forced AFD phases without a fault; Rayleigh fit per component and the c3 it implies.
+    """
+    R of forced AFD phases without a fault; Rayleigh fit per component and the c3 it implies.
 
-    Without a fault, each component of the complex DFT is (to first order) zero-mean Gaussian noise, so
-    r_i = 2|X_i|/N is Rayleigh with scale s_i = sqrt(E[r_i^2] / 2) and P(r_i > c) = exp(-c^2 / (2 s_i^2)).
-    The decision (15) with R = I raises a false alarm when any of the 3 components exceeds c3, so
-    P_FA <= 3 exp(-c3^2 / (2 s_max^2)), i.e. c3 = s_max sqrt(2 ln(3 / P_FA)).
+    Without a fault, each component of the complex DFT is (to first order) zero-mean Gaussian
+    noise, so r_i = 2|X_i|/N is Rayleigh with scale s_i = sqrt(E[r_i^2] / 2) and P(r_i > c) =
+    exp(-c^2 / (2 s_i^2)). The decision (15) with R = I raises a false alarm when any of the 3
+    components exceeds c3, so P_FA <= 3 exp(-c3^2 / (2 s_max^2)), i.e. c3 = s_max sqrt(2 ln(3 /
+    P_FA)).
     """
     rows = []
     for seed in seeds:
@@ -213,24 +304,46 @@ def noise_floor(seeds, fdd_params: dict, false_alarm: float) -> dict:
             for ph in s['afd_phases']:
                 rows.append((scenario, seed, ph['t_start'], ph['r']))
     r = np.array([row[3] for row in rows])
-    scale = np.sqrt(np.mean(r ** 2, axis=0) / 2.0)
+    scale = np.sqrt(np.mean(r**2, axis=0) / 2.0)
     c3 = float(np.max(scale) * math.sqrt(2.0 * math.log(3.0 / false_alarm)))
-    return {'rows': rows, 'rayleigh_scale': scale.tolist(), 'max': r.max(axis=0).tolist(), 'c3': c3,
-            'false_alarm': false_alarm, 'windows': len(rows)}
+    return {
+        'rows': rows,
+        'rayleigh_scale': scale.tolist(),
+        'max': r.max(axis=0).tolist(),
+        'c3': c3,
+        'false_alarm': false_alarm,
+        'windows': len(rows),
+    }
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    ap.add_argument('--scenario', default='paper', help='bundled scenario name or YAML path (default paper)')
+    ap.add_argument(
+        '--scenario', default='paper', help='bundled scenario name or YAML path (default paper)'
+    )
     ap.add_argument('--seed', type=int, default=0, help='sensor noise seed (default 0)')
-    ap.add_argument('--params', default=str(DEFAULT_FDD_FILE), help='FDD parameter file (default config/fdd.yaml)')
+    ap.add_argument(
+        '--params',
+        default=str(DEFAULT_FDD_FILE),
+        help='FDD parameter file (default config/fdd.yaml)',
+    )
     ap.add_argument('--json', help='write the summary (summary.json keys) to this file')
-    ap.add_argument('--quiet', action='store_true', help='no progress and transition log on stderr')
-    ap.add_argument('--noise-floor', type=int, metavar='SEEDS',
-                    help='instead: measure the noise floor of r over forced AFD phases without a fault on '
-                         'nominal and disturbance_only for seeds 0..SEEDS-1, and the c3 it implies')
-    ap.add_argument('--false-alarm', type=float, default=1e-6,
-                    help='per-phase false-alarm probability for --noise-floor (default 1e-6)')
+    ap.add_argument(
+        '--quiet', action='store_true', help='no progress and transition log on stderr'
+    )
+    ap.add_argument(
+        '--noise-floor',
+        type=int,
+        metavar='SEEDS',
+        help='instead: measure the noise floor of r over forced AFD phases without a fault on '
+        'nominal and disturbance_only for seeds 0..SEEDS-1, and the c3 it implies',
+    )
+    ap.add_argument(
+        '--false-alarm',
+        type=float,
+        default=1e-6,
+        help='per-phase false-alarm probability for --noise-floor (default 1e-6)',
+    )
     args = ap.parse_args(argv)
     try:
         return _main(args)
@@ -243,10 +356,16 @@ def _main(args: argparse.Namespace) -> int:
     if args.noise_floor:
         nf = noise_floor(range(args.noise_floor), load_fdd_params(args.params), args.false_alarm)
         for scenario, seed, t0, r in nf['rows']:
-            print(f"  {scenario:16s} seed {seed}  t0 {t0:7.2f}  r = [{', '.join(f'{v:.2e}' for v in r)}]")
-        print(f"{nf['windows']} windows; max r = {np.array(nf['max']).round(7).tolist()}; Rayleigh scale s = "
-              f"{np.array(nf['rayleigh_scale']).round(7).tolist()}")
-        print(f"c3 for a per-phase false-alarm probability {nf['false_alarm']:g}: {nf['c3']:.3e}")
+            print(
+                f'  {scenario:16s} seed {seed}  t0 {t0:7.2f}  r = '
+                f'[{", ".join(f"{v:.2e}" for v in r)}]'
+            )
+        print(
+            f'{nf["windows"]} windows; max r = {np.array(nf["max"]).round(7).tolist()}; Rayleigh '
+            'scale s = '
+            f'{np.array(nf["rayleigh_scale"]).round(7).tolist()}'
+        )
+        print(f'c3 for a per-phase false-alarm probability {nf["false_alarm"]:g}: {nf["c3"]:.3e}')
         return 0
     summary = run(args.scenario, args.seed, load_fdd_params(args.params), progress=not args.quiet)
     print(format_summary(summary))

@@ -1,17 +1,19 @@
-"""The node graph of the ROV, written once: its nodes, and the parameters whoever starts them passes.
+"""
+The node graph of the ROV, written once: its nodes, and the parameters whoever starts them passes.
 
 `run_graph` (one process per node, or all in one process) and `launch/graph.launch.py` both read
 `NODES` and `controller_parameters`. The simulator gets the scenario; the controller gets only the
 scenario's reference and nominal current, as its `reference.*` and `current_estimate.*` parameters:
 it never reads a scenario file, so the code that must not know the fault schedule cannot see it.
-No middleware here (the launch file and run_graph each start the nodes their own way; rov_msgs_py.topics
-is only names).
+No middleware here (the launch file and run_graph each start the nodes their own way;
+rov_msgs_py.topics is only names).
 """
+
 from __future__ import annotations
 
+from dataclasses import dataclass
 import importlib
 import json
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -21,11 +23,15 @@ from rov_msgs_py import topics
 
 @dataclass(frozen=True)
 class GraphNode:
-    """One node of the graph: its ament package and console script, its node name (the name the
-    node gives itself, so that `ros2 node list` shows the same names however the graph was
-    started), its parameter file in the package's config/ folder, its class as 'module:Class'
-    (for all nodes in one process), and the topic whose discovered publisher says it is up (the
-    simulator, started last, has none)."""
+    """
+    One node of the graph.
+
+    Its ament package and console script, its node name (the name the node gives itself, so
+    that `ros2 node list` shows the same names however the graph was started), its parameter
+    file in the package's config/ folder, its class as 'module:Class' (for all nodes in one
+    process), and the topic whose discovered publisher says it is up (the simulator, started
+    last, has none).
+    """
 
     package: str
     executable: str
@@ -35,8 +41,12 @@ class GraphNode:
     ready_topic: str | None = None
 
     def params_path(self) -> Path:
-        """The parameter file next to the package's modules (source tree or installed package)."""
-        return Path(importlib.import_module(self.package).__file__).resolve().parent / 'config' / self.params_file
+        """Return the parameter file next to the package's modules (source tree or installed)."""
+        return (
+            Path(importlib.import_module(self.package).__file__).resolve().parent
+            / 'config'
+            / self.params_file
+        )
 
     def load_class(self) -> type:
         module, _, cls = self.node_class.partition(':')
@@ -45,18 +55,48 @@ class GraphNode:
 
 NODES = (
     GraphNode('rov_sim', 'sim_node', 'rov_sim', 'sim.yaml', 'rov_sim.sim_node:SimNode'),
-    GraphNode('rov_control', 'controller_node', 'rov_control', 'controller.yaml',
-              'rov_control.controller_node:ControllerNode', topics.THRUSTER_CMD),
-    GraphNode('rov_fdd', 'detector_node', 'rov_fdd_detector', 'fdd.yaml', 'rov_fdd.detector_node:DetectorNode',
-              topics.RESIDUAL),
-    GraphNode('rov_fdd', 'isolator_node', 'rov_fdd_isolator', 'fdd.yaml', 'rov_fdd.isolator_node:IsolatorNode',
-              topics.ISOLATION),
-    GraphNode('rov_fdd', 'supervisor_node', 'rov_fdd_supervisor', 'fdd.yaml',
-              'rov_fdd.supervisor_node:SupervisorNode', topics.FDD_COMMAND),
+    GraphNode(
+        'rov_control',
+        'controller_node',
+        'rov_control',
+        'controller.yaml',
+        'rov_control.controller_node:ControllerNode',
+        topics.THRUSTER_CMD,
+    ),
+    GraphNode(
+        'rov_fdd',
+        'detector_node',
+        'rov_fdd_detector',
+        'fdd.yaml',
+        'rov_fdd.detector_node:DetectorNode',
+        topics.RESIDUAL,
+    ),
+    GraphNode(
+        'rov_fdd',
+        'isolator_node',
+        'rov_fdd_isolator',
+        'fdd.yaml',
+        'rov_fdd.isolator_node:IsolatorNode',
+        topics.ISOLATION,
+    ),
+    GraphNode(
+        'rov_fdd',
+        'supervisor_node',
+        'rov_fdd_supervisor',
+        'fdd.yaml',
+        'rov_fdd.supervisor_node:SupervisorNode',
+        topics.FDD_COMMAND,
+    ),
 )
-"""The simulator first: the one that starts last (once every other node's ready_topic has a publisher)."""
+"""
+The simulator first: the one that starts last (once every other node's ready_topic has a
+publisher).
+"""
 SIMULATOR = 'sim_node'
-"""The executable left out when a vehicle driver provides /rov/odom (run_graph --no-sim, launch sim:=false)."""
+"""
+The executable left out when a vehicle driver provides /rov/odom (run_graph --no-sim, launch
+sim:=false).
+"""
 CONTROLLER = 'controller_node'
 
 
@@ -65,25 +105,84 @@ def node(executable: str) -> GraphNode:
 
 
 def controller_parameters(scenario) -> dict[str, Any]:
-    """The controller's `reference.*` and `current_estimate.*` parameters for a scenario
+    """
+    Return the controller's `reference.*` and `current_estimate.*` parameters for a scenario.
+
+    Return the controller's `reference.*` and `current_estimate.*` parameters for a scenario
     (`rov_sim.scenario.Scenario`): each key of its `reference` block (keys it leaves out keep
     controller.yaml's values) and its nominal current. Numbers are given as doubles, the type the
     controller declares them with. A reference key the controller does not declare is an error
-    (ValueError), as the controller itself would reject it."""
-    declared = {k for k in params_for_node(node(CONTROLLER).params_path()) if k.startswith('reference.')}
+    (ValueError), as the controller itself would reject it.
+    """
+    declared = {
+        k for k in params_for_node(node(CONTROLLER).params_path()) if k.startswith('reference.')
+    }
     out: dict[str, Any] = {}
     for key, value in scenario.reference.items():
         name = f'reference.{key}'
         if name not in declared:
-            raise ValueError(f"scenario {scenario.name!r}: reference key {key!r} is not a controller parameter "
-                             f"(expected some of {sorted(k.split('.', 1)[1] for k in declared)})")
-        out[name] = float(value) if isinstance(value, int) and not isinstance(value, bool) else value
+            raise ValueError(
+                f'scenario {scenario.name!r}: reference key {key!r} is not a controller parameter '
+                f'(expected some of {sorted(k.split(".", 1)[1] for k in declared)})'
+            )
+        out[name] = (
+            float(value) if isinstance(value, int) and not isinstance(value, bool) else value
+        )
     out['current_estimate.vx'] = float(scenario.nominal_current.vx)
     out['current_estimate.vy'] = float(scenario.nominal_current.vy)
     return out
 
 
 def ros_argument(name: str, value: Any) -> str:
-    """`name:=value` for `--ros-args -p`, the value written so that rcl's YAML reads it back as the
-    same type and number (JSON: strings quoted, floats in their shortest exact form)."""
+    """
+    Return `name:=value` for `--ros-args -p`, typed as rcl's YAML reads it back.
+
+    `name:=value` for `--ros-args -p`, the value written so that rcl's YAML reads it back as the
+    same type and number (JSON: strings quoted, floats in their shortest exact form).
+    """
     return f'{name}:={json.dumps(value)}'
+
+
+RUNNER = 'recorder'
+"""In a layout, the process of whoever starts the graph (run_graph: its recorder and the nodes
+grouped with it)."""
+
+LAYOUTS = {
+    'per-node': tuple((n.executable,) for n in NODES) + ((RUNNER,),),
+    'composed': (
+        (SIMULATOR, CONTROLLER, RUNNER),
+        ('detector_node', 'supervisor_node', 'isolator_node'),
+    ),
+    'single': (tuple(n.executable for n in NODES) + (RUNNER,),),
+}
+"""The process layouts: each a tuple of process groups, each group the executables of the nodes
+that share one process and one executor (each still its own node, with its own name,
+parameters and topics), RUNNER marking run_graph's own process.
+
+composed: the lockstep pair (simulator -> controller -> simulator, every step) and the recorder
+in one process, so the pair's hand-offs and the recorder's samples of them never leave the
+process; the FDD chain (detector -> supervisor every step, the isolator in AFD phases) in a
+second process, on the other CPU, up to `supervisor_lag_steps` behind (lockstep protocol 2), so
+the two CPUs work in parallel. Measured (scripts/bench_graph.py, README's speed table): it beat
+per-node in every pair of runs, but single was faster than both in the quietest run (the
+composed controller waits each step for the FDD container); docs/ARCHITECTURE.md, Process
+layouts."""
+
+DEFAULT_LAYOUT = 'composed'
+
+
+def layout_groups(layout: str, no_sim: bool = False) -> list[tuple[str, ...]]:
+    """
+    Return the process groups of a layout (LAYOUTS).
+
+    Without the simulator when a vehicle driver provides /rov/odom (``no_sim``), and without
+    groups left empty.
+    """
+    if layout not in LAYOUTS:
+        raise ValueError(f'unknown layout {layout!r} (expected one of {", ".join(LAYOUTS)})')
+    groups = []
+    for group in LAYOUTS[layout]:
+        kept = tuple(e for e in group if not (no_sim and e == SIMULATOR))
+        if kept:
+            groups.append(kept)
+    return groups

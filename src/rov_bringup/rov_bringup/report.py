@@ -1,4 +1,5 @@
 """The campaign's report: campaign.md (tables), campaign.json (everything) and PNG plots."""
+
 from __future__ import annotations
 
 import json
@@ -6,7 +7,6 @@ import math
 from pathlib import Path
 
 import numpy as np
-
 from rov_bringup.scoring import DECISIONS, TRUTH
 
 
@@ -17,7 +17,7 @@ def _pct(x) -> str:
 def _stat(s: dict, fmt: str = '{:.3f}') -> str:
     if not s['n']:
         return '-'
-    return f"{fmt.format(s['median'])} / {fmt.format(s['p95'])}"
+    return f'{fmt.format(s["median"])} / {fmt.format(s["p95"])}'
 
 
 def _rate(x) -> str:
@@ -25,26 +25,73 @@ def _rate(x) -> str:
 
 
 def markdown(meta: dict, summary: dict, scores: list[dict]) -> str:
-    lines = [f"# Diagnosis campaign: {meta['runs']} runs, seed {meta['seed']}, {meta['runner']}, "
-             f"{meta['duration_s']:g} s each", '',
-             '| category | runs | correct | isolated faults | abs(w_hat - w) med / p95 | detection delay s med / p95 '
-             '| diagnosis delay s med / p95 | false alarms / h | RMSE excess m med / p95 | invalid |',
-             '|---|---|---|---|---|---|---|---|---|---|']
+    lines = [
+        f'# Diagnosis campaign: {meta["runs"]} runs, seed {meta["seed"]}, {meta["runner"]}, '
+        f'{meta["duration_s"]:g} s each',
+        '',
+    ]
+    if meta.get('requested_runs', meta['runs']) != meta['runs']:
+        lines += [
+            f'Interrupted campaign (`--cached-only`): the first {meta["runs"]} of '
+            f'{meta["requested_runs"]} scenarios, up to the first whose run is not in the cache; '
+            f'{meta.get("missing", 0)} runs not done.',
+            '',
+        ]
+    lines += [
+        '| category | runs | correct | isolated faults | abs(w_hat - w) med / p95 '
+        '| detection delay s med / p95 | abrupt w <= 0.8: detection delay s med / p95 '
+        '| diagnosis delay s med / p95 | false alarms / h | RMSE excess m med / p95 | invalid |',
+        '|---|---|---|---|---|---|---|---|---|---|---|',
+    ]
     rows = list(summary['categories'].items()) + [('**overall**', summary['overall'])]
     for name, m in rows:
-        iso = '-' if not m['faults'] else f"{m['isolated']}/{m['faults']} ({_pct(m['isolation_rate'])})"
-        lines.append(f"| {name} | {m['runs']} | {m['correct']} ({_pct(m['correct_rate'])}) | {iso} | "
-                     f"{_stat(m['abs_w_error'])} | {_stat(m['detection_delay_s'], '{:.2f}')} | "
-                     f"{_stat(m['diagnosis_delay_s'], '{:.2f}')} | {_rate(m['false_alarms_per_hour'])} | "
-                     f"{_stat(m['rmse_excess_m'])} | {m['invalid']} |")
+        iso = (
+            '-'
+            if not m['faults']
+            else f'{m["isolated"]}/{m["faults"]} ({_pct(m["isolation_rate"])})'
+        )
+        lines.append(
+            f'| {name} | {m["runs"]} | {m["correct"]} ({_pct(m["correct_rate"])}) | {iso} | '
+            f'{_stat(m["abs_w_error"])} | {_stat(m["detection_delay_s"], "{:.2f}")} | '
+            f'{_stat(m["detection_delay_abrupt_s"], "{:.2f}")} | '
+            f'{_stat(m["diagnosis_delay_s"], "{:.2f}")} | {_rate(m["false_alarms_per_hour"])} | '
+            f'{_stat(m["rmse_excess_m"])} | {m["invalid"]} |'
+        )
+    o = summary['overall']
+    rate = meta.get('runs_per_min_per_core')
+    lines += [
+        '',
+        f'Abrupt faults with w <= 0.8: detection delay median / p95 '
+        f'{_stat(o["detection_delay_abrupt_s"], "{:.2f}")} s '
+        f'({o["detection_delay_abrupt_s"]["n"]} faults). Single-fault runs (single, failure): '
+        f'abs(w_hat - w) median / p95 {_stat(o["abs_w_error_single"])}. '
+        f'Fault decisions without a fault: {o["false_fault_decisions"]}.',
+    ]
+    if rate is not None:
+        lines += [
+            '',
+            f'{meta["executed"]} runs in {meta["wall_s"]:.0f} s wall on {meta["workers"]} '
+            f'worker(s): {rate:.1f} runs/min/core.',
+        ]
     conf = summary['overall']['confusion']
-    lines += ['', '## Decisions against truth (all runs)', '',
-              '| truth \\ decision | ' + ' | '.join(DECISIONS) + ' |', '|---' * (len(DECISIONS) + 1) + '|']
+    lines += [
+        '',
+        '## Decisions against truth (all runs)',
+        '',
+        '| truth \\ decision | ' + ' | '.join(DECISIONS) + ' |',
+        '|---' * (len(DECISIONS) + 1) + '|',
+    ]
     for t in TRUTH:
         lines.append(f'| {t} | ' + ' | '.join(str(conf[t][d]) for d in DECISIONS) + ' |')
-    lines += ['', 'Rows: each AFD phase (truth "fault" when a fault was pending at the end of its injection), each '
-              'fault no phase covered, each run without fault and without phase ("no fault / not detected"). '
-              'Definitions: rov_bringup.scoring.', '']
+    lines += [
+        '',
+        'Rows: each AFD phase (truth "fault" when a fault was pending at the end of its '
+        'injection), each '
+        'fault no phase covered, each run without fault and without phase ("no fault / not '
+        'detected"). '
+        'Definitions: rov_bringup.scoring.',
+        '',
+    ]
     wrong = [s for s in scores if s['correct'] is not True]
     lines += [f'## Runs not correct ({len(wrong)})', '']
     if wrong:
@@ -52,11 +99,16 @@ def markdown(meta: dict, summary: dict, scores: list[dict]) -> str:
         for s in wrong:
             verdict = 'invalid' if s['correct'] is None else 'wrong'
             reason = s['reason'].replace('|', '\\|')
-            lines.append(f"| {s['id']} | {s['seed']} | {verdict} | {reason} |")
+            lines.append(f'| {s["id"]} | {s["seed"]} | {verdict} | {reason} |')
     else:
         lines.append('none')
-    lines += ['', f"{meta['executed']} runs executed, {meta['cached']} from the cache, {meta['wall_s']:.0f} s wall "
-              f"(each scenario runs with its fault-free twin).", '']
+    lines += [
+        '',
+        f'{meta["executed"]} runs executed, {meta["cached"]} from the cache, {meta["wall_s"]:.0f} '
+        's wall '
+        f'(each scenario runs with its fault-free twin).',
+        '',
+    ]
     return '\n'.join(lines)
 
 
@@ -73,16 +125,26 @@ def _clean(x):
 
 def plots(out: Path, summary: dict, scores: list[dict]) -> list[Path]:
     import matplotlib
+
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
+
     cats = list(summary['categories'])
     per = summary['categories']
     files = []
 
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
     y = np.arange(len(cats))
-    axes[0].barh(y, [100.0 * (per[c]['correct_rate'] or 0.0) for c in cats], color='tab:blue', label='correct runs')
-    iso = [100.0 * per[c]['isolation_rate'] if per[c]['isolation_rate'] is not None else np.nan for c in cats]
+    axes[0].barh(
+        y,
+        [100.0 * (per[c]['correct_rate'] or 0.0) for c in cats],
+        color='tab:blue',
+        label='correct runs',
+    )
+    iso = [
+        100.0 * per[c]['isolation_rate'] if per[c]['isolation_rate'] is not None else np.nan
+        for c in cats
+    ]
     axes[0].plot(iso, y, 'o', color='tab:orange', label='isolated faults')
     axes[0].set_yticks(y, cats)
     axes[0].invert_yaxis()
@@ -90,12 +152,21 @@ def plots(out: Path, summary: dict, scores: list[dict]) -> list[Path]:
     axes[0].set_xlabel('%')
     axes[0].set_title('correct runs and isolated faults per category')
     axes[0].legend(loc='upper center', bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=8)
-    data = [[f['abs_w_error'] for s in scores if s['category'] == c and s['correct'] is not None for f in s['faults']]
-            for c in cats]
+    data = [
+        [
+            f['abs_w_error']
+            for s in scores
+            if s['category'] == c and s['correct'] is not None
+            for f in s['faults']
+        ]
+        for c in cats
+    ]
     keep = [i for i, d in enumerate(data) if d]
     if keep:
         axes[1].boxplot([data[i] for i in keep], whis=(5, 95))
-        axes[1].set_xticks(range(1, len(keep) + 1), [cats[i] for i in keep], rotation=30, ha='right', fontsize=8)
+        axes[1].set_xticks(
+            range(1, len(keep) + 1), [cats[i] for i in keep], rotation=30, ha='right', fontsize=8
+        )
     axes[1].set_yscale('symlog', linthresh=0.01)
     axes[1].set_ylim(bottom=0.0)
     axes[1].set_ylabel('|w_hat - w| at the end (whiskers 5-95 %)')
@@ -106,13 +177,30 @@ def plots(out: Path, summary: dict, scores: list[dict]) -> list[Path]:
     plt.close(fig)
 
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
-    for ax, key, title in ((axes[0], 'detection_delay_s', 'detection delay'),
-                           (axes[1], 'diagnosis_delay_s', 'diagnosis delay (end of the isolating injection)')):
-        data = [[f[key] for s in scores if s['category'] == c for f in s['faults'] if f[key] is not None] for c in cats]
+    for ax, key, title in (
+        (axes[0], 'detection_delay_s', 'detection delay'),
+        (axes[1], 'diagnosis_delay_s', 'diagnosis delay (end of the isolating injection)'),
+    ):
+        data = [
+            [
+                f[key]
+                for s in scores
+                if s['category'] == c
+                for f in s['faults']
+                if f[key] is not None
+            ]
+            for c in cats
+        ]
         keep = [i for i, d in enumerate(data) if d]
         if keep:
             ax.boxplot([data[i] for i in keep], whis=(5, 95))
-            ax.set_xticks(range(1, len(keep) + 1), [cats[i] for i in keep], rotation=30, ha='right', fontsize=8)
+            ax.set_xticks(
+                range(1, len(keep) + 1),
+                [cats[i] for i in keep],
+                rotation=30,
+                ha='right',
+                fontsize=8,
+            )
         ax.set_ylabel('s after the fault onset (whiskers 5-95 %)')
         ax.set_title(title)
     fig.tight_layout()
@@ -125,7 +213,9 @@ def plots(out: Path, summary: dict, scores: list[dict]) -> list[Path]:
     fig, ax = plt.subplots(figsize=(7.5, 2.8))
     ax.imshow(m, cmap='Blues')
     for (i, j), v in np.ndenumerate(m):
-        ax.text(j, i, str(v), ha='center', va='center', color='white' if v > m.max() / 2 else 'black')
+        ax.text(
+            j, i, str(v), ha='center', va='center', color='white' if v > m.max() / 2 else 'black'
+        )
     ax.set_xticks(range(len(DECISIONS)), DECISIONS, fontsize=8)
     ax.set_yticks(range(len(TRUTH)), TRUTH)
     ax.set_xlabel('decision')
@@ -144,5 +234,7 @@ def write_report(out: Path, meta: dict, summary: dict, scores: list[dict]) -> di
     md = out / 'campaign.md'
     md.write_text(markdown(meta, summary, scores))
     js = out / 'campaign.json'
-    js.write_text(json.dumps(_clean({'meta': meta, 'summary': summary, 'runs': scores}), indent=1) + '\n')
+    js.write_text(
+        json.dumps(_clean({'meta': meta, 'summary': summary, 'runs': scores}), indent=1) + '\n'
+    )
     return {'markdown': md, 'json': js, 'plots': plots(out, summary, scores)}

@@ -1,65 +1,140 @@
 #!/usr/bin/env python3
-"""Run the whole node graph on a scenario and write summary.json, figures, Table 2 and an MCAP.
+"""
+Run the whole node graph on a scenario and write summary.json, figures, Table 2 and an MCAP.
 
-Multi-process by default (every node its own process: `ros2 run` where ROS 2 is sourced, the
-console scripts otherwise), or all nodes in one process on one executor (`--in-process`).
+The nodes run in the process layout of `--layout` (rov_bringup.graph.LAYOUTS): `composed` (the
+default: the simulator, the controller and the recorder in this process, the FDD chain in one
+`rov_container` process), `per-node` (every node its own process: `ros2 run` where ROS 2 is
+sourced, the console scripts otherwise) or `single` (all nodes in this process on one executor;
+`--in-process` is an alias).
 `--no-sim` leaves the vehicle side to a real driver (or a simulator started elsewhere) that
 honours the topic contract. The recorder runs in this process. The nodes and their parameter files
 are rov_bringup.graph's. See README.md.
+A node process that crashes is restarted (rov_bringup.restarts.RestartPolicy: --max-restarts per
+node, logged); node processes die with the runner, even when it is SIGKILLed (PR_SET_PDEATHSIG).
 """
+
 from __future__ import annotations
 
 import argparse
 import json
 import os
+from pathlib import Path
 import shutil
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
-from rov_bringup.graph import CONTROLLER, NODES, SIMULATOR, GraphNode, controller_parameters, node, ros_argument
+from rov_bringup.graph import (
+    CONTROLLER,
+    controller_parameters,
+    DEFAULT_LAYOUT,
+    GraphNode,
+    layout_groups,
+    LAYOUTS,
+    node,
+    NODES,
+    ros_argument,
+    RUNNER,
+    SIMULATOR,
+)
 
 
 def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog='run_graph.sh', description=__doc__.splitlines()[0])
-    p.add_argument('--scenario', default='paper', help='bundled scenario name or a YAML path (default: paper)')
+    p.add_argument(
+        '--scenario', default='paper', help='bundled scenario name or a YAML path (default: paper)'
+    )
     p.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep')
     p.add_argument('--seed', type=int, default=0)
-    p.add_argument('--out', type=Path, default=None, help='output folder (default: results/<scenario>)')
-    p.add_argument('--domain', type=int, default=None, help='ROS_DOMAIN_ID (default: inherited, else 0)')
-    p.add_argument('--in-process', action='store_true', help='all nodes in one process, one executor')
-    p.add_argument('--no-sim', action='store_true', help='no simulator: a vehicle driver provides /rov/odom')
-    p.add_argument('--duration', type=float, default=None, help='stop after this much time (default: scenario)')
+    p.add_argument(
+        '--out', type=Path, default=None, help='output folder (default: results/<scenario>)'
+    )
+    p.add_argument(
+        '--domain', type=int, default=None, help='ROS_DOMAIN_ID (default: inherited, else 0)'
+    )
+    p.add_argument(
+        '--layout',
+        choices=tuple(LAYOUTS),
+        default=None,
+        help=f'process layout (default: {DEFAULT_LAYOUT}; rov_bringup.graph.LAYOUTS)',
+    )
+    p.add_argument(
+        '--in-process', action='store_true', help='all nodes in one process: --layout single'
+    )
+    p.add_argument(
+        '--no-sim', action='store_true', help='no simulator: a vehicle driver provides /rov/odom'
+    )
+    p.add_argument(
+        '--duration',
+        type=float,
+        default=None,
+        help='stop after this much time (default: scenario)',
+    )
     p.add_argument('--no-mcap', action='store_true', help='do not write the MCAP recording')
     p.add_argument('--no-figures', action='store_true', help='do not draw the PNG figures')
-    p.add_argument('--cpu-affinity', choices=('auto', 'off'), default='auto',
-                   help='lockstep, multi-process: processes that hand each step to each other share a CPU '
-                        '(auto, the default; see CPU_GROUPS) or the kernel places them (off)')
+    p.add_argument(
+        '--cpu-affinity',
+        choices=('auto', 'off'),
+        default='auto',
+        help='lockstep, multi-process: processes that hand each step to each other share a CPU '
+        '(auto, the default; see CPU_GROUPS) or the kernel places them (off)',
+    )
+    p.add_argument(
+        '--rt-priority',
+        type=int,
+        default=0,
+        help='realtime, multi-process: run the 200 Hz loop (simulator, controller; detector and '
+        'supervisor one below) under SCHED_FIFO at this priority, 1..99 (default 0: off; needs '
+        'CAP_SYS_NICE; see RT_NODES)',
+    )
+    p.add_argument(
+        '--max-restarts',
+        type=int,
+        default=3,
+        help='restarts of a crashed node process before the run fails (default: 3)',
+    )
     p.add_argument('--quiet', action='store_true')
     a = p.parse_args(argv)
+    if not 0 <= a.rt_priority <= 99:
+        p.error(f'--rt-priority must be in 0..99, got {a.rt_priority}')
+    if a.in_process and a.layout not in (None, 'single'):
+        p.error(f'--in-process is --layout single, not {a.layout}')
+    a.layout = 'single' if a.in_process else (a.layout or DEFAULT_LAYOUT)
+    a.in_process = a.layout == 'single'
     if a.domain is not None and not 0 <= a.domain <= 232:
         p.error(f'--domain must be in 0..232, got {a.domain}')
     return a
 
 
 CPU_GROUPS = (  # (processes that share a CPU, their CPU seconds in one multi-process `paper` run)
-    (('sim_node', 'controller_node'), 17.0),       # the lockstep pair: each step is sim -> controller -> sim
-    (('detector_node', 'supervisor_node'), 12.5),  # the FDD chain: residual -> supervisor each step
-    (('recorder',), 7.0),                          # this process: every topic to MCAP
-    (('isolator_node',), 2.0),                     # idle outside AFD phases
+    (
+        ('sim_node', 'controller_node'),
+        17.0,
+    ),  # the lockstep pair: each step is sim -> controller -> sim
+    (
+        ('detector_node', 'supervisor_node'),
+        12.5,
+    ),  # the FDD chain: residual -> supervisor each step
+    (('recorder',), 7.0),  # this process: every topic to MCAP
+    (('isolator_node',), 2.0),  # idle outside AFD phases
 )
 """--cpu-affinity auto. A message between two processes on the same CPU wakes its receiver
 without an inter-processor interrupt, the dearest part of a hand-off in a VM: on the 2-core
 machine of scripts/bench_graph.py, three pairs of paper runs one after the other took 21.9, 26.5
-and 27.9 s pinned so against 29.4, 35.0 and 34.1 s placed by the kernel. The weights are measured CPU seconds (bench_graph.py; chosen, not from
-the paper); they only decide which groups share a CPU when there are fewer CPUs than groups."""
+and 27.9 s pinned so against 29.4, 35.0 and 34.1 s placed by the kernel. The weights are measured
+CPU seconds (bench_graph.py; chosen, not from the paper); they only decide which groups share a CPU
+when there are fewer CPUs than groups."""
 
 
 def cpu_layout(cpus) -> dict[str, frozenset]:
-    """The CPU set of each process of CPU_GROUPS: heaviest group first, each on the least loaded
-    of ``cpus`` (ties: the lowest number). Empty with fewer than 2 CPUs (nothing to separate)."""
+    """
+    Return the CPU set of each process of CPU_GROUPS.
+
+    Heaviest group first, each on the least loaded of ``cpus`` (ties: the lowest number). Empty
+    with fewer than 2 CPUs (nothing to separate).
+    """
     cpus = sorted(set(cpus))
     if len(cpus) < 2:
         return {}
@@ -73,8 +148,11 @@ def cpu_layout(cpus) -> dict[str, frozenset]:
 
 
 def pin_process(pid: int, cpus: frozenset) -> bool:
-    """Restrict every thread of process ``pid`` to ``cpus`` (threads it starts later inherit it);
-    False if the system does not allow it."""
+    """
+    Restrict every thread of process ``pid`` to ``cpus`` (threads it starts later inherit it).
+
+    False if the system does not allow it.
+    """
     try:
         tids = os.listdir(f'/proc/{pid}/task')
     except OSError:
@@ -83,7 +161,34 @@ def pin_process(pid: int, cpus: frozenset) -> bool:
         try:
             os.sched_setaffinity(int(tid), cpus)
         except ProcessLookupError:
-            continue            # a thread that ended meanwhile
+            continue  # a thread that ended meanwhile
+        except (AttributeError, OSError):
+            return False
+    return True
+
+
+RT_NODES = {'sim_node': 0, 'controller_node': 0, 'detector_node': -1, 'supervisor_node': -1}
+"""--rt-priority: the offset from it of each node's SCHED_FIFO priority. The odometry-to-command
+path first (a CPU hog or a busy isolator then cannot delay a step: scripts/bench_realtime.py
+--stress), the FDD chain that answers each step next; the isolator (a fit at the end of each
+injection, not per step) and the recorder stay time-shared. Chosen, not from the paper."""
+
+
+def set_fifo(pid: int, priority: int) -> bool:
+    """
+    Set SCHED_FIFO at ``priority`` for every thread of process ``pid``.
+
+    Threads it starts later inherit it. False if the system does not allow it.
+    """
+    try:
+        tids = os.listdir(f'/proc/{pid}/task')
+    except OSError:
+        return False
+    for tid in tids:
+        try:
+            os.sched_setscheduler(int(tid), os.SCHED_FIFO, os.sched_param(priority))
+        except ProcessLookupError:
+            continue
         except (AttributeError, OSError):
             return False
     return True
@@ -93,10 +198,16 @@ def scenario_label(scenario: str) -> str:
     return Path(scenario).stem if scenario.endswith(('.yaml', '.yml')) else scenario
 
 
-def node_arguments(n: GraphNode, a: argparse.Namespace, use_sim_time: bool, controller: dict) -> list[str]:
-    """--ros-args of one node: its parameter file, the mode; the simulator the scenario and seed, the
-    others use_sim_time; the controller its reference and current estimate (`controller`, from
-    rov_bringup.graph.controller_parameters)."""
+def node_arguments(
+    n: GraphNode, a: argparse.Namespace, use_sim_time: bool, controller: dict
+) -> list[str]:
+    """
+    --ros-args of one node.
+
+    Its parameter file, the mode; the simulator the scenario and seed, the others use_sim_time;
+    the controller its reference and current estimate (`controller`, from
+    rov_bringup.graph.controller_parameters).
+    """
     args = ['--ros-args', '--params-file', str(n.params_path())]
     args += ['-p', f'mode:={a.mode}']
     if n.executable == SIMULATOR:
@@ -110,21 +221,35 @@ def node_arguments(n: GraphNode, a: argparse.Namespace, use_sim_time: bool, cont
 
 
 def ros2_available() -> bool:
-    """ROS 2 is sourced, rclpy is the backend, and the colcon workspace with our packages is sourced."""
-    if not os.environ.get('ROS_DISTRO') or shutil.which('ros2') is None \
-            or os.environ.get('ROV_ROS_BACKEND', 'auto') == 'dds':
+    """ROS 2 is sourced, rclpy is the backend, and the colcon workspace is sourced."""
+    if (
+        not os.environ.get('ROS_DISTRO')
+        or shutil.which('ros2') is None
+        or os.environ.get('ROV_ROS_BACKEND', 'auto') == 'dds'
+    ):
         return False
     prefixes = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
     marker = Path('share', 'ament_index', 'resource_index', 'packages')
-    return all(any((Path(p) / marker / pkg).exists() for p in prefixes) for pkg in {n.package for n in NODES})
+    return all(
+        any((Path(p) / marker / pkg).exists() for p in prefixes)
+        for pkg in {n.package for n in NODES}
+    )
 
 
 def node_command(package: str, executable: str, args: list[str]) -> list[str]:
     if ros2_available():
+        # the installed executable itself (what `ros2 run` would exec), so that it is our child:
+        # PR_SET_PDEATHSIG reaches a child, not the grandchild that `ros2 run` would start
+        for prefix in filter(None, os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)):
+            exe = Path(prefix) / 'lib' / package / executable
+            if exe.exists():
+                return [str(exe), *args]
         return ['ros2', 'run', package, executable, *args]
     exe = Path(sys.executable).parent / executable
     if not exe.exists():
-        raise SystemExit(f'run_graph: {executable} not found next to {sys.executable}; run scripts/setup.sh')
+        raise SystemExit(
+            f'run_graph: {executable} not found next to {sys.executable}; run scripts/setup.sh'
+        )
     return [str(exe), *args]
 
 
@@ -138,23 +263,31 @@ class Progress:
             print(f'  [fdd] {line}', flush=True)
 
     def tick(self, sim_t: float, wall0=None) -> None:
-        """A progress line every 10 s of the run's time; wall0: time.monotonic() of the first
-        sample (None before it: nothing to report yet)."""
+        """
+        Print a progress line every 10 s of the run's time.
+
+        wall0: time.monotonic() of the first sample (None before it: nothing to report
+        yet).
+        """
         if self.quiet or wall0 is None or sim_t < self._next:
             return
         wall = time.monotonic() - wall0
-        print(f'  sim {sim_t:6.1f} / {self.duration:.0f} s   wall {wall:6.1f} s   '
-              f'x{sim_t / max(wall, 1e-9):5.1f} real time', flush=True)
+        print(
+            f'  sim {sim_t:6.1f} / {self.duration:.0f} s   wall {wall:6.1f} s   '
+            f'x{sim_t / max(wall, 1e-9):5.1f} real time',
+            flush=True,
+        )
         self._next = sim_t + 10.0
 
 
 def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
-    """The run; its outputs go to --out, else to results/<scenario>."""
+    """Run the graph; its outputs go to --out, else to results/<scenario>."""
     from rov_bringup.recorder import GraphRecorder
+    from rov_bringup.restarts import die_with_parent, RestartPolicy
     from rov_bringup.run_report import write_figures, write_summary, write_table2, write_timeseries
-    from rov_model.model import ModelParameters, inertia_matrix
+    from rov_model.model import inertia_matrix, ModelParameters
     from rov_msgs_py import ros
-    from rov_sim.scenario import ScenarioError, load_scenario
+    from rov_sim.scenario import load_scenario, ScenarioError
 
     try:
         scenario = load_scenario(a.scenario)
@@ -169,62 +302,113 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
         os.environ['ROS_DOMAIN_ID'] = str(a.domain)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     from ros_param_file import params_for_node
+
     fdd_file = node('isolator_node').params_path()
     c3 = float(params_for_node(fdd_file).get('isolation.c3', float('nan')))
     mass = inertia_matrix(ModelParameters.from_yaml()).diagonal()
 
-    label = 'in one process' if a.in_process else 'multi-process'
+    label = f'layout {a.layout}'
     if not a.quiet:
-        print(f'run_graph: scenario {scenario_label(a.scenario)} ({duration:.0f} s), {a.mode}, seed {a.seed}, '
-              f'{label}, backend {ros.BACKEND}, domain {os.environ.get("ROS_DOMAIN_ID", "0")}', flush=True)
+        print(
+            f'run_graph: scenario {scenario_label(a.scenario)} ({duration:.0f} s), {a.mode}, seed '
+            f'{a.seed}, '
+            f'{label}, backend {ros.BACKEND}, domain {os.environ.get("ROS_DOMAIN_ID", "0")}',
+            flush=True,
+        )
     progress = Progress(duration, a.quiet)
     ros.init(args=None)
-    recorder = GraphRecorder(None if a.no_mcap else out / 'recording.mcap', on_status=progress.status,
-                             record_truth=not a.no_sim)
+    recorder = GraphRecorder(
+        None if a.no_mcap else out / 'recording.mcap',
+        on_status=progress.status,
+        record_truth=not a.no_sim,
+    )
     executor = ros.executors.SingleThreadedExecutor()
     executor.add_node(recorder)
     layout = {}
-    if a.cpu_affinity == 'auto' and a.mode == 'lockstep' and not a.in_process and hasattr(os, 'sched_getaffinity'):
+    if (
+        a.cpu_affinity == 'auto'
+        and a.mode == 'lockstep'
+        and a.layout == 'per-node'
+        and hasattr(os, 'sched_getaffinity')
+    ):
         layout = cpu_layout(os.sched_getaffinity(0))
         if layout and not pin_process(os.getpid(), layout['recorder']):
             layout = {}
         if layout and not a.quiet:
-            print('run_graph: CPUs ' + ', '.join(f'{name} {sorted(c)}' for name, c in layout.items()), flush=True)
+            print(
+                'run_graph: CPUs '
+                + ', '.join(f'{name} {sorted(c)}' for name, c in layout.items()),
+                flush=True,
+            )
     use_sim_time = not a.no_sim or wait_for_clock(executor, recorder, CLOCK_WAIT_S)
     if a.no_sim and not a.quiet:
-        print(f'run_graph: --no-sim: {"/clock found, nodes on its time" if use_sim_time else "no /clock, nodes on wall time"}',
-              flush=True)
+        print(
+            'run_graph: --no-sim: '
+            + (
+                '/clock found, nodes on its time'
+                if use_sim_time
+                else 'no /clock, nodes on wall time'
+            ),
+            flush=True,
+        )
     procs: list[tuple[str, subprocess.Popen]] = []
+    commands: dict[str, list[str]] = {}
+    policy = RestartPolicy(max_restarts=a.max_restarts)
+    pending_restarts: dict[str, float] = {}  # node -> time.monotonic() of its restart
+    preexec = die_with_parent()
+    rt_priority = a.rt_priority if a.mode == 'realtime' and not a.in_process else 0
+
+    def spawn(executable: str, cmd: list[str]) -> subprocess.Popen:
+        proc = subprocess.Popen(cmd, start_new_session=True, preexec_fn=preexec)
+        if rt_priority and executable in RT_NODES:
+            prio = max(1, rt_priority + RT_NODES[executable])
+            if not set_fifo(proc.pid, prio):
+                print(
+                    f'run_graph: could not set SCHED_FIFO {prio} for {executable}',
+                    file=sys.stderr,
+                    flush=True,
+                )
+        if executable in layout and not pin_process(proc.pid, layout[executable]):
+            print(
+                f'run_graph: could not pin {executable} to CPUs {sorted(layout[executable])}',
+                file=sys.stderr,
+                flush=True,
+            )
+        return proc
+
     nodes = []
     failed = []
     wall0 = time.monotonic()
-    cut_at = None       # time.monotonic() when the run was cut at --duration
+    cut_at = None  # time.monotonic() when the run was cut at --duration
     try:
-        selected = [n for n in NODES if not (a.no_sim and n.executable == SIMULATOR)]
-        if a.in_process:
-            nodes = build_in_process_nodes(selected, a, use_sim_time, controller)
-            for n in nodes:
-                executor.add_node(n)
-        else:
-            # The simulator starts last, once every other node is discovered, so that no node
-            # misses the first lockstep steps.
-            for n in sorted(selected, key=lambda n: n.executable == SIMULATOR):
-                executable = n.executable
-                if executable == SIMULATOR:
-                    for name, proc in procs:
-                        if not wait_for_publisher(executor, recorder, READY_TOPIC[name], proc, START_TIMEOUT_S):
+        # The group with the simulator starts last, once every other node is discovered, so that
+        # no node misses the first lockstep steps; the nodes grouped with the recorder run here.
+        groups = sorted(layout_groups(a.layout, a.no_sim), key=lambda g: SIMULATOR in g)
+        ready: dict[str, list[str]] = {}
+        for group in groups:
+            if SIMULATOR in group:
+                for name, proc in procs:
+                    for topic in ready[name]:
+                        if not wait_for_publisher(
+                            executor, recorder, topic, proc, START_TIMEOUT_S
+                        ):
                             failed.append(f'{name} did not come up within {START_TIMEOUT_S:g} s')
-                    if failed:
-                        break
-                cmd = node_command(n.package, executable, node_arguments(n, a, use_sim_time, controller))
-                proc = subprocess.Popen(cmd, start_new_session=True)
-                if executable in layout and not pin_process(proc.pid, layout[executable]):
-                    print(f'run_graph: could not pin {executable} to CPUs {sorted(layout[executable])}',
-                          file=sys.stderr, flush=True)
-                procs.append((executable, proc))
+                if failed:
+                    break
+            members = [node(e) for e in group if e != RUNNER]
+            if RUNNER in group:
+                built = build_in_process_nodes(members, a, use_sim_time, controller)
+                for n in built:
+                    executor.add_node(n)
+                nodes += built
+                continue
+            name, cmd = group_command(members, a, use_sim_time, controller)
+            commands[name] = cmd
+            ready[name] = [n.ready_topic for n in members if n.ready_topic]
+            procs.append((name, spawn(name, cmd)))
         next_check = 0.0
         while ros.ok() and recorder.elapsed < duration - 1e-9:
-            if a.in_process:
+            if nodes:
                 executor.spin_once(timeout_sec=0.05)
             else:
                 # The recorder is not in the lockstep chain: let its samples queue up and take them
@@ -237,17 +421,35 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
                 continue
             next_check = now + 0.1
             progress.tick(recorder.elapsed, recorder.first_sample_wall)
-            exited = [(name, proc.returncode) for name, proc in procs if proc.poll() is not None]
-            failed += [f'{name} exited with status {rc}' for name, rc in exited if rc != 0 or name != 'sim_node']
-            if exited or (a.in_process and any(getattr(n, 'finished', False) for n in nodes)):
+            over = False
+            for name, proc in procs:
+                if proc.poll() is None or name in pending_restarts:
+                    continue
+                decision = policy.on_exit(name, proc.returncode, now)
+                print(f'run_graph: {decision.message}', file=sys.stderr, flush=True)
+                if decision.action == 'restart':
+                    pending_restarts[name] = decision.at
+                else:
+                    if decision.action == 'give_up':
+                        failed.append(decision.message)
+                    over = True
+            for name, at in list(pending_restarts.items()):
+                if now >= at:
+                    del pending_restarts[name]
+                    cmd = restart_command(name, commands[name], a, recorder)
+                    i = next(i for i, (n, _) in enumerate(procs) if n == name)
+                    procs[i] = (name, spawn(name, cmd))
+            if over or any(getattr(n, 'finished', False) for n in nodes):
                 break
-        sim_done = any(name == 'sim_node' for name, proc in procs if proc.poll() is not None) or \
-            any(getattr(n, 'finished', False) for n in nodes)
+        sim_done = any(
+            SIMULATOR in name for name, proc in procs if proc.poll() is not None
+        ) or any(getattr(n, 'finished', False) for n in nodes)
         if sim_done or recorder.elapsed < duration - 1e-9:
-            drain(executor, recorder, quiet_s=0.1)    # what is in flight: the FDD chain's last steps
+            drain(executor, recorder, quiet_s=0.1)  # what is in flight: the FDD chain's last steps
         else:
-            # cut at --duration while the vehicle side still runs (a shorter --duration, or --no-sim):
-            # stop our nodes first, then take what is in flight, which a vehicle never stops sending
+            # cut at --duration while the vehicle side still runs (a shorter --duration, or
+            # --no-sim): stop our nodes first, then take what is in flight, which a vehicle never
+            # stops sending
             cut_at = time.monotonic()
             stop_processes(procs, failed)
             for n in nodes:
@@ -275,17 +477,63 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
     if not a.no_figures:
         write_figures(record, summary, out)
     if not a.quiet:
-        print(json.dumps({k: summary[k] for k in ('sim_time_s', 'wall_time_s', 'tracking_rmse_m')}))
+        print(
+            json.dumps({k: summary[k] for k in ('sim_time_s', 'wall_time_s', 'tracking_rmse_m')})
+        )
         for i, ph in enumerate(summary['afd_phases'], 1):
-            what = ph['decision'] + (f" (thruster {ph['isolated_thruster']})" if ph['isolated_thruster'] else '')
-            what += f": {ph['reason']}" if ph.get('reason') else ''
-            print(f"  AFD {i}: detect {ph['t_detect']:.2f} s, {what}, r={ph['r']}, w_hat={ph['w_hat']}")
+            what = ph['decision'] + (
+                f' (thruster {ph["isolated_thruster"]})' if ph['isolated_thruster'] else ''
+            )
+            what += f': {ph["reason"]}' if ph.get('reason') else ''
+            print(
+                f'  AFD {i}: detect {ph["t_detect"]:.2f} s, {what}, r={ph["r"]}, '
+                f'w_hat={ph["w_hat"]}'
+            )
+        if recorder.time_origin is not None:
+            print(
+                f'run_graph: time origin {recorder.time_origin:.6f} s (the first stamp; the times '
+                'above count from it)'
+            )
         print('run_graph: recorded ' + ', '.join(f'{t} {n}' for t, n in recorder.counts.items()))
         print(f'run_graph: results in {out} ({total_wall:.1f} s wall including start-up)')
     if failed:
         print('run_graph: ' + '; '.join(failed), file=sys.stderr)
         return 1
     return 0
+
+
+def group_command(
+    members: list[GraphNode], a: argparse.Namespace, use_sim_time: bool, controller: dict
+) -> tuple[str, list[str]]:
+    """
+    Return (process name, command) of one process group.
+
+    A node alone runs its own executable, several nodes one `rov_container`
+    (rov_bringup.container) with each node's own arguments.
+    """
+    if len(members) == 1:
+        n = members[0]
+        return n.executable, node_command(
+            n.package, n.executable, node_arguments(n, a, use_sim_time, controller)
+        )
+    args: list[str] = []
+    for n in members:
+        args += ['--node', n.executable, *node_arguments(n, a, use_sim_time, controller)]
+    return '+'.join(n.executable for n in members), node_command(
+        'rov_bringup', 'rov_container', args
+    )
+
+
+def restart_command(name: str, cmd: list[str], a: argparse.Namespace, recorder) -> list[str]:
+    """
+    Return the command of a restarted node.
+
+    The first one, and for a real-time controller the run's reference origin (the first stamp
+    the recorder saw) so the mission's reference continues.
+    """
+    if name == CONTROLLER and a.mode == 'realtime' and recorder.time_origin is not None:
+        return [*cmd, '-p', f'reference_origin_s:={float(recorder.time_origin)!r}']
+    return list(cmd)
 
 
 READY_TOPIC = {n.executable: n.ready_topic for n in NODES if n.ready_topic}
@@ -313,14 +561,17 @@ never goes quiet, and what it sends after the duration is not part of the run (c
 
 
 def drain(executor, recorder, quiet_s: float = 0.0, max_s: float = DRAIN_MAX_S) -> None:
-    """Run the recorder's callbacks until none is ready (and none came for quiet_s seconds), for
-    at most max_s seconds.
+    """
+    Run the recorder's callbacks until none is ready, for at most max_s seconds.
+
+    None must have come for quiet_s seconds either.
 
     Only two spin_once calls in a row without a sample mean that none is ready: rclpy's
     spin_once(timeout_sec=0) runs the callbacks of one wait (one sample per subscription), and the
     call after the last of them reports a timeout without looking for more (rclpy/executors.py,
     _wait_for_ready_callbacks: `timeout_nsec == 0` raises TimeoutException after the cycle), so
-    stopping at the first call without a sample took one sample per topic per batch."""
+    stopping at the first call without a sample took one sample per topic per batch.
+    """
     deadline = time.monotonic() + max_s
     last = time.monotonic()
     idle = 0
@@ -346,9 +597,13 @@ def wait_for_clock(executor, recorder, timeout_s: float) -> bool:
     return recorder.clock_seen
 
 
-def build_in_process_nodes(selected, a: argparse.Namespace, use_sim_time: bool, controller: dict) -> list:
+def build_in_process_nodes(
+    selected, a: argparse.Namespace, use_sim_time: bool, controller: dict
+) -> list:
     """Instantiate the graph's node classes with the same arguments the processes get."""
-    return [n.load_class()(cli_args=node_arguments(n, a, use_sim_time, controller)) for n in selected]
+    return [
+        n.load_class()(cli_args=node_arguments(n, a, use_sim_time, controller)) for n in selected
+    ]
 
 
 def stop_processes(procs, failed: list) -> None:
@@ -371,7 +626,12 @@ def stop_processes(procs, failed: list) -> None:
 
 
 def main(argv=None, results: Path = Path('results')) -> int:
-    """results: where --out defaults to (results/<scenario>; scripts/run_graph.py gives the repository's)."""
+    """
+    Run the graph from the command line.
+
+    results: where --out defaults to (results/<scenario>; scripts/run_graph.py gives the
+    repository's).
+    """
     return run(parse_args(argv), results)
 
 

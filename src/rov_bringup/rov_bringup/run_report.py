@@ -1,23 +1,33 @@
-"""Evaluation of a graph run: summary.json, the paper's figures 5-10 and Table 2.
+"""
+Evaluation of a graph run: summary.json, the paper's figures 5-10 and Table 2.
 
 Pure functions on a `RunRecord` (arrays gathered by the recorder node or by any other
 source); no middleware. AFD phases are reconstructed from the supervisor's per-step
 command (FDD_COMMAND_LAYOUT: hold onset = detection, AFD t0 = injection start) and the
 isolator's results (ISOLATION_LAYOUT), so the report does not depend on status wording.
 """
+
 from __future__ import annotations
 
 import csv
+from dataclasses import dataclass, field
 import json
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
 
 import numpy as np
 
-SUMMARY_KEYS = ('scenario', 'sim_time_s', 'wall_time_s', 'afd_phases', 'w_hat_final',
-                'w_true_final', 'tracking_rmse_m', 'max_tracking_error_m')
+SUMMARY_KEYS = (
+    'scenario',
+    'sim_time_s',
+    'wall_time_s',
+    'afd_phases',
+    'w_hat_final',
+    'w_true_final',
+    'tracking_rmse_m',
+    'max_tracking_error_m',
+)
 
 
 @dataclass
@@ -44,31 +54,35 @@ class RunRecord:
 
     scenario: str
     wall_time_s: float
-    odom: Series            # x, y, psi, x_dot, y_dot, psi_dot (measured)
-    reference: Series       # x_ref, y_ref, psi_ref
-    thrust: Series          # u1..u4 commanded
-    residual: Series        # xi_eq (3), norm, threshold
-    command: Series         # hold, afd_active, t0, a, f, duration
-    isolation: Series       # afd_t0, decision, r1..r3, thruster, w1..w4, valid
-    w_hat: Series           # w1..w4 in force from each FDD command on (stamped by the step it answers)
-    truth: Optional[Series] = None   # x1, x2, w (4), d (3), current (2); None without the simulator
+    odom: Series  # x, y, psi, x_dot, y_dot, psi_dot (measured)
+    reference: Series  # x_ref, y_ref, psi_ref
+    thrust: Series  # u1..u4 commanded
+    residual: Series  # xi_eq (3), norm, threshold
+    command: Series  # hold, afd_active, t0, a, f, duration
+    isolation: Series  # afd_t0, decision, r1..r3, thruster, w1..w4, valid
+    w_hat: Series  # w1..w4 in force from each FDD command on (stamped by the step it answers)
+    truth: Optional[Series] = None  # x1, x2, w (4), d (3), current (2); None without the simulator
     c3: float = float('nan')
     mass_matrix_diag: tuple = (1.0, 1.0, 1.0)
     extra: dict = field(default_factory=dict)
 
 
 DECISIONS = ('fault', 'disturbance', 'invalid')
-"""An AFD phase's decision in summary.json and Table 2; 'invalid' (with its reason) when it could not decide."""
+"""
+An AFD phase's decision in summary.json and Table 2; 'invalid' (with its reason) when it could not
+decide.
+"""
 
 
 def afd_phases(rec: RunRecord) -> list[dict]:
-    """The AFD phases of a run, in the summary.json form.
+    """
+    Return the AFD phases of a run, in the summary.json form.
 
-    One phase per hold (detection to release). An invalid window is repeated by the supervisor within
-    the same hold, so a phase may hold several injections (`tries`): its t_start, t_end, r and decision
-    are those of the last one. `decision` is 'fault' or 'disturbance' from a valid isolation result, and
-    'invalid' otherwise, with `reason`: the isolator found the window invalid, or no result or no
-    injection was recorded for the phase.
+    One phase per hold (detection to release). An invalid window is repeated by the supervisor
+    within the same hold, so a phase may hold several injections (`tries`): its t_start, t_end, r
+    and decision are those of the last one. `decision` is 'fault' or 'disturbance' from a valid
+    isolation result, and 'invalid' otherwise, with `reason`: the isolator found the window
+    invalid, or no result or no injection was recorded for the phase.
     """
     phases: list[dict] = []
     cmd = rec.command
@@ -98,26 +112,32 @@ def afd_phases(rec: RunRecord) -> list[dict]:
         elif result is None:
             reason = f'no isolation result recorded for the injection from t0 = {t_start:.3f} s'
         elif not valid:
-            reason = ('the isolator found the window invalid (too few samples or a gap without samples; '
-                      'its log has the numbers)')
+            reason = (
+                'the isolator found the window invalid (too few samples or a gap without samples; '
+                'its log has the numbers)'
+            )
         else:
             reason = ''
-        phases.append({
-            't_detect': t_detect,
-            't_start': t_start,
-            't_end': (t_start + duration) if t_start is not None else None,
-            'decision': ('fault' if result[1] > 0.5 else 'disturbance') if valid else 'invalid',
-            'r': None if result is None else [float(x) for x in result[2:5]],
-            'isolated_thruster': int(round(result[5])) if valid and result[5] >= 0.5 else None,
-            'w_hat': _w_hat_after(rec, t_result),
-            'reason': reason,
-            'tries': max(len(starts), 1),
-        })
+        phases.append(
+            {
+                't_detect': t_detect,
+                't_start': t_start,
+                't_end': (t_start + duration) if t_start is not None else None,
+                'decision': ('fault' if result[1] > 0.5 else 'disturbance')
+                if valid
+                else 'invalid',
+                'r': None if result is None else [float(x) for x in result[2:5]],
+                'isolated_thruster': int(round(result[5])) if valid and result[5] >= 0.5 else None,
+                'w_hat': _w_hat_after(rec, t_result),
+                'reason': reason,
+                'tries': max(len(starts), 1),
+            }
+        )
     return phases
 
 
 def _w_hat_after(rec: RunRecord, t: float) -> list[float]:
-    """The W_hat in force just after time t (the last published at or before t + 1 s)."""
+    """Return the W_hat in force just after time t (the last published at or before t + 1 s)."""
     w = rec.w_hat
     if len(w) == 0:
         return [1.0, 1.0, 1.0, 1.0]
@@ -127,9 +147,13 @@ def _w_hat_after(rec: RunRecord, t: float) -> list[float]:
 
 
 def tracking_error(rec: RunRecord) -> Series:
-    """Position error norm between the vehicle (true state if known, else odometry) and the reference,
+    """
+    Return the position error norm between the vehicle and the reference per time stamp.
+
+    Position error norm between the vehicle (true state if known, else odometry) and the reference,
     one sample per time stamp: in lockstep the simulator re-publishes step 0 until the controller
-    answers, and how often it does depends on start-up timing, not on the run."""
+    answers, and how often it does depends on start-up timing, not on the run.
+    """
     src = rec.truth if rec.truth is not None and len(rec.truth) else rec.odom
     if len(src) == 0 or len(rec.reference) == 0:
         return Series(np.zeros(0), np.zeros((0, 3)))
@@ -158,7 +182,7 @@ def build_summary(rec: RunRecord) -> dict:
         'afd_phases': afd_phases(rec),
         'w_hat_final': [float(x) for x in (rec.w_hat.v[-1] if len(rec.w_hat) else np.ones(4))],
         'w_true_final': w_true,
-        'tracking_rmse_m': float(math.sqrt(np.mean(pos ** 2))) if len(pos) else None,
+        'tracking_rmse_m': float(math.sqrt(np.mean(pos**2))) if len(pos) else None,
         'max_tracking_error_m': float(np.max(pos)) if len(pos) else None,
     }
     assert tuple(summary) == SUMMARY_KEYS
@@ -184,28 +208,60 @@ def write_table2(summary: dict, c3: float, out: Path) -> None:
     # r of an invalid phase is not a measurement of (15): shown, never marked above c3
     with open(out / 'table2.csv', 'w', newline='') as fh:
         w = csv.writer(fh)
-        w.writerow(['phase', 't_start_s', 'decision', 'r1', 'r2', 'r3', 'r1_above_c3', 'r2_above_c3',
-                    'r3_above_c3', 'isolated_thruster', 'reason'])
+        w.writerow(
+            [
+                'phase',
+                't_start_s',
+                'decision',
+                'r1',
+                'r2',
+                'r3',
+                'r1_above_c3',
+                'r2_above_c3',
+                'r3_above_c3',
+                'isolated_thruster',
+                'reason',
+            ]
+        )
         for i, p in rows:
             r = p['r'] or [float('nan')] * 3
             decided = p['decision'] != 'invalid'
-            w.writerow([i, p['t_start'], p['decision'], *r, *[int(decided and x > c3) for x in r],
-                        p['isolated_thruster'] or '', p.get('reason', '')])
-    lines = [f'# Table 2: DFT of r at f (c3 = {c3:g}; **bold** = above c3)', '',
-             '| phase | t_start (s) | r1 | r2 | r3 | decision | isolated thruster |', '|---|---|---|---|---|---|---|']
+            w.writerow(
+                [
+                    i,
+                    p['t_start'],
+                    p['decision'],
+                    *r,
+                    *[int(decided and x > c3) for x in r],
+                    p['isolated_thruster'] or '',
+                    p.get('reason', ''),
+                ]
+            )
+    lines = [
+        f'# Table 2: DFT of r at f (c3 = {c3:g}; **bold** = above c3)',
+        '',
+        '| phase | t_start (s) | r1 | r2 | r3 | decision | isolated thruster |',
+        '|---|---|---|---|---|---|---|',
+    ]
     for i, p in rows:
         r = p['r'] or [float('nan')] * 3
         decided = p['decision'] != 'invalid'
         cells = [f'**{x:.4e}**' if decided and x > c3 else f'{x:.4e}' for x in r]
-        t_start = '-' if p['t_start'] is None else f"{p['t_start']:.2f}"
-        decision = p['decision'] if decided else f"invalid: {p.get('reason') or 'no reason recorded'}"
-        lines.append(f"| {i} | {t_start} | {' | '.join(cells)} | {decision} | {p['isolated_thruster'] or '-'} |")
+        t_start = '-' if p['t_start'] is None else f'{p["t_start"]:.2f}'
+        decision = (
+            p['decision'] if decided else f'invalid: {p.get("reason") or "no reason recorded"}'
+        )
+        lines.append(
+            f'| {i} | {t_start} | {" | ".join(cells)} | {decision} | '
+            f'{p["isolated_thruster"] or "-"} |'
+        )
     (out / 'table2.md').write_text('\n'.join(lines) + '\n')
 
 
 def write_figures(rec: RunRecord, summary: dict, out: Path) -> list[Path]:
-    """The paper's Figs. 5-10 as PNG files."""
+    """Write the paper's Figs. 5-10 as PNG files; return their paths."""
     import matplotlib
+
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
@@ -276,8 +332,13 @@ def write_figures(rec: RunRecord, summary: dict, out: Path) -> list[Path]:
             axs[k].plot(rec.truth.t, rec.truth.v[:, 6 + k], 'k', lw=1, label='true')
         if len(rec.w_hat):
             t_end = max(vehicle.t[-1] if len(vehicle) else rec.w_hat.t[-1], rec.w_hat.t[-1])
-            axs[k].step(np.append(rec.w_hat.t, t_end), np.append(rec.w_hat.v[:, k], rec.w_hat.v[-1, k]),
-                        'r--', where='post', label='estimate')
+            axs[k].step(
+                np.append(rec.w_hat.t, t_end),
+                np.append(rec.w_hat.v[:, k], rec.w_hat.v[-1, k]),
+                'r--',
+                where='post',
+                label='estimate',
+            )
         axs[k].set_ylabel(f'$w_{k + 1}$'), axs[k].set_ylim(-0.05, 1.1), mark(axs[k])
     axs[0].legend(), axs[3].set_xlabel('t (s)')
     axs[0].set_title('Fig. 10: actuator health and its estimation')

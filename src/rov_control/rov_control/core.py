@@ -1,40 +1,51 @@
-"""One controller step: reference -> backstepping tau -> allocation (4) -> u = u_c + u_aux (5).
+"""
+One controller step: reference -> backstepping tau -> allocation (4) -> u = u_c + u_aux (5).
 
 `ControllerCore` is what the controller node and the pure-Python closed loop call once per sample.
 
-Auxiliary input (11): u_aux = a n_aux sin(2 pi f (t - t0)) for t0 <= t <= t0 + Delta t, else 0, with
-n_aux = W_hat^-1 [1, -1, -1, 1]^T (`rov_model.model.null_space_direction`), so B(psi) W_hat u_aux = 0.
+Auxiliary input (11): u_aux = a n_aux sin(2 pi f (t - t0)) for t0 <= t <= t0 + Delta t, else 0,
+with n_aux = W_hat^-1 [1, -1, -1, 1]^T (`rov_model.model.null_space_direction`), so B(psi) W_hat
+u_aux = 0.
 
-Saturation policy for u = u_c + u_aux (the injection only stays in null(B W_hat) if no thruster clips):
- 1. during an AFD window, u_c is allocated inside reduced bounds b_i = max(u_max - a |n_aux,i|, 0): the
-    peak of the injection on thruster i is reserved for the whole window (a constant margin, not the
-    instantaneous |u_aux,i(t)|, so that u_c itself carries no component at the injection frequency f,
-    which would leak into the isolation DFT (15)); the tracking authority lost to the reservation is
-    reported in `unattained` like any other;
- 2. if u_c + u_aux still exceeds u_max on a thruster (only possible when a |n_aux,i| > u_max, e.g. a
-    small w_hat_i), u is clipped to +-u_max and `injection_saturated` = True: the injection then has a
-    component outside the null space and the AFD must not trust that window.
+Saturation policy for u = u_c + u_aux (the injection stays in null(B W_hat) only if no thruster
+clips):
+ 0. the amplitude is fitted to the thrusters' headroom: a_eff = min(a, u_max / max_i |n_aux,i|),
+    so the injection's peak a_eff |n_aux,i| never exceeds u_max (n_aux,i = 1 / w_hat_i: w_hat_2 =
+    0.1 asks 5000 N of a 3500 N thruster at a = 500 N). A smaller a gives a smaller response at f,
+    still in the null space; the isolator and the identification use the recorded u, not a;
+ 1. during an AFD window, u_c is allocated inside reduced bounds b_i = u_max - a_eff |n_aux,i|:
+    the peak of the injection on thruster i is reserved for the whole window (a constant margin,
+    not the instantaneous |u_aux,i(t)|, so that u_c itself carries no component at the injection
+    frequency f, which would leak into the isolation DFT (15)); the tracking authority lost to
+    the reservation is reported in `unattained` like any other;
+ 2. if u_c + u_aux still exceeds u_max on a thruster (after step 0 only by rounding), u is
+    clipped to +-u_max and `injection_saturated` = True: the injection then has a component
+    outside the null space and the AFD must not trust that window.
 
-Wrench semantics: `ControlOutput.tau_demand` is the backstepping output; `ControlOutput.tau_c` is the
-wrench the allocation commands, B(psi) W_hat u_c, i.e. tau_c of (4). They are equal whenever the demand
-is attainable; otherwise `unattained` = tau_demand - tau_c. The detector compares the estimated force
-with `tau_c` (8), so saturation alone never looks like a fault.
+Wrench semantics: `ControlOutput.tau_demand` is the backstepping output; `ControlOutput.tau_c` is
+the wrench the allocation commands, B(psi) W_hat u_c, i.e. tau_c of (4). They are equal whenever
+the demand is attainable; otherwise `unattained` = tau_demand - tau_c. The detector compares the
+estimated force with `tau_c` (8), so saturation alone never looks like a fault.
 """
+
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Any
 
 import numpy as np
-
-from rov_msgs_py.codecs import FddCommand
-from rov_model.model import MarineCurrent, ModelParameters, null_space_direction
-
-from rov_control.allocation import (ActiveSetAllocator, AllocationResult, ControlAllocator, QpsolversAllocator,
-                                    validate_w_hat)
+from rov_control.allocation import (
+    ActiveSetAllocator,
+    AllocationResult,
+    ControlAllocator,
+    QpsolversAllocator,
+    validate_w_hat,
+)
 from rov_control.backstepping import BacksteppingController, BacksteppingGains
 from rov_control.reference import EllipseReference, HoldableReference, Reference, ReferenceSample
+from rov_model.model import MarineCurrent, ModelParameters, null_space_direction
+from rov_msgs_py.codecs import FddCommand
 
 _ZERO4 = np.zeros(4)
 N_AUX_W_FLOOR = 1e-9
@@ -43,9 +54,13 @@ N_AUX_W_FLOOR = 1e-9
 
 @dataclass(frozen=True)
 class ControlOutput:
-    """One step's result. u: thruster command (4, N) = u_c + u_aux clipped to +-u_max; tau_c: B(psi) W_hat u_c
-    (world, N, N, N m); tau_demand: backstepping output; unattained = tau_demand - tau_c; valid False means
-    the law produced a non-finite demand and u = 0 was commanded."""
+    """
+    One step's result.
+
+    u: thruster command (4, N) = u_c + u_aux clipped to +-u_max; tau_c: B(psi) W_hat u_c
+    (world, N, N, N m); tau_demand: backstepping output; unattained = tau_demand - tau_c; valid
+    False means the law produced a non-finite demand and u = 0 was commanded.
+    """
 
     u: np.ndarray
     u_c: np.ndarray
@@ -59,14 +74,35 @@ class ControlOutput:
     valid: bool
     allocation: AllocationResult | None
 
-    def __init__(self, u: np.ndarray, u_c: np.ndarray, u_aux: np.ndarray, tau_c: np.ndarray, reference: ReferenceSample,
-                 unattained: np.ndarray, injection_saturated: bool, tau_demand: np.ndarray, afd_window: bool,
-                 valid: bool, allocation: AllocationResult | None) -> None:
+    def __init__(
+        self,
+        u: np.ndarray,
+        u_c: np.ndarray,
+        u_aux: np.ndarray,
+        tau_c: np.ndarray,
+        reference: ReferenceSample,
+        unattained: np.ndarray,
+        injection_saturated: bool,
+        tau_demand: np.ndarray,
+        afd_window: bool,
+        valid: bool,
+        allocation: AllocationResult | None,
+    ) -> None:
         # frozen per-step result: filling the instance dict at once is cheaper than the generated
         # __init__'s object.__setattr__ per field; same signature, instances stay frozen
-        self.__dict__.update(u=u, u_c=u_c, u_aux=u_aux, tau_c=tau_c, reference=reference, unattained=unattained,
-                             injection_saturated=injection_saturated, tau_demand=tau_demand, afd_window=afd_window,
-                             valid=valid, allocation=allocation)
+        self.__dict__.update(
+            u=u,
+            u_c=u_c,
+            u_aux=u_aux,
+            tau_c=tau_c,
+            reference=reference,
+            unattained=unattained,
+            injection_saturated=injection_saturated,
+            tau_demand=tau_demand,
+            afd_window=afd_window,
+            valid=valid,
+            allocation=allocation,
+        )
 
 
 @dataclass(frozen=True)
@@ -88,12 +124,14 @@ _AFD_OFF = AfdCommand(False, 0.0, 0.0, 0.0, 0.0)
 _CORE_SECTIONS = ('gains', 'current_estimate', 'reference', 'hold', 'allocation')
 
 
-def make_allocator(settings: dict[str, Any], params: ModelParameters, u_max: float) -> ControlAllocator:
-    """The allocator named by the `allocation` section (solver: active_set | qpsolvers)."""
+def make_allocator(
+    settings: dict[str, Any], params: ModelParameters, u_max: float
+) -> ControlAllocator:
+    """Return the allocator named by the `allocation` section (solver: active_set | qpsolvers)."""
     known = {'solver', 'thrust_weights', 'moment_error_weight', 'w_floor', 'max_iterations'}
     unknown = sorted(set(settings) - known)
     if unknown:
-        raise ValueError(f"allocation: unknown keys {unknown}; expected some of {sorted(known)}")
+        raise ValueError(f'allocation: unknown keys {unknown}; expected some of {sorted(known)}')
     solver = settings.get('solver', 'active_set')
     geometry = params.thrusters(u_max)
     common: dict[str, Any] = {}
@@ -110,23 +148,33 @@ def make_allocator(settings: dict[str, Any], params: ModelParameters, u_max: flo
 
 
 class ControllerCore:
-    """Reference (with hold/release), backstepping law, allocation and AFD injection, middleware-free."""
+    """Reference (hold/release), backstepping law, allocation and AFD injection, no middleware."""
 
-    def __init__(self, params: ModelParameters, u_max: float, gains: BacksteppingGains,
-                 reference: Reference, allocator: ControlAllocator | None = None,
-                 current_estimate: MarineCurrent = MarineCurrent(0.0, 0.0)) -> None:
+    def __init__(
+        self,
+        params: ModelParameters,
+        u_max: float,
+        gains: BacksteppingGains,
+        reference: Reference,
+        allocator: ControlAllocator | None = None,
+        current_estimate: MarineCurrent = MarineCurrent(0.0, 0.0),
+    ) -> None:
         if not (math.isfinite(u_max) and u_max > 0.0):
-            raise ValueError(f"u_max must be a finite force > 0 N, got {u_max}")
+            raise ValueError(f'u_max must be a finite force > 0 N, got {u_max}')
         if allocator is None:
             allocator = ActiveSetAllocator(params.thrusters(u_max))
         if abs(allocator.u_max - u_max) > 1e-9:
-            raise ValueError(f"allocator u_max {allocator.u_max} differs from the controller's {u_max}")
+            raise ValueError(
+                f"allocator u_max {allocator.u_max} differs from the controller's {u_max}"
+            )
         if not (math.isfinite(current_estimate.vx) and math.isfinite(current_estimate.vy)):
-            raise ValueError(f"current estimate must be finite, got {current_estimate}")
+            raise ValueError(f'current estimate must be finite, got {current_estimate}')
         self.params = params
         self.u_max = float(u_max)
         self.law = BacksteppingController(params, gains)
-        self.reference = reference if isinstance(reference, HoldableReference) else HoldableReference(reference)
+        self.reference = (
+            reference if isinstance(reference, HoldableReference) else HoldableReference(reference)
+        )
         self.allocator = allocator
         self.current_estimate = current_estimate
         self._w_hat = np.ones(4)
@@ -137,14 +185,21 @@ class ControllerCore:
         self._origin = 0.0
 
     @classmethod
-    def from_param_dict(cls, flat_params: dict[str, Any], params: ModelParameters, u_max: float,
-                        reference_dict: dict[str, Any] | None = None,
-                        current_estimate: MarineCurrent | None = None) -> 'ControllerCore':
-        """Build from the flat parameters of config/controller.yaml (`params_for_node`).
+    def from_param_dict(
+        cls,
+        flat_params: dict[str, Any],
+        params: ModelParameters,
+        u_max: float,
+        reference_dict: dict[str, Any] | None = None,
+        current_estimate: MarineCurrent | None = None,
+    ) -> 'ControllerCore':
+        """
+        Build from the flat parameters of config/controller.yaml (`params_for_node`).
 
         reference_dict (e.g. a scenario's `reference`) replaces the YAML `reference.*` block;
         current_estimate (e.g. a scenario's nominal current) replaces `current_estimate.*`.
         """
+
         def sec(name: str) -> dict[str, Any]:
             p = name + '.'
             return {k[len(p):]: v for k, v in flat_params.items() if k.startswith(p)}
@@ -153,31 +208,38 @@ class ControllerCore:
         if current_estimate is None:
             ce = sec('current_estimate')
             if set(ce) != {'vx', 'vy'}:
-                raise ValueError(f"current_estimate needs exactly vx and vy (m/s), got {sorted(ce)}")
+                raise ValueError(
+                    f'current_estimate needs exactly vx and vy (m/s), got {sorted(ce)}'
+                )
             try:
                 current_estimate = MarineCurrent(float(ce['vx']), float(ce['vy']))
             except (TypeError, ValueError):
-                raise ValueError(f"current_estimate.vx/vy must be numbers (m/s), got {ce}") from None
+                raise ValueError(
+                    f'current_estimate.vx/vy must be numbers (m/s), got {ce}'
+                ) from None
         ref_block = dict(reference_dict) if reference_dict is not None else sec('reference')
         base = EllipseReference.from_dict(ref_block)
         hold = sec('hold')
         unknown = sorted(set(hold) - {'resume_ramp_s'})
         if unknown:
-            raise ValueError(f"hold: unknown keys {unknown}")
+            raise ValueError(f'hold: unknown keys {unknown}')
         reference = HoldableReference(base, hold.get('resume_ramp_s'))
         allocator = make_allocator(sec('allocation'), params, u_max)
         return cls(params, u_max, gains, reference, allocator, current_estimate)
 
     @property
     def time_origin(self) -> float:
-        """t at which the reference starts (its t = 0), s; 0 in simulation (scenario time)."""
+        """T at which the reference starts (its t = 0), s; 0 in simulation (scenario time)."""
         return self._origin
 
     def set_time_origin(self, t0: float) -> None:
-        """Start the reference at time t0 (e.g. the first odometry stamp on wall time); AFD times are
-        not affected (they are absolute stamps from the supervisor)."""
+        """
+        Start the reference at time t0 (e.g. the first odometry stamp on wall time).
+
+        AFD times are not affected (they are absolute stamps from the supervisor).
+        """
         if not (isinstance(t0, (int, float)) and math.isfinite(t0)):
-            raise ValueError(f"time origin must be a finite time, got {t0!r}")
+            raise ValueError(f'time origin must be a finite time, got {t0!r}')
         self._origin = float(t0)
 
     @property
@@ -185,7 +247,11 @@ class ControllerCore:
         return self._w_hat.copy()
 
     def set_w_hat(self, w: Any) -> None:
-        """Use a new health estimate diag(W_hat) (4 values, 0 < w_i <= 1); raises ValueError otherwise."""
+        """
+        Use a new health estimate diag(W_hat) (4 values, 0 < w_i <= 1).
+
+        Raises ValueError otherwise.
+        """
         self._w_values = validate_w_hat(w)
         self._w_hat = np.array(self._w_values)
         self.allocator.reset()
@@ -202,41 +268,56 @@ class ControllerCore:
     def held(self) -> bool:
         return self.reference.held
 
-    def set_afd(self, active: bool, t0: float = 0.0, amplitude: float = 0.0, frequency: float = 0.0,
-                duration: float = 0.0) -> None:
-        """Arm (active=True) or stop the auxiliary input (11): t0 (s), a (N), f (Hz), Delta t (s)."""
+    def set_afd(
+        self,
+        active: bool,
+        t0: float = 0.0,
+        amplitude: float = 0.0,
+        frequency: float = 0.0,
+        duration: float = 0.0,
+    ) -> None:
+        """Arm (active=True) or stop the input u_aux (11): t0 (s), a (N), f (Hz), Delta t (s)."""
         if not active:
             self._afd = _AFD_OFF
             return
         values = {'t0': t0, 'amplitude': amplitude, 'frequency': frequency, 'duration': duration}
         for name, value in values.items():
             if not (isinstance(value, (int, float)) and math.isfinite(value)):
-                raise ValueError(f"AFD {name} must be a finite number, got {value!r}")
+                raise ValueError(f'AFD {name} must be a finite number, got {value!r}')
         if not 0.0 <= amplitude <= self.u_max or frequency <= 0.0 or duration <= 0.0:
-            raise ValueError(f"AFD needs 0 <= amplitude <= u_max = {self.u_max:g} N, frequency > 0 Hz, duration > 0 s,"
-                             f" got a={amplitude}, f={frequency}, duration={duration}")
-        self._afd = AfdCommand(True, float(t0), float(amplitude), float(frequency), float(duration))
+            raise ValueError(
+                f'AFD needs 0 <= amplitude <= u_max = {self.u_max:g} N, frequency > 0 Hz, '
+                'duration > 0 s,'
+                f' got a={amplitude}, f={frequency}, duration={duration}'
+            )
+        self._afd = AfdCommand(
+            True, float(t0), float(amplitude), float(frequency), float(duration)
+        )
 
     @property
     def afd(self) -> AfdCommand:
         return self._afd
 
     def follow(self, cmd: FddCommand, t: float, x1: Any) -> tuple[list[str], str]:
-        """Apply the supervisor's command at step t (pose x1): its W_hat, hold / release of the
-        reference and the AFD injection (the one place an AfdCommand is built from an FddCommand).
-        Returns (what changed, for the log; why the injection was refused, '' if it was not): an
-        invalid injection leaves the one in force, W_hat and hold still apply. Raises ValueError for
-        an invalid W_hat (nothing applied)."""
+        """
+        Apply the supervisor's command at step t (pose x1).
+
+        Its W_hat, hold / release of the reference and the AFD injection (the one place an
+        AfdCommand is built from an FddCommand). Returns (what changed, for the log; why
+        the injection was refused, '' if it was not): an invalid injection leaves the one
+        in force, W_hat and hold still apply. Raises ValueError for an invalid W_hat
+        (nothing applied).
+        """
         changes = []
         if tuple(cmd.w_hat) != self._w_values:
             self.set_w_hat(cmd.w_hat)
-            changes.append(f"W_hat = {self._w_hat.tolist()}")
+            changes.append(f'W_hat = {self._w_hat.tolist()}')
         if cmd.hold and not self.held:
             self.hold(t, x1)
-            changes.append(f"reference frozen at t = {t:.3f} s")
+            changes.append(f'reference frozen at t = {t:.3f} s')
         elif not cmd.hold and self.held:
             self.release(t)
-            changes.append(f"reference released at t = {t:.3f} s")
+            changes.append(f'reference released at t = {t:.3f} s')
         if cmd.afd_active:
             wanted = AfdCommand(True, cmd.t0, cmd.amplitude, cmd.frequency, cmd.duration)
             if wanted != self._afd:
@@ -249,47 +330,65 @@ class ControllerCore:
         return changes, ''
 
     def set_gains(self, gains: BacksteppingGains) -> None:
-        """New backstepping gains K1, K2, Lambda from the next step on."""
+        """Use new backstepping gains K1, K2, Lambda from the next step on."""
         self.law.set_gains(gains)
 
     def u_aux(self, t: float) -> np.ndarray:
-        """u_aux(t) of (11) for the current W_hat and AFD command."""
+        """Return the auxiliary input (11) at t for the current W_hat and AFD command."""
         afd = self._afd
         if not afd.window(t):
             return _ZERO4.copy()
         phase = 2.0 * math.pi * afd.frequency * (t - afd.t0)
-        return afd.amplitude * self._n_aux() * math.sin(phase)
+        return np.array(self._afd_constants()[1]) * math.sin(phase)
+
+    def afd_amplitude(self) -> float:
+        """Return a_eff of saturation step 0: the AFD amplitude fitted to the headroom, N."""
+        return min(self._afd.amplitude, self.u_max / float(np.max(np.abs(self._n_aux()))))
 
     def _n_aux(self) -> np.ndarray:
-        """n_aux of (11); w_hat below N_AUX_W_FLOOR is raised to it (a n_aux then exceeds u_max by orders
-        of magnitude and is clipped and flagged anyway), so that u_aux stays finite."""
+        """
+        Return n_aux of (11).
+
+        w_hat below N_AUX_W_FLOOR is raised to it (the fitted amplitude a_eff then shrinks to
+        ~u_max 1e-9 N: no injection), so that u_aux stays finite.
+        """
         return null_space_direction(np.maximum(self._w_hat, N_AUX_W_FLOOR))
 
     def _afd_constants(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
-        """(bounds b_i = max(u_max - a |n_aux,i|, 0), a n_aux) for the current W_hat and AFD command,
-        computed once per (W_hat, command): the per-step u_aux is a n_aux sin(2 pi f (t - t0))."""
+        """
+        Return (bounds b_i, a_eff n_aux) for the current W_hat and AFD command.
+
+        b_i = max(u_max - a_eff |n_aux,i|, 0); computed once per (W_hat, command): the per-step
+        u_aux is a_eff n_aux sin(2 pi f (t - t0)).
+        """
         key = (self._w_values, self._afd)
         if self._afd_cache_key != key:
-            afd = self._afd
             n_aux = self._n_aux()
-            bounds = np.maximum(self.u_max - afd.amplitude * np.abs(n_aux), 0.0)
-            self._afd_cache = (tuple(bounds.tolist()), tuple((afd.amplitude * n_aux).tolist()))
+            a_eff = self.afd_amplitude()
+            bounds = np.maximum(self.u_max - a_eff * np.abs(n_aux), 0.0)
+            self._afd_cache = (tuple(bounds.tolist()), tuple((a_eff * n_aux).tolist()))
             self._afd_cache_key = key
         return self._afd_cache
 
     def step(self, t: float, x1: Any, x2: Any) -> ControlOutput:
-        """u for the measured state (x1, x2) at time t (s)."""
+        """U for the measured state (x1, x2) at time t (s)."""
         x1 = np.asarray(x1, dtype=float)
         x2 = np.asarray(x2, dtype=float)
         if x1.shape != (3,) or x2.shape != (3,):
-            raise ValueError(f"controller step needs finite x1 (3) and x2 (3), got {x1}, {x2}")
+            raise ValueError(f'controller step needs finite x1 (3) and x2 (3), got {x1}, {x2}')
         p = x1.tolist()
         v = x2.tolist()
-        if not (math.isfinite(p[0]) and math.isfinite(p[1]) and math.isfinite(p[2]) and math.isfinite(v[0])
-                and math.isfinite(v[1]) and math.isfinite(v[2])):
-            raise ValueError(f"controller step needs finite x1 (3) and x2 (3), got {x1}, {x2}")
+        if not (
+            math.isfinite(p[0])
+            and math.isfinite(p[1])
+            and math.isfinite(p[2])
+            and math.isfinite(v[0])
+            and math.isfinite(v[1])
+            and math.isfinite(v[2])
+        ):
+            raise ValueError(f'controller step needs finite x1 (3) and x2 (3), got {x1}, {x2}')
         if not math.isfinite(t):
-            raise ValueError(f"controller step needs a finite time, got {t}")
+            raise ValueError(f'controller step needs a finite time, got {t}')
         pos, vel, acc = self.reference.sample_components(t - self._origin)
         ref = ReferenceSample(np.array(pos), np.array(vel), np.array(acc))
         tau = self.law.wrench_components(p, v, pos, vel, acc, self.current_estimate)
@@ -297,15 +396,31 @@ class ControllerCore:
         window = afd.active and afd.t0 <= t <= afd.t0 + afd.duration
         if tau is None:
             zero3 = np.zeros(3)
-            return ControlOutput(np.zeros(4), np.zeros(4), np.zeros(4), zero3, ref, zero3.copy(), False,
-                                 np.full(3, math.nan), window, False, None)
+            return ControlOutput(
+                np.zeros(4),
+                np.zeros(4),
+                np.zeros(4),
+                zero3,
+                ref,
+                zero3.copy(),
+                False,
+                np.full(3, math.nan),
+                window,
+                False,
+                None,
+            )
         tau_d = np.array(tau)
         psi = p[2]
         if window:
             bounds, a_n_aux = self._afd_constants()
             alloc = self.allocator.allocate(tau, psi, self._w_values, bounds)
             sin_phase = math.sin(2.0 * math.pi * afd.frequency * (t - afd.t0))
-            ua = (a_n_aux[0] * sin_phase, a_n_aux[1] * sin_phase, a_n_aux[2] * sin_phase, a_n_aux[3] * sin_phase)
+            ua = (
+                a_n_aux[0] * sin_phase,
+                a_n_aux[1] * sin_phase,
+                a_n_aux[2] * sin_phase,
+                a_n_aux[3] * sin_phase,
+            )
             u_aux = np.array(ua)
         else:
             alloc = self.allocator.allocate(tau, psi, self._w_values)
@@ -313,11 +428,24 @@ class ControllerCore:
             u_aux = _ZERO4.copy()
         uc = alloc.u_c.tolist()
         u0, u1, u2, u3 = uc[0] + ua[0], uc[1] + ua[1], uc[2] + ua[2], uc[3] + ua[3]
-        if not (math.isfinite(u0) and math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3)):
+        if not (
+            math.isfinite(u0) and math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3)
+        ):
             # cannot happen with validated inputs; never send it
             zero3 = np.zeros(3)
-            return ControlOutput(np.zeros(4), alloc.u_c, u_aux, zero3, ref, zero3.copy(), True, tau_d, window,
-                                 False, alloc)
+            return ControlOutput(
+                np.zeros(4),
+                alloc.u_c,
+                u_aux,
+                zero3,
+                ref,
+                zero3.copy(),
+                True,
+                tau_d,
+                window,
+                False,
+                alloc,
+            )
         m = self.u_max
         saturated = abs(u0) > m or abs(u1) > m or abs(u2) > m or abs(u3) > m
         if saturated:
@@ -325,5 +453,16 @@ class ControllerCore:
             u1 = -m if u1 < -m else (m if u1 > m else u1)
             u2 = -m if u2 < -m else (m if u2 > m else u2)
             u3 = -m if u3 < -m else (m if u3 > m else u3)
-        return ControlOutput(np.array((u0, u1, u2, u3)), alloc.u_c, u_aux, alloc.attained, ref, alloc.unattained,
-                             saturated, tau_d, window, True, alloc)
+        return ControlOutput(
+            np.array((u0, u1, u2, u3)),
+            alloc.u_c,
+            u_aux,
+            alloc.attained,
+            ref,
+            alloc.unattained,
+            saturated,
+            tau_d,
+            window,
+            True,
+            alloc,
+        )

@@ -1,28 +1,29 @@
-"""Building the FDD chain from the flat parameters of config/fdd.yaml (ROS 2 parameter format).
+"""
+Building the FDD chain from the flat parameters of config/fdd.yaml (ROS 2 parameter format).
 
 The nodes declare the same names as ROS parameters; scripts and tests read the file with
 ros_param_file. Every number comes from the file: this module has no defaults of its own.
 """
+
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-
+from ros_param_file import params_for_node
 from rov_fdd.detector import FaultDetector
 from rov_fdd.identification import FaultIdentifier
 from rov_fdd.isolation import ActiveFaultIsolator
-from rov_fdd.lowpass import FilterSpec, SosFilter, design_residual_filter
+from rov_fdd.lowpass import design_residual_filter, FilterSpec, SosFilter
 from rov_fdd.observer import SlidingModeObserver
 from rov_fdd.sampling import WindowRule
 from rov_fdd.supervisor import Supervisor
-from ros_param_file import params_for_node
 from rov_model.model import MarineCurrent, ModelParameters
 
 DEFAULT_FDD_FILE = Path(__file__).with_name('config') / 'fdd.yaml'
 
 
 def load_fdd_params(path: str | Path = DEFAULT_FDD_FILE) -> dict[str, Any]:
-    """The flat FDD parameters (e.g. 'detection.c1') of a ROS 2 parameter file."""
+    """Return the flat FDD parameters (e.g. 'detection.c1') of a ROS 2 parameter file."""
     return params_for_node(path)
 
 
@@ -51,66 +52,119 @@ def _vector(p: dict[str, Any], name: str, n: int) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"fdd parameter '{name}' must be a list of {n} numbers, got {value!r}") from None
+        raise ValueError(
+            f"fdd parameter '{name}' must be a list of {n} numbers, got {value!r}"
+        ) from None
     if arr.shape != (n,):
         raise ValueError(f"fdd parameter '{name}' must be a list of {n} numbers, got {value!r}")
     return arr
 
 
 def filter_spec(p: dict[str, Any]) -> FilterSpec:
-    return FilterSpec(sample_rate_hz=_float(p, 'fdd.rate_hz'), passband_hz=_float(p, 'lowpass.passband_hz'),
-                      stopband_hz=_float(p, 'lowpass.stopband_hz'),
-                      passband_attenuation_db=_float(p, 'lowpass.passband_attenuation_db'),
-                      stopband_attenuation_db=_float(p, 'lowpass.stopband_attenuation_db'))
+    return FilterSpec(
+        sample_rate_hz=_float(p, 'fdd.rate_hz'),
+        passband_hz=_float(p, 'lowpass.passband_hz'),
+        stopband_hz=_float(p, 'lowpass.stopband_hz'),
+        passband_attenuation_db=_float(p, 'lowpass.passband_attenuation_db'),
+        stopband_attenuation_db=_float(p, 'lowpass.stopband_attenuation_db'),
+    )
 
 
 def build_detector(p: dict[str, Any], vehicle: ModelParameters) -> FaultDetector:
     """SMO (6)-(7) + LPF (9) + threshold (10)."""
     rate = _float(p, 'fdd.rate_hz')
     current = _vector(p, 'fdd.current_estimate', 2)
-    observer = SlidingModeObserver(vehicle, MarineCurrent(float(current[0]), float(current[1])),
-                                   _vector(p, 'observer.k', 3), _float(p, 'observer.rho'),
-                                   _vector(p, 'observer.gamma', 3), 1.0 / rate)
+    observer = SlidingModeObserver(
+        vehicle,
+        MarineCurrent(float(current[0]), float(current[1])),
+        _vector(p, 'observer.k', 3),
+        _float(p, 'observer.rho'),
+        _vector(p, 'observer.gamma', 3),
+        1.0 / rate,
+    )
     sos, _order, _fc = design_residual_filter(filter_spec(p))
     xi = _vector(p, 'detection.xi_gain', 3) * np.array([vehicle.p1, vehicle.p1, vehicle.p6])
-    return FaultDetector(observer, SosFilter(sos, 3), xi, _float(p, 'detection.c1'), _float(p, 'detection.c2'),
-                         _float(p, 'detection.warmup_s'), _float(p, 'detection.max_gap_s'))
+    return FaultDetector(
+        observer,
+        SosFilter(sos, 3),
+        xi,
+        _float(p, 'detection.c1'),
+        _float(p, 'detection.c2'),
+        _float(p, 'detection.warmup_s'),
+        _float(p, 'detection.max_gap_s'),
+        _float(p, 'identification.thruster_time_constant_s'),
+    )
 
 
 def window_rule(p: dict[str, Any]) -> WindowRule:
-    """When a window of stamped samples supports a decision (fdd.yaml isolation.min_*, max_gap_periods)."""
-    return WindowRule(min_coverage=_float(p, 'isolation.min_coverage'),
-                      max_gap_periods=_float(p, 'isolation.max_gap_periods'),
-                      min_samples=_int(p, 'isolation.min_samples'))
+    """
+    Return when a window of stamped samples supports a decision.
+
+    From fdd.yaml's isolation.min_* and max_gap_periods.
+    """
+    return WindowRule(
+        min_coverage=_float(p, 'isolation.min_coverage'),
+        max_gap_periods=_float(p, 'isolation.max_gap_periods'),
+        min_samples=_int(p, 'isolation.min_samples'),
+    )
 
 
 def build_identifier(p: dict[str, Any], vehicle: ModelParameters) -> FaultIdentifier:
-    """Identification on the stamped record; gaps longer than detection.max_gap_s (where the detector
-    restarts) make it invalid."""
+    """
+    Identification on the stamped record.
+
+    Gaps longer than detection.max_gap_s (where the detector restarts) make it invalid.
+    """
     sos, _order, _fc = design_residual_filter(filter_spec(p))
-    return FaultIdentifier(vehicle, sos, _float(p, 'fdd.rate_hz'), _float(p, 'afd.frequency_hz'),
-                           _float(p, 'identification.thruster_time_constant_s'), _float(p, 'identification.skip_s'),
-                           _float(p, 'identification.w_min'), _float(p, 'identification.min_fit'),
-                           _float(p, 'identification.min_response_n'), rule=window_rule(p),
-                           max_gap_s=_float(p, 'detection.max_gap_s'), max_drift=_float(p, 'identification.max_drift'),
-                           pair_margin=_float(p, 'identification.pair_margin'),
-                           consistent_fit=_float(p, 'identification.consistent_fit'))
+    return FaultIdentifier(
+        vehicle,
+        sos,
+        _float(p, 'fdd.rate_hz'),
+        _float(p, 'afd.frequency_hz'),
+        _float(p, 'identification.thruster_time_constant_s'),
+        _float(p, 'identification.skip_s'),
+        _float(p, 'identification.w_min'),
+        _float(p, 'identification.min_fit'),
+        _float(p, 'identification.min_response_n'),
+        rule=window_rule(p),
+        max_gap_s=_float(p, 'detection.max_gap_s'),
+        max_drift=_float(p, 'identification.max_drift'),
+        pair_margin=_float(p, 'identification.pair_margin'),
+        consistent_fit=_float(p, 'identification.consistent_fit'),
+        lagged_tau_c=True,  # build_detector gives its observer the same thruster lag
+    )
 
 
 def build_isolator(p: dict[str, Any], vehicle: ModelParameters) -> ActiveFaultIsolator:
     """Goertzel isolation (15) + identification, recording a pre-roll before each phase."""
     max_phase = _float(p, 'supervisor.settle_s') + _float(p, 'afd.duration_s') + 1.0
-    return ActiveFaultIsolator(_float(p, 'fdd.rate_hz'), _float(p, 'afd.frequency_hz'), _float(p, 'isolation.window_s'),
-                               _vector(p, 'isolation.r_scale', 3), _float(p, 'isolation.c3'),
-                               build_identifier(p, vehicle), _float(p, 'identification.preroll_s'), max_phase,
-                               rule=window_rule(p))
+    return ActiveFaultIsolator(
+        _float(p, 'fdd.rate_hz'),
+        _float(p, 'afd.frequency_hz'),
+        _float(p, 'isolation.window_s'),
+        _vector(p, 'isolation.r_scale', 3),
+        _float(p, 'isolation.c3'),
+        build_identifier(p, vehicle),
+        _float(p, 'identification.preroll_s'),
+        max_phase,
+        rule=window_rule(p),
+    )
 
 
 def build_supervisor(p: dict[str, Any]) -> Supervisor:
-    return Supervisor(_vector(p, 'supervisor.w_hat_initial', 4), _float(p, 'afd.amplitude_n'),
-                      _float(p, 'afd.frequency_hz'), _float(p, 'afd.duration_s'), _float(p, 'supervisor.settle_s'),
-                      _float(p, 'supervisor.identify_hold_s'), _float(p, 'supervisor.persistence_s'),
-                      _float(p, 'supervisor.rearm_s'), _float(p, 'supervisor.rearm_delay_s'),
-                      _float(p, 'supervisor.rearm_rise_n'),
-                      _float(p, 'supervisor.decision_timeout_s'), warmup_s=_float(p, 'detection.warmup_s'),
-                      afd_tries=_int(p, 'supervisor.afd_tries'), rearm_max_s=_float(p, 'supervisor.rearm_max_s'))
+    return Supervisor(
+        _vector(p, 'supervisor.w_hat_initial', 4),
+        _float(p, 'afd.amplitude_n'),
+        _float(p, 'afd.frequency_hz'),
+        _float(p, 'afd.duration_s'),
+        _float(p, 'supervisor.settle_s'),
+        _float(p, 'supervisor.identify_hold_s'),
+        _float(p, 'supervisor.persistence_s'),
+        _float(p, 'supervisor.rearm_s'),
+        _float(p, 'supervisor.rearm_delay_s'),
+        _float(p, 'supervisor.rearm_rise_n'),
+        _float(p, 'supervisor.decision_timeout_s'),
+        warmup_s=_float(p, 'detection.warmup_s'),
+        afd_tries=_int(p, 'supervisor.afd_tries'),
+        rearm_max_s=_float(p, 'supervisor.rearm_max_s'),
+    )

@@ -1,7 +1,10 @@
-"""Fault detection (8)-(10): SMO, equivalent injection through the LPF, adaptive threshold.
+"""
+Fault detection (8)-(10): SMO, equivalent injection through the LPF, adaptive threshold.
 
     xi_eq ~ LPF(Gamma s/||s||)                     (9)
-    ||Xi xi_eq||_2 > c1 + c2 ||tau_c||_2          (10)   with Xi = M, so Xi xi_eq ~ tau - tau_c in N.
+    ||Xi xi_eq||_2 > c1 + c2 ||tau_c||_2          (10)
+
+with Xi = M, so Xi xi_eq ~ tau - tau_c in N.
 
 The heading is made continuous (rov_model.model.ContinuousHeading, from the first sample) before
 the observer: odometry carries psi in (-pi, pi], while the yaw term p8 |V_c|^2 sin((psi - psi_c)/2)
@@ -15,6 +18,20 @@ missing grid samples are taken on the straight line between the previous sample 
 them, so the thrusters held it), and stepped through the observer and the filter before this
 sample. Jittered stamps (a step within half a period of h) are taken as one step.
 
+Thruster lag. The thrusters deliver the commanded force through a first-order lag of time
+constant T (vehicle.yaml thrusters.time_constant: f' = (u - f) / T), so the wrench acting on the
+vehicle is the lagged tau_c, not tau_c itself. Fed with tau_c, the observer sees M^-1 (lag(tau_c) -
+tau_c) as a fault-like mismatch (8) whenever tau_c moves fast (a saturated allocation switching
+between vertices of its bounds, the hold and resume of an AFD phase). With T > 0 the observer's
+input is the wrench the thrusters deliver on average over the step, from the exact solution of the
+lag with tau_c held over [t_k, t_k+1):
+
+    F_k+1 = tau_c_k + (F_k - tau_c_k) e^(-h/T)
+    input_k = tau_c_k + (F_k - tau_c_k) (T/h) (1 - e^(-h/T))
+
+in the world frame (B(psi) turns by psi' T ~ 0.02 rad over one time constant: neglected). F starts
+at the first tau_c (thrusters settled) and after every restart. T = 0 is the plain tau_c of (7).
+
 Bad input (a non-finite value, time not advancing, or a gap longer than `max_gap_s`) never
 produces a detection: the sample is reported invalid, the observer and the filter are reset,
 and detection stays off for `warmup_s` after the next valid sample while the filter settles. A
@@ -23,14 +40,18 @@ restart after a long gap starts the observer at this sample, which is reported i
 warm-up on an invalid sample. The warm-up counts from the stamp of the (re)starting sample,
 whatever the clock's origin (0 in simulation, ~1.7e9 s on a vehicle's wall clock).
 """
-import math
+
 from dataclasses import dataclass, field
+import math
+from typing import Any, Sequence
 
 import numpy as np
-
 from rov_fdd.lowpass import SosFilter
 from rov_fdd.observer import SlidingModeObserver
 from rov_model.model import ContinuousHeading
+
+Vector = Sequence[float] | np.ndarray
+"""A vector of floats: a sequence or a 1-d array."""
 
 
 @dataclass
@@ -48,11 +69,17 @@ class DetectorOutput:
 
     def as_list(self) -> list[float]:
         """Values in RESIDUAL_LAYOUT order: xi_eq (3), ||Xi xi_eq||, threshold, stamp."""
-        return [float(self.xi_eq[0]), float(self.xi_eq[1]), float(self.xi_eq[2]), float(self.norm),
-                float(self.threshold), float(self.t)]
+        return [
+            float(self.xi_eq[0]),
+            float(self.xi_eq[1]),
+            float(self.xi_eq[2]),
+            float(self.norm),
+            float(self.threshold),
+            float(self.t),
+        ]
 
 
-def _floats3(values) -> tuple[float, float, float] | None:
+def _floats3(values: Any) -> tuple[float, float, float] | None:
     """Three finite floats, or None (wrong length, not numbers, NaN or inf)."""
     try:
         if type(values) is np.ndarray and values.ndim == 1:
@@ -71,19 +98,40 @@ def _floats3(values) -> tuple[float, float, float] | None:
 class FaultDetector:
     """SMO + LPF + threshold (10). `step(t, x1, x2, tau_c)` once per sample, in time order."""
 
-    def __init__(self, observer: SlidingModeObserver, lowpass: SosFilter, xi_scale, c1: float, c2: float,
-                 warmup_s: float, max_gap_s: float) -> None:
+    def __init__(
+        self,
+        observer: SlidingModeObserver,
+        lowpass: SosFilter,
+        xi_scale: Vector,
+        c1: float,
+        c2: float,
+        warmup_s: float,
+        max_gap_s: float,
+        thruster_time_constant_s: float = 0.0,
+    ) -> None:
+        """thruster_time_constant_s: T of the module docstring's thruster lag, s (0: none)."""
         xi_scale = np.asarray(xi_scale, dtype=float)
         if xi_scale.shape != (3,) or not np.all(xi_scale > 0.0):
-            raise ValueError(f"detector: Xi must be diagonal positive definite (3 values > 0), got {xi_scale}")
+            raise ValueError(
+                f'detector: Xi must be diagonal positive definite (3 values > 0), got {xi_scale}'
+            )
         if not (c1 > 0.0 and c2 > 0.0):
-            raise ValueError(f"detector: c1, c2 of (10) must be > 0, got {c1}, {c2}")
+            raise ValueError(f'detector: c1, c2 of (10) must be > 0, got {c1}, {c2}')
         if lowpass.channels != 3:
-            raise ValueError("detector: the LPF must have 3 channels")
+            raise ValueError('detector: the LPF must have 3 channels')
         if not (warmup_s >= 0.0 and max_gap_s > 0.0):
-            raise ValueError("detector: need warmup_s >= 0 and max_gap_s > 0")
+            raise ValueError('detector: need warmup_s >= 0 and max_gap_s > 0')
+        if not (math.isfinite(thruster_time_constant_s) and thruster_time_constant_s >= 0.0):
+            raise ValueError(
+                f'detector: thruster_time_constant_s must be >= 0, got {thruster_time_constant_s}'
+            )
         self.observer = observer
         self.lowpass = lowpass
+        self.thruster_time_constant_s = float(thruster_time_constant_s)
+        h, tc = observer.dt, self.thruster_time_constant_s
+        # (decay over a step, weight of the initial gap in the step's mean) of the lag;
+        # None: no lag
+        self._lag = (math.exp(-h / tc), tc / h * (1.0 - math.exp(-h / tc))) if tc > 0.0 else None
         self.xi_scale = tuple(float(v) for v in xi_scale)
         self.c1 = float(c1)
         self.c2 = float(c2)
@@ -94,7 +142,7 @@ class FaultDetector:
     def set_threshold(self, c1: float, c2: float) -> None:
         """c1 (N) and c2 of (10) from the next sample on (run-time tuning); both finite and > 0."""
         if not (math.isfinite(c1) and math.isfinite(c2) and c1 > 0.0 and c2 > 0.0):
-            raise ValueError(f"detector: c1, c2 of (10) must be finite and > 0, got {c1}, {c2}")
+            raise ValueError(f'detector: c1, c2 of (10) must be finite and > 0, got {c1}, {c2}')
         self.c1, self.c2 = float(c1), float(c2)
 
     def reset(self) -> None:
@@ -103,6 +151,7 @@ class FaultDetector:
         self._t_last: float | None = None
         self._armed_at: float | None = None
         self._last: tuple | None = None
+        self._thrust: tuple[float, float, float] | None = None
         self.unwrap_heading = ContinuousHeading()
         self.filled = 0
 
@@ -111,11 +160,28 @@ class FaultDetector:
         self.lowpass.reset()
         self._armed_at = None
         self._last = None
-        return DetectorOutput(t=t, xi_eq=np.full(3, math.nan), norm=math.nan, threshold=math.nan, detected=False,
-                              valid=False, reason=reason, injection=np.full(3, math.nan))
+        self._thrust = None
+        return DetectorOutput(
+            t=t,
+            xi_eq=np.full(3, math.nan),
+            norm=math.nan,
+            threshold=math.nan,
+            detected=False,
+            valid=False,
+            reason=reason,
+            injection=np.full(3, math.nan),
+        )
 
-    def step(self, t: float, x1, x2, tau_c, psi: float | None = None) -> DetectorOutput:
-        """One sample at time t (s): measured x1, x2 (world), tau_c (N, N, N m) applied from t on.
+    def step(
+        self,
+        t: float,
+        x1: Vector | None,
+        x2: Vector | None,
+        tau_c: Vector | None,
+        psi: float | None = None,
+    ) -> DetectorOutput:
+        """
+        One sample at time t (s): measured x1, x2 (world), tau_c (N, N, N m) applied from t on.
 
         `psi` is accepted for interface symmetry with the isolator; the observer uses x1[2].
         """
@@ -137,9 +203,16 @@ class FaultDetector:
         if self._t_last is not None:
             gap = t - self._t_last
             if gap <= 0.0:
-                return DetectorOutput(t=t, xi_eq=np.full(3, math.nan), norm=math.nan, threshold=math.nan,
-                                      detected=False, valid=False, reason='time did not advance',
-                                      injection=np.full(3, math.nan))
+                return DetectorOutput(
+                    t=t,
+                    xi_eq=np.full(3, math.nan),
+                    norm=math.nan,
+                    threshold=math.nan,
+                    detected=False,
+                    valid=False,
+                    reason='time did not advance',
+                    injection=np.full(3, math.nan),
+                )
             if gap > self.max_gap_s:
                 self._invalid(t, 'gap')
                 restart = f'restarted after a {gap:.3f} s gap in the input'
@@ -153,25 +226,57 @@ class FaultDetector:
         if missing > 0 and self._last is not None:
             self._bridge(self._last, now, missing)
         self._last = (now, tau_c)
-        v = self.observer.step_values(*now, tau_c[0], tau_c[1], tau_c[2])
+        v = self.observer.step_values(*now, *self._delivered(tau_c))
         xi = self.lowpass.step(v)
         if restart:
-            return DetectorOutput(t=t, xi_eq=np.full(3, math.nan), norm=math.nan, threshold=math.nan,
-                                  detected=False, valid=False, reason=restart, injection=np.array(v))
+            return DetectorOutput(
+                t=t,
+                xi_eq=np.full(3, math.nan),
+                norm=math.nan,
+                threshold=math.nan,
+                detected=False,
+                valid=False,
+                reason=restart,
+                injection=np.array(v),
+            )
         sc = self.xi_scale
         norm = math.sqrt((sc[0] * xi[0]) ** 2 + (sc[1] * xi[1]) ** 2 + (sc[2] * xi[2]) ** 2)
         tc = math.sqrt(tau_c[0] ** 2 + tau_c[1] ** 2 + tau_c[2] ** 2)
         threshold = self.c1 + self.c2 * tc
         detected = t >= self._armed_at and norm > threshold
-        return DetectorOutput(t, np.array(xi), norm, threshold, detected, True,
-                              restart or ('' if t >= self._armed_at else 'warming up'), np.array(v))
+        return DetectorOutput(
+            t,
+            np.array(xi),
+            norm,
+            threshold,
+            detected,
+            True,
+            restart or ('' if t >= self._armed_at else 'warming up'),
+            np.array(v),
+        )
 
     def _bridge(self, last: tuple, now: tuple, missing: int) -> None:
-        """Step the observer and the LPF through `missing` grid samples between the last sample and now
-        (straight line in x1, x2; the last tau_c held), as the module docstring says."""
+        """
+        Step the observer and the LPF through `missing` grid samples since the last sample.
+
+        A straight line in x1, x2 from the last sample to now, the last tau_c held, as the module
+        docstring says.
+        """
         before, tau = last
         for j in range(1, missing + 1):
             a = j / (missing + 1)
-            state = [p + a * (q - p) for p, q in zip(before, now)]
-            self.lowpass.step(self.observer.step_values(*state, tau[0], tau[1], tau[2]))
+            x, y, psi, xd, yd, psid = (p + a * (q - p) for p, q in zip(before, now))
+            tx, ty, mz = self._delivered(tau)
+            self.lowpass.step(self.observer.step_values(x, y, psi, xd, yd, psid, tx, ty, mz))
         self.filled += missing
+
+    def _delivered(self, tau_c: tuple[float, float, float]) -> tuple[float, float, float]:
+        """Return the observer's input for a step with tau_c held: tau_c, or its lagged mean."""
+        if self._lag is None:
+            return tau_c
+        decay, mean = self._lag
+        f = self._thrust or tau_c
+        a0, a1, a2 = tau_c
+        g0, g1, g2 = f[0] - a0, f[1] - a1, f[2] - a2
+        self._thrust = (a0 + g0 * decay, a1 + g1 * decay, a2 + g2 * decay)
+        return a0 + g0 * mean, a1 + g1 * mean, a2 + g2 * mean

@@ -1,29 +1,52 @@
-"""Detector node (console script `detector_node`): the SMO (6)-(7), LPF (9) and threshold (10) on the graph.
+"""
+Detector node (console script `detector_node`).
+
+The SMO (6)-(7), LPF (9) and threshold (10) on the graph.
 
 Subscribes /rov/odom (x1, x2) and /rov/wrench/cmd (tau_c), pairs them by stamp (lockstep step 3;
 `mode` lockstep: reliable inputs, realtime: sensor-data QoS on odometry) and
-publishes /rov/fdd/residual (RESIDUAL_LAYOUT: xi_eq, ||Xi xi_eq||, threshold, stamp) for every pair.
-Bad input (unreadable or non-finite values, stale odometry) gives a residual of NaN for that stamp,
-so the supervisor answers the step and reports it, never a detection; the observer restarts on the
-next valid sample (after `detection.warmup_s`). Parameters: config/fdd.yaml (+ `vehicle_file`).
+publishes /rov/fdd/residual (RESIDUAL_LAYOUT: xi_eq, ||Xi xi_eq||, threshold, stamp) for every
+pair. Bad input (unreadable or non-finite values, stale odometry) gives a residual of NaN for that
+stamp, so the supervisor answers the step and reports it, never a detection; the observer restarts
+on the next valid sample (after `detection.warmup_s`). Parameters: config/fdd.yaml (+
+`vehicle_file`).
 """
+
 import math
 
-
 from rov_fdd.config import build_detector
-from rov_fdd.node_common import StampSync, declare_parameters, input_qos, read_wrench, vehicle_model
+from rov_fdd.node_common import (
+    declare_parameters,
+    input_qos,
+    read_wrench,
+    StampSync,
+    vehicle_model,
+)
 from rov_msgs_py import ros
-from rov_msgs_py.node_main import run_node, tunable_parameters
 from rov_msgs_py.codecs import Residual
 from rov_msgs_py.convert import ArrayPublisher, odometry_to_state
 from rov_msgs_py.msg import Float64MultiArray, Odometry, WrenchStamped
+from rov_msgs_py.node_main import run_node, tunable_parameters
 from rov_msgs_py.qos import COMMAND_QOS
 from rov_msgs_py.topics import ODOM, RESIDUAL, RESIDUAL_LAYOUT, WRENCH_CMD
 
-PARAMETERS = ('fdd.rate_hz', 'fdd.current_estimate', 'observer.k', 'observer.rho', 'observer.gamma',
-              'lowpass.passband_hz', 'lowpass.passband_attenuation_db', 'lowpass.stopband_hz',
-              'lowpass.stopband_attenuation_db', 'detection.xi_gain', 'detection.c1', 'detection.c2',
-              'detection.warmup_s', 'detection.max_gap_s')
+PARAMETERS = (
+    'fdd.rate_hz',
+    'fdd.current_estimate',
+    'observer.k',
+    'observer.rho',
+    'observer.gamma',
+    'lowpass.passband_hz',
+    'lowpass.passband_attenuation_db',
+    'lowpass.stopband_hz',
+    'lowpass.stopband_attenuation_db',
+    'detection.xi_gain',
+    'detection.c1',
+    'detection.c2',
+    'detection.warmup_s',
+    'detection.max_gap_s',
+    'identification.thruster_time_constant_s',
+)
 
 
 class DetectorNode(ros.Node):
@@ -36,28 +59,37 @@ class DetectorNode(ros.Node):
         self.detector = build_detector(settings.as_dict(), vehicle)
         self.stale_timeout_s = settings.stale_timeout_s
         self.log_throttle_s = settings.log_throttle_s
-        self.sync = StampSync(('odom', 'wrench'))
+        self.sync = StampSync(('odom', 'wrench'), resync_s=settings.stamp_resync_s)
         self.samples = 0
         self.invalid_samples = 0
         self.detections = 0
-        self._pub = ArrayPublisher(self.create_publisher(Float64MultiArray, RESIDUAL, COMMAND_QOS), RESIDUAL_LAYOUT)
+        self._resyncs = 0
+        self._pub = ArrayPublisher(
+            self.create_publisher(Float64MultiArray, RESIDUAL, COMMAND_QOS), RESIDUAL_LAYOUT
+        )
         mode, depth = settings.mode, settings.queue_depth
-        self.create_subscription(Odometry, ODOM, self._on_odom, input_qos(mode, depth, sensor=True))
-        self.create_subscription(WrenchStamped, WRENCH_CMD, self._on_wrench, input_qos(mode, depth))
+        self.create_subscription(
+            Odometry, ODOM, self._on_odom, input_qos(mode, depth, sensor=True)
+        )
+        self.create_subscription(
+            WrenchStamped, WRENCH_CMD, self._on_wrench, input_qos(mode, depth)
+        )
         tunable_parameters(self, {'detection.c1': self._tune_c1, 'detection.c2': self._tune_c2})
-        self.get_logger().info(f"SMO + order-{self.detector.lowpass.sos.shape[0] * 2} LPF, c1 = "
-                               f"{self.detector.c1:g} N, c2 = {self.detector.c2:g}")
+        self.get_logger().info(
+            f'SMO + order-{self.detector.lowpass.sos.shape[0] * 2} LPF, c1 = '
+            f'{self.detector.c1:g} N, c2 = {self.detector.c2:g}'
+        )
 
     def _tune_c1(self, c1: float):
         """Run-time c1 of (10), N: checked now, applied from the next sample on."""
         if not c1 > 0.0:
-            raise ValueError(f"c1 of (10) must be > 0 N, got {c1}")
+            raise ValueError(f'c1 of (10) must be > 0 N, got {c1}')
         return lambda: self.detector.set_threshold(c1, self.detector.c2)
 
     def _tune_c2(self, c2: float):
         """Run-time c2 of (10): checked now, applied from the next sample on."""
         if not c2 > 0.0:
-            raise ValueError(f"c2 of (10) must be > 0, got {c2}")
+            raise ValueError(f'c2 of (10) must be > 0, got {c2}')
         return lambda: self.detector.set_threshold(self.detector.c1, c2)
 
     def _error(self, text: str) -> None:
@@ -67,10 +99,10 @@ class DetectorNode(ros.Node):
         try:
             t, x1, x2 = odometry_to_state(msg)
         except (AttributeError, TypeError, ValueError) as exc:
-            self._error(f"unreadable odometry ({exc}); sample dropped")
+            self._error(f'unreadable odometry ({exc}); sample dropped')
             return
         if not math.isfinite(t):
-            self._error("odometry with a non-finite stamp; sample dropped")
+            self._error('odometry with a non-finite stamp; sample dropped')
             return
         self._emit(self.sync.add('odom', t, (x1, x2)))
 
@@ -78,11 +110,18 @@ class DetectorNode(ros.Node):
         try:
             t, tau = read_wrench(msg)
         except ValueError as exc:
-            self._error(f"{exc}; sample dropped")
+            self._error(f'{exc}; sample dropped')
             return
         self._emit(self.sync.add('wrench', t, tau))
 
     def _emit(self, pairs) -> None:
+        if self.sync.resyncs != self._resyncs:
+            self._resyncs = self.sync.resyncs
+            self.detector.reset()
+            self.get_logger().warn(
+                'odometry stamps jumped back: a new time base (vehicle or simulator restarted); '
+                'observer restarted'
+            )
         for t, parts in pairs:
             x1, x2 = parts['odom']
             tau = parts['wrench']
@@ -97,12 +136,20 @@ class DetectorNode(ros.Node):
             self.samples += 1
             if not out.valid:
                 self.invalid_samples += 1
-                self._error(f"invalid input at t = {t:.3f} s ({out.reason}): detection stopped, residual NaN")
+                self._error(
+                    f'invalid input at t = {t:.3f} s ({out.reason}): detection stopped, residual '
+                    'NaN'
+                )
             elif out.reason.startswith('restarted'):
-                self.get_logger().warn(f"t = {t:.3f} s: observer {out.reason}", throttle_duration_sec=self.log_throttle_s)
+                self.get_logger().warn(
+                    f't = {t:.3f} s: observer {out.reason}',
+                    throttle_duration_sec=self.log_throttle_s,
+                )
             if out.detected:
                 self.detections += 1
-            self._pub.publish(Residual(tuple(out.xi_eq.tolist()), out.norm, out.threshold, out.t).to_values())
+            self._pub.publish(
+                Residual(tuple(out.xi_eq.tolist()), out.norm, out.threshold, out.t).to_values()
+            )
 
 
 def main(args=None) -> int:

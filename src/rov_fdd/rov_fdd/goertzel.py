@@ -1,4 +1,5 @@
-"""The generalized Goertzel algorithm: the DFT of a window at one (possibly non-integer) bin.
+"""
+The generalized Goertzel algorithm: the DFT of a window at one (possibly non-integer) bin.
 
 The isolation residual r of (15) is the DFT at the injection frequency f of the last 4 s of the
 measured velocities. The paper (5.1) evaluates it with the Goertzel algorithm to avoid an FFT
@@ -20,31 +21,40 @@ Hand-written because neither numpy nor scipy offers a single-bin streaming DFT.
 `fit_sinusoid` is the same quantity on samples with their own time stamps (jittered, with losses):
 the least-squares fit of a mean and the sinusoid at f (its docstring says why this form).
 """
+
 import cmath
-import math
 from dataclasses import dataclass
+import math
+from typing import Sequence
 
 import numpy as np
 
+Vector = Sequence[float] | np.ndarray
+"""A vector of floats: a sequence or a 1-d array."""
+
 
 class Goertzel:
-    """Streaming generalized Goertzel over `channels` signals at angular frequency omega (rad/sample)."""
+    """Streaming generalized Goertzel over `channels` signals at omega (rad/sample)."""
 
     def __init__(self, omega: float, channels: int = 1) -> None:
         if not math.isfinite(omega):
-            raise ValueError(f"Goertzel: omega must be finite, got {omega}")
+            raise ValueError(f'Goertzel: omega must be finite, got {omega}')
         if channels < 1:
-            raise ValueError(f"Goertzel: channels must be >= 1, got {channels}")
+            raise ValueError(f'Goertzel: channels must be >= 1, got {channels}')
         self.omega = float(omega)
         self.channels = int(channels)
         self._coeff = 2.0 * math.cos(self.omega)
         self.reset()
 
     @classmethod
-    def for_frequency(cls, frequency_hz: float, sample_rate_hz: float, channels: int = 1) -> 'Goertzel':
-        """The recursion at a physical frequency (any real value below Nyquist)."""
+    def for_frequency(
+        cls, frequency_hz: float, sample_rate_hz: float, channels: int = 1
+    ) -> 'Goertzel':
+        """Return the recursion at a physical frequency (any real value below Nyquist)."""
         if not (sample_rate_hz > 0.0 and 0.0 <= frequency_hz < sample_rate_hz / 2.0):
-            raise ValueError(f"Goertzel: need 0 <= f ({frequency_hz}) < fs/2 ({sample_rate_hz / 2.0})")
+            raise ValueError(
+                f'Goertzel: need 0 <= f ({frequency_hz}) < fs/2 ({sample_rate_hz / 2.0})'
+            )
         return cls(2.0 * math.pi * frequency_hz / sample_rate_hz, channels)
 
     def reset(self) -> None:
@@ -52,7 +62,7 @@ class Goertzel:
         self._s1 = [0.0] * self.channels
         self._s2 = [0.0] * self.channels
 
-    def update(self, x) -> None:
+    def update(self, x: Sequence[float] | np.ndarray) -> None:
         """Feed one sample (a sequence of `channels` floats)."""
         c = self._coeff
         s1, s2 = self._s1, self._s2
@@ -73,7 +83,8 @@ class Goertzel:
 
 
 def goertzel(x: np.ndarray, k: float, axis: int = 0) -> np.ndarray:
-    """Complex DFT of x along `axis` at the real bin k (non-integer allowed), by the recursion above.
+    """
+    Complex DFT of x along `axis` at the real bin k (non-integer allowed), by the recursion above.
 
     For an integer k this equals numpy.fft.fft(x, axis=axis)[k]. The bin of frequency f for N
     samples at rate fs is k = f N / fs.
@@ -81,12 +92,13 @@ def goertzel(x: np.ndarray, k: float, axis: int = 0) -> np.ndarray:
     x = np.moveaxis(np.asarray(x, dtype=float), axis, 0)
     n = x.shape[0]
     if n == 0:
-        raise ValueError("goertzel: empty signal")
+        raise ValueError('goertzel: empty signal')
     if not math.isfinite(k):
-        raise ValueError(f"goertzel: bin must be finite, got {k}")
+        raise ValueError(f'goertzel: bin must be finite, got {k}')
     omega = 2.0 * math.pi * k / n
     coeff = 2.0 * math.cos(omega)
-    # the recursion on Python floats, one signal at a time (numpy's per-sample overhead would dominate)
+    # the recursion on Python floats, one signal at a time (numpy's per-sample overhead would
+    # dominate)
     last, before = [], []
     for col in x.reshape(n, -1).T.tolist():
         s1 = s2 = 0.0
@@ -96,31 +108,35 @@ def goertzel(x: np.ndarray, k: float, axis: int = 0) -> np.ndarray:
             s1 = s0
         last.append(s1)
         before.append(s2)
-    s1 = np.array(last).reshape(x.shape[1:])
-    s2 = np.array(before).reshape(x.shape[1:])
-    return np.exp(-1j * omega * (n - 1)) * (s1 - np.exp(-1j * omega) * s2)
+    last_s1 = np.array(last).reshape(x.shape[1:])
+    last_s2 = np.array(before).reshape(x.shape[1:])
+    return np.exp(-1j * omega * (n - 1)) * (last_s1 - np.exp(-1j * omega) * last_s2)
 
 
 def goertzel_power(x: np.ndarray, k: float, axis: int = 0) -> np.ndarray:
     """|X(k)|^2 of `goertzel`."""
     value = goertzel(x, k, axis)
-    return value.real ** 2 + value.imag ** 2
+    return value.real**2 + value.imag**2
 
 
 def sinusoid_amplitude(dft_value: np.ndarray, n_samples: int) -> np.ndarray:
-    """Amplitude of a sinusoid from its DFT value: 2 |X(k)| / N (exact for a whole number of periods)."""
+    """Amplitude of a sinusoid from its DFT value: 2 |X(k)| / N (exact for whole periods)."""
     return 2.0 * np.abs(dft_value) / float(n_samples)
 
 
 @dataclass(frozen=True)
 class SinusoidFit:
-    """The least-squares fit x(t) ~ mean + Re(amplitude exp(j 2 pi f (t - t_ref))), one value per channel.
+    """
+    Least-squares fit of a sinusoid at f, one value per channel.
 
-    `amplitude` is complex: for x = b cos(theta) + c sin(theta) it is b - j c, so |amplitude| is the
-    sinusoid's amplitude and, on N uniform samples over whole periods, (N / 2) amplitude is the DFT
-    value X(k) of `goertzel` (phase referred to t_ref). `noise_gain` is the standard deviation of the
-    fitted quadratures relative to the uniform full window of `nominal_samples` (1 there; sqrt(1/q) for
-    a uniform fraction q of it, more when the gaps make the cos / sin columns non-orthogonal).
+    x(t) ~ mean + Re(amplitude exp(j 2 pi f (t - t_ref))).
+
+    `amplitude` is complex: for x = b cos(theta) + c sin(theta) it is b - j c, so |amplitude| is
+    the sinusoid's amplitude and, on N uniform samples over whole periods, (N / 2) amplitude is the
+    DFT value X(k) of `goertzel` (phase referred to t_ref). `noise_gain` is the standard deviation
+    of the fitted quadratures relative to the uniform full window of `nominal_samples` (1 there;
+    sqrt(1/q) for a uniform fraction q of it, more when the gaps make the cos / sin columns
+    non-orthogonal).
     """
 
     amplitude: np.ndarray
@@ -134,12 +150,25 @@ class SinusoidFit:
         return np.abs(self.amplitude)
 
     def dft_value(self, n_samples: int) -> np.ndarray:
-        """The DFT value X(k) = (N / 2) amplitude that N uniform samples over whole periods would give."""
+        """
+        Return the DFT value X(k) = (N / 2) amplitude.
+
+        The value N uniform samples over whole periods would give.
+        """
         return 0.5 * float(n_samples) * self.amplitude
 
 
-def fit_sinusoid(t, x, frequency_hz: float, t_ref: float, nominal_samples: int | None = None) -> SinusoidFit:
-    """The residual r of (15) on stamped samples: least squares of [1, cos, sin](2 pi f (t - t_ref)).
+def fit_sinusoid(
+    t: Vector,
+    x: Vector,
+    frequency_hz: float,
+    t_ref: float,
+    nominal_samples: int | None = None,
+) -> SinusoidFit:
+    """
+    Return the residual r of (15) on stamped samples.
+
+    Least squares of [1, cos, sin](2 pi f (t - t_ref)).
 
     t (n,) are the samples' own stamps (any order is accepted, duplicates are not), x (n, channels)
     or (n,) their values. Solved with numpy.linalg.lstsq (an SVD: no normal equations formed).
@@ -161,11 +190,15 @@ def fit_sinusoid(t, x, frequency_hz: float, t_ref: float, nominal_samples: int |
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
     if t.ndim != 1 or x.shape[0] != t.shape[0]:
-        raise ValueError(f"fit_sinusoid: t must be (n,) and x (n, ...), got {t.shape} and {x.shape}")
+        raise ValueError(
+            f'fit_sinusoid: t must be (n,) and x (n, ...), got {t.shape} and {x.shape}'
+        )
     if t.shape[0] < 3:
-        raise ValueError(f"fit_sinusoid: need at least 3 samples for 3 unknowns, got {t.shape[0]}")
+        raise ValueError(f'fit_sinusoid: need at least 3 samples for 3 unknowns, got {t.shape[0]}')
     if not (math.isfinite(frequency_hz) and frequency_hz > 0.0 and math.isfinite(t_ref)):
-        raise ValueError(f"fit_sinusoid: need f > 0 and a finite t_ref, got {frequency_hz}, {t_ref}")
+        raise ValueError(
+            f'fit_sinusoid: need f > 0 and a finite t_ref, got {frequency_hz}, {t_ref}'
+        )
     theta = 2.0 * math.pi * frequency_hz * (t - t_ref)
     design = np.column_stack([np.ones_like(theta), np.cos(theta), np.sin(theta)])
     values = x.reshape(t.shape[0], -1)
@@ -174,10 +207,15 @@ def fit_sinusoid(t, x, frequency_hz: float, t_ref: float, nominal_samples: int |
     if rank < 3:
         noise_gain = math.inf
     else:
-        # (D^T D)^-1 = V diag(1/sv^2) V^T; its quadrature block against 2 / n_ref of the uniform window
+        # (D^T D)^-1 = V diag(1/sv^2) V^T; its quadrature block against 2 / n_ref of the uniform
+        # window
         vt = np.linalg.svd(design, full_matrices=False)[2]
-        cov = (vt.T / sv ** 2) @ vt
+        cov = (vt.T / sv**2) @ vt
         noise_gain = math.sqrt(float(np.max(np.linalg.eigvalsh(cov[1:, 1:]))) * n_ref / 2.0)
     shape = x.shape[1:]
-    return SinusoidFit(amplitude=(coef[1] - 1j * coef[2]).reshape(shape), mean=coef[0].reshape(shape),
-                       samples=int(t.shape[0]), noise_gain=noise_gain)
+    return SinusoidFit(
+        amplitude=(coef[1] - 1j * coef[2]).reshape(shape),
+        mean=coef[0].reshape(shape),
+        samples=int(t.shape[0]),
+        noise_gain=noise_gain,
+    )

@@ -1,11 +1,15 @@
-"""Fault identification after an isolated fault (the paper, 4.3, omits its method; this is ours).
+"""
+Fault identification after an isolated fault (the paper, 4.3, omits its method; this is ours).
 
 Model. With W = diag(w) the true health and u = u_c + u_aux the commanded thruster forces, the
 thrust actually delivered is u_bar = lag(u) (first-order thruster lag of time constant T), and
 (3), (8) give per sample
 
-    v_k+1 = M^-1 (B(psi_k) W u_bar_k + d_k - tau_c_k) = Phi_k w - c_k + M^-1 d_k,
-    Phi_k = M^-1 B(psi_k) diag(u_bar_k)  (3 x 4),   c_k = M^-1 tau_c_k,
+    v_k+1 = M^-1 (B(psi_k) W u_bar_k + d_k - tau_bar_k) = Phi_k w - c_k + M^-1 d_k,
+    Phi_k = M^-1 B(psi_k) diag(u_bar_k)  (3 x 4),   c_k = M^-1 tau_bar_k,
+
+with tau_bar the observer's input: tau_c passed through the same lag when the detector models it
+(detector.py, "Thruster lag"; `lagged_tau_c`), else tau_c itself,
 
 where v is the observer's implicit injection (observer.py: v_k+1 equals the mismatch of step k,
 hence the one-sample shift) and u_bar_k the lag output averaged over the step (exact for a
@@ -58,16 +62,20 @@ Assumptions, and what happens when they fail:
   longer than `max_gap_s` (the detector restarts its observer there, and a linear interpolation
   of the 0.5 Hz response over 0.1 s is already 1.2 % off: (2 pi f g)^2 / 8).
 """
+
+from dataclasses import dataclass, field
 import itertools
 import math
-from dataclasses import dataclass, field
+from typing import Sequence
 
 import numpy as np
+from rov_fdd.goertzel import goertzel
+from rov_fdd.sampling import check_window, on_grid, resample_on_grid, WindowRule
+from rov_model.model import effectiveness_matrices, ModelParameters
 import scipy.signal
 
-from rov_fdd.goertzel import goertzel
-from rov_fdd.sampling import WindowRule, check_window, on_grid, resample_on_grid
-from rov_model.model import ModelParameters, effectiveness_matrices
+Vector = Sequence[float] | np.ndarray
+"""A vector of floats: a sequence or a 1-d array."""
 
 
 @dataclass
@@ -86,7 +94,7 @@ class IdentificationResult:
 
 
 def thrust_lag_average(u: np.ndarray, time_constant_s: float, dt: float) -> np.ndarray:
-    """Mean over each step of a first-order lag driven by zero-order-held u (n, 4), from steady state."""
+    """Mean over each step of a first-order lag driven by zero-order-held u (n, 4)."""
     u = np.asarray(u, dtype=float)
     if time_constant_s <= 0.0:
         return u.copy()
@@ -107,29 +115,57 @@ def thrust_lag_average(u: np.ndarray, time_constant_s: float, dt: float) -> np.n
 
 
 class FaultIdentifier:
-    """Single-fault least squares on the DFT at f of xi_eq and of its regressor (module docstring)."""
+    """Single-fault least squares on the DFT at f of xi_eq and of its regressor."""
 
-    def __init__(self, params: ModelParameters, sos: np.ndarray, sample_rate_hz: float, frequency_hz: float,
-                 thruster_time_constant_s: float, skip_s: float, w_min: float, min_fit: float,
-                 min_response_n: float, *, rule: WindowRule, max_gap_s: float, max_drift: float = math.inf,
-                 pair_margin: float = 0.05, consistent_fit: float | None = None) -> None:
-        """max_drift = inf (no stationarity check), pair_margin = 0.05 and consistent_fit = min_fit (the keyword
-        defaults) are the behaviour before they were parameters; rov_fdd.config.build_identifier passes
-        fdd.yaml's values."""
+    def __init__(
+        self,
+        params: ModelParameters,
+        sos: np.ndarray,
+        sample_rate_hz: float,
+        frequency_hz: float,
+        thruster_time_constant_s: float,
+        skip_s: float,
+        w_min: float,
+        min_fit: float,
+        min_response_n: float,
+        *,
+        rule: WindowRule,
+        max_gap_s: float,
+        max_drift: float = math.inf,
+        pair_margin: float = 0.05,
+        consistent_fit: float | None = None,
+        lagged_tau_c: bool = False,
+    ) -> None:
+        """
+        Set the identification thresholds (see the module docstring).
+
+        max_drift = inf (no stationarity check), pair_margin = 0.05 and consistent_fit = min_fit
+        (the keyword defaults) are the behaviour before they were parameters;
+        rov_fdd.config.build_identifier passes fdd.yaml's values. lagged_tau_c: the detector's
+        observer takes tau_c through the lag.
+        """
         if not (sample_rate_hz > 0.0 and 0.0 < frequency_hz < sample_rate_hz / 2.0):
-            raise ValueError("identification: need 0 < f < fs/2")
+            raise ValueError('identification: need 0 < f < fs/2')
         if not (thruster_time_constant_s >= 0.0 and skip_s >= 0.0):
-            raise ValueError("identification: thruster time constant and skip must be >= 0")
+            raise ValueError('identification: thruster time constant and skip must be >= 0')
         if not (0.0 < w_min < 1.0 and 0.0 < min_fit <= 1.0 and min_response_n >= 0.0):
-            raise ValueError("identification: need 0 < w_min < 1, 0 < min_fit <= 1, min_response_n >= 0")
+            raise ValueError(
+                'identification: need 0 < w_min < 1, 0 < min_fit <= 1, min_response_n >= 0'
+            )
         if not (math.isfinite(max_gap_s) and max_gap_s > 0.0):
-            raise ValueError(f"identification: max_gap_s must be > 0, got {max_gap_s}")
+            raise ValueError(f'identification: max_gap_s must be > 0, got {max_gap_s}')
         if not (max_drift > 0.0 and pair_margin >= 0.0):
-            raise ValueError(f"identification: need max_drift > 0 and pair_margin >= 0, got {max_drift}, {pair_margin}")
+            raise ValueError(
+                f'identification: need max_drift > 0 and pair_margin >= 0, got {max_drift}, '
+                f'{pair_margin}'
+            )
         consistent_fit = min_fit if consistent_fit is None else consistent_fit
         if not min_fit <= consistent_fit <= 1.0:
-            raise ValueError(f"identification: need min_fit <= consistent_fit <= 1, got {consistent_fit}")
+            raise ValueError(
+                f'identification: need min_fit <= consistent_fit <= 1, got {consistent_fit}'
+            )
         self.consistent_fit = float(consistent_fit)
+        self.lagged_tau_c = bool(lagged_tau_c)
         self.max_drift = float(max_drift)
         self.pair_margin = float(pair_margin)
         self.sample_rate_hz = float(sample_rate_hz)
@@ -152,22 +188,42 @@ class FaultIdentifier:
         b = effectiveness_matrices(psi, self.params)
         return b * u_bar[:, None, :] / self._m[None, :, None]
 
-    def identify(self, t: np.ndarray, psi: np.ndarray, u: np.ndarray, tau_c: np.ndarray, xi_eq: np.ndarray,
-                 w_hat, window_start_s: float, window_end_s: float) -> IdentificationResult:
-        """Identify from samples t (n), psi (n), u (n, 4), tau_c (n, 3), xi_eq (n, 3) recorded in time order
-        from before the injection (the pre-roll lets the regressor's filter settle) to its end.
+    def identify(
+        self,
+        t: np.ndarray,
+        psi: np.ndarray,
+        u: np.ndarray,
+        tau_c: np.ndarray,
+        xi_eq: np.ndarray,
+        w_hat: Vector,
+        window_start_s: float,
+        window_end_s: float,
+    ) -> IdentificationResult:
+        """
+        Identify the thruster health from the samples of an AFD phase.
 
-        The DFT uses the samples with window_start_s + skip_s <= t < window_end_s, cut to whole periods of f.
+        Identify from samples t (n), psi (n), u (n, 4), tau_c (n, 3), xi_eq (n, 3) recorded in time
+        order from before the injection (the pre-roll lets the regressor's filter settle) to its
+        end.
+
+        The DFT uses the samples with window_start_s + skip_s <= t < window_end_s, cut to whole
+        periods of f.
         """
         w_hat = np.asarray(w_hat, dtype=float)
         t = np.asarray(t, dtype=float)
-        arrays = {'psi': np.asarray(psi, dtype=float), 'u': np.asarray(u, dtype=float),
-                  'tau_c': np.asarray(tau_c, dtype=float), 'xi_eq': np.asarray(xi_eq, dtype=float)}
+        arrays = {
+            'psi': np.asarray(psi, dtype=float),
+            'u': np.asarray(u, dtype=float),
+            'tau_c': np.asarray(tau_c, dtype=float),
+            'xi_eq': np.asarray(xi_eq, dtype=float),
+        }
         n = t.shape[0]
         shapes = {'psi': (n,), 'u': (n, 4), 'tau_c': (n, 3), 'xi_eq': (n, 3)}
 
         def invalid(reason: str) -> IdentificationResult:
-            return IdentificationResult(valid=False, thruster=None, w_hat=w_hat.copy(), reason=reason)
+            return IdentificationResult(
+                valid=False, thruster=None, w_hat=w_hat.copy(), reason=reason
+            )
 
         if w_hat.shape != (4,) or not np.all(np.isfinite(w_hat)):
             return invalid('w_hat is not 4 finite values')
@@ -193,18 +249,31 @@ class FaultIdentifier:
         if window_end_s - (window_start_s + self.skip_s) < 1.0 / self.frequency_hz - half:
             return invalid('identification window shorter than one period of f')
         in_dft = t[(t >= window_start_s + self.skip_s - half) & (t < window_end_s - half)]
-        check = check_window(in_dft, window_start_s + self.skip_s, window_end_s, self.sample_rate_hz,
-                             self.frequency_hz, self.rule, excluded)
+        check = check_window(
+            in_dft,
+            window_start_s + self.skip_s,
+            window_end_s,
+            self.sample_rate_hz,
+            self.frequency_hz,
+            self.rule,
+            excluded,
+        )
         if not check.valid:
             return invalid(f'identification window: {check.reason}')
         injection = t[(t >= window_start_s - half) & (t < window_end_s - half)]
         gap = float(np.max(np.diff(np.concatenate(([window_start_s], injection, [window_end_s])))))
         if gap > self.max_gap_s + 1e-9:
-            return invalid(f'{gap:.3f} s without a sample during the injection, longer than max_gap_s '
-                           f'{self.max_gap_s:g} s' + (f' ({excluded})' if excluded else ''))
+            return invalid(
+                f'{gap:.3f} s without a sample during the injection, longer than max_gap_s '
+                f'{self.max_gap_s:g} s' + (f' ({excluded})' if excluded else '')
+            )
         if not on_grid(t, self.dt):
-            t, arrays = resample_on_grid(t, self.dt, held={'u': arrays['u'], 'tau_c': arrays['tau_c']},
-                                         interpolated={'psi': np.unwrap(arrays['psi']), 'xi_eq': arrays['xi_eq']})
+            t, arrays = resample_on_grid(
+                t,
+                self.dt,
+                held={'u': arrays['u'], 'tau_c': arrays['tau_c']},
+                interpolated={'psi': np.unwrap(arrays['psi']), 'xi_eq': arrays['xi_eq']},
+            )
             n = t.shape[0]
         period_samples = 1.0 / (self.frequency_hz * self.dt)
         start = int(np.searchsorted(t, window_start_s + self.skip_s - 0.5 * self.dt))
@@ -217,7 +286,10 @@ class FaultIdentifier:
         stop = start + length
 
         phi = self.regressor(arrays['psi'], arrays['u']).reshape(n, 12)
-        c = arrays['tau_c'] / self._m
+        tau = arrays['tau_c']
+        if self.lagged_tau_c:
+            tau = thrust_lag_average(tau, self.time_constant_s, self.dt)
+        c = tau / self._m
         raw = np.hstack([phi, c])
         zi = scipy.signal.sosfilt_zi(self.sos)[:, :, None] * raw[0][None, None, :]
         filtered, _ = scipy.signal.sosfilt(self.sos, raw, axis=0, zi=zi)
@@ -231,34 +303,52 @@ class FaultIdentifier:
         response = math.sqrt(r_norm2) * scale
         delta, fit = self._single_fits(p_f, r, r_norm2)
         best = int(np.argmax(fit))
-        result = IdentificationResult(valid=True, thruster=best + 1, w_hat=w_hat.copy(), delta=delta, fit=fit,
-                                      response_n=response)
+        result = IdentificationResult(
+            valid=True,
+            thruster=best + 1,
+            w_hat=w_hat.copy(),
+            delta=delta,
+            fit=fit,
+            response_n=response,
+        )
         if response < self.min_response_n:
             result.valid, result.thruster = False, None
-            result.reason = (f'fault response at f ({response:.1f} N) below min_response_n '
-                             f'({self.min_response_n:.1f} N): nothing to identify')
+            result.reason = (
+                f'fault response at f ({response:.1f} N) below min_response_n '
+                f'({self.min_response_n:.1f} N): nothing to identify'
+            )
             return result
         pair = self._best_pair(p_f, r, r_norm2, w_hat) if fit[best] < self.consistent_fit else None
         if pair is not None and (pair[1] >= self.consistent_fit or fit[best] < self.min_fit):
             changed, pair_fit, w_new = pair
-            result.reason = (f'no single thruster explains the response (best {fit[best]:.2f}); thrusters '
-                             f'{changed[0] + 1} and {changed[1] + 1} together explain {pair_fit:.2f}')
+            result.reason = (
+                f'no single thruster explains the response (best {fit[best]:.2f}); thrusters '
+                f'{changed[0] + 1} and {changed[1] + 1} together explain {pair_fit:.2f}'
+            )
         elif fit[best] >= self.min_fit:
             changed, w_new = (best,), w_hat[[best]] + delta[[best]]
         else:
             if pair is None:
                 result.valid, result.thruster = False, None
-                result.reason = (f'best single-fault hypothesis (thruster {best + 1}) explains only {fit[best]:.2f} '
-                                 f'of the response, no pair explains {self.min_fit:.2f} with physical health values: '
-                                 f'disturbance or several faults')
+                result.reason = (
+                    f'best single-fault hypothesis (thruster {best + 1}) explains only '
+                    f'{fit[best]:.2f} '
+                    f'of the response, no pair explains {self.min_fit:.2f} with physical health '
+                    'values: '
+                    f'disturbance or several faults'
+                )
                 return result
         drift = result.drift = self._drift(y, reg, length, periods, w_hat, changed)
         if drift > self.max_drift:
             result.valid, result.thruster = False, None
-            result.reason = (f'the response changed within the window (health of thruster(s) '
-                             f'{", ".join(str(i + 1) for i in changed)} differs by {drift:.3f} between its halves, '
-                             f'more than max_drift {self.max_drift:g}): a fault or a disturbance began or ended '
-                             f'during the injection')
+            result.reason = (
+                f'the response changed within the window (health of thruster(s) '
+                f'{", ".join(str(i + 1) for i in changed)} differs by {drift:.3f} between its '
+                'halves, '
+                f'more than max_drift {self.max_drift:g}): a fault or a disturbance began or '
+                'ended '
+                f'during the injection'
+            )
             return result
         result.thrusters = tuple(i + 1 for i in changed)
         for i, w_i in zip(changed, w_new):
@@ -267,18 +357,30 @@ class FaultIdentifier:
         return result
 
     def health(self, estimate: float) -> float:
-        """The reported health of an estimate: clipped to [0, 1], and 0 (total failure) at or below w_min."""
+        """
+        Return the reported health of an estimate.
+
+        Clipped to [0, 1], and 0 (total failure) at or below w_min.
+        """
         return 0.0 if estimate <= self.w_min else min(1.0, estimate)
 
-    def _dft(self, y: np.ndarray, reg: np.ndarray, start: int, length: int, periods: int):
-        """(Y, P) of the module docstring over samples [start, start + length) holding `periods` periods, in N."""
+    def _dft(
+        self, y: np.ndarray, reg: np.ndarray, start: int, length: int, periods: int
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """
+        Return (Y, P) of the module docstring in N.
+
+        Over samples [start, start + length) holding `periods` periods.
+        """
         y_f = goertzel(y[start:start + length], periods) * self._m
         p_f = goertzel(reg[start:start + length, :12], periods).reshape(3, 4) * self._m[:, None]
         return y_f, p_f
 
     @staticmethod
-    def _single_fits(p_f: np.ndarray, r: np.ndarray, r_norm2: float) -> tuple[np.ndarray, np.ndarray]:
-        """Per thruster i: delta_i = Re(P_i^H R) / ||P_i||^2 and the fraction of ||R||^2 it explains."""
+    def _single_fits(
+        p_f: np.ndarray, r: np.ndarray, r_norm2: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Per thruster i: delta_i = Re(P_i^H R) / ||P_i||^2 and the share of ||R||^2 explained."""
         delta = np.zeros(4)
         fit = np.zeros(4)
         for i in range(4):
@@ -289,13 +391,22 @@ class FaultIdentifier:
             fit[i] = 1.0 - float(np.real(np.vdot(res, res))) / r_norm2 if r_norm2 > 0.0 else 0.0
         return delta, fit
 
-    def _drift(self, y: np.ndarray, reg: np.ndarray, length: int, periods: int, w_hat: np.ndarray,
-               changed: tuple[int, ...]) -> float:
-        """max |w_first - w_second| of the changed thrusters, fitted on each half of the window alone.
+    def _drift(
+        self,
+        y: np.ndarray,
+        reg: np.ndarray,
+        length: int,
+        periods: int,
+        w_hat: np.ndarray,
+        changed: tuple[int, ...],
+    ) -> float:
+        """
+        Max |w_first - w_second| of the changed thrusters, fitted on each half of the window alone.
 
-        One abrupt fault before the window (the paper's setting) gives the same health on both halves up
-        to noise; a fault that began, or a disturbance that began or ended, inside the window does not.
-        0 when the window is too short to split into whole periods."""
+        One abrupt fault before the window (the paper's setting) gives the same health on both
+        halves up to noise; a fault that began, or a disturbance that began or ended, inside the
+        window does not. 0 when the window is too short to split into whole periods.
+        """
         half_periods = periods // 2
         if half_periods < 1:
             return 0.0
@@ -304,15 +415,25 @@ class FaultIdentifier:
         for start in (0, length - half):
             y_f, p_f = self._dft(y, reg, start, half, half_periods)
             r = y_f - p_f @ w_hat
-            a = np.vstack([np.column_stack([p_f[:, i] for i in changed]).real,
-                           np.column_stack([p_f[:, i] for i in changed]).imag])
+            a = np.vstack(
+                [
+                    np.column_stack([p_f[:, i] for i in changed]).real,
+                    np.column_stack([p_f[:, i] for i in changed]).imag,
+                ]
+            )
             b = np.concatenate([r.real, r.imag])
             x, *_ = np.linalg.lstsq(a, b, rcond=None)
             fitted.append(x)
         return float(np.max(np.abs(fitted[0] - fitted[1])))
 
-    def _best_pair(self, p_f: np.ndarray, r: np.ndarray, r_norm2: float, w_hat: np.ndarray):
-        """The best two-thruster hypothesis ((i, j), fit, (w_i, w_j)) meeting min_fit with physical w, or None."""
+    def _best_pair(
+        self, p_f: np.ndarray, r: np.ndarray, r_norm2: float, w_hat: np.ndarray
+    ) -> tuple[tuple[int, ...], float, np.ndarray] | None:
+        """
+        Return the best two-thruster hypothesis ((i, j), fit, (w_i, w_j)), or None.
+
+        The hypothesis must meet min_fit with physical w.
+        """
         b = np.concatenate([r.real, r.imag])
         best = None
         for i, j in itertools.combinations(range(4), 2):
@@ -320,7 +441,9 @@ class FaultIdentifier:
             x, *_ = np.linalg.lstsq(a, b, rcond=None)
             fit = 1.0 - float(np.sum((a @ x - b) ** 2)) / r_norm2
             w_pair = w_hat[[i, j]] + x
-            physical = bool(np.all((w_pair >= -self.pair_margin) & (w_pair <= 1.0 + self.pair_margin)))
+            physical = bool(
+                np.all((w_pair >= -self.pair_margin) & (w_pair <= 1.0 + self.pair_margin))
+            )
             if physical and fit >= self.min_fit and (best is None or fit > best[1]):
                 best = ((i, j), fit, w_pair)
         return best

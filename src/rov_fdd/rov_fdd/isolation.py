@@ -1,4 +1,5 @@
-"""Active fault isolation (15) and the bookkeeping of one AFD phase, on the samples' own stamps.
+"""
+Active fault isolation (15) and the bookkeeping of one AFD phase, on the samples' own stamps.
 
 r is the amplitude at the injection frequency f of the measured velocities x_dot, y_dot, psi_dot
 over the last `window_s` (4 s) of the injection:
@@ -27,23 +28,26 @@ The isolator also keeps a ring buffer of the last samples (t, psi, u, tau_c, xi_
 identification (identification.py) sees a pre-roll before the phase; at the first sample with
 t >= t0 + Delta t it returns the result. Identification with too few samples gives no new W_hat.
 """
-import math
+
 from collections import deque
 from dataclasses import dataclass, field
+import math
+from typing import Any, Sequence
 
 import numpy as np
-
 from rov_fdd.goertzel import fit_sinusoid
 from rov_fdd.identification import FaultIdentifier, IdentificationResult
-from rov_fdd.sampling import WindowCheck, WindowRule, check_window
+from rov_fdd.sampling import check_window, WindowCheck, WindowRule
 
+Vector = Sequence[float] | np.ndarray
+"""A vector of floats: a sequence or a 1-d array."""
 
 _NAN3 = (math.nan,) * 3
 _NAN4 = (math.nan,) * 4
 
 
-def _float_values(values, missing) -> list[float]:
-    """[float(v) for v in values] (`missing` when values is None), without numpy's per-element cost."""
+def _float_values(values: Vector | None, missing: Sequence[float]) -> Sequence[float]:
+    """[float(v) for v in values] (`missing` for None), without numpy's per-element cost."""
     if values is None:
         return missing
     if type(values) is np.ndarray and values.dtype == np.float64 and values.ndim == 1:
@@ -53,7 +57,11 @@ def _float_values(values, missing) -> list[float]:
 
 @dataclass
 class IsolationResult:
-    """The result of one AFD phase (ISOLATION_LAYOUT): valid with a decision, or invalid with the reason."""
+    """
+    The result of one AFD phase (ISOLATION_LAYOUT).
+
+    Valid with a decision, or invalid with the reason.
+    """
 
     stamp: float
     t0: float
@@ -70,9 +78,15 @@ class IsolationResult:
 
     def as_list(self) -> list[float]:
         """Values in ISOLATION_LAYOUT order."""
-        return [float(self.stamp), float(self.t0), 1.0 if self.decision == 'fault' else 0.0,
-                *[float(v) for v in self.r], float(self.isolated_thruster or 0),
-                *[float(v) for v in self.w_hat], 1.0 if self.valid else 0.0]
+        return [
+            float(self.stamp),
+            float(self.t0),
+            1.0 if self.decision == 'fault' else 0.0,
+            *[float(v) for v in self.r],
+            float(self.isolated_thruster or 0),
+            *[float(v) for v in self.w_hat],
+            1.0 if self.valid else 0.0,
+        ]
 
 
 @dataclass
@@ -87,20 +101,39 @@ class _Phase:
 
 
 class ActiveFaultIsolator:
-    """Residual r (15) fitted on the stamped velocities of an AFD phase, decision, then identification."""
+    """
+    Residual r (15) of an AFD phase, decision, then identification.
 
-    def __init__(self, sample_rate_hz: float, frequency_hz: float, window_s: float, r_scale, c3: float,
-                 identifier: FaultIdentifier | None, preroll_s: float, max_phase_s: float, *,
-                 rule: WindowRule) -> None:
+    Residual r (15) fitted on the stamped velocities of an AFD phase, decision, then
+    identification.
+    """
+
+    def __init__(
+        self,
+        sample_rate_hz: float,
+        frequency_hz: float,
+        window_s: float,
+        r_scale: Vector,
+        c3: float,
+        identifier: FaultIdentifier | None,
+        preroll_s: float,
+        max_phase_s: float,
+        *,
+        rule: WindowRule,
+    ) -> None:
         r_scale = np.asarray(r_scale, dtype=float)
         if r_scale.shape != (3,) or not np.all(r_scale > 0.0):
-            raise ValueError(f"isolation: R must be diagonal positive definite (3 values > 0), got {r_scale}")
+            raise ValueError(
+                f'isolation: R must be diagonal positive definite (3 values > 0), got {r_scale}'
+            )
         if not c3 > 0.0:
-            raise ValueError(f"isolation: c3 of (15) must be > 0, got {c3}")
-        if not (sample_rate_hz > 0.0 and 0.0 < frequency_hz < sample_rate_hz / 2.0 and window_s > 0.0):
-            raise ValueError("isolation: need fs > 0, 0 < f < fs/2 and window_s > 0")
+            raise ValueError(f'isolation: c3 of (15) must be > 0, got {c3}')
+        if not (
+            sample_rate_hz > 0.0 and 0.0 < frequency_hz < sample_rate_hz / 2.0 and window_s > 0.0
+        ):
+            raise ValueError('isolation: need fs > 0, 0 < f < fs/2 and window_s > 0')
         if not (preroll_s >= 0.0 and max_phase_s > 0.0):
-            raise ValueError("isolation: need preroll_s >= 0 and max_phase_s > 0")
+            raise ValueError('isolation: need preroll_s >= 0 and max_phase_s > 0')
         self.sample_rate_hz = float(sample_rate_hz)
         self.dt = 1.0 / self.sample_rate_hz
         self.frequency_hz = float(frequency_hz)
@@ -110,7 +143,9 @@ class ActiveFaultIsolator:
         self.c3 = float(c3)
         self.rule = rule
         self.identifier = identifier
-        self._buffer: deque = deque(maxlen=int(math.ceil((preroll_s + max_phase_s) * sample_rate_hz)) + 1)
+        self._buffer: deque = deque(
+            maxlen=int(math.ceil((preroll_s + max_phase_s) * sample_rate_hz)) + 1
+        )
         self._phase: _Phase | None = None
         self._t_last = -math.inf
         self.out_of_order = 0
@@ -119,30 +154,49 @@ class ActiveFaultIsolator:
     def set_c3(self, c3: float) -> None:
         """c3 of (15) for the decisions from now on (run-time tuning); finite and > 0."""
         if not (math.isfinite(c3) and c3 > 0.0):
-            raise ValueError(f"isolation: c3 of (15) must be finite and > 0, got {c3}")
+            raise ValueError(f'isolation: c3 of (15) must be finite and > 0, got {c3}')
         self.c3 = float(c3)
 
     @property
     def active(self) -> bool:
         return self._phase is not None
 
-    def announce(self, t0: float, duration_s: float, w_hat) -> None:
-        """An AFD phase injecting from t0 for duration_s (s) with the health estimate w_hat (idempotent)."""
+    def announce(self, t0: float, duration_s: float, w_hat: Vector) -> None:
+        """
+        Announce an AFD phase injecting from t0 for duration_s (s) (idempotent).
+
+        w_hat: the health estimate in force during the phase.
+        """
         if self._phase is not None and self._phase.t0 == t0:
             return
         if self.last_result is not None and self.last_result.t0 == t0:
             return  # that phase is decided already (its commands may still be arriving)
         w_hat = np.asarray(w_hat, dtype=float)
         if not (math.isfinite(t0) and duration_s >= self.window_s):
-            raise ValueError(f"isolation: phase t0 {t0} must be finite and Delta t {duration_s} >= window {self.window_s}")
+            raise ValueError(
+                f'isolation: phase t0 {t0} must be finite and Delta t {duration_s} >= window '
+                f'{self.window_s}'
+            )
         self._phase = _Phase(t0=float(t0), duration=float(duration_s), w_hat=w_hat.copy())
 
     def cancel(self) -> None:
         self._phase = None
 
-    def step(self, t: float, x2, psi: float = math.nan, u=None, tau_c=None, xi_eq=None) -> IsolationResult | None:
-        """One sample stamped t (s): measured world velocities x2 (3), heading psi, commanded u (4), tau_c (3),
-        xi_eq (3). A sample not after the previous stamp (reordered or repeated) is ignored and counted.
+    def step(
+        self,
+        t: float,
+        x2: Vector,
+        psi: float = math.nan,
+        u: Vector | None = None,
+        tau_c: Vector | None = None,
+        xi_eq: Vector | None = None,
+    ) -> IsolationResult | None:
+        """
+        One sample stamped t (s).
+
+        Measured world velocities x2 (3), heading psi, commanded u (4), tau_c (3), xi_eq
+        (3). A sample not after the previous stamp (reordered or repeated) is ignored and
+        counted.
 
         Returns the phase's result at its first sample with t >= t0 + Delta t, else None.
         """
@@ -154,8 +208,15 @@ class ActiveFaultIsolator:
                 ph.out_of_order += 1
             return None
         self._t_last = t
-        self._buffer.append((t, float(psi), *_float_values(u, _NAN4), *_float_values(tau_c, _NAN3),
-                             *_float_values(xi_eq, _NAN3)))
+        self._buffer.append(
+            (
+                t,
+                float(psi),
+                *_float_values(u, _NAN4),
+                *_float_values(tau_c, _NAN3),
+                *_float_values(xi_eq, _NAN3),
+            )
+        )
         if ph is None:
             return None
         half = 0.5 * self.dt
@@ -163,8 +224,10 @@ class ActiveFaultIsolator:
         if t >= end - half:
             return self._finish(t)
         if t >= end - self.window_s - half:
-            vel = _float_values(x2, None)
-            if len(vel) != 3 or not (math.isfinite(vel[0]) and math.isfinite(vel[1]) and math.isfinite(vel[2])):
+            vel = _float_values(x2, ())
+            if len(vel) != 3 or not (
+                math.isfinite(vel[0]) and math.isfinite(vel[1]) and math.isfinite(vel[2])
+            ):
                 ph.non_finite += 1
                 return None
             ph.stamps.append(t)
@@ -173,29 +236,56 @@ class ActiveFaultIsolator:
 
     def _finish(self, t: float) -> IsolationResult:
         ph = self._phase
+        assert ph is not None, 'called while a phase runs'
         self._phase = None
         end = ph.t0 + ph.duration
         stamps = np.array(ph.stamps, dtype=float)
         velocities = np.array(ph.velocities, dtype=float).reshape(-1, 3)
-        excluded = ', '.join(f'{count} {what} samples left out' for count, what in
-                             ((ph.non_finite, 'non-finite'), (ph.out_of_order, 'out-of-order')) if count)
-        check = check_window(stamps, end - self.window_s, end, self.sample_rate_hz, self.frequency_hz, self.rule,
-                             excluded)
+        excluded = ', '.join(
+            f'{count} {what} samples left out'
+            for count, what in ((ph.non_finite, 'non-finite'), (ph.out_of_order, 'out-of-order'))
+            if count
+        )
+        check = check_window(
+            stamps,
+            end - self.window_s,
+            end,
+            self.sample_rate_hz,
+            self.frequency_hz,
+            self.rule,
+            excluded,
+        )
         r = np.full(3, math.nan)
         noise_gain = math.nan
         if stamps.shape[0] >= 3:
             fit = fit_sinusoid(stamps, velocities, self.frequency_hz, ph.t0, self.window_samples)
             r, noise_gain = fit.r, fit.noise_gain
-        common = dict(stamp=t, t0=ph.t0, r=r, w_hat=ph.w_hat.copy(), velocities=velocities, window=check,
-                      noise_gain=noise_gain)
+        common: dict[str, Any] = {
+            'stamp': t,
+            't0': ph.t0,
+            'r': r,
+            'w_hat': ph.w_hat.copy(),
+            'velocities': velocities,
+            'window': check,
+            'noise_gain': noise_gain,
+        }
         if not check.valid:
-            result = IsolationResult(decision=None, isolated_thruster=None, valid=False,
-                                     reason=f'isolation window invalid: {check.reason}', **common)
+            result = IsolationResult(
+                decision=None,
+                isolated_thruster=None,
+                valid=False,
+                reason=f'isolation window invalid: {check.reason}',
+                **common,
+            )
             self.last_result = result
             return result
         fault = float(np.max(self.r_scale * r)) > self.c3
-        result = IsolationResult(decision='fault' if fault else 'disturbance', isolated_thruster=None, valid=True,
-                                 **common)
+        result = IsolationResult(
+            decision='fault' if fault else 'disturbance',
+            isolated_thruster=None,
+            valid=True,
+            **common,
+        )
         if fault and self.identifier is not None:
             ident = self._identify(ph)
             result.identification = ident
@@ -204,19 +294,32 @@ class ActiveFaultIsolator:
                 result.w_hat = ident.w_hat.copy()
                 result.reason = ident.reason
             elif ident.response_n < self.identifier.min_response_n:
-                # the force at f is what W_hat predicts from the thrust actually commanded (clipped at
-                # u_max included): the velocity response is no actuator fault
+                # the force at f is what W_hat predicts from the thrust actually commanded (clipped
+                # at u_max included): the velocity response is no actuator fault
                 result.decision = 'disturbance'
-                result.reason = (f'r over c3, but the force response at f beyond W_hat is {ident.response_n:.1f} N, '
-                                 f'under min_response_n {self.identifier.min_response_n:g} N: no actuator fault '
-                                 f'(the injection saturated, or the response is the known inputs\' own)')
+                result.reason = (
+                    'r over c3, but the force response at f beyond W_hat is '
+                    f'{ident.response_n:.1f} N, '
+                    f'under min_response_n {self.identifier.min_response_n:g} N: no actuator '
+                    'fault '
+                    f"(the injection saturated, or the response is the known inputs' own)"
+                )
             else:
                 result.reason = f'fault isolated but not identified: {ident.reason}'
         self.last_result = result
         return result
 
     def _identify(self, ph: _Phase) -> IdentificationResult:
+        assert self.identifier is not None, 'called with an identifier'
         rec = np.array(self._buffer)
         t = rec[:, 0]
-        return self.identifier.identify(t, rec[:, 1], rec[:, 2:6], rec[:, 6:9], rec[:, 9:12], ph.w_hat,
-                                        ph.t0, ph.t0 + ph.duration)
+        return self.identifier.identify(
+            t,
+            rec[:, 1],
+            rec[:, 2:6],
+            rec[:, 6:9],
+            rec[:, 9:12],
+            ph.w_hat,
+            ph.t0,
+            ph.t0 + ph.duration,
+        )

@@ -1,44 +1,70 @@
-"""Isolator node (console script `isolator_node`): Goertzel isolation (15) and fault identification.
+"""
+Isolator node (console script `isolator_node`): Goertzel isolation (15) and fault identification.
 
 Inputs: the AFD records (node_common): /rov/control/afd_record from the controller (per step:
 heading and velocities of the odometry it used, u_c and u_aux of the allocation, tau_c) and
 /rov/fdd/afd_record from the supervisor (per residual sample: xi_eq and the commanded AFD phase,
-t0, Delta t and the W_hat in force, which the phase's identification starts from). Both publishers send only while a phase is pending
-or running, from the hold at detection: first their ring buffer (the samples of the identification
-record before it, which reaches back before the detection), then rows in batches, and every step
-near the end of the injection; so outside AFD phases this node receives nothing. Rows are
-paired by stamp, in stamp order (a row without its partner is dropped); u = u_c + u_aux clipped
-to +-u_max as the thrusters are. At the first sample with t >= t0 + Delta t it publishes
-/rov/fdd/isolation (ISOLATION_LAYOUT). A window with a non-finite or missing sample gives
-valid = 0 (no decision); an identification record with one gives no new W_hat.
-Parameters: config/fdd.yaml (+ `vehicle_file`).
+t0, Delta t and the W_hat in force, which the phase's identification starts from). Both publishers
+send only while a phase is pending or running, from the hold at detection: first their ring buffer
+(the samples of the identification record before it, which reaches back before the detection), then
+rows in batches, and every step near the end of the injection; so outside AFD phases this node
+receives nothing. Rows are paired by stamp, in stamp order (a row without its partner is dropped);
+u = u_c + u_aux clipped to +-u_max as the thrusters are. At the first sample with t >= t0 + Delta t
+it publishes /rov/fdd/isolation (ISOLATION_LAYOUT). A window with a non-finite or missing sample
+gives valid = 0 (no decision); an identification record with one gives no new W_hat. Parameters:
+config/fdd.yaml (+ `vehicle_file`).
 """
-import math
+
 from collections import deque
+import math
 
 import numpy as np
-
 from rov_fdd.config import build_isolator
-from rov_msgs_py.records import msg_rows, record_qos
-from rov_msgs_py.topics import CONTROL_RECORD, CONTROL_RECORD_LAYOUT, RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT
-from rov_fdd.node_common import (declare_parameters, record_samples,
-                                 stamp_key, vehicle_model)
+from rov_fdd.isolation import IsolationResult
+from rov_fdd.node_common import declare_parameters, record_samples, stamp_key, vehicle_model
 from rov_msgs_py import ros
-from rov_msgs_py.node_main import run_node, tunable_parameters
 from rov_msgs_py.codecs import CodecError, Isolation, ResidualRecordRow
 from rov_msgs_py.convert import array_msg
 from rov_msgs_py.msg import Float64MultiArray
+from rov_msgs_py.node_main import run_node, tunable_parameters
 from rov_msgs_py.qos import COMMAND_QOS
-from rov_msgs_py.topics import ISOLATION, ISOLATION_LAYOUT
+from rov_msgs_py.records import msg_rows, record_qos
+from rov_msgs_py.topics import (
+    CONTROL_RECORD,
+    CONTROL_RECORD_LAYOUT,
+    ISOLATION,
+    ISOLATION_LAYOUT,
+    RESIDUAL_RECORD,
+    RESIDUAL_RECORD_LAYOUT,
+)
 
-PARAMETERS = ('fdd.rate_hz', 'lowpass.passband_hz', 'lowpass.passband_attenuation_db', 'lowpass.stopband_hz',
-              'lowpass.stopband_attenuation_db', 'afd.frequency_hz', 'afd.duration_s', 'isolation.window_s',
-              'isolation.r_scale', 'isolation.c3', 'identification.thruster_time_constant_s',
-              'identification.skip_s', 'identification.preroll_s', 'identification.w_min',
-              'identification.min_fit', 'identification.min_response_n', 'supervisor.settle_s',
-              'supervisor.w_hat_initial', 'isolation.min_coverage',
-              'isolation.max_gap_periods', 'isolation.min_samples', 'detection.max_gap_s',
-              'identification.max_drift', 'identification.pair_margin', 'identification.consistent_fit')
+PARAMETERS = (
+    'fdd.rate_hz',
+    'lowpass.passband_hz',
+    'lowpass.passband_attenuation_db',
+    'lowpass.stopband_hz',
+    'lowpass.stopband_attenuation_db',
+    'afd.frequency_hz',
+    'afd.duration_s',
+    'isolation.window_s',
+    'isolation.r_scale',
+    'isolation.c3',
+    'identification.thruster_time_constant_s',
+    'identification.skip_s',
+    'identification.preroll_s',
+    'identification.w_min',
+    'identification.min_fit',
+    'identification.min_response_n',
+    'supervisor.settle_s',
+    'supervisor.w_hat_initial',
+    'isolation.min_coverage',
+    'isolation.max_gap_periods',
+    'isolation.min_samples',
+    'detection.max_gap_s',
+    'identification.max_drift',
+    'identification.pair_margin',
+    'identification.consistent_fit',
+)
 _CTL_W = len(CONTROL_RECORD_LAYOUT)
 _RES_W = len(RESIDUAL_RECORD_LAYOUT)
 
@@ -59,20 +85,25 @@ class IsolatorNode(ros.Node):
         # partner never comes cannot grow without limit)
         self._ctl: deque = deque(maxlen=2 * self.record_samples)
         self._res: deque = deque(maxlen=2 * self.record_samples)
-        self.last_key: int | None = None   # stamp (ns) of the last sample given to the isolator
-        self.samples = 0                    # samples given to the isolator
-        self.dropped = 0                    # rows without a partner
-        self.results = []
+        self.last_key: int | None = None  # stamp (ns) of the last sample given to the isolator
+        self.samples = 0  # samples given to the isolator
+        self.dropped = 0  # rows without a partner
+        self.results: list[IsolationResult] = []
         self._pub = self.create_publisher(Float64MultiArray, ISOLATION, COMMAND_QOS)
-        # not in the lockstep chain: it may fall behind, so its queues are deep (messages of 1-500 rows)
-        self.create_subscription(Float64MultiArray, CONTROL_RECORD, self._on_control_record, record_qos(depth))
-        self.create_subscription(Float64MultiArray, RESIDUAL_RECORD, self._on_residual_record, record_qos(depth))
+        # not in the lockstep chain: it may fall behind, so its queues are deep (messages of 1-500
+        # rows)
+        self.create_subscription(
+            Float64MultiArray, CONTROL_RECORD, self._on_control_record, record_qos(depth)
+        )
+        self.create_subscription(
+            Float64MultiArray, RESIDUAL_RECORD, self._on_residual_record, record_qos(depth)
+        )
         tunable_parameters(self, {'isolation.c3': self._tune_c3})
 
     def _tune_c3(self, c3: float):
         """Run-time c3 of (15), m/s: checked now, used by the next decision."""
         if not c3 > 0.0:
-            raise ValueError(f"c3 of (15) must be > 0 m/s, got {c3}")
+            raise ValueError(f'c3 of (15) must be > 0 m/s, got {c3}')
         return lambda: self.isolator.set_c3(c3)
 
     def _error(self, text: str) -> None:
@@ -83,7 +114,7 @@ class IsolatorNode(ros.Node):
         try:
             rows = msg_rows(msg, _CTL_W)
         except ValueError as exc:
-            self._error(f"malformed controller AFD record ({exc}); dropped")
+            self._error(f'malformed controller AFD record ({exc}); dropped')
             return
         self._queue(self._ctl, rows)
         self._pair()
@@ -92,29 +123,35 @@ class IsolatorNode(ros.Node):
         try:
             rows = msg_rows(msg, _RES_W)
         except ValueError as exc:
-            self._error(f"malformed residual AFD record ({exc}); dropped")
+            self._error(f'malformed residual AFD record ({exc}); dropped')
             return
         for values in rows:
             try:
                 row = ResidualRecordRow.from_values(values)
             except CodecError as exc:
-                self._error(f"rejected residual record row: {exc}")
+                self._error(f'rejected residual record row: {exc}')
                 continue
             if row.afd_active:
                 if not all(0.0 <= v <= 1.0 for v in row.w_hat):
-                    self._error(f"rejected AFD phase: W_hat {list(row.w_hat)} needs 4 values in [0, 1]")
+                    self._error(
+                        f'rejected AFD phase: W_hat {list(row.w_hat)} needs 4 values in [0, 1]'
+                    )
                     continue
                 try:
                     self.isolator.announce(row.t0, row.duration, np.array(row.w_hat))
                 except ValueError as exc:
-                    self._error(f"rejected AFD phase: {exc}")
+                    self._error(f'rejected AFD phase: {exc}')
         self._queue(self._res, rows)
         self._pair()
 
     # ------------------------------------------------------------------ processing
     def _queue(self, queue: deque, rows) -> None:
-        """Append the rows newer than what this stream already gave (a ring buffer re-sent at the next
-        phase overlaps the rows of the last one) and than the last sample processed."""
+        """
+        Append the rows newer than this stream gave and than the last sample processed.
+
+        Append the rows newer than what this stream already gave (a ring buffer re-sent at the next
+        phase overlaps the rows of the last one) and than the last sample processed.
+        """
         newest = queue[-1][0] if queue else self.last_key
         if newest is None or (self.last_key is not None and self.last_key > newest):
             newest = self.last_key
@@ -151,14 +188,23 @@ class IsolatorNode(ros.Node):
         self.results.append(result)
         ident = result.identification
         self.get_logger().info(
-            f"AFD phase t0 = {result.t0:.3f} s: decision {result.decision}, r = "
-            f"{np.round(result.r, 7).tolist()}, isolated thruster {result.isolated_thruster}, W_hat = "
-            f"{np.round(result.w_hat, 4).tolist()}"
-            + (f", fits {np.round(ident.fit, 3).tolist()}" if ident is not None else ''))
+            f'AFD phase t0 = {result.t0:.3f} s: decision {result.decision}, r = '
+            f'{np.round(result.r, 7).tolist()}, isolated thruster {result.isolated_thruster}, '
+            'W_hat = '
+            f'{np.round(result.w_hat, 4).tolist()}'
+            + (f', fits {np.round(ident.fit, 3).tolist()}' if ident is not None else '')
+        )
         if result.reason:
-            self.get_logger().warn(f"AFD phase t0 = {result.t0:.3f} s: {result.reason}")
-        report = Isolation(result.stamp, result.t0, result.decision, tuple(result.r), result.isolated_thruster,
-                           tuple(result.w_hat), result.valid)
+            self.get_logger().warn(f'AFD phase t0 = {result.t0:.3f} s: {result.reason}')
+        report = Isolation(
+            result.stamp,
+            result.t0,
+            result.decision,
+            tuple(result.r),
+            result.isolated_thruster,
+            tuple(result.w_hat),
+            result.valid,
+        )
         self._pub.publish(array_msg(report.to_values(), ISOLATION_LAYOUT))
 
 

@@ -1,142 +1,268 @@
-"""What the three FDD nodes share: parameter declaration from config/fdd.yaml, the vehicle model,
-pairing of messages by stamp, the AFD record topics and fast Float64MultiArray helpers.
-Node-side only (imports the middleware facade)."""
+"""
+What the three FDD nodes share.
+
+Parameter declaration from config/fdd.yaml, the vehicle model, pairing of messages by stamp, the
+AFD record topics and fast Float64MultiArray helpers. Node-side only (imports the middleware
+facade).
+"""
+
 import math
 from pathlib import Path
 
 import numpy as np
-
 from rov_fdd.config import DEFAULT_FDD_FILE
+from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters, ThrusterParameters
 from rov_msgs_py import ros
 from rov_msgs_py.convert import stamp_to_sec
-from rov_msgs_py.node_main import Param, declare_settings
+from rov_msgs_py.node_main import declare_settings, Param
 from rov_msgs_py.qos import COMMAND_QOS, ODOM_QOS
-from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters, ThrusterParameters
 
 MODES = ('lockstep', 'realtime')
-FDD_PARAMETERS = {p.name: p for p in (
-    Param('fdd.rate_hz', 'sample rate of the SMO, LPF and Goertzel, Hz (paper 5.1)'),
-    Param('fdd.current_estimate', 'nominal marine current (V_cx, V_cy) known to the observer, m/s (paper 5.1)'),
-    Param('observer.k', 'SMO sliding-surface gains K = diag(k1, k3, k5) of (6)-(7), 1/s'),
-    Param('observer.rho', 'bound rho >= ||M^-1 (tau - tau_c)|| of section 3, m/s^2'),
-    Param('observer.gamma', 'gamma_i > 0 of Gamma = diag(rho + gamma_i) in (7), m/s^2'),
-    Param('lowpass.passband_hz', 'LPF (9) passband edge, Hz (paper 5.1)'),
-    Param('lowpass.passband_attenuation_db', 'LPF (9) maximum passband attenuation, dB (paper 5.1)'),
-    Param('lowpass.stopband_hz', 'LPF (9) stopband edge, Hz (paper 5.1)'),
-    Param('lowpass.stopband_attenuation_db', 'LPF (9) minimum stopband attenuation, dB (paper 5.1)'),
-    Param('detection.xi_gain', 'Xi = diag(xi_gain) M of (10), dimensionless gains'),
-    Param('detection.c1', 'c1 of (10), N (Table 1)', range=(1.0e-3, 1.0e6), read_only=False),
-    Param('detection.c2', 'c2 of (10), N/N (Table 1)', range=(1.0e-6, 10.0), read_only=False),
-    Param('detection.warmup_s', 'no detection this long after start-up or a restart, s'),
-    Param('detection.max_gap_s', 'a gap between samples longer than this restarts the observer, s'),
-    Param('afd.amplitude_n', 'a of (11), N (Table 1)'),
-    Param('afd.frequency_hz', 'f of (11), Hz (Table 1)'),
-    Param('afd.duration_s', 'injection time Delta t, s (paper 5.1)'),
-    Param('isolation.window_s', 'DFT window at the end of the injection, s (paper 5.1)'),
-    Param('isolation.r_scale', 'R = diag(r_scale) of (15) (Table 1: I3)'),
-    Param('isolation.c3',
-          'c3 of (15), m/s (amplitude of the velocity sinusoid at f)', range=(1.0e-9, 1.0), read_only=False),
-    Param('isolation.min_coverage', 'an isolation window is valid with at least this fraction of its samples'),
-    Param('isolation.max_gap_periods', 'largest gap in an isolation window, in periods 1/f of (11)'),
-    Param('isolation.min_samples', 'fewest samples an isolation window needs'),
-    Param('identification.thruster_time_constant_s', 'thruster lag assumed by the identification, s'),
-    Param('identification.skip_s', 'start of the injection skipped by the identification DFT, s'),
-    Param('identification.preroll_s', 'samples kept before a phase for the identification filter, s'),
-    Param('identification.w_min', 'lowest identified health w_i'),
-    Param('identification.min_fit', 'fraction of the fault response the best hypothesis must explain'),
-    Param('identification.max_drift',
-          'healths of the two window halves differing more than this: the response changed'),
-    Param('identification.pair_margin',
-          'a two-thruster hypothesis is physical with healths in [-margin, 1 + margin]'),
-    Param('identification.consistent_fit', 'a single-thruster fit this good is taken; below it pairs are fitted'),
-    Param('identification.min_response_n', 'smallest force amplitude at f worth identifying, N'),
-    Param('supervisor.w_hat_initial', 'diag(W_hat) at start-up'),
-    Param('supervisor.settle_s', 'hold after detection before injecting, s'),
-    Param('supervisor.identify_hold_s', 'hold after a new W_hat before resuming, s'),
-    Param('supervisor.persistence_s', '(10) must hold this long before a detection, s'),
-    Param('supervisor.rearm_s', 'residual under the threshold this long re-arms detection, s'),
-    Param('supervisor.rearm_delay_s', 're-arming is considered only this long after a release, s'),
-    Param('supervisor.rearm_rise_n',
-          'residual excess rise that re-arms detection during a persistent disturbance, N'),
-    Param('supervisor.decision_timeout_s', 'simulation time to wait for an isolation result, s'),
-    Param('supervisor.rearm_max_s', 'detection re-arms at the latest this long after a release, s'),
-    Param('supervisor.afd_tries',
-          'AFD phases tried before a window without a decision is reported invalid', range=(1, 100)),
-)}
+FDD_PARAMETERS = {
+    p.name: p
+    for p in (
+        Param('fdd.rate_hz', 'sample rate of the SMO, LPF and Goertzel, Hz (paper 5.1)'),
+        Param(
+            'fdd.current_estimate',
+            'nominal marine current (V_cx, V_cy) known to the observer, m/s (paper 5.1)',
+        ),
+        Param('observer.k', 'SMO sliding-surface gains K = diag(k1, k3, k5) of (6)-(7), 1/s'),
+        Param('observer.rho', 'bound rho >= ||M^-1 (tau - tau_c)|| of section 3, m/s^2'),
+        Param('observer.gamma', 'gamma_i > 0 of Gamma = diag(rho + gamma_i) in (7), m/s^2'),
+        Param('lowpass.passband_hz', 'LPF (9) passband edge, Hz (paper 5.1)'),
+        Param(
+            'lowpass.passband_attenuation_db',
+            'LPF (9) maximum passband attenuation, dB (paper 5.1)',
+        ),
+        Param('lowpass.stopband_hz', 'LPF (9) stopband edge, Hz (paper 5.1)'),
+        Param(
+            'lowpass.stopband_attenuation_db',
+            'LPF (9) minimum stopband attenuation, dB (paper 5.1)',
+        ),
+        Param('detection.xi_gain', 'Xi = diag(xi_gain) M of (10), dimensionless gains'),
+        Param('detection.c1', 'c1 of (10), N (Table 1)', range=(1.0e-3, 1.0e6), read_only=False),
+        Param('detection.c2', 'c2 of (10), N/N (Table 1)', range=(1.0e-6, 10.0), read_only=False),
+        Param('detection.warmup_s', 'no detection this long after start-up or a restart, s'),
+        Param(
+            'detection.max_gap_s',
+            'a gap between samples longer than this restarts the observer, s',
+        ),
+        Param('afd.amplitude_n', 'a of (11), N (Table 1)'),
+        Param('afd.frequency_hz', 'f of (11), Hz (Table 1)'),
+        Param('afd.duration_s', 'injection time Delta t, s (paper 5.1)'),
+        Param('isolation.window_s', 'DFT window at the end of the injection, s (paper 5.1)'),
+        Param('isolation.r_scale', 'R = diag(r_scale) of (15) (Table 1: I3)'),
+        Param(
+            'isolation.c3',
+            'c3 of (15), m/s (amplitude of the velocity sinusoid at f)',
+            range=(1.0e-9, 1.0),
+            read_only=False,
+        ),
+        Param(
+            'isolation.min_coverage',
+            'an isolation window is valid with at least this fraction of its samples',
+        ),
+        Param(
+            'isolation.max_gap_periods',
+            'largest gap in an isolation window, in periods 1/f of (11)',
+        ),
+        Param('isolation.min_samples', 'fewest samples an isolation window needs'),
+        Param(
+            'identification.thruster_time_constant_s',
+            'thruster lag assumed by the identification and the observer input, s',
+        ),
+        Param(
+            'identification.skip_s', 'start of the injection skipped by the identification DFT, s'
+        ),
+        Param(
+            'identification.preroll_s',
+            'samples kept before a phase for the identification filter, s',
+        ),
+        Param('identification.w_min', 'lowest identified health w_i'),
+        Param(
+            'identification.min_fit',
+            'fraction of the fault response the best hypothesis must explain',
+        ),
+        Param(
+            'identification.max_drift',
+            'healths of the two window halves differing more than this: the response changed',
+        ),
+        Param(
+            'identification.pair_margin',
+            'a two-thruster hypothesis is physical with healths in [-margin, 1 + margin]',
+        ),
+        Param(
+            'identification.consistent_fit',
+            'a single-thruster fit this good is taken; below it pairs are fitted',
+        ),
+        Param(
+            'identification.min_response_n', 'smallest force amplitude at f worth identifying, N'
+        ),
+        Param('supervisor.w_hat_initial', 'diag(W_hat) at start-up'),
+        Param('supervisor.settle_s', 'hold after detection before injecting, s'),
+        Param('supervisor.identify_hold_s', 'hold after a new W_hat before resuming, s'),
+        Param('supervisor.persistence_s', '(10) must hold this long before a detection, s'),
+        Param('supervisor.rearm_s', 'residual under the threshold this long re-arms detection, s'),
+        Param(
+            'supervisor.rearm_delay_s', 're-arming is considered only this long after a release, s'
+        ),
+        Param(
+            'supervisor.rearm_rise_n',
+            'residual excess rise that re-arms detection during a persistent disturbance, N',
+        ),
+        Param(
+            'supervisor.decision_timeout_s', 'simulation time to wait for an isolation result, s'
+        ),
+        Param(
+            'supervisor.rearm_max_s',
+            'detection re-arms at the latest this long after a release, s',
+        ),
+        Param(
+            'supervisor.afd_tries',
+            'AFD phases tried before a window without a decision is reported invalid',
+            range=(1, 100),
+        ),
+    )
+}
 """The FDD parameters of config/fdd.yaml, each node declares those it uses. Read-only but the
 detection thresholds c1, c2 of (10) and the isolation threshold c3 of (15), tunable at run time.
 The AFD amplitude and frequency stay read-only: f is shared by the supervisor, the isolator's
 Goertzel bin and the identification, and changing a or f on one node mid-run would desynchronise
 them (a restart with -p changes both consistently)."""
 NODE_PARAMETERS = (
-    Param('mode', "lockstep: simulation, reliable deep input queues, no sample may be lost; realtime: a "
-                  "vehicle driver, sensor-data QoS on /rov/odom", choices=MODES),
-    Param('vehicle_file', "ROS parameter file with vehicle.* and thrusters.*; '' = bundled rov_model vehicle.yaml"),
-    Param('stale_timeout_s', 'input older than this (s, node clock) is stale: detection stops', range=(0.001, 60.0)),
+    Param(
+        'mode',
+        'lockstep: simulation, reliable deep input queues, no sample may be lost; realtime: a '
+        'vehicle driver, sensor-data QoS on /rov/odom',
+        choices=MODES,
+    ),
+    Param(
+        'vehicle_file',
+        "ROS parameter file with vehicle.* and thrusters.*; '' = bundled rov_model vehicle.yaml",
+    ),
+    Param(
+        'stale_timeout_s',
+        'input older than this (s, node clock) is stale: detection stops',
+        range=(0.001, 60.0),
+    ),
     Param('log_throttle_s', 'wall s between repeated error messages', range=(0.01, 3600.0)),
-    Param('queue_depth',
-          'history depth of lockstep inputs of the detector and the supervisor, samples', range=(1, 100000)),
-    Param('queue_depth_isolator', 'history depth of the lockstep inputs of the isolator, samples', range=(1, 1000000)),
-    Param('status_period_s', 'residual time between periodic /rov/fdd/status messages, s', range=(0.01, 3600.0)),
-    Param('isolation_timeout_wall_s',
-          'wall s to wait for an isolation result before abandoning the phase', range=(0.01, 3600.0)),
+    Param(
+        'queue_depth',
+        'history depth of lockstep inputs of the detector and the supervisor, samples',
+        range=(1, 100000),
+    ),
+    Param(
+        'queue_depth_isolator',
+        'history depth of the lockstep inputs of the isolator, samples',
+        range=(1, 1000000),
+    ),
+    Param(
+        'status_period_s',
+        'residual time between periodic /rov/fdd/status messages, s',
+        range=(0.01, 3600.0),
+    ),
+    Param(
+        'isolation_timeout_wall_s',
+        'wall s to wait for an isolation result before abandoning the phase',
+        range=(0.01, 3600.0),
+    ),
+    Param(
+        'w_hat_restore_wall_s',
+        "wall s a starting supervisor waits for the controller's W_hat in force",
+        range=(0.01, 3600.0),
+    ),
+    Param(
+        'stamp_resync_s',
+        's; a stamp this far behind the newest is a new time base (resynchronise)',
+        range=(0.001, 3600.0),
+    ),
 )
 
 
 def record_samples(settings) -> int:
-    """Samples of the isolator's identification record (rov_fdd.config.build_isolator's ring buffer):
-    ceil((preroll_s + settle_s + duration_s + 1 s) rate) + 1; the supervisor's ring holds as many."""
-    span = settings.identification_preroll_s + settings.supervisor_settle_s + settings.afd_duration_s + 1.0
+    """
+    Return the number of samples of the isolator's identification record.
+
+    Return the number of samples of the isolator's identification record
+    (rov_fdd.config.build_isolator's ring buffer): ceil((preroll_s + settle_s + duration_s + 1 s)
+    rate) + 1; the supervisor's ring holds as many.
+    """
+    span = (
+        settings.identification_preroll_s
+        + settings.supervisor_settle_s
+        + settings.afd_duration_s
+        + 1.0
+    )
     return int(math.ceil(span * settings.fdd_rate_hz)) + 1
 
 
 def declare_parameters(node, names, class_name: str):
-    """Declare the FDD parameters `names` (defaults from the bundled fdd.yaml) and the node ones;
-    return the typed settings (rov_msgs_py.node_main.declare_settings)."""
+    """
+    Declare the FDD parameters `names` (defaults from the bundled fdd.yaml) and the node ones.
+
+    Return the typed settings (rov_msgs_py.node_main.declare_settings).
+    """
     table = [FDD_PARAMETERS[name] for name in names] + list(NODE_PARAMETERS)
     return declare_settings(node, table, DEFAULT_FDD_FILE, class_name)
 
 
 def input_qos(mode: str, depth: int, sensor: bool = False):
-    """QoS of an input topic. lockstep: reliable with `depth` samples of history, so a node that falls
-    behind (the isolator is not in the lockstep chain) loses nothing. realtime: sensor-data QoS for
-    /rov/odom (`sensor`, matches a best-effort driver) and COMMAND_QOS otherwise."""
+    """
+    Return the QoS of an input topic.
+
+    lockstep: reliable with `depth` samples of history, so a node that falls behind (the
+    isolator is not in the lockstep chain) loses nothing. realtime: sensor-data QoS for
+    /rov/odom (`sensor`, matches a best-effort driver) and COMMAND_QOS otherwise.
+    """
     if mode == 'lockstep':
-        return ros.QoSProfile(history=ros.HistoryPolicy.KEEP_LAST, depth=depth,
-                              reliability=ros.ReliabilityPolicy.RELIABLE, durability=ros.DurabilityPolicy.VOLATILE)
+        return ros.QoSProfile(
+            history=ros.HistoryPolicy.KEEP_LAST,
+            depth=depth,
+            reliability=ros.ReliabilityPolicy.RELIABLE,
+            durability=ros.DurabilityPolicy.VOLATILE,
+        )
     return ODOM_QOS if sensor else COMMAND_QOS
 
 
 def vehicle_model(vehicle_file: str) -> tuple[ModelParameters, ThrusterParameters]:
-    """The vehicle model of `vehicle_file` ('' = the bundled vehicle.yaml)."""
+    """Return the vehicle model of `vehicle_file` ('' = the bundled vehicle.yaml)."""
     path = Path(vehicle_file) if vehicle_file else DEFAULT_VEHICLE_FILE
     return ModelParameters.from_yaml(path), ThrusterParameters.from_yaml(path)
 
 
 def stamp_key(t: float) -> int:
-    """Integer nanoseconds of a stamp in seconds: the pairing key (stamps are integer ns on the wire)."""
+    """Integer nanoseconds of a stamp in seconds: the pairing key (integer ns on the wire)."""
     return int(round(t * 1e9))
 
 
 class StampSync:
-    """Pairs the messages of several topics by stamp; emits each complete set once, in stamp order.
+    """
+    Pairs the messages of several topics by stamp; emits each complete set once, in stamp order.
 
     A set older than the newest complete one can never be emitted any more (time order): it is
-    dropped and counted in `dropped`.
+    dropped and counted in `dropped`; one more than `resync_s` older is a new time base (a
+    restarted vehicle or simulator): the pending sets are cleared and pairing starts again from it
+    (`resyncs`).
     """
 
-    def __init__(self, names, max_pending: int = 400) -> None:
+    def __init__(self, names, max_pending: int = 400, resync_s: float = math.inf) -> None:
         self.names = tuple(names)
         self.max_pending = int(max_pending)
+        self.resync_ns = resync_s * 1e9
         self._pending: dict[int, dict] = {}
         self._last: int | None = None
         self.dropped = 0
+        self.resyncs = 0
 
     def add(self, name: str, t: float, value) -> list[tuple[float, dict]]:
         key = stamp_key(t)
         if self._last is not None and key <= self._last:
-            self.dropped += 1
-            return []
+            if self._last - key <= self.resync_ns:
+                self.dropped += 1
+                return []
+            self.resyncs += 1
+            self._last = None
+            self._pending.clear()
         entry = self._pending.setdefault(key, {})
         entry[name] = value
         if len(entry) < len(self.names):
@@ -164,5 +290,5 @@ def read_wrench(msg):
         t = stamp_to_sec(msg.header.stamp)
         tau = np.array([msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z], dtype=float)
     except (AttributeError, TypeError, ValueError) as exc:
-        raise ValueError(f"unreadable wrench ({exc})") from None
+        raise ValueError(f'unreadable wrench ({exc})') from None
     return t, tau

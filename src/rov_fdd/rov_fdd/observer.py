@@ -1,4 +1,5 @@
-"""The sliding mode observer (6)-(7), discretized at the sample rate (200 Hz).
+"""
+The sliding mode observer (6)-(7), discretized at the sample rate (200 Hz).
 
 Continuous time, with e1 = x1 - x1_hat, e2 = x2 - x2_hat, s = e2 + K e1:
 
@@ -34,16 +35,25 @@ s_k+1 = h Delta_k, which stays inside since rho < min(Gamma), and v_k+1 = Delta_
 difference)/h, i.e. the equivalent injection itself, one sample late. The linear part is
 stable for 0 < h k_i < 2 (on s = 0, e1_k+1 = (1 - h K) e1_k); the parameters check it.
 """
+
 import math
+from typing import Sequence
 
 import numpy as np
+from rov_model.model import drift_terms, drift_trig, MarineCurrent, ModelParameters
 
-from rov_model.model import MarineCurrent, ModelParameters, drift_terms, drift_trig
+Vector = Sequence[float] | np.ndarray
+"""A vector of floats: a sequence or a 1-d array."""
 
 
-def implicit_unit_injection(s: tuple[float, float, float], h_gamma: tuple[float, float, float],
-                            tol: float = 1e-13, max_iter: int = 60) -> tuple[float, float, float]:
-    """The implicit set-valued term n = s+/||s+|| (or the dead-beat multiplier), so v = Gamma n.
+def implicit_unit_injection(
+    s: tuple[float, float, float],
+    h_gamma: tuple[float, float, float],
+    tol: float = 1e-13,
+    max_iter: int = 60,
+) -> tuple[float, float, float]:
+    """
+    Return the implicit set-valued term n = s+/||s+|| (or the dead-beat multiplier): v = Gamma n.
 
     Returns n with Gamma n = v_k of the module docstring: n = s / (h Gamma) when that lies in the
     unit ball (s+ = 0), else n_i = s_i / (lambda + h Gamma_i) with lambda = ||s+|| > 0.
@@ -67,32 +77,48 @@ def implicit_unit_injection(s: tuple[float, float, float], h_gamma: tuple[float,
 
 
 class SlidingModeObserver:
-    """SMO (6)-(7) on measured x1, x2 with the nominal current estimate and tau_c, implicit in v.
+    """
+    SMO (6)-(7) on measured x1, x2 with the nominal current estimate and tau_c, implicit in v.
 
     `step(x1, x2, tau_c)` returns v_k = Gamma s/||s|| (implicit form), the signal the LPF (9)
     turns into xi_eq. The observer state starts at the first measurement (zero error).
     """
 
-    def __init__(self, params: ModelParameters, current: MarineCurrent, k_gain, rho: float, gamma,
-                 dt: float) -> None:
+    def __init__(
+        self,
+        params: ModelParameters,
+        current: MarineCurrent,
+        k_gain: Vector,
+        rho: float,
+        gamma: Vector,
+        dt: float,
+    ) -> None:
         k_gain = np.asarray(k_gain, dtype=float)
         gamma = np.asarray(gamma, dtype=float)
         if k_gain.shape != (3,) or not np.all(k_gain > 0.0):
-            raise ValueError(f"observer: K = diag(k1, k3, k5) needs 3 positive gains, got {k_gain}")
+            raise ValueError(
+                f'observer: K = diag(k1, k3, k5) needs 3 positive gains, got {k_gain}'
+            )
         if gamma.shape != (3,) or not np.all(gamma > 0.0):
-            raise ValueError(f"observer: gamma_1, gamma_3, gamma_5 must be 3 positive values, got {gamma}")
+            raise ValueError(
+                f'observer: gamma_1, gamma_3, gamma_5 must be 3 positive values, got {gamma}'
+            )
         if not (math.isfinite(rho) and rho >= 0.0):
-            raise ValueError(f"observer: rho must be finite and >= 0, got {rho}")
+            raise ValueError(f'observer: rho must be finite and >= 0, got {rho}')
         if not (math.isfinite(dt) and dt > 0.0):
-            raise ValueError(f"observer: dt must be > 0, got {dt}")
+            raise ValueError(f'observer: dt must be > 0, got {dt}')
         if not np.all(k_gain * dt < 2.0):
-            raise ValueError(f"observer: the discretized sliding dynamics need h k_i < 2, got h K = {k_gain * dt}")
+            raise ValueError(
+                'observer: the discretized sliding dynamics need h k_i < 2, got h K = '
+                f'{k_gain * dt}'
+            )
         self.params = params
         self.current = current
         self.dt = float(dt)
         self.k_gain = tuple(float(v) for v in k_gain)
         self.gamma_diag = tuple(float(rho + g) for g in gamma)
-        self._h_gamma = tuple(self.dt * g for g in self.gamma_diag)
+        g0, g1, g2 = self.gamma_diag
+        self._h_gamma = (self.dt * g0, self.dt * g1, self.dt * g2)
         self._minv = (1.0 / params.p1, 1.0 / params.p1, 1.0 / params.p6)
         # drift_terms of the current estimate (f(.) of (2) is evaluated once per step with it)
         self._terms_current: MarineCurrent | None = None
@@ -100,12 +126,16 @@ class SlidingModeObserver:
         self._terms = drift_terms(0.0, 0.0, params)
         self.reset()
 
-    def reset(self, x1_hat=None, x2_hat=None) -> None:
-        """Forget the state: the next `step` starts the observer at its measurement (or at x1_hat, x2_hat)."""
+    def reset(self, x1_hat: Vector | None = None, x2_hat: Vector | None = None) -> None:
+        """
+        Forget the state.
+
+        The next `step` starts the observer at its measurement (or at x1_hat, x2_hat).
+        """
         self.x1_hat: list[float] | None = None if x1_hat is None else [float(v) for v in x1_hat]
         self.x2_hat: list[float] | None = None if x2_hat is None else [float(v) for v in x2_hat]
         if (self.x1_hat is None) != (self.x2_hat is None):
-            raise ValueError("observer.reset: give both x1_hat and x2_hat, or neither")
+            raise ValueError('observer.reset: give both x1_hat and x2_hat, or neither')
         self.s = (0.0, 0.0, 0.0)
         self.s_post = (0.0, 0.0, 0.0)
 
@@ -113,26 +143,63 @@ class SlidingModeObserver:
     def initialized(self) -> bool:
         return self.x1_hat is not None
 
-    def step(self, x1, x2, tau_c) -> tuple[float, float, float]:
-        """One sample: errors at t_k, v_k, and the prediction of x_hat at t_k+1. Inputs must be finite."""
-        return self.step_values(float(x1[0]), float(x1[1]), float(x1[2]), float(x2[0]), float(x2[1]),
-                                float(x2[2]), float(tau_c[0]), float(tau_c[1]), float(tau_c[2]))
+    def step(
+        self,
+        x1: Sequence[float] | np.ndarray,
+        x2: Sequence[float] | np.ndarray,
+        tau_c: Sequence[float] | np.ndarray,
+    ) -> tuple[float, float, float]:
+        """
+        One sample: errors at t_k, v_k, and the prediction of x_hat at t_k+1.
 
-    def step_values(self, x: float, y: float, psi: float, xd: float, yd: float, psid: float,
-                    tx: float, ty: float, mz: float) -> tuple[float, float, float]:
-        """`step` on plain floats x1 = (x, y, psi), x2 = (xd, yd, psid), tau_c = (tx, ty, mz) (the detector's path)."""
+        Inputs must be finite.
+        """
+        return self.step_values(
+            float(x1[0]),
+            float(x1[1]),
+            float(x1[2]),
+            float(x2[0]),
+            float(x2[1]),
+            float(x2[2]),
+            float(tau_c[0]),
+            float(tau_c[1]),
+            float(tau_c[2]),
+        )
+
+    def step_values(
+        self,
+        x: float,
+        y: float,
+        psi: float,
+        xd: float,
+        yd: float,
+        psid: float,
+        tx: float,
+        ty: float,
+        mz: float,
+    ) -> tuple[float, float, float]:
+        """
+        Do `step` on plain floats (the detector's path).
+
+        x1 = (x, y, psi), x2 = (xd, yd, psid), tau_c = (tx, ty, mz).
+        """
         if self.x1_hat is None:
             self.x1_hat = [x, y, psi]
             self.x2_hat = [xd, yd, psid]
         h = self.dt
         k0, k1, k2 = self.k_gain
         xh1, xh2 = self.x1_hat, self.x2_hat
+        assert xh2 is not None, 'x1_hat without x2_hat'
         e1 = (x - xh1[0], y - xh1[1], math.remainder(psi - xh1[2], 2.0 * math.pi))
         e2 = (xd - xh2[0], yd - xh2[1], psid - xh2[2])
         s0, s1, s2 = s = (e2[0] + k0 * e1[0], e2[1] + k1 * e1[1], e2[2] + k2 * e1[2])
         hg0, hg1, hg2 = hg = self._h_gamma
         if (s0 / hg0) ** 2 + (s1 / hg1) ** 2 + (s2 / hg2) ** 2 <= 1.0:
-            n0, n1, n2 = s0 / hg0, s1 / hg1, s2 / hg2  # implicit_unit_injection's dead-beat case, inline
+            n0, n1, n2 = (
+                s0 / hg0,
+                s1 / hg1,
+                s2 / hg2,
+            )  # implicit_unit_injection's dead-beat case, inline
         else:
             n0, n1, n2 = implicit_unit_injection(s, hg)
         g0, g1, g2 = self.gamma_diag

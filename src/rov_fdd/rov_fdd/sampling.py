@@ -1,4 +1,7 @@
-"""Stamped samples: when a window of them supports a decision, and their resampling onto the rate grid.
+"""
+Stamped samples.
+
+When a window of them supports a decision, and their resampling onto the rate grid.
 
 The AFD decision (15) and the identification use the samples' own stamps. Real timing (a vehicle's
 odometry on wall time, a lossy link) gives windows with jitter, losses and bursts; a window is
@@ -11,23 +14,32 @@ derivation live in config/fdd.yaml `isolation.*`):
 
 `check_window` returns a `WindowCheck` (valid or not, with the reason and the measured numbers).
 
-`resample_on_grid` puts a record onto the uniform grid t_0 + j / rate_hz for the algorithms that are
-discrete filters at that rate (the LPF (9) and the thruster lag in the identification regressor):
-levels (a zero-order-held command) are held, smooth signals are interpolated linearly. A record
-already on the grid is returned unchanged (bit for bit), so uniform data gives the uniform result.
+`resample_on_grid` puts a record onto the uniform grid t_0 + j / rate_hz for the algorithms that
+are discrete filters at that rate (the LPF (9) and the thruster lag in the identification
+regressor): levels (a zero-order-held command) are held, smooth signals are interpolated linearly.
+A record already on the grid is returned unchanged (bit for bit), so uniform data gives the uniform
+result.
 """
-import math
+
 from dataclasses import dataclass
+import math
+from typing import Sequence
 
 import numpy as np
 
+Vector = Sequence[float] | np.ndarray
+"""A vector of floats: a sequence or a 1-d array."""
+
 GRID_TOLERANCE_S = 1e-9
-"""s; a stamp this close to its grid point is on the grid (stamps computed as k * (1/200) differ by ~1e-14)."""
+"""
+s; a stamp this close to its grid point is on the grid (stamps computed as k * (1/200) differ by
+~1e-14).
+"""
 
 
 @dataclass(frozen=True)
 class WindowRule:
-    """When a window of stamped samples supports a decision (module docstring; fdd.yaml isolation.*)."""
+    """When a window of stamped samples supports a decision (fdd.yaml isolation.*)."""
 
     min_coverage: float
     max_gap_periods: float
@@ -35,16 +47,30 @@ class WindowRule:
 
     def __post_init__(self) -> None:
         if not (0.0 < self.min_coverage <= 1.0):
-            raise ValueError(f"window rule: min_coverage must be in (0, 1], got {self.min_coverage}")
+            raise ValueError(
+                f'window rule: min_coverage must be in (0, 1], got {self.min_coverage}'
+            )
         if not (math.isfinite(self.max_gap_periods) and self.max_gap_periods > 0.0):
-            raise ValueError(f"window rule: max_gap_periods must be > 0, got {self.max_gap_periods}")
-        if isinstance(self.min_samples, bool) or int(self.min_samples) != self.min_samples or self.min_samples < 3:
-            raise ValueError(f"window rule: min_samples must be an integer >= 3, got {self.min_samples}")
+            raise ValueError(
+                f'window rule: max_gap_periods must be > 0, got {self.max_gap_periods}'
+            )
+        if (
+            isinstance(self.min_samples, bool)
+            or int(self.min_samples) != self.min_samples
+            or self.min_samples < 3
+        ):
+            raise ValueError(
+                f'window rule: min_samples must be an integer >= 3, got {self.min_samples}'
+            )
 
 
 @dataclass(frozen=True)
 class WindowCheck:
-    """The outcome of `check_window`: valid, or invalid with the reason; the measured numbers either way."""
+    """
+    The outcome of `check_window`.
+
+    Valid, or invalid with the reason; the measured numbers either way.
+    """
 
     valid: bool
     reason: str
@@ -54,9 +80,17 @@ class WindowCheck:
     largest_gap_s: float
 
 
-def check_window(t, start: float, end: float, rate_hz: float, frequency_hz: float, rule: WindowRule,
-                 excluded: str = '') -> WindowCheck:
-    """Apply `rule` to the sorted stamps t (s) of a window [start, end) at nominal rate rate_hz.
+def check_window(
+    t: Vector,
+    start: float,
+    end: float,
+    rate_hz: float,
+    frequency_hz: float,
+    rule: WindowRule,
+    excluded: str = '',
+) -> WindowCheck:
+    """
+    Apply `rule` to the sorted stamps t (s) of a window [start, end) at nominal rate rate_hz.
 
     `excluded` (e.g. '3 non-finite samples left out') is appended to an invalid reason.
     """
@@ -71,30 +105,45 @@ def check_window(t, start: float, end: float, rate_hz: float, frequency_hz: floa
     if n < rule.min_samples:
         reason = f'{n} samples in the window, fewer than min_samples {rule.min_samples}'
     elif coverage < rule.min_coverage - 1e-12:
-        reason = (f'{n} of {expected} samples in the window: coverage {coverage:.2f} below min_coverage '
-                  f'{rule.min_coverage:.2f}')
+        reason = (
+            f'{n} of {expected} samples in the window: coverage {coverage:.2f} below min_coverage '
+            f'{rule.min_coverage:.2f}'
+        )
     elif gap > max_gap_s + GRID_TOLERANCE_S:
-        reason = (f'{gap:.3f} s without a sample in the window, longer than max_gap_periods '
-                  f'{rule.max_gap_periods:g} / f = {max_gap_s:.3f} s')
+        reason = (
+            f'{gap:.3f} s without a sample in the window, longer than max_gap_periods '
+            f'{rule.max_gap_periods:g} / f = {max_gap_s:.3f} s'
+        )
     if reason and excluded:
         reason += f' ({excluded})'
-    return WindowCheck(valid=not reason, reason=reason, samples=n, expected_samples=expected, coverage=coverage,
-                       largest_gap_s=gap)
+    return WindowCheck(
+        valid=not reason,
+        reason=reason,
+        samples=n,
+        expected_samples=expected,
+        coverage=coverage,
+        largest_gap_s=gap,
+    )
 
 
 def on_grid(t: np.ndarray, dt: float) -> bool:
-    """True when the stamps are t_0 + j dt for j = 0, 1, ..., n-1 (within GRID_TOLERANCE_S)."""
+    """Return True if the stamps are t_0 + j dt, j = 0, ..., n-1 (within GRID_TOLERANCE_S)."""
     t = np.asarray(t, dtype=float)
     steps = np.arange(t.shape[0]) * dt
     return bool(np.all(np.abs(t - t[0] - steps) <= GRID_TOLERANCE_S)) if t.shape[0] else True
 
 
-def resample_on_grid(t: np.ndarray, dt: float, held: dict, interpolated: dict) -> tuple[np.ndarray, dict]:
-    """The record (sorted stamps t, arrays of shape (n, ...)) on the grid t_0 + j dt up to t[-1].
+def resample_on_grid(
+    t: np.ndarray, dt: float, held: dict, interpolated: dict
+) -> tuple[np.ndarray, dict]:
+    """
+    Return the record on the grid t_0 + j dt up to t[-1].
+
+    The record: sorted stamps t and arrays of shape (n, ...).
 
     `held` arrays take the value of the last sample at or before each grid point (zero-order hold);
-    `interpolated` arrays are interpolated linearly between the neighbouring samples. A record already
-    on the grid comes back unchanged.
+    `interpolated` arrays are interpolated linearly between the neighbouring samples. A record
+    already on the grid comes back unchanged.
     """
     t = np.asarray(t, dtype=float)
     if on_grid(t, dt):
@@ -106,6 +155,7 @@ def resample_on_grid(t: np.ndarray, dt: float, held: dict, interpolated: dict) -
     for name, a in interpolated.items():
         a = np.asarray(a, dtype=float)
         flat = a.reshape(a.shape[0], -1)
-        out[name] = np.column_stack([np.interp(grid, t, flat[:, i]) for i in range(flat.shape[1])]).reshape(
-            (count,) + a.shape[1:])
+        out[name] = np.column_stack(
+            [np.interp(grid, t, flat[:, i]) for i in range(flat.shape[1])]
+        ).reshape((count,) + a.shape[1:])
     return grid, out

@@ -1,19 +1,30 @@
-"""The FDD supervisor: the state machine around detection (10), AFD (11), isolation (15), identification.
+"""
+The FDD supervisor.
 
-    NOMINAL --(10) holds for persistence_s, detection armed--> DETECTED     freeze the reference, settle
-    DETECTED --settle_s--> INJECTING                                         u_aux (11) for Delta t from t0
-    INJECTING --t >= t0 + Delta t--> DECIDING                                wait for the isolator's result
-    DECIDING --invalid, tries left--> INJECTING                              repeat the injection at once
-    DECIDING --disturbance / invalid after the last try--> NOMINAL           resume, W_hat unchanged
-    DECIDING --fault, identified--> IDENTIFYING                              publish the new W_hat, keep holding
-    IDENTIFYING --identify_hold_s--> NOMINAL                                 resume with the new allocation
+The state machine around detection (10), AFD (11), isolation (15), identification.
+
+    NOMINAL --(10) holds for persistence_s, detection armed--> DETECTED
+        freeze the reference, settle
+    DETECTED --settle_s--> INJECTING
+        u_aux (11) for Delta t from t0
+    INJECTING --t >= t0 + Delta t--> DECIDING
+        wait for the isolator's result
+    DECIDING --invalid, tries left--> INJECTING
+        repeat the injection at once
+    DECIDING --disturbance / invalid after the last try--> NOMINAL
+        resume, W_hat unchanged
+    DECIDING --fault, identified--> IDENTIFYING
+        publish the new W_hat, keep holding
+    IDENTIFYING --identify_hold_s--> NOMINAL
+        resume with the new allocation
 
 Detection re-arms only once the residual has stayed under the threshold for rearm_s (so a
 persistent disturbance gives one AFD phase, not a loop), or once the excess of the residual over
 the threshold has grown by more than rearm_rise_n over its level when re-arming became possible
 (a new fault on top of a persistent disturbance). Both criteria are evaluated only from
 rearm_delay_s after the reference is released: while the vehicle re-accelerates from the stop, a
-velocity-dependent disturbance (a current error acts through the drag) looks smaller than it is. Invalid residual samples never trigger a detection.
+velocity-dependent disturbance (a current error acts through the drag) looks smaller than it is.
+Invalid residual samples never trigger a detection.
 
 Warm-up: no detection for `warmup_s` from the first valid residual sample, and again from the
 first valid one after invalid samples (the detector restarts its observer and LPF on bad input
@@ -22,7 +33,8 @@ The time counts from that sample's stamp, not from t = 0, so it holds on a vehic
 (stamps ~1.7e9 s) as in simulation.
 
 Invalid phases: an isolation result that cannot decide (too few samples in the window, a gap,
-no result in time: the isolator's reason) does not end the phase as a disturbance. The vehicle
+no result in time: the isolator's reason), or a fault isolated but not identified (a gap in the
+identification record), does not end the phase as a disturbance. The vehicle
 is still held and settled, so the injection is repeated at once with a new t0, up to `afd_tries`
 injections in all; each retry is an event (level 'warn', code 'afd_retry') with the reason. After
 the last try the phase's decision is 'invalid' with the reason (level 'error', code 'afd_invalid'),
@@ -32,13 +44,17 @@ In the DECIDING phase the supervisor defers: `step` buffers the residual samples
 command until `on_isolation` delivers the result for that phase, then answers the buffered
 samples in order. A lockstep graph therefore waits for the decision deterministically.
 """
+
+from dataclasses import dataclass, field
 import enum
 import math
-from dataclasses import dataclass, field
+from typing import Sequence
 
 import numpy as np
-
 from rov_msgs_py.codecs import FddCommand
+
+Vector = Sequence[float] | np.ndarray
+"""A vector of floats: a sequence or a 1-d array."""
 
 
 class Phase(enum.Enum):
@@ -49,7 +65,12 @@ class Phase(enum.Enum):
     IDENTIFYING = 'identifying'
 
 
-_NOMINAL, _INJECTING, _DECIDING, _IDENTIFYING = Phase.NOMINAL, Phase.INJECTING, Phase.DECIDING, Phase.IDENTIFYING
+_NOMINAL, _INJECTING, _DECIDING, _IDENTIFYING = (
+    Phase.NOMINAL,
+    Phase.INJECTING,
+    Phase.DECIDING,
+    Phase.IDENTIFYING,
+)
 
 
 @dataclass
@@ -69,21 +90,36 @@ class AfdPhaseRecord:
     invalid_reasons: list[str] = field(default_factory=list)
 
     def as_dict(self) -> dict:
-        """t_start / t_end are those of the last injection (the one that decided); decision 'fault',
-        'disturbance' or 'invalid' (then `reason` says why; also for a phase not over yet)."""
+        """
+        t_start / t_end are those of the last injection (the one that decided).
+
+        Decision 'fault', 'disturbance' or 'invalid' (then `reason` says why; also for a
+        phase not over yet).
+        """
         decision, reason = self.decision, self.reason
-        if decision is None:      # still running when asked (the run ended first): it did not decide
+        if decision is None:  # still running when asked (the run ended first): it did not decide
             decision, reason = 'invalid', 'the phase was not over'
-        return {'t_detect': self.t_detect, 't_start': self.t_start, 't_end': self.t_end, 'decision': decision,
-                'r': list(self.r), 'isolated_thruster': self.isolated_thruster, 'w_hat': list(self.w_hat),
-                'reason': reason, 'tries': self.tries}
+        return {
+            't_detect': self.t_detect,
+            't_start': self.t_start,
+            't_end': self.t_end,
+            'decision': decision,
+            'r': list(self.r),
+            'isolated_thruster': self.isolated_thruster,
+            'w_hat': list(self.w_hat),
+            'reason': reason,
+            'tries': self.tries,
+        }
 
 
 @dataclass(frozen=True)
 class SupervisorEvent:
-    """A logged transition or notice: time (s), severity ('info' | 'warn' | 'error'), message, and a
-    machine-readable code for the events a node may act on ('' for plain transitions; 'afd_retry',
-    'afd_invalid')."""
+    """
+    A logged transition or notice.
+
+    Time (s), severity ('info' | 'warn' | 'error'), message, and a machine-readable code for
+    the events a node may act on ('' for plain transitions; 'afd_retry', 'afd_invalid').
+    """
 
     t: float
     level: str
@@ -94,31 +130,60 @@ class SupervisorEvent:
 class Supervisor:
     """State machine of the module docstring. Feed residual samples in time order with `step`."""
 
-    def __init__(self, w_hat0, amplitude_n: float, frequency_hz: float, duration_s: float, settle_s: float,
-                 identify_hold_s: float, persistence_s: float, rearm_s: float, rearm_delay_s: float,
-                 rearm_rise_n: float, decision_timeout_s: float, *, warmup_s: float = 0.0,
-                 afd_tries: int = 1, rearm_max_s: float = math.inf) -> None:
-        """warmup_s = 0, afd_tries = 1 and rearm_max_s = inf (the keyword defaults) are the behaviour
-        before they existed; rov_fdd.config.build_supervisor passes the values of fdd.yaml."""
+    def __init__(
+        self,
+        w_hat0: Vector,
+        amplitude_n: float,
+        frequency_hz: float,
+        duration_s: float,
+        settle_s: float,
+        identify_hold_s: float,
+        persistence_s: float,
+        rearm_s: float,
+        rearm_delay_s: float,
+        rearm_rise_n: float,
+        decision_timeout_s: float,
+        *,
+        warmup_s: float = 0.0,
+        afd_tries: int = 1,
+        rearm_max_s: float = math.inf,
+    ) -> None:
+        """
+        Set the supervisor's timing and thresholds (see the module docstring).
+
+        warmup_s = 0, afd_tries = 1 and rearm_max_s = inf (the keyword defaults) are the behaviour
+        before they existed; rov_fdd.config.build_supervisor passes the values of fdd.yaml.
+        """
         w_hat0 = np.asarray(w_hat0, dtype=float)
         if w_hat0.shape != (4,) or not np.all((w_hat0 > 0.0) & (w_hat0 <= 1.0)):
-            raise ValueError(f"supervisor: initial W_hat must be 4 values in (0, 1], got {w_hat0}")
-        for name, value in (('amplitude_n', amplitude_n), ('frequency_hz', frequency_hz),
-                            ('duration_s', duration_s), ('rearm_rise_n', rearm_rise_n),
-                            ('decision_timeout_s', decision_timeout_s)):
+            raise ValueError(f'supervisor: initial W_hat must be 4 values in (0, 1], got {w_hat0}')
+        for name, value in (
+            ('amplitude_n', amplitude_n),
+            ('frequency_hz', frequency_hz),
+            ('duration_s', duration_s),
+            ('rearm_rise_n', rearm_rise_n),
+            ('decision_timeout_s', decision_timeout_s),
+        ):
             if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"supervisor: {name} must be > 0, got {value}")
-        for name, value in (('settle_s', settle_s), ('identify_hold_s', identify_hold_s),
-                            ('persistence_s', persistence_s), ('rearm_s', rearm_s),
-                            ('rearm_delay_s', rearm_delay_s)):
+                raise ValueError(f'supervisor: {name} must be > 0, got {value}')
+        for name, value in (
+            ('settle_s', settle_s),
+            ('identify_hold_s', identify_hold_s),
+            ('persistence_s', persistence_s),
+            ('rearm_s', rearm_s),
+            ('rearm_delay_s', rearm_delay_s),
+        ):
             if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"supervisor: {name} must be >= 0, got {value}")
+                raise ValueError(f'supervisor: {name} must be >= 0, got {value}')
         if not (math.isfinite(warmup_s) and warmup_s >= 0.0):
-            raise ValueError(f"supervisor: warmup_s must be >= 0, got {warmup_s}")
+            raise ValueError(f'supervisor: warmup_s must be >= 0, got {warmup_s}')
         if isinstance(afd_tries, bool) or int(afd_tries) != afd_tries or afd_tries < 1:
-            raise ValueError(f"supervisor: afd_tries must be an integer >= 1, got {afd_tries}")
+            raise ValueError(f'supervisor: afd_tries must be an integer >= 1, got {afd_tries}')
         if not (rearm_max_s >= rearm_delay_s):
-            raise ValueError(f"supervisor: rearm_max_s must be >= rearm_delay_s {rearm_delay_s}, got {rearm_max_s}")
+            raise ValueError(
+                f'supervisor: rearm_max_s must be >= rearm_delay_s {rearm_delay_s}, got '
+                f'{rearm_max_s}'
+            )
         self.rearm_max_s = float(rearm_max_s)
         self.warmup_s = float(warmup_s)
         self.afd_tries = int(afd_tries)
@@ -151,7 +216,8 @@ class Supervisor:
         self._exceed_since: float | None = None
         self._below_since: float | None = None
         self._excess_ref: float | None = None
-        self._pending: list[tuple[float, float, float, bool]] = []
+        # (t, norm, threshold, valid, answered by the decision)
+        self._pending: list[tuple[float, float, float, bool, bool]] = []
         self._last_t: float | None = None
 
     # --- helpers ---
@@ -173,18 +239,29 @@ class Supervisor:
             return FddCommand(t, False, False, 0.0, 0.0, 0.0, 0.0)
         if phase is _INJECTING:
             t0 = self._t0
-            return FddCommand(t, True, True, t0 if math.isfinite(t0) else 0.0, self.amplitude, self.frequency,
-                              self.duration)
+            return FddCommand(
+                t,
+                True,
+                True,
+                t0 if math.isfinite(t0) else 0.0,
+                self.amplitude,
+                self.frequency,
+                self.duration,
+            )
         t0 = self._t0 if phase is _DECIDING or phase is _IDENTIFYING else 0.0
         return FddCommand(t, True, False, t0 if math.isfinite(t0) else 0.0, 0.0, 0.0, 0.0)
 
     def request_afd(self, t: float) -> None:
-        """Start an AFD phase at the first residual sample at or after t, whatever (10) says
-        (an operator's request; also how the noise floor of r is measured without a fault)."""
+        """
+        Start an AFD phase at the first residual sample at or after t, whatever (10) says.
+
+        Start an AFD phase at the first residual sample at or after t, whatever (10) says
+        (an operator's request; also how the noise floor of r is measured without a fault).
+        """
         self._requested = float(t)
 
     def startup_command(self, stamp: float = -1.0) -> FddCommand:
-        """The command published before any residual (stamp -1: it answers no sample)."""
+        """Return the command published before any residual (stamp -1: it answers no sample)."""
         return self._command(stamp)
 
     @property
@@ -196,16 +273,25 @@ class Supervisor:
         return self._t0
 
     # --- inputs ---
-    def step(self, t: float, norm: float, threshold: float, valid: bool = True) -> list[FddCommand]:
-        """One residual sample (time s, ||Xi xi_eq|| N, threshold N, validity): the commands it answers.
+    def step(
+        self, t: float, norm: float, threshold: float, valid: bool = True
+    ) -> list[FddCommand]:
+        """
+        One residual sample (time s, ||Xi xi_eq|| N, threshold N, validity).
+
+        The commands it answers.
 
         Empty while deferring for the isolation result; the commands then come from `on_isolation`.
         """
         if self.phase is _DECIDING:
             self._pending.append((t, norm, threshold, valid, False))
             if t - (self._t0 + self.duration) > self.decision_timeout_s:
-                self._undecided(self._pending[0][0], [math.nan] * 3,
-                                f'no isolation result {self.decision_timeout_s:.3f} s after the injection ended')
+                self._undecided(
+                    self._pending[0][0],
+                    [math.nan] * 3,
+                    f'no isolation result {self.decision_timeout_s:.3f} s after the injection '
+                    'ended',
+                )
                 return self._flush()
             return []
         command = self._process(t, norm, threshold, valid)
@@ -221,14 +307,22 @@ class Supervisor:
 
     def _process(self, t: float, norm: float, threshold: float, valid: bool) -> FddCommand:
         if self._last_t is not None and t <= self._last_t:
-            self._log(t, 'warn', f'residual sample at t = {t:.3f} s is not after the previous one; ignored')
+            self._log(
+                t,
+                'warn',
+                f'residual sample at t = {t:.3f} s is not after the previous one; ignored',
+            )
             return self._command(t)
         self._last_t = t
         valid = bool(valid) and math.isfinite(norm) and math.isfinite(threshold)
         if not valid:
             if self.input_ok:
-                self._log(t, 'error', 'invalid residual sample (non-finite or flagged by the detector): '
-                                      'detection suspended')
+                self._log(
+                    t,
+                    'error',
+                    'invalid residual sample (non-finite or flagged by the detector): '
+                    'detection suspended',
+                )
             self.input_ok = False
             self._exceed_since = None
             self._below_since = None
@@ -236,7 +330,11 @@ class Supervisor:
         else:
             if not self.input_ok:
                 self.input_ok = True
-                self._log(t, 'info', f'residual valid again: detection resumed after a {self.warmup_s:g} s warm-up')
+                self._log(
+                    t,
+                    'info',
+                    f'residual valid again: detection resumed after a {self.warmup_s:g} s warm-up',
+                )
             if self._valid_since is None:
                 self._valid_since = t
         if self.phase is _NOMINAL:
@@ -253,8 +351,12 @@ class Supervisor:
             if t - self._t_enter >= self.settle_s - 1e-9:
                 self._t0 = t
                 self.phases[-1].t_start = t
-                self._enter(t, Phase.INJECTING, f'vehicle settled; injecting u_aux (11) a = {self.amplitude:g} N, '
-                                                f'f = {self.frequency:g} Hz for {self.duration:g} s')
+                self._enter(
+                    t,
+                    Phase.INJECTING,
+                    f'vehicle settled; injecting u_aux (11) a = {self.amplitude:g} N, '
+                    f'f = {self.frequency:g} Hz for {self.duration:g} s',
+                )
         elif self.phase is _INJECTING:
             if t >= self._t0 + self.duration - 1e-9:
                 self.phases[-1].t_end = t
@@ -265,6 +367,7 @@ class Supervisor:
         return self._command(t)
 
     def _nominal(self, t: float, norm: float, threshold: float) -> None:
+        assert self._valid_since is not None, 'called on a valid sample'
         if t - self._valid_since < self.warmup_s - 1e-9:
             self._exceed_since = None
             return
@@ -272,8 +375,13 @@ class Supervisor:
         if not self.armed:
             if t - self._t_released >= self.rearm_max_s - 1e-9:
                 self.armed = True
-                self._log(t, 'info', f'detection re-armed at t = {t:.3f} s: {self.rearm_max_s:g} s after the release '
-                                     f'(residual excess {excess:.1f} N)')
+                self._log(
+                    t,
+                    'info',
+                    f'detection re-armed at t = {t:.3f} s: {self.rearm_max_s:g} s after the '
+                    'release '
+                    f'(residual excess {excess:.1f} N)',
+                )
             elif t - self._t_released < self.rearm_delay_s - 1e-9:
                 return
         if not self.armed:
@@ -283,13 +391,22 @@ class Supervisor:
                 self._below_since = t if self._below_since is None else self._below_since
                 if t - self._below_since >= self.rearm_s - 1e-9:
                     self.armed = True
-                    self._log(t, 'info', f'detection re-armed at t = {t:.3f} s (residual under the threshold)')
+                    self._log(
+                        t,
+                        'info',
+                        f'detection re-armed at t = {t:.3f} s (residual under the threshold)',
+                    )
             else:
                 self._below_since = None
                 if excess > self._excess_ref + self.rearm_rise_n:
                     self.armed = True
-                    self._log(t, 'info', f'detection re-armed at t = {t:.3f} s: residual excess {excess:.1f} N rose '
-                                         f'more than {self.rearm_rise_n:g} N above {self._excess_ref:.1f} N')
+                    self._log(
+                        t,
+                        'info',
+                        f'detection re-armed at t = {t:.3f} s: residual excess {excess:.1f} N '
+                        'rose '
+                        f'more than {self.rearm_rise_n:g} N above {self._excess_ref:.1f} N',
+                    )
             if not self.armed:
                 return
         if excess > 0.0:
@@ -298,19 +415,38 @@ class Supervisor:
                 self.phases.append(AfdPhaseRecord(t_detect=t))
                 self._exceed_since = None
                 if self.afd_possible:
-                    self._enter(t, Phase.DETECTED, f'(10) ||Xi xi_eq|| = {norm:.1f} N > {threshold:.1f} N; '
-                                                   f'reference frozen')
+                    self._enter(
+                        t,
+                        Phase.DETECTED,
+                        f'(10) ||Xi xi_eq|| = {norm:.1f} N > {threshold:.1f} N; reference frozen',
+                    )
                 else:
                     self._no_afd(t)
         else:
             self._exceed_since = None
 
-    def on_isolation(self, t0: float, decision: str | None, r, isolated_thruster: int | None, w_hat,
-                     valid: bool, reason: str = '') -> list[FddCommand]:
-        """The isolator's result for the phase that injected from t0; returns the deferred commands."""
+    def on_isolation(
+        self,
+        t0: float,
+        decision: str | None,
+        r: Vector,
+        isolated_thruster: int | None,
+        w_hat: Vector,
+        valid: bool,
+        reason: str = '',
+    ) -> list[FddCommand]:
+        """
+        Take the isolator's result for the phase that injected from t0.
+
+        Return the deferred commands.
+        """
         if self.phase is not Phase.DECIDING or not math.isclose(t0, self._t0, abs_tol=1e-6):
-            self._log(self._last_t or 0.0, 'warn', f'isolation result for t0 = {t0:.3f} s ignored '
-                                                   f'(phase {self.phase.value}, current t0 = {self._t0:.3f} s)')
+            self._log(
+                self._last_t or 0.0,
+                'warn',
+                f'isolation result for t0 = {t0:.3f} s ignored '
+                f'(phase {self.phase.value}, current t0 = {self._t0:.3f} s)',
+            )
             return []
         t = self._pending[0][0] if self._pending else (self._last_t or t0 + self.duration)
         r = [float(v) for v in r]
@@ -321,63 +457,122 @@ class Supervisor:
             self._log(t, 'info', f'decision: disturbance (r = {r}); W_hat unchanged')
             self._close_phase(t, 'disturbance', r, None, reason)
         else:
-            ok = (isolated_thruster in (1, 2, 3, 4) and w_new.shape == (4,) and np.all(np.isfinite(w_new))
-                  and np.all((w_new >= 0.0) & (w_new <= 1.0)))
+            ok = (
+                isolated_thruster in (1, 2, 3, 4)
+                and w_new.shape == (4,)
+                and np.all(np.isfinite(w_new))
+                and np.all((w_new >= 0.0) & (w_new <= 1.0))
+            )
             if not ok and self.phases[-1].tries < self.afd_tries:
-                # r over c3 but no consistent fault: the response changed during the injection (a fault began
-                # or a disturbance ended inside it) or is no one- or two-thruster fault; the vehicle is still
-                # held, so the injection is repeated
+                # r over c3 but no consistent fault: the response changed during the injection (a
+                # fault began or a disturbance ended inside it) or is no one- or two-thruster
+                # fault; the vehicle is still held, so the injection is repeated
                 self._undecided(t, r, f'fault (r = {r}) not identified: {reason or "no estimate"}')
             elif not ok:
-                self._log(t, 'error', f'decision: fault (r = {r}) but not identified ({reason or "no estimate"}): '
-                                      f'W_hat unchanged')
+                self._log(
+                    t,
+                    'error',
+                    f'decision: fault (r = {r}) but not identified ({reason or "no estimate"}): '
+                    f'W_hat unchanged',
+                )
                 self._close_phase(t, 'fault', r, None, reason)
             else:
+                assert isolated_thruster is not None  # ok says it is 1..4
                 self.w_hat = w_new.copy()
                 self.w_hat_changed = True
-                self.last_decision, self.last_r, self.last_isolated = 'fault', r, int(isolated_thruster)
+                self.last_decision, self.last_r, self.last_isolated = (
+                    'fault',
+                    r,
+                    int(isolated_thruster),
+                )
                 rec = self.phases[-1]
-                rec.decision, rec.r, rec.isolated_thruster, rec.w_hat = 'fault', r, int(isolated_thruster), \
-                    self.w_hat.tolist()
-                self._enter(t, Phase.IDENTIFYING, f'decision: fault on thruster {isolated_thruster} (r = {r}); '
-                                                  f'W_hat = {np.round(self.w_hat, 4).tolist()}')
+                rec.decision, rec.r, rec.isolated_thruster, rec.w_hat = (
+                    'fault',
+                    r,
+                    int(isolated_thruster),
+                    self.w_hat.tolist(),
+                )
+                self._enter(
+                    t,
+                    Phase.IDENTIFYING,
+                    f'decision: fault on thruster {isolated_thruster} (r = {r}); '
+                    f'W_hat = {np.round(self.w_hat, 4).tolist()}',
+                )
         return self._flush()
 
     @property
     def afd_possible(self) -> bool:
-        """False once a thruster is estimated failed (w_hat_i = 0): null(B(psi) W_hat) is then span(e_i), an
-        injection that moves only the dead thruster, so no auxiliary input (11) excites the other three
-        without moving the vehicle (README "Total failure")."""
+        """
+        Return False once a thruster is estimated failed (w_hat_i = 0).
+
+        null(B(psi) W_hat) is then span(e_i), an injection that moves only the dead
+        thruster, so no auxiliary input (11) excites the other three without moving the
+        vehicle (README "Total failure").
+        """
         return bool(np.all(self.w_hat > 0.0))
 
     def _no_afd(self, t: float) -> None:
-        """A detection while AFD is impossible: the phase is decided 'invalid' at once, without a hold."""
+        """
+        Handle a detection while AFD is impossible.
+
+        The phase is decided 'invalid' at once, without a hold.
+        """
         failed = [i + 1 for i in range(4) if self.w_hat[i] <= 0.0]
-        reason = (f'no AFD: thruster(s) {", ".join(map(str, failed))} failed (w_hat = 0), null(B W_hat) holds no '
-                  f'injection that excites the others')
-        self._log(t, 'error', f'detection at t = {t:.3f} s: {reason}; detection re-arms as after a phase',
-                  'afd_unavailable')
+        reason = (
+            f'no AFD: thruster(s) {", ".join(map(str, failed))} failed (w_hat = 0), null(B W_hat) '
+            'holds no '
+            f'injection that excites the others'
+        )
+        self._log(
+            t,
+            'error',
+            f'detection at t = {t:.3f} s: {reason}; detection re-arms as after a phase',
+            'afd_unavailable',
+        )
         self._close_phase(t, 'invalid', [math.nan] * 3, None, reason)
 
-    def _undecided(self, t: float, r, reason: str) -> None:
-        """A result that cannot decide: repeat the injection from t while tries are left, else 'invalid'."""
+    def _undecided(self, t: float, r: Vector, reason: str) -> None:
+        """
+        Handle a result that cannot decide.
+
+        Repeat the injection from t while tries are left, else 'invalid'.
+        """
         rec = self.phases[-1]
         rec.invalid_reasons.append(reason)
         if rec.tries < self.afd_tries:
             rec.tries += 1
-            self._log(t, 'warn', f'isolation invalid ({reason}): repeating the AFD injection from t = {t:.3f} s, '
-                                 f'try {rec.tries} of {self.afd_tries}', 'afd_retry')
+            self._log(
+                t,
+                'warn',
+                f'isolation invalid ({reason}): repeating the AFD injection from t = {t:.3f} s, '
+                f'try {rec.tries} of {self.afd_tries}',
+                'afd_retry',
+            )
             self._t0 = t
             rec.t_start, rec.t_end = t, math.nan
-            self._enter(t, Phase.INJECTING, f'repeated injection u_aux (11) for {self.duration:g} s')
+            self._enter(
+                t, Phase.INJECTING, f'repeated injection u_aux (11) for {self.duration:g} s'
+            )
             return
-        self._log(t, 'error', f'isolation invalid ({reason}) after {rec.tries} of {self.afd_tries} tries: decision '
-                              f'invalid, W_hat unchanged', 'afd_invalid')
+        self._log(
+            t,
+            'error',
+            f'isolation invalid ({reason}) after {rec.tries} of {self.afd_tries} tries: decision '
+            f'invalid, W_hat unchanged',
+            'afd_invalid',
+        )
         self._close_phase(t, 'invalid', r, None, reason)
 
-    def _close_phase(self, t: float, decision: str | None, r, isolated: int | None, reason: str) -> None:
+    def _close_phase(
+        self, t: float, decision: str | None, r: Vector, isolated: int | None, reason: str
+    ) -> None:
         rec = self.phases[-1]
-        rec.decision, rec.r, rec.isolated_thruster, rec.w_hat = decision, list(r), isolated, self.w_hat.tolist()
+        rec.decision, rec.r, rec.isolated_thruster, rec.w_hat = (
+            decision,
+            list(r),
+            isolated,
+            self.w_hat.tolist(),
+        )
         rec.reason = reason
         self.last_decision, self.last_r, self.last_isolated = decision, list(r), isolated
         self._resume(t, f'decision {decision}')
@@ -385,15 +580,19 @@ class Supervisor:
     def _resume(self, t: float, why: str) -> None:
         self.phases[-1].t_resume = t
         self._t_released = t
-        self._enter(t, Phase.NOMINAL, f'{why}; reference released, detection re-arms when the residual is back '
-                                      f'under the threshold')
+        self._enter(
+            t,
+            Phase.NOMINAL,
+            f'{why}; reference released, detection re-arms when the residual is back '
+            f'under the threshold',
+        )
         self.armed = False
         self._below_since = None
         self._exceed_since = None
         self._excess_ref = None
 
     def take_w_hat_update(self) -> np.ndarray | None:
-        """The new W_hat once after each identification (for publishing), else None."""
+        """Return the new W_hat once after each identification (for publishing), else None."""
         if self.w_hat_changed:
             self.w_hat_changed = False
             return self.w_hat.copy()

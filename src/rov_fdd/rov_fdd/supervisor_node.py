@@ -1,48 +1,82 @@
-"""Supervisor node (console script `supervisor_node`): the FDD state machine on the graph.
+"""
+Supervisor node (console script `supervisor_node`): the FDD state machine on the graph.
 
 Subscribes /rov/fdd/residual and /rov/fdd/isolation. Publishes /rov/fdd/residual's xi_eq to the
-isolator as /rov/fdd/afd_record (RESIDUAL_RECORD_LAYOUT, rov_msgs_py.topics) while a phase is not over:
-at the detection its ring buffer of the last `record_samples` residual samples (the identification
-record reaches back before the detection), then the rows in batches of RECORD_BATCH_ROWS, and each
-sample from RECORD_LIVE_S before the end of the injection on, after the command answering it;
-nothing in the nominal phase. Publishes /rov/fdd/command
-(FDD_COMMAND_LAYOUT, stamped with the residual sample it answers, with the W_hat in force: one per
-residual sample, plus one at start-up with stamp -1; reliable, transient local, so late joiners get
-the last ones),
+isolator as /rov/fdd/afd_record (RESIDUAL_RECORD_LAYOUT, rov_msgs_py.topics) while a phase is not
+over: at the detection its ring buffer of the last `record_samples` residual samples (the
+identification record reaches back before the detection), then the rows in batches of
+RECORD_BATCH_ROWS, and each sample from RECORD_LIVE_S before the end of the injection on, after the
+command answering it; nothing in the nominal phase. Publishes /rov/fdd/command (FDD_COMMAND_LAYOUT,
+stamped with the residual sample it answers, with the W_hat in force: one per residual sample, plus
+one at start-up with stamp -1; reliable, transient local, so late joiners get the last ones),
 /rov/fdd/w_hat (LATCHED_QOS: at start-up and after each identification) and /rov/fdd/status
 (DiagnosticArray: phase, decision, r, isolated thruster; on every transition and every
 `status_period_s` of residual time; level WARN on invalid input, ERROR on stale input or a failed
-phase). In the deciding phase the residual samples are deferred until the isolation result
-for the phase arrives (lockstep step 5); `isolation_timeout_wall_s` of wall time without it
-abandons the phase (no decision, W_hat unchanged). Parameters: config/fdd.yaml.
+phase). In the deciding phase the residual samples are deferred until the isolation result for the
+phase arrives (lockstep step 5); `isolation_timeout_wall_s` of wall time without it abandons the
+phase (no decision, W_hat unchanged). Parameters: config/fdd.yaml.
+
+Restarts: at start the node waits up to `w_hat_restore_wall_s` for the controller's W_hat in force
+(/rov/control/w_hat, transient local) and starts from it (else from supervisor.w_hat_initial); its
+start-up command and /rov/fdd/w_hat go out then, and the residual samples of the wait are answered
+afterwards, in order. Residual stamps go through rov_msgs_py.stamp_order: a sample not after the
+newest is dropped (counted, no per-sample log), one more than `stamp_resync_s` behind is a new time
+base: the state machine starts again (nominal, warm-up) with the W_hat in force, logged as a
+warning.
 """
+
 import math
 import time
 
 import numpy as np
-
 from rov_fdd.config import build_supervisor
-from rov_msgs_py.records import RECORD_LIVE_S, RecordStream, record_qos, rows_msgs
-from rov_msgs_py.topics import RESIDUAL_RECORD, RESIDUAL_RECORD_LAYOUT
 from rov_fdd.node_common import declare_parameters, input_qos, record_samples
 from rov_fdd.supervisor import Phase
 from rov_msgs_py import ros
-from rov_msgs_py.node_main import run_node
 from rov_msgs_py.codecs import CodecError, Isolation, Residual, ResidualRecordRow
-from rov_msgs_py.convert import ArrayPublisher, array_msg, sec_to_stamp
+from rov_msgs_py.convert import array_msg, array_values, ArrayPublisher, sec_to_stamp
 from rov_msgs_py.msg import DiagnosticArray, DiagnosticStatus, Float64MultiArray, KeyValue
+from rov_msgs_py.node_main import run_node
 from rov_msgs_py.qos import COMMAND_QOS, LATCHED_QOS
-from rov_msgs_py.topics import FDD_COMMAND, FDD_COMMAND_LAYOUT, ISOLATION, RESIDUAL, STATUS, W_HAT
+from rov_msgs_py.records import RECORD_LIVE_S, record_qos, RecordStream, rows_msgs
+from rov_msgs_py.stamp_order import NEW, RESYNC, StampOrder
+from rov_msgs_py.topics import (
+    CONTROL_W_HAT,
+    FDD_COMMAND,
+    FDD_COMMAND_LAYOUT,
+    ISOLATION,
+    RESIDUAL,
+    RESIDUAL_RECORD,
+    RESIDUAL_RECORD_LAYOUT,
+    STATUS,
+    W_HAT,
+)
 
-PARAMETERS = ('afd.amplitude_n', 'afd.frequency_hz', 'afd.duration_s', 'supervisor.w_hat_initial',
-              'supervisor.settle_s', 'supervisor.identify_hold_s', 'supervisor.persistence_s', 'supervisor.rearm_s',
-              'supervisor.rearm_delay_s', 'supervisor.rearm_rise_n', 'supervisor.decision_timeout_s',
-              'fdd.rate_hz', 'identification.preroll_s', 'detection.warmup_s', 'supervisor.afd_tries',
-              'supervisor.rearm_max_s')
+PARAMETERS = (
+    'afd.amplitude_n',
+    'afd.frequency_hz',
+    'afd.duration_s',
+    'supervisor.w_hat_initial',
+    'supervisor.settle_s',
+    'supervisor.identify_hold_s',
+    'supervisor.persistence_s',
+    'supervisor.rearm_s',
+    'supervisor.rearm_delay_s',
+    'supervisor.rearm_rise_n',
+    'supervisor.decision_timeout_s',
+    'fdd.rate_hz',
+    'identification.preroll_s',
+    'detection.warmup_s',
+    'supervisor.afd_tries',
+    'supervisor.rearm_max_s',
+)
 W_HAT_LABELS = ('w1', 'w2', 'w3', 'w4')
-COMMAND_LATCHED_QOS = ros.QoSProfile(history=ros.HistoryPolicy.KEEP_LAST, depth=10,
-                                     reliability=ros.ReliabilityPolicy.RELIABLE,
-                                     durability=ros.DurabilityPolicy.TRANSIENT_LOCAL)
+COMMAND_LATCHED_QOS = ros.QoSProfile(
+    history=ros.HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ros.ReliabilityPolicy.RELIABLE,
+    durability=ros.DurabilityPolicy.TRANSIENT_LOCAL,
+)
 STATUS_NAME = 'rov_fdd: supervisor'
 
 
@@ -52,7 +86,15 @@ class SupervisorNode(ros.Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_fdd_supervisor', **kwargs)
         settings = declare_parameters(self, PARAMETERS, 'SupervisorSettings')
+        self._settings = settings
         self.supervisor = build_supervisor(settings.as_dict())
+        self.order = StampOrder(settings.stamp_resync_s)
+        # the controller's W_hat in force, if it came in time
+        self.restored_w_hat: np.ndarray | None = None
+        self._started = False  # start-up command sent (after the W_hat restore wait)
+        self._waiting: list = []  # residual messages received before that
+        self._start_wall = time.monotonic()
+        self.w_hat_restore_wall_s = settings.w_hat_restore_wall_s
         self.stale_timeout_s = settings.stale_timeout_s
         self.log_throttle_s = settings.log_throttle_s
         self.status_period_s = settings.status_period_s
@@ -66,34 +108,97 @@ class SupervisorNode(ros.Node):
         self.commands_sent = 0
         # the isolator's residual record: the last record_samples rows, sent from a detection on
         self.record = RecordStream(record_samples(settings))
-        self._cmd_pub = ArrayPublisher(self.create_publisher(Float64MultiArray, FDD_COMMAND, COMMAND_LATCHED_QOS),
-                                       FDD_COMMAND_LAYOUT)
-        self._record_pub = self.create_publisher(Float64MultiArray, RESIDUAL_RECORD,
-                                                 record_qos(settings.queue_depth_isolator))
+        self._cmd_pub = ArrayPublisher(
+            self.create_publisher(Float64MultiArray, FDD_COMMAND, COMMAND_LATCHED_QOS),
+            FDD_COMMAND_LAYOUT,
+        )
+        self._record_pub = self.create_publisher(
+            Float64MultiArray, RESIDUAL_RECORD, record_qos(settings.queue_depth_isolator)
+        )
         self._w_pub = self.create_publisher(Float64MultiArray, W_HAT, LATCHED_QOS)
         self._status_pub = self.create_publisher(DiagnosticArray, STATUS, COMMAND_QOS)
-        self.create_subscription(Float64MultiArray, RESIDUAL, self._on_residual,
-                                 input_qos(settings.mode, settings.queue_depth))
+        self.create_subscription(
+            Float64MultiArray,
+            RESIDUAL,
+            self._on_residual,
+            input_qos(settings.mode, settings.queue_depth),
+        )
         self.create_subscription(Float64MultiArray, ISOLATION, self._on_isolation, COMMAND_QOS)
+        self.create_subscription(
+            Float64MultiArray, CONTROL_W_HAT, self._on_control_w_hat, LATCHED_QOS
+        )
         steady = ros.Clock(clock_type=ros.ClockType.STEADY_TIME)
         self.create_timer(0.25, self._on_watchdog, clock=steady)
+
+    def _start(self, why: str) -> None:
+        """
+        End the W_hat restore wait.
+
+        Publish W_hat and the start-up command, answer the waiting samples.
+        """
+        self._started = True
+        self.get_logger().info(f'starting with W_hat = {self.supervisor.w_hat.tolist()} ({why})')
         self._w_pub.publish(array_msg(self.supervisor.w_hat, W_HAT_LABELS))
-        self._cmd_pub.publish(self.supervisor.startup_command().with_w_hat(self.supervisor.w_hat).to_values())
+        self._cmd_pub.publish(
+            self.supervisor.startup_command().with_w_hat(self.supervisor.w_hat).to_values()
+        )
         self._publish_status(0.0)
+        waiting, self._waiting = self._waiting, []
+        for msg in waiting:
+            self._on_residual(msg)
+
+    def _on_control_w_hat(self, msg) -> None:
+        if self._started:
+            return
+        try:
+            w = array_values(msg, 4)
+        except ValueError as exc:
+            self.get_logger().error(f'malformed W_hat from the controller ({exc}): ignored')
+            return
+        if not (np.all(np.isfinite(w)) and np.all((w >= 0.0) & (w <= 1.0))):
+            self.get_logger().error(
+                f'W_hat from the controller {w.tolist()} is not 4 values in [0, 1]: ignored'
+            )
+            return
+        self.restored_w_hat = w.copy()
+        self.supervisor.w_hat = w.copy()
+        self._start("the controller's W_hat in force")
 
     # ------------------------------------------------------------------ inputs
     def _on_residual(self, msg) -> None:
         self._last_residual_wall = time.monotonic()
+        if not self._started:
+            self._waiting.append(msg)
+            return
         try:
             res = Residual.from_values(msg.data)
         except CodecError as exc:
-            self.get_logger().error(f"malformed residual ({exc}): sample dropped",
-                                    throttle_duration_sec=self.log_throttle_s)
+            self.get_logger().error(
+                f'malformed residual ({exc}): sample dropped',
+                throttle_duration_sec=self.log_throttle_s,
+            )
             self._set_problem(DiagnosticStatus.WARN, f'malformed residual: {exc}')
             return
         t, valid = res.stamp, res.valid
+        order = self.order.check(t)
+        if order == RESYNC:
+            w = self.supervisor.w_hat.copy()
+            self.supervisor = build_supervisor(self._settings.as_dict())
+            self.supervisor.w_hat = w
+            self._results.clear()
+            self._deciding_since = None
+            self.get_logger().warn(
+                f'residual stamp {t:.3f} s is more than {self.order.resync_s:g} s behind the '
+                'newest: '
+                f'a new time base; state machine restarted (nominal, warm-up), W_hat kept'
+            )
+            self._set_problem(DiagnosticStatus.WARN, 'residual stamps jumped back: resynchronised')
+        elif order != NEW:
+            return  # a repeated or late sample: answered already (counted in self.order.stale)
         if not valid:
-            self._set_problem(DiagnosticStatus.WARN, f'invalid residual at t = {t:.3f} s: detection suspended')
+            self._set_problem(
+                DiagnosticStatus.WARN, f'invalid residual at t = {t:.3f} s: detection suspended'
+            )
         elif self._level == DiagnosticStatus.WARN and self.supervisor.input_ok:
             self._set_problem(DiagnosticStatus.OK, '')
         was_deciding = self.supervisor.waiting_for_isolation
@@ -108,40 +213,85 @@ class SupervisorNode(ros.Node):
         try:
             iso = Isolation.from_values(msg.data)
         except CodecError as exc:
-            self.get_logger().error(f"malformed isolation result ({exc}): ignored",
-                                    throttle_duration_sec=self.log_throttle_s)
+            self.get_logger().error(
+                f'malformed isolation result ({exc}): ignored',
+                throttle_duration_sec=self.log_throttle_s,
+            )
             return
         self._results[round(iso.t0, 6)] = iso
         self._publish(self._try_isolation(), None)
 
     def _on_watchdog(self) -> None:
         now = time.monotonic()
+        if not self._started:
+            if now - self._start_wall >= self.w_hat_restore_wall_s:
+                self._start(
+                    f'no W_hat from the controller within {self.w_hat_restore_wall_s:g} s: the '
+                    'initial one'
+                )
+            return
         sup = self.supervisor
-        if sup.waiting_for_isolation and self._deciding_since is not None \
-                and now - self._deciding_since > self.isolation_timeout_wall_s:
+        if (
+            sup.waiting_for_isolation
+            and self._deciding_since is not None
+            and now - self._deciding_since > self.isolation_timeout_wall_s
+        ):
             t0 = sup.current_t0
-            self.get_logger().error(f"no isolation result for the phase t0 = {t0:.3f} s within "
-                                    f"{self.isolation_timeout_wall_s:g} s wall: phase abandoned, W_hat unchanged")
+            self.get_logger().error(
+                f'no isolation result for the phase t0 = {t0:.3f} s within '
+                f'{self.isolation_timeout_wall_s:g} s wall: phase abandoned, W_hat unchanged'
+            )
             self._set_problem(DiagnosticStatus.ERROR, 'isolation result missing: phase abandoned')
-            self._publish(sup.on_isolation(t0, None, [math.nan] * 3, None, sup.w_hat, False,
-                                           'isolation result timed out (wall clock)'), None)
-        if self._last_residual_wall is not None and now - self._last_residual_wall > self.stale_timeout_s \
-                and not sup.waiting_for_isolation and self._level != DiagnosticStatus.ERROR:
-            self.get_logger().error(f"no residual for {now - self._last_residual_wall:.2f} s: detection stopped",
-                                    throttle_duration_sec=self.log_throttle_s)
+            self._publish(
+                sup.on_isolation(
+                    t0,
+                    None,
+                    [math.nan] * 3,
+                    None,
+                    sup.w_hat,
+                    False,
+                    'isolation result timed out (wall clock)',
+                ),
+                None,
+            )
+        if (
+            self._last_residual_wall is not None
+            and now - self._last_residual_wall > self.stale_timeout_s
+            and not sup.waiting_for_isolation
+            and self._level != DiagnosticStatus.ERROR
+        ):
+            self.get_logger().error(
+                f'no residual for {now - self._last_residual_wall:.2f} s: detection stopped',
+                throttle_duration_sec=self.log_throttle_s,
+            )
             self._set_problem(DiagnosticStatus.ERROR, 'stale residual: detection stopped')
 
     # ------------------------------------------------------------------ outputs
     def _record_residual(self, t: float, xi_eq: tuple) -> None:
-        """The isolator's row for residual sample t (after the commands answering it: those are on the
-        lockstep chain): the ring buffer at the detection, then rows in batches of RECORD_BATCH_ROWS,
-        and every sample from RECORD_LIVE_S before the end of the injection on (the isolator decides at
-        its last sample, and this node waits for that), until nominal again (the rest goes out then)."""
+        """
+        Record the isolator's row for residual sample t.
+
+        Return the isolator's row for residual sample t (after the commands answering it: those are
+        on the lockstep chain): the ring buffer at the detection, then rows in batches of
+        RECORD_BATCH_ROWS, and every sample from RECORD_LIVE_S before the end of the injection on
+        (the isolator decides at its last sample, and this node waits for that), until nominal
+        again (the rest goes out then).
+        """
         sup = self.supervisor
         active = sup.phase is Phase.INJECTING
-        row = tuple(ResidualRecordRow(t, xi_eq, active, sup.current_t0 if active else 0.0,
-                                      sup.duration if active else 0.0, tuple(sup.w_hat.tolist())).to_values())
-        live = sup.phase is not Phase.DETECTED and not (active and t < sup.current_t0 + sup.duration - RECORD_LIVE_S)
+        row = tuple(
+            ResidualRecordRow(
+                t,
+                xi_eq,
+                active,
+                sup.current_t0 if active else 0.0,
+                sup.duration if active else 0.0,
+                tuple(sup.w_hat.tolist()),
+            ).to_values()
+        )
+        live = sup.phase is not Phase.DETECTED and not (
+            active and t < sup.current_t0 + sup.duration - RECORD_LIVE_S
+        )
         for rows in self.record.add(row, sup.phase is not Phase.NOMINAL, live):
             self._send_record(rows)
 
@@ -158,10 +308,19 @@ class SupervisorNode(ros.Node):
             return []
         iso = self._results.pop(key)
         self._deciding_since = None
-        out = sup.on_isolation(iso.t0, iso.decision, list(iso.r), iso.isolated_thruster, np.array(iso.w_hat),
-                               iso.valid, '' if iso.valid else 'isolator reported invalid samples in the window')
+        out = sup.on_isolation(
+            iso.t0,
+            iso.decision,
+            list(iso.r),
+            iso.isolated_thruster,
+            np.array(iso.w_hat),
+            iso.valid,
+            '' if iso.valid else 'isolator reported invalid samples in the window',
+        )
         if not iso.valid or iso.decision is None:
-            self._set_problem(DiagnosticStatus.ERROR, f'AFD phase t0 = {iso.t0:.3f} s without a valid decision')
+            self._set_problem(
+                DiagnosticStatus.ERROR, f'AFD phase t0 = {iso.t0:.3f} s without a valid decision'
+            )
         return out
 
     def _set_problem(self, level, text: str) -> None:
@@ -180,7 +339,7 @@ class SupervisorNode(ros.Node):
             self.commands_sent += 1
         events = sup.drain_events()
         logger = self.get_logger()
-        for ev in events:      # one call site per severity: rclpy's logger requires it
+        for ev in events:  # one call site per severity: rclpy's logger requires it
             if ev.level == 'error':
                 logger.error(ev.message)
             elif ev.level == 'warn':
@@ -201,11 +360,18 @@ class SupervisorNode(ros.Node):
         st.hardware_id = 'rov'
         st.message = self._problem or f'phase {sup.phase.value}'
         r = sup.last_r
-        values = {'phase': sup.phase.value, 'decision': str(sup.last_decision),
-                  'r1': f'{r[0]:.6e}', 'r2': f'{r[1]:.6e}', 'r3': f'{r[2]:.6e}',
-                  'isolated_thruster': str(sup.last_isolated or 0),
-                  'w_hat': ','.join(f'{v:.4f}' for v in sup.w_hat), 'detection_armed': str(sup.armed),
-                  'afd_phases': str(len(sup.phases)), 'input_ok': str(sup.input_ok)}
+        values = {
+            'phase': sup.phase.value,
+            'decision': str(sup.last_decision),
+            'r1': f'{r[0]:.6e}',
+            'r2': f'{r[1]:.6e}',
+            'r3': f'{r[2]:.6e}',
+            'isolated_thruster': str(sup.last_isolated or 0),
+            'w_hat': ','.join(f'{v:.4f}' for v in sup.w_hat),
+            'detection_armed': str(sup.armed),
+            'afd_phases': str(len(sup.phases)),
+            'input_ok': str(sup.input_ok),
+        }
         st.values = [KeyValue(key=k, value=v) for k, v in values.items()]
         arr = DiagnosticArray()
         arr.header.stamp = sec_to_stamp(max(t if t is not None else self._last_status_t, 0.0))

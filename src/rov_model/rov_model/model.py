@@ -1,4 +1,5 @@
-"""The ROV surge/sway/yaw model of the paper, equations (1)-(3).
+"""
+The ROV surge/sway/yaw model of the paper, equations (1)-(3).
 
 One implementation shared by the simulator, the controller and the observer: the
 controller and the SMO (6) import `ModelParameters`, `inertia_matrix`, `drift` and
@@ -9,16 +10,16 @@ the numbers are in config/vehicle.yaml (`DEFAULT_VEHICLE_FILE`). No middleware.
 States (2): x1 = [x, y, psi] (world pose), x2 = [x_dot, y_dot, psi_dot] (world-frame
 velocities, the time derivatives of x1). Inputs: tau = [T_x, T_y, M_z] in the world frame.
 """
+
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import cached_property
+import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-
 from ros_param_file import params_for_node, section
 
 NULL_SPACE_BASIS = np.array([1.0, -1.0, -1.0, 1.0])
@@ -64,10 +65,12 @@ class ModelParameters:
     def __post_init__(self) -> None:
         for name in ('p1', 'p6'):
             if not getattr(self, name) > 0.0:
-                raise ValueError(f"vehicle.{name} must be > 0 (an inertia), got {getattr(self, name)}")
+                raise ValueError(
+                    f'vehicle.{name} must be > 0 (an inertia), got {getattr(self, name)}'
+                )
         for name, value in self.__dict__.items():
             if not math.isfinite(value):
-                raise ValueError(f"vehicle.{name} must be finite, got {value}")
+                raise ValueError(f'vehicle.{name} must be finite, got {value}')
 
     @property
     def moment_arm(self) -> float:
@@ -76,11 +79,15 @@ class ModelParameters:
 
     @cached_property
     def geometry_constants(self) -> tuple[float, float, float]:
-        """(cos(alpha), sin(alpha), l_alpha) of (3), computed once (the simulator's inner loop uses them)."""
+        """
+        Return (cos(alpha), sin(alpha), l_alpha) of (3), computed once.
+
+        The simulator's inner loop uses them.
+        """
         return math.cos(self.alpha), math.sin(self.alpha), self.moment_arm
 
     def thrusters(self, u_max: float) -> 'ThrusterGeometry':
-        """The thruster geometry of (3) (alpha, l_x, l_y) with the saturation u_max (N)."""
+        """Return the thruster geometry of (3) (alpha, l_x, l_y) with the saturation u_max (N)."""
         return ThrusterGeometry(self.alpha, self.l_x, self.l_y, u_max)
 
     @classmethod
@@ -89,7 +96,7 @@ class ModelParameters:
         missing = [n for n in names if n not in values]
         unknown = [n for n in values if n not in names]
         if missing or unknown:
-            raise ValueError(f"vehicle parameters: missing {missing}, unknown {unknown}")
+            raise ValueError(f'vehicle parameters: missing {missing}, unknown {unknown}')
         return cls(**{n: float(values[n]) for n in names})
 
     @classmethod
@@ -100,16 +107,22 @@ class ModelParameters:
 
 @dataclass(frozen=True)
 class ThrusterParameters:
-    """Horizontal thrusters 1..4 of Fig. 2: saturation u_max (N) and first-order lag time constant (s)."""
+    """
+    Horizontal thrusters 1..4 of Fig. 2.
+
+    Saturation u_max (N) and first-order lag time constant (s).
+    """
 
     u_max: float
     time_constant: float
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.u_max) and self.u_max > 0.0):
-            raise ValueError(f"thrusters.u_max must be a finite force > 0 N, got {self.u_max}")
+            raise ValueError(f'thrusters.u_max must be a finite force > 0 N, got {self.u_max}')
         if not (math.isfinite(self.time_constant) and self.time_constant >= 0.0):
-            raise ValueError(f"thrusters.time_constant must be finite and >= 0 s, got {self.time_constant}")
+            raise ValueError(
+                f'thrusters.time_constant must be finite and >= 0 s, got {self.time_constant}'
+            )
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> 'ThrusterParameters':
@@ -117,15 +130,19 @@ class ThrusterParameters:
         missing = [n for n in names if n not in values]
         unknown = [n for n in values if n not in names]
         if missing or unknown:
-            raise ValueError(f"thruster parameters: missing {missing}, unknown {unknown}")
+            raise ValueError(f'thruster parameters: missing {missing}, unknown {unknown}')
         for n in names:
             if isinstance(values[n], bool) or not isinstance(values[n], (int, float)):
-                raise ValueError(f"thrusters.{n} must be a number, got {values[n]!r}")
+                raise ValueError(f'thrusters.{n} must be a number, got {values[n]!r}')
         return cls(**{n: float(values[n]) for n in names})
 
     @classmethod
     def from_yaml(cls, path: str | Path = DEFAULT_VEHICLE_FILE) -> 'ThrusterParameters':
-        """Read the `thrusters.*` parameters of a ROS 2 parameter file (default: bundled vehicle.yaml)."""
+        """
+        Read the `thrusters.*` parameters of a ROS 2 parameter file.
+
+        Default: the bundled vehicle.yaml.
+        """
         return cls.from_dict(section(params_for_node(path), 'thrusters'))
 
 
@@ -136,9 +153,14 @@ def moment_arm(alpha: float, l_x: float, l_y: float) -> float:
 
 @dataclass(frozen=True)
 class ThrusterGeometry:
-    """The four horizontal thrusters of Fig. 2 and (3): orientation alpha (rad), offsets l_x, l_y (m) from the
-    centre of mass, saturation u_max (N, |u_i| <= u_max). Everything the allocation (4) needs of the vehicle:
-    B_alpha, B(psi) (`effectiveness_matrix`) and the null space of B_alpha, all derived from these four numbers."""
+    """
+    The four horizontal thrusters of Fig. 2 and (3).
+
+    Orientation alpha (rad), offsets l_x, l_y (m) from the centre of mass, saturation u_max (N,
+    |u_i| <= u_max). Everything the allocation (4) needs of the vehicle: B_alpha, B(psi)
+    (`effectiveness_matrix`) and the null space of B_alpha, all derived from these four
+    numbers.
+    """
 
     alpha: float
     l_x: float
@@ -147,20 +169,38 @@ class ThrusterGeometry:
 
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"thruster geometry: {name} must be a finite number, got {value!r}")
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+            ):
+                raise ValueError(
+                    f'thruster geometry: {name} must be a finite number, got {value!r}'
+                )
         if not self.u_max > 0.0:
-            raise ValueError(f"thrusters.u_max must be a finite force > 0 N, got {self.u_max}")
+            raise ValueError(f'thrusters.u_max must be a finite force > 0 N, got {self.u_max}')
         if np.linalg.matrix_rank(self.matrix) != 3:
-            raise ValueError(f"thruster geometry {self} gives B_alpha of rank < 3 (no full authority in surge, sway"
-                             " and yaw)")
+            raise ValueError(
+                f'thruster geometry {self} gives B_alpha of rank < 3 (no full authority in surge, '
+                'sway'
+                ' and yaw)'
+            )
 
     @classmethod
     def from_yaml(cls, path: str | Path = DEFAULT_VEHICLE_FILE) -> 'ThrusterGeometry':
-        """`vehicle.alpha`, `vehicle.l_x`, `vehicle.l_y` and `thrusters.u_max` of a ROS 2 parameter file."""
+        """
+        Read the geometry of a ROS 2 parameter file.
+
+        `vehicle.alpha`, `vehicle.l_x`, `vehicle.l_y` and `thrusters.u_max`.
+        """
         flat = params_for_node(path)
         vehicle, thrusters = section(flat, 'vehicle'), section(flat, 'thrusters')
-        return cls(float(vehicle['alpha']), float(vehicle['l_x']), float(vehicle['l_y']), float(thrusters['u_max']))
+        return cls(
+            float(vehicle['alpha']),
+            float(vehicle['l_x']),
+            float(vehicle['l_y']),
+            float(thrusters['u_max']),
+        )
 
     @property
     def moment_arm(self) -> float:
@@ -179,10 +219,14 @@ class ThrusterGeometry:
 
     @cached_property
     def null_space(self) -> np.ndarray:
-        """A basis vector of null(B_alpha), hence of null(B(psi)) for every psi (cf. (11)): the generalized cross
-        product of the three rows of B_alpha (n_k = (-1)^k times the minor without column k, which is exact
-        for the symmetric layout of Fig. 2), scaled to a largest component of 1 with n_1 >= 0:
-        [1, -1, -1, 1] (`NULL_SPACE_BASIS`) for Fig. 2."""
+        """
+        Return a basis vector of null(B_alpha), hence of null(B(psi)) for every psi (cf. (11)).
+
+        The generalized cross product of the three rows of B_alpha (n_k = (-1)^k times the
+        minor without column k, which is exact for the symmetric layout of Fig. 2), scaled
+        to a largest component of 1 with n_1 >= 0: [1, -1, -1, 1] (`NULL_SPACE_BASIS`) for
+        Fig. 2.
+        """
         b = self.matrix
         n = np.array([(-1.0) ** k * _det3(np.delete(b, k, axis=1)) for k in range(4)])
         n = n / np.max(np.abs(n))
@@ -194,7 +238,7 @@ class ThrusterGeometry:
 
 
 def _det3(m: np.ndarray) -> float:
-    """det of a 3x3 matrix as the triple product m_0 . (m_1 x m_2)."""
+    """Det of a 3x3 matrix as the triple product m_0 . (m_1 x m_2)."""
     (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = m.tolist()
     return a0 * (b1 * c2 - b2 * c1) + a1 * (b2 * c0 - b0 * c2) + a2 * (b0 * c1 - b1 * c0)
 
@@ -212,8 +256,8 @@ def rotation(psi: float) -> np.ndarray:
 
 def thruster_geometry(params: ModelParameters | ThrusterGeometry) -> np.ndarray:
     """B_alpha of (3): columns are thrusters 1..4 of Fig. 2 in the body frame."""
-    c, s, l = math.cos(params.alpha), math.sin(params.alpha), params.moment_arm
-    return np.array([[c, c, c, c], [-s, -s, s, s], [-l, l, -l, l]])
+    c, s, arm = math.cos(params.alpha), math.sin(params.alpha), params.moment_arm
+    return np.array([[c, c, c, c], [-s, -s, s, s], [-arm, arm, -arm, arm]])
 
 
 def effectiveness_matrix(psi: float, params: ModelParameters | ThrusterGeometry) -> np.ndarray:
@@ -221,9 +265,15 @@ def effectiveness_matrix(psi: float, params: ModelParameters | ThrusterGeometry)
     return rotation(psi) @ thruster_geometry(params)
 
 
-def effectiveness_matrices(psi: np.ndarray, params: ModelParameters | ThrusterGeometry) -> np.ndarray:
-    """B(psi_k) of (3) for many headings, shape (n, 3, 4): the stacked `effectiveness_matrix` of each psi_k
-    (the same products: B_psi(psi_k) B_alpha, one matrix product per sample in one numpy call)."""
+def effectiveness_matrices(
+    psi: np.ndarray, params: ModelParameters | ThrusterGeometry
+) -> np.ndarray:
+    """
+    B(psi_k) of (3) for many headings, shape (n, 3, 4).
+
+    The stacked `effectiveness_matrix` of each psi_k (the same products: B_psi(psi_k) B_alpha,
+    one matrix product per sample in one numpy call).
+    """
     psi_list = np.asarray(psi, dtype=float).reshape(-1).tolist()
     rot = np.zeros((len(psi_list), 3, 3))
     c = [math.cos(v) for v in psi_list]
@@ -236,23 +286,34 @@ def effectiveness_matrices(psi: np.ndarray, params: ModelParameters | ThrusterGe
     return rot @ thruster_geometry(params)
 
 
-def generalized_force(psi: float, w: np.ndarray, u: np.ndarray, d: np.ndarray,
-                      params: ModelParameters) -> np.ndarray:
-    """tau = B(psi) W u + d of (3), W = diag(w)."""
+def generalized_force(
+    psi: float, w: np.ndarray, u: np.ndarray, d: np.ndarray, params: ModelParameters
+) -> np.ndarray:
+    """Tau = B(psi) W u + d of (3), W = diag(w)."""
     return effectiveness_matrix(psi, params) @ (np.asarray(w) * np.asarray(u)) + np.asarray(d)
 
 
 def null_space_direction(w_hat: np.ndarray) -> np.ndarray:
-    """n_aux = W_hat^{-1} [1, -1, -1, 1]^T of (11), a basis of null(B(psi) W_hat); needs w_hat > 0."""
+    """n_aux = W_hat^{-1} [1, -1, -1, 1]^T of (11), basis of null(B(psi) W_hat); w_hat > 0."""
     w_hat = np.asarray(w_hat, dtype=float)
     if w_hat.shape != (4,) or not np.all(w_hat > 0.0):
-        raise ValueError(f"null_space_direction needs 4 positive health values, got {w_hat}")
+        raise ValueError(f'null_space_direction needs 4 positive health values, got {w_hat}')
     return NULL_SPACE_BASIS / w_hat
 
 
-def drift_components(x: float, y: float, psi: float, xd: float, yd: float, psid: float,
-                     vcx: float, vcy: float, params: ModelParameters) -> tuple[float, float, float]:
-    """f(x1, x2, V_cx, V_cy, psi_c) of (2) on plain floats: the acceleration of (1) with tau = 0.
+def drift_components(
+    x: float,
+    y: float,
+    psi: float,
+    xd: float,
+    yd: float,
+    psid: float,
+    vcx: float,
+    vcy: float,
+    params: ModelParameters,
+) -> tuple[float, float, float]:
+    """
+    f(x1, x2, V_cx, V_cy, psi_c) of (2) on plain floats: the acceleration of (1) with tau = 0.
 
     From (1), solved for the accelerations:
         p1 xdd = (p2|cos psi| + p3|sin psi|)(V_cx - xd)|V_r| - p4 x + p5 V_cx |V_c| + T_x
@@ -263,27 +324,65 @@ def drift_components(x: float, y: float, psi: float, xd: float, yd: float, psid:
     current's `drift_terms`): `drift` wraps it, and the simulator, the controller and the observer
     call it directly because numpy's per-call overhead would dominate a 3-element computation.
     """
-    return drift_trig(x, y, psi, xd, yd, psid, math.cos(psi), math.sin(psi), drift_terms(vcx, vcy, params))
+    return drift_trig(
+        x, y, psi, xd, yd, psid, math.cos(psi), math.sin(psi), drift_terms(vcx, vcy, params)
+    )
 
 
-DriftTerms = tuple[float, float, float, float, float, float, float, float, float, float, float, float, float]
-"""(V_cx, V_cy, p1, p2, p3, p4, p6, -p7, p9, p5 V_cx |V_c|, p5 V_cy |V_c|, p8 |V_c|^2, psi_c): see `drift_terms`."""
+DriftTerms = tuple[
+    float, float, float, float, float, float, float, float, float, float, float, float, float
+]
+"""
+(V_cx, V_cy, p1, p2, p3, p4, p6, -p7, p9, p5 V_cx |V_c|, p5 V_cy |V_c|, p8 |V_c|^2, psi_c): see
+`drift_terms`.
+"""
 
 
 def drift_terms(vcx: float, vcy: float, params: ModelParameters) -> DriftTerms:
-    """The factors of f(.) of (2) that depend only on the parameters and the current (V_cx, V_cy), computed
-    once per current for `drift_trig` (each product in the order `drift_components` evaluates it)."""
+    """
+    Return the factors of f(.) of (2) that depend only on the parameters and the current.
+
+    Return the factors of f(.) of (2) that depend only on the parameters and the current (V_cx,
+    V_cy), computed once per current for `drift_trig` (each product in the order `drift_components`
+    evaluates it).
+    """
     p = params
     vc2 = vcx * vcx + vcy * vcy
     vc = math.sqrt(vc2)
-    return (vcx, vcy, p.p1, p.p2, p.p3, p.p4, p.p6, -p.p7, p.p9, p.p5 * vcx * vc, p.p5 * vcy * vc, p.p8 * vc2,
-            math.atan2(vcy, vcx))
+    return (
+        vcx,
+        vcy,
+        p.p1,
+        p.p2,
+        p.p3,
+        p.p4,
+        p.p6,
+        -p.p7,
+        p.p9,
+        p.p5 * vcx * vc,
+        p.p5 * vcy * vc,
+        p.p8 * vc2,
+        math.atan2(vcy, vcx),
+    )
 
 
-def drift_trig(x: float, y: float, psi: float, xd: float, yd: float, psid: float, cos_psi: float, sin_psi: float,
-               terms: DriftTerms) -> tuple[float, float, float]:
-    """`drift_components` with cos(psi), sin(psi) and the current's `drift_terms` given (the simulator's RK4
-    stages share the trigonometry with B(psi) of (3))."""
+def drift_trig(
+    x: float,
+    y: float,
+    psi: float,
+    xd: float,
+    yd: float,
+    psid: float,
+    cos_psi: float,
+    sin_psi: float,
+    terms: DriftTerms,
+) -> tuple[float, float, float]:
+    """
+    Compute `drift_components` with cos(psi), sin(psi) and `drift_terms` given.
+
+    `drift_components` with cos(psi), sin(psi) and the current's `drift_terms` given (the
+    simulator's RK4 stages share the trigonometry with B(psi) of (3)).
+    """
     vcx, vcy, p1, p2, p3, p4, p6, neg_p7, p9, cx, cy, cpsi, psi_c = terms
     rx, ry = vcx - xd, vcy - yd
     rel = math.sqrt(rx * rx + ry * ry)
@@ -294,26 +393,57 @@ def drift_trig(x: float, y: float, psi: float, xd: float, yd: float, psid: float
     return fx, fy, fpsi
 
 
-def drift(x1: np.ndarray, x2: np.ndarray, current: MarineCurrent, params: ModelParameters) -> np.ndarray:
-    """f(x1, x2, V_cx, V_cy, psi_c) of (2): the acceleration of (1) with tau = 0 (see `drift_components`)."""
-    return np.array(drift_components(float(x1[0]), float(x1[1]), float(x1[2]),
-                                     float(x2[0]), float(x2[1]), float(x2[2]),
-                                     current.vx, current.vy, params))
+def drift(
+    x1: np.ndarray, x2: np.ndarray, current: MarineCurrent, params: ModelParameters
+) -> np.ndarray:
+    """
+    f(x1, x2, V_cx, V_cy, psi_c) of (2).
+
+    The acceleration of (1) with tau = 0 (see `drift_components`).
+    """
+    return np.array(
+        drift_components(
+            float(x1[0]),
+            float(x1[1]),
+            float(x1[2]),
+            float(x2[0]),
+            float(x2[1]),
+            float(x2[2]),
+            current.vx,
+            current.vy,
+            params,
+        )
+    )
 
 
-def generalized_force_components(psi: float, g1: float, g2: float, g3: float, g4: float,
-                                 params: ModelParameters) -> tuple[float, float, float]:
-    """B(psi) g of (3) on plain floats, g = W u the delivered thruster forces (N): (T_x, T_y, M_z).
+def generalized_force_components(
+    psi: float, g1: float, g2: float, g3: float, g4: float, params: ModelParameters
+) -> tuple[float, float, float]:
+    """
+    B(psi) g of (3) on plain floats, g = W u the delivered thruster forces (N): (T_x, T_y, M_z).
 
     Same matrix as `effectiveness_matrix` written out (B_alpha g in the body frame, then
     B_psi), for the simulator's inner loop.
     """
-    return generalized_force_trig(math.cos(psi), math.sin(psi), g1, g2, g3, g4, params.geometry_constants)
+    return generalized_force_trig(
+        math.cos(psi), math.sin(psi), g1, g2, g3, g4, params.geometry_constants
+    )
 
 
-def generalized_force_trig(cos_psi: float, sin_psi: float, g1: float, g2: float, g3: float, g4: float,
-                           geometry: tuple[float, float, float]) -> tuple[float, float, float]:
-    """`generalized_force_components` with cos(psi), sin(psi) and `ModelParameters.geometry_constants` given."""
+def generalized_force_trig(
+    cos_psi: float,
+    sin_psi: float,
+    g1: float,
+    g2: float,
+    g3: float,
+    g4: float,
+    geometry: tuple[float, float, float],
+) -> tuple[float, float, float]:
+    """
+    Compute `generalized_force_components` with cos(psi), sin(psi) given.
+
+    `ModelParameters.geometry_constants` are given as well.
+    """
     ca, sa, la = geometry
     fxb = ca * (g1 + g2 + g3 + g4)
     fyb = sa * (-g1 - g2 + g3 + g4)
@@ -321,15 +451,21 @@ def generalized_force_trig(cos_psi: float, sin_psi: float, g1: float, g2: float,
     return cos_psi * fxb - sin_psi * fyb, sin_psi * fxb + cos_psi * fyb, mz
 
 
-def acceleration(x1: np.ndarray, x2: np.ndarray, tau: np.ndarray, current: MarineCurrent,
-                 params: ModelParameters) -> np.ndarray:
+def acceleration(
+    x1: np.ndarray,
+    x2: np.ndarray,
+    tau: np.ndarray,
+    current: MarineCurrent,
+    params: ModelParameters,
+) -> np.ndarray:
     """x2_dot = f(x1, x2, current) + M^-1 tau, the compact form (2) of (1)."""
     tau = np.asarray(tau, dtype=float)
     return drift(x1, x2, current, params) + tau / np.array([params.p1, params.p1, params.p6])
 
 
 class ContinuousHeading:
-    """Makes a wrapped heading (odometry carries a quaternion) continuous again.
+    """
+    Makes a wrapped heading (odometry carries a quaternion) continuous again.
 
     Model (1) is not 2 pi-periodic in psi: its term p8 |V_c|^2 sin((psi - psi_c)/2) changes
     sign when psi gains 2 pi, and the plant integrates a continuous psi. Whoever evaluates

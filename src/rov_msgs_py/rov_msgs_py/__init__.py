@@ -1,1 +1,6 @@
-"""Wire contract of the ROV fault-tolerant-control graph: message types, topic names, QoS, numpy<->message conversion, and the middleware facade rov_msgs_py.ros (real rclpy, or the rclpy-compatible runtime rclpy_cyclonedds)."""
+"""
+Wire contract of the ROV fault-tolerant-control graph.
+
+Message types, topic names, QoS, numpy<->message conversion, and the middleware facade
+rov_msgs_py.ros (real rclpy, or the rclpy-compatible runtime rclpy_cyclonedds).
+"""

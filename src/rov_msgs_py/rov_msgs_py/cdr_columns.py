@@ -1,4 +1,5 @@
-"""Bulk decoding of recorded CDR samples into numpy columns (numpy and struct only, no middleware).
+"""
+Bulk decoding of recorded CDR samples into numpy columns (numpy and struct only, no middleware).
 
 Samples are the bytes of a raw subscription: plain CDR (XCDR1) with the 4-byte encapsulation
 header, as rmw_cyclonedds and the embedded runtime's codec write them (``00 01`` little endian,
@@ -16,6 +17,7 @@ plain CDR, malformed) goes through ``decode``, the per-message decoder the calle
 ``functools.partial(rov_msgs_py.serialization.deserialize_message, msg_type=Odometry)``), so the
 result is always that of per-message decoding. Rows keep the order of ``samples``.
 """
+
 from __future__ import annotations
 
 import struct
@@ -25,9 +27,16 @@ import numpy as np
 
 from .orientation import quaternion_yaw
 
-__all__ = ['ODOMETRY_COLUMNS', 'POSE_STAMPED_COLUMNS', 'leading_stamp', 'float64_multiarray_data',
-           'float64_multiarray_select', 'Float64MultiArrayLastValue', 'odometry_columns',
-           'pose_stamped_columns']
+__all__ = [
+    'ODOMETRY_COLUMNS',
+    'POSE_STAMPED_COLUMNS',
+    'leading_stamp',
+    'float64_multiarray_data',
+    'float64_multiarray_select',
+    'Float64MultiArrayLastValue',
+    'odometry_columns',
+    'pose_stamped_columns',
+]
 
 Decoder = Callable[[bytes], object]
 
@@ -50,19 +59,19 @@ _MAX_PASSES = 16
 
 # Float64 offsets inside the value block of a stamped message (the block starts at pose.position).
 _POSE_X, _POSE_Y, _QUAT_X, _QUAT_Y, _QUAT_Z, _QUAT_W = 0, 1, 3, 4, 5, 6
-_POSE_LEN = 7                                   # geometry_msgs/Pose: Point + Quaternion
-_ODOM_TWIST = _POSE_LEN + 36                    # after PoseWithCovariance's covariance
+_POSE_LEN = 7  # geometry_msgs/Pose: Point + Quaternion
+_ODOM_TWIST = _POSE_LEN + 36  # after PoseWithCovariance's covariance
 _ODOM_VX, _ODOM_VY, _ODOM_WZ = _ODOM_TWIST, _ODOM_TWIST + 1, _ODOM_TWIST + 5
-_ODOM_LEN = _ODOM_TWIST + 6 + 36                # TwistWithCovariance ends the message
+_ODOM_LEN = _ODOM_TWIST + 6 + 36  # TwistWithCovariance ends the message
 
 
 class _Layout(NamedTuple):
     """Where the values are in every sample of a group."""
 
-    size: int                                   # length of each sample, bytes
-    fixed: tuple                                # ((offset, bytes), ...) the samples share
-    values_start: int                           # offset of the first float64 value
-    count: int                                  # float64 values from values_start
+    size: int  # length of each sample, bytes
+    fixed: tuple  # ((offset, bytes), ...) the samples share
+    values_start: int  # offset of the first float64 value
+    count: int  # float64 values from values_start
 
     def fits(self, sample: bytes) -> bool:
         if len(sample) != self.size:
@@ -74,7 +83,7 @@ class _Layout(NamedTuple):
 
 
 def _align(offset: int, n: int) -> int:
-    """offset rounded up to a multiple of n counted from the payload start."""
+    """Offset rounded up to a multiple of n counted from the payload start."""
     return offset + (-(offset - _HEADER_LEN)) % n
 
 
@@ -85,16 +94,16 @@ def _skip_string(sample: bytes, offset: int) -> int:
 
 
 def _float64_multiarray_layout(sample: bytes) -> Optional[_Layout]:
-    """The layout of a little-endian Float64MultiArray sample; None if it is not one."""
+    """Return the layout of a little-endian Float64MultiArray sample; None if it is not one."""
     if not sample.startswith(_LITTLE_ENDIAN_CDR):
         return None
     try:
         (n_dims,) = _U32.unpack_from(sample, _HEADER_LEN)
         offset = _HEADER_LEN + 4
         for _ in range(n_dims):
-            offset = _align(_skip_string(sample, offset), 4) + 8       # label, size, stride
-        offset = _align(offset, 4) + 4                                  # data_offset
-        (count,) = _U32.unpack_from(sample, offset)                     # data: length, then values
+            offset = _align(_skip_string(sample, offset), 4) + 8  # label, size, stride
+        offset = _align(offset, 4) + 4  # data_offset
+        (count,) = _U32.unpack_from(sample, offset)  # data: length, then values
     except struct.error:
         return None
     start = _align(offset + 4, 8)
@@ -104,11 +113,15 @@ def _float64_multiarray_layout(sample: bytes) -> Optional[_Layout]:
 
 
 def _stamped_layout(sample: bytes, n_strings: int, count: int) -> Optional[_Layout]:
-    """Layout of a little-endian message that opens with Header.stamp, then n_strings strings
-    (Header.frame_id, ...), then count float64; None if it is not one."""
+    """
+    Return the layout of a little-endian message that opens with Header.stamp.
+
+    Layout of a little-endian message that opens with Header.stamp, then n_strings strings
+    (Header.frame_id, ...), then count float64; None if it is not one.
+    """
     if not sample.startswith(_LITTLE_ENDIAN_CDR):
         return None
-    offset = _HEADER_LEN + 8                                            # after header.stamp
+    offset = _HEADER_LEN + 8  # after header.stamp
     try:
         for _ in range(n_strings):
             offset = _skip_string(sample, offset)
@@ -117,15 +130,21 @@ def _stamped_layout(sample: bytes, n_strings: int, count: int) -> Optional[_Layo
     start = _align(offset, 8)
     if start + 8 * count > len(sample):
         return None
-    return _Layout(len(sample), ((0, sample[:_HEADER_LEN]), (_HEADER_LEN + 8, sample[_HEADER_LEN + 8:start])),
-                   start, count)
+    return _Layout(
+        len(sample),
+        ((0, sample[:_HEADER_LEN]), (_HEADER_LEN + 8, sample[_HEADER_LEN + 8:start])),
+        start,
+        count,
+    )
 
 
 def _groups(samples: Sequence[bytes], layout_of) -> tuple[list, list[int]]:
-    """([(layout, index (m,), byte rows (m, layout.size)), ...], [index of each sample read alone]).
+    """
+    ([(layout, index (m,), byte rows (m, layout.size)), ...], [index of each sample read alone]).
 
     One pass per layout: the first sample not yet grouped gives the layout, and every sample of
-    that length is compared with its fixed bytes at once. Not little-endian plain CDR: read alone."""
+    that length is compared with its fixed bytes at once. Not little-endian plain CDR: read alone.
+    """
     n = len(samples)
     lengths = np.fromiter(map(len, samples), dtype=np.int64, count=n)
     pending = np.array([s.startswith(_LITTLE_ENDIAN_CDR) for s in samples], dtype=bool).reshape(n)
@@ -145,7 +164,9 @@ def _groups(samples: Sequence[bytes], layout_of) -> tuple[list, list[int]]:
         rows = _byte_rows([samples[i] for i in index.tolist()], layout.size)
         fits = np.ones(len(index), dtype=bool)
         for at, part in layout.fixed:
-            fits &= np.all(rows[:, at:at + len(part)] == np.frombuffer(part, dtype=np.uint8), axis=1)
+            fits &= np.all(
+                rows[:, at:at + len(part)] == np.frombuffer(part, dtype=np.uint8), axis=1
+            )
         groups.append((layout, index[fits], rows[fits]))
         pending[index[fits]] = False
     rest.extend(np.flatnonzero(pending).tolist())
@@ -153,7 +174,7 @@ def _groups(samples: Sequence[bytes], layout_of) -> tuple[list, list[int]]:
 
 
 def _byte_rows(samples: list[bytes], size: int) -> np.ndarray:
-    """Samples of one length as one (n, size) uint8 array."""
+    """Return the samples of one length as one (n, size) uint8 array."""
     return np.frombuffer(b''.join(samples), dtype=np.uint8).reshape(len(samples), size)
 
 
@@ -170,7 +191,9 @@ def _stamps(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return sec.astype(np.int64), nanosec.astype(np.int64)
 
 
-def _in_order(parts: list[tuple[np.ndarray, np.ndarray]], width: int) -> tuple[np.ndarray, np.ndarray]:
+def _in_order(
+    parts: list[tuple[np.ndarray, np.ndarray]], width: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Row blocks [(index (m,), values (m, width)), ...] merged into sample order."""
     if not parts:
         return np.zeros((0, width)), np.zeros(0, dtype=np.intp)
@@ -182,19 +205,30 @@ def _in_order(parts: list[tuple[np.ndarray, np.ndarray]], width: int) -> tuple[n
     return values, index
 
 
-def _float64_multiarray_parts(samples: Sequence[bytes], decode: Decoder) -> list[tuple[np.ndarray, np.ndarray]]:
+def _float64_multiarray_parts(
+    samples: Sequence[bytes], decode: Decoder
+) -> list[tuple[np.ndarray, np.ndarray]]:
     """[(index, values (m, k)), ...]: one entry per group and one per sample decoded alone."""
     groups, rest = _groups(samples, _float64_multiarray_layout)
     parts = [(index, _values(rows, layout)) for layout, index, rows in groups]
     for i in rest:
         data = [float(v) for v in decode(samples[i]).data]
-        parts.append((np.array([i], dtype=np.intp), np.array([data], dtype=np.float64).reshape(1, len(data))))
+        parts.append(
+            (
+                np.array([i], dtype=np.intp),
+                np.array([data], dtype=np.float64).reshape(1, len(data)),
+            )
+        )
     return parts
 
 
 def float64_multiarray_data(samples: Sequence[bytes], decode: Decoder) -> np.ndarray:
-    """The data of std_msgs/Float64MultiArray samples as an (n, k) float64 array ((0, 0) for none);
-    ValueError if the samples do not all have k values."""
+    """
+    Return the data of std_msgs/Float64MultiArray samples as an (n, k) float64 array.
+
+    Return the data of std_msgs/Float64MultiArray samples as an (n, k) float64 array ((0, 0) for
+    none); ValueError if the samples do not all have k values.
+    """
     parts = _float64_multiarray_parts(samples, decode)
     widths = {p[1].shape[1] for p in parts}
     if len(widths) > 1:
@@ -202,17 +236,26 @@ def float64_multiarray_data(samples: Sequence[bytes], decode: Decoder) -> np.nda
     return _in_order(parts, widths.pop() if widths else 0)[0]
 
 
-def float64_multiarray_select(samples: Sequence[bytes], decode: Decoder,
-                              length: int) -> tuple[np.ndarray, np.ndarray]:
-    """(values (m, length), index (m,)): the data of the Float64MultiArray samples that have
-    `length` values, and the position of each in `samples`."""
+def float64_multiarray_select(
+    samples: Sequence[bytes], decode: Decoder, length: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """
+    (values (m, length), index (m,)).
+
+    The data of the Float64MultiArray samples that have `length` values, and the position of
+    each in `samples`.
+    """
     parts = [p for p in _float64_multiarray_parts(samples, decode) if p[1].shape[1] == length]
     return _in_order(parts, length)
 
 
 class Float64MultiArrayLastValue:
-    """The last value of a Float64MultiArray sample with `length` values (None for another length),
-    read in place; the layout is parsed again only when a sample does not fit the previous one."""
+    """
+    The last value of a Float64MultiArray sample, read in place.
+
+    The last value of a Float64MultiArray sample with `length` values (None for another length),
+    read in place; the layout is parsed again only when a sample does not fit the previous one.
+    """
 
     def __init__(self, length: int, decode: Decoder):
         self.length = length
@@ -233,8 +276,12 @@ class Float64MultiArrayLastValue:
 
 
 def leading_stamp(sample: bytes) -> Optional[float]:
-    """The builtin_interfaces/Time that opens the payload (Clock.clock, Header.stamp) in seconds, as
-    convert.stamp_to_sec computes it; None if the sample is not plain CDR."""
+    """
+    Return the builtin_interfaces/Time that opens the payload, in seconds.
+
+    Return the builtin_interfaces/Time that opens the payload (Clock.clock, Header.stamp) in
+    seconds, as convert.stamp_to_sec computes it; None if the sample is not plain CDR.
+    """
     layout = _STAMP.get(sample[:2])
     if layout is None or len(sample) < _HEADER_LEN + 8:
         return None
@@ -242,12 +289,19 @@ def leading_stamp(sample: bytes) -> Optional[float]:
     return float(sec) + float(nanosec) * 1e-9
 
 
-def _stamped_columns(samples: Sequence[bytes], decode: Decoder, layout_of, block_columns: Sequence[int],
-                     message_values) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(sec (n,), nanosec (n,), values (n, len(block_columns))) of stamped samples in order.
+def _stamped_columns(
+    samples: Sequence[bytes],
+    decode: Decoder,
+    layout_of,
+    block_columns: Sequence[int],
+    message_values,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    (sec (n,), nanosec (n,), values (n, len(block_columns))) of stamped samples in order.
 
     block_columns: float64 positions in a group's value block; message_values(msg): the same
-    values of a decoded message, for the samples that fit no group."""
+    values of a decoded message, for the samples that fit no group.
+    """
     n = len(samples)
     sec = np.zeros(n, dtype=np.int64)
     nanosec = np.zeros(n, dtype=np.int64)
@@ -269,33 +323,57 @@ def _stamp_seconds(sec: np.ndarray, nanosec: np.ndarray) -> np.ndarray:
 
 
 def _yaw(qx: np.ndarray, qy: np.ndarray, qz: np.ndarray, qw: np.ndarray) -> np.ndarray:
-    """orientation.quaternion_yaw (what convert.quaternion_to_yaw computes) per element, so bit-equal
-    to it: np.arctan2 (SIMD) differs from math.atan2 in the last bit on some inputs."""
+    """
+    Return orientation.quaternion_yaw per element, bit-equal to it.
+
+    orientation.quaternion_yaw (what convert.quaternion_to_yaw computes) per element, so bit-equal
+    to it: np.arctan2 (SIMD) differs from math.atan2 in the last bit on some inputs.
+    """
     yaw = map(quaternion_yaw, qx.tolist(), qy.tolist(), qz.tolist(), qw.tolist())
     return np.fromiter(yaw, dtype=np.float64, count=len(qx))
 
 
 def _pose_values(pose) -> list[float]:
-    return [pose.position.x, pose.position.y, pose.orientation.x, pose.orientation.y, pose.orientation.z,
-            pose.orientation.w]
+    return [
+        pose.position.x,
+        pose.position.y,
+        pose.orientation.x,
+        pose.orientation.y,
+        pose.orientation.z,
+        pose.orientation.w,
+    ]
 
 
 def odometry_columns(samples: Sequence[bytes], decode: Decoder) -> np.ndarray:
-    """nav_msgs/Odometry samples as an (n, 7) float64 array of ODOMETRY_COLUMNS; the yaw is
-    convert.quaternion_to_yaw of the pose's orientation."""
+    """
+    nav_msgs/Odometry samples as an (n, 7) float64 array of ODOMETRY_COLUMNS.
+
+    The yaw is convert.quaternion_to_yaw of the pose's orientation.
+    """
     sec, nanosec, v = _stamped_columns(
-        samples, decode, lambda s: _stamped_layout(s, 2, _ODOM_LEN),
+        samples,
+        decode,
+        lambda s: _stamped_layout(s, 2, _ODOM_LEN),
         (_POSE_X, _POSE_Y, _QUAT_X, _QUAT_Y, _QUAT_Z, _QUAT_W, _ODOM_VX, _ODOM_VY, _ODOM_WZ),
-        lambda m: _pose_values(m.pose.pose) + [m.twist.twist.linear.x, m.twist.twist.linear.y,
-                                               m.twist.twist.angular.z])
+        lambda m: (
+            _pose_values(m.pose.pose)
+            + [m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.angular.z]
+        ),
+    )
     yaw = _yaw(v[:, 2], v[:, 3], v[:, 4], v[:, 5])
-    return np.column_stack([_stamp_seconds(sec, nanosec), v[:, 0], v[:, 1], yaw, v[:, 6], v[:, 7], v[:, 8]])
+    return np.column_stack(
+        [_stamp_seconds(sec, nanosec), v[:, 0], v[:, 1], yaw, v[:, 6], v[:, 7], v[:, 8]]
+    )
 
 
 def pose_stamped_columns(samples: Sequence[bytes], decode: Decoder) -> np.ndarray:
     """geometry_msgs/PoseStamped samples as an (n, 4) float64 array of POSE_STAMPED_COLUMNS."""
     sec, nanosec, v = _stamped_columns(
-        samples, decode, lambda s: _stamped_layout(s, 1, _POSE_LEN),
-        (_POSE_X, _POSE_Y, _QUAT_X, _QUAT_Y, _QUAT_Z, _QUAT_W), lambda m: _pose_values(m.pose))
+        samples,
+        decode,
+        lambda s: _stamped_layout(s, 1, _POSE_LEN),
+        (_POSE_X, _POSE_Y, _QUAT_X, _QUAT_Y, _QUAT_Z, _QUAT_W),
+        lambda m: _pose_values(m.pose),
+    )
     yaw = _yaw(v[:, 2], v[:, 3], v[:, 4], v[:, 5])
     return np.column_stack([_stamp_seconds(sec, nanosec), v[:, 0], v[:, 1], yaw])

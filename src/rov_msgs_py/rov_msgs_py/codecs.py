@@ -1,4 +1,5 @@
-"""Typed codecs of the Float64MultiArray layouts of rov_msgs_py.topics that carry structure.
+"""
+Typed codecs of the Float64MultiArray layouts of rov_msgs_py.topics that carry structure.
 
 One frozen dataclass per layout, with ``to_values()`` (the floats in layout order, what a
 publisher sends) and ``from_values(seq)`` (what a subscriber reads; ValueError with a clear
@@ -7,11 +8,12 @@ bools here and 0.0 / 1.0 on the wire (a reader takes > 0.5 as true). Middleware-
 publishing and the reading node use the same class, and pure code (the supervisor, the
 controller's lockstep schedule) uses it as its own type.
 """
+
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-from typing import Sequence
+import math
+from typing import Iterable, Sequence
 
 from .topics import FDD_COMMAND_LAYOUT, ISOLATION_LAYOUT, RESIDUAL_LAYOUT, RESIDUAL_RECORD_LAYOUT
 
@@ -24,16 +26,18 @@ def _floats(name: str, values: Sequence, layout: tuple[str, ...]) -> list[float]
     try:
         out = [float(v) for v in values]
     except (TypeError, ValueError) as exc:
-        raise CodecError(f"{name}: values are not numbers ({exc})") from None
+        raise CodecError(f'{name}: values are not numbers ({exc})') from None
     if len(out) != len(layout):
-        raise CodecError(f"{name}: {len(out)} values, expected {len(layout)} ({', '.join(layout)})")
+        raise CodecError(
+            f'{name}: {len(out)} values, expected {len(layout)} ({", ".join(layout)})'
+        )
     return out
 
 
 def _require_finite(name: str, values: list[float], layout: tuple[str, ...], fields) -> None:
-    bad = [f"{layout[i]} = {values[i]}" for i in fields if not math.isfinite(values[i])]
+    bad = [f'{layout[i]} = {values[i]}' for i in fields if not math.isfinite(values[i])]
     if bad:
-        raise CodecError(f"{name}: non-finite {', '.join(bad)}")
+        raise CodecError(f'{name}: non-finite {", ".join(bad)}')
 
 
 def _flag(v: float) -> bool:
@@ -42,10 +46,14 @@ def _flag(v: float) -> bool:
 
 @dataclass(frozen=True)
 class FddCommand:
-    """FDD_COMMAND_LAYOUT: the supervisor's command answering residual sample `stamp` (s): freeze the
-    reference (hold), inject u_aux (11) from t0 (s) with amplitude a (N), frequency f (Hz) for
-    duration Delta t (s), and the diag(W_hat) in force (4 values; empty until the supervisor's node
-    adds the W_hat it publishes with, `with_w_hat`)."""
+    """
+    FDD_COMMAND_LAYOUT.
+
+    The supervisor's command answering residual sample `stamp` (s): freeze the reference
+    (hold), inject u_aux (11) from t0 (s) with amplitude a (N), frequency f (Hz) for duration
+    Delta t (s), and the diag(W_hat) in force (4 values; empty until the supervisor's node adds
+    the W_hat it publishes with, `with_w_hat`).
+    """
 
     stamp: float
     hold: bool
@@ -56,23 +64,57 @@ class FddCommand:
     duration: float
     w_hat: tuple[float, ...] = ()
 
-    def __init__(self, stamp: float, hold: bool, afd_active: bool, t0: float, amplitude: float, frequency: float,
-                 duration: float, w_hat: tuple[float, ...] = ()) -> None:
-        # the supervisor makes one per residual sample: filling the instance dict at once is cheaper
-        # than the generated __init__'s object.__setattr__ per field; same signature, still frozen
-        self.__dict__.update(stamp=stamp, hold=hold, afd_active=afd_active, t0=t0, amplitude=amplitude,
-                             frequency=frequency, duration=duration, w_hat=w_hat)
+    def __init__(
+        self,
+        stamp: float,
+        hold: bool,
+        afd_active: bool,
+        t0: float,
+        amplitude: float,
+        frequency: float,
+        duration: float,
+        w_hat: tuple[float, ...] = (),
+    ) -> None:
+        # the supervisor makes one per residual sample: filling the instance dict at once is
+        # cheaper than the generated __init__'s object.__setattr__ per field; same signature, still
+        # frozen
+        self.__dict__.update(
+            stamp=stamp,
+            hold=hold,
+            afd_active=afd_active,
+            t0=t0,
+            amplitude=amplitude,
+            frequency=frequency,
+            duration=duration,
+            w_hat=w_hat,
+        )
 
-    def with_w_hat(self, w_hat: Sequence[float]) -> 'FddCommand':
-        """This command carrying diag(W_hat) `w_hat` (4 values)."""
-        return FddCommand(self.stamp, self.hold, self.afd_active, self.t0, self.amplitude, self.frequency,
-                          self.duration, tuple(float(w) for w in w_hat))
+    def with_w_hat(self, w_hat: Iterable[float]) -> 'FddCommand':
+        """Return this command carrying diag(W_hat) `w_hat` (4 values)."""
+        return FddCommand(
+            self.stamp,
+            self.hold,
+            self.afd_active,
+            self.t0,
+            self.amplitude,
+            self.frequency,
+            self.duration,
+            tuple(float(w) for w in w_hat),
+        )
 
     def to_values(self) -> list[float]:
         if len(self.w_hat) != 4:
-            raise CodecError(f"FDD command: w_hat needs 4 values, got {list(self.w_hat)}")
-        return [float(self.stamp), 1.0 if self.hold else 0.0, 1.0 if self.afd_active else 0.0, float(self.t0),
-                float(self.amplitude), float(self.frequency), float(self.duration), *map(float, self.w_hat)]
+            raise CodecError(f'FDD command: w_hat needs 4 values, got {list(self.w_hat)}')
+        return [
+            float(self.stamp),
+            1.0 if self.hold else 0.0,
+            1.0 if self.afd_active else 0.0,
+            float(self.t0),
+            float(self.amplitude),
+            float(self.frequency),
+            float(self.duration),
+            *map(float, self.w_hat),
+        ]
 
     @classmethod
     def from_values(cls, values: Sequence) -> 'FddCommand':
@@ -83,9 +125,13 @@ class FddCommand:
 
 @dataclass(frozen=True)
 class Residual:
-    """RESIDUAL_LAYOUT: xi_eq of (9), ||Xi xi_eq|| (N) and the threshold of (10) (N) at sample `stamp` (s).
-    xi_eq, norm and threshold are NaN for a sample the detector could not evaluate (`valid` False);
-    the stamp is always finite."""
+    """
+    RESIDUAL_LAYOUT.
+
+    xi_eq of (9), ||Xi xi_eq|| (N) and the threshold of (10) (N) at sample `stamp` (s). xi_eq,
+    norm and threshold are NaN for a sample the detector could not evaluate (`valid` False);
+    the stamp is always finite.
+    """
 
     xi_eq: tuple[float, float, float]
     norm: float
@@ -94,11 +140,21 @@ class Residual:
 
     @property
     def valid(self) -> bool:
-        return all(map(math.isfinite, self.xi_eq)) and math.isfinite(self.norm) and math.isfinite(self.threshold)
+        return (
+            all(map(math.isfinite, self.xi_eq))
+            and math.isfinite(self.norm)
+            and math.isfinite(self.threshold)
+        )
 
     def to_values(self) -> list[float]:
-        return [float(self.xi_eq[0]), float(self.xi_eq[1]), float(self.xi_eq[2]), float(self.norm),
-                float(self.threshold), float(self.stamp)]
+        return [
+            float(self.xi_eq[0]),
+            float(self.xi_eq[1]),
+            float(self.xi_eq[2]),
+            float(self.norm),
+            float(self.threshold),
+            float(self.stamp),
+        ]
 
     @classmethod
     def from_values(cls, values: Sequence) -> 'Residual':
@@ -109,10 +165,14 @@ class Residual:
 
 @dataclass(frozen=True)
 class Isolation:
-    """ISOLATION_LAYOUT: the isolator's result at `stamp` (s) for the AFD phase started at t0 (s):
-    decision 'fault' | 'disturbance' (None when not valid), r of (15), the isolated thruster 1..4
-    (None: none), the identified diag(W_hat). A result flagged valid with a non-finite r or W_hat
-    reads as not valid (it cannot decide); stamp and t0 must be finite (the phase is named by t0)."""
+    """
+    ISOLATION_LAYOUT.
+
+    The isolator's result at `stamp` (s) for the AFD phase started at t0 (s): decision 'fault'
+    | 'disturbance' (None when not valid), r of (15), the isolated thruster 1..4 (None: none),
+    the identified diag(W_hat). A result flagged valid with a non-finite r or W_hat reads as
+    not valid (it cannot decide); stamp and t0 must be finite (the phase is named by t0).
+    """
 
     stamp: float
     t0: float
@@ -123,9 +183,15 @@ class Isolation:
     valid: bool
 
     def to_values(self) -> list[float]:
-        return [float(self.stamp), float(self.t0), 1.0 if self.decision == 'fault' else 0.0,
-                *map(float, self.r), float(self.isolated_thruster or 0), *map(float, self.w_hat),
-                1.0 if self.valid else 0.0]
+        return [
+            float(self.stamp),
+            float(self.t0),
+            1.0 if self.decision == 'fault' else 0.0,
+            *map(float, self.r),
+            float(self.isolated_thruster or 0),
+            *map(float, self.w_hat),
+            1.0 if self.valid else 0.0,
+        ]
 
     @classmethod
     def from_values(cls, values: Sequence) -> 'Isolation':
@@ -134,14 +200,20 @@ class Isolation:
         valid = _flag(v[11]) and all(map(math.isfinite, v))
         thruster = int(round(v[6])) if valid and 1 <= round(v[6]) <= 4 else None
         decision = ('fault' if _flag(v[2]) else 'disturbance') if valid else None
-        return cls(v[0], v[1], decision, (v[3], v[4], v[5]), thruster, (v[7], v[8], v[9], v[10]), valid)
+        return cls(
+            v[0], v[1], decision, (v[3], v[4], v[5]), thruster, (v[7], v[8], v[9], v[10]), valid
+        )
 
 
 @dataclass(frozen=True)
 class ResidualRecordRow:
-    """RESIDUAL_RECORD_LAYOUT: one residual sample for the isolator with the AFD phase the supervisor
-    commands for it (afd_active, t0 and Delta t in s, 0 outside a phase) and the diag(W_hat) in force.
-    xi_eq is NaN for an invalid sample; the other values are finite."""
+    """
+    RESIDUAL_RECORD_LAYOUT.
+
+    One residual sample for the isolator with the AFD phase the supervisor commands for it
+    (afd_active, t0 and Delta t in s, 0 outside a phase) and the diag(W_hat) in force. xi_eq is
+    NaN for an invalid sample; the other values are finite.
+    """
 
     stamp: float
     xi_eq: tuple[float, float, float]
@@ -151,11 +223,19 @@ class ResidualRecordRow:
     w_hat: tuple[float, float, float, float]
 
     def to_values(self) -> list[float]:
-        return [float(self.stamp), *map(float, self.xi_eq), 1.0 if self.afd_active else 0.0, float(self.t0),
-                float(self.duration), *map(float, self.w_hat)]
+        return [
+            float(self.stamp),
+            *map(float, self.xi_eq),
+            1.0 if self.afd_active else 0.0,
+            float(self.t0),
+            float(self.duration),
+            *map(float, self.w_hat),
+        ]
 
     @classmethod
     def from_values(cls, values: Sequence) -> 'ResidualRecordRow':
         v = _floats('residual record row', values, RESIDUAL_RECORD_LAYOUT)
-        _require_finite('residual record row', v, RESIDUAL_RECORD_LAYOUT, (0, 4, 5, 6, 7, 8, 9, 10))
+        _require_finite(
+            'residual record row', v, RESIDUAL_RECORD_LAYOUT, (0, 4, 5, 6, 7, 8, 9, 10)
+        )
         return cls(v[0], (v[1], v[2], v[3]), _flag(v[4]), v[5], v[6], (v[7], v[8], v[9], v[10]))

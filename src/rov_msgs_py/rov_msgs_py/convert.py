@@ -1,9 +1,11 @@
-"""numpy <-> message conversion for the graph, valid for either backend's classes.
-
-State convention (docs/ARCHITECTURE.md, REP 105): x1 = (x, y, psi) pose in ``world``; x2 = (x_dot, y_dot,
-psi_dot) world-frame rates. Odometry carries the pose in ``world`` and the twist in the child
-frame ``base_link``: v_body = R(psi)^T v_world, and the yaw rate is the same in both.
 """
+numpy <-> message conversion for the graph, valid for either backend's classes.
+
+State convention (docs/ARCHITECTURE.md, REP 105): x1 = (x, y, psi) pose in ``world``; x2 = (x_dot,
+y_dot, psi_dot) world-frame rates. Odometry carries the pose in ``world`` and the twist in the
+child frame ``base_link``: v_body = R(psi)^T v_world, and the yaw rate is the same in both.
+"""
+
 import math
 
 import numpy as np
@@ -11,8 +13,16 @@ import numpy as np
 from .msg import Float64MultiArray, MultiArrayDimension, Odometry, Quaternion, Time
 from .orientation import body_to_world_rates, quaternion_yaw
 
-__all__ = ['yaw_to_quaternion', 'quaternion_to_yaw', 'sec_to_stamp', 'stamp_to_sec', 'odometry_to_state',
-           'state_to_odometry', 'array_msg', 'array_values']
+__all__ = [
+    'yaw_to_quaternion',
+    'quaternion_to_yaw',
+    'sec_to_stamp',
+    'stamp_to_sec',
+    'odometry_to_state',
+    'state_to_odometry',
+    'array_msg',
+    'array_values',
+]
 
 
 def yaw_to_quaternion(yaw: float) -> Quaternion:
@@ -22,7 +32,7 @@ def yaw_to_quaternion(yaw: float) -> Quaternion:
 
 
 def quaternion_to_yaw(q) -> float:
-    """The yaw (rotation about z, ZYX convention) of a Quaternion message, in (-pi, pi]."""
+    """Return the yaw (rotation about z, ZYX convention) of a Quaternion message, in (-pi, pi]."""
     return quaternion_yaw(q.x, q.y, q.z, q.w)
 
 
@@ -49,7 +59,7 @@ def odometry_to_state(msg):
 
 
 def state_to_odometry(t, x1, x2, frame_id='world', child_frame_id='base_link') -> Odometry:
-    """(t, x1, x2) -> Odometry with the pose in ``frame_id`` and the twist in ``child_frame_id``."""
+    """(t, x1, x2) -> Odometry, pose in ``frame_id`` and twist in ``child_frame_id``."""
     x, y, psi = np.asarray(x1, dtype=float).reshape(3).tolist()
     xd, yd, rd = np.asarray(x2, dtype=float).reshape(3).tolist()
     msg = Odometry()
@@ -69,8 +79,12 @@ def state_to_odometry(t, x1, x2, frame_id='world', child_frame_id='base_link') -
 
 
 def array_msg(values, labels=None) -> Float64MultiArray:
-    """A Float64MultiArray of ``values`` (data as a list of floats, valid for rosidl), with the
-    element names joined by ',' in layout.dim[0].label."""
+    """
+    Return a Float64MultiArray of ``values`` with the element names as its label.
+
+    Return a Float64MultiArray of ``values`` (data as a list of floats, valid for rosidl), with the
+    element names joined by ',' in layout.dim[0].label.
+    """
     data = np.asarray(values, dtype=float).ravel().tolist()
     msg = Float64MultiArray()
     label = ''
@@ -94,7 +108,7 @@ class ArrayPublisher:
         self._dim = MultiArrayDimension(label=','.join(labels), size=self.n, stride=self.n)
 
     def publish(self, values) -> None:
-        """values: len(labels) numbers (what convert.array_msg gives, without its per-message work)."""
+        """values: len(labels) numbers (convert.array_msg without its per-message work)."""
         data = [float(v) for v in values]
         if len(data) != self.n:
             raise ValueError(f'{len(data)} values for a layout of {self.n}')
@@ -109,7 +123,11 @@ class ArrayPublisher:
 
 
 def float_values(msg, n: int) -> list[float]:
-    """The data of a Float64MultiArray as a list of n floats; ValueError if it has another length."""
+    """
+    Return the data of a Float64MultiArray as a list of n floats.
+
+    ValueError if it has another length.
+    """
     data = [float(v) for v in msg.data]
     if len(data) != n:
         raise ValueError(f'Float64MultiArray has {len(data)} values, expected {n}')
@@ -117,8 +135,11 @@ def float_values(msg, n: int) -> list[float]:
 
 
 def array_values(msg, expected_len=None) -> np.ndarray:
-    """The data of a Float64MultiArray as a float ndarray (a copy); ValueError if its length is not
-    ``expected_len``."""
+    """
+    Return the data of a Float64MultiArray as a float ndarray (a copy).
+
+    ValueError if its length is not ``expected_len``.
+    """
     values = np.array(msg.data, dtype=float)
     if expected_len is not None and values.size != expected_len:
         raise ValueError(f'Float64MultiArray has {values.size} values, expected {expected_len}')

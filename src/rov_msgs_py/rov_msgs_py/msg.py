@@ -1,6 +1,9 @@
-"""The message classes of the graph: the real rosidl classes where ROS 2 is sourced (rclpy
-backend, see rov_msgs_py.ros), else the embedded ones (cyclonedds IdlStruct types with rosidl's
-field names, types, defaults and keyword constructors).
+"""
+The message classes of the graph.
+
+The real rosidl classes where ROS 2 is sourced (rclpy backend, see rov_msgs_py.ros), else the
+embedded ones (cyclonedds IdlStruct types with rosidl's field names, types, defaults and keyword
+constructors).
 
 Flat names: Time, Duration (builtin_interfaces); Header, Bool, String, Float64,
 Float64MultiArray, MultiArrayLayout, MultiArrayDimension (std_msgs); Point, Quaternion, Pose,
@@ -13,6 +16,7 @@ Portable usage only (it must also run on rclpy): float fields take floats (``1.0
 ``sequence<double>`` takes a list of floats (not a numpy array), ``byte`` fields take
 ``bytes`` of length 1 (DiagnosticStatus.OK ...).
 """
+
 from .ros import BACKEND
 
 if BACKEND == 'rclpy':
@@ -23,8 +27,14 @@ if BACKEND == 'rclpy':
     import rosgraph_msgs.msg as rosgraph_msgs
     import std_msgs.msg as std_msgs
 else:
-    from rclpy_cyclonedds.msgs import (builtin_interfaces, diagnostic_msgs, geometry_msgs, nav_msgs,  # noqa: F401
-                                       rosgraph_msgs, std_msgs)
+    from rclpy_cyclonedds.msgs import (
+        builtin_interfaces,
+        diagnostic_msgs,
+        geometry_msgs,
+        nav_msgs,  # noqa: F401
+        rosgraph_msgs,
+        std_msgs,
+    )
 
 Time = builtin_interfaces.Time
 Duration = builtin_interfaces.Duration
@@ -52,8 +62,37 @@ DiagnosticArray = diagnostic_msgs.DiagnosticArray
 DiagnosticStatus = diagnostic_msgs.DiagnosticStatus
 KeyValue = diagnostic_msgs.KeyValue
 
-__all__ = ['BACKEND', 'builtin_interfaces', 'std_msgs', 'geometry_msgs', 'nav_msgs', 'rosgraph_msgs',
-           'diagnostic_msgs', 'Time', 'Duration', 'Header', 'Bool', 'String', 'Float64', 'Float64MultiArray',
-           'MultiArrayLayout', 'MultiArrayDimension', 'Point', 'Quaternion', 'Pose', 'PoseStamped',
-           'PoseWithCovariance', 'Vector3', 'Twist', 'TwistWithCovariance', 'Wrench', 'WrenchStamped',
-           'Odometry', 'Path', 'Clock', 'DiagnosticArray', 'DiagnosticStatus', 'KeyValue']
+__all__ = [
+    'BACKEND',
+    'builtin_interfaces',
+    'std_msgs',
+    'geometry_msgs',
+    'nav_msgs',
+    'rosgraph_msgs',
+    'diagnostic_msgs',
+    'Time',
+    'Duration',
+    'Header',
+    'Bool',
+    'String',
+    'Float64',
+    'Float64MultiArray',
+    'MultiArrayLayout',
+    'MultiArrayDimension',
+    'Point',
+    'Quaternion',
+    'Pose',
+    'PoseStamped',
+    'PoseWithCovariance',
+    'Vector3',
+    'Twist',
+    'TwistWithCovariance',
+    'Wrench',
+    'WrenchStamped',
+    'Odometry',
+    'Path',
+    'Clock',
+    'DiagnosticArray',
+    'DiagnosticStatus',
+    'KeyValue',
+]

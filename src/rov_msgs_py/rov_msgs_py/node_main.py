@@ -1,27 +1,44 @@
-"""The console-script `main` every node of the graph shares (the rclpy idiom, written once).
+"""
+The console-script `main` every node of the graph shares (the rclpy idiom, written once).
 
 Start-up errors a user can cause (a malformed --ros-args, a parameter of the wrong type or out
 of range, a bad parameter file) are one line on stderr and exit status 2, never a traceback;
 Ctrl-C and an external shutdown end the node cleanly with status 0.
 """
-import sys
-import time
+
 from dataclasses import dataclass, make_dataclass
 from dataclasses import fields as dataclass_fields
+import sys
+import time
 from typing import Callable, Optional
 
-from . import ros
 from ros_param_file import ParamFileError
 
-USER_ERRORS = (ValueError, ParamFileError, ros.InvalidParameterTypeException,
-               ros.InvalidParameterValueException, ros.RCLError, ros.UnknownROSArgsError)
+from . import ros
+
+USER_ERRORS = (
+    ValueError,
+    ParamFileError,
+    ros.InvalidParameterTypeException,
+    ros.InvalidParameterValueException,
+    ros.RCLError,
+    ros.UnknownROSArgsError,
+)
 
 
-def run_node(node_factory: Callable[[], 'ros.Node'], executable: str, args=None,
-             until: Optional[Callable[['ros.Node'], bool]] = None,
-             linger_s: Callable[['ros.Node'], float] = lambda node: 0.0) -> int:
-    """init, build the node, spin until interrupted (or until `until(node)` is true, then for
-    `linger_s(node)` more seconds so its last messages go out), clean up."""
+def run_node(
+    node_factory: Callable[[], 'ros.Node'],
+    executable: str,
+    args=None,
+    until: Optional[Callable[['ros.Node'], bool]] = None,
+    linger_s: Callable[['ros.Node'], float] = lambda node: 0.0,
+) -> int:
+    """
+    Run a node: init, build, spin until interrupted (or until `until`), clean up.
+
+    init, build the node, spin until interrupted (or until `until(node)` is true, then for
+    `linger_s(node)` more seconds so its last messages go out), clean up.
+    """
     try:
         ros.init(args=args)
     except USER_ERRORS as exc:
@@ -59,13 +76,17 @@ def run_node(node_factory: Callable[[], 'ros.Node'], executable: str, args=None,
 
 
 def declare_from_file(node: 'ros.Node', descriptions: dict, param_file) -> dict:
-    """Declare read-only parameters `descriptions` ({name: text}) with their defaults from the
+    """
+    Declare read-only parameters with their defaults from the bundled parameter file.
+
+    Declare read-only parameters `descriptions` ({name: text}) with their defaults from the
     package's bundled ROS parameter file; return {name: value} (arrays as lists).
 
     Overrides (`-p`, `--params-file`, launch `parameters=`) apply as in rclpy; a value of the
     wrong type is rclpy's InvalidParameterTypeException.
     """
     from ros_param_file import params_for_node
+
     defaults = params_for_node(param_file)
     values = {}
     for name, description in descriptions.items():
@@ -73,15 +94,20 @@ def declare_from_file(node: 'ros.Node', descriptions: dict, param_file) -> dict:
             raise ValueError(f'{param_file}: no default for parameter {name!r}')
         default = defaults[name]
         default = _yaml_default(default)
-        node.declare_parameter(name, default, ros.ParameterDescriptor(description=description, read_only=True))
+        node.declare_parameter(
+            name, default, ros.ParameterDescriptor(description=description, read_only=True)
+        )
         value = node.get_parameter(name).value
-        values[name] = list(value) if isinstance(value, (list, tuple)) or hasattr(value, 'tolist') else value
+        values[name] = (
+            list(value) if isinstance(value, (list, tuple)) or hasattr(value, 'tolist') else value
+        )
     return values
 
 
 @dataclass(frozen=True)
 class Param:
-    """One row of a node's parameter table (the default comes from the package's YAML file).
+    """
+    One row of a node's parameter table (the default comes from the package's YAML file).
 
     range: (lo, hi) or (lo, hi, step), inclusive: a FloatingPointRange for a double parameter, an
     IntegerRange for an integer one, which both backends enforce on declare and on set (a YAML
@@ -92,24 +118,34 @@ class Param:
 
     name: str
     description: str
-    range: tuple | None = None
+    range: tuple | None = None  # noqa: A003 (a Param field, the ParameterDescriptor range)
     read_only: bool = True
     choices: tuple[str, ...] = ()
 
     def descriptor(self, default) -> 'ros.ParameterDescriptor':
-        text = self.description + (f" ({' | '.join(self.choices)})" if self.choices else '')
+        text = self.description + (f' ({" | ".join(self.choices)})' if self.choices else '')
         d = ros.ParameterDescriptor(description=text, read_only=self.read_only)
         if self.range is not None:
             lo, hi, *step = self.range
             if isinstance(default, bool) or not isinstance(default, (int, float)):
-                raise ValueError(f"Param table: {self.name} has a range but a "
-                                 f"{type(default).__name__} default {default!r}")
+                raise ValueError(
+                    f'Param table: {self.name} has a range but a '
+                    f'{type(default).__name__} default {default!r}'
+                )
             if isinstance(default, int):
-                d.integer_range = [ros.IntegerRange(from_value=int(lo), to_value=int(hi),
-                                                    step=int(step[0]) if step else 1)]
+                d.integer_range = [
+                    ros.IntegerRange(
+                        from_value=int(lo), to_value=int(hi), step=int(step[0]) if step else 1
+                    )
+                ]
             else:
-                d.floating_point_range = [ros.FloatingPointRange(from_value=float(lo), to_value=float(hi),
-                                                                 step=float(step[0]) if step else 0.0)]
+                d.floating_point_range = [
+                    ros.FloatingPointRange(
+                        from_value=float(lo),
+                        to_value=float(hi),
+                        step=float(step[0]) if step else 0.0,
+                    )
+                ]
         return d
 
 
@@ -122,15 +158,21 @@ def _frozen(value):
 
 
 def declare_settings(node: 'ros.Node', table, param_file, class_name: str = 'Settings'):
-    """Declare the parameters of `table` (Param rows) with their defaults from `param_file` and
-    return a frozen dataclass `class_name` of their start-up values: attribute = name with '.' -> '_',
-    typed as declared (arrays as tuples); `settings.as_dict()` gives {name: value} (arrays as lists)
-    for the algorithm builders. A value outside its range is rclpy's InvalidParameterValueException
-    (both backends), a value outside its choices a ValueError naming the parameter."""
+    """
+    Declare the parameters of `table`; return a frozen dataclass of their values.
+
+    Declare the parameters of `table` (Param rows) with their defaults from `param_file` and
+    return a frozen dataclass `class_name` of their start-up values: attribute = name with '.' ->
+    '_', typed as declared (arrays as tuples); `settings.as_dict()` gives {name: value} (arrays as
+    lists) for the algorithm builders. A value outside its range is rclpy's
+    InvalidParameterValueException (both backends), a value outside its choices a ValueError naming
+    the parameter.
+    """
     names = [p.name for p in table]
     if len(set(names)) != len(names):
-        raise ValueError(f"Param table: duplicate names in {names}")
+        raise ValueError(f'Param table: duplicate names in {names}')
     from ros_param_file import params_for_node
+
     defaults = params_for_node(param_file)
     fields = []
     out = {}
@@ -140,35 +182,52 @@ def declare_settings(node: 'ros.Node', table, param_file, class_name: str = 'Set
         default = _yaml_default(defaults[p.name])
         node.declare_parameter(p.name, default, p.descriptor(default))
         value = node.get_parameter(p.name).value
-        value = list(value) if isinstance(value, (list, tuple)) or hasattr(value, 'tolist') else value
+        value = (
+            list(value) if isinstance(value, (list, tuple)) or hasattr(value, 'tolist') else value
+        )
         if p.choices and value not in p.choices:
-            raise ValueError(f"{p.name} = {value!r}: expected one of {' | '.join(p.choices)}")
+            raise ValueError(f'{p.name} = {value!r}: expected one of {" | ".join(p.choices)}')
         out[p.name] = value
         fields.append((_attribute(p.name), type(_frozen(value))))
-    cls = make_dataclass(class_name, fields, frozen=True,
-                         namespace={'as_dict': lambda self: {n: (list(v) if isinstance(v, tuple) else v)
-                                                             for n, v in zip(names, astuple_shallow(self))}})
+    cls = make_dataclass(
+        class_name,
+        fields,
+        frozen=True,
+        namespace={
+            'as_dict': lambda self: {
+                n: (list(v) if isinstance(v, tuple) else v)
+                for n, v in zip(names, astuple_shallow(self))
+            }
+        },
+    )
     return cls(*(_frozen(out[n]) for n in names))
 
 
 def astuple_shallow(obj) -> tuple:
-    """The field values of a dataclass instance, not copied (dataclasses.astuple deep-copies)."""
+    """Return the field values of a dataclass instance, not copied (astuple deep-copies)."""
     return tuple(getattr(obj, f.name) for f in dataclass_fields(obj))
 
 
 def _yaml_default(default):
-    if isinstance(default, list) and default and all(isinstance(v, (int, float)) for v in default) \
-            and any(isinstance(v, float) for v in default):
+    if (
+        isinstance(default, list)
+        and default
+        and all(isinstance(v, (int, float)) for v in default)
+        and any(isinstance(v, float) for v in default)
+    ):
         return [float(v) for v in default]
     return default
 
 
 def tunable_parameters(node: 'ros.Node', tuners: dict) -> None:
-    """Register the node's one set-parameters callback (rclpy's add_on_set_parameters_callback):
+    """
+    Register the node's one set-parameters callback (rclpy's add_on_set_parameters_callback).
+
     `tuners` maps a tunable parameter's name to a function of the new value that validates it
     (ValueError: the reason the set is refused) and returns a function applying it. All the
     parameters of one request are validated before any is applied; others pass through (ranges
-    and read_only are the descriptors', checked by the backend before this callback)."""
+    and read_only are the descriptors', checked by the backend before this callback).
+    """
 
     def on_set(parameters) -> 'ros.SetParametersResult':
         apply = []
@@ -177,14 +236,18 @@ def tunable_parameters(node: 'ros.Node', tuners: dict) -> None:
             if tuner is None:
                 continue
             value = param.value
-            value = list(value) if isinstance(value, (list, tuple)) or hasattr(value, 'tolist') else value
+            value = (
+                list(value)
+                if isinstance(value, (list, tuple)) or hasattr(value, 'tolist')
+                else value
+            )
             try:
                 apply.append((param.name, value, tuner(value)))
             except (TypeError, ValueError) as exc:
-                return ros.SetParametersResult(successful=False, reason=f"{param.name}: {exc}")
+                return ros.SetParametersResult(successful=False, reason=f'{param.name}: {exc}')
         for name, value, fn in apply:
             fn()
-            node.get_logger().info(f"parameter {name} = {value}")
+            node.get_logger().info(f'parameter {name} = {value}')
         return ros.SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(on_set)

@@ -1,4 +1,5 @@
-"""QoS profiles of the topic contract (docs/ARCHITECTURE.md), for either backend.
+"""
+QoS profiles of the topic contract (docs/ARCHITECTURE.md), for either backend.
 
 * ``ODOM_QOS``: sensor-data semantics (rclpy's qos_profile_sensor_data: best effort, volatile,
   keep last 5) for /rov/odom, so a real driver publishing with sensor-data QoS matches.
@@ -11,21 +12,33 @@
 * ``CLOCK_QOS``: what rclpy's TimeSource subscribes /clock with (depth 1, best effort,
   volatile); a /clock publisher may be reliable or best effort and still match it.
 """
+
 from .ros import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 
 def sensor_qos(lockstep: bool = False) -> QoSProfile:
     """Sensor-data QoS; ``lockstep=True`` makes it reliable (no sample loss in simulation)."""
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
-                      reliability=ReliabilityPolicy.RELIABLE if lockstep else ReliabilityPolicy.BEST_EFFORT,
-                      durability=DurabilityPolicy.VOLATILE)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=5,
+        reliability=ReliabilityPolicy.RELIABLE if lockstep else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.VOLATILE,
+    )
 
 
 ODOM_QOS = sensor_qos(False)
-COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.VOLATILE)
-LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+COMMAND_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+LATCHED_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 __all__ = ['sensor_qos', 'ODOM_QOS', 'COMMAND_QOS', 'LATCHED_QOS', 'CLOCK_QOS']

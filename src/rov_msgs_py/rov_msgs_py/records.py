@@ -1,4 +1,5 @@
-"""AFD records: rows of floats in one Float64MultiArray (controller / supervisor -> isolator).
+"""
+AFD records: rows of floats in one Float64MultiArray (controller / supervisor -> isolator).
 
 The isolator needs, for every sample of an AFD phase and of the identification record before it
 (identification.preroll_s + supervisor.settle_s + afd.duration_s + 1 s, so it reaches back before
@@ -12,28 +13,37 @@ the same. Topics and column layouts: rov_msgs_py.topics (CONTROL_RECORD, RESIDUA
 
 A record message is row-major: layout.dim = [samples (n), columns (the layout's names, ',')].
 """
+
 from collections import deque
 
 from . import ros
 from .msg import Float64MultiArray, MultiArrayDimension
 
 RECORD_CHUNK_ROWS = 500
-"""Rows per message when a ring buffer is published (500 x 16 doubles = 64 kB; chosen, not from the paper)."""
+"""
+Rows per message when a ring buffer is published (500 x 16 doubles = 64 kB; chosen, not from the
+paper).
+"""
 RECORD_BATCH_ROWS = 40
-"""After the ring buffer, rows go out in batches of this many (a message per 0.2 s at 200 Hz; chosen) ..."""
+"""
+After the ring buffer, rows go out in batches of this many (a message per 0.2 s at 200 Hz; chosen)
+...
+"""
 RECORD_LIVE_S = 1.0
-"""... and one per step from this long (s) before the end of an injection: the isolator decides at its
-last sample and the supervisor waits for that result (the controller, with supervisor_lag_steps = L,
-waits for the supervisor from L steps later on). Chosen, not from the paper."""
+"""... and one per step from this long (s) before the end of an injection: the isolator decides at
+its last sample and the supervisor waits for that result (the controller, with supervisor_lag_steps
+= L, waits for the supervisor from L steps later on). Chosen, not from the paper."""
 
 
 class RecordStream:
-    """When a record sender (controller, supervisor) sends which rows; pure, the node publishes.
+    """
+    When a record sender (controller, supervisor) sends which rows; pure, the node publishes.
 
     Rows go into a ring buffer of the record's length; while a phase is pending or running
     (``active``) the first row sends the whole ring, later rows go out in batches of
     RECORD_BATCH_ROWS, or at once when ``live`` (near the end of the injection); at the end of the
-    phase what is left goes out."""
+    phase what is left goes out.
+    """
 
     def __init__(self, ring_rows: int) -> None:
         self.ring: deque = deque(maxlen=int(ring_rows))
@@ -63,14 +73,21 @@ class RecordStream:
 
 
 def record_qos(depth: int):
-    """Reliable, volatile, keep last `depth` messages: the isolator is outside the lockstep chain and
-    may lag; no row may be lost."""
-    return ros.QoSProfile(history=ros.HistoryPolicy.KEEP_LAST, depth=int(depth),
-                          reliability=ros.ReliabilityPolicy.RELIABLE, durability=ros.DurabilityPolicy.VOLATILE)
+    """
+    Reliable, volatile, keep last `depth` messages.
+
+    The isolator is outside the lockstep chain and may lag; no row may be lost.
+    """
+    return ros.QoSProfile(
+        history=ros.HistoryPolicy.KEEP_LAST,
+        depth=int(depth),
+        reliability=ros.ReliabilityPolicy.RELIABLE,
+        durability=ros.DurabilityPolicy.VOLATILE,
+    )
 
 
 def rows_msgs(rows, labels, chunk: int = RECORD_CHUNK_ROWS) -> list:
-    """Float64MultiArray messages of `rows` (tuples of len(labels) floats), at most `chunk` rows each."""
+    """Float64MultiArray messages of `rows` (len(labels) floats each), <= `chunk` rows each."""
     width = len(labels)
     label = ','.join(labels)
     rows = list(rows)
@@ -78,15 +95,17 @@ def rows_msgs(rows, labels, chunk: int = RECORD_CHUNK_ROWS) -> list:
     for i in range(0, len(rows), chunk):
         part = rows[i:i + chunk]
         m = Float64MultiArray()
-        m.layout.dim = [MultiArrayDimension(label='samples', size=len(part), stride=len(part) * width),
-                        MultiArrayDimension(label=label, size=width, stride=width)]
+        m.layout.dim = [
+            MultiArrayDimension(label='samples', size=len(part), stride=len(part) * width),
+            MultiArrayDimension(label=label, size=width, stride=width),
+        ]
         m.data = [float(v) for row in part for v in row]
         out.append(m)
     return out
 
 
 def msg_rows(msg, width: int) -> list[tuple]:
-    """The rows of a record message (see rows_msgs); ValueError if its data is not whole rows."""
+    """Return the rows of a record message (rows_msgs); ValueError if not whole rows."""
     data = [float(v) for v in msg.data]
     if len(data) % width:
         raise ValueError(f'{len(data)} values are not whole rows of {width}')

@@ -1,11 +1,15 @@
-"""The service types of the graph: the real rosidl classes where ROS 2 is sourced (rclpy backend,
-see rov_msgs_py.ros), else the embedded ones (``Request`` / ``Response`` message classes on the
-wire as rmw_cyclonedds_cpp puts them).
+"""
+The service types of the graph.
+
+The real rosidl classes where ROS 2 is sourced (rclpy backend, see rov_msgs_py.ros), else the
+embedded ones (``Request`` / ``Response`` message classes on the wire as rmw_cyclonedds_cpp puts
+them).
 
 Flat names: Empty, Trigger, SetBool (std_srvs); DescribeParameters, GetParameters,
 GetParameterTypes, ListParameters, SetParameters, SetParametersAtomically (rcl_interfaces).
 Per-package namespaces: ``srv.std_srvs.Trigger``, ``srv.rcl_interfaces.GetParameters``.
 """
+
 from .ros import BACKEND
 
 if BACKEND == 'rclpy':
@@ -13,6 +17,7 @@ if BACKEND == 'rclpy':
     import std_srvs.srv as std_srvs
 else:
     from rclpy_cyclonedds.msgs import SRV_PACKAGES
+
     rcl_interfaces = SRV_PACKAGES['rcl_interfaces']
     std_srvs = SRV_PACKAGES['std_srvs']
 
@@ -26,5 +31,17 @@ ListParameters = rcl_interfaces.ListParameters
 SetParameters = rcl_interfaces.SetParameters
 SetParametersAtomically = rcl_interfaces.SetParametersAtomically
 
-__all__ = ['BACKEND', 'rcl_interfaces', 'std_srvs', 'Empty', 'Trigger', 'SetBool', 'DescribeParameters',
-           'GetParameters', 'GetParameterTypes', 'ListParameters', 'SetParameters', 'SetParametersAtomically']
+__all__ = [
+    'BACKEND',
+    'rcl_interfaces',
+    'std_srvs',
+    'Empty',
+    'Trigger',
+    'SetBool',
+    'DescribeParameters',
+    'GetParameters',
+    'GetParameterTypes',
+    'ListParameters',
+    'SetParameters',
+    'SetParametersAtomically',
+]

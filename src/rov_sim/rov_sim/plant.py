@@ -1,38 +1,52 @@
-"""The simulated ROV of Sections 2 and 5.1 of the paper: model (1)-(3) with thruster lag,
-saturation, health W(t), marine current, additive disturbances d(t) and sensor noise.
+"""
+The simulated ROV of Sections 2 and 5.1 of the paper.
+
+Model (1)-(3) with thruster lag, saturation, health W(t), marine current, additive disturbances
+d(t) and sensor noise.
 
 Per sample k (t_k = k dt), `Plant.step(u_cmd)`:
   - saturates the 4 commanded forces, |u_i| <= u_max, and holds them over [t_k, t_k + dt);
   - delivered thrust f_i follows the first-order lag T f_i' = u_i - f_i (paper 5.1: "first order
     stable systems"), integrated exactly (exponential) at every RK4 stage time;
-  - tau = B(psi) W f + d (3), with W, d and the true current sampled at t_k and held (they switch on
-    at the exact sample, like the command);
+  - tau = B(psi) W f + d (3), with W, d and the true current sampled at t_k and held (they switch
+    on at the exact sample, like the command);
   - x1' = x2, x2' = f(x1, x2, V_c) + M^-1 tau (2), f of (1) from `rov_model.model`, by classic RK4
     (`substeps` RK4 steps per sample; B(psi) and f are re-evaluated at each stage's psi).
-`Plant.measure()` adds the seeded white noise of `rov_sim.noise`; `Plant.truth()` is the exact state.
+`Plant.measure()` adds the seeded white noise of `rov_sim.noise`; `Plant.truth()` is the exact
+state.
 
 Pure Python floats in the inner loop: numpy's per-call overhead on 3-vectors would be several
 times the arithmetic (target >= 50,000 steps/s, see scripts/bench_plant.py).
 """
+
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Sequence
 
 import numpy as np
-
-from rov_model.model import (MarineCurrent, ModelParameters, ThrusterParameters, drift_terms, drift_trig,
-                             generalized_force_trig)
+from rov_model.model import (
+    drift_terms,
+    drift_trig,
+    generalized_force_trig,
+    MarineCurrent,
+    ModelParameters,
+    ThrusterParameters,
+)
 from rov_sim.noise import NoiseParameters, SensorNoise
-from rov_sim.scenario import TIME_EPS, Scenario
+from rov_sim.scenario import Scenario, TIME_EPS
 
 __all__ = ['Plant', 'Measurement', 'Truth', 'NoiseParameters']
 
 
 @dataclass(frozen=True)
 class Measurement:
-    """Measured state at time t: x1 = [x, y, psi] (psi continuous, not wrapped), x2 = world-frame rates."""
+    """
+    Measured state at time t.
+
+    x1 = [x, y, psi] (psi continuous, not wrapped), x2 = world-frame rates.
+    """
 
     t: float
     x1: np.ndarray
@@ -46,8 +60,11 @@ class Measurement:
 
 @dataclass(frozen=True)
 class Truth:
-    """Exact state and exogenous inputs in effect on [t, t + dt): W diagonal, d (N, N, N m), true
-    current, and the thrust being delivered at t (N, before W)."""
+    """
+    Exact state and exogenous inputs in effect on [t, t + dt).
+
+    W diagonal, d (N, N, N m), true current, and the thrust being delivered at t (N, before W).
+    """
 
     t: float
     x1: np.ndarray
@@ -57,8 +74,16 @@ class Truth:
     current: MarineCurrent
     thrust: np.ndarray
 
-    def __init__(self, t: float, x1: np.ndarray, x2: np.ndarray, w: np.ndarray, d: np.ndarray, current: MarineCurrent,
-                 thrust: np.ndarray) -> None:
+    def __init__(
+        self,
+        t: float,
+        x1: np.ndarray,
+        x2: np.ndarray,
+        w: np.ndarray,
+        d: np.ndarray,
+        current: MarineCurrent,
+        thrust: np.ndarray,
+    ) -> None:
         # frozen per-step result: filling the instance dict at once is cheaper than the generated
         # __init__'s object.__setattr__ per field; same signature, instances stay frozen
         self.__dict__.update(t=t, x1=x1, x2=x2, w=w, d=d, current=current, thrust=thrust)
@@ -67,13 +92,20 @@ class Truth:
 class Plant:
     """The ROV plant; see the module docstring. One instance per simulated run."""
 
-    def __init__(self, params: ModelParameters, thrusters: ThrusterParameters, scenario: Scenario,
-                 seed: int, dt: float = 1.0 / 200.0, noise: NoiseParameters | None = None,
-                 substeps: int = 1) -> None:
+    def __init__(
+        self,
+        params: ModelParameters,
+        thrusters: ThrusterParameters,
+        scenario: Scenario,
+        seed: int,
+        dt: float = 1.0 / 200.0,
+        noise: NoiseParameters | None = None,
+        substeps: int = 1,
+    ) -> None:
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0.0):
-            raise ValueError(f"Plant dt must be a finite sample period > 0 s, got {dt!r}")
+            raise ValueError(f'Plant dt must be a finite sample period > 0 s, got {dt!r}')
         if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
-            raise ValueError(f"Plant substeps must be an integer >= 1, got {substeps!r}")
+            raise ValueError(f'Plant substeps must be an integer >= 1, got {substeps!r}')
         self.params = params
         self.thrusters = thrusters
         self.scenario = scenario
@@ -103,17 +135,17 @@ class Plant:
 
     @property
     def t(self) -> float:
-        """Simulation time of the current state, s (k dt, not an accumulated sum)."""
+        """Return the simulation time of the current state, s (k dt, not an accumulated sum)."""
         return self._k * self.dt
 
     @property
     def done(self) -> bool:
-        """True once t has reached the scenario's duration_s."""
+        """Return True once t has reached the scenario's duration_s."""
         return self.t >= self.scenario.duration_s - TIME_EPS
 
     @property
     def command(self) -> np.ndarray:
-        """The saturated command held over the last step, N."""
+        """Return the saturated command held over the last step, N."""
         return np.array(self._u)
 
     def _refresh_inputs(self) -> None:
@@ -135,8 +167,12 @@ class Plant:
 
     # ------------------------------------------------------------------ dynamics
     def _stage_acceleration(self):
-        """x2' of (2) at one RK4 stage, (x1, x2, delivered thrust W f) -> (x_dd, y_dd, psi_dd), for the inputs
-        (d, current) sampled at t_k; made when they are sampled."""
+        """
+        Return x2' of (2) at one RK4 stage for the inputs sampled at t_k.
+
+        x2' of (2) at one RK4 stage, (x1, x2, delivered thrust W f) -> (x_dd, y_dd, psi_dd), for
+        the inputs (d, current) sampled at t_k; made when they are sampled.
+        """
         p = self.params
         inv_m, inv_j = 1.0 / p.p1, 1.0 / p.p6
         dx, dy, dm = self._d
@@ -144,8 +180,15 @@ class Plant:
         geometry = p.geometry_constants
         cos, sin = math.cos, math.sin
 
-        def accel(x: float, y: float, psi: float, xd: float, yd: float, psid: float,
-                  g: tuple[float, float, float, float]) -> tuple[float, float, float]:
+        def accel(
+            x: float,
+            y: float,
+            psi: float,
+            xd: float,
+            yd: float,
+            psid: float,
+            g: tuple[float, float, float, float],
+        ) -> tuple[float, float, float]:
             g1, g2, g3, g4 = g
             c, s = cos(psi), sin(psi)
             ax, ay, apsi = drift_trig(x, y, psi, xd, yd, psid, c, s, terms)
@@ -155,17 +198,23 @@ class Plant:
         return accel
 
     def step(self, u_cmd: Sequence[float]) -> None:
-        """Advance one sample dt with the 4 commanded thruster forces (N) held; raises ValueError on
-        a command that is not 4 finite numbers (the state is then unchanged)."""
+        """
+        Advance one sample dt with the 4 commanded thruster forces (N) held.
+
+        Raises ValueError on a command that is not 4 finite numbers (the state is then
+        unchanged).
+        """
         try:
             if type(u_cmd) is np.ndarray and u_cmd.ndim == 1:
                 u_cmd = u_cmd.tolist()
             u1, u2, u3, u4 = u_cmd
             u1, u2, u3, u4 = float(u1), float(u2), float(u3), float(u4)
         except (TypeError, ValueError):
-            raise ValueError(f"thruster command must be 4 numbers (N), got {u_cmd!r}") from None
-        if not (math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3) and math.isfinite(u4)):
-            raise ValueError(f"thruster command must be finite, got {[u1, u2, u3, u4]}")
+            raise ValueError(f'thruster command must be 4 numbers (N), got {u_cmd!r}') from None
+        if not (
+            math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3) and math.isfinite(u4)
+        ):
+            raise ValueError(f'thruster command must be finite, got {[u1, u2, u3, u4]}')
         um = self.thrusters.u_max
         u1 = um if u1 > um else (-um if u1 < -um else u1)
         u2 = um if u2 > um else (-um if u2 < -um else u2)
@@ -183,7 +232,12 @@ class Plant:
             # Delivered thrust W f at the stage times 0, h/2, h: f(s) = u + (f0 - u) e^{-s/T}.
             e1, e2, e3, e4 = f1 - u1, f2 - u2, f3 - u3, f4 - u4
             g0 = (w1 * f1, w2 * f2, w3 * f3, w4 * f4)
-            gh = (w1 * (u1 + e1 * eh), w2 * (u2 + e2 * eh), w3 * (u3 + e3 * eh), w4 * (u4 + e4 * eh))
+            gh = (
+                w1 * (u1 + e1 * eh),
+                w2 * (u2 + e2 * eh),
+                w3 * (u3 + e3 * eh),
+                w4 * (u4 + e4 * eh),
+            )
             f1, f2, f3, f4 = u1 + e1 * ef, u2 + e2 * ef, u3 + e3 * ef, u4 + e4 * ef
             g1 = (w1 * f1, w2 * f2, w3 * f3, w4 * f4)
             a1x, a1y, a1p = accel(x, y, psi, xd, yd, psid, g0)
@@ -208,14 +262,28 @@ class Plant:
 
     # ------------------------------------------------------------------ outputs
     def measure(self) -> Measurement:
-        """The noisy measured state at t (seeded: the same seed and sample give the same noise)."""
+        """
+        Return the noisy measured state at t.
+
+        Seeded: the same seed and sample give the same noise.
+        """
         n = self._sensor.sample(self._k)
         x = self._x
-        return Measurement(self.t, np.array([x[0] + n[0], x[1] + n[1], x[2] + n[2]]),
-                           np.array([x[3] + n[3], x[4] + n[4], x[5] + n[5]]))
+        return Measurement(
+            self.t,
+            np.array([x[0] + n[0], x[1] + n[1], x[2] + n[2]]),
+            np.array([x[3] + n[3], x[4] + n[4], x[5] + n[5]]),
+        )
 
     def truth(self) -> Truth:
-        """The exact state at t and the inputs in effect over [t, t + dt)."""
+        """Return the exact state at t and the inputs in effect over [t, t + dt)."""
         x = self._x
-        return Truth(self.t, np.array(x[:3]), np.array(x[3:]), self._w_array.copy(), self._d_array.copy(),
-                     self._current, np.array(self._f))
+        return Truth(
+            self.t,
+            np.array(x[:3]),
+            np.array(x[3:]),
+            self._w_array.copy(),
+            self._d_array.copy(),
+            self._current,
+            np.array(self._f),
+        )

@@ -1,4 +1,5 @@
-"""Simulation scenarios: initial state, marine current, faults W(t) and disturbances d(t).
+"""
+Simulation scenarios: initial state, marine current, faults W(t) and disturbances d(t).
 
 A scenario is a plain YAML document (not a ROS parameter file) validated strictly: an
 unknown key or a bad value raises `ScenarioError` naming the file, the key and the
@@ -12,9 +13,9 @@ Document (times in s, forces in N / N m, velocities in m/s, angles in rad)::
     duration_s: 150.0                 # required, > 0
     initial_state: {x1: [x, y, psi], x2: [x_dot, y_dot, psi_dot]}   # required, world frame
     current:                          # optional (default: no current at all)
-      nominal: [vx, vy]               # the estimate V_hat_c of (2) known to controller and observer
+      nominal: [vx, vy]               # the estimate V_hat_c of (2) for controller and observer
       actual: [vx, vy]                # optional true baseline current (default: = nominal)
-      changes:                        # optional unmeasured changes (C1), value holds on [t_start, t_end)
+      changes:                        # optional unmeasured changes (C1), held on [t_start, t_end)
         - {t_start: 30.0, t_end: 60.0, value: [0.3, 0.1]}
     faults:                           # optional, health w_i of W in (3), thrusters 1..4 of Fig. 2
       - {thruster: 3, t: 70.0, kind: abrupt, w: 0.7}     # LOE, w in (0, 1] from sample t on
@@ -22,7 +23,7 @@ Document (times in s, forces in N / N m, velocities in m/s, angles in rad)::
       - {thruster: 4, t: 90.0, kind: failure}            # w = 0 from t on
     disturbances:                     # optional, additive world-frame force d of (3)
       - {kind: impulse, t_start: 40.0, duration: 0.5, force: [Tx, Ty, Mz]}
-      - {kind: step, t_start: 40.0, t_end: 60.0, force: [Tx, Ty, Mz]}   # t_end optional (= forever)
+      - {kind: step, t_start: 40.0, t_end: 60.0, force: [Tx, Ty, Mz]}   # t_end optional (forever)
       - {kind: sinusoid, t_start: 0.0, t_end: 100.0, force: [Tx, Ty, Mz], frequency_hz: 0.05,
          phase_rad: 0.0}                                  # force is the amplitude; phase optional
     noise: true                       # optional: true / false / {scale: s >= 0}; default true
@@ -34,7 +35,7 @@ Document (times in s, forces in N / N m, velocities in m/s, angles in rad)::
         burst_length_s: 0.05          # > 0 with bursts: a burst loses every sample for this long
         latency_s: 0.0                # >= 0: every delivered sample arrives this late
         jitter_s: 0.002               # >= 0: plus a delay uniform in [0, jitter_s]
-        reorder_rate: 0.01            # in [0, 1): a sample held back by reorder_delay_s (arrives out of order)
+        reorder_rate: 0.01            # in [0, 1): a sample held back by reorder_delay_s
         reorder_delay_s: 0.012        # > 0 with reordering
       controller:                     # a slow controller: late commands
         command_delay_s: 0.01         # >= 0: each command reaches the thrusters this late
@@ -44,21 +45,23 @@ Every time-varying input is sampled at the integration sample t_k and held over
 [t_k, t_k + dt) (zero-order hold, like the commanded thrust), so an event at time t
 takes effect at the first sample t_k >= t (within a 1e-9 s tolerance) exactly.
 """
+
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from rov_model.model import MarineCurrent
+import yaml
 
 SCENARIO_DIR = Path(__file__).with_name('scenarios')
 
 TIME_EPS = 1e-9
-"""s; tolerance so that an event at 70.0 s switches on at the sample computed as 14000 * (1/200)."""
+"""
+s; tolerance so that an event at 70.0 s switches on at the sample computed as 14000 * (1/200).
+"""
 
 FAULT_KINDS = ('abrupt', 'ramp', 'failure')
 DISTURBANCE_KINDS = ('impulse', 'step', 'sinusoid')
@@ -79,7 +82,7 @@ class CurrentChange:
 
 @dataclass(frozen=True)
 class Fault:
-    """A change of one thruster's health w_i (3): abrupt LOE, linear ramp (incipient) or failure."""
+    """A change of one thruster's health w_i (3): abrupt LOE, linear ramp or failure."""
 
     thruster: int
     t: float
@@ -90,7 +93,11 @@ class Fault:
 
 @dataclass(frozen=True)
 class Disturbance:
-    """An additive world-frame force d (3): rectangular impulse, step, or sinusoid of amplitude `force`."""
+    """
+    An additive world-frame force d (3).
+
+    Rectangular impulse, step, or sinusoid of amplitude `force`.
+    """
 
     kind: str
     t_start: float
@@ -102,7 +109,7 @@ class Disturbance:
 
 @dataclass(frozen=True)
 class OdometryTiming:
-    """Faults of the odometry link (scenario key timing.odometry; rov_sim.sensor_link.SensorLink)."""
+    """Faults of the odometry link (scenario key timing.odometry; sensor_link.SensorLink)."""
 
     dropout_rate: float = 0.0
     burst_rate_hz: float = 0.0
@@ -115,8 +122,13 @@ class OdometryTiming:
     @property
     def perfect(self) -> bool:
         """Every sample delivered at once and in order."""
-        return (self.dropout_rate == 0.0 and self.burst_rate_hz == 0.0 and self.latency_s == 0.0
-                and self.jitter_s == 0.0 and self.reorder_rate == 0.0)
+        return (
+            self.dropout_rate == 0.0
+            and self.burst_rate_hz == 0.0
+            and self.latency_s == 0.0
+            and self.jitter_s == 0.0
+            and self.reorder_rate == 0.0
+        )
 
 
 @dataclass(frozen=True)
@@ -159,7 +171,7 @@ class Scenario:
     timing: Timing = Timing()
 
     def current_at(self, t: float) -> MarineCurrent:
-        """The true marine current at sample time t (the last matching change wins)."""
+        """Return the true marine current at sample time t (the last matching change wins)."""
         current = self.actual_current
         for change in self.current_changes:
             if change.t_start - TIME_EPS <= t < change.t_end - TIME_EPS:
@@ -180,21 +192,23 @@ class Scenario:
         return w[0], w[1], w[2], w[3]
 
     def disturbance_at(self, t: float) -> tuple[float, float, float]:
-        """The additive world-frame force d of (3) at sample time t: (T_x N, T_y N, M_z N m)."""
+        """Return the world-frame force d of (3) at sample time t: (T_x N, T_y N, M_z N m)."""
         dx = dy = dm = 0.0
         for dist in self.disturbances:
             if not (dist.t_start - TIME_EPS <= t < dist.t_end - TIME_EPS):
                 continue
             gain = 1.0
             if dist.kind == 'sinusoid':
-                gain = math.sin(2.0 * math.pi * dist.frequency_hz * (t - dist.t_start) + dist.phase_rad)
+                gain = math.sin(
+                    2.0 * math.pi * dist.frequency_hz * (t - dist.t_start) + dist.phase_rad
+                )
             dx += gain * dist.force[0]
             dy += gain * dist.force[1]
             dm += gain * dist.force[2]
         return dx, dy, dm
 
     def breakpoints(self) -> list[float]:
-        """Times at which a piecewise-constant input may change (sorted)."""
+        """Return the times at which a piecewise-constant input may change (sorted)."""
         times = {0.0}
         for c in self.current_changes:
             times.update((c.t_start, c.t_end))
@@ -215,29 +229,49 @@ class Scenario:
 
 # ---------------------------------------------------------------- validation helpers
 
+
 class _Checker:
     def __init__(self, source: str) -> None:
         self.source = source
 
     def fail(self, key: str, expected: str, got: Any) -> ScenarioError:
-        return ScenarioError(f"scenario {self.source}: key '{key}': expected {expected}, got {got!r}")
+        return ScenarioError(
+            f"scenario {self.source}: key '{key}': expected {expected}, got {got!r}"
+        )
 
-    def mapping(self, value: Any, key: str, required: set[str], optional: set[str]) -> dict[str, Any]:
+    def mapping(
+        self, value: Any, key: str, required: set[str], optional: set[str]
+    ) -> dict[str, Any]:
         if not isinstance(value, dict):
             raise self.fail(key or '<document>', 'a mapping', value)
         for k in value:
             if k not in required and k not in optional:
                 allowed = ', '.join(sorted(required | optional))
-                raise ScenarioError(f"scenario {self.source}: unknown key '{_join(key, str(k))}' "
-                                    f"(allowed here: {allowed})")
+                raise ScenarioError(
+                    f"scenario {self.source}: unknown key '{_join(key, str(k))}' "
+                    f'(allowed here: {allowed})'
+                )
         for k in sorted(required):
             if k not in value:
-                raise ScenarioError(f"scenario {self.source}: missing required key '{_join(key, k)}'")
+                raise ScenarioError(
+                    f"scenario {self.source}: missing required key '{_join(key, k)}'"
+                )
         return value
 
-    def number(self, value: Any, key: str, lo: float = -math.inf, hi: float = math.inf,
-               lo_open: bool = False, what: str = 'a finite number') -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    def number(
+        self,
+        value: Any,
+        key: str,
+        lo: float = -math.inf,
+        hi: float = math.inf,
+        lo_open: bool = False,
+        what: str = 'a finite number',
+    ) -> float:
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not math.isfinite(value)
+        ):
             raise self.fail(key, what, value)
         v = float(value)
         if v < lo or v > hi or (lo_open and v == lo):
@@ -246,9 +280,11 @@ class _Checker:
 
     def vector(self, value: Any, key: str, n: int, what: str) -> tuple[float, ...]:
         if not isinstance(value, (list, tuple)) or len(value) != n:
-            raise self.fail(key, f"a list of {n} finite numbers {what}", value)
-        return tuple(self.number(v, f"{key}[{i}]", what=f"a finite number ({what})")
-                     for i, v in enumerate(value))
+            raise self.fail(key, f'a list of {n} finite numbers {what}', value)
+        return tuple(
+            self.number(v, f'{key}[{i}]', what=f'a finite number ({what})')
+            for i, v in enumerate(value)
+        )
 
     def string(self, value: Any, key: str) -> str:
         if not isinstance(value, str) or not value:
@@ -262,10 +298,12 @@ class _Checker:
 
 
 def _join(prefix: str, key: str) -> str:
-    return f"{prefix}.{key}" if prefix else key
+    return f'{prefix}.{key}' if prefix else key
 
 
-def _current(chk: _Checker, doc: Any) -> tuple[MarineCurrent, MarineCurrent, tuple[CurrentChange, ...]]:
+def _current(
+    chk: _Checker, doc: Any
+) -> tuple[MarineCurrent, MarineCurrent, tuple[CurrentChange, ...]]:
     if doc is None:
         zero = MarineCurrent(0.0, 0.0)
         return zero, zero, ()
@@ -279,10 +317,12 @@ def _current(chk: _Checker, doc: Any) -> tuple[MarineCurrent, MarineCurrent, tup
         raise chk.fail('current.changes', 'a list of {t_start, t_end, value}', changes_doc)
     changes = []
     for i, item in enumerate(changes_doc):
-        key = f"current.changes[{i}]"
+        key = f'current.changes[{i}]'
         item = chk.mapping(item, key, {'t_start', 't_end', 'value'}, set())
         t0 = chk.number(item['t_start'], key + '.t_start', lo=0.0, what='a time >= 0 s')
-        t1 = chk.number(item['t_end'], key + '.t_end', lo=t0, lo_open=True, what=f'a time > t_start ({t0} s)')
+        t1 = chk.number(
+            item['t_end'], key + '.t_end', lo=t0, lo_open=True, what=f'a time > t_start ({t0} s)'
+        )
         value = MarineCurrent(*chk.vector(item['value'], key + '.value', 2, '[vx, vy] m/s'))
         changes.append(CurrentChange(t0, t1, value))
     return nominal, actual, tuple(changes)
@@ -295,7 +335,7 @@ def _faults(chk: _Checker, doc: Any) -> tuple[Fault, ...]:
         raise chk.fail('faults', 'a list of {thruster, t, kind, w[, t_end]}', doc)
     faults = []
     for i, item in enumerate(doc):
-        key = f"faults[{i}]"
+        key = f'faults[{i}]'
         if not isinstance(item, dict):
             raise chk.fail(key, 'a mapping {thruster, t, kind, w[, t_end]}', item)
         kind = chk.choice(item.get('kind'), key + '.kind', FAULT_KINDS)
@@ -304,24 +344,46 @@ def _faults(chk: _Checker, doc: Any) -> tuple[Fault, ...]:
         optional = {'w'} if kind == 'failure' else set()
         chk.mapping(item, key, required, optional)
         thruster = item['thruster']
-        if isinstance(thruster, bool) or not isinstance(thruster, int) or thruster not in (1, 2, 3, 4):
+        if (
+            isinstance(thruster, bool)
+            or not isinstance(thruster, int)
+            or thruster not in (1, 2, 3, 4)
+        ):
             raise chk.fail(key + '.thruster', 'an integer 1..4 (Fig. 2 numbering)', thruster)
         t = chk.number(item['t'], key + '.t', lo=0.0, what='a time >= 0 s')
         t_end = None
         if kind == 'failure':
-            w = chk.number(item.get('w', 0.0), key + '.w', lo=0.0, hi=0.0, what='0 (a failure has w = 0)')
+            w = chk.number(
+                item.get('w', 0.0), key + '.w', lo=0.0, hi=0.0, what='0 (a failure has w = 0)'
+            )
         else:
-            w = chk.number(item['w'], key + '.w', lo=0.0, hi=1.0, lo_open=True,
-                           what="a health in (0, 1] (use kind: failure for w = 0)")
+            w = chk.number(
+                item['w'],
+                key + '.w',
+                lo=0.0,
+                hi=1.0,
+                lo_open=True,
+                what='a health in (0, 1] (use kind: failure for w = 0)',
+            )
         if kind == 'ramp':
-            t_end = chk.number(item['t_end'], key + '.t_end', lo=t, lo_open=True, what=f'a time > t ({t} s)')
+            t_end = chk.number(
+                item['t_end'], key + '.t_end', lo=t, lo_open=True, what=f'a time > t ({t} s)'
+            )
         faults.append(Fault(int(thruster), t, kind, w, t_end))
     faults.sort(key=lambda f: f.t)
     for a in faults:
         for b in faults:
-            if a is not b and a.thruster == b.thruster and a.kind == 'ramp' and a.t < b.t < a.t_end:
-                raise ScenarioError(f"scenario {chk.source}: key 'faults': thruster {a.thruster} has an event at "
-                                    f"{b.t} s inside its ramp [{a.t}, {a.t_end}] s; expected non-overlapping events")
+            if (
+                a is not b
+                and a.thruster == b.thruster
+                and a.kind == 'ramp'
+                and a.t < b.t < a.t_end
+            ):
+                raise ScenarioError(
+                    f"scenario {chk.source}: key 'faults': thruster {a.thruster} has an event at "
+                    f'{b.t} s inside its ramp [{a.t}, {a.t_end}] s; expected non-overlapping '
+                    'events'
+                )
     return tuple(faults)
 
 
@@ -332,7 +394,7 @@ def _disturbances(chk: _Checker, doc: Any) -> tuple[Disturbance, ...]:
         raise chk.fail('disturbances', 'a list of {kind, t_start, ..., force}', doc)
     out = []
     for i, item in enumerate(doc):
-        key = f"disturbances[{i}]"
+        key = f'disturbances[{i}]'
         if not isinstance(item, dict):
             raise chk.fail(key, 'a mapping {kind, t_start, ..., force}', item)
         kind = chk.choice(item.get('kind'), key + '.kind', DISTURBANCE_KINDS)
@@ -341,22 +403,46 @@ def _disturbances(chk: _Checker, doc: Any) -> tuple[Disturbance, ...]:
         elif kind == 'step':
             chk.mapping(item, key, {'kind', 't_start', 'force'}, {'t_end'})
         else:
-            chk.mapping(item, key, {'kind', 't_start', 't_end', 'force', 'frequency_hz'}, {'phase_rad'})
+            chk.mapping(
+                item, key, {'kind', 't_start', 't_end', 'force', 'frequency_hz'}, {'phase_rad'}
+            )
         t0 = chk.number(item['t_start'], key + '.t_start', lo=0.0, what='a time >= 0 s')
-        force = chk.vector(item['force'], key + '.force', 3, '[Tx N, Ty N, Mz N m] in the world frame')
+        force = chk.vector(
+            item['force'], key + '.force', 3, '[Tx N, Ty N, Mz N m] in the world frame'
+        )
         freq = phase = 0.0
         if kind == 'impulse':
-            t1 = t0 + chk.number(item['duration'], key + '.duration', lo=0.0, lo_open=True,
-                                 what='a duration > 0 s')
+            t1 = t0 + chk.number(
+                item['duration'], key + '.duration', lo=0.0, lo_open=True, what='a duration > 0 s'
+            )
         elif kind == 'step':
             t1 = math.inf
             if 't_end' in item:
-                t1 = chk.number(item['t_end'], key + '.t_end', lo=t0, lo_open=True, what=f'a time > t_start ({t0} s)')
+                t1 = chk.number(
+                    item['t_end'],
+                    key + '.t_end',
+                    lo=t0,
+                    lo_open=True,
+                    what=f'a time > t_start ({t0} s)',
+                )
         else:
-            t1 = chk.number(item['t_end'], key + '.t_end', lo=t0, lo_open=True, what=f'a time > t_start ({t0} s)')
-            freq = chk.number(item['frequency_hz'], key + '.frequency_hz', lo=0.0, lo_open=True,
-                              what='a frequency > 0 Hz')
-            phase = chk.number(item.get('phase_rad', 0.0), key + '.phase_rad', what='a phase in rad')
+            t1 = chk.number(
+                item['t_end'],
+                key + '.t_end',
+                lo=t0,
+                lo_open=True,
+                what=f'a time > t_start ({t0} s)',
+            )
+            freq = chk.number(
+                item['frequency_hz'],
+                key + '.frequency_hz',
+                lo=0.0,
+                lo_open=True,
+                what='a frequency > 0 Hz',
+            )
+            phase = chk.number(
+                item.get('phase_rad', 0.0), key + '.phase_rad', what='a phase in rad'
+            )
         out.append(Disturbance(kind, t0, t1, force, freq, phase))
     return tuple(out)
 
@@ -376,12 +462,29 @@ def _timing(chk: _Checker, doc: Any) -> Timing:
     if doc is None:
         return Timing()
     doc = chk.mapping(doc, 'timing', set(), {'odometry', 'controller'})
-    odo_doc = chk.mapping(doc.get('odometry', {}), 'timing.odometry', set(),
-                          {'dropout_rate', 'burst_rate_hz', 'burst_length_s', 'latency_s', 'jitter_s',
-                           'reorder_rate', 'reorder_delay_s'})
+    odo_doc = chk.mapping(
+        doc.get('odometry', {}),
+        'timing.odometry',
+        set(),
+        {
+            'dropout_rate',
+            'burst_rate_hz',
+            'burst_length_s',
+            'latency_s',
+            'jitter_s',
+            'reorder_rate',
+            'reorder_delay_s',
+        },
+    )
 
-    def value(d: dict, group: str, name: str, hi: float = math.inf, hi_open: bool = False,
-              what: str = 'a value >= 0') -> float:
+    def value(
+        d: dict,
+        group: str,
+        name: str,
+        hi: float = math.inf,
+        hi_open: bool = False,
+        what: str = 'a value >= 0',
+    ) -> float:
         v = chk.number(d.get(name, 0.0), f'timing.{group}.{name}', lo=0.0, hi=hi, what=what)
         if hi_open and v == hi:
             raise chk.fail(f'timing.{group}.{name}', what, d.get(name))
@@ -395,32 +498,49 @@ def _timing(chk: _Checker, doc: Any) -> Timing:
         latency_s=value(odo_doc, 'odometry', 'latency_s', what='a delay >= 0 s'),
         jitter_s=value(odo_doc, 'odometry', 'jitter_s', what='a delay >= 0 s'),
         reorder_rate=value(odo_doc, 'odometry', 'reorder_rate', 1.0, True, rate),
-        reorder_delay_s=value(odo_doc, 'odometry', 'reorder_delay_s', what='a delay >= 0 s'))
+        reorder_delay_s=value(odo_doc, 'odometry', 'reorder_delay_s', what='a delay >= 0 s'),
+    )
     if (odo.burst_rate_hz > 0.0) != (odo.burst_length_s > 0.0):
-        raise ScenarioError(f"scenario {chk.source}: keys 'timing.odometry.burst_rate_hz' and 'burst_length_s': "
-                            f"expected both > 0 (bursts) or both 0, got {odo.burst_rate_hz} and {odo.burst_length_s}")
+        raise ScenarioError(
+            f"scenario {chk.source}: keys 'timing.odometry.burst_rate_hz' and 'burst_length_s': "
+            f'expected both > 0 (bursts) or both 0, got {odo.burst_rate_hz} and '
+            f'{odo.burst_length_s}'
+        )
     if (odo.reorder_rate > 0.0) != (odo.reorder_delay_s > 0.0):
-        raise ScenarioError(f"scenario {chk.source}: keys 'timing.odometry.reorder_rate' and 'reorder_delay_s': "
-                            f"expected both > 0 (reordering) or both 0, got {odo.reorder_rate} and "
-                            f"{odo.reorder_delay_s}")
-    ctl_doc = chk.mapping(doc.get('controller', {}), 'timing.controller', set(),
-                          {'command_delay_s', 'command_jitter_s'})
-    ctl = ControllerTiming(command_delay_s=value(ctl_doc, 'controller', 'command_delay_s', what='a delay >= 0 s'),
-                           command_jitter_s=value(ctl_doc, 'controller', 'command_jitter_s',
-                                                  what='a delay >= 0 s'))
+        raise ScenarioError(
+            f"scenario {chk.source}: keys 'timing.odometry.reorder_rate' and 'reorder_delay_s': "
+            f'expected both > 0 (reordering) or both 0, got {odo.reorder_rate} and '
+            f'{odo.reorder_delay_s}'
+        )
+    ctl_doc = chk.mapping(
+        doc.get('controller', {}),
+        'timing.controller',
+        set(),
+        {'command_delay_s', 'command_jitter_s'},
+    )
+    ctl = ControllerTiming(
+        command_delay_s=value(ctl_doc, 'controller', 'command_delay_s', what='a delay >= 0 s'),
+        command_jitter_s=value(ctl_doc, 'controller', 'command_jitter_s', what='a delay >= 0 s'),
+    )
     return Timing(odo, ctl)
 
 
 def scenario_from_dict(doc: Any, source: str = '<dict>') -> Scenario:
-    """Validate a parsed scenario document; raises ScenarioError on any unknown key or bad value."""
+    """Validate a parsed scenario document; raise ScenarioError on an unknown key or bad value."""
     chk = _Checker(source)
-    chk.mapping(doc, '', {'name', 'duration_s', 'initial_state'},
-                {'description', 'current', 'faults', 'disturbances', 'noise', 'reference', 'timing'})
+    chk.mapping(
+        doc,
+        '',
+        {'name', 'duration_s', 'initial_state'},
+        {'description', 'current', 'faults', 'disturbances', 'noise', 'reference', 'timing'},
+    )
     name = chk.string(doc['name'], 'name')
     description = doc.get('description', '')
     if not isinstance(description, str):
         raise chk.fail('description', 'a string', description)
-    duration = chk.number(doc['duration_s'], 'duration_s', lo=0.0, lo_open=True, what='a duration > 0 s')
+    duration = chk.number(
+        doc['duration_s'], 'duration_s', lo=0.0, lo_open=True, what='a duration > 0 s'
+    )
     init = chk.mapping(doc['initial_state'], 'initial_state', {'x1', 'x2'}, set())
     x1 = chk.vector(init['x1'], 'initial_state.x1', 3, '[x m, y m, psi rad]')
     x2 = chk.vector(init['x2'], 'initial_state.x2', 3, '[x_dot m/s, y_dot m/s, psi_dot rad/s]')
@@ -428,12 +548,22 @@ def scenario_from_dict(doc: Any, source: str = '<dict>') -> Scenario:
     reference = doc.get('reference', {})
     if not isinstance(reference, dict):
         raise chk.fail('reference', "a mapping (the controller's reference parameters)", reference)
-    return Scenario(name=name, duration_s=duration, initial_x1=x1, initial_x2=x2,
-                    nominal_current=nominal, actual_current=actual, current_changes=changes,
-                    faults=_faults(chk, doc.get('faults')),
-                    disturbances=_disturbances(chk, doc.get('disturbances')),
-                    noise_scale=_noise(chk, doc.get('noise')), reference=dict(reference),
-                    description=description, source=source, timing=_timing(chk, doc.get('timing')))
+    return Scenario(
+        name=name,
+        duration_s=duration,
+        initial_x1=x1,
+        initial_x2=x2,
+        nominal_current=nominal,
+        actual_current=actual,
+        current_changes=changes,
+        faults=_faults(chk, doc.get('faults')),
+        disturbances=_disturbances(chk, doc.get('disturbances')),
+        noise_scale=_noise(chk, doc.get('noise')),
+        reference=dict(reference),
+        description=description,
+        source=source,
+        timing=_timing(chk, doc.get('timing')),
+    )
 
 
 def bundled_scenarios() -> list[str]:
@@ -442,24 +572,30 @@ def bundled_scenarios() -> list[str]:
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Load a bundled scenario by name ('paper', 'nominal', ...) or a scenario YAML file by path."""
+    """Load a bundled scenario by name ('paper', 'nominal', ...) or a scenario YAML by path."""
     text_name = str(name_or_path)
     if not text_name:
-        raise ScenarioError("scenario: expected a bundled name (" + ', '.join(bundled_scenarios())
-                            + ") or a YAML path, got ''")
+        raise ScenarioError(
+            'scenario: expected a bundled name ('
+            + ', '.join(bundled_scenarios())
+            + ") or a YAML path, got ''"
+        )
     path = Path(text_name)
     if not (text_name.endswith(('.yaml', '.yml')) or path.parent != Path('.')):
-        bundled = SCENARIO_DIR / f"{text_name}.yaml"
+        bundled = SCENARIO_DIR / f'{text_name}.yaml'
         if not bundled.is_file():
-            raise ScenarioError(f"scenario '{text_name}': no such bundled scenario; expected one of "
-                                + ', '.join(bundled_scenarios()) + " or a path to a YAML file")
+            raise ScenarioError(
+                f"scenario '{text_name}': no such bundled scenario; expected one of "
+                + ', '.join(bundled_scenarios())
+                + ' or a path to a YAML file'
+            )
         path = bundled
     try:
         text = path.read_text()
     except OSError as exc:
-        raise ScenarioError(f"scenario {path}: cannot read file: {exc.strerror}") from None
+        raise ScenarioError(f'scenario {path}: cannot read file: {exc.strerror}') from None
     try:
         doc = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise ScenarioError(f"scenario {path}: malformed YAML: {exc}") from None
+        raise ScenarioError(f'scenario {path}: malformed YAML: {exc}') from None
     return scenario_from_dict(doc, str(path))

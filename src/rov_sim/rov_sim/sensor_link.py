@@ -1,4 +1,5 @@
-"""Timing faults between the plant and the controller: a lossy, late odometry link and late commands.
+"""
+Timing faults between the plant and the controller: a lossy, late odometry link and late commands.
 
 Pure and deterministic under a seed (no middleware, no wall clock): the simulator node and the
 pure closed loop both ask these classes what happens to each sample and each command.
@@ -10,7 +11,8 @@ pure closed loop both ask these classes what happens to each sample and each com
   - otherwise delivered at t + latency_s + U[0, jitter_s], plus reorder_delay_s with probability
     reorder_rate (then it arrives after newer samples: out of order).
 Every sample draws the same four uniform numbers whatever the settings, so changing one fault does
-not reshuffle the others. Samples come out of `receive(now)` in arrival order (stamp order on ties).
+not reshuffle the others. Samples come out of `receive(now)` in arrival order (stamp order on
+ties).
 
 `CommandLink` delays each command by command_delay_s + U[0, command_jitter_s] (timing.controller),
 never letting a command overtake an earlier one (a slow controller finishes its steps in order);
@@ -21,21 +23,22 @@ iteration per fresh delivered sample (a sample older than one already delivered 
 a stamp-checking subscriber does), the thrusters holding the last command that arrived.
 
 Hooks for a lockstep simulator node (one step at time t, measurement message `msg` of that step):
-    link = SensorLink.for_scenario(scenario, seed); commands = CommandLink.for_scenario(scenario, seed)
+    link = SensorLink.for_scenario(scenario, seed); commands = CommandLink.for_scenario(scenario,
+    seed)
     link.send(t, msg); for m in link.receive(t): publish(m)            # instead of publish(msg)
     commands.send(t, u) on each thruster command; u = commands.command_at(t) before integrating
 (`SensorLink.perfect` / `CommandLink.perfect`: nothing to do, and lockstep can keep waiting for
 the command answering every sample; with losses it must wait only for the delivered ones).
 """
+
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import heapq
 import math
-from dataclasses import dataclass, field
 from typing import Any, Iterator
 
 import numpy as np
-
 from rov_sim.scenario import ControllerTiming, OdometryTiming, Scenario
 
 ODOMETRY_STREAM = 0x0D0
@@ -46,7 +49,7 @@ COMMAND_STREAM = 0xC0D
 
 @dataclass(frozen=True)
 class Delivery:
-    """What the link does with one sample: dropped (cause 'random' or 'burst'), or its arrival time."""
+    """What the link does with a sample: dropped (cause 'random' or 'burst'), or its arrival."""
 
     stamp: float
     dropped: bool
@@ -85,13 +88,17 @@ class SensorLink:
         return self.timing.perfect
 
     def decide(self, stamp: float) -> Delivery:
-        """The fate of the next sample (stamps in measurement order)."""
+        """Return the fate of the next sample (stamps in measurement order)."""
         tm = self.timing
         u_loss, u_burst, u_jitter, u_reorder = self._rng.random(4).tolist()
         dt = 0.0 if self._t_previous is None else max(stamp - self._t_previous, 0.0)
         self._t_previous = stamp
         self.stats.sent += 1
-        if stamp >= self._burst_end and tm.burst_rate_hz > 0.0 and u_burst < -math.expm1(-tm.burst_rate_hz * dt):
+        if (
+            stamp >= self._burst_end
+            and tm.burst_rate_hz > 0.0
+            and u_burst < -math.expm1(-tm.burst_rate_hz * dt)
+        ):
             self._burst_end = stamp + tm.burst_length_s
         if stamp < self._burst_end:
             self.stats.dropped_burst += 1
@@ -113,7 +120,7 @@ class SensorLink:
         return d
 
     def receive(self, now: float) -> list:
-        """The payloads that have arrived by `now` (s), in arrival order."""
+        """Return the payloads that have arrived by `now` (s), in arrival order."""
         out = []
         while self._queue and self._queue[0][0] <= now:
             out.append(heapq.heappop(self._queue)[3])
@@ -140,7 +147,7 @@ class CommandLink:
         return self.timing.perfect
 
     def send(self, t: float, command: Any) -> float:
-        """A command issued at t (s); returns when it reaches the thrusters."""
+        """Send a command issued at t (s); return when it reaches the thrusters."""
         tm = self.timing
         arrival = t + tm.command_delay_s + tm.command_jitter_s * float(self._rng.random())
         arrival = max(arrival, self._last_arrival)
@@ -149,7 +156,7 @@ class CommandLink:
         return arrival
 
     def command_at(self, now: float) -> Any:
-        """The newest command that has arrived by `now`, or None before the first."""
+        """Return the newest command that has arrived by `now`, or None before the first."""
         while self._pending and self._pending[0][0] <= now:
             self._current = self._pending.pop(0)[1]
         return self._current
@@ -157,10 +164,13 @@ class CommandLink:
 
 @dataclass
 class LinkedPlant:
-    """A Plant seen through a SensorLink and a CommandLink, for the pure closed loop (module docstring).
+    """
+    A Plant seen through a SensorLink and a CommandLink.
 
-    Same calls as the Plant inside the loop: `measure()` (the delivered sample), `truth()` (the true
-    state at that sample's time), `step(u)` (the command computed on it).
+    For the pure closed loop (module docstring).
+
+    Same calls as the Plant inside the loop: `measure()` (the delivered sample), `truth()` (the
+    true state at that sample's time), `step(u)` (the command computed on it).
     """
 
     plant: Any
@@ -175,7 +185,11 @@ class LinkedPlant:
 
     @classmethod
     def for_scenario(cls, plant, scenario: Scenario, seed: int) -> 'LinkedPlant':
-        return cls(plant, SensorLink.for_scenario(scenario, seed), CommandLink.for_scenario(scenario, seed))
+        return cls(
+            plant,
+            SensorLink.for_scenario(scenario, seed),
+            CommandLink.for_scenario(scenario, seed),
+        )
 
     def deliveries(self, n_steps: int) -> Iterator[int]:
         """Run n_steps plant steps; yield the step index once per fresh delivered sample."""

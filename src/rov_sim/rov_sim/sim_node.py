@@ -1,4 +1,5 @@
-"""Simulator node `rov_sim` (console script `sim_node`): the plant of rov_sim.plant on the graph.
+"""
+Simulator node `rov_sim` (console script `sim_node`): the plant of rov_sim.plant on the graph.
 
 Publishes /clock, /rov/odom (measured state, docs/ARCHITECTURE.md contract) and /rov/sim/truth
 (TRUTH_LAYOUT), subscribes /rov/thrusters/cmd. Parameters: config/sim.yaml.
@@ -13,47 +14,92 @@ The per-step sim time travels in the odometry stamp (every header stamp in the g
 it); in lockstep /clock only keeps the nodes' ROS time current to within `clock_period_s`: a node's
 now() is then at most, never more than, what it would be with a per-step /clock, so an input
 staleness check (now - stamp > timeout) sees a sample as younger or equally old, never older.
+Timing faults (scenario key `timing`, rov_sim.sensor_link) sit between the plant and the graph in
+both modes (rov_sim.link_schedule): each step's odometry goes through the SensorLink (dropped,
+late, out of order) and is published when it arrives, in real time at the first step at or after
+its arrival (latencies round up to whole periods); each command through the CommandLink. In
+lockstep the simulator waits only for the commands answering the samples delivered at a step (a
+step whose samples were all lost advances at once, no deadlock); step 0 and its start-up
+re-publications bypass the link.
 A command that is not 4 finite numbers is rejected (counted, logged throttled, previous command
 held) and never integrated. At the scenario's duration the node logs "scenario complete" and sets
 `finished`; `main` then stops spinning and exits 0.
 """
-import math
-import time
-from pathlib import Path
 
+import math
+from pathlib import Path
+import time
+
+from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters, ThrusterParameters
 from rov_msgs_py import ros
-from rov_msgs_py.node_main import declare_from_file, run_node
 from rov_msgs_py.convert import ArrayPublisher, sec_to_stamp, state_to_odometry
 from rov_msgs_py.msg import Clock, Float64MultiArray, Odometry
+from rov_msgs_py.node_main import declare_settings, Param, run_node
 from rov_msgs_py.qos import COMMAND_QOS, sensor_qos
 from rov_msgs_py.topics import CLOCK, ODOM, SIM_TRUTH, THRUSTER_CMD, TRUTH_LAYOUT
-from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters, ThrusterParameters
+from rov_sim.link_schedule import LinkSchedule
 from rov_sim.noise import DEFAULT_SIM_FILE, NoiseParameters
 from rov_sim.plant import Plant
 from rov_sim.scenario import load_scenario
 
 MODES = ('lockstep', 'realtime')
-NOISE_NAMES = ('position_sigma_m', 'heading_sigma_rad', 'velocity_sigma_m_s', 'yaw_rate_sigma_rad_s')
-DESCRIPTIONS = {
-    'scenario': "bundled scenario name (paper, nominal, ...) or a scenario YAML path",
-    'seed': "sensor-noise seed (int >= 0)",
-    'mode': "lockstep | realtime",
-    'rate_hz': "sample rate, Hz (plant dt = 1 / rate_hz)",
-    'vehicle_file': "ROS parameter file with vehicle.* and thrusters.*; '' = bundled vehicle.yaml",
-    'substeps': "RK4 steps per sample (int >= 1)",
-    'lockstep_timeout_s': "wall s without a command after odom_k before stepping with the held command",
-    'startup_republish_s': "wall s between re-publications of step 0 before the first command",
-    'exit_on_complete': "stop at the scenario's duration_s",
-    'exit_linger_s': "wall s main keeps spinning after completion so the last messages go out",
-    'log_throttle_s': "wall s between repeated warnings (rejected commands, lockstep timeouts)",
-    'lockstep_history_depth': "lockstep: samples kept by the reliable /rov/odom and /rov/sim/truth writers",
-    'clock_period_s': "lockstep: sim s between /clock messages (rounded to whole steps; 0 = every step); "
-                      "step 0 and the final step always; realtime: every step",
-    'noise.position_sigma_m': "white position noise sigma, m",
-    'noise.heading_sigma_rad': "white heading noise sigma, rad",
-    'noise.velocity_sigma_m_s': "white world-velocity noise sigma, m/s",
-    'noise.yaw_rate_sigma_rad_s': "white yaw-rate noise sigma, rad/s",
-}
+NOISE_NAMES = (
+    'position_sigma_m',
+    'heading_sigma_rad',
+    'velocity_sigma_m_s',
+    'yaw_rate_sigma_rad_s',
+)
+PARAMETERS = (
+    Param('scenario', 'bundled scenario name (paper, nominal, ...) or a scenario YAML path'),
+    Param('seed', 'sensor-noise seed', range=(0, 2**31 - 1)),
+    Param('mode', 'lockstep: step on each command; realtime: a wall-clock timer', choices=MODES),
+    Param('rate_hz', 'sample rate, Hz (plant dt = 1 / rate_hz)', range=(1.0, 10000.0)),
+    Param(
+        'vehicle_file',
+        "ROS parameter file with vehicle.* and thrusters.*; '' = bundled vehicle.yaml",
+    ),
+    Param('substeps', 'RK4 steps per sample', range=(1, 1000)),
+    Param(
+        'lockstep_timeout_s',
+        'wall s without a command after odom_k before stepping with the held command',
+        range=(0.001, 3600.0),
+    ),
+    Param(
+        'startup_republish_s',
+        'wall s between re-publications of step 0 before the first command',
+        range=(0.001, 3600.0),
+    ),
+    Param('exit_on_complete', "stop at the scenario's duration_s"),
+    Param(
+        'exit_linger_s',
+        'wall s main keeps spinning after completion so the last messages go out',
+        range=(0.0, 3600.0),
+    ),
+    Param(
+        'log_throttle_s',
+        'wall s between repeated warnings (rejected commands, lockstep timeouts)',
+        range=(0.001, 3600.0),
+    ),
+    Param(
+        'lockstep_history_depth',
+        'lockstep: samples kept by the reliable /rov/odom and /rov/sim/truth writers',
+        range=(1, 1000000),
+    ),
+    Param(
+        'clock_period_s',
+        'lockstep: sim s between /clock messages (rounded to whole steps; 0 = every step); '
+        'step 0 and the final step always; realtime: every step',
+        range=(0.0, 3600.0),
+    ),
+    Param('noise.position_sigma_m', 'white position noise sigma, m', range=(0.0, 1000.0)),
+    Param('noise.heading_sigma_rad', 'white heading noise sigma, rad', range=(0.0, 10.0)),
+    Param(
+        'noise.velocity_sigma_m_s', 'white world-velocity noise sigma, m/s', range=(0.0, 1000.0)
+    ),
+    Param('noise.yaw_rate_sigma_rad_s', 'white yaw-rate noise sigma, rad/s', range=(0.0, 100.0)),
+)
+"""The simulator's parameters (defaults: config/sim.yaml), read-only; the ranges are the
+descriptors' (both backends reject a value outside them on declare)."""
 
 
 class SimNode(ros.Node):
@@ -61,30 +107,22 @@ class SimNode(ros.Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_sim', **kwargs)
-        values = declare_from_file(self, DESCRIPTIONS, DEFAULT_SIM_FILE)
-        self.mode = str(values['mode'])
-        if self.mode not in MODES:
-            raise ValueError(f"parameter mode: expected lockstep | realtime, got {self.mode!r}")
-        rate = float(values['rate_hz'])
-        if not (math.isfinite(rate) and rate > 0.0):
-            raise ValueError(f"parameter rate_hz: expected a rate > 0 Hz, got {rate!r}")
-        for name in ('lockstep_timeout_s', 'startup_republish_s', 'log_throttle_s'):
-            if not (math.isfinite(values[name]) and values[name] > 0.0):
-                raise ValueError(f"parameter {name}: expected a time > 0 s, got {values[name]!r}")
-        depth = values['lockstep_history_depth']
-        if isinstance(depth, bool) or not isinstance(depth, int) or depth < 1:
-            raise ValueError(f"parameter lockstep_history_depth: expected an integer >= 1, got {depth!r}")
-        period = values['clock_period_s']
-        if not (isinstance(period, float) and math.isfinite(period) and period >= 0.0):
-            raise ValueError(f"parameter clock_period_s: expected a time >= 0 s, got {period!r}")
-        if not (math.isfinite(values['exit_linger_s']) and values['exit_linger_s'] >= 0.0):
-            raise ValueError(f"parameter exit_linger_s: expected a time >= 0 s, got {values['exit_linger_s']!r}")
+        settings = declare_settings(self, PARAMETERS, DEFAULT_SIM_FILE, 'SimSettings')
+        values = settings.as_dict()
+        self.mode = settings.mode
+        rate = settings.rate_hz
         vehicle = Path(values['vehicle_file']) if values['vehicle_file'] else DEFAULT_VEHICLE_FILE
         self.scenario = load_scenario(values['scenario'])
         noise = NoiseParameters.from_dict({n: values['noise.' + n] for n in NOISE_NAMES})
-        self.plant = Plant(ModelParameters.from_yaml(vehicle), ThrusterParameters.from_yaml(vehicle),
-                           self.scenario, seed=values['seed'], dt=1.0 / rate, noise=noise,
-                           substeps=values['substeps'])
+        self.plant = Plant(
+            ModelParameters.from_yaml(vehicle),
+            ThrusterParameters.from_yaml(vehicle),
+            self.scenario,
+            seed=values['seed'],
+            dt=1.0 / rate,
+            noise=noise,
+            substeps=values['substeps'],
+        )
         self.lockstep_timeout_s = float(values['lockstep_timeout_s'])
         self.exit_on_complete = bool(values['exit_on_complete'])
         self.exit_linger_s = float(values['exit_linger_s'])
@@ -95,36 +133,52 @@ class SimNode(ros.Node):
         self.timeouts = 0
         self.commands_received = 0
         self._command = [0.0, 0.0, 0.0, 0.0]
+        self.schedule = LinkSchedule.for_scenario(self.scenario, values['seed'], self._command)
         self._published_wall = time.monotonic()
-        # lockstep: /clock on every clock_every-th step (and on step 0 and the final one); realtime: every step
-        self.clock_every = max(1, int(round(period * rate))) if self.mode == 'lockstep' else 1
+        # lockstep: /clock on every clock_every-th step (and on step 0 and the final one);
+        # realtime: every step
+        self.clock_every = (
+            max(1, int(round(settings.clock_period_s * rate))) if self.mode == 'lockstep' else 1
+        )
         self.clock_published = 0
         self._final_clock_sent = False
 
-        # Reliable publishers match best-effort (driver-style) and reliable (lockstep) subscribers. In
-        # lockstep the history is `lockstep_history_depth` deep so that a reader outside the lockstep
-        # chain (isolator, recorder) that falls behind loses no sample.
+        # Reliable publishers match best-effort (driver-style) and reliable (lockstep) subscribers.
+        # In lockstep the history is `lockstep_history_depth` deep so that a reader outside the
+        # lockstep chain (isolator, recorder) that falls behind loses no sample.
         if self.mode == 'lockstep':
-            out_qos = ros.QoSProfile(history=ros.HistoryPolicy.KEEP_LAST, depth=values['lockstep_history_depth'],
-                                     reliability=ros.ReliabilityPolicy.RELIABLE,
-                                     durability=ros.DurabilityPolicy.VOLATILE)
+            out_qos = ros.QoSProfile(
+                history=ros.HistoryPolicy.KEEP_LAST,
+                depth=values['lockstep_history_depth'],
+                reliability=ros.ReliabilityPolicy.RELIABLE,
+                durability=ros.DurabilityPolicy.VOLATILE,
+            )
         else:
             out_qos = sensor_qos(lockstep=True)
         self._clock_pub = self.create_publisher(Clock, CLOCK, COMMAND_QOS)
         self._odom_pub = self.create_publisher(Odometry, ODOM, out_qos)
-        self._truth_pub = ArrayPublisher(self.create_publisher(
-            Float64MultiArray, SIM_TRUTH, out_qos if self.mode == 'lockstep' else COMMAND_QOS), TRUTH_LAYOUT)
+        self._truth_pub = ArrayPublisher(
+            self.create_publisher(
+                Float64MultiArray, SIM_TRUTH, out_qos if self.mode == 'lockstep' else COMMAND_QOS
+            ),
+            TRUTH_LAYOUT,
+        )
         self.create_subscription(Float64MultiArray, THRUSTER_CMD, self._on_command, COMMAND_QOS)
         if self.mode == 'lockstep':
-            self._startup_timer = self.create_timer(float(values['startup_republish_s']), self._on_startup_timer)
+            self._startup_timer = self.create_timer(
+                float(values['startup_republish_s']), self._on_startup_timer
+            )
             # checked four times per timeout: a late step is at most a quarter timeout late
             self._watchdog = self.create_timer(self.lockstep_timeout_s / 4.0, self._on_watchdog)
         else:
             self._step_timer = self.create_timer(1.0 / rate, self._on_realtime_tick)
         self.get_logger().info(
-            f"scenario '{self.scenario.name}' ({self.scenario.duration_s:g} s, {self.scenario.source}), "
-            f"mode {self.mode}, {rate:g} Hz, seed {values['seed']}")
-        self._publish()
+            f"scenario '{self.scenario.name}' ({self.scenario.duration_s:g} s, "
+            f'{self.scenario.source}), '
+            f'mode {self.mode}, {rate:g} Hz, seed {values["seed"]}'
+            + ('' if self.schedule.perfect else f', timing faults {self.scenario.timing}')
+        )
+        self._publish(direct=True)
 
     # ------------------------------------------------------------------ callbacks
     def _on_command(self, msg) -> None:
@@ -134,20 +188,24 @@ class SimNode(ros.Node):
         if values is None:
             self.rejected_commands += 1
             self.get_logger().warn(
-                f"rejected thruster command {list(msg.data)!r} (expected 4 finite forces, N); holding "
-                f"{self._command}; {self.rejected_commands} rejected so far",
-                throttle_duration_sec=self.log_throttle_s)
+                f'rejected thruster command {list(msg.data)!r} (expected 4 finite forces, N); '
+                'holding '
+                f'{self._command}; {self.rejected_commands} rejected so far',
+                throttle_duration_sec=self.log_throttle_s,
+            )
             return
         self._command = values
         self.commands_received += 1
+        complete = self.schedule.answered(self.plant.t, values)
         if self.mode == 'lockstep':
             if self.commands_received == 1:
                 self._startup_timer.cancel()
-            self._advance()
+            if complete:
+                self._advance()
 
     def _on_startup_timer(self) -> None:
         if self.commands_received == 0 and not self.finished:
-            self._publish()
+            self._publish(direct=True)
 
     def _on_watchdog(self) -> None:
         if self.commands_received == 0 or self.finished:
@@ -155,9 +213,11 @@ class SimNode(ros.Node):
         if time.monotonic() - self._published_wall > self.lockstep_timeout_s:
             self.timeouts += 1
             self.get_logger().warn(
-                f"no thruster command for {self.lockstep_timeout_s:g} s after odom at t = {self.plant.t:.3f} s; "
-                f"stepping with the last command held ({self.timeouts} timeouts)",
-                throttle_duration_sec=self.log_throttle_s)
+                f'no thruster command for {self.lockstep_timeout_s:g} s after odom at t = '
+                f'{self.plant.t:.3f} s; '
+                f'stepping with the last command held ({self.timeouts} timeouts)',
+                throttle_duration_sec=self.log_throttle_s,
+            )
             self._advance()
 
     def _on_realtime_tick(self) -> None:
@@ -166,13 +226,20 @@ class SimNode(ros.Node):
 
     # ------------------------------------------------------------------ plant and outputs
     def _advance(self) -> None:
-        if self.plant.done and self.exit_on_complete:
-            return
-        self.plant.step(self._command)
-        self._publish()
+        """Do one step (lockstep: and the next ones while no sample of theirs was delivered)."""
+        while not (self.plant.done and self.exit_on_complete):
+            self.plant.step(self.schedule.command(self.plant.t))
+            self._publish()
+            if self.mode != 'lockstep' or self.schedule.expected > 0 or self.finished:
+                return
 
-    def _publish(self) -> None:
-        """/clock (on its steps), then /rov/odom, then /rov/sim/truth for the current step."""
+    def _publish(self, direct: bool = False) -> None:
+        """
+        Publish /clock, /rov/odom and /rov/sim/truth for the current step.
+
+        /clock (on its steps), then /rov/odom (through the odometry link unless `direct`), then
+        /rov/sim/truth for the current step.
+        """
         m = self.plant.measure()
         tr = self.plant.truth()
         final = self.plant.done and not self._final_clock_sent
@@ -180,9 +247,24 @@ class SimNode(ros.Node):
             self._final_clock_sent = self._final_clock_sent or final
             self.clock_published += 1
             self._clock_pub.publish(Clock(clock=sec_to_stamp(m.t)))
-        self._odom_pub.publish(state_to_odometry(m.t, m.x1, m.x2))
-        self._truth_pub.publish([*tr.x1.tolist(), *tr.x2.tolist(), *tr.w.tolist(), *tr.d.tolist(),
-                                 float(tr.current.vx), float(tr.current.vy), float(tr.t)])
+        odom = state_to_odometry(m.t, m.x1, m.x2)
+        if direct:
+            self.schedule.expected = 1
+            self._odom_pub.publish(odom)
+        else:
+            for msg in self.schedule.outputs(self.plant.t, m.t, odom):
+                self._odom_pub.publish(msg)
+        self._truth_pub.publish(
+            [
+                *tr.x1.tolist(),
+                *tr.x2.tolist(),
+                *tr.w.tolist(),
+                *tr.d.tolist(),
+                float(tr.current.vx),
+                float(tr.current.vy),
+                float(tr.t),
+            ]
+        )
         self._published_wall = time.monotonic()
         if self.plant.done and self.exit_on_complete and not self.finished:
             self.finished = True
@@ -191,12 +273,19 @@ class SimNode(ros.Node):
                 if timer is not None:
                     timer.cancel()
             self.get_logger().info(
-                f"scenario complete at t = {self.plant.t:.3f} s ({self.plant.k} steps, "
-                f"{self.rejected_commands} rejected commands, {self.timeouts} lockstep timeouts)")
+                f'scenario complete at t = {self.plant.t:.3f} s ({self.plant.k} steps, '
+                f'{self.rejected_commands} rejected commands, {self.timeouts} lockstep timeouts'
+                + (
+                    ''
+                    if self.schedule.perfect
+                    else f', odometry link {self.schedule.odometry.stats}'
+                )
+                + ')'
+            )
 
 
 def _forces(data) -> list[float] | None:
-    """The 4 thruster forces of a command, or None if it is not 4 finite numbers."""
+    """Return the 4 thruster forces of a command, or None if it is not 4 finite numbers."""
     try:
         values = [float(v) for v in data]
     except (TypeError, ValueError):
@@ -208,8 +297,13 @@ def _forces(data) -> list[float] | None:
 
 def main(args=None) -> int:
     """Console script `sim_node`: spin until the scenario is complete (exit 0) or interrupted."""
-    return run_node(SimNode, 'sim_node', args, until=lambda node: node.finished,
-                    linger_s=lambda node: node.exit_linger_s if node.finished else 0.0)
+    return run_node(
+        SimNode,
+        'sim_node',
+        args,
+        until=lambda node: node.finished,
+        linger_s=lambda node: node.exit_linger_s if node.finished else 0.0,
+    )
 
 
 if __name__ == '__main__':

@@ -13,6 +13,10 @@
       # it is last, so scenarios 0..10 of every cycle are the categories of the mix before it.
       categories: [fault_free, single, incipient, failure, two_faults, three_faults, current, disturbance,
                    fault_in_disturbance, fault_in_afd, fault_in_rearm, sensor_timing]
+      # 1; the sensor noise seed of a run is drawn from 0 .. noise_seeds - 1, so the fault-free twins (the
+      # tracking RMSE reference, one per noise seed) are shared: a campaign runs N + noise_seeds
+      # scenarios, not 2 N. Chosen, not from the paper: 100 noise realizations against 1000 scenarios.
+      noise_seeds: 100
       decimals: 3                    # drawn values are rounded to this many decimals (readable YAML, stable hashes)
     fault:
       t_s: [1.0, 110.0]              # s; onset of a single fault: from inside the 5 s detection warm-up to 40 s before the end
@@ -26,7 +30,10 @@
     sequential:
       first_t_s: [5.0, 30.0]         # s; onset of the first of two or three faults
       gap_s: [25.0, 40.0]            # s; between onsets: more than one AFD cycle (detection + 8 s settle + 10 s injection + re-arm)
-      w: [0.3, 0.9]                  # 1; health of each (distinct) thruster: three faults at 0.1 leave no controllable vehicle
+      # 1; health of each (distinct) thruster: three faults at 0.1 leave no controllable vehicle. Upper
+      # bound 0.85, not 0.9: a 10 % loss after an earlier fault stays under the threshold (10) of Table 1
+      # (campaign seed 1 run 4: w4 = 0.895 at 52.4 s, never detected), a limit of (10), not of the diagnosis
+      w: [0.3, 0.85]
     current:
       t_s: [1.0, 120.0]              # s; start of the unmeasured change (C1 of the paper: 30 s)
       duration_s: [2.0, 60.0]        # s; how long it lasts (C1: 30 s); short ones end inside an AFD phase

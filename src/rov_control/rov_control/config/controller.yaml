@@ -3,8 +3,15 @@
 # Integer-looking values carry a decimal point: rclpy rejects an integer for a double parameter.
 /**:
   ros__parameters:
-    mode: lockstep              # lockstep (event-driven on /rov/odom, simulation) | realtime (200 Hz timer)
-    realtime_rate_hz: 200.0     # Hz; control rate in realtime mode (paper 5.1: 200 Hz sampling)
+    mode: lockstep              # lockstep (event-driven on /rov/odom, simulation) | realtime (event-driven, vehicle clock)
+    realtime_rate_hz: 200.0     # Hz; the vehicle's odometry rate (paper 5.1: 200 Hz); realtime is event-driven on
+                                # /rov/odom, a gap over 1.5 periods counts as a missed deadline
+    # s; odometry this far behind the newest sample is a new time base (restarted vehicle or simulator), not a
+    # late sample: chosen, 200 samples at 200 Hz, far beyond any network reordering (a few ms)
+    stamp_resync_s: 1.0
+    # s; realtime reference time origin; .nan = the first valid odometry's stamp. run_graph passes the run's
+    # origin to a restarted controller so the mission's reference continues. Chosen
+    reference_origin_s: .nan
     wait_for_supervisor: true   # lockstep: wait for the supervisor's answer to step k-1 once one was seen
     supervisor_timeout_s: 2.0   # s wall; chosen: then log and proceed with the last command
     supervisor_lag_steps: 4   # steps; lockstep: step k applies the supervisor's answer to step k-L; chosen

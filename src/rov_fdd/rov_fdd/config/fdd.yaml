@@ -12,6 +12,13 @@
     log_throttle_s: 2.0          # s wall; between repeated error messages. Chosen
     status_period_s: 1.0         # s (residual time); period of /rov/fdd/status besides transitions. Chosen
     isolation_timeout_wall_s: 10.0   # s wall; supervisor gives up on a missing isolation result. Chosen
+    # s wall; a starting supervisor waits this long for the controller's W_hat in force (/rov/control/w_hat,
+    # transient local) before starting from supervisor.w_hat_initial, so W_hat survives its restart. Chosen:
+    # discovery on one host takes 0.1-0.5 s; the residual samples of the wait are answered afterwards
+    w_hat_restore_wall_s: 2.0
+    # s; a stamp this far behind the newest is a new time base (restarted vehicle or simulator): the
+    # stream is resynchronised, not rejected until it catches up (detector, supervisor). Chosen: 200 samples at 200 Hz
+    stamp_resync_s: 1.0
     # samples of history on lockstep inputs: the isolator is not in the lockstep chain and may fall
     # behind by up to this many samples (10 s at 200 Hz) without losing one; the detector and the
     # supervisor are in the chain (at most a step behind) and use 50. Chosen, not from the paper.
@@ -93,8 +100,9 @@
       # over the window's 2 periods (the fit has 3 unknowns per channel). Chosen, not from the paper.
       min_samples: 16
     identification:
-      # s; first-order thruster lag assumed by the identification regressor: the value of vehicle.yaml
-      # thrusters.time_constant (the plant's thruster model). 0.0 = ideal thrusters.
+      # s; first-order thruster lag assumed by the identification regressor and by the detector's
+      # observer input (detector.py "Thruster lag": tau_c through the lag, as the thrusters deliver it):
+      # the value of vehicle.yaml thrusters.time_constant (the plant's thruster model). 0.0 = ideal thrusters.
       thruster_time_constant_s: 0.15
       # s; injection start skipped by the identification DFT (the LPF's response to the start of the sinusoid
       # and to the pre-fault past decays first). Chosen, not from the paper; leaves 8 s = 4 periods.

@@ -1,0 +1,193 @@
+"""
+Issue 14 on the multi-process graph.
+
+Nodes killed and restarted mid-run (lockstep and real time), the vehicle stand-in
+(tests/vehicle_standin.py) started before the graph in both modes, and a SIGKILLed runner leaving
+no process behind. Scenario: tests/scenarios/restart_fault.yaml (w3 = 0.7 at 25 s): the fault comes
+after the restart and must be diagnosed as in the paper's C2.
+"""
+
+import json
+import os
+from pathlib import Path
+import re
+import signal
+import subprocess
+import sys
+import time
+
+from conftest import next_domain_id
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / 'scripts'))
+from bench_graph import descendants  # noqa: E402, I100 (after the sys.path entry for bench_graph)
+
+SCENARIO = str(ROOT / 'tests' / 'scenarios' / 'restart_fault.yaml')
+STANDIN = ROOT / 'tests' / 'vehicle_standin.py'
+RUN_GRAPH = ROOT / 'scripts' / 'run_graph.py'
+pytestmark = pytest.mark.skipif(not sys.platform.startswith('linux'), reason='needs /proc')
+
+
+def _env(domain):
+    return dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(domain))
+
+
+def _node_pid(runner: int, name: str):
+    for pid in descendants(runner):
+        try:
+            argv = Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')
+        except OSError:
+            continue
+        if any(Path(a.decode(errors='replace')).name == name for a in argv):
+            return pid
+    return None
+
+
+def _wait_for(predicate, timeout):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.1)
+    return None
+
+
+def _run_graph(tmp_path, domain, *extra):
+    cmd = [
+        sys.executable,
+        str(RUN_GRAPH),
+        '--scenario',
+        SCENARIO,
+        '--layout',
+        'per-node',  # a process per node, each restarted on its own
+        '--no-mcap',
+        '--no-figures',
+        '--out',
+        str(tmp_path),
+        '--domain',
+        str(domain),
+        *extra,
+    ]
+    return subprocess.Popen(
+        cmd, env=_env(domain), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+
+
+FAULT_T = 25.0  # s of mission time: w3 = 0.7 (restart_fault.yaml)
+WARMUP_S = 5.0  # s: detection.warmup_s of fdd.yaml, no detection before it
+
+
+def _assert_c2(tmp_path, out, mission_offset=0.0):
+    """
+    Assert one phase, thruster 3 at 0.7 +- 0.05 (the paper's C2).
+
+    mission_offset: mission time of the graph's time 0 (summary times count from the first stamp
+    the graph saw; a vehicle that was on before the graph is that much further in its mission).
+    """
+    phases = json.loads((tmp_path / 'summary.json').read_text())['afd_phases']
+    assert len(phases) == 1, (phases, out[-4000:])
+    ph = phases[0]
+    assert ph['decision'] == 'fault' and ph['isolated_thruster'] == 3, (ph, out[-4000:])
+    assert abs(ph['w_hat'][2] - 0.7) <= 0.05 and all(
+        abs(w - 1.0) < 0.05 for i, w in enumerate(ph['w_hat']) if i != 2
+    )
+    assert ph['t_detect'] >= WARMUP_S  # warm-up: graph time
+    assert ph['t_detect'] + mission_offset >= FAULT_T  # after the fault: mission time
+
+
+def _stamp(text: str, pattern: str) -> float:
+    match = re.search(pattern + r' (-?[0-9.]+) s', text)
+    assert match, (pattern, text[-4000:])
+    return float(match.group(1))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('mode', ['lockstep', 'realtime'])
+@pytest.mark.parametrize(
+    'node', ['controller_node', 'detector_node', 'isolator_node', 'supervisor_node']
+)
+def test_a_node_killed_mid_run_is_restarted_and_the_later_fault_diagnosed(tmp_path, mode, node):
+    proc = _run_graph(tmp_path, next_domain_id(), '--mode', mode)
+    try:
+        assert _wait_for(lambda: _node_pid(proc.pid, 'sim_node'), 90.0), (
+            'the simulator never started'
+        )
+        time.sleep(2.0)  # a few seconds into the run (lockstep runs ~3x faster than real time)
+        victim = _node_pid(proc.pid, node)
+        assert victim is not None
+        os.kill(victim, signal.SIGKILL)
+        out, _ = proc.communicate(timeout=400)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, out[-4000:]
+    assert f'{node} exited with status -9; restart 1 of' in out
+    _assert_c2(tmp_path, out)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('mode', ['lockstep', 'realtime'])
+def test_the_vehicle_stand_in_started_first_gives_the_paper_decision(tmp_path, mode):
+    domain = next_domain_id()
+    log = tmp_path / 'standin.log'
+    with open(log, 'w') as fh:
+        standin = subprocess.Popen(
+            [sys.executable, str(STANDIN), '--mode', mode, '--scenario', SCENARIO],
+            env=_env(domain),
+            stdout=fh,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+    try:
+        time.sleep(3.0)  # the vehicle is powered on before the graph
+        proc = _run_graph(tmp_path, domain, '--mode', mode, '--no-sim')
+        try:
+            out, _ = proc.communicate(timeout=400)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+    finally:
+        standin.send_signal(signal.SIGINT)
+        try:
+            standin.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            standin.kill()
+    (tmp_path / 'run_graph.log').write_text(out)
+    assert proc.returncode == 0, out[-4000:]
+    assert ('/clock found' if mode == 'lockstep' else 'no /clock, nodes on wall time') in out
+    assert 'not after the previous one' not in out
+    offset = _stamp(out, 'time origin') - _stamp(log.read_text(), 'mission time 0 at stamp')
+    if mode == 'lockstep':
+        assert offset == 0.0  # /clock: the graph runs on the vehicle's own time
+    else:
+        assert offset > 1.0  # wall stamps: the graph came up seconds after the vehicle
+    _assert_c2(tmp_path, out, offset)
+
+
+@pytest.mark.slow
+def test_a_sigkilled_runner_leaves_no_node_process(tmp_path):
+    proc = _run_graph(tmp_path, next_domain_id(), '--mode', 'realtime')
+    try:
+        assert _wait_for(lambda: _node_pid(proc.pid, 'sim_node'), 90.0)
+        nodes = descendants(proc.pid)
+        assert len(nodes) >= 5
+        proc.send_signal(signal.SIGINT)
+        time.sleep(0.2)
+        proc.kill()
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert _wait_for(lambda: not any(_alive(p) for p in nodes), 20.0), [
+        p for p in nodes if _alive(p)
+    ]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f'/proc/{pid}/stat') as fh:
+            return fh.read().rsplit(')', 1)[1].split()[0] != 'Z'
+    except OSError:
+        return False
