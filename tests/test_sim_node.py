@@ -275,11 +275,25 @@ def test_lockstep_clock_every_nth_step_with_step_zero_and_the_final_step(
     assert sorted({round(o[0] / DT) for o in ctl.odom}) == list(range(21))
 
 
-def test_realtime_clock_every_step(context, short_scenario, spin_until):
+@pytest.mark.parametrize('period, steps', [(0.0, list(range(21))), (0.05, [0, 10, 20])])
+def test_realtime_clock_decimated_as_in_lockstep(
+    context, short_scenario, spin_until, period, steps
+):
+    """In real time too, /clock comes every clock_period_s (on rclpy each is a callback a node)."""
     sim = SimNode(
         context=context,
-        cli_args=sim_args(short_scenario, '-p', 'mode:=realtime', '-p', 'clock_period_s:=0.05'),
+        cli_args=sim_args(
+            short_scenario, '-p', 'mode:=realtime', '-p', f'clock_period_s:={period}'
+        ),
     )
-    ex = executor_with(context, sim)
+    ctl = FakeController(context)
+    clock = []
+    ctl.node.create_subscription(
+        msg.Clock, CLOCK, lambda m: clock.append(convert.stamp_to_sec(m.clock)), qos.COMMAND_QOS
+    )
+    ex = executor_with(context, sim, ctl.node)
     assert spin_until(ex, lambda: sim.finished, timeout=10.0)
-    assert sim.clock_every == 1 and sim.clock_published == 21
+    assert spin_until(ex, lambda: clock and clock[-1] == pytest.approx(0.1), timeout=5.0)
+    assert sim.clock_published == len(steps)
+    # step 0's /clock may precede this subscription's match (published at construction)
+    assert sorted({round(c / DT) for c in clock} | {0}) == steps

@@ -9,9 +9,10 @@ lockstep: publish /rov/odom for step k (preceded by /clock on every `clock_perio
   after odom_k. Until the first command, step 0 is re-published every
   `startup_republish_s` wall seconds (start order does not matter); after that, no command for
   `lockstep_timeout_s` wall seconds logs a warning and steps with the last command held.
-realtime: a wall-clock timer at `rate_hz` steps with the latest valid command; /clock every step.
+realtime: a wall-clock timer at `rate_hz` steps with the latest valid command; /clock as in
+lockstep, every `clock_period_s`.
 The per-step sim time travels in the odometry stamp (every header stamp in the graph is copied from
-it); in lockstep /clock only keeps the nodes' ROS time current to within `clock_period_s`: a node's
+it); /clock only keeps the nodes' ROS time current to within `clock_period_s`: a node's
 now() is then at most, never more than, what it would be with a per-step /clock, so an input
 staleness check (now - stamp > timeout) sees a sample as younger or equally old, never older.
 Timing faults (scenario key `timing`, rov_sim.sensor_link) sit between the plant and the graph in
@@ -87,8 +88,8 @@ PARAMETERS = (
     ),
     Param(
         'clock_period_s',
-        'lockstep: sim s between /clock messages (rounded to whole steps; 0 = every step); '
-        'step 0 and the final step always; realtime: every step',
+        'sim s between /clock messages (rounded to whole steps; 0 = every step); '
+        'step 0 and the final step always',
         range=(0.0, 3600.0),
     ),
     Param('noise.position_sigma_m', 'white position noise sigma, m', range=(0.0, 1000.0)),
@@ -135,11 +136,8 @@ class SimNode(ros.Node):
         self._command = [0.0, 0.0, 0.0, 0.0]
         self.schedule = LinkSchedule.for_scenario(self.scenario, values['seed'], self._command)
         self._published_wall = time.monotonic()
-        # lockstep: /clock on every clock_every-th step (and on step 0 and the final one);
-        # realtime: every step
-        self.clock_every = (
-            max(1, int(round(settings.clock_period_s * rate))) if self.mode == 'lockstep' else 1
-        )
+        # /clock on every clock_every-th step (and on step 0 and the final one), in both modes
+        self.clock_every = max(1, int(round(settings.clock_period_s * rate)))
         self.clock_published = 0
         self._final_clock_sent = False
 

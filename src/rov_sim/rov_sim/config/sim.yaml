@@ -16,10 +16,12 @@
     exit_linger_s: 0.2         # s wall; keep spinning this long after completion so the last messages go out
     lockstep_history_depth: 400   # samples (2 s at 200 Hz) kept by the reliable odom/truth writers in lockstep,
                                   # so a reader outside the lockstep chain (isolator, recorder) that lags loses none
-    # s of sim time; lockstep only: /clock is published on every round(clock_period_s * rate_hz)-th step
-    # (0.05 s = every 10th step, 20 Hz) and always on step 0 and the final step; realtime: every step.
+    # s of sim time; both modes: /clock is published on every round(clock_period_s * rate_hz)-th step
+    # (0.05 s = every 10th step, 20 Hz) and always on step 0 and the final step.
     # The per-step time is in every header stamp (copied from the odometry), so /clock only keeps the
-    # nodes' ROS time current; each /clock costs every node (5 subscribers) a delivery. 0 = every step.
+    # nodes' ROS time current; each /clock costs every node (5 subscribers) a delivery (on rclpy a
+    # callback, one in three of the controller's at 200 Hz in real time). 0 = every step. A node's
+    # now() lags by at most clock_period_s, small against the staleness timeouts (0.5 s).
     # Chosen, not from the paper (20 Hz: the rate of a typical simulator clock for logs and tools).
     clock_period_s: 0.05
     log_throttle_s: 1.0        # s wall; minimum interval between repeated warnings (rejected commands, timeouts)
