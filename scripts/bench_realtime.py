@@ -2,7 +2,7 @@
 """
 Real-time benchmark of the node graph: odometry-to-command latency, deadlines, CPU per node.
 
-Runs `run_graph.py --mode realtime` (every node its own process, the simulator on wall time at
+Runs `run_graph.py --mode realtime` (`--layout`, default run_graph's, the simulator on wall time at
 200 Hz) and, in this process, a probe node that takes the arrival time of every /rov/odom sample
 and of every /rov/wrench/cmd (the controller publishes it right after the thruster command,
 stamped with the odometry stamp it answers). Per stamp: latency = wrench arrival - odometry
@@ -43,8 +43,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / 'scripts'))
 from bench_graph import descendants  # noqa: E402, I100 (after the sys.path entry for bench_graph)
+from rov_bringup.graph import DEFAULT_LAYOUT, layout_groups, RUNNER  # noqa: E402, I100
 
-NODES = ('sim_node', 'controller_node', 'detector_node', 'isolator_node', 'supervisor_node')
 PERIOD_S = 1.0 / 200.0
 
 
@@ -54,17 +54,22 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
-def node_pids(runner: int) -> dict[str, int]:
+def process_pids(runner: int, groups: list[tuple[str, ...]]) -> dict[str, int]:
+    """Return the graph's processes, each by the nodes it hosts ('a_node+b_node')."""
     out = {}
-    for pid in descendants(runner):
-        try:
-            argv = Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')
-        except OSError:
+    for group in groups:
+        label = '+'.join(group)
+        if RUNNER in group:
+            out[label] = runner
             continue
-        for a in argv:
-            name = Path(a.decode(errors='replace')).name
-            if name in NODES:
-                out[name] = pid
+        for pid in descendants(runner):
+            try:
+                argv = Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')
+            except OSError:
+                continue
+            names = {Path(x.decode(errors='replace')).name for x in argv}
+            if set(group) <= names:
+                out[label] = pid
     return out
 
 
@@ -120,6 +125,9 @@ def main(argv=None) -> int:
     )
     ap.add_argument('--scenario', default='nominal')
     ap.add_argument(
+        '--layout', default=None, help="run_graph's --layout (default: run_graph's default)"
+    )
+    ap.add_argument(
         '--stress', action='store_true', help='one CPU hog per core during the measurement'
     )
     ap.add_argument(
@@ -153,6 +161,8 @@ def main(argv=None) -> int:
     from rov_msgs_py.qos import COMMAND_QOS, ODOM_QOS
     from rov_msgs_py.topics import ODOM, WRENCH_CMD
 
+    layout = a.layout or DEFAULT_LAYOUT
+    groups = layout_groups(layout)
     a.out.mkdir(parents=True, exist_ok=True)
     log = open(a.out / 'run_graph.log', 'w')
     load0 = os.getloadavg()
@@ -176,6 +186,8 @@ def main(argv=None) -> int:
             str(a.domain),
             '--rt-priority',
             str(a.rt_priority),
+            '--layout',
+            layout,
         ],
         # a file, not a pipe: the node processes inherit it, and a pipe nobody reads fills up
         # under --stress (warnings) and blocks every node that logs: the graph stalls
@@ -211,12 +223,12 @@ def main(argv=None) -> int:
     try:
         deadline = time.monotonic() + 120.0
         while (
-            len(node_pids(runner.pid)) < len(NODES)
+            len(process_pids(runner.pid, groups)) < len(groups)
             and time.monotonic() < deadline
             and runner.poll() is None
         ):
             executor.spin_once(timeout_sec=0.1)
-        pids = node_pids(runner.pid)
+        pids = process_pids(runner.pid, groups)
         end_warm = time.monotonic() + a.warmup
         while time.monotonic() < end_warm:
             executor.spin_once(timeout_sec=0.05)
@@ -280,7 +292,10 @@ def main(argv=None) -> int:
     for line in (a.out / 'run_graph.log').read_text(errors='replace').splitlines():
         if 'odometry callback to thruster command' in line:
             print('  controller (its own clock): ' + line.split(']: ', 1)[-1])
-    print('  CPU per node (% of one core): ' + ', '.join(f'{n} {c:.1f}' for n, c in cpu.items()))
+    print(
+        f'  CPU per process, layout {layout} (% of one core): '
+        + ', '.join(f'{n} {c:.1f}' for n, c in cpu.items())
+    )
     print(
         f'  load average before {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f}, after '
         f'{load1[0]:.2f} {load1[1]:.2f} '
