@@ -16,7 +16,6 @@ from rov_bringup.distribution import (
     FAULT_CATEGORIES,
     fault_free_twin,
     Params,
-    sensor_timing_supported,
 )
 from rov_bringup.scoring import aggregate, confusion, score_run
 from rov_sim.scenario import scenario_from_dict
@@ -68,16 +67,11 @@ def test_every_category_gives_scenarios_the_simulator_accepts(category):
             assert start < sc.faults[0].t < end
 
 
-def test_sensor_timing_plugs_in_only_where_the_simulator_supports_it():
-    if sensor_timing_supported():
-        for spec in draw_scenarios(PARAMS, 3, seed=1, categories=['sensor_timing']):
-            scenario_from_dict(spec['scenario'])
-    else:
-        with pytest.raises(CampaignError, match="'timing' block"):
-            draw_scenarios(PARAMS, 3, seed=1, categories=['sensor_timing'])
-    assert (
-        'sensor_timing' in PARAMS.categories() and sensor_timing_supported()
-    )  # in the default mix (issue 15)
+def test_sensor_timing_scenarios_are_simulator_scenarios_in_the_default_mix():
+    for spec in draw_scenarios(PARAMS, 3, seed=1, categories=['sensor_timing']):
+        sc = scenario_from_dict(spec['scenario'])
+        assert sc.timing.odometry.dropout_rate > 0.0 or sc.timing.odometry.jitter_s > 0.0
+    assert 'sensor_timing' in PARAMS.categories()  # in the default mix (issue 15)
 
 
 def test_bad_parameter_files_and_options_give_clear_errors(tmp_path, capsys):

@@ -24,8 +24,7 @@ fault_in_afd           the same, the fault timed to land in the AFD injection th
 fault_in_rearm         the same, the fault timed to land after the disturbance decision, before
                        re-arming
 sensor_timing          odometry sample loss, loss bursts and delay jitter (scenario block
-                       `timing.odometry`, rov_sim.sensor_link; only where the simulator accepts
-                       it, `sensor_timing_supported()`)
+                       `timing.odometry`, rov_sim.sensor_link)
 =====================  ============================================================================
 
 The sensor noise seed is drawn too, from `campaign.noise_seeds` values (0 .. noise_seeds - 1):
@@ -44,7 +43,7 @@ from typing import Any, Callable
 
 import numpy as np
 from ros_param_file import ParamFileError, params_for_node
-from rov_sim.scenario import load_scenario, scenario_from_dict, ScenarioError
+from rov_sim.scenario import load_scenario, ScenarioError
 
 DEFAULT_CAMPAIGN_FILE = Path(__file__).with_name('config') / 'campaign.yaml'
 
@@ -402,21 +401,6 @@ def base_document(p: Params, duration_s: float | None = None) -> dict:
     }
 
 
-def sensor_timing_supported() -> bool:
-    """Whether rov_sim.scenario accepts the `timing` block the sensor_timing category writes."""
-    doc = {
-        'name': 'probe',
-        'duration_s': 1.0,
-        'initial_state': {'x1': [0.0] * 3, 'x2': [0.0] * 3},
-        'timing': {'odometry': {'jitter_s': 0.001}},
-    }
-    try:
-        scenario_from_dict(doc, '<probe>')
-    except ScenarioError:
-        return False
-    return True
-
-
 def fault_free_twin(doc: dict) -> dict:
     """
     Return the same mission without any event.
@@ -452,11 +436,6 @@ def draw_scenarios(
     for c in cats:
         if c not in GENERATORS:
             raise CampaignError(f"unknown category '{c}'; expected one of {', '.join(CATEGORIES)}")
-    if 'sensor_timing' in cats and not sensor_timing_supported():
-        raise CampaignError(
-            "category 'sensor_timing' needs odometry timing faults in the simulator "
-            "(rov_sim.scenario does not accept the 'timing' block yet)"
-        )
     base = base_document(p, duration_s)
     noise_seeds = int(p.number('campaign.noise_seeds', 1.0, 2.0**31 - 1))
     specs = []
