@@ -10,13 +10,11 @@ rosbag2 would write and the same messages. Skipped where rclpy (ROS 2 Jazzy) is 
 """
 
 import importlib.util
-import json
 import os
 from pathlib import Path
-import re
-import subprocess
 import sys
 
+from conftest import summary_but_wall_time
 import pytest
 import yaml
 
@@ -63,7 +61,7 @@ TOPIC_TYPES = {
 @pytest.fixture(scope='module')
 def runs(tmp_path_factory):
     """{run name: (output folder, {topic: samples recorded})} of the three runs."""
-    from conftest import next_domain_id
+    from conftest import next_domain_id, run_graph_recorded
 
     base = tmp_path_factory.mktemp('equivalence')
     scenario = yaml.safe_load((ROOT / 'src/rov_sim/rov_sim/scenarios/fault_only.yaml').read_text())
@@ -89,27 +87,12 @@ def runs(tmp_path_factory):
             '--domain',
             str(next_domain_id()),
         ] + (['--in-process'] if in_process else [])
-        proc = subprocess.run(
-            cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=540
-        )
-        assert proc.returncode == 0, proc.stdout[-3000:]
-        assert f'backend {backend}' in proc.stdout
-        line = re.search(r'^run_graph: recorded (.*)$', proc.stdout, re.MULTILINE).group(1)
-        out[name] = (
-            folder,
-            {t: int(n) for t, n in (item.rsplit(' ', 1) for item in line.split(', '))},
-        )
+        out[name] = (folder, run_graph_recorded(cmd, env, f'backend {backend}'))
     return out
 
 
-def summary(folder: Path) -> dict:
-    s = json.loads((folder / 'summary.json').read_text())
-    del s['wall_time_s']
-    return s
-
-
 def test_summary_is_bit_identical_on_both_backends_and_both_run_modes(runs):
-    reference = summary(runs['dds'][0])
+    reference = summary_but_wall_time(runs['dds'][0])
     (phase,) = reference['afd_phases']  # the run exercises the W_hat hand-over
     assert (
         phase['decision'] == 'fault'
@@ -118,7 +101,8 @@ def test_summary_is_bit_identical_on_both_backends_and_both_run_modes(runs):
     )
     assert reference['sim_time_s'] == DURATION_S
     for name in ('rclpy', 'rclpy_in_process'):
-        assert summary(runs[name][0]) == reference, name  # json floats: equal means bit-identical
+        # json floats: equal means bit-identical
+        assert summary_but_wall_time(runs[name][0]) == reference, name
 
 
 def test_recorder_keeps_every_step_on_both_backends(runs):

@@ -12,14 +12,11 @@ and the MCAP every sample the recorder counted. How samples of different
 topics interleave in the file follows arrival, which the layout changes.
 """
 
-import json
 import os
 from pathlib import Path
-import re
-import subprocess
 import sys
 
-from conftest import next_domain_id
+from conftest import next_domain_id, run_graph_recorded, summary_but_wall_time
 import pytest
 from rov_bringup.container import parse_command_line
 from rov_bringup.graph import layout_groups, LAYOUTS, NODES, RUNNER, SIMULATOR
@@ -91,31 +88,17 @@ def runs(tmp_path_factory):
             '--domain',
             str(next_domain_id()),
         ]
-        proc = subprocess.run(
-            cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=540
-        )
-        assert proc.returncode == 0, proc.stdout[-3000:]
-        assert f'layout {layout}' in proc.stdout
-        line = re.search(r'^run_graph: recorded (.*)$', proc.stdout, re.MULTILINE).group(1)
-        out[layout] = (
-            folder,
-            {t: int(n) for t, n in (item.rsplit(' ', 1) for item in line.split(', '))},
-        )
+        out[layout] = (folder, run_graph_recorded(cmd, env, f'layout {layout}'))
     return out
 
 
-def summary(folder: Path) -> dict:
-    s = json.loads((folder / 'summary.json').read_text())
-    del s['wall_time_s']
-    return s
-
-
 def test_summary_is_bit_identical_in_every_layout(runs):
-    reference = summary(runs['single'][0])
+    reference = summary_but_wall_time(runs['single'][0])
     (phase,) = reference['afd_phases']  # the run reaches a decision
     assert phase['decision'] == 'fault' and phase['isolated_thruster'] == 3
     for layout in LAYOUTS:
-        assert summary(runs[layout][0]) == reference, layout  # json floats: equal is bit-identical
+        # json floats: equal is bit-identical
+        assert summary_but_wall_time(runs[layout][0]) == reference, layout
 
 
 def mcap_messages(path: Path) -> dict:
