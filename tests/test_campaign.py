@@ -79,7 +79,7 @@ def test_bad_parameter_files_and_options_give_clear_errors(tmp_path, capsys):
     bad.write_text('/**:\n  ros__parameters:\n    fault: {t_s: [1.0\n')
     with pytest.raises(CampaignError, match='malformed YAML'):
         Params.load(bad)
-    text = campaign.DEFAULT_CAMPAIGN_FILE.read_text().replace('w: [0.1, 0.9]', 'w: [0.9, 0.1]', 1)
+    text = campaign.DEFAULT_CAMPAIGN_FILE.read_text().replace('w: [0.1, 0.8]', 'w: [0.8, 0.1]', 1)
     bad.write_text(text)
     with pytest.raises(CampaignError, match="'fault.w'"):
         Params.load(bad)
@@ -324,22 +324,26 @@ def test_cached_only_reports_the_finished_part_of_an_interrupted_campaign(tmp_pa
     assert 'Interrupted campaign' in (out / 'campaign.md').read_text()
 
 
-def test_a_second_identification_correcting_a_wrong_estimate_is_not_a_false_alarm():
+def test_a_second_identification_of_a_faulty_thruster_is_not_a_false_alarm():
     spec = _spec('fault_in_afd', [FAULT3])
     first, second = _phase(60.0, 'fault', 3), _phase(90.0, 'fault', 3)
     first['w_hat'], second['w_hat'] = [1, 1, 0.85, 1], [1, 1, 0.7, 1]
     corrected = _score(spec, _result([first, second], [1, 1, 0.7, 1], [1, 1, 0.7, 1]))
     assert corrected['correct'] and corrected['false_fault_decisions'] == 0
     assert corrected['entries'] == [['fault', 'right thruster'], ['fault', 'right thruster']]
-    first['w_hat'] = [
-        1,
-        1,
-        0.71,
-        1,
-    ]  # the first estimate was right: a second fault decision is false
+    # the first estimate was right: the second names the known faulty thruster again (a
+    # refinement), not a healthy one; counted apart, not as a false alarm
+    first['w_hat'] = [1, 1, 0.71, 1]
     repeated = _score(spec, _result([first, second], [1, 1, 0.7, 1], [1, 1, 0.7, 1]))
-    assert not repeated['correct'] and repeated['false_fault_decisions'] == 1
-    assert repeated['entries'][1] == ['no fault', 'wrong thruster']
+    assert repeated['correct'] and repeated['false_fault_decisions'] == 0
+    assert repeated['refinements'] == 1 and corrected['refinements'] == 0
+    assert repeated['entries'][1] == ['fault', 'right thruster']
+    # naming a healthy thruster after it is a false alarm
+    third = _phase(120.0, 'fault', 1)
+    third['w_hat'] = [0.97, 1, 0.7, 1]
+    false = _score(spec, _result([first, second, third], [0.97, 1, 0.7, 1], [1, 1, 0.7, 1]))
+    assert not false['correct'] and false['false_fault_decisions'] == 1
+    assert false['entries'][2] == ['no fault', 'wrong thruster']
 
 
 def test_an_identification_that_also_fixes_another_pending_fault_isolates_it():

@@ -166,3 +166,60 @@ def test_run_57_saturation_through_the_thruster_lag_is_no_new_fault():
     s, score = run_and_score('incipient', doc, 2126228053)
     assert score['correct'], score['reason']
     assert len(s['afd_phases']) == 1 and s['afd_phases'][0]['isolated_thruster'] == 3
+
+
+def test_run_128_a_second_phase_naming_the_known_faulty_thruster_is_a_refinement():
+    """
+    Category fault_in_disturbance (1000 runs, seed 1): w4 = 0.209 at 41.0 s, in a current change.
+
+    The first phase identifies w_hat4 = 0.19; the end of the current change (73.5 s) starts a
+    second phase whose r is just over c3 (the W_hat off by 0.02): it names thruster 4 again and
+    refines it to within 0.005. Scored 'a fault without one' before: it names a fault that is
+    there.
+    """
+    doc = mission(
+        95.0,
+        changes=[{'t_start': 23.087, 't_end': 73.461, 'value': [0.181, 0.01]}],
+        faults=[{'thruster': 4, 't': 40.985, 'kind': 'abrupt', 'w': 0.209}],
+    )
+    s, score = run_and_score('fault_in_disturbance', doc, 89)
+    assert [ph['isolated_thruster'] for ph in s['afd_phases']] == [4, 4]
+    assert score['correct'], score['reason']
+    assert score['refinements'] == 1 and score['false_fault_decisions'] == 0
+    assert score['entries'][1] == ['fault', 'right thruster']
+    # naming a healthy thruster instead is still wrong
+    wrong = copy.deepcopy(s)
+    wrong['afd_phases'][1]['isolated_thruster'] = 1
+    spec = {'id': 'issue15', 'category': 'fault_in_disturbance', 'seed': 89, 'scenario': doc}
+    bad = score_run(spec, wrong, None, W_TOL, FAILED_MAX)
+    assert not bad['correct'] and bad['false_fault_decisions'] == 1
+
+
+def test_run_943_an_unexplained_response_after_every_try_is_invalid_not_fault():
+    """
+    Category disturbance (1000-run campaign, seed 1): a 0.066 Hz sinusoidal force from 106.6 s.
+
+    r stays over c3 in all three tries and no fault hypothesis explains the response. It was
+    reported 'fault' with no thruster (a fault decision on a run without a fault); the report
+    cannot tell a disturbance from several faults, so the phase is 'invalid' with the reason.
+    """
+    doc = mission(
+        150.0,
+        disturbances=[
+            {
+                'kind': 'sinusoid',
+                't_start': 106.56,
+                't_end': 140.471,
+                'force': [478.277, -3.905, 127.269],
+                'frequency_hz': 0.066,
+                'phase_rad': 4.453,
+            }
+        ],
+    )
+    s, score = run_and_score('disturbance', doc, 68)
+    assert all(ph['decision'] != 'fault' for ph in s['afd_phases'])
+    assert any(
+        ph['decision'] == 'invalid' and 'not identified' in ph['reason'] for ph in s['afd_phases']
+    )
+    assert score['correct'], score['reason']
+    assert s['w_hat_final'] == [1.0, 1.0, 1.0, 1.0]

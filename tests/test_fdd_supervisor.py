@@ -246,8 +246,10 @@ def test_a_fault_that_is_not_identified_repeats_the_injection_then_stays_unident
         ),
     )
     ph = sup.phases[0]
-    assert ph.decision == 'fault' and ph.tries == TRIES and sup.take_w_hat_update() is None
-    assert len(ph.invalid_reasons) == TRIES - 1 and all(
+    # after the last try: 'invalid' (a disturbance at f or several faults), never a guess
+    assert ph.decision == 'invalid' and ph.tries == TRIES and sup.take_w_hat_update() is None
+    assert ph.isolated_thruster is None and 'not identified' in ph.reason
+    assert len(ph.invalid_reasons) == TRIES and all(
         'not identified' in r for r in ph.invalid_reasons
     )
     # the repeat that decides 'disturbance' (the disturbance is over) ends the phase so

@@ -65,7 +65,8 @@ def markdown(meta: dict, summary: dict, scores: list[dict]) -> str:
         f'{_stat(o["detection_delay_abrupt_s"], "{:.2f}")} s '
         f'({o["detection_delay_abrupt_s"]["n"]} faults). Single-fault runs (single, failure): '
         f'abs(w_hat - w) median / p95 {_stat(o["abs_w_error_single"])}. '
-        f'Fault decisions without a fault: {o["false_fault_decisions"]}.',
+        f'Fault decisions without a fault: {o["false_fault_decisions"]}. Phases that named a '
+        f'known faulty thruster again (refinements): {o.get("refinements", 0)}.',
     ]
     if rate is not None:
         lines += [

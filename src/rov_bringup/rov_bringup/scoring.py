@@ -10,8 +10,14 @@ Matching AFD phases to faults, per run, phases in time order:
 * a phase's truth is **fault** when a fault is pending or a thruster misestimated at the end of its
   injection (`t_end`; a phase cut off by the end of the run: the end of the run), otherwise **no
   fault**;
+* a thruster is *known faulty* when one of its faults was isolated and is still there (w < 1);
+  a phase that names it again (say, triggered by the end of a current change, r just over c3 from
+  a W_hat off by 0.015) refines its W_hat: it names a fault that is there, not a healthy thruster.
+  Its truth is **fault**, its decision right thruster, and the run counts it in `refinements`
+  (issue 15's runs 128, 417, 525, 764 and 777 had been scored 'a fault without one' for this);
 * its decision is **right thruster** (a 'fault' decision naming a pending fault's thruster: that
-  fault is isolated and stops pending; or naming a misestimated thruster), **wrong thruster**
+  fault is isolated and stops pending; or naming a misestimated or known faulty thruster),
+  **wrong thruster**
   (naming another one), **disturbance**, or **invalid** (no decision: the isolation could not
   decide, timed out, or the run ended first); the identification estimates all four healths, so a
   'fault' phase also isolates another pending fault when its new W_hat moves that thruster's
@@ -105,6 +111,7 @@ def score_run(
         'entries': [],
         'faults': [],
         'false_fault_decisions': 0,
+        'refinements': 0,
         'phases': 0,
         'tracking_rmse_m': None,
         'fault_free_rmse_m': None,
@@ -138,7 +145,15 @@ def score_run(
             if f['isolated_by'] is not None
             and abs(w_hat_before[f['thruster'] - 1] - w_now[f['thruster'] - 1]) > w_tolerance
         }
+        # a thruster isolated before whose fault is still there (w < 1): a phase that names it
+        # again refines its W_hat; it names a fault that is there, not a healthy thruster
+        known = {
+            f['thruster']
+            for f in pending
+            if f['isolated_by'] is not None and w_now[f['thruster'] - 1] < 1.0
+        }
         decision, thruster = ph.get('decision'), ph.get('isolated_thruster')
+        refinement = False
         if decision == 'fault' and thruster is not None:
             match = next((f for f in present if f['thruster'] == thruster), None)
             if match is not None:
@@ -146,6 +161,9 @@ def score_run(
                 column = 'right thruster'
             elif thruster in misestimated:
                 column = 'right thruster'
+            elif thruster in known:
+                column, refinement = 'right thruster', True
+                out['refinements'] += 1
             else:
                 column = 'wrong thruster'
                 if present or misestimated:
@@ -171,7 +189,8 @@ def score_run(
                 if not present and not misestimated:
                     out['false_fault_decisions'] += 1
                     problems.append(f'phase {k + 1} decided a fault without one (not identified)')
-        out['entries'].append(['fault' if present or misestimated else 'no fault', column])
+        truth = 'fault' if present or misestimated or refinement else 'no fault'
+        out['entries'].append([truth, column])
         if isinstance(ph.get('w_hat'), list) and len(ph['w_hat']) == 4:
             w_new = [float(x) for x in ph['w_hat']]
             if decision == 'fault':
@@ -307,6 +326,7 @@ def aggregate(scores: list[dict]) -> dict:
         ),
         'sim_hours': hours,
         'false_fault_decisions': sum(s['false_fault_decisions'] for s in valid),
+        'refinements': sum(s.get('refinements', 0) for s in valid),
         'false_alarms_per_hour': (sum(s['false_fault_decisions'] for s in valid) / hours)
         if hours > 0
         else None,

@@ -33,12 +33,12 @@ The time counts from that sample's stamp, not from t = 0, so it holds on a vehic
 (stamps ~1.7e9 s) as in simulation.
 
 Invalid phases: an isolation result that cannot decide (too few samples in the window, a gap,
-no result in time: the isolator's reason), or a fault isolated but not identified (a gap in the
-identification record), does not end the phase as a disturbance. The vehicle
-is still held and settled, so the injection is repeated at once with a new t0, up to `afd_tries`
-injections in all; each retry is an event (level 'warn', code 'afd_retry') with the reason. After
-the last try the phase's decision is 'invalid' with the reason (level 'error', code 'afd_invalid'),
-W_hat is unchanged and the vehicle resumes.
+no result in time: the isolator's reason), or a fault isolated but not identified (r over c3 but
+no one- or two-thruster fault explains the response), does not end the phase as a disturbance.
+The vehicle is still held and settled, so the injection is repeated at once with a new t0, up to
+`afd_tries` injections in all; each retry is an event (level 'warn', code 'afd_retry') with the
+reason. After the last try the phase's decision is 'invalid' with the reason (level 'error', code
+'afd_invalid'), W_hat is unchanged and the vehicle resumes.
 
 In the DECIDING phase the supervisor defers: `step` buffers the residual samples and returns no
 command until `on_isolation` delivers the result for that phase, then answers the buffered
@@ -463,19 +463,13 @@ class Supervisor:
                 and np.all(np.isfinite(w_new))
                 and np.all((w_new >= 0.0) & (w_new <= 1.0))
             )
-            if not ok and self.phases[-1].tries < self.afd_tries:
+            if not ok:
                 # r over c3 but no consistent fault: the response changed during the injection (a
                 # fault began or a disturbance ended inside it) or is no one- or two-thruster
-                # fault; the vehicle is still held, so the injection is repeated
+                # fault; the vehicle is still held, so the injection is repeated, and after the
+                # last try the phase is 'invalid' (a disturbance at f or several faults: the
+                # report cannot tell which)
                 self._undecided(t, r, f'fault (r = {r}) not identified: {reason or "no estimate"}')
-            elif not ok:
-                self._log(
-                    t,
-                    'error',
-                    f'decision: fault (r = {r}) but not identified ({reason or "no estimate"}): '
-                    f'W_hat unchanged',
-                )
-                self._close_phase(t, 'fault', r, None, reason)
             else:
                 assert isolated_thruster is not None  # ok says it is 1..4
                 self.w_hat = w_new.copy()
