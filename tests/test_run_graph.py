@@ -202,3 +202,14 @@ def test_in_process_run_stops_at_the_duration(tmp_path):
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert json.loads((tmp_path / 'summary.json').read_text())['sim_time_s'] == 2.0
+
+
+@pytest.mark.parametrize('domain', ['240', 'seven'])
+def test_a_bad_ros_domain_id_is_a_clear_error_not_a_traceback(tmp_path, domain):
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=domain)
+    cmd = [sys.executable, '-m', 'rov_bringup.run_graph', '--duration', '1']
+    cmd += ['--out', str(tmp_path)]
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert f"ROS_DOMAIN_ID='{domain}' is not a domain id in 0..232" in proc.stderr
+    assert 'Traceback' not in proc.stderr + proc.stdout

@@ -40,6 +40,9 @@ from rov_bringup.graph import (
     SIMULATOR,
 )
 
+MAX_DOMAIN_ID = 232
+"""The largest ROS_DOMAIN_ID whose DDS ports fit in 16 bits (ROS 2 docs, "The ROS_DOMAIN_ID")."""
+
 
 def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog='run_graph.sh', description=__doc__.splitlines()[0])
@@ -103,8 +106,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error(f'--in-process is --layout single, not {a.layout}')
     a.layout = 'single' if a.in_process else (a.layout or DEFAULT_LAYOUT)
     a.in_process = a.layout == 'single'
-    if a.domain is not None and not 0 <= a.domain <= 232:
-        p.error(f'--domain must be in 0..232, got {a.domain}')
+    if a.domain is not None and not 0 <= a.domain <= MAX_DOMAIN_ID:
+        p.error(f'--domain must be in 0..{MAX_DOMAIN_ID}, got {a.domain}')
     return a
 
 
@@ -301,6 +304,14 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
     if a.domain is not None:
         os.environ['ROS_DOMAIN_ID'] = str(a.domain)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    domain = os.environ.get('ROS_DOMAIN_ID', '') or '0'
+    if not (domain.isdigit() and 0 <= int(domain) <= MAX_DOMAIN_ID):
+        print(
+            f'run_graph: ROS_DOMAIN_ID={domain!r} is not a domain id in 0..{MAX_DOMAIN_ID} (use '
+            '--domain N or set ROS_DOMAIN_ID)',
+            file=sys.stderr,
+        )
+        return 2
     from ros_param_file import params_for_node
 
     fdd_file = node('isolator_node').params_path()
