@@ -579,3 +579,33 @@ def test_record_without_truth_and_empty(context):
     assert_records_bit_equal(new, reference.record('test', 1.0, 0.5, (1.0, 2.0, 3.0)))
     _, empty = record_with(context, [])
     assert_records_bit_equal(empty, PerMessageRows().record('test', 1.0, 0.5, (1.0, 2.0, 3.0)))
+
+
+@pytest.mark.parametrize(
+    'decision, isolated, shown', [('disturbance', '0', None), ('fault', '3', 'thruster 3')]
+)
+def test_a_decision_line_names_a_thruster_only_when_one_was_isolated(
+    context, decision, isolated, shown
+):
+    """Status isolated_thruster '0' means none: the progress line must not say 'thruster 0'."""
+    from rov_bringup.recorder import GraphRecorder
+
+    def sample(phase):
+        values = [
+            KeyValue(key='phase', value=phase),
+            KeyValue(key='decision', value=decision),
+            KeyValue(key='isolated_thruster', value=isolated),
+        ]
+        status = DiagnosticStatus(name='sup', message=phase, values=values)
+        return serialize_message(DiagnosticArray(status=[status]))
+
+    recorder = GraphRecorder(None, context=context)
+    try:
+        callbacks = {sub.topic_name: sub.callback for sub in recorder.subscriptions}
+        for phase in ('nominal', 'deciding', 'nominal'):
+            callbacks[topics.STATUS](sample(phase))
+    finally:
+        recorder.destroy_node()
+    line = recorder.status_log[-1]
+    assert f'decision {decision}' in line and 'thruster 0' not in line
+    assert (shown in line) if shown else ('thruster' not in line)
