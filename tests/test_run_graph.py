@@ -213,3 +213,33 @@ def test_a_bad_ros_domain_id_is_a_clear_error_not_a_traceback(tmp_path, domain):
     assert proc.returncode == 2
     assert f"ROS_DOMAIN_ID='{domain}' is not a domain id in 0..232" in proc.stderr
     assert 'Traceback' not in proc.stderr + proc.stdout
+
+
+def test_fifo_priority_of_a_process_is_the_highest_of_its_nodes():
+    fifo = run_graph.fifo_priority
+    assert fifo(['sim_node'], 50) == 50 and fifo(['detector_node'], 50) == 49
+    # composed: run_graph's process with the simulator, the controller and the recorder
+    assert fifo(['sim_node', 'controller_node', 'recorder'], 50) == 50
+    assert fifo(['detector_node', 'supervisor_node', 'isolator_node'], 50) == 49
+    assert fifo(['isolator_node'], 50) == 0 and fifo(['recorder'], 50) == 0
+    assert fifo(['sim_node'], 0) == 0 and fifo(['detector_node'], 1) == 1
+
+
+@pytest.mark.skipif(not hasattr(os, 'sched_setscheduler'), reason='no sched_setscheduler here')
+def test_set_fifo_and_back_to_time_shared_on_every_thread():
+    import threading
+
+    stop = threading.Event()
+    worker = threading.Thread(target=stop.wait)
+    worker.start()
+    try:
+        if not run_graph.set_fifo(os.getpid(), 1):
+            pytest.skip('SCHED_FIFO not permitted here (needs CAP_SYS_NICE)')
+        tids = [int(t) for t in os.listdir(f'/proc/{os.getpid()}/task')]
+        assert all(os.sched_getscheduler(t) == os.SCHED_FIFO for t in tids)
+        assert run_graph.set_fifo(os.getpid(), 0)
+        assert all(os.sched_getscheduler(t) == os.SCHED_OTHER for t in tids)
+    finally:
+        run_graph.set_fifo(os.getpid(), 0)
+        stop.set()
+        worker.join()

@@ -88,7 +88,7 @@ def parse_args(argv=None) -> argparse.Namespace:
         '--rt-priority',
         type=int,
         default=0,
-        help='realtime, multi-process: run the 200 Hz loop (simulator, controller; detector and '
+        help='realtime: run the processes of the 200 Hz loop (simulator, controller; detector and '
         'supervisor one below) under SCHED_FIFO at this priority, 1..99 (default 0: off; needs '
         'CAP_SYS_NICE; see RT_NODES)',
     )
@@ -174,22 +174,34 @@ RT_NODES = {'sim_node': 0, 'controller_node': 0, 'detector_node': -1, 'superviso
 """--rt-priority: the offset from it of each node's SCHED_FIFO priority. The odometry-to-command
 path first (a CPU hog or a busy isolator then cannot delay a step: scripts/bench_realtime.py
 --stress), the FDD chain that answers each step next; the isolator (a fit at the end of each
-injection, not per step) and the recorder stay time-shared. Chosen, not from the paper."""
+injection, not per step) and the recorder stay time-shared in a process of their own. A process
+hosting several nodes (a layout's group) runs at the highest priority of its nodes
+(`fifo_priority`): in `composed`, run_graph's own process (simulator, controller, recorder) at P
+and the FDD container at P - 1. Chosen, not from the paper."""
+
+
+def fifo_priority(executables, rt_priority: int) -> int:
+    """Return the SCHED_FIFO priority of a process hosting these nodes; 0: time-shared."""
+    offsets = [RT_NODES[e] for e in executables if e in RT_NODES]
+    if not rt_priority or not offsets:
+        return 0
+    return max(1, rt_priority + max(offsets))
 
 
 def set_fifo(pid: int, priority: int) -> bool:
     """
-    Set SCHED_FIFO at ``priority`` for every thread of process ``pid``.
+    Set SCHED_FIFO at ``priority`` (0: back to SCHED_OTHER) for every thread of process ``pid``.
 
     Threads it starts later inherit it. False if the system does not allow it.
     """
+    policy = os.SCHED_FIFO if priority else os.SCHED_OTHER
     try:
         tids = os.listdir(f'/proc/{pid}/task')
     except OSError:
         return False
     for tid in tids:
         try:
-            os.sched_setscheduler(int(tid), os.SCHED_FIFO, os.sched_param(priority))
+            os.sched_setscheduler(int(tid), policy, os.sched_param(priority))
         except ProcessLookupError:
             continue
         except (AttributeError, OSError):
@@ -367,18 +379,21 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
     policy = RestartPolicy(max_restarts=a.max_restarts)
     pending_restarts: dict[str, float] = {}  # node -> time.monotonic() of its restart
     preexec = die_with_parent()
-    rt_priority = a.rt_priority if a.mode == 'realtime' and not a.in_process else 0
+    rt_priority = a.rt_priority if a.mode == 'realtime' else 0
+
+    def realtime(pid: int, name: str) -> None:
+        """SCHED_FIFO for the process `name` (its nodes joined by '+') under --rt-priority."""
+        prio = fifo_priority(name.split('+'), rt_priority)
+        if prio and not set_fifo(pid, prio):
+            print(
+                f'run_graph: could not set SCHED_FIFO {prio} for {name}',
+                file=sys.stderr,
+                flush=True,
+            )
 
     def spawn(executable: str, cmd: list[str]) -> subprocess.Popen:
         proc = subprocess.Popen(cmd, start_new_session=True, preexec_fn=preexec)
-        if rt_priority and executable in RT_NODES:
-            prio = max(1, rt_priority + RT_NODES[executable])
-            if not set_fifo(proc.pid, prio):
-                print(
-                    f'run_graph: could not set SCHED_FIFO {prio} for {executable}',
-                    file=sys.stderr,
-                    flush=True,
-                )
+        realtime(proc.pid, executable)
         if executable in layout and not pin_process(proc.pid, layout[executable]):
             print(
                 f'run_graph: could not pin {executable} to CPUs {sorted(layout[executable])}',
@@ -408,6 +423,7 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
                     break
             members = [node(e) for e in group if e != RUNNER]
             if RUNNER in group:
+                realtime(os.getpid(), '+'.join(group))
                 built = build_in_process_nodes(members, a, use_sim_time, controller)
                 for n in built:
                     executor.add_node(n)
@@ -478,6 +494,8 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
             executor.remove_node(n)
             n.destroy_node()
         recorder.close()
+    if rt_priority:
+        set_fifo(os.getpid(), 0)  # the report and the figures are no real-time work
     record = recorder.record(scenario_label(a.scenario), wall, c3, mass)
     executor.remove_node(recorder)
     recorder.destroy_node()
