@@ -163,10 +163,9 @@ composed: the lockstep pair (simulator -> controller -> simulator, every step) a
 in one process, so the pair's hand-offs and the recorder's samples of them never leave the
 process; the FDD chain (detector -> supervisor every step, the isolator in AFD phases) in a
 second process, on the other CPU, up to `supervisor_lag_steps` behind (lockstep protocol 2), so
-the two CPUs work in parallel. Measured (scripts/bench_graph.py, README's speed table): it beat
-per-node in every pair of runs, but single was faster than both in the quietest run (the
-composed controller waits each step for the FDD container); docs/ARCHITECTURE.md, Process
-layouts."""
+the two CPUs work in parallel. Measured (scripts/bench_graph.py, README's speed table, idle
+machine, medians of 3): x9.9, against per-node x6.9 and single x9.7; docs/ARCHITECTURE.md,
+Process layouts."""
 
 DEFAULT_LAYOUT = 'composed'
 
