@@ -56,18 +56,20 @@ def cpu_seconds(pid: int) -> float:
 
 def process_pids(runner: int, groups: list[tuple[str, ...]]) -> dict[str, int]:
     """Return the graph's processes, each by the nodes it hosts ('a_node+b_node')."""
+    hosted = {}  # each child process: the names in its command line
+    for pid in descendants(runner):
+        try:
+            argv = Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')
+        except OSError:
+            continue
+        hosted[pid] = {Path(x.decode(errors='replace')).name for x in argv}
     out = {}
     for group in groups:
         label = '+'.join(group)
         if RUNNER in group:
             out[label] = runner
             continue
-        for pid in descendants(runner):
-            try:
-                argv = Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')
-            except OSError:
-                continue
-            names = {Path(x.decode(errors='replace')).name for x in argv}
+        for pid, names in hosted.items():
             if set(group) <= names:
                 out[label] = pid
     return out
