@@ -152,6 +152,11 @@ def get_default_context(*, shutting_down=False):
     in rclpy.
     """
     global _default_context
+    context = _default_context
+    if context is not None and not shutting_down:
+        # the common case without the lock (rclpy.ok() in a spin loop asks once per callback):
+        # the global is set and cleared under the lock, and reading it is atomic
+        return context
     with _default_lock:
         if _default_context is None:
             _default_context = Context()

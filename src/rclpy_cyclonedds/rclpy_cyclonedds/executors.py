@@ -20,6 +20,7 @@ import atexit
 from collections import deque
 import ctypes
 import json
+from operator import itemgetter
 import os
 import threading
 import time as _time
@@ -43,6 +44,7 @@ _MAIN_SLICE_NS = 500_000_000
 _TAKE_N = 1 << 16
 _GUARD_ARG = 1  # the guard's attach argument (subscriptions are attached with their id())
 _NOT_WAITED = object()  # _collect before the first wait of a spin: no DDS take
+_WORK = itemgetter(2)  # the work item of a (stamp, index, work) batch entry
 _DDS_PERIOD_NS = 1_000_000  # DDS readers are looked at at least this often during local work
 _TAKEN_KINDS = (
     's',
@@ -390,8 +392,9 @@ class Executor:
         counts['dds'] += len(batch) - n_local
         if batch:
             if len(batch) > 1:
-                batch.sort(key=lambda x: (x[0], x[1]))
-            self._ready.extend(b[2] for b in batch)
+                # (stamp, index) decides: the indices differ, so the work item is never compared
+                batch.sort()
+            self._ready.extend(map(_WORK, batch))
         # due timers; the earliest wall-clock deadline of the others is kept for the wait
         soonest = None
         for t, n in self._timers:

@@ -10,7 +10,14 @@ import math
 
 import numpy as np
 
-from .msg import Float64MultiArray, MultiArrayDimension, Odometry, Quaternion, Time
+from .msg import (
+    Float64MultiArray,
+    MultiArrayDimension,
+    MultiArrayLayout,
+    Odometry,
+    Quaternion,
+    Time,
+)
 from .orientation import body_to_world_rates, quaternion_yaw
 
 __all__ = [
@@ -100,22 +107,25 @@ def array_msg(values, labels=None) -> Float64MultiArray:
 
 
 class ArrayPublisher:
-    """Publishes Float64MultiArray messages with a fixed layout (built once, not per message)."""
+    """
+    Publishes Float64MultiArray messages with a fixed layout (built once, not per message).
+
+    Every message shares the one layout message: publish() serializes or copies a message for
+    its subscribers (a subscriber never gets the publisher's object), and nothing here changes it.
+    """
 
     def __init__(self, publisher, labels) -> None:
         self.publisher = publisher
         self.n = len(labels)
         self._dim = MultiArrayDimension(label=','.join(labels), size=self.n, stride=self.n)
+        self._layout = MultiArrayLayout(dim=[self._dim], data_offset=0)
 
     def publish(self, values) -> None:
         """values: len(labels) numbers (convert.array_msg without its per-message work)."""
         data = [float(v) for v in values]
         if len(data) != self.n:
             raise ValueError(f'{len(data)} values for a layout of {self.n}')
-        m = Float64MultiArray()
-        m.layout.dim = [self._dim]
-        m.data = data
-        self.publisher.publish(m)
+        self.publisher.publish(Float64MultiArray(layout=self._layout, data=data))
 
     def __getattr__(self, name):
         """Everything else (get_subscription_count, topic_name, ...) is the publisher's."""
