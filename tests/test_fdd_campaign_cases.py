@@ -109,6 +109,36 @@ def test_run_54_fault_in_the_rearm_blackout_is_detected():
     )
 
 
+def test_run_754_a_fault_after_a_release_is_detected_on_its_step():
+    """
+    fault_in_rearm, `campaign --runs 1000 --seed 1`: w2 = 0.608 at 41.6 s in a step force.
+
+    The step force (16.6-75.4 s) was decided 'disturbance'; the fault came 3.5 s after the release,
+    inside the 10 s rearm_delay_s blackout. The rise was taken against the excess at the blackout's
+    end, the fault already in it, so detection waited for rearm_max_s: 14.9 s late. The rise rule
+    now runs from the release and sees the fault's step.
+    """
+    t_fault = 41.572
+    doc = mission(
+        66.0,
+        disturbances=[
+            {
+                'kind': 'step',
+                't_start': 16.649,
+                't_end': 75.418,
+                'force': [-295.255, -740.011, 74.368],
+            }
+        ],
+        faults=[{'thruster': 2, 't': t_fault, 'kind': 'abrupt', 'w': 0.608}],
+    )
+    s, score = run_and_score('fault_in_rearm', doc, 93)
+    assert score['correct'], score['reason']
+    first, second = s['afd_phases'][:2]
+    assert first['decision'] == 'disturbance' and s['phases_detail'][0]['t_resume'] < t_fault
+    assert second['isolated_thruster'] == 2
+    assert second['t_detect'] - t_fault <= 2.0
+
+
 def test_run_105_current_change_ending_in_the_window_is_no_fault():
     """
     current: the change ends at 120.3 s, inside the isolation window of its phase.

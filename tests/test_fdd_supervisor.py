@@ -333,18 +333,37 @@ def test_bad_configuration_is_rejected():
         Supervisor([1.0, 1.0, 0.0, 1.0], 500.0, 0.5, 10.0, 3.0, 1.0, 0.1, 1.0, 10.0, 300.0, 1.0)
     with pytest.raises(ValueError):
         Supervisor([1.0] * 4, 500.0, 0.5, -10.0, 3.0, 1.0, 0.1, 1.0, 10.0, 300.0, 1.0)
+    with pytest.raises(ValueError, match='rearm_rise_window_s'):
+        Supervisor(
+            [1.0] * 4,
+            500.0,
+            0.5,
+            10.0,
+            3.0,
+            1.0,
+            0.1,
+            1.0,
+            10.0,
+            300.0,
+            1.0,
+            rearm_rise_window_s=0.0,
+        )
 
 
 def test_no_rearm_while_the_vehicle_re_accelerates_after_the_release():
     """
     C1-like: no re-arm while the vehicle re-accelerates.
 
-    The residual of a drag-borne disturbance vanishes while held and grows back with speed.
+    The residual of a drag-borne disturbance vanishes while held and grows back with speed over
+    the resume ramp: under the threshold for a few seconds (the under rule waits rearm_delay_s)
+    and a rise slower than rearm_rise_n in rearm_rise_window_s (the rise rule does not fire).
     """
     sup = build_supervisor(FDD)
     s = Script(sup)
     t_resume = 10.0 + FDD['supervisor.persistence_s'] + SETTLE + DURATION
-    dip_end = t_resume + 0.8 * FDD['supervisor.rearm_delay_s']
+    ramp_s = 0.8 * FDD['supervisor.rearm_delay_s']
+    # the growth over one rise window stays under the rise that re-arms
+    assert 700.0 / ramp_s * FDD['supervisor.rearm_rise_window_s'] < FDD['supervisor.rearm_rise_n']
     t_gone = (
         t_resume + FDD['supervisor.rearm_max_s'] - 2.0
     )  # the disturbance ends before the re-arm bound
@@ -352,9 +371,9 @@ def test_no_rearm_while_the_vehicle_re_accelerates_after_the_release():
     def level(t):
         if t < 10.0 or t >= t_gone:
             return 100.0
-        if t < t_resume or t >= dip_end:
+        if t < t_resume:
             return 800.0
-        return 100.0  # held and re-accelerating: the disturbance is not visible
+        return 100.0 + 700.0 * min(1.0, (t - t_resume) / ramp_s)
 
     s.run(t_gone + 10.0, level, on_deciding=disturbance)
     assert len(sup.phases) == 1
@@ -371,13 +390,16 @@ def test_requested_afd_phase_without_detection():
     assert sup.phases[0].decision == 'disturbance'
 
 
-def test_a_fault_in_the_rearm_blackout_cannot_mask_itself():
+def test_a_fault_in_the_rearm_blackout_is_detected_on_its_rise():
     """
-    Issue 15, run 54 of `campaign --runs 200 --seed 1` (fault_in_rearm).
+    Issue 15: faults after a phase's release, before the re-arm.
 
-    a fault lands after the disturbance decision, before the re-arm reference is taken; the
-    residual then stays ~1300 N over the threshold, never under it and never rising above the
-    reference it set. Detection re-arms rearm_max_s after the release.
+    Run 54 of `campaign --runs 200 --seed 1` (fault_in_rearm): the fault lands after the
+    disturbance decision; the residual then stays ~1300 N over the threshold, never under it.
+    With the rise measured against a reference taken at the end of rearm_delay_s (the fault
+    already in it) detection waited for the rearm_max_s bound: 150 of the 188 abrupt faults
+    detected later than 2 s in `campaign --runs 1000 --seed 1` (f9b4afa0b7639276) began in the
+    20 s after a release. The rise over the window's minimum re-arms within persistence_s.
     """
     sup = build_supervisor(FDD)
     s = Script(sup)
@@ -390,13 +412,76 @@ def test_a_fault_in_the_rearm_blackout_cannot_mask_itself():
     )
     assert len(sup.phases) == 2
     assert sup.phases[1].t_detect == pytest.approx(
+        t_fault + FDD['supervisor.persistence_s'], abs=3 * DT
+    )
+
+
+def test_a_fault_on_the_regrowth_after_a_release_rearms_the_regrowth_alone_does_not():
+    """
+    A decided disturbance grows back with speed at 1.5 rearm_rise_n per window: no re-arm.
+
+    Campaign seed 1 run 128 (fault_in_disturbance): with the rise taken over the minimum of the
+    last 2 s a current change growing back after the release re-armed detection 7 s after it, and
+    the extra phase named a healthy thruster. The rule compares the change over the last window
+    with the change over the window before, so a steady growth does not re-arm and a fault's step
+    on top of it does.
+    """
+    rise, w = FDD['supervisor.rearm_rise_n'], FDD['supervisor.rearm_rise_window_s']
+    t_resume = 10.0 + FDD['supervisor.persistence_s'] + SETTLE + DURATION
+    k = 1.5 * rise / w  # N/s, after a smooth start (a quadratic over the first 2 s)
+
+    def regrowth(t):
+        tau = t - t_resume
+        return min(3000.0, k * tau * tau / 4.0 if tau < 2.0 else k * (tau - 1.0))
+
+    def run(step_at):
+        sup = build_supervisor(FDD)
+        Script(sup).run(
+            t_resume + FDD['supervisor.rearm_max_s'] + 2.0,
+            lambda t: (
+                100.0
+                if t < 10.0
+                else 800.0
+                if t < t_resume
+                else 100.0 + regrowth(t) + (1.2 * rise if t >= step_at else 0.0)
+            ),
+            on_deciding=disturbance,
+        )
+        return sup.phases
+
+    alone = run(math.inf)
+    assert len(alone) == 2  # the second from the rearm_max_s bound
+    assert alone[1].t_detect == pytest.approx(
         t_resume + FDD['supervisor.rearm_max_s'] + FDD['supervisor.persistence_s'], abs=3 * DT
     )
-    # without the bound (the rule before issue 15) the fault is masked for good
+    t_fault = t_resume + 4.0
+    with_fault = run(t_fault)
+    assert len(with_fault) == 2
+    assert with_fault[1].t_detect == pytest.approx(
+        t_fault + FDD['supervisor.persistence_s'], abs=3 * DT
+    )
+
+
+def test_a_slow_rise_in_the_rearm_period_rearms_at_the_bound():
+    """An incipient change over the release (no step, never under): the rearm_max_s bound."""
+    sup = build_supervisor(FDD)
+    s = Script(sup)
+    t_resume = 10.0 + FDD['supervisor.persistence_s'] + SETTLE + DURATION
+    slope = 0.5 * FDD['supervisor.rearm_rise_n'] / FDD['supervisor.rearm_rise_window_s']
+    s.run(
+        t_resume + FDD['supervisor.rearm_max_s'] + 5.0,
+        lambda t: 100.0 if t < 10.0 else 800.0 + slope * max(0.0, t - t_resume),
+        on_deciding=disturbance,
+    )
+    assert len(sup.phases) == 2
+    assert sup.phases[1].t_detect == pytest.approx(
+        t_resume + FDD['supervisor.rearm_max_s'] + FDD['supervisor.persistence_s'], abs=3 * DT
+    )
+    # without the bound the slow rise is never seen
     old = build_supervisor({**FDD, 'supervisor.rearm_max_s': math.inf})
     Script(old).run(
         t_resume + FDD['supervisor.rearm_max_s'] + 5.0,
-        lambda t: 100.0 if t < 10.0 else (800.0 if t < t_fault else 1700.0),
+        lambda t: 100.0 if t < 10.0 else 800.0 + slope * max(0.0, t - t_resume),
         on_deciding=disturbance,
     )
     assert len(old.phases) == 1

@@ -167,4 +167,5 @@ def build_supervisor(p: dict[str, Any]) -> Supervisor:
         warmup_s=_float(p, 'detection.warmup_s'),
         afd_tries=_int(p, 'supervisor.afd_tries'),
         rearm_max_s=_float(p, 'supervisor.rearm_max_s'),
+        rearm_rise_window_s=_float(p, 'supervisor.rearm_rise_window_s'),
     )

@@ -108,7 +108,11 @@ FDD_PARAMETERS = {
         ),
         Param(
             'supervisor.rearm_rise_n',
-            'residual excess rise that re-arms detection during a persistent disturbance, N',
+            'rise of the residual excess over its recent minimum that re-arms detection, N',
+        ),
+        Param(
+            'supervisor.rearm_rise_window_s',
+            'the rise is taken over the minimum of this long a window after a release, s',
         ),
         Param(
             'supervisor.decision_timeout_s', 'simulation time to wait for an isolation result, s'

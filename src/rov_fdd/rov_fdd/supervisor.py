@@ -18,12 +18,23 @@ The state machine around detection (10), AFD (11), isolation (15), identificatio
     IDENTIFYING --identify_hold_s--> NOMINAL
         resume with the new allocation
 
-Detection re-arms only once the residual has stayed under the threshold for rearm_s (so a
-persistent disturbance gives one AFD phase, not a loop), or once the excess of the residual over
-the threshold has grown by more than rearm_rise_n over its level when re-arming became possible
-(a new fault on top of a persistent disturbance). Both criteria are evaluated only from
-rearm_delay_s after the reference is released: while the vehicle re-accelerates from the stop, a
-velocity-dependent disturbance (a current error acts through the drag) looks smaller than it is.
+Detection re-arms after a phase by the first of three rules, so that a persistent disturbance
+gives one AFD phase, not a loop, and a new fault is not masked:
+- rise: the excess e of the residual over the threshold has changed over the last
+  rearm_rise_window_s W by more than rearm_rise_n beyond its (positive) change over the W before:
+  (e(t) - e(t - W)) - max(0, e(t - W) - e(t - 2 W)) > rearm_rise_n, counted from the release (e
+  before the first sample since then is that sample's). A new fault is a step of the residual
+  (hundreds to thousands of N within 1 s after the LPF); a disturbance the phase decided on grows
+  back steadily as the vehicle re-accelerates, a change the window before had too. Measured on
+  campaign runs (seed 1) after releases: up to 158 N in runs without a fault (30 releases),
+  against over 300 N for 39 of 50 faults. This rule runs from the release on, so a fault in the
+  re-arm period is detected about as fast as one in NOMINAL.
+- under: the residual has stayed under the threshold for rearm_s, evaluated only from
+  rearm_delay_s after the reference is released: while the vehicle re-accelerates from the stop,
+  a velocity-dependent disturbance (a current error acts through the drag) looks smaller than it
+  is.
+- bound: rearm_max_s after the release, whatever the residual does (a slow change no rule above
+  sees: an incipient fault that began during the phase).
 Invalid residual samples never trigger a detection.
 
 Warm-up: no detection for `warmup_s` from the first valid residual sample, and again from the
@@ -45,6 +56,8 @@ command until `on_isolation` delivers the result for that phase, then answers th
 samples in order. A lockstep graph therefore waits for the decision deterministically.
 """
 
+import bisect
+from collections import deque
 from dataclasses import dataclass, field
 import enum
 import math
@@ -147,12 +160,13 @@ class Supervisor:
         warmup_s: float = 0.0,
         afd_tries: int = 1,
         rearm_max_s: float = math.inf,
+        rearm_rise_window_s: float = 1.0,
     ) -> None:
         """
         Set the supervisor's timing and thresholds (see the module docstring).
 
         warmup_s = 0, afd_tries = 1 and rearm_max_s = inf (the keyword defaults) are the behaviour
-        before they existed; rov_fdd.config.build_supervisor passes the values of fdd.yaml.
+        before they existed. rov_fdd.config.build_supervisor passes the values of fdd.yaml.
         """
         w_hat0 = np.asarray(w_hat0, dtype=float)
         if w_hat0.shape != (4,) or not np.all((w_hat0 > 0.0) & (w_hat0 <= 1.0)):
@@ -184,7 +198,12 @@ class Supervisor:
                 f'supervisor: rearm_max_s must be >= rearm_delay_s {rearm_delay_s}, got '
                 f'{rearm_max_s}'
             )
+        if not (math.isfinite(rearm_rise_window_s) and rearm_rise_window_s > 0.0):
+            raise ValueError(
+                f'supervisor: rearm_rise_window_s must be > 0, got {rearm_rise_window_s}'
+            )
         self.rearm_max_s = float(rearm_max_s)
+        self.rearm_rise_window_s = float(rearm_rise_window_s)
         self.warmup_s = float(warmup_s)
         self.afd_tries = int(afd_tries)
         self._valid_since: float | None = None
@@ -215,7 +234,8 @@ class Supervisor:
         self._t0 = math.nan
         self._exceed_since: float | None = None
         self._below_since: float | None = None
-        self._excess_ref: float | None = None
+        # (t, excess) of the samples since the release, from the last at or before t - 2 W on
+        self._recent: deque[tuple[float, float]] = deque()
         # (t, norm, threshold, valid, answered by the decision)
         self._pending: list[tuple[float, float, float, bool, bool]] = []
         self._last_t: float | None = None
@@ -370,43 +390,11 @@ class Supervisor:
         assert self._valid_since is not None, 'called on a valid sample'
         if t - self._valid_since < self.warmup_s - 1e-9:
             self._exceed_since = None
+            self._recent.clear()
             return
         excess = norm - threshold
         if not self.armed:
-            if t - self._t_released >= self.rearm_max_s - 1e-9:
-                self.armed = True
-                self._log(
-                    t,
-                    'info',
-                    f'detection re-armed at t = {t:.3f} s: {self.rearm_max_s:g} s after the '
-                    'release '
-                    f'(residual excess {excess:.1f} N)',
-                )
-            elif t - self._t_released < self.rearm_delay_s - 1e-9:
-                return
-        if not self.armed:
-            if self._excess_ref is None:
-                self._excess_ref = max(excess, 0.0)
-            if excess < 0.0:
-                self._below_since = t if self._below_since is None else self._below_since
-                if t - self._below_since >= self.rearm_s - 1e-9:
-                    self.armed = True
-                    self._log(
-                        t,
-                        'info',
-                        f'detection re-armed at t = {t:.3f} s (residual under the threshold)',
-                    )
-            else:
-                self._below_since = None
-                if excess > self._excess_ref + self.rearm_rise_n:
-                    self.armed = True
-                    self._log(
-                        t,
-                        'info',
-                        f'detection re-armed at t = {t:.3f} s: residual excess {excess:.1f} N '
-                        'rose '
-                        f'more than {self.rearm_rise_n:g} N above {self._excess_ref:.1f} N',
-                    )
+            self._rearm(t, excess)
             if not self.armed:
                 return
         if excess > 0.0:
@@ -424,6 +412,43 @@ class Supervisor:
                     self._no_afd(t)
         else:
             self._exceed_since = None
+
+    def _rearm(self, t: float, excess: float) -> None:
+        """Re-arm detection by the rise, under or bound rule of the module docstring."""
+        recent, w = self._recent, self.rearm_rise_window_s
+        recent.append((t, excess))
+        while len(recent) > 1 and recent[1][0] <= t - 2.0 * w + 1e-9:
+            recent.popleft()
+
+        def excess_at(tau: float) -> float:
+            i = bisect.bisect_right(recent, tau + 1e-9, key=lambda sample: sample[0])
+            return recent[max(i - 1, 0)][1]
+
+        before = excess_at(t - w)
+        change = excess - before
+        change_before = max(0.0, before - excess_at(t - 2.0 * w))
+        since = t - self._t_released
+        if change - change_before > self.rearm_rise_n:
+            why = (
+                f'residual excess {excess:.1f} N rose {change:.1f} N in {w:g} s, '
+                f'{change - change_before:.1f} N more than in the {w:g} s before '
+                f'(> {self.rearm_rise_n:g} N)'
+            )
+        elif since >= self.rearm_max_s - 1e-9:
+            why = f'{self.rearm_max_s:g} s after the release (residual excess {excess:.1f} N)'
+        elif since < self.rearm_delay_s - 1e-9:
+            return
+        elif excess >= 0.0:
+            self._below_since = None
+            return
+        else:
+            self._below_since = t if self._below_since is None else self._below_since
+            if t - self._below_since < self.rearm_s - 1e-9:
+                return
+            why = 'residual under the threshold'
+        self.armed = True
+        recent.clear()
+        self._log(t, 'info', f'detection re-armed at t = {t:.3f} s: {why}')
 
     def on_isolation(
         self,
@@ -583,7 +608,7 @@ class Supervisor:
         self.armed = False
         self._below_since = None
         self._exceed_since = None
-        self._excess_ref = None
+        self._recent.clear()
 
     def take_w_hat_update(self) -> np.ndarray | None:
         """Return the new W_hat once after each identification (for publishing), else None."""

@@ -69,6 +69,7 @@ PARAMETERS = (
     'detection.warmup_s',
     'supervisor.afd_tries',
     'supervisor.rearm_max_s',
+    'supervisor.rearm_rise_window_s',
 )
 W_HAT_LABELS = ('w1', 'w2', 'w3', 'w4')
 COMMAND_LATCHED_QOS = ros.QoSProfile(

@@ -144,18 +144,25 @@
       persistence_s: 0.1
       # s; the residual must stay under the threshold this long to re-arm detection. Chosen, not from the paper.
       rearm_s: 1.0
-      # s; re-arming is considered only this long after the reference is released: the controller's
-      # resume ramp (controller.yaml hold.resume_ramp_s = 10 s), during which the vehicle is slower than on
-      # the mission and a current error (acting through the drag) gives a smaller residual.
+      # s; the under-threshold re-arm rule (rearm_s) is considered only this long after the reference is
+      # released: the controller's resume ramp (controller.yaml hold.resume_ramp_s = 10 s), during which the
+      # vehicle is slower than on the mission and a current error (acting through the drag) gives a smaller
+      # residual. Chosen, not from the paper.
       rearm_delay_s: 10.0
-      # N; detection also re-arms when ||Xi xi_eq|| - threshold grows this much above its value at the end
-      # of the last phase (a new fault on top of a persistent disturbance). Chosen: c1 of Table 1.
+      # N; detection also re-arms, from the release on, when e = ||Xi xi_eq|| - threshold changes over the
+      # last rearm_rise_window_s W by this much more than its rise over the W before (a step: a new fault,
+      # also on top of a persistent disturbance growing back with speed; supervisor.py docstring). Chosen:
+      # c1 of Table 1. Measured on campaign --seed 1 runs after releases: at most 158 N without a fault
+      # (30 releases of current and force disturbance runs), over 300 N for 39 of 50 faults.
       rearm_rise_n: 300.0
+      # s; W of that rule. A fault's residual takes about 1.5 s through the LPF (8th order) to reach c1 from
+      # nothing, most of it within 1 s; over 2 s windows the same runs gave up to 335 N without a fault.
+      # Chosen, not from the paper.
+      rearm_rise_window_s: 1.0
       # s; detection re-arms at the latest this long after the reference is released, whatever the residual
-      # does: a fault that begins before the re-arm reference is taken (during a phase, in the
-      # rearm_delay_s blackout) raises the residual and the reference alike, and only this bound keeps it
-      # from being masked. A persistent disturbance then costs one more AFD phase (decided disturbance).
-      # Chosen, not from the paper: rearm_delay_s (10 s) + 10 s for the under-threshold or the rise rule.
+      # does: a slow change (an incipient fault that began during the phase) that neither the rise nor the
+      # under-threshold rule sees. A persistent disturbance then costs one more AFD phase (decided
+      # disturbance). Chosen, not from the paper: rearm_delay_s (10 s) + 10 s for the under-threshold rule.
       rearm_max_s: 20.0
       # s (simulation time); give up on an isolation result this late after the injection ended. Chosen.
       decision_timeout_s: 1.0
