@@ -212,6 +212,10 @@ def test_supervisor_node_commands_w_hat_status_and_deferral(context, spin_until)
     )
     last = {kv.key: kv.value for kv in status[-1].status[0].values}
     assert {'phase', 'decision', 'r1', 'r2', 'r3', 'isolated_thruster'} <= set(last)
+    # the thruster once isolated; 'none' in the statuses before the decision
+    assert last['isolated_thruster'] == '3'
+    first = {kv.key: kv.value for kv in status[0].status[0].values}
+    assert first['decision'] == 'None' and first['isolated_thruster'] == 'none'
     # an invalid residual: WARN, no detection
     residual(k * DT, 0.0, valid=False)
     assert spin_until(

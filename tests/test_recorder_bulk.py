@@ -582,12 +582,13 @@ def test_record_without_truth_and_empty(context):
 
 
 @pytest.mark.parametrize(
-    'decision, isolated, shown', [('disturbance', '0', None), ('fault', '3', 'thruster 3')]
+    'decision, isolated, shown',
+    [('disturbance', 'none', None), ('invalid', '0', None), ('fault', '3', 'thruster 3')],
 )
 def test_a_decision_line_names_a_thruster_only_when_one_was_isolated(
     context, decision, isolated, shown
 ):
-    """Status isolated_thruster '0' means none: the progress line must not say 'thruster 0'."""
+    """Status isolated_thruster 'none' (or a stale '0'): the progress line names no thruster."""
     from rov_bringup.recorder import GraphRecorder
 
     def sample(phase):

@@ -367,7 +367,8 @@ class SupervisorNode(ros.Node):
             'r1': f'{r[0]:.6e}',
             'r2': f'{r[1]:.6e}',
             'r3': f'{r[2]:.6e}',
-            'isolated_thruster': str(sup.last_isolated or 0),
+            # 1..4, or 'none' when the last decision isolated no thruster (or none was made)
+            'isolated_thruster': str(sup.last_isolated) if sup.last_isolated else 'none',
             'w_hat': ','.join(f'{v:.4f}' for v in sup.w_hat),
             'detection_armed': str(sup.armed),
             'afd_phases': str(len(sup.phases)),
