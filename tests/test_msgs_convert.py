@@ -1,5 +1,6 @@
 """rov_msgs_py.convert and rov_msgs_py.qos."""
 
+import copy
 import math
 
 import numpy as np
@@ -110,7 +111,8 @@ def test_array_publisher_builds_the_layout_once_and_checks_the_length():
             self.sent = []
 
         def publish(self, m):
-            self.sent.append(m)
+            # as a real publisher: the message is serialized (or copied) before publish returns
+            self.sent.append(copy.deepcopy(m))
 
     sink = Sink()
     pub = ArrayPublisher(sink, ('a', 'b'))

@@ -240,6 +240,11 @@ class ControllerNode(ros.Node):
             self.create_publisher(Float64MultiArray, CONTROL_W_HAT, LATCHED_QOS), W_HAT_LABELS
         )
         self._status_pub = self.create_publisher(DiagnosticArray, STATUS, COMMAND_QOS)
+        # one message each for the per-step wrench and reference, refilled every step: publish()
+        # serializes the message (rclpy) or copies it for each subscriber (the embedded runtime)
+        # before it returns, so no subscriber ever holds these objects
+        self._wrench_msg = _wrench(sec_to_stamp(0.0), [0.0, 0.0, 0.0])
+        self._pose_msg = _pose(sec_to_stamp(0.0), [0.0, 0.0, 0.0])
         # lockstep: reliable like the simulator's publisher (a lost sample would stall the run);
         # realtime: sensor-data best effort, which also matches a vehicle driver's publisher
         self.create_subscription(
@@ -503,8 +508,10 @@ class ControllerNode(ros.Node):
             self.get_logger().error(text)
             self._publish_fdd_status(DiagnosticStatus.ERROR, text)
         tau_c = out.tau_c.tolist()
-        self._wrench_pub.publish(_wrench(msg.header.stamp, tau_c))
-        self._reference_pub.publish(_pose(msg.header.stamp, out.reference.pos))
+        self._wrench_pub.publish(_refill_wrench(self._wrench_msg, msg.header.stamp, tau_c))
+        self._reference_pub.publish(
+            _refill_pose(self._pose_msg, msg.header.stamp, out.reference.pos)
+        )
         u_c, u_aux = out.u_c.tolist(), out.u_aux.tolist()
         self._allocation_pub.publish(
             [
@@ -556,7 +563,7 @@ class ControllerNode(ros.Node):
     def _publish_zero(self, stamp) -> None:
         self.zero_thrust_steps += 1
         self._thrust_pub.publish([0.0, 0.0, 0.0, 0.0])
-        self._wrench_pub.publish(_wrench(stamp, [0.0, 0.0, 0.0]))
+        self._wrench_pub.publish(_refill_wrench(self._wrench_msg, stamp, [0.0, 0.0, 0.0]))
 
     def _publish_path(self, points: int) -> None:
         base = self.core.reference.base
@@ -593,6 +600,29 @@ def _pose(stamp, pos) -> PoseStamped:
     msg.pose.position.y = float(pos[1])
     msg.pose.position.z = 0.0
     msg.pose.orientation = yaw_to_quaternion(float(pos[2]))
+    return msg
+
+
+def _refill_wrench(msg: WrenchStamped, stamp, tau) -> WrenchStamped:
+    """Set the stamp and tau of a WrenchStamped made by _wrench in place (as _wrench does)."""
+    msg.header.stamp = stamp
+    force = msg.wrench.force
+    force.x = float(tau[0])
+    force.y = float(tau[1])
+    msg.wrench.torque.z = float(tau[2])
+    return msg
+
+
+def _refill_pose(msg: PoseStamped, stamp, pos) -> PoseStamped:
+    """Set the stamp and pose of a PoseStamped made by _pose in place, as _pose(stamp, pos)."""
+    msg.header.stamp = stamp
+    position = msg.pose.position
+    position.x = float(pos[0])
+    position.y = float(pos[1])
+    half = 0.5 * float(pos[2])  # yaw_to_quaternion's, on the message's own quaternion
+    orientation = msg.pose.orientation
+    orientation.z = math.sin(half)
+    orientation.w = math.cos(half)
     return msg
 
 

@@ -76,7 +76,10 @@ def state_to_odometry(t, x1, x2, frame_id='world', child_frame_id='base_link') -
     msg.pose.pose.position.x = x
     msg.pose.pose.position.y = y
     msg.pose.pose.position.z = 0.0
-    msg.pose.pose.orientation = yaw_to_quaternion(psi)
+    half = 0.5 * psi  # yaw_to_quaternion(psi), in the message's own (default x = y = 0) quaternion
+    orientation = msg.pose.pose.orientation
+    orientation.z = math.sin(half)
+    orientation.w = math.cos(half)
     c, s = math.cos(psi), math.sin(psi)
     msg.twist.twist.linear.x = c * xd + s * yd
     msg.twist.twist.linear.y = -s * xd + c * yd
@@ -110,8 +113,9 @@ class ArrayPublisher:
     """
     Publishes Float64MultiArray messages with a fixed layout (built once, not per message).
 
-    Every message shares the one layout message: publish() serializes or copies a message for
-    its subscribers (a subscriber never gets the publisher's object), and nothing here changes it.
+    One message, layout included, is refilled for every publish: publish() serializes the
+    message (rclpy) or copies it for each subscriber (the embedded runtime) before it returns,
+    so a subscriber never gets the publisher's object.
     """
 
     def __init__(self, publisher, labels) -> None:
@@ -119,13 +123,16 @@ class ArrayPublisher:
         self.n = len(labels)
         self._dim = MultiArrayDimension(label=','.join(labels), size=self.n, stride=self.n)
         self._layout = MultiArrayLayout(dim=[self._dim], data_offset=0)
+        self._msg = Float64MultiArray(layout=self._layout)
 
     def publish(self, values) -> None:
         """values: len(labels) numbers (convert.array_msg without its per-message work)."""
         data = [float(v) for v in values]
         if len(data) != self.n:
             raise ValueError(f'{len(data)} values for a layout of {self.n}')
-        self.publisher.publish(Float64MultiArray(layout=self._layout, data=data))
+        msg = self._msg
+        msg.data = data
+        self.publisher.publish(msg)
 
     def __getattr__(self, name):
         """Everything else (get_subscription_count, topic_name, ...) is the publisher's."""
