@@ -60,7 +60,7 @@ from rov_model.model import (
 )
 from rov_msgs_py import ros
 from rov_msgs_py.codecs import CodecError, FddCommand
-from rov_msgs_py.convert import ArrayPublisher, odometry_to_state, sec_to_stamp, yaw_to_quaternion
+from rov_msgs_py.convert import ArrayPublisher, odometry_to_state, sec_to_stamp, set_yaw
 from rov_msgs_py.msg import (
     DiagnosticArray,
     DiagnosticStatus,
@@ -243,8 +243,8 @@ class ControllerNode(ros.Node):
         # one message each for the per-step wrench and reference, refilled every step: publish()
         # serializes the message (rclpy) or copies it for each subscriber (the embedded runtime)
         # before it returns, so no subscriber ever holds these objects
-        self._wrench_msg = _wrench(sec_to_stamp(0.0), [0.0, 0.0, 0.0])
-        self._pose_msg = _pose(sec_to_stamp(0.0), [0.0, 0.0, 0.0])
+        self._wrench_msg = _in_world(WrenchStamped())
+        self._pose_msg = _in_world(PoseStamped())
         # lockstep: reliable like the simulator's publisher (a lost sample would stall the run);
         # realtime: sensor-data best effort, which also matches a vehicle driver's publisher
         self.create_subscription(
@@ -508,9 +508,9 @@ class ControllerNode(ros.Node):
             self.get_logger().error(text)
             self._publish_fdd_status(DiagnosticStatus.ERROR, text)
         tau_c = out.tau_c.tolist()
-        self._wrench_pub.publish(_refill_wrench(self._wrench_msg, msg.header.stamp, tau_c))
+        self._wrench_pub.publish(_fill_wrench(self._wrench_msg, msg.header.stamp, tau_c))
         self._reference_pub.publish(
-            _refill_pose(self._pose_msg, msg.header.stamp, out.reference.pos)
+            _fill_pose(self._pose_msg, msg.header.stamp, out.reference.pos)
         )
         u_c, u_aux = out.u_c.tolist(), out.u_aux.tolist()
         self._allocation_pub.publish(
@@ -563,7 +563,7 @@ class ControllerNode(ros.Node):
     def _publish_zero(self, stamp) -> None:
         self.zero_thrust_steps += 1
         self._thrust_pub.publish([0.0, 0.0, 0.0, 0.0])
-        self._wrench_pub.publish(_refill_wrench(self._wrench_msg, stamp, [0.0, 0.0, 0.0]))
+        self._wrench_pub.publish(_fill_wrench(self._wrench_msg, stamp, [0.0, 0.0, 0.0]))
 
     def _publish_path(self, points: int) -> None:
         base = self.core.reference.base
@@ -573,38 +573,24 @@ class ControllerNode(ros.Node):
         path.header.frame_id = FRAME_WORLD
         path.header.stamp = sec_to_stamp(max(self._now(), 0.0))
         path.poses = [
-            _pose(path.header.stamp, base.sample(start + period * k / (points - 1)).pos)
+            _fill_pose(
+                _in_world(PoseStamped()),
+                path.header.stamp,
+                base.sample(start + period * k / (points - 1)).pos,
+            )
             for k in range(points)
         ]
         self._path_pub.publish(path)
 
 
-def _wrench(stamp, tau) -> WrenchStamped:
-    msg = WrenchStamped()
-    msg.header.stamp = stamp
+def _in_world(msg):
+    """Return a stamped message with its header's frame set to FRAME_WORLD."""
     msg.header.frame_id = FRAME_WORLD
-    msg.wrench.force.x = float(tau[0])
-    msg.wrench.force.y = float(tau[1])
-    msg.wrench.force.z = 0.0
-    msg.wrench.torque.x = 0.0
-    msg.wrench.torque.y = 0.0
-    msg.wrench.torque.z = float(tau[2])
     return msg
 
 
-def _pose(stamp, pos) -> PoseStamped:
-    msg = PoseStamped()
-    msg.header.stamp = stamp
-    msg.header.frame_id = FRAME_WORLD
-    msg.pose.position.x = float(pos[0])
-    msg.pose.position.y = float(pos[1])
-    msg.pose.position.z = 0.0
-    msg.pose.orientation = yaw_to_quaternion(float(pos[2]))
-    return msg
-
-
-def _refill_wrench(msg: WrenchStamped, stamp, tau) -> WrenchStamped:
-    """Set the stamp and tau of a WrenchStamped made by _wrench in place (as _wrench does)."""
+def _fill_wrench(msg: WrenchStamped, stamp, tau) -> WrenchStamped:
+    """Set stamp and tau = (X, Y, N) in place; the other components stay 0 (a new message's)."""
     msg.header.stamp = stamp
     force = msg.wrench.force
     force.x = float(tau[0])
@@ -613,16 +599,13 @@ def _refill_wrench(msg: WrenchStamped, stamp, tau) -> WrenchStamped:
     return msg
 
 
-def _refill_pose(msg: PoseStamped, stamp, pos) -> PoseStamped:
-    """Set the stamp and pose of a PoseStamped made by _pose in place, as _pose(stamp, pos)."""
+def _fill_pose(msg: PoseStamped, stamp, pos) -> PoseStamped:
+    """Set stamp and pos = (x, y, psi) in place; z stays 0 (a new message's)."""
     msg.header.stamp = stamp
     position = msg.pose.position
     position.x = float(pos[0])
     position.y = float(pos[1])
-    half = 0.5 * float(pos[2])  # yaw_to_quaternion's, on the message's own quaternion
-    orientation = msg.pose.orientation
-    orientation.z = math.sin(half)
-    orientation.w = math.cos(half)
+    set_yaw(msg.pose.orientation, pos[2])
     return msg
 
 

@@ -160,13 +160,14 @@ class Supervisor:
         warmup_s: float = 0.0,
         afd_tries: int = 1,
         rearm_max_s: float = math.inf,
-        rearm_rise_window_s: float = 1.0,
+        rearm_rise_window_s: float = math.inf,
     ) -> None:
         """
         Set the supervisor's timing and thresholds (see the module docstring).
 
         warmup_s = 0, afd_tries = 1 and rearm_max_s = inf (the keyword defaults) are the behaviour
-        before they existed. rov_fdd.config.build_supervisor passes the values of fdd.yaml.
+        before they existed; rearm_rise_window_s = inf takes the rise against the first sample
+        after the release. rov_fdd.config.build_supervisor passes the values of fdd.yaml.
         """
         w_hat0 = np.asarray(w_hat0, dtype=float)
         if w_hat0.shape != (4,) or not np.all((w_hat0 > 0.0) & (w_hat0 <= 1.0)):
@@ -198,7 +199,7 @@ class Supervisor:
                 f'supervisor: rearm_max_s must be >= rearm_delay_s {rearm_delay_s}, got '
                 f'{rearm_max_s}'
             )
-        if not (math.isfinite(rearm_rise_window_s) and rearm_rise_window_s > 0.0):
+        if not (rearm_rise_window_s > 0.0):
             raise ValueError(
                 f'supervisor: rearm_rise_window_s must be > 0, got {rearm_rise_window_s}'
             )

@@ -21,6 +21,7 @@ from .msg import (
 from .orientation import body_to_world_rates, quaternion_yaw
 
 __all__ = [
+    'set_yaw',
     'yaw_to_quaternion',
     'quaternion_to_yaw',
     'sec_to_stamp',
@@ -32,10 +33,19 @@ __all__ = [
 ]
 
 
+def set_yaw(q, yaw: float):
+    """Make the Quaternion message ``q`` the rotation by ``yaw`` about z, in place; returns q."""
+    half = 0.5 * float(yaw)
+    q.x = 0.0
+    q.y = 0.0
+    q.z = math.sin(half)
+    q.w = math.cos(half)
+    return q
+
+
 def yaw_to_quaternion(yaw: float) -> Quaternion:
     """Rotation by ``yaw`` about z as a unit quaternion (x = y = 0)."""
-    half = 0.5 * float(yaw)
-    return Quaternion(x=0.0, y=0.0, z=math.sin(half), w=math.cos(half))
+    return set_yaw(Quaternion(), yaw)
 
 
 def quaternion_to_yaw(q) -> float:
@@ -76,10 +86,7 @@ def state_to_odometry(t, x1, x2, frame_id='world', child_frame_id='base_link') -
     msg.pose.pose.position.x = x
     msg.pose.pose.position.y = y
     msg.pose.pose.position.z = 0.0
-    half = 0.5 * psi  # yaw_to_quaternion(psi), in the message's own (default x = y = 0) quaternion
-    orientation = msg.pose.pose.orientation
-    orientation.z = math.sin(half)
-    orientation.w = math.cos(half)
+    set_yaw(msg.pose.pose.orientation, psi)
     c, s = math.cos(psi), math.sin(psi)
     msg.twist.twist.linear.x = c * xd + s * yd
     msg.twist.twist.linear.y = -s * xd + c * yd
