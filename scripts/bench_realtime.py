@@ -43,7 +43,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / 'scripts'))
 from bench_graph import descendants  # noqa: E402, I100 (after the sys.path entry for bench_graph)
-from rov_bringup.graph import DEFAULT_LAYOUT, layout_groups, RUNNER  # noqa: E402, I100
+from rov_bringup.graph import default_layout, layout_groups, RUNNER  # noqa: E402, I100
 
 PERIOD_S = 1.0 / 200.0
 
@@ -163,7 +163,7 @@ def main(argv=None) -> int:
     from rov_msgs_py.qos import COMMAND_QOS, ODOM_QOS
     from rov_msgs_py.topics import ODOM, WRENCH_CMD
 
-    layout = a.layout or DEFAULT_LAYOUT
+    layout = a.layout or default_layout(ros.BACKEND)
     groups = layout_groups(layout)
     a.out.mkdir(parents=True, exist_ok=True)
     log = open(a.out / 'run_graph.log', 'w')

@@ -19,7 +19,7 @@ import sys
 from conftest import next_domain_id, run_graph_recorded, summary_but_wall_time
 import pytest
 from rov_bringup.container import parse_command_line
-from rov_bringup.graph import layout_groups, LAYOUTS, NODES, RUNNER, SIMULATOR
+from rov_bringup.graph import default_layout, layout_groups, LAYOUTS, NODES, RUNNER, SIMULATOR
 from rov_msgs_py import topics
 import yaml
 
@@ -45,6 +45,13 @@ def test_every_layout_holds_every_node_once():
         members = [e for g in groups for e in g]
         assert sorted(members) == sorted([n.executable for n in NODES] + [RUNNER]), name
     assert all(SIMULATOR not in g for g in layout_groups('composed', no_sim=True))
+
+
+def test_the_default_layout_is_the_fastest_measured_on_each_backend():
+    assert default_layout('dds') == 'composed'
+    assert default_layout('rclpy') == 'per-node'
+    with pytest.raises(ValueError, match='unknown backend'):
+        default_layout('fastrtps')
 
 
 def test_container_command_line_keeps_each_nodes_arguments():

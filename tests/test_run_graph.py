@@ -204,6 +204,22 @@ def test_in_process_run_stops_at_the_duration(tmp_path):
     assert json.loads((tmp_path / 'summary.json').read_text())['sim_time_s'] == 2.0
 
 
+def test_a_run_without_layout_takes_its_backends_default(tmp_path):
+    from conftest import next_domain_id
+    from rov_bringup.graph import default_layout
+    from rov_msgs_py import ros
+
+    assert run_graph.parse_args([]).layout is None  # decided once the backend is known
+    env = dict(
+        os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(next_domain_id())
+    )
+    cmd = [sys.executable, '-m', 'rov_bringup.run_graph', '--scenario', 'nominal']
+    cmd += ['--duration', '1', '--no-mcap', '--no-figures', '--out', str(tmp_path)]
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=180)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert f'layout {default_layout(ros.BACKEND)}, backend {ros.BACKEND}' in proc.stdout
+
+
 @pytest.mark.parametrize('domain', ['240', 'seven'])
 def test_a_bad_ros_domain_id_is_a_clear_error_not_a_traceback(tmp_path, domain):
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=domain)

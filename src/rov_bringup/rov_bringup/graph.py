@@ -167,7 +167,22 @@ the two CPUs work in parallel. Measured (scripts/bench_graph.py, README's speed 
 machine, medians of 3): x9.9, against per-node x6.9 and single x9.7; docs/ARCHITECTURE.md,
 Process layouts."""
 
-DEFAULT_LAYOUT = 'composed'
+DEFAULT_LAYOUT = {'dds': 'composed', 'rclpy': 'per-node'}
+"""The default layout on each backend (rov_msgs_py.ros.BACKEND), the fastest of the paper run on
+the 2-core machine (scripts/bench_graph.py, README's speed table). Embedded runtime: composed
+(above). rclpy: per-node, x2.0 against composed x1.5 and single x1.2 (45be2d7, idle): rclpy's
+executor costs more per callback than a hop between processes costs, so several nodes on one
+executor are slower than the same nodes on two CPUs."""
+
+
+def default_layout(backend: str) -> str:
+    """Return the default layout for a backend ('dds' or 'rclpy': DEFAULT_LAYOUT)."""
+    try:
+        return DEFAULT_LAYOUT[backend]
+    except KeyError:
+        raise ValueError(
+            f'unknown backend {backend!r} (expected one of {", ".join(DEFAULT_LAYOUT)})'
+        ) from None
 
 
 def layout_groups(layout: str, no_sim: bool = False) -> list[tuple[str, ...]]:

@@ -3,10 +3,10 @@
 Run the whole node graph on a scenario and write summary.json, figures, Table 2 and an MCAP.
 
 The nodes run in the process layout of `--layout` (rov_bringup.graph.LAYOUTS): `composed` (the
-default: the simulator, the controller and the recorder in this process, the FDD chain in one
-`rov_container` process), `per-node` (every node its own process: `ros2 run` where ROS 2 is
-sourced, the console scripts otherwise) or `single` (all nodes in this process on one executor;
-`--in-process` is an alias).
+default on the embedded runtime: the simulator, the controller and the recorder in this process,
+the FDD chain in one `rov_container` process), `per-node` (the default on rclpy: every node its
+own process, `ros2 run` where ROS 2 is sourced, the console scripts otherwise) or `single` (all
+nodes in this process on one executor; `--in-process` is an alias). graph.DEFAULT_LAYOUT says why.
 `--no-sim` leaves the vehicle side to a real driver (or a simulator started elsewhere) that
 honours the topic contract. The recorder runs in this process. The nodes and their parameter files
 are rov_bringup.graph's. See README.md.
@@ -29,7 +29,7 @@ import time
 from rov_bringup.graph import (
     CONTROLLER,
     controller_parameters,
-    DEFAULT_LAYOUT,
+    default_layout,
     GraphNode,
     layout_groups,
     LAYOUTS,
@@ -61,7 +61,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         '--layout',
         choices=tuple(LAYOUTS),
         default=None,
-        help=f'process layout (default: {DEFAULT_LAYOUT}; rov_bringup.graph.LAYOUTS)',
+        help='process layout (default: composed on the embedded runtime, per-node on rclpy: '
+        'rov_bringup.graph.DEFAULT_LAYOUT)',
     )
     p.add_argument(
         '--in-process', action='store_true', help='all nodes in one process: --layout single'
@@ -104,8 +105,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error(f'--rt-priority must be in 0..99, got {a.rt_priority}')
     if a.in_process and a.layout not in (None, 'single'):
         p.error(f'--in-process is --layout single, not {a.layout}')
-    a.layout = 'single' if a.in_process else (a.layout or DEFAULT_LAYOUT)
-    a.in_process = a.layout == 'single'
+    if a.in_process:
+        a.layout = 'single'
     if a.domain is not None and not 0 <= a.domain <= MAX_DOMAIN_ID:
         p.error(f'--domain must be in 0..{MAX_DOMAIN_ID}, got {a.domain}')
     return a
@@ -330,6 +331,8 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
     c3 = float(params_for_node(fdd_file).get('isolation.c3', float('nan')))
     mass = inertia_matrix(ModelParameters.from_yaml()).diagonal()
 
+    a.layout = a.layout or default_layout(ros.BACKEND)
+    a.in_process = a.layout == 'single'
     label = f'layout {a.layout}'
     if not a.quiet:
         print(
