@@ -31,3 +31,36 @@ def test_bad_start_up_input_is_one_clear_line(executable, args, needle):
     assert proc.returncode == 2, proc.stderr
     assert 'Traceback' not in proc.stderr and 'Traceback' not in proc.stdout
     assert needle in proc.stderr
+
+
+class _Executor:
+    def __init__(self, log):
+        self.log = log
+
+    def shutdown(self):
+        self.log.append('executor')
+        raise KeyboardInterrupt  # the tail of the Ctrl-C that ended the spin
+
+
+class _Node:
+    def __init__(self, name, log):
+        self.name, self.log = name, log
+
+    def destroy_node(self):
+        import os
+        import signal
+
+        os.kill(os.getpid(), signal.SIGINT)  # a Ctrl-C that comes during the clean-up
+        self.log.append(self.name)
+
+
+def test_the_clean_up_runs_to_its_end_through_a_ctrl_c_and_gives_sigint_back():
+    import signal
+
+    from rov_msgs_py.node_main import shut_down
+
+    before = signal.getsignal(signal.SIGINT)
+    log = []
+    shut_down(_Executor(log), [_Node('a', log), _Node('b', log)])  # raises nothing
+    assert log == ['executor', 'a', 'b']
+    assert signal.getsignal(signal.SIGINT) is before

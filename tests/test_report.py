@@ -36,3 +36,13 @@ def test_a_repeated_step_counts_once():
     a, b = build_summary(once), build_summary(repeated)
     assert a['tracking_rmse_m'] == b['tracking_rmse_m'] == np.sqrt(25.0 / 3.0)
     assert a['max_tracking_error_m'] == b['max_tracking_error_m'] == 5.0
+
+
+def test_a_record_cut_at_a_time_keeps_what_came_before_in_every_series():
+    rec = _record([0.0, 0.5, 1.0, 1.5], [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [9.0, 9.0]])
+    cut = rec.until(1.0)
+    assert cut.odom.t.tolist() == cut.truth.t.tolist() == [0.0, 0.5, 1.0]
+    assert cut.thrust.t.tolist() == [0.0, 1.0] and cut.truth.v.shape == (3, 15)
+    assert build_summary(cut)['sim_time_s'] == 1.0
+    assert build_summary(cut)['max_tracking_error_m'] == 2.0  # the sample at 1.5 s is gone
+    assert len(rec.odom) == 4  # the record itself is unchanged

@@ -141,11 +141,18 @@ def test_short_lockstep_run_pins_its_nodes_and_stops_at_the_duration(tmp_path):
     assert proc.returncode == 0, out[-3000:]
     assert 'run_graph: CPUs sim_node' in out
     assert seen == {name: set(layout[name]) for name in seen} and len(seen) == 5, seen
-    assert 3.0 <= json.loads((tmp_path / 'summary.json').read_text())['sim_time_s'] < 4.0
+    # samples that came after the cut are not the run's (on rclpy the recorder was once 4 s behind)
+    assert json.loads((tmp_path / 'summary.json').read_text())['sim_time_s'] == pytest.approx(
+        3.0, abs=1e-6
+    )
 
 
 class _Recorder:
     samples = 0
+
+    @property
+    def elapsed(self):
+        return 0.005 * self.samples  # one 200 Hz step a sample
 
 
 class _Executor:
@@ -167,6 +174,12 @@ def test_drain_stops_at_max_s_when_samples_keep_coming():
     t0 = time.monotonic()
     run_graph.drain(_Executor(rec, live_s=60.0), rec, quiet_s=0.1, max_s=0.2)
     assert 0.2 <= time.monotonic() - t0 < 1.0 and rec.samples > 10
+
+
+def test_drain_stops_once_the_recorder_reaches_until_s():
+    rec = _Recorder()
+    run_graph.drain(_Executor(rec, live_s=60.0), rec, quiet_s=0.1, max_s=30.0, until_s=0.1)
+    assert rec.samples == 20  # 0.1 s of samples, not 30 s of chasing a live graph
 
 
 def test_drain_returns_once_quiet():

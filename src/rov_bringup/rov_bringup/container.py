@@ -84,7 +84,7 @@ def spin_nodes(executor, nodes: list) -> None:
 def main(argv=None) -> int:
     """Console script `rov_container`."""
     from rov_msgs_py import ros
-    from rov_msgs_py.node_main import USER_ERRORS
+    from rov_msgs_py.node_main import shut_down, USER_ERRORS
 
     try:
         spec = parse_command_line(sys.argv[1:] if argv is None else list(argv))
@@ -111,11 +111,7 @@ def main(argv=None) -> int:
         print(f'rov_container: {exc}', file=sys.stderr, flush=True)
         code = 2
     finally:
-        if executor is not None:
-            executor.shutdown()
-        for n in nodes:
-            n.destroy_node()
-        ros.try_shutdown()
+        shut_down(executor, nodes)
     return code
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 from pathlib import Path
 import shutil
@@ -444,7 +445,7 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
                 # The recorder is not in the lockstep chain: let its samples queue up and take them
                 # in batches, so that this process wakes ~1/RECORDER_BATCH_S times a second instead
                 # of once per sample (each wake-up costs ~100 us of CPU that the graph needs).
-                drain(executor, recorder)
+                drain(executor, recorder, until_s=duration)
                 time.sleep(RECORDER_BATCH_S)
             now = time.monotonic()
             if now < next_check:
@@ -500,6 +501,8 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
     if rt_priority:
         set_fifo(os.getpid(), 0)  # the report and the figures are no real-time work
     record = recorder.record(scenario_label(a.scenario), wall, c3, mass)
+    if cut_at is not None:
+        record = record.until(duration + CUT_TOLERANCE_S)  # what came after is not the run's
     executor.remove_node(recorder)
     recorder.destroy_node()
     ros.try_shutdown()
@@ -592,11 +595,24 @@ CUT_DRAIN_S = 0.2
 never goes quiet, and what it sends after the duration is not part of the run (chosen)."""
 
 
-def drain(executor, recorder, quiet_s: float = 0.0, max_s: float = DRAIN_MAX_S) -> None:
+CUT_TOLERANCE_S = 1e-6
+"""A sample stamped up to this after --duration still belongs to a run cut there, s: stamps are
+whole nanoseconds, so the step at the duration is stamped at it exactly (chosen)."""
+
+
+def drain(
+    executor,
+    recorder,
+    quiet_s: float = 0.0,
+    max_s: float = DRAIN_MAX_S,
+    until_s: float = math.inf,
+) -> None:
     """
     Run the recorder's callbacks until none is ready, for at most max_s seconds.
 
-    None must have come for quiet_s seconds either.
+    None must have come for quiet_s seconds either. Stops as well once the recorder's time
+    (`elapsed`) reaches until_s: a recorder behind a fast lockstep graph would otherwise chase it
+    for max_s, and its caller miss the end of the run (--duration) by as much.
 
     Only two spin_once calls in a row without a sample mean that none is ready: rclpy's
     spin_once(timeout_sec=0) runs the callbacks of one wait (one sample per subscription), and the
@@ -607,7 +623,7 @@ def drain(executor, recorder, quiet_s: float = 0.0, max_s: float = DRAIN_MAX_S) 
     deadline = time.monotonic() + max_s
     last = time.monotonic()
     idle = 0
-    while time.monotonic() < deadline:
+    while time.monotonic() < deadline and recorder.elapsed < until_s - 1e-9:
         before = recorder.samples
         executor.spin_once(timeout_sec=0.0 if quiet_s <= 0.0 else quiet_s / 4.0)
         if recorder.samples != before:

@@ -10,7 +10,7 @@ isolator's results (ISOLATION_LAYOUT), so the report does not depend on status w
 from __future__ import annotations
 
 import csv
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 import json
 import math
 from pathlib import Path
@@ -47,6 +47,11 @@ class Series:
     def __len__(self) -> int:
         return len(self.t)
 
+    def until(self, t_end: float) -> 'Series':
+        """Return the samples at or before t_end."""
+        keep = self.t <= t_end
+        return Series(self.t[keep], self.v[keep])
+
 
 @dataclass
 class RunRecord:
@@ -65,6 +70,15 @@ class RunRecord:
     c3: float = float('nan')
     mass_matrix_diag: tuple = (1.0, 1.0, 1.0)
     extra: dict = field(default_factory=dict)
+
+    def until(self, t_end: float) -> 'RunRecord':
+        """Return the record of the run up to t_end, s (a run cut at --duration)."""
+        cut = {
+            f.name: getattr(self, f.name).until(t_end)
+            for f in fields(self)
+            if isinstance(getattr(self, f.name), Series)
+        }
+        return replace(self, **cut)
 
 
 DECISIONS = ('fault', 'disturbance', 'invalid')

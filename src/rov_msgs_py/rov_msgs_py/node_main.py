@@ -10,7 +10,7 @@ from dataclasses import dataclass, make_dataclass
 from dataclasses import fields as dataclass_fields
 import sys
 import time
-from typing import Callable, Optional
+from typing import Any, Callable, Optional
 
 from ros_param_file import ParamFileError
 
@@ -67,12 +67,37 @@ def run_node(
         print(f'{executable}: {exc}', file=sys.stderr, flush=True)
         code = 2
     finally:
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        ros.try_shutdown()
+        shut_down(executor, [] if node is None else [node])
     return code
+
+
+def shut_down(executor: Any, nodes: list) -> None:
+    """
+    Shut the executor down, destroy the nodes and shut the context down: a node process's end.
+
+    Not stopped half-way, and no traceback, by the rest of the Ctrl-C (or run_graph's SIGINT)
+    that ended the spin: rclpy's signal handler shuts the context down, which ends the spin with
+    ExternalShutdownException, and then calls Python's handler, whose KeyboardInterrupt comes
+    wherever the interpreter is a moment later, inside this clean-up (seen once at the end of a
+    `paper` run on rclpy, in destroy_node). SIGINT is ignored meanwhile (a KeyboardInterrupt
+    already on its way is dropped with it, CPython checks the handler when it runs one), then
+    given back its handler.
+    """
+    import signal
+    import threading
+
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        steps = [] if executor is None else [executor.shutdown]
+        for step in steps + [n.destroy_node for n in nodes] + [ros.try_shutdown]:
+            try:
+                step()
+            except KeyboardInterrupt:
+                continue  # it came before SIGINT was ignored: go on with the clean-up
+    finally:
+        if main and previous is not None:
+            signal.signal(signal.SIGINT, previous)
 
 
 def declare_from_file(node: 'ros.Node', descriptions: dict, param_file) -> dict:
