@@ -6,6 +6,7 @@ Distribution, scoring, cache/resume, local and Dask execution.
 
 import json
 import math
+from pathlib import Path
 
 import pytest
 from rov_bringup import campaign
@@ -18,6 +19,7 @@ from rov_bringup.distribution import (
     Params,
 )
 from rov_bringup.scoring import aggregate, confusion, score_run
+from rov_sim import scenario
 from rov_sim.scenario import scenario_from_dict
 
 PARAMS = Params.load()
@@ -355,3 +357,48 @@ def test_an_identification_that_also_fixes_another_pending_fault_isolates_it():
     phase['w_hat'] = [1, 1, 0.7, 1]  # thruster 2 left at 1: still pending, never isolated
     one = _score(spec, _result([phase], [1, 1, 0.7, 1], [1, 0.85, 0.7, 1]))
     assert not one['correct'] and 'covered by a phase but never isolated' in one['reason']
+
+
+def test_late_faults_are_split_by_their_detection_bound():
+    from rov_bringup.scoring import late_faults
+
+    spec = _spec(
+        'three_faults',
+        [
+            {'thruster': 1, 't': 20.0, 'kind': 'abrupt', 'w': 0.5},
+            {'thruster': 2, 't': 60.0, 'kind': 'abrupt', 'w': 0.6},
+            {'thruster': 3, 't': 100.0, 'kind': 'abrupt', 'w': 0.75},
+        ],
+    )
+    phases = [_phase(21.4, 'fault', 1), _phase(65.0, 'fault', 2), _phase(110.0, 'fault', 3)]
+    for ph, w in zip(phases, ([0.5, 1, 1, 1], [0.5, 0.6, 1, 1], [0.5, 0.6, 0.75, 1])):
+        ph['w_hat'] = w
+    result = _result(phases, [0.5, 0.6, 0.75, 1], [0.5, 0.6, 0.75, 1])
+    without = _score(spec, result)
+    assert all('detection_bound_s' not in f for f in without['faults'])
+    assert late_faults(without['faults']) == {'faults': 3, 'late': 2, 'late_by_bound': None}
+    result['detection_bounds'] = [
+        {'thruster': 1, 't': 20.0, 'bound_s': 1.3},
+        {'thruster': 2, 't': 60.0, 'bound_s': 1.5},  # seen 5 s late: the supervisor's doing
+        {'thruster': 3, 't': 100.0, 'bound_s': None},  # never over (10): late whatever it does
+    ]
+    scored = _score(spec, result)
+    assert [f['detection_bound_s'] for f in scored['faults']] == [1.3, 1.5, None]
+    assert late_faults(scored['faults']) == {'faults': 3, 'late': 2, 'late_by_bound': 1}
+    agg = aggregate([scored])
+    assert agg['late_abrupt']['late_by_bound'] == 1
+    assert agg['detection_bound_abrupt_s']['n'] == 2
+
+
+def test_a_closed_loop_run_bounds_each_fault_and_detects_no_sooner():
+    from rov_bringup.closed_loop import run
+    import yaml
+
+    bundled = Path(scenario.__file__).with_name('scenarios') / 'fault_only.yaml'
+    doc = yaml.safe_load(bundled.read_text())
+    doc.update(duration_s=80.0, faults=[{'thruster': 3, 't': 72.0, 'kind': 'abrupt', 'w': 0.4}])
+    s = run(doc, seed=3)
+    (bound,) = s['detection_bounds']
+    assert bound['thruster'] == 3 and bound['t'] == 72.0 and 0.5 < bound['bound_s'] < 3.0
+    t_detect = s['afd_phases'][0]['t_detect'] - 72.0
+    assert t_detect >= bound['bound_s'] - 0.3  # only noise can push the residual over sooner

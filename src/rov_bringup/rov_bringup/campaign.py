@@ -59,6 +59,7 @@ RESULT_KEYS = (
     'tracking_rmse_m',
     'max_tracking_error_m',
     'phases_detail',
+    'detection_bounds',
 )
 DEFAULT_GRAPH_SCRIPT = Path(__file__).resolve().parents[3] / 'scripts' / 'run_graph.py'
 CODE_PACKAGES = ('rov_msgs_py', 'rov_model', 'ros_param_file', 'rov_sim', 'rov_control', 'rov_fdd')
@@ -73,7 +74,7 @@ def code_version(runner: str, graph_script: Path | None = None) -> str:
     """
     import importlib
 
-    files = [Path(__file__).with_name('closed_loop.py')]
+    files = [Path(__file__).with_name(f) for f in ('closed_loop.py', 'detection_bound.py')]
     for name in CODE_PACKAGES:
         root = Path(importlib.import_module(name).__file__).parent
         files += sorted(

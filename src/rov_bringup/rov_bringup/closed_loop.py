@@ -33,6 +33,7 @@ import time
 
 import numpy as np
 from ros_param_file import ParamFileError, params_for_node
+from rov_bringup.detection_bound import BoundInputs, detection_bounds
 import rov_control
 from rov_control.core import ControllerCore
 from rov_fdd.config import (
@@ -40,12 +41,15 @@ from rov_fdd.config import (
     build_isolator,
     build_supervisor,
     DEFAULT_FDD_FILE,
+    filter_spec,
     load_fdd_params,
 )
+from rov_fdd.lowpass import design_residual_filter
 from rov_model.model import (
     ContinuousHeading,
     DEFAULT_VEHICLE_FILE,
     ModelParameters,
+    thruster_geometry,
     ThrusterParameters,
 )
 from rov_sim.plant import Plant
@@ -70,6 +74,20 @@ class DirectPlant:
     def deliveries(self, n_steps: int):
         """Step indices 0 .. n_steps - 1; the loop calls `step(u)` once per index."""
         return range(n_steps)
+
+
+def run_detection_bounds(rows: list, sc: Scenario, p: dict, vehicle: ModelParameters) -> list:
+    """Return the detection-delay bound of each fault of the run (rov_bringup.detection_bound)."""
+    a = np.asarray(rows, dtype=float).reshape(-1, 15)
+    inputs = BoundInputs(a[:, 0], a[:, 1], a[:, 2:6], a[:, 6:10], a[:, 10:14], a[:, 14])
+    return detection_bounds(
+        inputs,
+        thruster_geometry(vehicle),
+        design_residual_filter(filter_spec(p))[0],
+        [(f.thruster, f.t) for f in sc.faults],
+        float(p['detection.warmup_s']),
+        float(p['supervisor.persistence_s']),
+    )
 
 
 def as_scenario(scenario: str | Path | dict | Scenario) -> Scenario:
@@ -144,6 +162,7 @@ def run(
     }
     err2 = []
     max_err = 0.0
+    bound_rows = []  # t, psi, delivered thrust (4), W (4), W_hat (4), threshold: detection_bound
     n_steps = int(round(sc.duration_s / dt))
     next_report = 10.0
     fdd_time = 0.0
@@ -207,7 +226,17 @@ def run(
             queued.append((c, w_new if i == len(cmds) - 1 else None))
         fdd_time += time.perf_counter() - c0
         truth = plant.truth()
-        (tx, ty, _), (rx, ry, _) = truth.x1.tolist(), out.reference.pos.tolist()
+        (tx, ty, tpsi), (rx, ry, _) = truth.x1.tolist(), out.reference.pos.tolist()
+        bound_rows.append(
+            (
+                t,
+                tpsi,
+                *truth.thrust.tolist(),
+                *truth.w.tolist(),
+                *core.w_hat.tolist(),
+                res.threshold,
+            )
+        )
         e = math.hypot(tx - rx, ty - ry)
         err2.append(e * e)
         max_err = max(max_err, e)
@@ -246,6 +275,7 @@ def run(
         'phases_detail': [
             {'t_resume': ph.t_resume, 'reason': ph.reason} for ph in supervisor.phases
         ],
+        'detection_bounds': run_detection_bounds(bound_rows, sc, p, vehicle),
     }
     if record:
         summary['trace'] = {k: np.array(v) for k, v in trace.items()}

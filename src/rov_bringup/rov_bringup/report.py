@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 
 import numpy as np
-from rov_bringup.scoring import DECISIONS, TRUTH
+from rov_bringup.scoring import DECISIONS, DELAY_TARGET_S, TRUTH
 
 
 def _pct(x) -> str:
@@ -68,6 +68,23 @@ def markdown(meta: dict, summary: dict, scores: list[dict]) -> str:
         f'Fault decisions without a fault: {o["false_fault_decisions"]}. Phases that named a '
         f'known faulty thruster again (refinements): {o.get("refinements", 0)}.',
     ]
+    late = o.get('late_abrupt')
+    if late and late['faults']:
+        lines += [
+            '',
+            f'Of those {late["faults"]} faults, {late["late"]} were detected more than '
+            f'{DELAY_TARGET_S:g} s after their onset (a p95 of {DELAY_TARGET_S:g} s allows '
+            f'{int(0.05 * late["faults"])}).',
+        ]
+        if late['late_by_bound'] is not None:
+            lines[-1] += (
+                f' For {late["late_by_bound"]} of them the residual that the fault itself makes '
+                f'stays under (10) until later than {DELAY_TARGET_S:g} s, filtered by (9) as the '
+                'detector filters it (rov_bringup.detection_bound: no detector on this residual '
+                'and threshold sees them sooner); the others were late for what the supervisor, '
+                'the noise or a disturbance added. Detection-delay bound of these faults, median '
+                f'/ p95: {_stat(o["detection_bound_abrupt_s"], "{:.2f}")} s.'
+            )
     if rate is not None:
         lines += [
             '',

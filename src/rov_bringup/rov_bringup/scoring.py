@@ -205,6 +205,14 @@ def score_run(
             w_hat_before = w_new
     w_hat = [float(x) for x in result['w_hat_final']]
     w_true = [float(x) for x in result['w_true_final']]
+    bounds = (
+        {
+            (int(b['thruster']), round(float(b['t']), 9)): b['bound_s']
+            for b in result['detection_bounds']
+        }
+        if isinstance(result.get('detection_bounds'), list)
+        else None  # not computed (a graph run)
+    )
     for f in pending:
         i = f['thruster'] - 1
         rec = {
@@ -218,6 +226,8 @@ def score_run(
             'detection_delay_s': None,
             'diagnosis_delay_s': None,
         }
+        if bounds is not None:  # rov_bringup.detection_bound; None: never over (10) in the run
+            rec['detection_bound_s'] = bounds.get((f['thruster'], round(f['t'], 9)))
         if f['isolated_by'] is not None:
             ph = phases[f['isolated_by']]
             if ph['t_detect'] >= f['t'] - 1e-9:
@@ -284,6 +294,34 @@ def _stats(values: list[float]) -> dict:
 SEVERE_W_MAX = 0.8
 """1; the abrupt faults the detection-delay target of issue 15 is stated for: w <= 0.8 (a loss of
 20 % or more). Not a tuning value: the issue's acceptance criterion."""
+DELAY_TARGET_S = 2.0
+"""s; issue 15's target for the p95 of their detection delay. Not a tuning value: the issue's
+acceptance criterion; `late` counts the faults over it."""
+
+
+def late_faults(faults: list[dict]) -> dict:
+    """
+    Count the abrupt faults with w <= SEVERE_W_MAX detected later than DELAY_TARGET_S.
+
+    'faults': those detected; 'late': detected later than the target; 'late_by_bound': of the
+    late, those whose detection-delay bound of (9)-(10) (rov_bringup.detection_bound) is over the
+    target too, or who have none (never over (10) in the run): late whatever the supervisor does.
+    None when a late fault's bound was not computed (graph runs).
+    """
+    severe = [
+        f
+        for f in faults
+        if f['detection_delay_s'] is not None and f['kind'] == 'abrupt' and f['w'] <= SEVERE_W_MAX
+    ]
+    late = [f for f in severe if f['detection_delay_s'] > DELAY_TARGET_S]
+    by_bound = None
+    if all('detection_bound_s' in f for f in late):
+        by_bound = sum(
+            1
+            for f in late
+            if f['detection_bound_s'] is None or f['detection_bound_s'] > DELAY_TARGET_S
+        )
+    return {'faults': len(severe), 'late': len(late), 'late_by_bound': by_bound}
 
 
 def aggregate(scores: list[dict]) -> dict:
@@ -321,6 +359,17 @@ def aggregate(scores: list[dict]) -> dict:
             ]
         ),
         'abs_w_error_single': _stats([f['abs_w_error'] for f in single]),
+        'detection_bound_abrupt_s': _stats(
+            [
+                f['detection_bound_s']
+                for f in faults
+                if f.get('detection_bound_s') is not None
+                and f['detection_delay_s'] is not None
+                and f['kind'] == 'abrupt'
+                and f['w'] <= SEVERE_W_MAX
+            ]
+        ),
+        'late_abrupt': late_faults(faults),
         'diagnosis_delay_s': _stats(
             [f['diagnosis_delay_s'] for f in faults if f['diagnosis_delay_s'] is not None]
         ),
