@@ -388,6 +388,16 @@ def test_late_faults_are_split_by_their_detection_bound():
     agg = aggregate([scored])
     assert agg['late_abrupt']['late_by_bound'] == 1
     assert agg['detection_bound_abrupt_s']['n'] == 2
+    from rov_bringup.report import markdown
+
+    meta = {'runs': 1, 'seed': 0, 'runner': 'closed_loop', 'duration_s': 150.0}
+    meta.update(executed=1, cached=0, wall_s=1.0)
+    md = markdown(meta, campaign.summarize([scored], ['three_faults']), [scored])
+    assert 'Of those 3 faults, 2 were detected more than 2 s after their onset' in md
+    assert 'For 1 of them the residual that the fault itself makes' in md
+    md = markdown(meta, campaign.summarize([without], ['three_faults']), [without])
+    assert '2 were detected more than 2 s' in md  # bounds not computed (a graph run): not split
+    assert 'the residual that the fault itself makes' not in md
 
 
 def test_a_closed_loop_run_bounds_each_fault_and_detects_no_sooner():
