@@ -31,14 +31,14 @@ def _inputs(thrust_n, onset_s, w, threshold_n=300.0, duration_s=30.0, thruster=1
 
 
 def _bound(inputs, onset_s, thruster=1, warmup_s=5.0, persistence_s=0.1):
-    return detection_bounds(inputs, GEOMETRY, SOS, [(thruster, onset_s)], warmup_s, persistence_s)[
+    return detection_bounds(inputs, VEHICLE, SOS, [(thruster, onset_s)], warmup_s, persistence_s)[
         0
     ]['bound_s']
 
 
 def test_the_fault_residual_is_the_generalized_force_the_fault_takes_away():
     inputs = _inputs(1000.0, 10.0, 0.4, thruster=2)
-    r = fault_residual(inputs, GEOMETRY)
+    r = fault_residual(inputs, VEHICLE)
     for k in (0, 2500, 5000):
         b = effectiveness_matrix(float(inputs.psi[k]), VEHICLE)
         expected = b @ ((inputs.w_hat[k] - inputs.w[k]) * inputs.thrust[k])
@@ -53,7 +53,7 @@ def test_the_bound_is_when_the_detectors_own_filter_takes_the_residual_over_10()
     bound = _bound(inputs, 10.0)
     # the same crossing, step by step through the detector's SosFilter, persistence 20 steps
     lpf, run, crossed = SosFilter(SOS, 3), 0, None
-    for k, row in enumerate(fault_residual(inputs, GEOMETRY)):
+    for k, row in enumerate(fault_residual(inputs, VEHICLE)):
         y = lpf.step(row)
         run = run + 1 if np.linalg.norm(y) > inputs.threshold[k] else 0
         if run >= 20 and crossed is None:
@@ -72,12 +72,12 @@ def test_a_fault_under_10_has_no_bound_and_the_warm_up_delays_one():
 
 def test_a_fault_starting_while_another_is_over_10_is_bounded_from_its_own_onset():
     inputs = _inputs(1000.0, 10.0, 0.4)
-    both = detection_bounds(inputs, GEOMETRY, SOS, [(1, 10.0), (3, 20.0)], 5.0, 0.1)
+    both = detection_bounds(inputs, VEHICLE, SOS, [(1, 10.0), (3, 20.0)], 5.0, 0.1)
     assert both[1]['bound_s'] == pytest.approx(0.1 - DT, abs=1e-9)  # persistence after onset
     assert both[0]['bound_s'] == pytest.approx(_bound(inputs, 10.0))
 
 
 def test_a_fault_after_the_end_of_the_run_or_at_its_last_steps_has_no_bound():
     inputs = _inputs(1000.0, 10.0, 0.4, duration_s=12.0)
-    late = detection_bounds(inputs, GEOMETRY, SOS, [(1, 11.95), (2, 40.0)], 5.0, 0.1)
+    late = detection_bounds(inputs, VEHICLE, SOS, [(1, 11.95), (2, 40.0)], 5.0, 0.1)
     assert [b['bound_s'] for b in late] == [None, None]

@@ -49,7 +49,6 @@ from rov_model.model import (
     ContinuousHeading,
     DEFAULT_VEHICLE_FILE,
     ModelParameters,
-    thruster_geometry,
     ThrusterParameters,
 )
 from rov_sim.plant import Plant
@@ -82,7 +81,7 @@ def run_detection_bounds(rows: list, sc: Scenario, p: dict, vehicle: ModelParame
     inputs = BoundInputs(a[:, 0], a[:, 1], a[:, 2:6], a[:, 6:10], a[:, 10:14], a[:, 14])
     return detection_bounds(
         inputs,
-        thruster_geometry(vehicle),
+        vehicle,
         design_residual_filter(filter_spec(p))[0],
         [(f.thruster, f.t) for f in sc.faults],
         float(p['detection.warmup_s']),

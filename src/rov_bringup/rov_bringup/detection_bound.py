@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
+from rov_model.model import effectiveness_matrices, ModelParameters, ThrusterGeometry
 import scipy.signal
 
 
@@ -36,18 +37,15 @@ class BoundInputs:
     threshold: np.ndarray
 
 
-def fault_residual(inputs: BoundInputs, geometry: np.ndarray) -> np.ndarray:
-    """Return B(psi) (W_hat - W) u per step, (n, 3); geometry is B_alpha of (3) (3, 4)."""
-    body = (inputs.w_hat - inputs.w) * inputs.thrust @ geometry.T  # B_alpha (W_hat - W) u
-    c, s = np.cos(inputs.psi), np.sin(inputs.psi)
-    return np.column_stack(
-        [c * body[:, 0] - s * body[:, 1], s * body[:, 0] + c * body[:, 1], body[:, 2]]
-    )
+def fault_residual(inputs: BoundInputs, params: ModelParameters | ThrusterGeometry) -> np.ndarray:
+    """Return B(psi) (W_hat - W) u per step, (n, 3) (rov_model's B(psi) of (3))."""
+    mismatch = (inputs.w_hat - inputs.w) * inputs.thrust
+    return (effectiveness_matrices(inputs.psi, params) @ mismatch[:, :, None])[:, :, 0]
 
 
 def detection_bounds(
     inputs: BoundInputs,
-    geometry: np.ndarray,
+    params: ModelParameters | ThrusterGeometry,
     sos: np.ndarray,
     onsets: list[tuple[int, float]],
     warmup_s: float,
@@ -63,7 +61,7 @@ def detection_bounds(
     """
     if len(inputs.t) == 0:
         return [{'thruster': i, 't': t0, 'bound_s': None} for i, t0 in onsets]
-    filtered = scipy.signal.sosfilt(sos, fault_residual(inputs, geometry), axis=0)
+    filtered = scipy.signal.sosfilt(sos, fault_residual(inputs, params), axis=0)
     with np.errstate(invalid='ignore'):
         over = (np.linalg.norm(filtered, axis=1) > inputs.threshold) & (
             inputs.t >= warmup_s - 1e-9

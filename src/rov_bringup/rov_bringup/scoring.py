@@ -299,6 +299,11 @@ DELAY_TARGET_S = 2.0
 acceptance criterion; `late` counts the faults over it."""
 
 
+def _severe_detected(f: dict) -> bool:
+    """Tell whether f is a detected abrupt fault with w <= SEVERE_W_MAX (the target's faults)."""
+    return f['detection_delay_s'] is not None and f['kind'] == 'abrupt' and f['w'] <= SEVERE_W_MAX
+
+
 def late_faults(faults: list[dict]) -> dict:
     """
     Count the abrupt faults with w <= SEVERE_W_MAX detected later than DELAY_TARGET_S.
@@ -308,11 +313,7 @@ def late_faults(faults: list[dict]) -> dict:
     target too, or who have none (never over (10) in the run): late whatever the supervisor does.
     None when a late fault's bound was not computed (graph runs).
     """
-    severe = [
-        f
-        for f in faults
-        if f['detection_delay_s'] is not None and f['kind'] == 'abrupt' and f['w'] <= SEVERE_W_MAX
-    ]
+    severe = [f for f in faults if _severe_detected(f)]
     late = [f for f in severe if f['detection_delay_s'] > DELAY_TARGET_S]
     by_bound = None
     if all('detection_bound_s' in f for f in late):
@@ -350,23 +351,14 @@ def aggregate(scores: list[dict]) -> dict:
             [f['detection_delay_s'] for f in faults if f['detection_delay_s'] is not None]
         ),
         'detection_delay_abrupt_s': _stats(
-            [
-                f['detection_delay_s']
-                for f in faults
-                if f['detection_delay_s'] is not None
-                and f['kind'] == 'abrupt'
-                and f['w'] <= SEVERE_W_MAX
-            ]
+            [f['detection_delay_s'] for f in faults if _severe_detected(f)]
         ),
         'abs_w_error_single': _stats([f['abs_w_error'] for f in single]),
         'detection_bound_abrupt_s': _stats(
             [
                 f['detection_bound_s']
                 for f in faults
-                if f.get('detection_bound_s') is not None
-                and f['detection_delay_s'] is not None
-                and f['kind'] == 'abrupt'
-                and f['w'] <= SEVERE_W_MAX
+                if _severe_detected(f) and f.get('detection_bound_s') is not None
             ]
         ),
         'late_abrupt': late_faults(faults),
