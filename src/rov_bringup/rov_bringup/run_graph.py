@@ -313,6 +313,8 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
         print(f'run_graph: {exc}', file=sys.stderr)
         return 2
     duration = a.duration if a.duration is not None else scenario.duration_s
+    # the simulator ends the run (exits at the scenario's end), or the run is cut at --duration
+    sim_ends_run = not a.no_sim and duration >= scenario.duration_s - 1e-9
     out = a.out or results / scenario_label(a.scenario)
     out.mkdir(parents=True, exist_ok=True)
     if a.domain is not None:
@@ -472,6 +474,12 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
                     procs[i] = (name, spawn(name, cmd))
             if over or any(getattr(n, 'finished', False) for n in nodes):
                 break
+        if sim_ends_run and not failed:
+            # the simulator's process publishes its last step and exits a moment later: wait
+            # for it, or the run would look cut and its last steps be lost in the cut
+            for name, proc in procs:
+                if SIMULATOR in name:
+                    wait_for_exit(executor, recorder, proc, DRAIN_MAX_S)
         sim_done = any(
             SIMULATOR in name for name, proc in procs if proc.poll() is not None
         ) or any(getattr(n, 'finished', False) for n in nodes)
@@ -587,7 +595,7 @@ def wait_for_publisher(executor, recorder, topic: str, proc, timeout_s: float) -
 
 RECORDER_BATCH_S = 0.02
 """Multi-process: the recorder takes its queued samples every this much wall time, s (its queues
-hold RECORDER_DEPTH = 1000 samples a topic: 0.5 s of a 2000 steps/s graph)."""
+hold RECORDER_DEPTH samples a topic: 5 s of a 2000 steps/s graph)."""
 DRAIN_MAX_S = 5.0
 """Longest wait for the samples in flight at the end of a run, s (chosen)."""
 CUT_DRAIN_S = 0.2
@@ -632,6 +640,15 @@ def drain(
         idle += 1
         if idle >= 2 and time.monotonic() - last >= quiet_s:
             return
+
+
+def wait_for_exit(executor, recorder, proc, timeout_s: float) -> bool:
+    """Take the recorder's samples in batches until a process exits, for at most timeout_s."""
+    deadline = time.monotonic() + timeout_s
+    while proc.poll() is None and time.monotonic() < deadline:
+        drain(executor, recorder, max_s=RECORDER_BATCH_S)
+        time.sleep(RECORDER_BATCH_S)
+    return proc.poll() is not None
 
 
 CLOCK_WAIT_S = 2.0
