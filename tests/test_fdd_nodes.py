@@ -578,3 +578,43 @@ def test_detection_and_isolation_thresholds_are_tunable_at_run_time(context, spi
     (refused,) = iso.set_parameters([ros.Parameter('afd.frequency_hz', value=0.4)])
     assert not refused.successful and iso.isolator.frequency_hz == 0.5
     iso.destroy_node()
+
+
+def test_supervisor_node_stale_residual_is_error_until_the_next_one(context, spin_until):
+    """
+    No residual for stale_timeout_s of wall time: status ERROR; the next residual clears it.
+
+    A busy host stalled a per-node rclpy paper run for 0.65 s: the status said 'detection
+    stopped' for the rest of the run, while detection went on.
+    """
+    from rov_fdd.supervisor_node import STALE_RESIDUAL
+
+    params = ['--ros-args', '-p', 'stale_timeout_s:=0.3', '-p', 'detection.warmup_s:=0.0']
+    node = SupervisorNode(context=context, cli_args=params)
+    dr = Driver(context, node, spin_until)
+    status = dr.sub(msg.DiagnosticArray, STATUS)
+    commands = dr.sub(msg.Float64MultiArray, FDD_COMMAND, COMMAND_LATCHED_QOS)
+    res = dr.pub(msg.Float64MultiArray, RESIDUAL)
+    dr.connected(res)
+    assert spin_until(dr.ex, lambda: commands, timeout=10.0)  # started (W_hat restored)
+
+    def residual(k):
+        res.publish(convert.array_msg([0.0, 0.0, 0.0, 100.0, 400.0, k * DT], RESIDUAL_LAYOUT))
+
+    for k in range(5):
+        residual(k)
+    assert spin_until(dr.ex, lambda: node.supervisor._last_t == pytest.approx(4 * DT), timeout=5.0)
+    assert node._problem == ''
+    assert spin_until(
+        dr.ex,
+        lambda: status and status[-1].status[0].level == msg.DiagnosticStatus.ERROR,
+        timeout=5.0,
+    )
+    assert status[-1].status[0].message == STALE_RESIDUAL
+    residual(5)
+    assert spin_until(
+        dr.ex, lambda: status[-1].status[0].level == msg.DiagnosticStatus.OK, timeout=5.0
+    )
+    assert status[-1].status[0].message == 'phase nominal'
+    assert node.supervisor._last_t == pytest.approx(5 * DT)
+    dr.close()

@@ -146,7 +146,7 @@ NODE_PARAMETERS = (
     ),
     Param(
         'stale_timeout_s',
-        'input older than this (s, node clock) is stale: detection stops',
+        'input older than this (s, node clock; supervisor: wall s without a residual) is stale',
         range=(0.001, 60.0),
     ),
     Param('log_throttle_s', 'wall s between repeated error messages', range=(0.01, 3600.0)),

@@ -79,6 +79,9 @@ COMMAND_LATCHED_QOS = ros.QoSProfile(
     durability=ros.DurabilityPolicy.TRANSIENT_LOCAL,
 )
 STATUS_NAME = 'rov_fdd: supervisor'
+STALE_RESIDUAL = 'stale residual: detection stopped'
+"""The status (ERROR) while no residual has come for stale_timeout_s of wall time; it clears
+with the next residual."""
 
 
 class SupervisorNode(ros.Node):
@@ -167,7 +170,13 @@ class SupervisorNode(ros.Node):
 
     # ------------------------------------------------------------------ inputs
     def _on_residual(self, msg) -> None:
-        self._last_residual_wall = time.monotonic()
+        now = time.monotonic()
+        if self._problem == STALE_RESIDUAL and self._last_residual_wall is not None:
+            self.get_logger().info(
+                f'residual back after {now - self._last_residual_wall:.2f} s: detection resumes'
+            )
+            self._set_problem(DiagnosticStatus.OK, '')
+        self._last_residual_wall = now
         if not self._started:
             self._waiting.append(msg)
             return
@@ -265,7 +274,7 @@ class SupervisorNode(ros.Node):
                 f'no residual for {now - self._last_residual_wall:.2f} s: detection stopped',
                 throttle_duration_sec=self.log_throttle_s,
             )
-            self._set_problem(DiagnosticStatus.ERROR, 'stale residual: detection stopped')
+            self._set_problem(DiagnosticStatus.ERROR, STALE_RESIDUAL)
 
     # ------------------------------------------------------------------ outputs
     def _record_residual(self, t: float, xi_eq: tuple) -> None:

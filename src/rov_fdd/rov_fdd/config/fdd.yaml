@@ -8,7 +8,7 @@
     # --- node settings (detector_node, isolator_node, supervisor_node) ---
     mode: lockstep               # lockstep (simulation: reliable deep input queues) | realtime (vehicle driver: sensor-data QoS odometry)
     vehicle_file: ''             # ROS parameter file with vehicle.* and thrusters.*; '' = the bundled rov_model vehicle.yaml
-    stale_timeout_s: 0.5         # s (node clock); older input is stale: detection stops. Chosen: 100 samples at 200 Hz
+    stale_timeout_s: 0.5         # s; detector: input older than this (node clock) is stale; supervisor: this much wall time without a residual is ERROR until the next one. Chosen: 100 samples at 200 Hz
     log_throttle_s: 2.0          # s wall; between repeated error messages. Chosen
     status_period_s: 1.0         # s (residual time); period of /rov/fdd/status besides transitions. Chosen
     isolation_timeout_wall_s: 10.0   # s wall; supervisor gives up on a missing isolation result. Chosen
