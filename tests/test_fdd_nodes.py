@@ -584,6 +584,9 @@ def test_supervisor_node_stale_residual_is_error_until_the_next_one(context, spi
     """
     No residual for stale_timeout_s of wall time: status ERROR; the next residual clears it.
 
+    The next status says OK; clearing publishes none of its own, so that the statuses of a run do
+    not depend on the wall clock beyond the ERROR itself (tests/test_graph_layouts.py).
+
     A busy host stalled a per-node rclpy paper run for 0.65 s: the status said 'detection
     stopped' for the rest of the run, while detection went on.
     """
@@ -611,10 +614,14 @@ def test_supervisor_node_stale_residual_is_error_until_the_next_one(context, spi
         timeout=5.0,
     )
     assert status[-1].status[0].message == STALE_RESIDUAL
-    residual(5)
+    errors = len(status)
+    for k in range(5, 300):  # the next status (status_period_s = 1 s of residual time) says OK
+        residual(k)
+    assert spin_until(dr.ex, lambda: len(status) > errors, timeout=5.0)
+    assert status[errors].status[0].level == msg.DiagnosticStatus.OK
+    assert status[errors].status[0].message == 'phase nominal'
     assert spin_until(
-        dr.ex, lambda: status[-1].status[0].level == msg.DiagnosticStatus.OK, timeout=5.0
+        dr.ex, lambda: node.supervisor._last_t == pytest.approx(299 * DT), timeout=5.0
     )
-    assert status[-1].status[0].message == 'phase nominal'
-    assert node.supervisor._last_t == pytest.approx(5 * DT)
+    assert all(s.status[0].level == msg.DiagnosticStatus.OK for s in status[errors:])
     dr.close()

@@ -6,8 +6,9 @@ scripts/run_graph.py in each layout of rov_bringup.graph.LAYOUTS (per-node, comp
 on the backend of the environment. Their summary.json must be bit-identical but wall_time_s; the
 MCAPs must hold the same topics and, per topic, the same CDR bytes in the same order (odometry,
 truth and clock once the first command came: before it the simulator repeats step 0, as often as
-start-up timing makes it; the status per publisher, without the controller's wall-clock
-FDD-link watchdog; the supervisor's AFD records without their W_hat columns, see without_w_hat)
+start-up timing makes it; the status per publisher, without the wall-clock watchdogs' statuses,
+the controller's FDD link and the supervisor's stale residual, which a busy host can add at the
+end of a run; the supervisor's AFD records without their W_hat columns, see without_w_hat)
 and the MCAP every sample the recorder counted. How samples of different
 topics interleave in the file follows arrival, which the layout changes.
 """
@@ -20,6 +21,7 @@ from conftest import next_domain_id, run_graph_recorded, summary_but_wall_time
 import pytest
 from rov_bringup.container import parse_command_line
 from rov_bringup.graph import default_layout, layout_groups, LAYOUTS, NODES, RUNNER, SIMULATOR
+from rov_fdd.supervisor_node import STALE_RESIDUAL
 from rov_msgs_py import topics
 import yaml
 
@@ -115,7 +117,7 @@ def mcap_messages(path: Path) -> dict:
     out = {}
     with open(path, 'rb') as fh:
         for _, channel, message in make_reader(fh).iter_messages(log_time_order=False):
-            if WALL_CLOCK_STATUS in message.data:
+            if WALL_CLOCK_STATUS in message.data or STALE_RESIDUAL.encode() in message.data:
                 continue
             topic = channel.topic
             data = message.data

@@ -474,17 +474,32 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
                     procs[i] = (name, spawn(name, cmd))
             if over or any(getattr(n, 'finished', False) for n in nodes):
                 break
-        if sim_ends_run and not failed:
-            # the simulator's process publishes its last step and exits a moment later: wait
-            # for it, or the run would look cut and its last steps be lost in the cut
-            for name, proc in procs:
-                if SIMULATOR in name:
-                    wait_for_exit(executor, recorder, proc, DRAIN_MAX_S)
+        if sim_ends_run and not failed and recorder.elapsed >= duration - 1e-9:
+            # the simulator's process publishes its last step and exits a moment later: the run
+            # is complete once the FDD chain has answered that step (or the simulator is gone),
+            # and not later, or the supervisor would report its residual stale (stale_timeout_s)
+            # before it is stopped
+            sim_procs = [proc for name, proc in procs if SIMULATOR in name]
+            wait_until(
+                executor,
+                recorder,
+                lambda: (
+                    recorder.last_command_stamp() >= duration - 1e-9
+                    or any(proc.poll() is not None for proc in sim_procs)
+                ),
+                DRAIN_MAX_S,
+            )
         sim_done = any(
             SIMULATOR in name for name, proc in procs if proc.poll() is not None
         ) or any(getattr(n, 'finished', False) for n in nodes)
-        if sim_done or recorder.elapsed < duration - 1e-9:
-            drain(executor, recorder, quiet_s=0.1)  # what is in flight: the FDD chain's last steps
+        if sim_ends_run or sim_done or recorder.elapsed < duration - 1e-9:
+            # what is in flight: the FDD chain's last steps, and a recorder's backlog
+            drain(
+                executor,
+                recorder,
+                quiet_s=0.1,
+                max_s=BACKLOG_DRAIN_S if sim_ends_run else DRAIN_MAX_S,
+            )
         else:
             # cut at --duration while the vehicle side still runs (a shorter --duration, or
             # --no-sim): stop our nodes first, then take what is in flight, which a vehicle never
@@ -598,6 +613,11 @@ RECORDER_BATCH_S = 0.02
 hold RECORDER_DEPTH samples a topic: 5 s of a 2000 steps/s graph)."""
 DRAIN_MAX_S = 5.0
 """Longest wait for the samples in flight at the end of a run, s (chosen)."""
+BACKLOG_DRAIN_S = 60.0
+"""The same at the end of a simulated run, which goes quiet: the recorder may be behind by up to
+RECORDER_DEPTH samples a topic (on rclpy ~13 per-step topics x 10000 x ~65 us = 8.5 s; a loaded
+host ran a per-node paper run's recorder 23 s of the run behind, and a 5 s drain lost them), s
+(chosen)."""
 CUT_DRAIN_S = 0.2
 """The same when the run is cut at --duration, s: a vehicle (or a simulator with a longer scenario)
 never goes quiet, and what it sends after the duration is not part of the run (chosen)."""
@@ -642,13 +662,13 @@ def drain(
             return
 
 
-def wait_for_exit(executor, recorder, proc, timeout_s: float) -> bool:
-    """Take the recorder's samples in batches until a process exits, for at most timeout_s."""
+def wait_until(executor, recorder, done, timeout_s: float) -> bool:
+    """Take the recorder's samples in batches until done() is true, for at most timeout_s."""
     deadline = time.monotonic() + timeout_s
-    while proc.poll() is None and time.monotonic() < deadline:
+    while not done() and time.monotonic() < deadline:
         drain(executor, recorder, max_s=RECORDER_BATCH_S)
         time.sleep(RECORDER_BATCH_S)
-    return proc.poll() is not None
+    return done()
 
 
 CLOCK_WAIT_S = 2.0

@@ -175,7 +175,9 @@ class SupervisorNode(ros.Node):
             self.get_logger().info(
                 f'residual back after {now - self._last_residual_wall:.2f} s: detection resumes'
             )
-            self._set_problem(DiagnosticStatus.OK, '')
+            # no status of its own: the next one says OK (a status that only the wall clock
+            # makes would differ from one run of the same scenario to the next)
+            self._level, self._problem = DiagnosticStatus.OK, ''
         self._last_residual_wall = now
         if not self._started:
             self._waiting.append(msg)
