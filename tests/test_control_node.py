@@ -87,6 +87,12 @@ class Harness:
         self.driver.destroy_node()
 
 
+# Tests that stamp odometry t0 + k dt from one reading of the clock: their stamps fall behind
+# the wall clock by the time the test spins (more than odom_timeout_s's 0.5 s on a busy host).
+# Staleness is test_stale_odometry_gives_zero_thrust's subject, not theirs.
+STAMPS_FROM_ONE_CLOCK_READING = 'odom_timeout_s:=30.0'
+
+
 @pytest.fixture
 def make(context, spin_until, spin_for):
     made = []
@@ -231,7 +237,12 @@ def test_a_command_with_an_invalid_w_hat_is_rejected_and_the_previous_kept(make)
 
 
 def test_lockstep_waits_for_the_supervisor_answer_to_the_previous_step(make):
-    h = make('mode:=lockstep', 'supervisor_timeout_s:=0.6', 'supervisor_lag_steps:=1')
+    h = make(
+        'mode:=lockstep',
+        'supervisor_timeout_s:=0.6',
+        'supervisor_lag_steps:=1',
+        STAMPS_FROM_ONE_CLOCK_READING,
+    )
     t = h.now()
     dt = 0.005
     x1, x2 = on_track(h, 0.0)
@@ -279,7 +290,12 @@ def test_lockstep_lag_applies_the_answer_to_step_k_minus_l(make):
     With supervisor_lag_steps = L, step k applies the command answering step k-L, even when
     the supervisor has already answered later steps (the pipeline may run ahead).
     """
-    h = make('mode:=lockstep', 'supervisor_lag_steps:=3', 'supervisor_timeout_s:=0.6')
+    h = make(
+        'mode:=lockstep',
+        'supervisor_lag_steps:=3',
+        'supervisor_timeout_s:=0.6',
+        STAMPS_FROM_ONE_CLOCK_READING,
+    )
     t = h.now()
     dt = 0.005
     x1, x2 = on_track(h, 0.0)
@@ -308,7 +324,12 @@ def test_lockstep_w_hat_takes_effect_with_the_command_that_carries_it(make):
     (the step is deterministic), not when it arrives: not on /rov/fdd/w_hat, and not earlier when
     the command arrived ahead of its step.
     """
-    h = make('mode:=lockstep', 'supervisor_lag_steps:=2', 'supervisor_timeout_s:=0.6')
+    h = make(
+        'mode:=lockstep',
+        'supervisor_lag_steps:=2',
+        'supervisor_timeout_s:=0.6',
+        STAMPS_FROM_ONE_CLOCK_READING,
+    )
     t = h.now()
     dt = 0.005
     x1, x2 = on_track(h, 0.0)
@@ -457,7 +478,12 @@ def test_lockstep_thrust_first_and_the_afd_record_only_while_held(make):
     from rov_msgs_py.records import msg_rows, record_qos
     from rov_msgs_py.topics import CONTROL_RECORD, CONTROL_RECORD_LAYOUT
 
-    h = make('mode:=lockstep', 'supervisor_lag_steps:=1', 'afd_record_samples:=3')
+    h = make(
+        'mode:=lockstep',
+        'supervisor_lag_steps:=1',
+        'afd_record_samples:=3',
+        STAMPS_FROM_ONE_CLOCK_READING,
+    )
     records = []
     h.driver.create_subscription(
         msg.Float64MultiArray, CONTROL_RECORD, records.append, record_qos(100)
