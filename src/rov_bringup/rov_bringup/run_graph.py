@@ -599,15 +599,6 @@ READY_TOPIC = {n.executable: n.ready_topic for n in NODES if n.ready_topic}
 START_TIMEOUT_S = 60.0
 
 
-def wait_for_publisher(executor, recorder, topic: str, proc, timeout_s: float) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while recorder.count_publishers(topic) < 1:
-        if time.monotonic() > deadline or proc.poll() is not None:
-            return False
-        executor.spin_once(timeout_sec=0.05)
-    return True
-
-
 RECORDER_BATCH_S = 0.02
 """Multi-process: the recorder takes its queued samples every this much wall time, s (its queues
 hold RECORDER_DEPTH samples a topic: 5 s of a 2000 steps/s graph)."""
@@ -663,7 +654,12 @@ def drain(
 
 
 def wait_until(executor, recorder, done, timeout_s: float) -> bool:
-    """Take the recorder's samples in batches until done() is true, for at most timeout_s."""
+    """
+    Take the recorder's samples in batches until done() is true, for at most timeout_s.
+
+    The one way run_graph waits for the graph (start-up, /clock, the end of a run): batches every
+    RECORDER_BATCH_S, so that a wait costs no wake-up per sample.
+    """
     deadline = time.monotonic() + timeout_s
     while not done() and time.monotonic() < deadline:
         drain(executor, recorder, max_s=RECORDER_BATCH_S)
@@ -676,10 +672,19 @@ CLOCK_WAIT_S = 2.0
 
 
 def wait_for_clock(executor, recorder, timeout_s: float) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while not recorder.clock_seen and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
-    return recorder.clock_seen
+    """Listen for a /clock publisher's messages (a vehicle driver on simulated time)."""
+    return wait_until(executor, recorder, lambda: recorder.clock_seen, timeout_s)
+
+
+def wait_for_publisher(executor, recorder, topic: str, proc, timeout_s: float) -> bool:
+    """Wait until a publisher on ``topic`` is discovered; False if ``proc`` exits first."""
+    wait_until(
+        executor,
+        recorder,
+        lambda: recorder.count_publishers(topic) >= 1 or proc.poll() is not None,
+        timeout_s,
+    )
+    return recorder.count_publishers(topic) >= 1
 
 
 def build_in_process_nodes(
