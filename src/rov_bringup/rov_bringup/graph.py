@@ -163,16 +163,15 @@ composed: the lockstep pair (simulator -> controller -> simulator, every step) a
 in one process, so the pair's hand-offs and the recorder's samples of them never leave the
 process; the FDD chain (detector -> supervisor every step, the isolator in AFD phases) in a
 second process, on the other CPU, up to `supervisor_lag_steps` behind (lockstep protocol 2), so
-the two CPUs work in parallel. Measured (scripts/bench_graph.py, README's speed table, idle
-machine, medians of 3): x9.9, against per-node x6.9 and single x9.7; docs/ARCHITECTURE.md,
-Process layouts."""
+the two CPUs work in parallel: on the embedded runtime the fastest of the three on the 2-core
+machine (scripts/bench_graph.py; the README's speed table, docs/PERFORMANCE.md);
+docs/ARCHITECTURE.md, Process layouts."""
 
 DEFAULT_LAYOUT = {'dds': 'composed', 'rclpy': 'per-node'}
 """The default layout on each backend (rov_msgs_py.ros.BACKEND), the fastest of the paper run on
 the 2-core machine (scripts/bench_graph.py, README's speed table). Embedded runtime: composed
-(above). rclpy: per-node, x2.0 against composed x1.5 and single x1.2 (45be2d7, idle): rclpy's
-executor costs more per callback than a hop between processes costs, so several nodes on one
-executor are slower than the same nodes on two CPUs."""
+(above). rclpy: per-node: rclpy's executor costs more per callback than a hop between processes
+costs, so several nodes on one executor are slower than the same nodes on two CPUs."""
 
 
 def default_layout(backend: str) -> str:

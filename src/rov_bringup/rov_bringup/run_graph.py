@@ -5,7 +5,8 @@ Run the whole node graph on a scenario and write summary.json, figures, Table 2 
 The nodes run in the process layout of `--layout` (rov_bringup.graph.LAYOUTS): `composed` (the
 default on the embedded runtime: the simulator, the controller and the recorder in this process,
 the FDD chain in one `rov_container` process), `per-node` (the default on rclpy: every node its
-own process, `ros2 run` where ROS 2 is sourced, the console scripts otherwise) or `single` (all
+own process: where ROS 2 is sourced, the executable `ros2 run` would start, the console scripts
+otherwise) or `single` (all
 nodes in this process on one executor; `--in-process` is an alias). graph.DEFAULT_LAYOUT says why.
 `--no-sim` leaves the vehicle side to a real driver (or a simulator started elsewhere) that
 honours the topic contract. The recorder runs in this process. The nodes and their parameter files
