@@ -283,11 +283,13 @@ class _Calibration:
         base_params: dict[str, Any],
         plant_error: float | None,
         progress: Callable[[str], None] | None,
+        odom_rate: float | None = None,
     ) -> None:
         from rov_sim.scenario import load_scenario
 
         self.say = progress or (lambda _msg: None)
         self.vehicle, self.seed, self.settings = vehicle, seed, settings
+        self.odom_rate = odom_rate  # Hz; None: every physics step (fdd.rate_hz)
         self.veh = vehicle_numbers(vehicle)
         self.model, self.thrusters = self.veh['model'], self.veh['thrusters']
         self.bound = settings.plant_error if plant_error is None else float(plant_error)
@@ -319,6 +321,7 @@ class _Calibration:
                 forced_afd=forced,
                 vehicle=self.vehicle,
                 plant_error=plant,
+                odom_rate=self.odom_rate,
             )
             yield s, (Trace.of(out, self.warmup) if record else out)
 
@@ -573,13 +576,15 @@ def calibrate(
     base_params: dict[str, Any],
     plant_error: float | None = None,
     progress: Callable[[str], None] | None = None,
+    odom_rate: float | None = None,
 ) -> dict[str, Any]:
     """
     Run the calibration on a profile; return {'values': {fdd key: value}, 'rows': table rows, ...}.
 
     Each row: (key, value, unit, measured, margin, rule). plant_error None: the settings'.
+    odom_rate: the odometry rate of the runs, Hz (run_graph --odom-rate; None: fdd.rate_hz).
     """
-    cal = _Calibration(vehicle, seed, settings, base_params, plant_error, progress)
+    cal = _Calibration(vehicle, seed, settings, base_params, plant_error, progress, odom_rate)
     cal.observer_bound()
     cal.record()  # (10) disabled
     cal.observer()
@@ -595,6 +600,7 @@ def calibrate(
         'seed': seed,
         'seeds': list(cal.seeds),
         'plant_error': cal.bound,
+        'odom_rate': odom_rate,
         'missions': cal.missions,
         'values': cal.values,
         'rows': cal.rows,
@@ -607,6 +613,12 @@ def calibrate(
 SECTIONS = ('fdd', 'observer', 'detection', 'afd', 'isolation', 'identification', 'supervisor')
 
 
+def _odometry_text(result: dict[str, Any]) -> str:
+    """Return 'odometry N Hz; ' of a calibration at a given odometry rate ('' at fdd.rate_hz)."""
+    rate = result.get('odom_rate')
+    return '' if rate is None else f'odometry {rate:g} Hz; '
+
+
 def param_file_text(result: dict[str, Any], source: str) -> str:
     """Return the ROS 2 parameter file of a calibration: /**: ros__parameters: the fdd keys."""
     notes = {row[0]: row for row in result['rows']}
@@ -616,7 +628,8 @@ def param_file_text(result: dict[str, Any], source: str) -> str:
         '# value; the margin; the rule (rov_bringup/calibration.py).',
         f'# Source: {source}',
         f'# Plant/model error of the calibration runs: +-{result["plant_error"] * 100:g} %; '
-        f'seeds {result["seeds"][0]}..{result["seeds"][-1]}; missions '
+        + _odometry_text(result)
+        + f'seeds {result["seeds"][0]}..{result["seeds"][-1]}; missions '
         + ', '.join(f'{r} {Path(str(result["missions"][r])).stem}' for r in ROLES)
         + '.',
         '/**:',
@@ -638,7 +651,8 @@ def format_table(result: dict[str, Any]) -> str:
     """Return the calibration table (key, value, unit, measured, margin) and the check runs."""
     out = [
         f'calibration of {result["vehicle"]} (plant error +-{result["plant_error"] * 100:g} %, '
-        f'seeds {result["seeds"][0]}..{result["seeds"][-1]})',
+        + _odometry_text(result)
+        + f'seeds {result["seeds"][0]}..{result["seeds"][-1]})',
         f'{"parameter":42s} {"value":>14s}  unit            measured | margin | rule',
     ]
     for key, value, unit, measured, margin, rule in result['rows']:
@@ -677,6 +691,13 @@ def main(argv=None) -> int:
         help="plant/model error bound (default: calibration.yaml's plant_error)",
     )
     ap.add_argument(
+        '--odom-rate',
+        type=float,
+        metavar='HZ',
+        help='odometry rate of the calibration runs, Hz, as run_graph --odom-rate (default: '
+        "every physics step, fdd.yaml's rate_hz); it must divide that rate",
+    )
+    ap.add_argument(
         '--settings',
         default=str(DEFAULT_CALIBRATION_FILE),
         help='calibration settings (default config/calibration.yaml)',
@@ -700,6 +721,7 @@ def main(argv=None) -> int:
             load_fdd_params(a.params),
             a.plant_error,
             None if a.quiet else (lambda m: print(f'  {m}', file=sys.stderr, flush=True)),
+            a.odom_rate,
         )
     except (CalibrationError, ScenarioError, ParamFileError, ValueError) as exc:
         print(f'calibrate: {exc}', file=sys.stderr)
@@ -707,6 +729,7 @@ def main(argv=None) -> int:
     print(format_table(result))
     if a.out:
         pe = '' if a.plant_error is None else f' --plant-error {a.plant_error:g}'
+        pe += '' if a.odom_rate is None else f' --odom-rate {a.odom_rate:g}'
         source = (
             f'calibration run: scripts/calibrate.py --vehicle {a.vehicle} --seed {a.seed}'
             f'{pe}, {datetime.date.today().isoformat()}'

@@ -121,6 +121,7 @@ def execute(run: dict, graph_script: str | None = None) -> dict:
             run.get('fdd_params'),
             vehicle=run.get('vehicle'),
             plant_error=run.get('plant_error'),
+            odom_rate=run.get('odom_rate'),
         )
         return {k: s[k] for k in RESULT_KEYS}
     except Exception as exc:  # a run that fails is reported (invalid), the campaign goes on
@@ -154,6 +155,8 @@ def _execute_graph(run: dict, script: Path) -> dict:
         ]
         if run.get('vehicle'):
             cmd += ['--vehicle', str(run['vehicle'])]
+        if run.get('odom_rate') is not None:
+            cmd += ['--odom-rate', f"{float(run['odom_rate']):g}"]
         timeout = 60.0 + 2.0 * float(run['scenario']['duration_s'])
         try:
             proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
@@ -281,9 +284,9 @@ def run_campaign(
     the cache (an interrupted campaign). Returns {'scores': [per-run score], 'specs': the
     scenarios scored, 'executed': runs executed now, 'cached': runs taken from the cache,
     'missing': runs not in the cache (cached_only), 'code_version'}.
-    options: {'vehicle': profile, 'fdd_params': flat FDD parameters, 'plant_error': bound} of every
-    run (campaign --vehicle, --fdd-params, --plant-error); keys left out, None or {} leave the
-    runs (and their cache keys) as without them.
+    options: {'vehicle': profile, 'fdd_params': flat FDD parameters, 'plant_error': bound,
+    'odom_rate': Hz} of every run (campaign --vehicle, --fdd-params, --plant-error, --odom-rate);
+    keys left out, None or {} leave the runs (and their cache keys) as without them.
     """
     extra = {k: v for k, v in (options or {}).items() if v is not None}
     runner = 'graph' if graph else 'closed_loop'
@@ -379,6 +382,13 @@ def parse_args(argv=None) -> argparse.Namespace:
         help="plant/model error: each run's plant parameters drawn within +-BOUND (e.g. 0.15)",
     )
     ap.add_argument(
+        '--odom-rate',
+        type=float,
+        metavar='HZ',
+        help='odometry rate of every run, Hz, as run_graph --odom-rate (default: every physics '
+        'step, 200 Hz); it must divide the physics rate',
+    )
+    ap.add_argument(
         '--categories',
         help=f'comma-separated subset instead of the default mix ({", ".join(CATEGORIES)})',
     )
@@ -434,7 +444,22 @@ def run_options(a: argparse.Namespace) -> dict:
             fdd = overlaid_fdd_params(a.fdd_params, vehicle)
     except (ParamFileError, ValueError) as exc:
         raise CampaignError(str(exc)) from None
-    return {'vehicle': vehicle, 'fdd_params': fdd, 'plant_error': a.plant_error}
+    if a.odom_rate is not None:
+        from rov_bringup.closed_loop import overlaid_fdd_params
+        from rov_sim.link_schedule import odometry_decimation
+
+        # the closed loop's plant steps at fdd.rate_hz (rov_bringup.closed_loop)
+        rate_hz = float((fdd or overlaid_fdd_params(vehicle=vehicle))['fdd.rate_hz'])
+        try:
+            odometry_decimation(rate_hz, a.odom_rate)
+        except ValueError as exc:
+            raise CampaignError(f'--odom-rate: {exc}') from None
+    return {
+        'vehicle': vehicle,
+        'fdd_params': fdd,
+        'plant_error': a.plant_error,
+        'odom_rate': a.odom_rate,
+    }
 
 
 def main(argv=None) -> int:

@@ -52,6 +52,7 @@ from rov_fdd.detector import DetectorOutput
 from rov_fdd.isolation import IsolationResult
 from rov_fdd.lowpass import design_residual_filter
 from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters, ThrusterParameters
+from rov_sim.link_schedule import odometry_decimation
 from rov_sim.plant import Plant
 from rov_sim.scenario import load_scenario, Scenario, scenario_from_dict, ScenarioError
 from rov_sim.sensor_link import LinkedPlant
@@ -64,16 +65,27 @@ class DirectPlant:
     Give the Plant LinkedPlant's loop interface for a perfect link (no timing fault).
 
     Every sample is delivered at once and every command applied on the next step, as LinkedPlant
-    does then, without its per-sample random draws and queues (10 % of a run's CPU time).
+    does then, without its per-sample random draws and queues (10 % of a run's CPU time). With
+    odometry on every n-th physics step (run_graph --odom-rate, rov_sim.link_schedule), the
+    command computed on a sample is held over the n steps to the next, as the simulator node
+    holds it.
     """
 
-    def __init__(self, plant: Plant) -> None:
-        self.plant = plant
-        self.measure, self.truth, self.step = plant.measure, plant.truth, plant.step
+    def __init__(self, plant: Plant, odom_every: int = 1) -> None:
+        self.plant, self.odom_every = plant, odom_every
+        self.measure, self.truth = plant.measure, plant.truth
+        self._u: object = None
+
+    def step(self, u) -> None:
+        """Take the command computed on the newest sample (applied by `deliveries`)."""
+        self._u = u
 
     def deliveries(self, n_steps: int):
-        """Step indices 0 .. n_steps - 1; the loop calls `step(u)` once per index."""
-        return range(n_steps)
+        """Run n_steps plant steps; yield the step index of every n-th (a sample delivered)."""
+        for k in range(n_steps):
+            if k % self.odom_every == 0:
+                yield k
+            self.plant.step(self._u)
 
 
 def run_detection_bounds(rows: list, sc: Scenario, p: dict, vehicle: ModelParameters) -> list:
@@ -133,6 +145,7 @@ class _ClosedLoop:
         fdd_params: dict | None,
         vehicle: str | Path | None,
         plant_error: float | dict | None,
+        odom_rate: float | None = None,
     ) -> None:
         vehicle_path = DEFAULT_VEHICLE_FILE if vehicle is None else vehicle_profile(str(vehicle))
         self.model = ModelParameters.from_yaml(vehicle_path)  # the controller's and observer's
@@ -142,6 +155,8 @@ class _ClosedLoop:
         self.p = overlaid_fdd_params(vehicle=vehicle) if fdd_params is None else dict(fdd_params)
         self.dt = 1.0 / float(self.p['fdd.rate_hz'])
         self.n_steps = int(round(self.sc.duration_s / self.dt))
+        # odometry on every n-th physics step, as the simulator node (ValueError in one line)
+        self.odom_every = 1 if odom_rate is None else odometry_decimation(1.0 / self.dt, odom_rate)
         self.factors = resolve_plant_error(plant_error, seed)
         self.gain: np.ndarray | None = None  # a thruster gain error of the plant
         self.plant = self._plant(seed)
@@ -155,8 +170,8 @@ class _ClosedLoop:
             plant_model, plant_thrusters, gain = perturbed_plant(model, thrusters, self.factors)
             plant, self.gain = Plant(plant_model, plant_thrusters, sc, seed, dt=self.dt), gain
         if not (sc.timing.odometry.perfect and sc.timing.controller.perfect):
-            return LinkedPlant.for_scenario(plant, sc, seed)  # timing faults
-        return DirectPlant(plant)
+            return LinkedPlant.for_scenario(plant, sc, seed, self.odom_every)  # timing faults
+        return DirectPlant(plant, self.odom_every)
 
     def set_up_controller(self, supervisor_lag: int | None) -> None:
         """Build the controller core and the controller node's step (lockstep, never waiting)."""
@@ -311,7 +326,7 @@ class _ClosedLoop:
             'w_true_final': self.plant.truth().w.tolist(),
             'tracking_rmse_m': math.sqrt(sum(self.err2) / len(self.err2)),
             'max_tracking_error_m': self.max_err,
-            'fdd_us_per_sample': self.fdd_time / self.n_steps * 1e6,
+            'fdd_us_per_sample': self.fdd_time / max(len(self.err2), 1) * 1e6,
             'phases_detail': [
                 {'t_resume': ph.t_resume, 'reason': ph.reason} for ph in supervisor.phases
             ],
@@ -339,6 +354,7 @@ def run(
     supervisor_lag: int | None = None,
     vehicle: str | Path | None = None,
     plant_error: float | dict | None = None,
+    odom_rate: float | None = None,
 ) -> dict:
     """
     Run one scenario; returns summary.json's keys (+ 'phases_detail', and 'trace' when record).
@@ -349,9 +365,11 @@ def run(
     plant_error: None (plant = model), a bound (e.g. 0.15: factors drawn from the seed) or the
     factors themselves (rov_bringup.plant_error); only the plant gets the perturbed parameters,
     and the summary then has 'plant_error' (the factors).
+    odom_rate: odometry rate in Hz (run_graph --odom-rate; None: every physics step, fdd.rate_hz);
+    the plant integrates at fdd.rate_hz and the command computed on a sample is held to the next.
     """
     wall0 = time.perf_counter()
-    loop = _ClosedLoop(scenario, seed, fdd_params, vehicle, plant_error)
+    loop = _ClosedLoop(scenario, seed, fdd_params, vehicle, plant_error, odom_rate)
     loop.set_up_controller(supervisor_lag)
     loop.set_up_fdd(forced_afd, record, progress)
     for _k in loop.plant.deliveries(loop.n_steps):  # once per odometry sample delivered
@@ -418,6 +436,7 @@ def noise_floor(
     runs=NOISE_FLOOR_RUNS,
     vehicle: str | Path | None = None,
     plant_error: float | dict | None = None,
+    odom_rate: float | None = None,
 ) -> dict:
     """
     R of forced AFD phases without a fault (runs: (scenario, AFD times)) and the c3 it implies.
@@ -434,6 +453,7 @@ def noise_floor(
                 forced_afd=times,
                 vehicle=vehicle,
                 plant_error=plant_error,
+                odom_rate=odom_rate,
             )
             for ph in s['afd_phases']:
                 rows.append((s['scenario'], seed, ph['t_start'], ph['r']))
@@ -471,6 +491,13 @@ def main(argv=None) -> int:
         help="plant/model error: the plant's parameters times factors in [1 - BOUND, 1 + BOUND] "
         "drawn from the seed (e.g. 0.15); the controller and the FDD keep the profile's",
     )
+    ap.add_argument(
+        '--odom-rate',
+        type=float,
+        metavar='HZ',
+        help='odometry rate, Hz, as run_graph --odom-rate (default: every physics step, '
+        "fdd.yaml's rate_hz); it must divide that rate",
+    )
     ap.add_argument('--json', help='write the summary (summary.json keys) to this file')
     ap.add_argument(
         '--quiet', action='store_true', help='no progress and transition log on stderr'
@@ -504,6 +531,7 @@ def _main(args: argparse.Namespace) -> int:
             args.false_alarm,
             vehicle=args.vehicle,
             plant_error=args.plant_error,
+            odom_rate=args.odom_rate,
         )
         for scenario, seed, t0, r in nf['rows']:
             print(
@@ -524,6 +552,7 @@ def _main(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         vehicle=args.vehicle,
         plant_error=args.plant_error,
+        odom_rate=args.odom_rate,
     )
     print(format_summary(summary))
     if args.json:

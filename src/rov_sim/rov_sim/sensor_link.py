@@ -191,6 +191,7 @@ class LinkedPlant:
     plant: Any
     odometry: SensorLink
     commands: CommandLink
+    odom_every: int = 1  # odometry on every n-th physics step (rov_sim.link_schedule)
     stale: int = 0
     _sample: Any = None
     _truth: Any = None
@@ -199,27 +200,31 @@ class LinkedPlant:
     _idle: np.ndarray = field(default_factory=lambda: np.zeros(4))
 
     @classmethod
-    def for_scenario(cls, plant, scenario: Scenario, seed: int) -> 'LinkedPlant':
+    def for_scenario(
+        cls, plant, scenario: Scenario, seed: int, odom_every: int = 1
+    ) -> 'LinkedPlant':
         return cls(
             plant,
             SensorLink.for_scenario(scenario, seed),
             CommandLink.for_scenario(scenario, seed),
+            odom_every,
         )
 
     def deliveries(self, n_steps: int) -> Iterator[int]:
         """Run n_steps plant steps; yield the step index once per fresh delivered sample."""
         for k in range(n_steps):
-            m = self.plant.measure()
-            self._now = m.t
-            self.odometry.send(m.t, (m, self.plant.truth()))
-            for sample, truth in self.odometry.receive(m.t):
+            self._now = t = self.plant.t
+            if k % self.odom_every == 0:
+                m = self.plant.measure()
+                self.odometry.send(m.t, (m, self.plant.truth()))
+            for sample, truth in self.odometry.receive(t):
                 if not sample.t > self._newest:
                     self.stale += 1
                     continue
                 self._newest = sample.t
                 self._sample, self._truth = sample, truth
                 yield k
-            u = self.commands.command_at(m.t)
+            u = self.commands.command_at(t)
             self.plant.step(self._idle if u is None else u)
 
     def measure(self):
