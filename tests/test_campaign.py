@@ -13,6 +13,7 @@ from rov_bringup import campaign
 from rov_bringup.distribution import (
     CampaignError,
     CATEGORIES,
+    DEFAULT_CAMPAIGN_FILE,
     draw_scenarios,
     FAULT_CATEGORIES,
     fault_free_twin,
@@ -107,7 +108,7 @@ def test_bad_parameter_files_and_options_give_clear_errors(tmp_path, capsys):
     bad.write_text('/**:\n  ros__parameters:\n    fault: {t_s: [1.0\n')
     with pytest.raises(CampaignError, match='malformed YAML'):
         Params.load(bad)
-    text = campaign.DEFAULT_CAMPAIGN_FILE.read_text().replace('w: [0.1, 0.8]', 'w: [0.8, 0.1]', 1)
+    text = DEFAULT_CAMPAIGN_FILE.read_text().replace('w: [0.1, 0.8]', 'w: [0.8, 0.1]', 1)
     bad.write_text(text)
     with pytest.raises(CampaignError, match="'fault.w'"):
         Params.load(bad)

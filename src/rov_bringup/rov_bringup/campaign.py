@@ -39,9 +39,9 @@ import tempfile
 import time
 
 from rov_bringup.distribution import (
+    campaign_file,
     CampaignError,
     CATEGORIES,
-    DEFAULT_CAMPAIGN_FILE,
     draw_scenarios,
     fault_free_twin,
     Params,
@@ -365,7 +365,12 @@ def parse_args(argv=None) -> argparse.Namespace:
         default=str(DEFAULT_GRAPH_SCRIPT),
         help='run_graph.py to use with --graph',
     )
-    ap.add_argument('--params', default=str(DEFAULT_CAMPAIGN_FILE), help='campaign parameter file')
+    ap.add_argument(
+        '--params',
+        type=Path,
+        help="campaign parameter file (default: the --vehicle profile's, e.g. "
+        'campaign_bluerov2_heavy.yaml, else config/campaign.yaml)',
+    )
     ap.add_argument(
         '--vehicle',
         help='vehicle profile of every run: a bundled name (paper, the default; bluerov2_heavy) '
@@ -467,6 +472,7 @@ def main(argv=None) -> int:
     from rov_bringup.report import write_report
 
     try:
+        a.params = campaign_file(a.params, a.vehicle)
         params = Params.load(a.params)
         categories = [c.strip() for c in a.categories.split(',')] if a.categories else None
         specs = draw_scenarios(params, a.runs, a.seed, categories, a.duration)
@@ -510,6 +516,7 @@ def main(argv=None) -> int:
         'vehicle': a.vehicle or 'paper',
         'fdd_params': a.fdd_params,
         'plant_error': a.plant_error,
+        'odom_rate': a.odom_rate,
         'duration_s': specs[0]['scenario']['duration_s'],
         'executed': res['executed'],
         'cached': res['cached'],

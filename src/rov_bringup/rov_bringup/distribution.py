@@ -52,6 +52,19 @@ from rov_bringup.plant_error import draw_plant_error
 from rov_sim.scenario import load_scenario, ScenarioError
 
 DEFAULT_CAMPAIGN_FILE = Path(__file__).with_name('config') / 'campaign.yaml'
+VEHICLE_CAMPAIGN_FILES = {
+    'bluerov2_heavy': DEFAULT_CAMPAIGN_FILE.with_name('campaign_bluerov2_heavy.yaml'),
+}
+"""The scenario distribution of a bundled vehicle profile sized for it (a pool mission, forces in
+its thrust range), by profile name: campaign --vehicle NAME without --params takes it, as the
+profile brings its FDD calibration (rov_fdd.config.VEHICLE_FDD_FILES)."""
+
+
+def campaign_file(params: str | Path | None, vehicle: str | Path | None) -> Path:
+    """Return the campaign file: --params, else the profile's (VEHICLE_CAMPAIGN_FILES)."""
+    if params is not None:
+        return Path(params)
+    return VEHICLE_CAMPAIGN_FILES.get(str(vehicle), DEFAULT_CAMPAIGN_FILE)
 
 MODEL_ERROR = 'model_error_'
 """Prefix of the categories whose plant differs from the model: model_error_<base category>."""
