@@ -9,6 +9,7 @@ record -a`), restarts no crashed node and pins no CPU. The nodes are rov_bringup
 package, executable, node name, parameter file). Each node gets its package's parameter file, then
 params:= (a user's file over it), then the launch arguments (vehicle:= as `vehicle_file`;
 odom_rate:= as the simulator's `odom_rate_hz` and the controller's `realtime_rate_hz`;
+plant_error:= as the simulator's `plant_error`;
 discovery:= sets ROS_AUTOMATIC_DISCOVERY_RANGE: run_graph's options); the controller gets the
 scenario's reference and nominal current as parameters (rov_bringup.graph.controller_parameters),
 the simulator the scenario itself. As in
@@ -76,6 +77,8 @@ from rov_bringup.graph import (
     odom_rate,
     odom_rate_parameters,
     params_overlay,
+    plant_error,
+    plant_error_parameters,
     profile_params,
     reads_vehicle,
     ros_argument,
@@ -168,17 +171,20 @@ def _driver(context) -> str | None:
 
 def _rates(context, n) -> dict:
     """
-    Return the parameters odom_rate:= sets on node `n` (rov_bringup.graph.odom_rate_parameters).
+    Return the parameters odom_rate:= and plant_error:= set on node `n` (rov_bringup.graph).
 
-    Checked as run_graph checks --odom-rate: RuntimeError in one line.
+    Checked as run_graph checks --odom-rate and --plant-error: RuntimeError in one line.
     """
     try:
         rate = odom_rate(LaunchConfiguration('odom_rate').perform(context))
+        bound = plant_error(LaunchConfiguration('plant_error').perform(context))
     except ValueError as exc:
-        raise RuntimeError(f'odom_rate:= {exc}') from None
-    if rate is not None and not _timing(context)[0]:
-        raise RuntimeError("odom_rate:= is the simulator's odometry rate: not with sim:=false")
-    return odom_rate_parameters(n, rate)
+        raise RuntimeError(f'odom_rate:= / plant_error:= {exc}') from None
+    if (rate is not None or bound is not None) and not _timing(context)[0]:
+        raise RuntimeError(
+            "odom_rate:= and plant_error:= are the simulator's: not with sim:=false"
+        )
+    return {**odom_rate_parameters(n, rate), **plant_error_parameters(n, bound)}
 
 
 def _timing(context) -> tuple:
@@ -378,7 +384,7 @@ def generate_launch_description() -> LaunchDescription:
 
 
 def _run_arguments() -> list:
-    """Return the launch arguments scenario, mode, seed, vehicle, params, odom_rate, discovery."""
+    """Return the arguments scenario, mode, seed, vehicle, params, odom_rate, plant_error, ..."""
     return [
         DeclareLaunchArgument(
             'scenario', default_value='paper', description='scenario name or YAML path'
@@ -409,6 +415,12 @@ def _run_arguments() -> list:
             default_value='',
             description="the simulator's /rov/odom rate, Hz, as run_graph --odom-rate "
             "(10, 25, 50, 100, 200: it must divide sim.yaml rate_hz; '': odom_rate_hz, 200)",
+        ),
+        DeclareLaunchArgument(
+            'plant_error',
+            default_value='',
+            description="the simulated plant's plant/model error bound, as run_graph "
+            "--plant-error (e.g. 0.15; '': the profile exactly)",
         ),
         DeclareLaunchArgument(
             'discovery',

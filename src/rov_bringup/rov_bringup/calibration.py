@@ -4,7 +4,7 @@ Calibration of the vehicle-dependent FDD numbers from closed-loop runs (issue 24
     calibrate --vehicle bluerov2_heavy --seed 0 --out fdd_bluerov2_heavy.yaml
 
 On one vehicle profile, with the plant's parameters drawn within +-plant_error of the profile's
-(rov_bringup.plant_error; the controller and the observer keep the profile's), it runs a
+(rov_sim.plant_error; the controller and the observer keep the profile's), it runs a
 fault-free, a disturbance-only and a known-fault mission (config/calibration.yaml), exact and with
 plant error, and derives, each by the rule of its function:
 

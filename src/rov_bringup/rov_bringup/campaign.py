@@ -409,7 +409,11 @@ def parse_args(argv=None) -> argparse.Namespace:
         help='run nothing: report the first scenarios up to the first not in the cache '
         '(an interrupted campaign)',
     )
-    a = ap.parse_args(argv)
+    return _checked(ap, ap.parse_args(argv))
+
+
+def _checked(ap: argparse.ArgumentParser, a: argparse.Namespace) -> argparse.Namespace:
+    """Return parse_args' options once checked (ap.error: one line, exit 2)."""
     if a.runs < 1:
         ap.error(f'--runs must be >= 1, got {a.runs}')
     if a.seed < 0:

@@ -34,7 +34,6 @@ import numpy as np
 from ros_param_file import ParamFileError, params_for_node
 from rov_bringup.detection_bound import BoundInputs, detection_bounds
 from rov_bringup.graph import vehicle_profile
-from rov_bringup.plant_error import perturbed_plant, resolve_plant_error
 import rov_control
 from rov_control.controller_io import ends_mission, Sample
 from rov_control.controller_step import controller_step, ControllerStep
@@ -54,6 +53,7 @@ from rov_fdd.lowpass import design_residual_filter
 from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters, ThrusterParameters
 from rov_sim.link_schedule import odometry_decimation
 from rov_sim.plant import Plant
+from rov_sim.plant_error import perturbed_plant, resolve_plant_error
 from rov_sim.scenario import load_scenario, Scenario, scenario_from_dict, ScenarioError
 from rov_sim.sensor_link import LinkedPlant
 
@@ -158,7 +158,6 @@ class _ClosedLoop:
         # odometry on every n-th physics step, as the simulator node (ValueError in one line)
         self.odom_every = 1 if odom_rate is None else odometry_decimation(1.0 / self.dt, odom_rate)
         self.factors = resolve_plant_error(plant_error, seed)
-        self.gain: np.ndarray | None = None  # a thruster gain error of the plant
         self.plant = self._plant(seed)
 
     def _plant(self, seed: int) -> DirectPlant | LinkedPlant:
@@ -168,7 +167,7 @@ class _ClosedLoop:
             plant = Plant(model, thrusters, sc, seed, dt=self.dt)
         else:
             plant_model, plant_thrusters, gain = perturbed_plant(model, thrusters, self.factors)
-            plant, self.gain = Plant(plant_model, plant_thrusters, sc, seed, dt=self.dt), gain
+            plant = Plant(plant_model, plant_thrusters, sc, seed, dt=self.dt, gain=gain)
         if not (sc.timing.odometry.perfect and sc.timing.controller.perfect):
             return LinkedPlant.for_scenario(plant, sc, seed, self.odom_every)  # timing faults
         return DirectPlant(plant, self.odom_every)
@@ -238,8 +237,8 @@ class _ClosedLoop:
         res = self._fdd(t, x1, x2, psi, out)
         self.fdd_time += time.perf_counter() - c0
         self._record(t, x1, x2, out, res)
-        # 6. plant (a thruster gain error scales the force each thruster delivers)
-        self.plant.step(out.u if self.gain is None else out.u * self.gain)
+        # 6. plant (a thruster gain error of the plant scales the force each thruster delivers)
+        self.plant.step(out.u)
 
     def _safe_state(self, t: float, decisions: tuple) -> None:
         """Hand the controller's safe-state decisions to the supervisor, as its node does."""
@@ -363,7 +362,7 @@ def run(
     for c3 on fault-free and disturbance-only runs); detection is then disabled.
     vehicle: a profile name or file as run_graph --vehicle (None: the paper's vehicle.yaml).
     plant_error: None (plant = model), a bound (e.g. 0.15: factors drawn from the seed) or the
-    factors themselves (rov_bringup.plant_error); only the plant gets the perturbed parameters,
+    factors themselves (rov_sim.plant_error); only the plant gets the perturbed parameters,
     and the summary then has 'plant_error' (the factors).
     odom_rate: odometry rate in Hz (run_graph --odom-rate; None: every physics step, fdd.rate_hz);
     the plant integrates at fdd.rate_hz and the command computed on a sample is held to the next.

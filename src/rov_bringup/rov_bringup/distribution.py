@@ -27,7 +27,7 @@ sensor_timing          odometry sample loss, loss bursts and delay jitter (scena
                        `timing.odometry`, rov_sim.sensor_link)
 model_error_*          fault_free, single, current and disturbance on a plant whose parameters
                        differ from the model's (issue 27): factors within +-`model_error.bound`
-                       drawn per scenario (rov_bringup.plant_error), in the spec's `plant_error`
+                       drawn per scenario (rov_sim.plant_error), in the spec's `plant_error`
                        (the run and its twin get them; the controller and observer keep the
                        model). Not in the default mix: `campaign --categories`
 =====================  ============================================================================
@@ -48,7 +48,7 @@ from typing import Any, Callable
 
 import numpy as np
 from ros_param_file import ParamFileError, params_for_node
-from rov_bringup.plant_error import draw_plant_error
+from rov_sim.plant_error import draw_plant_error
 from rov_sim.scenario import load_scenario, ScenarioError
 
 DEFAULT_CAMPAIGN_FILE = Path(__file__).with_name('config') / 'campaign.yaml'

@@ -244,6 +244,33 @@ def odom_rate_parameters(n: GraphNode, rate: float | None) -> dict[str, float]:
     return {name: float(rate)} if name and rate is not None else {}
 
 
+PLANT_ERROR_PARAMETER = 'plant_error'
+"""run_graph --plant-error, launch plant_error:=: the simulator's plant/model error bound (sim.yaml
+plant_error; rov_sim.plant_error). The other nodes keep the profile: the model."""
+
+
+def plant_error(option: str | float | None) -> float | None:
+    """
+    Return the bound of run_graph --plant-error / launch plant_error:= (None or '': not given).
+
+    ValueError in one line unless it is a fraction in [0, 1).
+    """
+    if option is None or option == '':
+        return None
+    try:
+        bound = float(option)
+    except (TypeError, ValueError):
+        raise ValueError(f'plant error {option!r}: expected a fraction, e.g. 0.15') from None
+    if not (math.isfinite(bound) and 0.0 <= bound < 1.0):
+        raise ValueError(f'plant error {option!r}: expected a fraction in [0, 1)')
+    return bound
+
+
+def plant_error_parameters(n: GraphNode, bound: float | None) -> dict[str, float]:
+    """Return the parameter --plant-error sets on node `n` (the simulator's; {} otherwise)."""
+    return {PLANT_ERROR_PARAMETER: bound} if n.executable == SIMULATOR and bound else {}
+
+
 DISCOVERY_VARIABLE = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
 DISCOVERY = {'localhost': 'LOCALHOST', 'subnet': 'SUBNET'}
 """run_graph --discovery, launch discovery:=: the ROS_AUTOMATIC_DISCOVERY_RANGE of the graph."""

@@ -20,6 +20,7 @@ from rov_bringup.graph import (
     GraphNode,
     NODES,
     odom_rate_parameters,
+    plant_error_parameters,
     profile_params,
     reads_vehicle,
     ros_argument,
@@ -54,6 +55,8 @@ def node_arguments(
     if a.vehicle_file and reads_vehicle(n):
         args += ['-p', ros_argument(VEHICLE_PARAMETER, str(a.vehicle_file))]
     for name, value in odom_rate_parameters(n, getattr(a, 'odom_rate', None)).items():
+        args += ['-p', ros_argument(name, value)]
+    for name, value in plant_error_parameters(n, getattr(a, 'plant_error', None)).items():
         args += ['-p', ros_argument(name, value)]
     if n.executable == SIMULATOR:
         args += ['-p', f'scenario:={a.scenario}', '-p', f'seed:={a.seed}']

@@ -175,6 +175,10 @@ def write_results(a: argparse.Namespace, record, setup: RunSetup) -> dict:
     """summary.json, Table 2, the time series and (unless --no-figures) the figures."""
     from rov_bringup.run_report import write_figures, write_summary, write_table2, write_timeseries
 
+    if getattr(a, 'plant_error', None):
+        from rov_sim.plant_error import draw_plant_error
+
+        record.extra['plant_error'] = draw_plant_error(a.plant_error, a.seed)  # the sim's draw
     summary = write_summary(record, setup.out)
     write_table2(summary, setup.c3, setup.out)
     write_timeseries(record, setup.out)

@@ -16,6 +16,7 @@ from rov_bringup.graph import (
     LAYOUTS,
     MODES,
     odom_rate,
+    plant_error,
     run_mode,
 )
 
@@ -70,6 +71,14 @@ def _run_options(p: argparse.ArgumentParser) -> None:
         help="the simulator's /rov/odom rate, Hz (default: sim.yaml odom_rate_hz, 200): every "
         'n-th physics step, n = rate_hz / HZ whole (10, 25, 50, 100, 200); the controller and '
         'the FDD chain follow the rate that arrives',
+    )
+    p.add_argument(
+        '--plant-error',
+        default=None,
+        metavar='BOUND',
+        help="plant/model error: the simulated plant's parameters times factors in "
+        '[1 - BOUND, 1 + BOUND] drawn from --seed (e.g. 0.15; the closed loop draws the same); '
+        'the controller and the FDD keep the profile',
     )
     p.add_argument(
         '--discovery',
@@ -197,6 +206,13 @@ def _checked(p: argparse.ArgumentParser, a: argparse.Namespace) -> argparse.Name
         if a.no_sim:
             p.error("--odom-rate is the simulator's odometry rate: not with --no-sim (the "
                     "vehicle driver's rate is what arrives)")
+    if a.plant_error is not None:
+        try:
+            a.plant_error = plant_error(a.plant_error)
+        except ValueError as exc:
+            p.error(f'--plant-error: {exc}')
+        if a.no_sim:
+            p.error("--plant-error is the simulated plant's: not with --no-sim")
     a.sitl_command = None
     if a.sitl is not None or a.sitl_defaults is not None or a.sitl_speedup is not None:
         a.sitl_command = _sitl_options(p, a)

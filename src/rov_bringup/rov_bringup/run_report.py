@@ -257,9 +257,11 @@ def tracking_error(rec: RunRecord) -> Series:
 
 def build_summary(rec: RunRecord) -> dict:
     """
-    summary.json: SUMMARY_KEYS, then `safe_state` only if the mission ended in one.
+    summary.json: SUMMARY_KEYS, then `safe_state` and `plant_error` only when they apply.
 
-    rec.extra['safe_state']: the controller's decisions (rov_control.safe_state.summarise).
+    `safe_state` if the mission ended in one; `plant_error` (the plant's factors) only with
+    run_graph --plant-error. rec.extra['safe_state']: the controller's decisions
+    (rov_control.safe_state.summarise).
     """
     err = tracking_error(rec)
     pos = np.hypot(err.v[:, 0], err.v[:, 1]) if len(err) else np.zeros(0)
@@ -282,6 +284,8 @@ def build_summary(rec: RunRecord) -> dict:
     safe = summarise(rec.extra.get('safe_state', []))
     if safe is not None:
         summary['safe_state'] = safe
+    if rec.extra.get('plant_error'):  # only with run_graph --plant-error, as the closed loop's
+        summary['plant_error'] = rec.extra['plant_error']
     return summary
 
 

@@ -104,7 +104,14 @@ class Plant:
         dt: float = 1.0 / 200.0,
         noise: NoiseParameters | None = None,
         substeps: int = 1,
+        gain: Sequence[float] | None = None,
     ) -> None:
+        """
+        Build the plant of one run.
+
+        gain: the force each thruster delivers per force commanded (a plant/model error,
+        rov_sim.plant_error), applied to the command before the saturation and the lag; None: 1.
+        """
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0.0):
             raise ValueError(f'Plant dt must be a finite sample period > 0 s, got {dt!r}')
         if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
@@ -116,6 +123,11 @@ class Plant:
         self.scenario = scenario
         self.dt = float(dt)
         self.substeps = substeps
+        self._gain = None if gain is None else [float(g) for g in gain]
+        if self._gain is not None and (
+            len(self._gain) != 4 or not all(math.isfinite(g) and g > 0.0 for g in self._gain)
+        ):
+            raise ValueError(f'Plant gain must be 4 finite factors > 0, got {gain!r}')
         self.noise = noise if noise is not None else NoiseParameters.from_yaml()
         self._sensor = SensorNoise(self.noise.sigmas * scenario.noise_scale, seed)
         self._k = 0
@@ -247,6 +259,9 @@ class Plant:
             math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3) and math.isfinite(u4)
         ):
             raise ValueError(f'thruster command must be finite, got {[u1, u2, u3, u4]}')
+        if self._gain is not None:
+            g1, g2, g3, g4 = self._gain
+            u1, u2, u3, u4 = u1 * g1, u2 * g2, u3 * g3, u4 * g4
         (a1, a2, a3, a4), (b1, b2, b3, b4) = self._limits
         u1 = b1 if u1 > b1 else (a1 if u1 < a1 else u1)
         u2 = b2 if u2 > b2 else (a2 if u2 < a2 else u2)

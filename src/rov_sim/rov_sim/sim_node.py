@@ -40,7 +40,7 @@ update). At the scenario's duration the node logs "scenario complete" and sets
 from pathlib import Path
 import time
 
-from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters, ThrusterParameters
+from rov_model.model import DEFAULT_VEHICLE_FILE
 from rov_msgs_py import diagnostics, ros
 from rov_msgs_py.convert import ArrayPublisher, sec_to_stamp, state_to_odometry
 from rov_msgs_py.msg import Clock, Float64MultiArray, Odometry
@@ -58,6 +58,7 @@ from rov_msgs_py.topics import (
 from rov_sim.link_schedule import LinkSchedule, odometry_decimation
 from rov_sim.noise import DEFAULT_SIM_FILE, NoiseParameters
 from rov_sim.plant import Measurement, Plant
+from rov_sim.plant_error import format_factors, plant_parameters
 from rov_sim.scenario import load_scenario
 from rov_sim.sim_settings import NOISE_NAMES, PARAMETERS
 from rov_sim.sim_step import Lockstep, OK, Realtime, SimStep, WARN
@@ -107,14 +108,21 @@ class SimNode(ros.Node):
         vehicle = Path(values['vehicle_file']) if values['vehicle_file'] else DEFAULT_VEHICLE_FILE
         self.scenario = load_scenario(values['scenario'])
         noise = NoiseParameters.from_dict({n: values['noise.' + n] for n in NOISE_NAMES})
+        model, thrusters, gain = plant_parameters(vehicle, values['plant_error'], values['seed'])
+        if gain is not None:
+            self.get_logger().info(
+                f'plant error +-{values["plant_error"]:g}: the plant is not the model '
+                f'({format_factors(values["plant_error"], values["seed"])})'
+            )
         plant = Plant(
-            ModelParameters.from_yaml(vehicle),
-            ThrusterParameters.from_yaml(vehicle),
+            model,
+            thrusters,
             self.scenario,
             seed=values['seed'],
             dt=1.0 / rate,
             noise=noise,
             substeps=values['substeps'],
+            gain=gain,
         )
         self.exit_linger_s = float(values['exit_linger_s'])
         lockstep = self.mode == 'lockstep'

@@ -30,6 +30,12 @@ PARAMETERS = (
     ),
     Param('substeps', 'RK4 steps per sample', range=(1, 1000)),
     Param(
+        'plant_error',
+        "plant/model error bound: the plant's parameters times factors in [1 - b, 1 + b] drawn "
+        'from the seed (rov_sim.plant_error); 0 = the profile exactly',
+        range=(0.0, 0.99),
+    ),
+    Param(
         'lockstep_timeout_s',
         'wall s without a command after odom_k before stepping with the held command',
         range=(0.001, 3600.0),

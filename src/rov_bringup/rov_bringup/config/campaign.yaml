@@ -20,7 +20,7 @@
       decimals: 3                    # drawn values are rounded to this many decimals (readable YAML, stable hashes)
     model_error:
       # 1; the model_error_* categories (issue 27): each perturbed plant parameter (mass, inertia,
-      # damping, thruster lag and common gain, thruster angle and arms; rov_bringup.plant_error) is the
+      # damping, thruster lag and common gain, thruster angle and arms; rov_sim.plant_error) is the
       # model's times a factor drawn uniformly in [1 - bound, 1 + bound] per scenario. Issue 27's +-15 %
       bound: 0.15
     fault:

@@ -14,6 +14,12 @@
     odom_rate_hz: 200.0
     vehicle_file: ''           # ROS param file with vehicle.* and thrusters.*; '' = bundled config/vehicle.yaml
     substeps: 1                # RK4 steps per sample (1 at 200 Hz: error ~1e-10 m per step, see tests)
+    # 1; plant/model error (run_graph --plant-error, launch plant_error:=): the simulated plant's mass,
+    # inertia, damping, thruster lag and common gain, thruster angle and arms are the profile's times
+    # factors drawn uniformly in [1 - b, 1 + b] from `seed` (rov_sim.plant_error, the closed loop's draw
+    # for the same seed); the controller and the FDD keep the profile's. 0.0 = the profile exactly.
+    # Chosen (issue 27 asks for up to 0.15).
+    plant_error: 0.0
     lockstep_timeout_s: 5.0    # s wall; no new command this long after odom_k -> log, hold the last command, step.
                                # Long enough that a loaded CI machine never hits it: a timeout means a node stalled.
     startup_republish_s: 0.5   # s wall; before the first command, re-publish step 0 this often (docs/ARCHITECTURE.md, Lockstep protocol 1)

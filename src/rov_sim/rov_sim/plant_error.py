@@ -20,6 +20,7 @@ unchanged). The parameters:
 
 from dataclasses import replace
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -88,3 +89,23 @@ def resolve_plant_error(plant_error: float | dict | None, seed: int) -> dict[str
     if isinstance(plant_error, dict):
         return check_factors(plant_error)
     return draw_plant_error(plant_error, seed)
+
+
+def plant_parameters(
+    vehicle_file: str | Path, bound: float, seed: int
+) -> tuple[ModelParameters, ThrusterParameters, np.ndarray | None]:
+    """Return the simulated plant's (vehicle, thrusters, gain) of a profile: bound 0 = exact."""
+    vehicle, thrusters = (
+        ModelParameters.from_yaml(vehicle_file),
+        ThrusterParameters.from_yaml(vehicle_file),
+    )
+    if not bound:
+        return vehicle, thrusters, None
+    return perturbed_plant(vehicle, thrusters, draw_plant_error(bound, seed))
+
+
+def format_factors(bound: float, seed: int) -> str:
+    """Return the factors a bound and a seed draw, as 'name x1.023, ...' for a log line."""
+    factors = draw_plant_error(bound, seed)
+    gain = factors.pop(GAIN)[0]
+    return ', '.join(f'{n} x{f:.3f}' for n, f in {**factors, GAIN: gain}.items())
