@@ -330,8 +330,8 @@ def bench_allocation(n: int, repeat: int, seed: int) -> None:
 def bench_tracking(seeds: list[int]) -> None:
     try:
         from rov_model.model import ThrusterParameters
+        from rov_scenario.scenario import load_scenario
         from rov_sim.plant import Plant
-        from rov_sim.scenario import load_scenario
     except ImportError as exc:
         print(f'tracking: skipped ({exc})')
         return

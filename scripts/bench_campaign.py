@@ -6,7 +6,7 @@ closed-loop runs of the 150 s paper scenario per minute per core, 1 and 2 worker
 
 Prints numbers (no timed asserts). Target (issue 15): >= 20 runs per minute per core. Each
 configuration runs --runs scenarios (different noise seeds, no cache: a fresh folder) through the
-campaign's execution layer (rov_bringup.campaign.execute_all: this process for 1 worker, spawned
+campaign's execution layer (rov_eval.campaign.execute_all: this process for 1 worker, spawned
 worker processes for more). The machine may be shared: the load average is printed alongside,
 and the CPU time the runs took (this process for 1 worker, the reaped worker processes for more):
 60 / (CPU s per run) is the rate one core would give the campaign with nothing else running on it.
@@ -22,8 +22,8 @@ import sys
 import tempfile
 import time
 
-from rov_bringup.campaign import Cache, execute_all, run_key
-from rov_sim.scenario import SCENARIO_DIR
+from rov_eval.campaign import Cache, execute_all, run_key
+from rov_scenario.scenario import SCENARIO_DIR
 import yaml
 
 
@@ -45,7 +45,7 @@ def main(argv=None) -> int:
         ap.error('--runs and --workers must be >= 1')
     paper = yaml.safe_load(
         (SCENARIO_DIR / 'paper.yaml').read_text()
-    )  # as rov_sim.scenario reads it
+    )  # as rov_scenario.scenario reads it
     rates = {}
     for workers in a.workers:
         runs = {

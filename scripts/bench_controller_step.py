@@ -4,7 +4,7 @@ Per-call cost of ControllerCore.step and of its allocation on the paper scenario
 
 Prints numbers, asserts nothing.
 
-The paper scenario is run once through rov_bringup.closed_loop.run with the controller's calls
+The paper scenario is run once through rov_eval.closed_loop.run with the controller's calls
 recorded (the step inputs, the commands it follows, each allocation's arguments); the recorded
 calls are then replayed --repeat times on copies of the controller and of its allocator as they
 were before their first call, timing every ControllerCore.step and every allocate. The table
@@ -20,8 +20,8 @@ import sys
 import time
 
 import numpy as np
-from rov_bringup.closed_loop import run
 from rov_control.core import ControllerCore
+from rov_eval.closed_loop import run
 
 RECORDED = ('set_time_origin', 'set_start_pose', 'set_path', 'follow', 'step')
 """The ControllerCore methods the closed loop's controller step calls (replayed in order)."""

@@ -6,7 +6,7 @@ A detector node that restarts (after an input gap longer than detection.max_gap_
 input, or a crash of its process) starts its observer (6)-(7) at the current sample and its LPF
 (9) from rest, while the vehicle moves. Detection stays off for detection.warmup_s after it. This
 script measures the transient that the warm-up must cover. It runs a scenario in the closed loop
-(rov_bringup.closed_loop, record=True) and keeps the detector's inputs. At every `--every` s from
+(rov_eval.closed_loop, record=True) and keeps the detector's inputs. At every `--every` s from
 3 s on, it starts a new detector (rov_fdd.config.build_detector, the node's) on the same inputs.
 It prints the largest ||Xi xi_eq|| / threshold of (10) over all restarts, per half second since
 the restart, next to the largest of the detector that ran from the start. Prints numbers; asserts
@@ -20,7 +20,7 @@ import math
 import sys
 
 import numpy as np
-from rov_bringup import closed_loop
+from rov_eval import closed_loop
 from rov_fdd.config import build_detector, load_fdd_params
 from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters
 

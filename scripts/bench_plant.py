@@ -13,8 +13,8 @@ import math
 import time
 
 from rov_model.model import ModelParameters, ThrusterParameters
+from rov_scenario.scenario import load_scenario
 from rov_sim.plant import Plant
-from rov_sim.scenario import load_scenario
 
 
 def commands(n: int) -> list[list[float]]:

@@ -2,7 +2,7 @@
 """
 Plant + controller + FDD chain in pure Python, one scenario.
 
-A thin wrapper of rov_bringup.closed_loop.
+A thin wrapper of rov_eval.closed_loop.
 
 .venv/bin/python scripts/closed_loop.py --scenario paper --seed 0
 """
@@ -10,7 +10,7 @@ A thin wrapper of rov_bringup.closed_loop.
 import sys
 
 # the script's API, re-exported for callers that import it (hence the noqa)
-from rov_bringup.closed_loop import format_summary, main, noise_floor, run  # noqa: F401
+from rov_eval.closed_loop import format_summary, main, noise_floor, run  # noqa: F401
 
 if __name__ == '__main__':
     sys.exit(main())

@@ -40,7 +40,8 @@ fi
 .venv/bin/python -m pip install -q -r requirements.txt
 .venv/bin/python -m pip install -q --no-deps \
   -e src/ros_param_file -e src/rclpy_cyclonedds -e src/rov_msgs_py -e src/rov_model \
-  -e src/rov_sim -e src/rov_control -e src/rov_fdd -e src/rov_bringup
+  -e src/rov_scenario -e src/rov_sim -e src/rov_driver -e src/rov_control -e src/rov_fdd \
+  -e src/rov_bringup -e src/rov_eval
 .venv/bin/python -m pip check >/dev/null || { .venv/bin/python -m pip check; exit 1; }
 echo "$want" > "$stamp"
 echo "setup: done (.venv ready)"

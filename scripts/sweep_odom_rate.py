@@ -5,7 +5,7 @@ Sweep of the odometry rate: one scenario through the whole graph at each --odom-
 Runs scripts/run_graph.py --odom-rate HZ (lockstep unless --mode) on --scenario for each rate of
 --rates (default 10, 25, 50, 100, 200 Hz), one after another, and prints a Markdown table per
 rate and AFD phase: detection time, decision, isolated thruster, r and W_hat after the phase,
-scored against the scenario's faults by rov_bringup.scoring.score_run (the campaign's rules and
+scored against the scenario's faults by rov_eval.scoring.score_run (the campaign's rules and
 its scoring.w_tolerance / failure_w_hat_max of campaign.yaml), then per rate whether the run is
 correct and max |w_hat - w| at its end. Each run's summary.json stays in --out/<rate>hz.
 
@@ -22,9 +22,9 @@ import subprocess
 import sys
 import tempfile
 
-from rov_bringup.distribution import Params
-from rov_bringup.scoring import score_run
-from rov_sim.scenario import load_scenario, ScenarioError
+from rov_eval.distribution import Params
+from rov_eval.scoring import score_run
+from rov_scenario.scenario import load_scenario, ScenarioError
 import yaml
 
 ROOT = Path(__file__).resolve().parent.parent

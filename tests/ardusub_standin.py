@@ -35,9 +35,9 @@ import time
 
 os.environ.setdefault('MAVLINK20', '1')
 from pymavlink import mavutil  # noqa: E402,I100
+from rov_driver.ardusub_driver_node import ArduSubDriverNode  # noqa: E402
 from rov_msgs_py import msg, qos, ros  # noqa: E402
 from rov_msgs_py.topics import DIAGNOSTICS, ODOM, THRUSTER_CMD  # noqa: E402
-from rov_sim.ardusub_driver_node import ArduSubDriverNode  # noqa: E402
 
 MAV = mavutil.mavlink
 DEFAULT_PARAMS = {

@@ -260,7 +260,7 @@ def test_controller_step_matches_formula(vehicle):
 
     from ros_param_file import params_for_node
     from rov_model.model import ThrusterParameters
-    from rov_sim.scenario import load_scenario
+    from rov_scenario.scenario import load_scenario
 
     flat = params_for_node(
         Path(__file__).resolve().parents[1]
@@ -392,8 +392,8 @@ def test_plant_step_matches_rk4_of_the_vector_model(vehicle):
     times.
     """
     from rov_model.model import effectiveness_matrix, ThrusterParameters
+    from rov_scenario.scenario import load_scenario
     from rov_sim.plant import Plant
-    from rov_sim.scenario import load_scenario
 
     thrusters = ThrusterParameters.from_yaml()
     sc = load_scenario('paper')

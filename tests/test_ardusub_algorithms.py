@@ -1,5 +1,5 @@
 """
-The ArduSub driver's algorithms (rov_sim.ardusub), no middleware, no MAVLink.
+The ArduSub driver's algorithms (rov_driver.ardusub), no middleware, no MAVLink.
 
 Frames (ArduSub's NED/FRD -> the contract's ENU/FLU), the autopilot clock, the pairing of
 LOCAL_POSITION_NED with ATTITUDE, force -> PWM against SITL's thrust model (README), the
@@ -12,9 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from ros_param_file import params_for_node
-from rov_model.model import thruster_geometry, ThrusterGeometry
-import rov_sim
-from rov_sim.ardusub import (
+import rov_driver
+from rov_driver.ardusub import (
     Attitude,
     attitude_quaternion,
     AutopilotTime,
@@ -28,9 +27,10 @@ from rov_sim.ardusub import (
     rc_override_values,
     Session,
 )
-from rov_sim.vehicle_driver import NavConverter
+from rov_driver.vehicle_driver import NavConverter
+from rov_model.model import thruster_geometry, ThrusterGeometry
 
-CONFIG = params_for_node(Path(rov_sim.__file__).with_name('config') / 'ardusub_driver.yaml')
+CONFIG = params_for_node(Path(rov_driver.__file__).with_name('config') / 'ardusub_driver.yaml')
 
 
 def sitl_force(pwm):

@@ -16,7 +16,7 @@ import pytest
 
 
 def driver_process(*params):
-    args = [sys.executable, '-m', 'rov_sim.ardusub_driver_node', '--ros-args']
+    args = [sys.executable, '-m', 'rov_driver.ardusub_driver_node', '--ros-args']
     for p in params:
         args += ['-p', p]
     return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

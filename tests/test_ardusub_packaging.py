@@ -18,10 +18,10 @@ def pinned(text: str) -> str:
     return pin
 
 
-def test_pymavlink_is_an_exec_depend_of_rov_sim_and_pinned_alike_everywhere():
-    package = ET.parse(ROOT / 'src' / 'rov_sim' / 'package.xml').getroot()
+def test_pymavlink_is_an_exec_depend_of_rov_driver_and_pinned_alike_everywhere():
+    package = ET.parse(ROOT / 'src' / 'rov_driver' / 'package.xml').getroot()
     assert 'python3-pymavlink-pip' in [e.text for e in package.iter('exec_depend')]
     requirement = pinned((ROOT / 'requirements.txt').read_text())
     assert requirement == '2.4.50'
-    assert pinned((ROOT / 'src' / 'rov_sim' / 'setup.py').read_text()) == requirement
+    assert pinned((ROOT / 'src' / 'rov_driver' / 'setup.py').read_text()) == requirement
     assert version('pymavlink') == requirement

@@ -1,7 +1,7 @@
 """
 Every autopilot parameter the ArduSub driver changes is confirmed by its PARAM_VALUE echo.
 
-Pure (rov_sim.ardusub_params, rov_sim.ardusub_link without ROS): requests retried until
+Pure (rov_driver.ardusub_params, rov_driver.ardusub_link without ROS): requests retried until
 answered, at most param_attempts times, then a failure; the link step then sets no mode, does not
 arm and keeps neutral PWM. Against the autopilot stand-in (tests/ardusub_standin.py, told to drop
 PARAM_SETs): a lost PARAM_SET is sent again and confirmed; one the vehicle never takes is an
@@ -13,14 +13,14 @@ from types import SimpleNamespace
 from ardusub_standin import AUTOPILOT, rigs
 import pytest
 from ros_param_file import params_for_node
-import rov_sim
-from rov_sim.ardusub_link import ArduSubLink
-from rov_sim.ardusub_mavlink import MAV
-from rov_sim.ardusub_params import Confirmations, ParamBook, ParamLedger, Retries
-from rov_sim.ardusub_settings import DriverConfig
-from rov_sim.sitl_events import ParamSet
+import rov_driver
+from rov_driver.ardusub_link import ArduSubLink
+from rov_driver.ardusub_mavlink import MAV
+from rov_driver.ardusub_params import Confirmations, ParamBook, ParamLedger, Retries
+from rov_driver.ardusub_settings import DriverConfig
+from rov_driver.sitl_events import ParamSet
 
-CONFIG = rov_sim.__path__[0] + '/config/ardusub_driver.yaml'
+CONFIG = rov_driver.__path__[0] + '/config/ardusub_driver.yaml'
 
 
 def test_retries_send_at_most_attempts_times_retry_s_apart_then_give_up():

@@ -70,7 +70,7 @@ def sitl():
 
 
 def test_driver_flies_sitl_forward_and_reports_a_killed_sitl(context, spin_until, sitl):
-    from rov_sim.ardusub_driver_node import ArduSubDriverNode
+    from rov_driver.ardusub_driver_node import ArduSubDriverNode
 
     proc, url = sitl
     time.sleep(0.5)

@@ -10,10 +10,10 @@ command) and saturate at the table's ends, counting the clamped commands.
 import numpy as np
 import pytest
 from ros_param_file import params_for_node
-import rov_sim
-from rov_sim.ardusub_settings import curve_prefix, DriverConfig
+import rov_driver
+from rov_driver.ardusub_settings import curve_prefix, DriverConfig
 
-CONFIG = params_for_node(rov_sim.__path__[0] + '/config/ardusub_driver.yaml')
+CONFIG = params_for_node(rov_driver.__path__[0] + '/config/ardusub_driver.yaml')
 KGF = 9.80665  # N per kgf
 T200 = 'thrust_curve.t200_16v'
 

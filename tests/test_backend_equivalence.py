@@ -64,7 +64,9 @@ def runs(tmp_path_factory):
     from conftest import next_domain_id, run_graph_recorded
 
     base = tmp_path_factory.mktemp('equivalence')
-    scenario = yaml.safe_load((ROOT / 'src/rov_sim/rov_sim/scenarios/fault_only.yaml').read_text())
+    scenario = yaml.safe_load(
+        (ROOT / 'src/rov_scenario/rov_scenario/scenarios/fault_only.yaml').read_text()
+    )
     scenario.update(
         name='equivalence',
         duration_s=DURATION_S,

@@ -1,14 +1,14 @@
-"""The FDD calibration (rov_bringup.calibration): its rules, its file, its command; plant error."""
+"""The FDD calibration (rov_eval.calibration): its rules, its file, its command; plant error."""
 
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
-from rov_bringup import calibration as cal
-from rov_bringup.closed_loop import overlaid_fdd_params, run
 from rov_bringup.graph import params_overlay
-from rov_bringup.plant_error import check_factors, draw_plant_error, perturbed_plant
+from rov_eval import calibration as cal
+from rov_eval.closed_loop import overlaid_fdd_params, run
+from rov_eval.plant_error import check_factors, draw_plant_error, perturbed_plant
 import rov_fdd.config
 from rov_fdd.config import build_detector, build_isolator, build_supervisor, load_fdd_params
 from rov_model.model import (

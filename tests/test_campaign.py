@@ -9,8 +9,8 @@ import math
 from pathlib import Path
 
 import pytest
-from rov_bringup import campaign
-from rov_bringup.distribution import (
+from rov_eval import campaign
+from rov_eval.distribution import (
     CampaignError,
     CATEGORIES,
     draw_scenarios,
@@ -19,9 +19,9 @@ from rov_bringup.distribution import (
     MODEL_ERROR,
     Params,
 )
-from rov_bringup.scoring import aggregate, confusion, score_run
-from rov_sim import scenario
-from rov_sim.scenario import scenario_from_dict
+from rov_eval.scoring import aggregate, confusion, score_run
+from rov_scenario import scenario
+from rov_scenario.scenario import scenario_from_dict
 
 PARAMS = Params.load()
 SHORT_S = 6.0  # simulated seconds per run in the execution tests (a run is then ~0.1 s)
@@ -387,7 +387,7 @@ def test_an_identification_that_also_fixes_another_pending_fault_isolates_it():
 
 
 def test_late_faults_are_split_by_their_detection_bound():
-    from rov_bringup.scoring import late_faults
+    from rov_eval.scoring import late_faults
 
     spec = _spec(
         'three_faults',
@@ -415,7 +415,7 @@ def test_late_faults_are_split_by_their_detection_bound():
     agg = aggregate([scored])
     assert agg['late_abrupt']['late_by_bound'] == 1
     assert agg['detection_bound_abrupt_s']['n'] == 2
-    from rov_bringup.report import markdown
+    from rov_eval.report import markdown
 
     meta = {'runs': 1, 'seed': 0, 'runner': 'closed_loop', 'duration_s': 150.0}
     meta.update(executed=1, cached=0, wall_s=1.0)
@@ -428,7 +428,7 @@ def test_late_faults_are_split_by_their_detection_bound():
 
 
 def test_a_closed_loop_run_bounds_each_fault_and_detects_no_sooner():
-    from rov_bringup.closed_loop import run
+    from rov_eval.closed_loop import run
     import yaml
 
     bundled = Path(scenario.__file__).with_name('scenarios') / 'fault_only.yaml'

@@ -176,8 +176,8 @@ def test_the_injection_fits_the_weaker_side_of_each_thruster():
 
 def test_the_simulator_saturates_each_thruster_at_its_own_limits():
     from rov_model.model import ModelParameters
+    from rov_scenario.scenario import scenario_from_dict
     from rov_sim.plant import Plant
-    from rov_sim.scenario import scenario_from_dict
 
     sc = scenario_from_dict(
         {

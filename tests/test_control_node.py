@@ -378,7 +378,7 @@ def _scenario_arguments(name: str) -> list[str]:
     As run_graph gives them.
     """
     from rov_bringup.graph import controller_parameters, ros_argument
-    from rov_sim.scenario import load_scenario
+    from rov_scenario.scenario import load_scenario
 
     args = []
     for param, value in controller_parameters(load_scenario(name)).items():
@@ -387,7 +387,7 @@ def _scenario_arguments(name: str) -> list[str]:
 
 
 def test_the_scenario_reference_and_nominal_current_come_as_parameters(context):
-    from rov_sim.scenario import load_scenario
+    from rov_scenario.scenario import load_scenario
 
     scenario = load_scenario('nominal')
     node = ControllerNode(
@@ -412,7 +412,7 @@ def test_a_scenario_reference_key_the_controller_lacks_is_an_error():
     import dataclasses
 
     from rov_bringup.graph import controller_parameters
-    from rov_sim.scenario import load_scenario
+    from rov_scenario.scenario import load_scenario
 
     nominal = load_scenario('nominal')
     scenario = dataclasses.replace(nominal, reference={**nominal.reference, 'spiral_pitch': 1.0})

@@ -12,7 +12,6 @@ import re
 import numpy as np
 import pytest
 from ros_param_file import params_for_node
-from rov_bringup import closed_loop
 from rov_bringup.graph import controller_parameters, ros_argument
 import rov_control
 from rov_control.core import ControllerCore
@@ -25,10 +24,11 @@ from rov_control.reference import (
     StationKeepingReference,
     WaypointReference,
 )
+from rov_eval import closed_loop
 from rov_model.model import ModelParameters
 from rov_msgs_py import msg, qos
 from rov_msgs_py.topics import REFERENCE_PATH
-from rov_sim.scenario import load_scenario, scenario_from_dict, ScenarioError
+from rov_scenario.scenario import load_scenario, scenario_from_dict, ScenarioError
 from test_control_node import Harness
 import yaml
 

@@ -2,7 +2,7 @@
 The safe state (rov_control.safe_state, issue 26 section 4): the per-step test and the policy.
 
 Pure tests of `SafeStateMonitor` and of `ControllerCore` with it, then the bundled two_lost and
-three_lost scenarios in the closed loop (rov_bringup.closed_loop, the controller node's
+three_lost scenarios in the closed loop (rov_eval.closed_loop, the controller node's
 ControllerCore), with the decision time, the drift after it and the thrust after it.
 """
 
@@ -18,7 +18,6 @@ from conftest import next_domain_id
 import numpy as np
 import pytest
 from ros_param_file import params_for_node
-from rov_bringup import closed_loop
 from rov_bringup.run_report import build_summary, RunRecord, Series, SUMMARY_KEYS
 import rov_control
 from rov_control.capability import CapabilityModel, ThrustLimits
@@ -36,6 +35,7 @@ from rov_control.safe_state import (
     UNATTAINABLE,
     ZERO,
 )
+from rov_eval import closed_loop
 from rov_model.model import ModelParameters, rotation, ThrusterGeometry
 from rov_msgs_py import convert, msg, qos, ros
 from rov_msgs_py.topics import (

@@ -1,8 +1,8 @@
-"""rov_bringup.detection_bound: the detection-delay bound of (9)-(10) (issue 15)."""
+"""rov_eval.detection_bound: the detection-delay bound of (9)-(10) (issue 15)."""
 
 import numpy as np
 import pytest
-from rov_bringup.detection_bound import BoundInputs, detection_bounds, fault_residual
+from rov_eval.detection_bound import BoundInputs, detection_bounds, fault_residual
 from rov_fdd.config import filter_spec, load_fdd_params
 from rov_fdd.lowpass import design_residual_filter, SosFilter
 from rov_model.model import (

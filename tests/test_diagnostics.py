@@ -243,7 +243,7 @@ def test_isolator_reports_each_result_at_once(context, spin_until):
 
 
 def test_fault_emulator_warns_at_once_while_emulating(context, spin_until):
-    from rov_sim.fault_emulator_node import FaultEmulatorNode
+    from rov_driver.fault_emulator_node import FaultEmulatorNode
 
     node = FaultEmulatorNode(context=context, cli_args=['--ros-args', *LONG_PERIOD])
     ex, got = spin_diagnostics(context, node)
@@ -264,7 +264,7 @@ def test_fault_emulator_warns_at_once_while_emulating(context, spin_until):
 
 
 def test_driver_reports_the_watchdog_at_once_and_navigation(context, spin_until):
-    from rov_sim.vehicle_driver_node import VehicleDriverNode
+    from rov_driver.vehicle_driver_node import VehicleDriverNode
 
     node = VehicleDriverNode(
         context=context, cli_args=['--ros-args', '-p', 'command_timeout_s:=0.3', *LONG_PERIOD]

@@ -1,5 +1,5 @@
 """
-Vehicle driver algorithms (rov_sim.vehicle_driver).
+Vehicle driver algorithms (rov_driver.vehicle_driver).
 
 NED/ENU -> contract conversion on hand-derived cases, world origin, sample gate, thrust curves
 (interpolation, sign, deadband, clamping, validation), thruster map, command validation and the
@@ -11,8 +11,7 @@ import math
 import numpy as np
 import pytest
 from ros_param_file import params_for_node
-from rov_model.model import rotation
-from rov_sim.vehicle_driver import (
+from rov_driver.vehicle_driver import (
     CommandWatchdog,
     NavConverter,
     NavSample,
@@ -24,7 +23,8 @@ from rov_sim.vehicle_driver import (
     WorldOrigin,
     wrap_angle,
 )
-from rov_sim.vehicle_driver_node import DEFAULT_DRIVER_FILE
+from rov_driver.vehicle_driver_node import DEFAULT_DRIVER_FILE
+from rov_model.model import rotation
 from scipy.spatial.transform import Rotation
 
 IDENTITY = (0.0, 0.0, 0.0, 1.0)

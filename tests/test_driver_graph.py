@@ -9,9 +9,9 @@ import math
 
 import numpy as np
 from rov_control.controller_node import ControllerNode
+from rov_driver.vehicle_driver_node import VehicleDriverNode
 from rov_msgs_py import msg, qos, ros
 from rov_msgs_py.topics import THRUSTER_CMD
-from rov_sim.vehicle_driver_node import VehicleDriverNode
 
 OUT = '/rov/thrusters/normalized'
 

@@ -16,9 +16,9 @@ import time
 
 import numpy as np
 import pytest
+from rov_driver.vehicle_driver_node import VehicleDriverNode
 from rov_msgs_py import convert, msg, qos, ros
 from rov_msgs_py.topics import DIAGNOSTICS, ODOM, THRUSTER_CMD
-from rov_sim.vehicle_driver_node import VehicleDriverNode
 
 NAV = '/odometry/filtered'
 OUT = '/rov/thrusters/normalized'
@@ -285,7 +285,7 @@ def test_a_parameter_outside_its_descriptor_range_is_refused(context, override):
 
 
 def driver_process(*params):
-    args = [sys.executable, '-m', 'rov_sim.vehicle_driver_node', '--ros-args']
+    args = [sys.executable, '-m', 'rov_driver.vehicle_driver_node', '--ros-args']
     for p in params:
         args += ['-p', p]
     return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

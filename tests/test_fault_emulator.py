@@ -11,9 +11,9 @@ import subprocess
 import sys
 
 import pytest
+from rov_driver.fault_emulator_node import FaultEmulatorNode
 from rov_msgs_py import convert, msg, qos, ros
 from rov_msgs_py.topics import FAULT_EVENTS, FAULT_EVENTS_LAYOUT, THRUSTER_CMD
-from rov_sim.fault_emulator_node import FaultEmulatorNode
 
 OUT = '/rov/thrusters/cmd_faulty'
 U = [100.0, -200.0, 300.0, -400.0]
@@ -137,15 +137,15 @@ def test_the_documented_wiring_feeds_the_driver_the_scaled_commands(context, spi
 
     Bundled driver curve: 875 N -> 0.5, 35 N -> 0.1 (command = sqrt(F / 3500 N)).
     """
-    from rov_sim.vehicle_driver_node import VehicleDriverNode
+    from rov_driver.vehicle_driver_node import VehicleDriverNode
 
     doc = (Path(__file__).resolve().parents[1] / 'docs' / 'VEHICLE.md').read_text()
     remap = '/rov/thrusters/cmd:=/rov/thrusters/cmd_faulty'
     driver_line = (
-        'ros2 run rov_sim vehicle_driver_node --ros-args --params-file my_vehicle_driver.yaml'
+        'ros2 run rov_driver vehicle_driver_node --ros-args --params-file my_vehicle_driver.yaml'
     )
     assert f'{driver_line} -r {remap}' in doc
-    assert 'ros2 run rov_sim fault_emulator_node' in doc
+    assert 'ros2 run rov_driver fault_emulator_node' in doc
     assert 'ros2 param set /rov_fault_emulator thruster_efficiency "[1.0, 1.0, 0.6, 1.0]"' in doc
     emulator = FaultEmulatorNode(
         context=context,

@@ -2,7 +2,7 @@
 Issue 15: the campaign runs the diagnosis got wrong before its fixes.
 
 Issue 15: runs of `scripts/campaign.py --runs 200 --seed 1` that the diagnosis got wrong before its
-fixes, rerun in the closed loop (`rov_bringup.closed_loop.run(scenario_dict, seed)`) and scored
+fixes, rerun in the closed loop (`rov_eval.closed_loop.run(scenario_dict, seed)`) and scored
 against their truth.
 
 Each scenario is the campaign's document (mission of the bundled `paper`, the run's events and
@@ -12,9 +12,9 @@ noise seed), cut to the time its diagnosis needs. What failed before is in each 
 import copy
 
 import pytest
-from rov_bringup import closed_loop
-from rov_bringup.scoring import score_run
-from rov_sim.scenario import load_scenario
+from rov_eval import closed_loop
+from rov_eval.scoring import score_run
+from rov_scenario.scenario import load_scenario
 from test_fdd_support import FDD
 
 W_TOL = 0.05  # campaign.yaml scoring.w_tolerance

@@ -8,7 +8,7 @@ The acceptance of issue 6 (the same criteria through the node graph is the scena
 
 import numpy as np
 import pytest
-from rov_bringup import closed_loop
+from rov_eval import closed_loop
 from test_fdd_support import FDD
 
 C3 = FDD['isolation.c3']

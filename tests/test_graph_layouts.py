@@ -75,7 +75,9 @@ def test_container_command_line_keeps_each_nodes_arguments():
 def runs(tmp_path_factory):
     """{layout: (output folder, {topic: samples recorded})}."""
     base = tmp_path_factory.mktemp('layouts')
-    scenario = yaml.safe_load((ROOT / 'src/rov_sim/rov_sim/scenarios/fault_only.yaml').read_text())
+    scenario = yaml.safe_load(
+        (ROOT / 'src/rov_scenario/rov_scenario/scenarios/fault_only.yaml').read_text()
+    )
     scenario.update(
         name='layouts',
         duration_s=DURATION_S,

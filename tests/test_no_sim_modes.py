@@ -28,7 +28,7 @@ ROOT = Path(__file__).resolve().parent.parent
 RUN_GRAPH = ROOT / 'scripts' / 'run_graph.py'
 STANDIN = ROOT / 'tests' / 'vehicle_standin.py'
 LAUNCH_FILE = ROOT / 'src' / 'rov_bringup' / 'launch' / 'graph.launch.py'
-PAPER = ROOT / 'src' / 'rov_sim' / 'rov_sim' / 'scenarios' / 'paper.yaml'
+PAPER = ROOT / 'src' / 'rov_scenario' / 'rov_scenario' / 'scenarios' / 'paper.yaml'
 
 
 def _env(domain):

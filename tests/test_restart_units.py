@@ -13,8 +13,8 @@ import pytest
 from rov_bringup.restarts import RestartPolicy
 from rov_control.fdd_link import FddLink
 from rov_msgs_py.stamp_order import NEW, RESYNC, STALE, StampOrder
+from rov_scenario.scenario import ControllerTiming, OdometryTiming
 from rov_sim.link_schedule import LinkSchedule
-from rov_sim.scenario import ControllerTiming, OdometryTiming
 from rov_sim.sensor_link import CommandLink, SensorLink
 
 

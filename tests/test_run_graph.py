@@ -394,8 +394,8 @@ def test_params_and_vehicle_reach_the_running_nodes_through_their_parameter_serv
 
 def test_a_bundled_vehicle_brings_its_calibrated_fdd_numbers_before_params(tmp_path):
     """--vehicle bluerov2_heavy: fdd_bluerov2_heavy.yaml on the FDD nodes, before --params."""
-    from rov_bringup.closed_loop import overlaid_fdd_params
     from rov_bringup.graph import effective_parameters, NODES
+    from rov_eval.closed_loop import overlaid_fdd_params
     from rov_fdd.config import load_fdd_params, VEHICLE_FDD_FILES
 
     calibrated = VEHICLE_FDD_FILES['bluerov2_heavy']

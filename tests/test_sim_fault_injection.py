@@ -26,9 +26,9 @@ from rov_msgs_py.topics import (
     THRUSTER_CMD,
     TRUTH_LAYOUT,
 )
-from rov_sim.fault_injection import check_efficiency, EfficiencyRamp, scenario_events
+from rov_scenario.fault_injection import check_efficiency, EfficiencyRamp, scenario_events
+from rov_scenario.scenario import load_scenario, scenario_from_dict
 from rov_sim.plant import Plant
-from rov_sim.scenario import load_scenario, scenario_from_dict
 from rov_sim.sim_node import SimNode
 import yaml
 

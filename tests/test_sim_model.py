@@ -19,8 +19,8 @@ from rov_model.model import (
     NULL_SPACE_BASIS,
     ThrusterParameters,
 )
+from rov_scenario.scenario import scenario_from_dict
 from rov_sim.plant import Plant
-from rov_sim.scenario import scenario_from_dict
 
 P = ModelParameters.from_yaml()
 finite = st.floats(min_value=-50.0, max_value=50.0, allow_nan=False)

@@ -10,8 +10,8 @@ import pytest
 from rov_model.model import ModelParameters, ThrusterParameters
 from rov_msgs_py import convert, msg, qos, ros
 from rov_msgs_py.topics import CLOCK, ODOM, SIM_TRUTH, THRUSTER_CMD, TRUTH_LAYOUT
+from rov_scenario.scenario import load_scenario
 from rov_sim.plant import Plant
-from rov_sim.scenario import load_scenario
 from rov_sim.sim_node import main, SimNode
 import yaml
 

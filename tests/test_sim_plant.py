@@ -12,9 +12,9 @@ from rov_model.model import (
     NULL_SPACE_BASIS,
     ThrusterParameters,
 )
+from rov_scenario.scenario import load_scenario, scenario_from_dict
 from rov_sim.noise import NoiseParameters
 from rov_sim.plant import Measurement, Plant, Truth
-from rov_sim.scenario import load_scenario, scenario_from_dict
 from scipy.integrate import solve_ivp
 
 P = ModelParameters.from_yaml()

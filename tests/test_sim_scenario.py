@@ -4,7 +4,7 @@ import math
 
 import pytest
 from rov_model.model import MarineCurrent
-from rov_sim.scenario import bundled_scenarios, load_scenario, ScenarioError
+from rov_scenario.scenario import bundled_scenarios, load_scenario, ScenarioError
 import yaml
 
 ELLIPSE = {

@@ -11,7 +11,7 @@ import sys
 
 import numpy as np
 import pytest
-from rov_sim.scenario import ControllerTiming, load_scenario, OdometryTiming
+from rov_scenario.scenario import ControllerTiming, load_scenario, OdometryTiming
 from rov_sim.sensor_link import CommandLink, SensorLink
 import yaml
 
@@ -99,10 +99,13 @@ def test_a_gap_loses_its_samples_and_a_stall_delivers_its_backlog_at_once_in_ord
 
 
 def test_gaps_and_stalls_from_a_scenario_and_their_errors():
-    from rov_sim.scenario import scenario_from_dict, ScenarioError
+    from rov_scenario.scenario import scenario_from_dict, ScenarioError
 
     doc = yaml.safe_load(
-        (Path(__file__).resolve().parents[1] / 'src/rov_sim/rov_sim/scenarios/nominal.yaml')
+        (
+            Path(__file__).resolve().parents[1]
+            / 'src/rov_scenario/rov_scenario/scenarios/nominal.yaml'
+        )
         .read_text()
     )
     doc['timing'] = {
@@ -166,8 +169,8 @@ def test_closed_loop_repeats_an_injection_whose_window_lost_its_samples(tmp_path
         (
             Path(closed_loop.__file__).parents[1]
             / 'src'
-            / 'rov_sim'
-            / 'rov_sim'
+            / 'rov_scenario'
+            / 'rov_scenario'
             / 'scenarios'
             / 'paper.yaml'
         ).read_text()

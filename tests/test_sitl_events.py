@@ -1,4 +1,4 @@
-"""The SITL event applier (rov_sim.sitl_events) on the ArduSub scenarios, and on the stand-in."""
+"""The SITL event applier (rov_driver.sitl_events) on the ArduSub scenarios and the stand-in."""
 
 import math
 import os
@@ -6,15 +6,15 @@ import time
 
 import pytest
 from ros_param_file import params_for_node, section
-from rov_model.model import ModelParameters, VEHICLE_PROFILES
-from rov_sim.scenario import load_scenario, scenario_from_dict
-from rov_sim.sitl_events import (
+from rov_driver.sitl_events import (
     SitlEventApplier,
     SOURCE_EMULATE,
     SOURCE_ENGINE_FAIL,
     SOURCE_SHOVE,
     SOURCES,
 )
+from rov_model.model import ModelParameters, VEHICLE_PROFILES
+from rov_scenario.scenario import load_scenario, scenario_from_dict
 
 os.environ.setdefault('MAVLINK20', '1')
 from ardusub_standin import StandIn  # noqa: E402,I100

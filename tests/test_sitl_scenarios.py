@@ -3,7 +3,7 @@
 import re
 
 import pytest
-from rov_sim.scenario import load_scenario, scenario_from_dict, ScenarioError
+from rov_scenario.scenario import load_scenario, scenario_from_dict, ScenarioError
 
 BASE = {
     'name': 'x',

@@ -55,7 +55,9 @@ def test_bluerov2_heavy_records_the_t200s_asymmetric_limits_around_the_symmetric
 
 
 SITL = VEHICLE_PROFILES['ardusub_sitl']
-DRIVER = Path(__file__).resolve().parents[1] / 'src/rov_sim/rov_sim/config/ardusub_driver.yaml'
+DRIVER = (
+    Path(__file__).resolve().parents[1] / 'src/rov_driver/rov_driver/config/ardusub_driver.yaml'
+)
 
 
 def _sitl_accelerations(frame: dict) -> np.ndarray:

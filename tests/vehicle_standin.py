@@ -48,7 +48,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 VEHICLE_FILE = ROOT / 'src/rov_model/rov_model/config/vehicle.yaml'
-SCENARIO_DIR = ROOT / 'src/rov_sim/rov_sim/scenarios'
+SCENARIO_DIR = ROOT / 'src/rov_scenario/rov_scenario/scenarios'
 SIGMA = np.array(
     [0.01, 0.01, 1.0e-3, 1.0e-3, 1.0e-3, 1.745e-3]
 )  # x, y m; psi rad; xd, yd m/s; psid rad/s (sim.yaml)

@@ -3,14 +3,16 @@
 <package format="3">
   <name>rov_bringup</name>
   <version>0.1.0</version>
-  <description>Whole-system tools: the node graph (its node table, launch file graph.launch.py, run_graph with its MCAP recorder and report), the pure-Python closed loop (plant + controller + FDD without middleware) and the Monte Carlo campaign that scores the diagnosis over randomized scenarios, locally or on a Dask cluster.</description>
+  <description>Bring-up of the node graph: its node table (rov_bringup.graph), process layouts, launch file graph.launch.py and run_graph with its MCAP recorder and report. The vehicle side is the simulator (rov_sim) or a driver (rov_driver); the evaluation is rov_eval.</description>
   <maintainer email="maintainers@rov-aftc.example">ROV AFTC maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>ros_param_file</exec_depend>
   <exec_depend>rov_model</exec_depend>
   <exec_depend>rov_msgs_py</exec_depend>
+  <exec_depend>rov_scenario</exec_depend>
   <exec_depend>rov_sim</exec_depend>
+  <exec_depend>rov_driver</exec_depend>
   <exec_depend>rov_control</exec_depend>
   <exec_depend>rov_fdd</exec_depend>
   <exec_depend>launch</exec_depend>
@@ -21,9 +23,7 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-tqdm</exec_depend>
   <!-- mcap (run_graph's recorder): pinned in requirements.txt, no rosdep key -->
-  <!-- dask / distributed (only for the campaign on a Dask cluster, option scheduler): pinned in requirements.txt, imported on demand -->
 
   <test_depend>python3-pytest</test_depend>
   <!-- the linter pytest marker of the lint tests -->

@@ -10,15 +10,11 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={package_name: ['config/*.yaml', 'config/calibration/*.yaml']},
+    package_data={package_name: ['config/*.yaml']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob(package_name + '/config/*.yaml')),
-        (
-            'share/' + package_name + '/config/calibration',
-            glob(package_name + '/config/calibration/*.yaml'),
-        ),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
     install_requires=[
@@ -27,13 +23,12 @@ setup(
         'pyyaml',
         'matplotlib',
         'mcap',
-        'tqdm',
-        'dask',
-        'distributed',
         'ros_param_file',
         'rov_model',
         'rov_msgs_py',
+        'rov_scenario',
         'rov_sim',
+        'rov_driver',
         'rov_control',
         'rov_fdd',
     ],
@@ -42,18 +37,12 @@ setup(
     zip_safe=True,
     maintainer='ROV AFTC maintainers',
     maintainer_email='maintainers@rov-aftc.example',
-    description='Whole-system tools: the node graph (its node table, launch file, run_graph with '
-    'its recorder '
-    'and report), the pure-Python closed loop and the Monte Carlo diagnosis campaign (local '
-    'worker '
-    'processes or a Dask cluster).',
+    description='Bring-up of the node graph: its node table, process layouts and launch file, '
+    'run_graph with its recorder and report.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
             'run_graph = rov_bringup.run_graph:main',
-            'closed_loop = rov_bringup.closed_loop:main',
-            'campaign = rov_bringup.campaign:main',
-            'calibrate = rov_bringup.calibration:main',
             'rov_container = rov_bringup.container:main',
         ],
     },

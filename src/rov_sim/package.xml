@@ -3,13 +3,14 @@
 <package format="3">
   <name>rov_sim</name>
   <version>0.1.0</version>
-  <description>ROV plant simulator: the model (1)-(3) of rov_model with thruster dynamics and saturation, faults W(t), marine current and disturbances, IMU-grade sensor noise; simulator node.</description>
+  <description>ROV plant simulator: the model (1)-(3) of rov_model with thruster dynamics and saturation, the faults W(t), marine current and disturbances of a rov_scenario scenario, IMU-grade sensor noise; simulator node.</description>
   <maintainer email="maintainers@rov-aftc.example">ROV AFTC maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rov_msgs_py</exec_depend>
   <exec_depend>rov_model</exec_depend>
+  <exec_depend>rov_scenario</exec_depend>
   <exec_depend>ros_param_file</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
@@ -18,9 +19,6 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- the ArduSub driver (ardusub_driver_node); rosdep's key in rosdistro rosdep/python.yaml is
-       the pip one (no distribution package): pymavlink, pinned 2.4.50 in requirements.txt -->
-  <exec_depend>python3-pymavlink-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <!-- the linter pytest marker of the lint tests -->

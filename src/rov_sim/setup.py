@@ -19,11 +19,11 @@ setup(
     install_requires=[
         'setuptools',
         'numpy',
-        'pymavlink==2.4.50',  # the ArduSub driver; the version measured (requirements.txt)
         'pyyaml',
         'ros_param_file',
         'rov_model',
         'rov_msgs_py',
+        'rov_scenario',
     ],
     # colcon test runs test/ with pytest when pytest is a test dependency
     extras_require={'test': ['pytest']},
@@ -31,15 +31,12 @@ setup(
     maintainer='ROV AFTC maintainers',
     maintainer_email='maintainers@rov-aftc.example',
     description='ROV plant simulator: the model (1)-(3) of rov_model with thruster dynamics and '
-    'saturation, faults W(t), marine current and disturbances, IMU-grade sensor '
-    'noise; simulator node.',
+    'saturation, the faults W(t), marine current and disturbances of a rov_scenario scenario, '
+    'IMU-grade sensor noise; simulator node.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
             'sim_node = rov_sim.sim_node:main',
-            'vehicle_driver_node = rov_sim.vehicle_driver_node:main',
-            'fault_emulator_node = rov_sim.fault_emulator_node:main',
-            'ardusub_driver_node = rov_sim.ardusub_driver_node:main',
         ],
     },
 )

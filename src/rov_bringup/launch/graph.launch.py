@@ -18,11 +18,11 @@ the scenario. With sim:=false the simulator is left out and a vehicle driver pro
 as run_graph --no-sim, that implies realtime mode and use_sim_time false unless mode:= or
 use_sim_time:= is given (rov_bringup.graph.launch_timing; mode:=lockstep with sim:=false is for a
 lockstep simulator started elsewhere that publishes /clock), and the launch runs until Ctrl-C.
-driver:= picks the vehicle side as run_graph --driver does: sim (the simulator), vehicle (rov_sim
-vehicle_driver_node) or ardusub (rov_sim ardusub_driver_node on mavlink:=, as run_graph
---driver ardusub --mavlink URL; with vehicle:=ardusub_sitl it applies the scenario's events to
-SITL), each driver with its package's parameter file, params:= and vehicle:=, realtime and wall
-time like sim:=false (rov_bringup.graph.launch_driver, driver_parameters).
+driver:= picks the vehicle side as run_graph --driver does: sim (the simulator), vehicle
+(rov_driver vehicle_driver_node) or ardusub (rov_driver ardusub_driver_node on mavlink:=, as
+run_graph --driver ardusub --mavlink URL; with vehicle:=ardusub_sitl it applies the scenario's
+events to SITL), each driver with its package's parameter file, params:= and vehicle:=, realtime
+and wall time like sim:=false (rov_bringup.graph.launch_driver, driver_parameters).
 record:=true records every topic with `ros2 bag record` (MCAP) where rosbag2 is installed, and is
 refused with a clear error where it is not; scripts/run_graph.sh writes its own MCAP recording.
 
@@ -85,7 +85,7 @@ from rov_bringup.graph import (
     VEHICLE_PARAMETER,
     vehicle_profile,
 )
-from rov_sim.scenario import load_scenario
+from rov_scenario.scenario import load_scenario
 
 
 def _config(package: str, name: str) -> str:
@@ -432,7 +432,7 @@ def _vehicle_side_arguments() -> list:
             'driver',
             default_value='',
             description='the vehicle side, as run_graph --driver: sim (the simulator), '
-            'vehicle (rov_sim vehicle_driver_node) or ardusub (rov_sim ardusub_driver_node, '
+            'vehicle (rov_driver vehicle_driver_node) or ardusub (rov_driver ardusub_driver_node, '
             "MAVLink on mavlink:=), realtime unless mode:= says otherwise ('': follows sim:=)",
         ),
         DeclareLaunchArgument(

@@ -1,5 +1,5 @@
 """
-Whole-system tools.
+Bring-up of the node graph.
 
-The pure-Python closed loop (plant + controller + FDD) and the Monte Carlo campaign.
+The node table, the process layouts, run_graph with its recorder and report, the launch file.
 """

@@ -110,7 +110,7 @@ def controller_parameters(scenario) -> dict[str, Any]:
     Return the controller's `reference.*` and `current_estimate.*` parameters for a scenario.
 
     Return the controller's `reference.*` and `current_estimate.*` parameters for a scenario
-    (`rov_sim.scenario.Scenario`): each key of its `reference` block (keys it leaves out keep
+    (`rov_scenario.scenario.Scenario`): each key of its `reference` block (keys it leaves out keep
     controller.yaml's values) and its nominal current. Numbers are given as doubles, the type the
     controller declares them with. A reference key the controller does not declare is an error
     (ValueError), as the controller itself would reject it.
@@ -367,27 +367,27 @@ def run_mode(sim: bool, mode: str | None = None) -> str:
 
 VEHICLE_DRIVERS = {
     'vehicle': GraphNode(
-        'rov_sim',
+        'rov_driver',
         'vehicle_driver_node',
         'rov_vehicle_driver',
         'vehicle_driver.yaml',
-        'rov_sim.vehicle_driver_node:VehicleDriverNode',
+        'rov_driver.vehicle_driver_node:VehicleDriverNode',
     ),
     'ardusub': GraphNode(
-        'rov_sim',
+        'rov_driver',
         'ardusub_driver_node',
         'rov_ardusub_driver',
         'ardusub_driver.yaml',
-        'rov_sim.ardusub_driver_node:ArduSubDriverNode',
+        'rov_driver.ardusub_driver_node:ArduSubDriverNode',
     ),
 }
 """The vehicle drivers that run in place of the simulator: the project's own (a lab's navigation
-and thruster outputs: rov_sim vehicle_driver_node) and the ArduSub one (MAVLink); started by
+and thruster outputs: rov_driver vehicle_driver_node) and the ArduSub one (MAVLink); started by
 run_graph --driver ardusub and launch driver:=vehicle | ardusub."""
 LAUNCH_DRIVERS = ('sim', *VEHICLE_DRIVERS)
 SITL_VEHICLE = 'ardusub_sitl'
 """The vehicle profile of ArduSub SITL: with it the ArduSub driver applies the scenario's events
-to SITL (rov_sim.sitl_events)."""
+to SITL (rov_driver.sitl_events)."""
 
 
 def driver_parameters(

@@ -194,8 +194,8 @@ FAULT_SOURCES = {
     4: 'sitl_emulate',
     5: 'sitl_shove',
 }
-"""FAULT_EVENTS_LAYOUT source codes (rov_sim.fault_injection, rov_sim.sitl_events: 2..5, events
-applied to ArduSub SITL) and their summary.json names."""
+"""FAULT_EVENTS_LAYOUT source codes (rov_scenario.fault_injection, rov_driver.sitl_events: 2..5,
+events applied to ArduSub SITL) and their summary.json names."""
 
 
 def injected_faults(rec: RunRecord) -> list[dict]:

@@ -49,7 +49,7 @@ class RunSetup:
 
 def prepare(a: argparse.Namespace, results: Path) -> RunSetup | int:
     """Load the scenario and decide the run's numbers; an exit status if they are wrong."""
-    from rov_sim.scenario import load_scenario, ScenarioError
+    from rov_scenario.scenario import load_scenario, ScenarioError
 
     try:
         scenario = load_scenario(a.scenario)

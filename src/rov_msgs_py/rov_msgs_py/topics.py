@@ -91,8 +91,8 @@ FAULT_EVENTS_LAYOUT = ('stamp_s', 'w1', 'w2', 'w3', 'w4', 'ramp_s', 'source')
 An injected fault: the time from which it acts (s), w (4), its ramp time (s, 0 = abrupt),
 source 0 = the scenario (w: its W once the fault is complete) or 1 = the thruster_efficiency
 parameter (w: the efficiency set, which multiplies the scenario's W in the simulator and the
-commands in the fault emulator), or an event applied to ArduSub SITL (rov_sim.sitl_events; w: the
-scenario's W once it is complete): 2 = SIM_ENGINE_FAIL + MUL = 0, 3 = SITL's partial MUL,
+commands in the fault emulator), or an event applied to ArduSub SITL (rov_driver.sitl_events; w:
+the scenario's W once it is complete): 2 = SIM_ENGINE_FAIL + MUL = 0, 3 = SITL's partial MUL,
 4 = emulated (the fault emulator's efficiency), 5 = a push (SIM_SHOVE_*; ramp_s: its duration).
 """
 

@@ -36,9 +36,9 @@ from rov_model.model import (
     ModelParameters,
     ThrusterParameters,
 )
-from rov_sim.fault_injection import EfficiencyRamp
+from rov_scenario.fault_injection import EfficiencyRamp
+from rov_scenario.scenario import Scenario, TIME_EPS
 from rov_sim.noise import NoiseParameters, SensorNoise
-from rov_sim.scenario import Scenario, TIME_EPS
 
 __all__ = ['Plant', 'Measurement', 'Truth', 'NoiseParameters']
 
@@ -186,7 +186,7 @@ class Plant:
 
         From the next sample t_(k+1) on (`from_current`: from the current one, before its truth is
         published): abrupt with ramp_s 0, else linear over ramp_s from the e in force then to w
-        (rov_sim.fault_injection.EfficiencyRamp). Return the time from which it acts, s.
+        (rov_scenario.fault_injection.EfficiencyRamp). Return the time from which it acts, s.
         ValueError (the plant unchanged) unless w is 4 numbers in [0, 1] and ramp_s >= 0.
         """
         t = self.t if from_current else (self._k + 1) * self.dt

@@ -44,7 +44,7 @@ import math
 from typing import Any, Iterator
 
 import numpy as np
-from rov_sim.scenario import ControllerTiming, OdometryTiming, Scenario
+from rov_scenario.scenario import ControllerTiming, OdometryTiming, Scenario
 
 ODOMETRY_STREAM = 0x0D0
 """Sub-stream of the run seed for the odometry link (the plant's noise uses its own)."""

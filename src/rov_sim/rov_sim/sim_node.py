@@ -55,10 +55,10 @@ from rov_msgs_py.topics import (
     THRUSTER_CMD,
     TRUTH_LAYOUT,
 )
+from rov_scenario.scenario import load_scenario
 from rov_sim.link_schedule import LinkSchedule, odometry_decimation
 from rov_sim.noise import DEFAULT_SIM_FILE, NoiseParameters
 from rov_sim.plant import Measurement, Plant
-from rov_sim.scenario import load_scenario
 from rov_sim.sim_settings import NOISE_NAMES, PARAMETERS
 from rov_sim.sim_step import Lockstep, OK, Realtime, SimStep, WARN
 

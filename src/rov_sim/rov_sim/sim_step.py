@@ -16,7 +16,7 @@ from __future__ import annotations
 from typing import Callable, Protocol, Sequence
 
 from rov_msgs_py.log_throttle import LogThrottle
-from rov_sim.fault_injection import (
+from rov_scenario.fault_injection import (
     check_efficiency,
     check_ramp,
     command_forces,
@@ -25,9 +25,9 @@ from rov_sim.fault_injection import (
     scenario_events,
     SOURCE_PARAMETER,
 )
+from rov_scenario.scenario import Scenario
 from rov_sim.link_schedule import LinkSchedule
 from rov_sim.plant import Measurement, Plant
-from rov_sim.scenario import Scenario
 
 OK, WARN = 0, 1
 """Levels of the 'simulation' status, as diagnostic_msgs/DiagnosticStatus numbers them."""

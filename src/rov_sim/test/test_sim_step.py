@@ -4,9 +4,9 @@ import math
 
 import pytest
 from rov_model.model import ModelParameters, ThrusterParameters
+from rov_scenario.scenario import scenario_from_dict
 from rov_sim.link_schedule import LinkSchedule
 from rov_sim.plant import Plant
-from rov_sim.scenario import scenario_from_dict
 from rov_sim.sim_step import Lockstep, OK, Realtime, SimStep, WARN
 
 DT = 1.0 / 200.0

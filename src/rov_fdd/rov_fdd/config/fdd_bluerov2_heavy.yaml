@@ -1,6 +1,6 @@
 # FDD numbers of vehicle profile `bluerov2_heavy` (run_graph --params this file:
 # it overlays config/fdd.yaml). ROS 2 parameter format. Each value: unit; the measured
-# value; the margin; the rule (rov_bringup/calibration.py).
+# value; the margin; the rule (rov_eval/calibration.py).
 # Source: calibration run: scripts/calibrate.py --vehicle bluerov2_heavy --seed 0 --plant-error 0.05, 2026-12-25
 # Plant/model error of the calibration runs: +-5 %; seeds 0..2; missions fault_free pool_nominal, disturbance pool_current, fault pool_thruster_fault.
 # Why +-5 % and not the issue's +-15 %: calibrated at +-15 % (same command, --plant-error 0.15) the
@@ -8,7 +8,7 @@
 # w2 = 0.6 loss on the pool mission then peaks at 0.28 of the threshold (exact plant) and (10) never
 # sees it. At +-5 % the same loss peaks at 1.19 of the threshold on the exact plant (0.90 with +-5 %
 # plant error: missed), and the disturbance at 3.2. Per-thruster gain errors are faults (W), not
-# model error (rov_bringup/plant_error.py).
+# model error (rov_eval/plant_error.py).
 /**:
   ros__parameters:
     fdd:

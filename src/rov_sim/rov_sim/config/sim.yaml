@@ -3,7 +3,7 @@
 # values carry a decimal point (rclpy rejects an int for a double parameter).
 /**:
   ros__parameters:
-    scenario: paper            # bundled scenario name (rov_sim/scenarios/*.yaml) or a YAML path
+    scenario: paper            # bundled scenario name (rov_scenario/scenarios/*.yaml) or a YAML path
     seed: 0                    # int; seeds the sensor noise (reproducible runs)
     mode: lockstep             # lockstep | realtime (docs/ARCHITECTURE.md: Lockstep protocol, Real time)
     rate_hz: 200.0             # Hz; physics step (plant dt = 1 / rate_hz), the paper's 200 Hz sample rate (5.1)

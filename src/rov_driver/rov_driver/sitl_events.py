@@ -1,0 +1,200 @@
+"""
+A scenario's events on ArduSub SITL (issue 25): which PARAM_SET or emulated efficiency, and when.
+
+Pure (no middleware, no pymavlink). After ../shared/ardusub/README.md (ArduSub 4.5.0 SITL,
+measured) and ArduPilot's libraries/SITL (SIM_Aircraft.cpp add_shove_forces / add_twist_forces),
+each event of a scenario goes to SITL by its `sitl:` method (rov_scenario.scenario), or by default
+engine_fail for a failure, emulate for a partial fault, shove for an impulse:
+
+* engine_fail (w = 0): SIM_ENGINE_FAIL = the thruster's 0-based output index (SITL motor - 1; an
+  INT8 index in 4.5, a bitmask in newer ArduPilot), then SIM_ENGINE_MUL = 0: a thruster off.
+* engine_mul (0 < w < 1): the same with SIM_ENGINE_MUL = w; SITL then also shifts the output's
+  neutral (pwm' = (pwm - 1000) MUL + 1000): a fault outside the paper's model, on purpose.
+  SITL fails one output at a time: a second engine_* event on another thruster is refused.
+* emulate (0 < w <= 1, abrupt or ramp): the fault emulator's thruster_efficiency (and
+  thruster_efficiency_ramp_s for a ramp), between the controller and the driver.
+* shove (an impulse of force [Tx, Ty, Mz] in the world frame, for its duration): SIM_SHOVE_X/Y
+  (m/s^2, body FRD) = the force rotated into the body at the heading psi when applied, divided by
+  the model's p1, SIM_TWIST_Z (rad/s^2, FRD) = -Mz / p6, then SIM_SHOVE_TIME and SIM_TWIST_TIME
+  (ms; setting a time starts the push, SITL sets it back to 0 when done). p1, p6: the vehicle
+  profile's (ardusub_sitl.yaml), so the push accelerates SITL as the model's force would.
+
+Steps, sinusoids and current changes have no SITL counterpart (no water current in SITL):
+`unsupported` lists them. Every applied event is a FAULT_EVENTS_LAYOUT row (`Applied.row`) with
+its source code (SOURCES): w = the scenario's W once the event is complete, ramp_s = its ramp or
+the push's duration.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Sequence
+
+from rov_scenario.fault_injection import event_row, HEALTHY
+from rov_scenario.scenario import Scenario
+
+MAV_PARAM_TYPE_INT8 = 2
+MAV_PARAM_TYPE_INT32 = 6
+MAV_PARAM_TYPE_REAL32 = 9
+"""MAVLink MAV_PARAM_TYPE of SIM_ENGINE_FAIL (AP_Int8 in 4.5), SIM_*_TIME, the rest (AP_Float)."""
+
+SOURCE_ENGINE_FAIL = 2.0
+SOURCE_ENGINE_MUL = 3.0
+SOURCE_EMULATE = 4.0
+SOURCE_SHOVE = 5.0
+SOURCES = {2: 'sitl_engine_fail', 3: 'sitl_engine_mul', 4: 'sitl_emulate', 5: 'sitl_shove'}
+"""FAULT_EVENTS_LAYOUT 'source' codes of events applied to SITL and their summary.json names."""
+
+METHOD_SOURCES = {
+    'engine_fail': SOURCE_ENGINE_FAIL,
+    'engine_mul': SOURCE_ENGINE_MUL,
+    'emulate': SOURCE_EMULATE,
+    'shove': SOURCE_SHOVE,
+}
+
+RESTORE = (
+    ('SIM_ENGINE_MUL', 1.0, MAV_PARAM_TYPE_REAL32),
+    ('SIM_SHOVE_X', 0.0, MAV_PARAM_TYPE_REAL32),
+    ('SIM_SHOVE_Y', 0.0, MAV_PARAM_TYPE_REAL32),
+    ('SIM_TWIST_Z', 0.0, MAV_PARAM_TYPE_REAL32),
+)
+"""SITL's defaults for what the events change (MUL 1 = no fault, no push)."""
+
+
+@dataclass(frozen=True)
+class ParamSet:
+    """One MAVLink PARAM_SET: name, value, MAV_PARAM_TYPE."""
+
+    name: str
+    value: float
+    param_type: int
+
+
+@dataclass(frozen=True)
+class Planned:
+    """An event of the scenario at t (s), applied by `method`."""
+
+    t: float
+    method: str
+    thruster: int = 0
+    w: float = 1.0
+    ramp_s: float = 0.0
+    force: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    duration_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class Applied:
+    """What was applied at scenario time t for a Planned event, and how."""
+
+    t: float
+    event: Planned
+    params: tuple[ParamSet, ...]
+    efficiency: tuple[float, float, float, float] | None
+    ramp_s: float
+    row: tuple[float, ...]
+
+    def describe(self) -> str:
+        e = self.event
+        what = f'thruster {e.thruster} w = {e.w:g}' if e.thruster else f'push {list(e.force)}'
+        how = ', '.join(f'{p.name} = {p.value:g}' for p in self.params)
+        if self.efficiency is not None:
+            how = f'thruster_efficiency = {list(self.efficiency)}, ramp {self.ramp_s:g} s'
+        return f'{e.method} at {self.t:.3f} s (event {e.t:g} s): {what}: {how}'
+
+
+def plan(scenario: Scenario) -> tuple[list[Planned], list[str]]:
+    """Return the scenario's SITL events in time order, and what SITL cannot apply (reasons)."""
+    events, unsupported = [], []
+    engine: int | None = None
+    for f in scenario.faults:
+        method = f.sitl or ('engine_fail' if f.kind == 'failure' else 'emulate')
+        if method != 'emulate':
+            if engine is not None and engine != f.thruster:
+                raise ValueError(
+                    f'scenario {scenario.source}: thruster {f.thruster} at {f.t:g} s by '
+                    f'{method}: SITL 4.5 fails one output (SIM_ENGINE_FAIL), thruster {engine} '
+                    'already; use sitl: emulate'
+                )
+            engine = f.thruster
+        ramp = (f.t_end - f.t) if f.kind == 'ramp' and f.t_end is not None else 0.0
+        events.append(Planned(f.t, method, f.thruster, f.w, ramp))
+    for d in scenario.disturbances:
+        if d.kind == 'impulse':
+            span = d.t_end - d.t_start
+            events.append(Planned(d.t_start, 'shove', force=d.force, duration_s=span))
+        else:
+            unsupported.append(f'disturbance {d.kind} at {d.t_start:g} s: SITL has only pushes')
+    for c in scenario.current_changes:
+        unsupported.append(f'current change at {c.t_start:g} s: SITL has no water current')
+    events.sort(key=lambda e: e.t)
+    return events, unsupported
+
+
+class SitlEventApplier:
+    """
+    The scenario's events, applied once each when due: `due(t, psi)` -> what to apply now.
+
+    motors: SITL motor (1..8 = SERVOn) of thrusters 1..4 of Fig. 2 (the driver's map); p1, p6 the
+    model's mass and yaw inertia (the vehicle profile) for the pushes.
+    """
+
+    def __init__(self, scenario: Scenario, motors: Sequence[int], p1: float, p6: float) -> None:
+        if len(motors) != 4 or any(not 1 <= int(m) <= 16 for m in motors):
+            raise ValueError(f'motors: expected 4 SITL motors 1..16, got {list(motors)!r}')
+        if not (p1 > 0.0 and p6 > 0.0):
+            raise ValueError(f'p1, p6: expected inertias > 0, got {p1!r}, {p6!r}')
+        self.events, self.unsupported = plan(scenario)
+        self.motors = tuple(int(m) for m in motors)
+        self.p1, self.p6 = float(p1), float(p6)
+        self.applied: list[Applied] = []
+        self._w = list(HEALTHY)
+        self._efficiency = list(HEALTHY)
+        self._next = 0
+
+    @property
+    def pending(self) -> list[Planned]:
+        return self.events[self._next:]
+
+    def due(self, t: float, psi: float) -> list[Applied]:
+        """Apply every event with time <= t (scenario time, s) at heading psi (rad, world)."""
+        out = []
+        while self._next < len(self.events) and self.events[self._next].t <= t + 1e-9:
+            out.append(self._apply(self.events[self._next], t, psi))
+            self._next += 1
+        self.applied.extend(out)
+        return out
+
+    def _apply(self, e: Planned, t: float, psi: float) -> Applied:
+        params: tuple[ParamSet, ...] = ()
+        efficiency = None
+        ramp = e.ramp_s
+        if e.method == 'shove':
+            c, s = math.cos(psi), math.sin(psi)
+            fx, fy, mz = e.force
+            ms = float(round(1000.0 * e.duration_s))
+            params = (
+                ParamSet('SIM_SHOVE_X', (c * fx + s * fy) / self.p1, MAV_PARAM_TYPE_REAL32),
+                ParamSet('SIM_SHOVE_Y', -(-s * fx + c * fy) / self.p1, MAV_PARAM_TYPE_REAL32),
+                ParamSet('SIM_TWIST_Z', -mz / self.p6, MAV_PARAM_TYPE_REAL32),
+                ParamSet('SIM_SHOVE_TIME', ms, MAV_PARAM_TYPE_INT32),
+                ParamSet('SIM_TWIST_TIME', ms if mz else 0.0, MAV_PARAM_TYPE_INT32),
+            )
+            ramp = e.duration_s
+        else:
+            self._w[e.thruster - 1] = e.w
+            if e.method == 'emulate':
+                self._efficiency[e.thruster - 1] = e.w
+                efficiency = (*self._efficiency,)
+            else:
+                output = float(self.motors[e.thruster - 1] - 1)
+                params = (
+                    ParamSet('SIM_ENGINE_FAIL', output, MAV_PARAM_TYPE_INT8),
+                    ParamSet('SIM_ENGINE_MUL', e.w, MAV_PARAM_TYPE_REAL32),
+                )
+        row = event_row(t, self._w, ramp, METHOD_SOURCES[e.method])
+        return Applied(float(t), e, params, efficiency, ramp, row)
+
+    @staticmethod
+    def restore() -> list[ParamSet]:
+        """PARAM_SETs that undo every SITL change (MUL first: then FAIL's index is harmless)."""
+        return [ParamSet(*p) for p in RESTORE]

@@ -1,0 +1,43 @@
+# Calibration of the vehicle-dependent FDD numbers (scripts/calibrate.py, rov_eval.calibration).
+# ROS 2 parameter format. Each value states its unit and where it comes from; the rules themselves
+# are in the docstrings of rov_eval/calibration.py.
+/**:
+  ros__parameters:
+    seeds: 3                     # 1; closed-loop runs per mission and plant (seeds N .. N+2). Chosen: ~1 min per vehicle
+    plant_error: 0.15            # 1; the plant's parameters drawn within +-15 % of the profile's (issue 24, issue 27)
+    # 1; the threshold (10) at least this many times the largest fault-free residual (exact plant and
+    # plant error). Chosen: 25 % above the largest of the measured runs
+    threshold_margin: 1.25
+    # 1; the observer's rho at least this many times the largest measured ||xi_eq|| (a check on the thrust
+    # bound, which it normally exceeds by far). Chosen
+    rho_margin: 1.25
+    # 1; gamma_i = this times rho: the paper profile's fdd.yaml has gamma = 1.0 with rho = 6.0 (reaching
+    # margin 1/6 of the bound). Chosen, not from the paper
+    gamma_ratio: 0.16666666666666666
+    # 1; AFD amplitude a of (11) = this fraction of the thrust headroom u_max - max |u_i| at the fault-free
+    # mission's peak demand (exact plant): u_c + u_aux stays inside the saturation. Chosen
+    afd_headroom_fraction: 0.5
+    # 1; identification.min_response_n = this times a: fdd.yaml's 20 N of a = 500 N. Chosen, as fdd.yaml
+    min_response_fraction: 0.04
+    # 1 (per AFD phase); the false-alarm probability that sets c3 (fdd.yaml's c3 argument: 1e-6)
+    false_alarm: 1.0e-6
+    # Missions per vehicle profile (a bundled scenario name, or a file in config/calibration/): a
+    # fault-free one, a disturbance-only one and a known-fault one, and the times (s) of the forced AFD
+    # phases of the noise floor of r (fault-free and disturbance missions; the disturbance mission's
+    # first two inject while its disturbance acts) and of the known-fault mission (after the fault).
+    # `default` serves any other profile or file: the pool missions. Chosen
+    missions:
+      paper:
+        fault_free: nominal
+        disturbance: disturbance_only
+        fault: fault_only
+        forced_afd_fault_free: [15.0, 40.0, 65.0, 90.0, 115.0]
+        forced_afd_disturbance: [32.0, 57.0, 82.0, 107.0]
+        forced_afd_fault: [75.0, 100.0, 125.0]
+      default:
+        fault_free: pool_nominal.yaml
+        disturbance: pool_current.yaml
+        fault: pool_thruster_fault.yaml
+        forced_afd_fault_free: [15.0, 40.0, 65.0, 90.0]
+        forced_afd_disturbance: [32.0, 47.0, 72.0, 97.0]
+        forced_afd_fault: [55.0, 80.0, 100.0]

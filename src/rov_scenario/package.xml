@@ -1,0 +1,23 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>rov_scenario</name>
+  <version>0.1.0</version>
+  <description>Scenarios without middleware: initial state, marine current, faults W(t), disturbances d(t) and reference of a mission (strict YAML), the bundled scenarios, and the fault schedule that the simulator and the fault emulator apply.</description>
+  <maintainer email="maintainers@rov-aftc.example">ROV AFTC maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rov_model</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+  <!-- the linter pytest marker of the lint tests -->
+  <test_depend>ament_lint</test_depend>
+  <!-- test/test_flake8.py, test_pep257.py: ruff,
+       pinned in the repository's requirements.txt (pip: scripts/setup.sh); ament_flake8's
+       flake8 plugins and ament_pep257's pydocstyle are not in ROS 2 Jazzy's install -->
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
