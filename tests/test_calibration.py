@@ -8,7 +8,6 @@ import pytest
 from rov_bringup.graph import params_overlay
 from rov_eval import calibration as cal
 from rov_eval.closed_loop import overlaid_fdd_params, run
-from rov_sim.plant_error import check_factors, draw_plant_error, perturbed_plant
 import rov_fdd.config
 from rov_fdd.config import build_detector, build_isolator, build_supervisor, load_fdd_params
 from rov_model.model import (
@@ -19,6 +18,7 @@ from rov_model.model import (
     ThrusterParameters,
     VEHICLE_PROFILES,
 )
+from rov_sim.plant_error import check_factors, draw_plant_error, perturbed_plant
 
 BLUEROV2_FDD = Path(rov_fdd.config.__file__).with_name('config') / 'fdd_bluerov2_heavy.yaml'
 

@@ -38,7 +38,6 @@ from rov_control.controller_io import ends_mission, Sample
 from rov_control.controller_step import controller_step, ControllerStep
 from rov_control.core import ControllerCore, ControlOutput
 from rov_eval.detection_bound import BoundInputs, detection_bounds
-from rov_sim.plant_error import perturbed_plant, resolve_plant_error
 from rov_fdd.config import (
     build_detector,
     build_isolator,
