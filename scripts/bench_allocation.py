@@ -42,12 +42,9 @@ import time
 import numpy as np
 from ros_param_file import params_for_node
 import rov_control
-from rov_control.allocation import (
-    ActiveSetAllocator,
-    AllocationResult,
-    ControlAllocator,
-    QpsolversAllocator,
-)
+from rov_control.allocation import AllocationResult, ControlAllocator
+from rov_control.allocation_active_set import ActiveSetAllocator
+from rov_control.allocation_qpsolvers import QpsolversAllocator
 from rov_control.core import ControllerCore
 from rov_control.reference import wrap_angle
 from rov_model.model import (

@@ -722,7 +722,7 @@ def test_written_out_inits_keep_the_frozen_dataclass_contract():
 
 def test_allocator_input_caches_give_the_same_results(vehicle):
     """Re-using the same W_hat / bounds tuples (validated once) equals using fresh copies."""
-    from rov_control.allocation import ActiveSetAllocator
+    from rov_control.allocation_active_set import ActiveSetAllocator
     from rov_model.model import effectiveness_matrix
 
     cached, fresh = ActiveSetAllocator(vehicle, 3500.0), ActiveSetAllocator(vehicle, 3500.0)

@@ -12,7 +12,9 @@ from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from rov_control.allocation import ActiveSetAllocator, QpsolversAllocator, validate_w_hat
+from rov_control.allocation import validate_w_hat
+from rov_control.allocation_active_set import ActiveSetAllocator
+from rov_control.allocation_qpsolvers import QpsolversAllocator
 from rov_model.model import (
     effectiveness_matrix,
     ModelParameters,

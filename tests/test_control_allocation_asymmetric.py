@@ -13,7 +13,8 @@ from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from rov_control.allocation import ActiveSetAllocator, QpsolversAllocator
+from rov_control.allocation_active_set import ActiveSetAllocator
+from rov_control.allocation_qpsolvers import QpsolversAllocator
 from rov_control.capability import AttainableSet
 from rov_model.model import (
     effectiveness_matrix,

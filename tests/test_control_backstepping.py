@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 import pytest
-from rov_control.allocation import ActiveSetAllocator
+from rov_control.allocation_active_set import ActiveSetAllocator
 from rov_control.backstepping import BacksteppingController, BacksteppingGains
 from rov_control.core import ControllerCore
 from rov_control.reference import EllipseReference, HoldableReference, ReferenceSample

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from ros_param_file import params_for_node
 import rov_control
-from rov_control.allocation import ActiveSetAllocator, QpsolversAllocator
+from rov_control.allocation_active_set import ActiveSetAllocator
+from rov_control.allocation_qpsolvers import QpsolversAllocator
 from rov_control.core import ControllerCore
 from rov_model.model import effectiveness_matrix, ModelParameters, null_space_direction
 

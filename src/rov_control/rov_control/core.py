@@ -42,13 +42,9 @@ import math
 from typing import Any
 
 import numpy as np
-from rov_control.allocation import (
-    ActiveSetAllocator,
-    AllocationResult,
-    ControlAllocator,
-    QpsolversAllocator,
-    validate_w_hat,
-)
+from rov_control.allocation import AllocationResult, ControlAllocator, validate_w_hat
+from rov_control.allocation_active_set import ActiveSetAllocator
+from rov_control.allocation_qpsolvers import QpsolversAllocator
 from rov_control.backstepping import BacksteppingController, BacksteppingGains
 from rov_control.capability import CapabilityModel, compensation_wrench, ThrustLimits
 from rov_control.reference import HoldableReference, make_reference, Reference, ReferenceSample
