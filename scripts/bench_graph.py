@@ -173,10 +173,10 @@ def main():
     layouts = a.layouts.split(',')
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     print(f'load before: {open("/proc/loadavg").read().split()[:3]}, CPUs {os.cpu_count()}')
-    # a domain id no other process on this host has claimed (tests/conftest.py's flock claims):
-    # a fixed id met another bench run's graph on the same domain, and the two mixed their samples
-    sys.path.insert(0, str(ROOT / 'tests'))
-    from conftest import next_domain_id, release_domain_id
+    # a domain id no other process on this host has claimed (the tests' flock claims,
+    # rov_msgs_py.pytest_fixtures): a fixed id met another bench run's graph on the same domain,
+    # and the two mixed their samples
+    from rov_msgs_py.pytest_fixtures import next_domain_id, release_domain_id
 
     results = {}
     for i in range(a.repeat):

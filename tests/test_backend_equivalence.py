@@ -14,7 +14,7 @@ import os
 from pathlib import Path
 import sys
 
-from conftest import summary_but_wall_time
+from graph_runs import summary_but_wall_time
 import pytest
 import yaml
 
@@ -61,7 +61,8 @@ TOPIC_TYPES = {
 @pytest.fixture(scope='module')
 def runs(tmp_path_factory):
     """{run name: (output folder, {topic: samples recorded})} of the three runs."""
-    from conftest import next_domain_id, run_graph_recorded
+    from graph_runs import run_graph_recorded
+    from rov_msgs_py.pytest_fixtures import next_domain_id
 
     base = tmp_path_factory.mktemp('equivalence')
     scenario = yaml.safe_load(

@@ -14,7 +14,6 @@ import subprocess
 import sys
 import timeit
 
-from conftest import next_domain_id
 import numpy as np
 import pytest
 from ros_param_file import params_for_node
@@ -38,6 +37,7 @@ from rov_control.safe_state import (
 from rov_eval import closed_loop
 from rov_model.model import ModelParameters, rotation, ThrusterGeometry
 from rov_msgs_py import convert, msg, qos, ros
+from rov_msgs_py.pytest_fixtures import next_domain_id
 from rov_msgs_py.topics import (
     DIAGNOSTICS,
     FDD_COMMAND,

@@ -17,12 +17,13 @@ import os
 from pathlib import Path
 import sys
 
-from conftest import next_domain_id, run_graph_recorded, summary_but_wall_time
+from graph_runs import run_graph_recorded, summary_but_wall_time
 import pytest
 from rov_bringup.container import parse_command_line
 from rov_bringup.graph import default_layout, layout_groups, LAYOUTS, NODES, RUNNER, SIMULATOR
 from rov_fdd.supervisor_node import STALE_RESIDUAL
 from rov_msgs_py import topics
+from rov_msgs_py.pytest_fixtures import next_domain_id
 import yaml
 
 pytestmark = pytest.mark.slow

@@ -13,8 +13,8 @@ from pathlib import Path
 import subprocess
 import sys
 
-from conftest import next_domain_id
 import pytest
+from rov_msgs_py.pytest_fixtures import next_domain_id
 
 SCENARIO = Path(__file__).parent / 'scenarios' / 'odom_rate_fault.yaml'
 RATE_HZ = 25.0

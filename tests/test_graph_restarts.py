@@ -16,8 +16,8 @@ import subprocess
 import sys
 import time
 
-from conftest import next_domain_id
 import pytest
+from rov_msgs_py.pytest_fixtures import next_domain_id
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / 'scripts'))

@@ -20,7 +20,7 @@ import sys
 import time
 import types
 
-from conftest import run_graph_recorded
+from graph_runs import run_graph_recorded
 import pytest
 from rov_bringup import graph, run_graph
 

@@ -92,7 +92,7 @@ def test_short_lockstep_run_pins_its_nodes_and_stops_at_the_duration(tmp_path):
     import json
 
     from bench_graph import descendants
-    from conftest import next_domain_id
+    from rov_msgs_py.pytest_fixtures import next_domain_id
 
     layout = run_graph.cpu_layout(os.sched_getaffinity(0))
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
@@ -194,7 +194,7 @@ def test_drain_returns_once_quiet():
 def test_in_process_run_stops_at_the_duration(tmp_path):
     import json
 
-    from conftest import next_domain_id
+    from rov_msgs_py.pytest_fixtures import next_domain_id
 
     env = dict(
         os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(next_domain_id())
@@ -221,9 +221,9 @@ def test_in_process_run_stops_at_the_duration(tmp_path):
 
 @pytest.mark.slow
 def test_a_run_without_layout_takes_its_backends_default(tmp_path):
-    from conftest import next_domain_id
     from rov_bringup.graph import default_layout
     from rov_msgs_py import ros
+    from rov_msgs_py.pytest_fixtures import next_domain_id
 
     assert run_graph.parse_args([]).layout is None  # decided once the backend is known
     env = dict(

@@ -11,8 +11,8 @@ from pathlib import Path
 import subprocess
 import sys
 
-from conftest import next_domain_id
 import pytest
+from rov_msgs_py.pytest_fixtures import next_domain_id
 
 ROOT = Path(__file__).resolve().parent.parent
 RUN_GRAPH = ROOT / 'scripts' / 'run_graph.py'

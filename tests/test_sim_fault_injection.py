@@ -13,11 +13,11 @@ from pathlib import Path
 import subprocess
 import sys
 
-from conftest import next_domain_id
 import numpy as np
 import pytest
 from rov_model.model import ModelParameters, ThrusterParameters
 from rov_msgs_py import convert, msg, qos, ros, srv
+from rov_msgs_py.pytest_fixtures import next_domain_id
 from rov_msgs_py.topics import (
     FAULT_EVENTS,
     FAULT_EVENTS_LAYOUT,

@@ -29,7 +29,7 @@ solved here; everything follows in closed form from the zonotope's half-space fo
   images of those edge points (4 x 8 candidates) and of the cube's corners on the plane.
 
 The report (`CapabilityReport`) is a flat key-value set: the controller node publishes it as one
-DiagnosticStatus (why: see `CapabilityReport`). Checked in tests/test_control_capability.py
+DiagnosticStatus (why: see `CapabilityReport`). Checked in test/test_control_capability.py
 against linear programs over u (scipy.optimize.linprog) and a vertex enumeration of the zonotope
 (scipy.spatial.ConvexHull). No middleware.
 """

@@ -10,7 +10,7 @@ Why second-order sections: the cutoff is 0.66 Hz at 200 Hz sampling (normalized 
 the eight poles sit within 0.01 of z = 1. Expanded into one transfer-function polynomial, the
 denominator's coefficients lose the digits that place those poles: in double precision the
 roots of the expanded denominator leave the unit circle (|z| = 1.0004) and the passband gain
-is off by 0.3 dB (tests/test_fdd_lowpass.py shows both). Each section only carries one pole
+is off by 0.3 dB (test/test_fdd_lowpass.py shows both). Each section only carries one pole
 pair, which double precision represents faithfully.
 """
 

@@ -139,7 +139,7 @@ def test_the_documented_wiring_feeds_the_driver_the_scaled_commands(context, spi
     """
     from rov_driver.vehicle_driver_node import VehicleDriverNode
 
-    doc = (Path(__file__).resolve().parents[1] / 'docs' / 'VEHICLE.md').read_text()
+    doc = (Path(__file__).resolve().parents[3] / 'docs' / 'VEHICLE.md').read_text()
     remap = '/rov/thrusters/cmd:=/rov/thrusters/cmd_faulty'
     driver_line = (
         'ros2 run rov_driver vehicle_driver_node --ros-args --params-file my_vehicle_driver.yaml'

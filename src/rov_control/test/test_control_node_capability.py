@@ -1,7 +1,7 @@
 """
 The controller's capability report in-process: latched at start, a new one on a W_hat change.
 
-The numbers themselves are tests/test_control_capability.py's subject (against LPs); here: the
+The numbers themselves are test_control_capability.py's subject (against LPs); here: the
 topic, its QoS (a late joiner gets the report in force, and only that one) and when it changes.
 """
 
