@@ -42,6 +42,7 @@ from rov_control.core import ControllerCore, ControlOutput
 from rov_fdd.config import (
     build_detector,
     build_isolator,
+    build_sequential_test,
     build_supervisor,
     DEFAULT_FDD_FILE,
     filter_spec,
@@ -205,6 +206,11 @@ class _ClosedLoop:
         self.detector = build_detector(self.p, self.model)
         self.isolator = build_isolator(self.p, self.model)
         self.supervisor = build_supervisor(self.p)
+        bounds = self.thrusters.bounds
+        self.sequential = build_sequential_test(
+            self.p, self.model, (bounds.lower, bounds.upper)
+        )
+        self.command_in_force = (False, False)  # (hold, afd_active) of the newest command
         self.forced = sorted(forced_afd)
         if self.forced:
             self.supervisor.detection_enabled = False
@@ -264,7 +270,21 @@ class _ClosedLoop:
             self.results[iso.t0] = iso
         if self.forced and supervisor.phase.value == 'nominal' and self.forced[0] <= t:
             supervisor.request_afd(self.forced.pop(0))
-        cmds = supervisor.step(t, res.norm, res.threshold, res.valid)
+        alarm = False
+        if self.sequential is not None:  # sequential.test: cusum, beside (10)
+            xi = self.detector.xi_scale
+            hold, injecting = self.command_in_force
+            alarm = self.sequential.step(
+                t,
+                [xi[0] * res.xi_eq[0], xi[1] * res.xi_eq[1], xi[2] * res.xi_eq[2]],
+                psi,
+                out.u,
+                supervisor.w_hat,
+                hold,
+                injecting,
+                res.valid,
+            )
+        cmds = supervisor.step(t, res.norm, res.threshold, res.valid, alarm)
         if supervisor.waiting_for_isolation and supervisor.current_t0 in self.results:
             r = self.results.pop(supervisor.current_t0)
             cmds += supervisor.on_isolation(
@@ -277,6 +297,8 @@ class _ClosedLoop:
         w_hat = tuple(supervisor.w_hat.tolist())
         for c in cmds:
             self.controller.on_command(c.with_w_hat(w_hat), t)
+        if cmds:
+            self.command_in_force = (cmds[-1].hold, cmds[-1].afd_active)
         return res
 
     def _record(

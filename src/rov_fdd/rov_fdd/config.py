@@ -16,8 +16,9 @@ from rov_fdd.isolation import ActiveFaultIsolator
 from rov_fdd.lowpass import design_residual_filter, FilterSpec, SosFilter
 from rov_fdd.observer import SlidingModeObserver
 from rov_fdd.sampling import WindowRule
+from rov_fdd.sequential_test import SequentialTest
 from rov_fdd.supervisor import Supervisor
-from rov_model.model import MarineCurrent, ModelParameters
+from rov_model.model import MarineCurrent, ModelParameters, thruster_geometry
 
 DEFAULT_FDD_FILE = Path(__file__).with_name('config') / 'fdd.yaml'
 
@@ -115,6 +116,41 @@ def build_detector(p: dict[str, Any], vehicle: ModelParameters) -> FaultDetector
         _float(p, 'detection.warmup_s'),
         _float(p, 'detection.max_gap_s'),
         _float(p, 'identification.thruster_time_constant_s'),
+    )
+
+
+SEQUENTIAL_TESTS = ('paper', 'cusum')
+"""sequential.test: paper = (10) alone (Table 1), cusum = (10) and rov_fdd.sequential_test."""
+
+
+def build_sequential_test(
+    p: dict[str, Any], vehicle: ModelParameters, limits: tuple
+) -> SequentialTest | None:
+    """
+    Return the sequential test of `sequential.test` (None for paper: (10) alone).
+
+    limits: (lower, upper) thrust per thruster, N (rov_model ThrusterParameters.bounds).
+    """
+    test = _get(p, 'sequential.test')
+    if test not in SEQUENTIAL_TESTS:
+        raise ValueError(f"fdd parameter 'sequential.test' must be one of {SEQUENTIAL_TESTS}")
+    if test == 'paper':
+        return None
+    sos, _order, _fc = design_residual_filter(filter_spec(p))
+    return SequentialTest(
+        thruster_geometry(vehicle),
+        SosFilter(sos, 4),
+        1.0 / _float(p, 'fdd.rate_hz'),
+        kappa=_float(p, 'sequential.kappa'),
+        floor_n=_float(p, 'sequential.floor_n'),
+        threshold_ns=_float(p, 'sequential.threshold_ns'),
+        nuisance_s=_float(p, 'sequential.nuisance_s'),
+        nuisance_max=_float(p, 'sequential.nuisance_max'),
+        nuisance_spread_n=_float(p, 'sequential.nuisance_spread_n'),
+        saturation_fraction=_float(p, 'sequential.saturation_fraction'),
+        limits=limits,
+        warmup_s=_float(p, 'detection.warmup_s'),
+        thruster_time_constant_s=_float(p, 'identification.thruster_time_constant_s'),
     )
 
 

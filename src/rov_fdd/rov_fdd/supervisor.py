@@ -37,6 +37,12 @@ gives one AFD phase, not a loop, and a new fault is not masked:
   sees: an incipient fault that began during the phase).
 Invalid residual samples never trigger a detection.
 
+Sequential test (fdd.yaml sequential.test: cusum; rov_fdd.sequential_test): its alarm, the
+`alarm` of `step`, starts a phase in NOMINAL whether or not (10) has re-armed (the test restarts
+itself at each release, so it is never disarmed); an alarm after the injection (deciding,
+identifying) starts a new phase at the release, its t_detect the alarm's time. In the settle and
+the injection the phase under way covers a new fault. alarm = False throughout is (10) alone.
+
 Warm-up: no detection for `warmup_s` from the first valid residual sample, and again from the
 first valid one after invalid samples (the detector restarts its observer and LPF on bad input
 and signals a restart with an invalid sample): the observer and the 8th-order LPF settle first.
@@ -294,9 +300,10 @@ class Supervisor:
         self._below_since: float | None = None
         # (t, excess) of the samples since the release, from the last at or before t - 2 W on
         self._recent: deque[tuple[float, float]] = deque()
-        # (t, norm, threshold, valid, answered by the decision)
-        self._pending: list[tuple[float, float, float, bool, bool]] = []
+        # (t, norm, threshold, valid, answered by the decision, sequential test alarm)
+        self._pending: list[tuple[float, float, float, bool, bool, bool]] = []
         self._last_t: float | None = None
+        self._alarm_at: float | None = None  # a sequential test alarm during a phase
 
     # --- helpers ---
     def _log(self, t: float, level: str, message: str, code: str = '') -> None:
@@ -427,17 +434,18 @@ class Supervisor:
 
     # --- inputs ---
     def step(
-        self, t: float, norm: float, threshold: float, valid: bool = True
+        self, t: float, norm: float, threshold: float, valid: bool = True, alarm: bool = False
     ) -> list[FddCommand]:
         """
         One residual sample (time s, ||Xi xi_eq|| N, threshold N, validity).
 
-        The commands it answers.
+        alarm: the sequential test's (rov_fdd.sequential_test) on this sample; see the module
+        docstring, "Sequential test". The commands it answers.
 
         Empty while deferring for the isolation result; the commands then come from `on_isolation`.
         """
         if self.phase is _DECIDING:
-            self._pending.append((t, norm, threshold, valid, False))
+            self._pending.append((t, norm, threshold, valid, False, alarm))
             if t - (self._t0 + self.duration) > self.decision_timeout_s:
                 self._undecided(
                     self._pending[0][0],
@@ -447,18 +455,22 @@ class Supervisor:
                 )
                 return self._flush()
             return []
-        command = self._process(t, norm, threshold, valid)
+        command = self._process(t, norm, threshold, valid, alarm)
         if self.phase is _DECIDING:
             # the sample that ended the injection is answered with the decision (deferred)
-            self._pending.append((t, norm, threshold, valid, True))
+            self._pending.append((t, norm, threshold, valid, True, alarm))
             return []
         return [command]
 
     def _flush(self) -> list[FddCommand]:
         pending, self._pending = self._pending, []
-        return [self._command(p[0]) if p[4] else self._process(*p[:4]) for p in pending]
+        return [
+            self._command(p[0]) if p[4] else self._process(*p[:4], alarm=p[5]) for p in pending
+        ]
 
-    def _process(self, t: float, norm: float, threshold: float, valid: bool) -> FddCommand:
+    def _process(
+        self, t: float, norm: float, threshold: float, valid: bool, alarm: bool = False
+    ) -> FddCommand:
         if self._last_t is not None and t <= self._last_t:
             self._log(
                 t,
@@ -501,6 +513,8 @@ class Supervisor:
                 )
             if self._valid_since is None:
                 self._valid_since = t
+        if alarm and valid and (self.phase is _DECIDING or self.phase is _IDENTIFYING):
+            self._latch_alarm(t)
         if self.phase is _NOMINAL:
             if self._requested is not None and t >= self._requested - 1e-9:
                 self._requested = None
@@ -510,7 +524,7 @@ class Supervisor:
                 else:
                     self._no_afd(t)
             elif valid and self.detection_enabled:
-                self._nominal(t, norm, threshold)
+                self._nominal(t, norm, threshold, alarm)
         elif self.phase is Phase.DETECTED:
             if t - self._t_enter >= self.settle_s - 1e-9:
                 self._t0 = t
@@ -530,11 +544,14 @@ class Supervisor:
                 self._resume(t, 'new W_hat in the allocation')
         return self._command(t)
 
-    def _nominal(self, t: float, norm: float, threshold: float) -> None:
+    def _nominal(self, t: float, norm: float, threshold: float, alarm: bool = False) -> None:
         assert self._valid_since is not None, 'called on a valid sample'
         if t - self._valid_since < self.warmup_s - 1e-9:
             self._exceed_since = None
             self._recent.clear()
+            return
+        if alarm:  # never disarmed: the test restarts itself at each release
+            self._detect(t, 'sequential test alarm (CUSUM over its threshold)')
             return
         excess = norm - threshold
         if not self.armed:
@@ -544,18 +561,29 @@ class Supervisor:
         if excess > 0.0:
             self._exceed_since = t if self._exceed_since is None else self._exceed_since
             if t - self._exceed_since >= self.persistence_s - 1e-9:
-                self.phases.append(AfdPhaseRecord(t_detect=t))
-                self._exceed_since = None
-                if self.afd_possible:
-                    self._enter(
-                        t,
-                        Phase.DETECTED,
-                        f'(10) ||Xi xi_eq|| = {norm:.1f} N > {threshold:.1f} N; reference frozen',
-                    )
-                else:
-                    self._no_afd(t)
+                self._detect(t, f'(10) ||Xi xi_eq|| = {norm:.1f} N > {threshold:.1f} N')
         else:
             self._exceed_since = None
+
+    def _latch_alarm(self, t: float) -> None:
+        """
+        Keep a sequential test alarm after the injection: a new phase starts at the release.
+
+        In the settle and the injection the phase under way covers a new fault (its injection
+        decides it), so only an alarm after the injection is kept.
+        """
+        if self._alarm_at is None:
+            self._alarm_at = t
+            self._log(t, 'info', f'sequential test alarm at t = {t:.3f} s during the phase')
+
+    def _detect(self, t: float, why: str, t_detect: float | None = None) -> None:
+        """Start an AFD phase detected at t_detect (default t): hold, or no AFD possible."""
+        self.phases.append(AfdPhaseRecord(t_detect=t if t_detect is None else t_detect))
+        self._exceed_since = None
+        if self.afd_possible:
+            self._enter(t, Phase.DETECTED, f'{why}; reference frozen')
+        else:
+            self._no_afd(t)
 
     def _rearm(self, t: float, excess: float) -> None:
         """Re-arm detection by the rise, under or bound rule of the module docstring."""
@@ -753,6 +781,10 @@ class Supervisor:
         self._below_since = None
         self._exceed_since = None
         self._recent.clear()
+        alarm_at, self._alarm_at = self._alarm_at, None
+        if alarm_at is not None and self.detection_enabled and not self.mission_ended:
+            why = f'sequential test alarm at t = {alarm_at:.3f} s during the phase'
+            self._detect(t, why, alarm_at)
 
     def take_w_hat_update(self) -> np.ndarray | None:
         """Return the new W_hat once after each identification (for publishing), else None."""

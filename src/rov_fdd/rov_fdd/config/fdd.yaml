@@ -185,3 +185,34 @@
       # injections in all; after the last its decision is "invalid". 3 = two repeats, 20 s more hold at
       # most. Chosen, not from the paper.
       afd_tries: 3
+    sequential:
+      # The detector: paper = (10) alone with Table 1's c1, c2 (the paper's configuration); cusum = (10)
+      # and the CUSUM matched to each thruster's fault signature beside it (rov_fdd/sequential_test.py,
+      # issue 27), which also starts a phase after an injection and from every release on. Chosen.
+      test: paper
+      # 1; kappa: half the smallest loss the CUSUM is built for (a loss theta > kappa + floor_n / ||g_i||
+      # makes C_i grow). Chosen, not from the paper: 0.03, so a loss of 0.1 (w = 0.9) grows at
+      # 0.07 ||g_i|| - floor_n, with ||g_i|| = |u_i| ~ 1-3 kN on the paper's ellipse.
+      kappa: 0.03
+      # N; floor_n: noise floor of the projection z_i. Chosen: the fault-free residual ||Xi xi_eq|| is
+      # 30-70 N on the paper's ellipse (closed loop, campaign seed 7, fault_free runs).
+      floor_n: 30.0
+      # N s; alarm when max_i C_i exceeds this. Calibration run: see the measurement below.
+      threshold_ns: 300.0
+      # s; time constant of the nuisance fit r_a ~ D_a n_a + c_a per body axis (model error). Chosen,
+      # not from the paper: 60 s, a fault is a change within seconds (10 s: it absorbs a fault within
+      # the seconds the CUSUM needs; the offline check on seed 7 runs gave 20-30 s too short).
+      nuisance_s: 60.0
+      # 1; bound on each D_a of that fit: a common thruster gain error and a damping error of up to 15 %
+      # each (campaign model_error.bound) scale tau_c by at most 0.3; without a bound an axis whose
+      # tau_c hardly varies (yaw on the ellipse) fits D_a ~ -1 to its bias. Derivation: 2 x 0.15.
+      nuisance_max: 0.3
+      # N (N m); ridge of that fit: D_a = cov(r_a, n_a) / (var(n_a) + this^2). An axis whose tau_c varies
+      # by less than this (yaw on the ellipse: tens of N m) learns no D_a, its bias c_a takes the residual;
+      # without it the yaw fit took D = -0.3 within 2 s of a fault (the controller's answer to the fault
+      # correlates n with r). Chosen: 300 N, c1 of Table 1.
+      nuisance_spread_n: 300.0
+      # 1; no C_i grows while a command is beyond this fraction of its limit: the plant with a common
+      # gain error of up to +15 % (campaign model_error.bound) saturates at 1 / 1.15 = 0.87 of the
+      # model's command. Derivation, rounded down: 0.85.
+      saturation_fraction: 0.85
