@@ -58,3 +58,22 @@ def test_no_afd_phase_on_nominal():
     s = closed_loop.run('nominal', 0)
     assert s['afd_phases'] == []
     assert s['w_hat_final'] == [1.0, 1.0, 1.0, 1.0]
+
+
+@pytest.mark.slow
+def test_sequential_test_isolates_a_15_percent_loss_in_the_closed_loop():
+    """sequential.test cusum: a loss of 15 % on thruster 2, which (10) saw 40 s late or never."""
+    from rov_bringup.distribution import base_document, Params
+
+    doc = base_document(Params.load(), duration_s=80.0)
+    doc['faults'] = [{'thruster': 2, 't': 40.0, 'kind': 'abrupt', 'w': 0.85}]
+    p = closed_loop.overlaid_fdd_params()
+    p['sequential.test'] = 'cusum'
+    s = closed_loop.run(doc, 0, fdd_params=p)
+    first = s['afd_phases'][0]
+    assert 40.0 < first['t_detect'] < 45.0
+    assert first['decision'] == 'fault' and first['isolated_thruster'] == 2
+    assert abs(s['w_hat_final'][1] - 0.85) < 0.05 and s['w_hat_final'][0] == 1.0
+    # the same scenario without a fault: no phase
+    del doc['faults']
+    assert closed_loop.run(doc, 0, fdd_params=p)['afd_phases'] == []

@@ -80,10 +80,11 @@ def test_a_common_gain_error_learnt_as_nuisance_gives_no_alarm():
     assert t_alarm is None
 
 
-def test_no_growth_while_a_thruster_is_near_its_limit():
-    u_sat = lambda t: np.array([3400.0, 1000.0, 1000.0, 1000.0])  # noqa: E731
-    t_alarm, peak = run(cusum_test(), 30.0, loss(1, 0.3, 10.0), u=u_sat)
-    assert t_alarm is None and peak == 0.0
+def test_no_growth_of_a_thruster_near_its_limit():
+    u_sat = lambda t: np.array([1000.0, 3400.0, 1000.0, 1000.0])  # noqa: E731
+    test = cusum_test()
+    t_alarm, peak = run(test, 30.0, loss(1, 0.3, 10.0), u=u_sat)
+    assert test.cusum[1] == 0.0
     t_alarm, _ = run(cusum_test(), 30.0, loss(1, 0.3, 10.0))
     assert t_alarm is not None
 

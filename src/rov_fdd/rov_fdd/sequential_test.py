@@ -21,11 +21,13 @@ r_a ~ D_a n_a + c_a, n = LPF(B_alpha W_hat u) (tau_c in the body frame) and c a 
 current estimate's error), fitted by exponentially weighted least squares with time constant
 `nuisance_s`, |D_a| <= `nuisance_max` and a ridge, D_a = cov(r_a, n_a) / (var(n_a) + s^2) with
 s = `nuisance_spread_n`; only while the vehicle is not held (a hold's braking is another regime)
-and no thruster is near its limit (the plant saturates where the model does not).
+and no thruster is near its limit (see Saturation).
 A fault is a change within seconds, the nuisance is learnt over `nuisance_s`, so e keeps it.
 
-Saturation: while a thruster's command is beyond `saturation_fraction` of its limit, no C_i
-grows (a gain error makes the plant saturate at another command than the model).
+Saturation: while thruster i's command is beyond `saturation_fraction` of its limit, C_i does
+not grow (a gain error makes the plant saturate at another command than the model: the residual
+then moves along b_i as for a loss on i; measured: C_3, C_4 up to 960 N s on a model-error run with
+thrusters 3 and 4 at their limit for 17 s, C_1, C_2 at 0), and the nuisance is not fitted.
 
 Phases (inputs `hold` and `injecting`, the supervisor's command in force): at the end of an
 injection every C_i restarts at 0 (u_aux (11) leaks through the fault being diagnosed: that is
@@ -165,8 +167,8 @@ class SequentialTest:
         e = [rb[a] - self._nuisance[a][0] * n[a] - self._nuisance[a][1] for a in range(3)]
         self.residual = e  # body frame, after the nuisance (for a trace)
         lo, hi = self.saturation
-        saturated = any(v <= a or v >= b for v, a, b in zip(u, lo, hi))
-        if not hold and not saturated:
+        limited = [v <= a or v >= b for v, a, b in zip(u, lo, hi)]
+        if not hold and not any(limited):
             self._learn(rb, n)
         h, kappa, floor = self.dt, self.kappa, self.floor_n
         for i in range(4):
@@ -176,7 +178,7 @@ class SequentialTest:
                 continue
             z = -(e[0] * gi[0] + e[1] * gi[1] + e[2] * gi[2]) / norm
             step = z - kappa * norm - floor
-            if saturated and step > 0.0:
+            if limited[i] and step > 0.0:
                 step = 0.0
             self.cusum[i] = max(0.0, self.cusum[i] + h * step)
         self.statistic = max(self.cusum)
