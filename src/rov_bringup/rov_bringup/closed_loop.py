@@ -211,6 +211,7 @@ class _ClosedLoop:
             self.p, self.model, (bounds.lower, bounds.upper)
         )
         self.command_in_force = (False, False)  # (hold, afd_active) of the newest command
+        self.sequential_peak = 0.0  # largest statistic where its alarm counts
         self.forced = sorted(forced_afd)
         if self.forced:
             self.supervisor.detection_enabled = False
@@ -284,6 +285,8 @@ class _ClosedLoop:
                 injecting,
                 res.valid,
             )
+            if supervisor.phase.value not in ('detected', 'injecting'):
+                self.sequential_peak = max(self.sequential_peak, self.sequential.statistic)
         cmds = supervisor.step(t, res.norm, res.threshold, res.valid, alarm)
         if supervisor.waiting_for_isolation and supervisor.current_t0 in self.results:
             r = self.results.pop(supervisor.current_t0)
@@ -357,6 +360,8 @@ class _ClosedLoop:
         safe_state = self.core.safe_state.summary() if self.core.safe_state is not None else None
         if safe_state is not None:
             summary['safe_state'] = safe_state  # only when entered: summary.json keys as before
+        if self.sequential is not None:  # only with sequential.test cusum: keys as before
+            summary['sequential'] = {'max_statistic_ns': self.sequential_peak}
         if self.factors is not None:  # only with plant error: summary.json keys as before
             summary['plant_error'] = self.factors
         if self.record:

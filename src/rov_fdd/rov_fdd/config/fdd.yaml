@@ -197,7 +197,13 @@
       # N; floor_n: noise floor of the projection z_i. Chosen: the fault-free residual ||Xi xi_eq|| is
       # 30-70 N on the paper's ellipse (closed loop, campaign seed 7, fault_free runs).
       floor_n: 30.0
-      # N s; alarm when max_i C_i exceeds this. Calibration run: see the measurement below.
+      # N s; alarm when max_i C_i exceeds this. Calibration run (false-alarm budget), campaign --seed 7, 3 runs
+      # per category of (10)'s closed loop replayed through the test (scripts/sequential_calibration.py runs
+      # the same in the loop), largest max_i C_i where an alarm counts (not in a settle or an injection):
+      # fault_free 0.0, model_error_fault_free 160.7 (0, 52.2), current 67.6, model_error_current 1175.9
+      # (148.8, 232.3), disturbance 3145 (33.9, 625), model_error_disturbance 248.4 N s. Budget: no alarm on
+      # the fault-free runs with or without model error: 300 N s, 1.9 x their largest 160.7. Currents and
+      # forces can exceed it (a force along b_i is a loss's signature): the AFD decides those, as after (10).
       threshold_ns: 300.0
       # s; time constant of the nuisance fit r_a ~ D_a n_a + c_a per body axis (model error). Chosen,
       # not from the paper: 60 s, a fault is a change within seconds (10 s: it absorbs a fault within
