@@ -80,6 +80,12 @@ def test_a_common_gain_error_learnt_as_nuisance_gives_no_alarm():
     assert t_alarm is None
 
 
+def test_an_underestimated_thruster_is_no_loss_of_the_others():
+    """W_hat_2 below the true w_2 leaves e along +g_2: a gain on 2, projecting as a loss on 1, 3, 4."""
+    t_alarm, peak = run(cusum_test(), 40.0, loss(1, -0.08, 10.0))
+    assert t_alarm is None and peak == 0.0
+
+
 def test_no_growth_of_a_thruster_near_its_limit():
     u_sat = lambda t: np.array([1000.0, 3400.0, 1000.0, 1000.0])  # noqa: E731
     test = cusum_test()

@@ -10,6 +10,11 @@ LPF (9), as the residual is). Per sample, with e the residual after the nuisance
     C_i = max(0, C_i + h (z_i - kappa ||g_i|| - c0))          (N s; CUSUM, h the sample time)
     alarm when max_i C_i > threshold
 
+No C_i grows unless the single-thruster hypothesis that explains most of e (the largest z_i^2,
+the GLR's best) is a loss, z_i > 0: a W_hat that underestimates thruster j (identified 0.695
+for a true 0.754) leaves e along +g_j, which projects as a loss on the others (campaign seed 11
+run 12: two phases then named healthy thrusters 3 and 4), and a force along -g_j is no loss.
+
 kappa (1) is half the smallest loss the test is built for, c0 (N) a floor for the noise of z_i:
 a loss theta > kappa + c0 / ||g_i|| makes C_i grow at (theta - kappa) ||g_i|| - c0.
 
@@ -171,14 +176,18 @@ class SequentialTest:
         if not hold and not any(limited):
             self._learn(rb, n)
         h, kappa, floor = self.dt, self.kappa, self.floor_n
+        norms = [math.sqrt(gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]) for gi in g]
+        z = [
+            -(e[0] * gi[0] + e[1] * gi[1] + e[2] * gi[2]) / ni if ni > 0.0 else 0.0
+            for gi, ni in zip(g, norms)
+        ]
+        # the single-thruster hypothesis that explains most of e (largest z_i^2) must be a loss
+        loss = max(z, key=abs) > 0.0
         for i in range(4):
-            gi = g[i]
-            norm = math.sqrt(gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2])
-            if norm <= 0.0:
+            if norms[i] <= 0.0:
                 continue
-            z = -(e[0] * gi[0] + e[1] * gi[1] + e[2] * gi[2]) / norm
-            step = z - kappa * norm - floor
-            if limited[i] and step > 0.0:
+            step = z[i] - kappa * norms[i] - floor
+            if (limited[i] or not loss) and step > 0.0:
                 step = 0.0
             self.cusum[i] = max(0.0, self.cusum[i] + h * step)
         self.statistic = max(self.cusum)
