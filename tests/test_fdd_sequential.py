@@ -81,7 +81,7 @@ def test_a_common_gain_error_learnt_as_nuisance_gives_no_alarm():
 
 
 def test_an_underestimated_thruster_is_no_loss_of_the_others():
-    """W_hat_2 below the true w_2 leaves e along +g_2: a gain on 2, projecting as a loss on 1, 3, 4."""
+    """W_hat_2 under the true w_2 leaves e along +g_2: no loss, though it projects as one on 3."""
     t_alarm, peak = run(cusum_test(), 40.0, loss(1, -0.08, 10.0))
     assert t_alarm is None and peak == 0.0
 
