@@ -3,7 +3,7 @@
 import math
 
 import pytest
-from rov_bringup.distribution import (
+from rov_eval.distribution import (
     campaign_file,
     DEFAULT_CAMPAIGN_FILE,
     draw_scenarios,
@@ -11,7 +11,7 @@ from rov_bringup.distribution import (
     Params,
     VEHICLE_CAMPAIGN_FILES,
 )
-from rov_sim.scenario import scenario_from_dict
+from rov_scenario.scenario import scenario_from_dict
 
 POOL = VEHICLE_CAMPAIGN_FILES['bluerov2_heavy']
 

@@ -13,7 +13,8 @@ from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from rov_control.allocation import ActiveSetAllocator, QpsolversAllocator
+from rov_control.allocation_active_set import ActiveSetAllocator
+from rov_control.allocation_qpsolvers import QpsolversAllocator
 from rov_control.capability import AttainableSet
 from rov_model.model import (
     effectiveness_matrix,
@@ -176,8 +177,8 @@ def test_the_injection_fits_the_weaker_side_of_each_thruster():
 
 def test_the_simulator_saturates_each_thruster_at_its_own_limits():
     from rov_model.model import ModelParameters
+    from rov_scenario.scenario import scenario_from_dict
     from rov_sim.plant import Plant
-    from rov_sim.scenario import scenario_from_dict
 
     sc = scenario_from_dict(
         {

@@ -17,12 +17,13 @@ import os
 from pathlib import Path
 import sys
 
-from conftest import next_domain_id, run_graph_recorded, summary_but_wall_time
+from graph_runs import run_graph_recorded, summary_but_wall_time
 import pytest
 from rov_bringup.container import parse_command_line
 from rov_bringup.graph import default_layout, layout_groups, LAYOUTS, NODES, RUNNER, SIMULATOR
 from rov_fdd.supervisor_node import STALE_RESIDUAL
 from rov_msgs_py import topics
+from rov_msgs_py.pytest_fixtures import next_domain_id
 import yaml
 
 pytestmark = pytest.mark.slow
@@ -75,7 +76,9 @@ def test_container_command_line_keeps_each_nodes_arguments():
 def runs(tmp_path_factory):
     """{layout: (output folder, {topic: samples recorded})}."""
     base = tmp_path_factory.mktemp('layouts')
-    scenario = yaml.safe_load((ROOT / 'src/rov_sim/rov_sim/scenarios/fault_only.yaml').read_text())
+    scenario = yaml.safe_load(
+        (ROOT / 'src/rov_scenario/rov_scenario/scenarios/fault_only.yaml').read_text()
+    )
     scenario.update(
         name='layouts',
         duration_s=DURATION_S,

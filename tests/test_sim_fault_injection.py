@@ -13,11 +13,11 @@ from pathlib import Path
 import subprocess
 import sys
 
-from conftest import next_domain_id
 import numpy as np
 import pytest
 from rov_model.model import ModelParameters, ThrusterParameters
 from rov_msgs_py import convert, msg, qos, ros, srv
+from rov_msgs_py.pytest_fixtures import next_domain_id
 from rov_msgs_py.topics import (
     FAULT_EVENTS,
     FAULT_EVENTS_LAYOUT,
@@ -26,9 +26,9 @@ from rov_msgs_py.topics import (
     THRUSTER_CMD,
     TRUTH_LAYOUT,
 )
-from rov_sim.fault_injection import check_efficiency, EfficiencyRamp, scenario_events
+from rov_scenario.fault_injection import check_efficiency, EfficiencyRamp, scenario_events
+from rov_scenario.scenario import load_scenario, scenario_from_dict
 from rov_sim.plant import Plant
-from rov_sim.scenario import load_scenario, scenario_from_dict
 from rov_sim.sim_node import SimNode
 import yaml
 
