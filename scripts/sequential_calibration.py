@@ -3,7 +3,7 @@
 The sequential test's false-alarm budget: its largest statistic on closed-loop no-fault runs.
 
 Runs the campaign's no-fault categories (fault_free, current, disturbance and their model_error_*
-twins) through rov_bringup.closed_loop with `sequential.test: cusum` and an alarm threshold out of
+twins) through rov_eval.closed_loop with `sequential.test: cusum` and an alarm threshold out of
 reach, so that the runs are those of (10) alone, and prints, per run, the largest max_i C_i where
 its alarm would count (not in a settle or an injection: rov_fdd.sequential_test, supervisor.py
 "Sequential test"), then the largest per category. fdd.yaml sequential.threshold_ns states the
@@ -15,8 +15,8 @@ measurement it was set from.
 import argparse
 import sys
 
-from rov_bringup.closed_loop import overlaid_fdd_params, run
-from rov_bringup.distribution import draw_scenarios, Params
+from rov_eval.closed_loop import overlaid_fdd_params, run
+from rov_eval.distribution import draw_scenarios, Params
 
 NO_FAULT = ('fault_free', 'model_error_fault_free', 'current', 'model_error_current')
 WITH_FORCES = ('disturbance', 'model_error_disturbance')

@@ -63,7 +63,7 @@ def test_no_afd_phase_on_nominal():
 @pytest.mark.slow
 def test_sequential_test_isolates_a_15_percent_loss_in_the_closed_loop():
     """sequential.test cusum: a loss of 15 % on thruster 2, which (10) saw 40 s late or never."""
-    from rov_bringup.distribution import base_document, Params
+    from rov_eval.distribution import base_document, Params
 
     doc = base_document(Params.load(), duration_s=80.0)
     doc['faults'] = [{'thruster': 2, 't': 40.0, 'kind': 'abrupt', 'w': 0.85}]

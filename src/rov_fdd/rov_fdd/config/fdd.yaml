@@ -188,7 +188,10 @@
     sequential:
       # The detector: paper = (10) alone with Table 1's c1, c2 (the paper's configuration); cusum = (10)
       # and the CUSUM matched to each thruster's fault signature beside it (rov_fdd/sequential_test.py,
-      # issue 27), which also starts a phase after an injection and from every release on. Chosen.
+      # issue 27), which also starts a phase after an injection and from every release on. paper stays the
+      # default: on 29 campaign scenarios (docs/CAMPAIGN.md, issue 27) cusum isolated 10/10 losses of
+      # 0.8 < w <= 0.9 against 6/10 and made no fault decision without a fault, but started 21 phases on
+      # no-fault runs against 16 (currents); a >= 1000-run campaign decides.
       test: paper
       # 1; kappa: half the smallest loss the CUSUM is built for (a loss theta > kappa + floor_n / ||g_i||
       # makes C_i grow). Chosen, not from the paper: 0.03, so a loss of 0.1 (w = 0.9) grows at
