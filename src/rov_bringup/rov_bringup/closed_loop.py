@@ -262,6 +262,7 @@ class _ClosedLoop:
         iso = self.isolator.step(t, x2, psi, out.u, out.tau_c, res.xi_eq)
         if iso is not None:
             self.results[iso.t0] = iso
+        supervisor.note_motion(t, x2)  # the steady settle's velocity (rov_fdd.afd_timing)
         if self.forced and supervisor.phase.value == 'nominal' and self.forced[0] <= t:
             supervisor.request_afd(self.forced.pop(0))
         cmds = supervisor.step(t, res.norm, res.threshold, res.valid)

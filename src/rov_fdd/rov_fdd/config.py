@@ -10,6 +10,14 @@ from typing import Any
 
 import numpy as np
 from ros_param_file import params_for_node
+from rov_fdd.afd_timing import (
+    check_points,
+    PAPER,
+    SEQUENTIAL,
+    SequentialRule,
+    STEADY,
+    SteadyRule,
+)
 from rov_fdd.detector import FaultDetector
 from rov_fdd.identification import FaultIdentifier
 from rov_fdd.isolation import ActiveFaultIsolator
@@ -67,6 +75,45 @@ def _float(p: dict[str, Any], name: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValueError(f"fdd parameter '{name}' must be a number, got {value!r}")
     return float(value)
+
+
+def _choice(p: dict[str, Any], name: str, choices: tuple[str, ...]) -> str:
+    value = _get(p, name)
+    if value not in choices:
+        raise ValueError(f"fdd parameter '{name}' must be one of {choices}, got {value!r}")
+    return str(value)
+
+
+def sequential_rule(p: dict[str, Any]) -> SequentialRule | None:
+    """Return the sequential window's rule, or None for the paper's (afd_timing.window)."""
+    if _choice(p, 'afd_timing.window', (PAPER, SEQUENTIAL)) == PAPER:
+        return None
+    return SequentialRule(
+        agree_tol=_float(p, 'afd_timing.agree_tol'),
+        quiet_ratio=_float(p, 'afd_timing.quiet_ratio'),
+    )
+
+
+def steady_rule(p: dict[str, Any]) -> SteadyRule | None:
+    """Return the steady settle's rule, or None for the paper's fixed one (afd_timing.settle)."""
+    if _choice(p, 'afd_timing.settle', (PAPER, STEADY)) == PAPER:
+        return None
+    return SteadyRule(
+        min_settle_s=_float(p, 'afd_timing.min_settle_s'),
+        steady_hold_s=_float(p, 'afd_timing.steady_hold_s'),
+        steady_speed_mps=_float(p, 'afd_timing.steady_speed_mps'),
+        steady_yaw_rate=_float(p, 'afd_timing.steady_yaw_rate'),
+    )
+
+
+def _check_points(p: dict[str, Any]) -> tuple[float, ...] | None:
+    """Return the supervisor's check points: None (Delta t only) for the paper's window."""
+    if sequential_rule(p) is None:
+        return None
+    return check_points(
+        _float(p, 'identification.skip_s'), _float(p, 'afd.frequency_hz'),
+        _float(p, 'afd.duration_s'),
+    )
 
 
 def _vector(p: dict[str, Any], name: str, n: int) -> np.ndarray:
@@ -170,6 +217,8 @@ def build_isolator(p: dict[str, Any], vehicle: ModelParameters) -> ActiveFaultIs
         _float(p, 'identification.preroll_s'),
         max_phase,
         rule=window_rule(p),
+        sequential=sequential_rule(p),
+        duration_s=_float(p, 'afd.duration_s'),
     )
 
 
@@ -191,4 +240,6 @@ def build_supervisor(p: dict[str, Any]) -> Supervisor:
         rearm_max_s=_float(p, 'supervisor.rearm_max_s'),
         rearm_rise_window_s=_float(p, 'supervisor.rearm_rise_window_s'),
         max_gap_s=_float(p, 'detection.max_gap_s'),
+        check_points=_check_points(p),
+        steady=steady_rule(p),
     )

@@ -38,6 +38,7 @@ import math
 from typing import Any, Sequence
 
 import numpy as np
+from rov_fdd.afd_timing import SequentialRule, Verdict
 from rov_fdd.goertzel import fit_sinusoid
 from rov_fdd.identification import FaultIdentifier, IdentificationResult
 from rov_fdd.sampling import check_window, nominal_period, WindowCheck, WindowRule
@@ -108,6 +109,8 @@ class _Phase:
     velocities: list = field(default_factory=list)
     non_finite: int = 0
     out_of_order: int = 0
+    checked_end: float = math.nan  # sequential window: the last check point evaluated
+    verdict: Verdict | None = None  # and what it found
 
 
 class ActiveFaultIsolator:
@@ -130,7 +133,16 @@ class ActiveFaultIsolator:
         max_phase_s: float,
         *,
         rule: WindowRule,
+        sequential: SequentialRule | None = None,
+        duration_s: float = math.inf,
     ) -> None:
+        """
+        Set up the isolation (module docstring).
+
+        sequential: the sequential window's rule (afd_timing.py), None for the paper's fixed one;
+        duration_s: Delta t, the last check point (an announced phase shorter than it is judged
+        at its end by `sequential` and goes on when undecided).
+        """
         r_scale = np.asarray(r_scale, dtype=float)
         if r_scale.shape != (3,) or not np.all(r_scale > 0.0):
             raise ValueError(
@@ -153,6 +165,8 @@ class ActiveFaultIsolator:
         self.c3 = float(c3)
         self.rule = rule
         self.identifier = identifier
+        self.sequential = sequential
+        self.duration_s = float(duration_s)
         # the last span_s seconds of samples, at most as many as span_s holds at fdd.rate_hz (a
         # source at that rate fills it exactly, a slower one keeps the same seconds)
         self.span_s = float(preroll_s + max_phase_s)
@@ -179,6 +193,8 @@ class ActiveFaultIsolator:
         w_hat: the health estimate in force during the phase.
         """
         if self._phase is not None and self._phase.t0 == t0:
+            if self.sequential is not None and duration_s > self._phase.duration:
+                self._phase.duration = float(duration_s)  # the next check point
             return
         if self.last_result is not None and self.last_result.t0 == t0:
             return  # that phase is decided already (its commands may still be arriving)
@@ -236,26 +252,79 @@ class ActiveFaultIsolator:
             return None
         half = 0.5 * self.dt
         end = ph.t0 + ph.duration
+        interim = None
         if t >= end - half:
-            return self._finish(t)
-        if t >= end - self.window_s - half:
+            if self.sequential is None or ph.duration >= self.duration_s - half:
+                return self._finish(t)
+            if ph.checked_end == end:
+                return None  # answered; the next check point is not announced yet
+            interim = self._check_point(t, ph, end)
+            if self._phase is None:
+                return interim
+        if self.sequential is not None or t >= end - self.window_s - half:
             vel = _float_values(x2, ())
             if len(vel) != 3 or not (
                 math.isfinite(vel[0]) and math.isfinite(vel[1]) and math.isfinite(vel[2])
             ):
                 ph.non_finite += 1
-                return None
+                return interim
             ph.stamps.append(t)
             ph.velocities.append(vel)
-        return None
+        return interim
+
+    def _check_point(self, t: float, ph: _Phase, end: float) -> IsolationResult:
+        """
+        Judge a check point of the sequential window (afd_timing.py).
+
+        The phase's result when the rule accepts it (the phase is over), else an invalid result
+        saying so (the supervisor injects on to the next check point).
+        """
+        assert self.sequential is not None, 'sequential window only'
+        result = self._evaluate(t, ph, end)
+        ident = result.identification
+        verdict = Verdict(
+            result.decision if result.valid else None,
+            ident.thrusters if ident is not None and ident.valid else (),
+            result.w_hat.copy(),
+            float(np.max(self.r_scale * result.r)) if result.valid else math.inf,
+            ident.response_n if ident is not None else math.nan,
+        )
+        before, ph.verdict, ph.checked_end = ph.verdict, verdict, end
+        floor = self.identifier.min_response_n if self.identifier is not None else 0.0
+        if self.sequential.accepts(before, verdict, self.c3, floor):
+            self._phase = None
+            self.last_result = result
+            return result
+        return IsolationResult(
+            stamp=t,
+            t0=ph.t0,
+            decision=None,
+            r=result.r,
+            isolated_thruster=None,
+            w_hat=ph.w_hat.copy(),
+            valid=False,
+            reason=(
+                f'sequential window: undecided at {end - ph.t0:g} s ({verdict.decision}, '
+                f'thrusters {verdict.thrusters}); injecting on'
+            ),
+            window=result.window,
+        )
 
     def _finish(self, t: float) -> IsolationResult:
         ph = self._phase
         assert ph is not None, 'called while a phase runs'
         self._phase = None
-        end = ph.t0 + ph.duration
+        result = self._evaluate(t, ph, ph.t0 + ph.duration)
+        self.last_result = result
+        return result
+
+    def _evaluate(self, t: float, ph: _Phase, end: float) -> IsolationResult:
+        """Decide (15) on the velocities of [end - window_s, end), then identify on [t0, end)."""
         stamps = np.array(ph.stamps, dtype=float)
         velocities = np.array(ph.velocities, dtype=float).reshape(-1, 3)
+        if self.sequential is not None:  # the whole injection is kept: its last window_s
+            keep = stamps >= end - self.window_s - 0.5 * self.dt
+            stamps, velocities = stamps[keep], velocities[keep]
         excluded = ', '.join(
             f'{count} {what} samples left out'
             for count, what in ((ph.non_finite, 'non-finite'), (ph.out_of_order, 'out-of-order'))
@@ -293,7 +362,6 @@ class ActiveFaultIsolator:
                 reason=f'isolation window invalid: {check.reason}',
                 **common,
             )
-            self.last_result = result
             return result
         fault = float(np.max(self.r_scale * r)) > self.c3
         result = IsolationResult(
@@ -303,14 +371,13 @@ class ActiveFaultIsolator:
             **common,
         )
         if fault and self.identifier is not None:
-            self._apply_identification(result, ph)
-        self.last_result = result
+            self._apply_identification(result, ph, end)
         return result
 
-    def _apply_identification(self, result: IsolationResult, ph: _Phase) -> None:
+    def _apply_identification(self, result: IsolationResult, ph: _Phase, end: float) -> None:
         """Identify the faulty thruster of a phase decided a fault; into ``result``."""
         assert self.identifier is not None, 'called with an identifier'
-        ident = self._identify(ph)
+        ident = self._identify(ph, end)
         result.identification = ident
         if ident.valid:
             result.isolated_thruster = ident.thruster
@@ -330,7 +397,7 @@ class ActiveFaultIsolator:
         else:
             result.reason = f'fault isolated but not identified: {ident.reason}'
 
-    def _identify(self, ph: _Phase) -> IdentificationResult:
+    def _identify(self, ph: _Phase, end: float) -> IdentificationResult:
         assert self.identifier is not None, 'called with an identifier'
         rec = np.array(self._buffer)
         t = rec[:, 0]
@@ -342,5 +409,5 @@ class ActiveFaultIsolator:
             rec[:, 9:12],
             ph.w_hat,
             ph.t0,
-            ph.t0 + ph.duration,
+            end,
         )

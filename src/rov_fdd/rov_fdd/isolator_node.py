@@ -66,6 +66,9 @@ PARAMETERS = (
     'identification.max_drift',
     'identification.pair_margin',
     'identification.consistent_fit',
+    'afd_timing.window',
+    'afd_timing.agree_tol',
+    'afd_timing.quiet_ratio',
 )
 _CTL_W = len(CONTROL_RECORD_LAYOUT)
 _RES_W = len(RESIDUAL_RECORD_LAYOUT)

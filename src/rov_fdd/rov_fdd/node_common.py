@@ -129,6 +129,17 @@ FDD_PARAMETERS = {
             'AFD phases tried before a window without a decision is reported invalid',
             range=(1, 100),
         ),
+        Param('afd_timing.window', 'paper (fixed Delta t) | sequential (stop when decided)'),
+        Param('afd_timing.agree_tol', 'sequential: two check points agree on W_hat within this'),
+        Param(
+            'afd_timing.quiet_ratio',
+            'sequential: a disturbance stops with r under this share of c3 (or of min_response_n)',
+        ),
+        Param('afd_timing.settle', 'paper (fixed settle_s) | steady (start once steady)'),
+        Param('afd_timing.min_settle_s', 'steady settle: shortest hold before injecting, s'),
+        Param('afd_timing.steady_hold_s', 'steady settle: steady this long before injecting, s'),
+        Param('afd_timing.steady_speed_mps', 'steady settle: planar speed at most this, m/s'),
+        Param('afd_timing.steady_yaw_rate', 'steady settle: yaw rate at most this, rad/s'),
     )
 }
 """The FDD parameters of config/fdd.yaml, each node declares those it uses. Read-only but the

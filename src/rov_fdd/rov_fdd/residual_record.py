@@ -31,11 +31,11 @@ class ResidualRecord(RecordStream):
                 (x, y, psi),
                 active,
                 sup.current_t0 if active else 0.0,
-                sup.duration if active else 0.0,
+                sup.injection_s if active else 0.0,
                 (w1, w2, w3, w4),
             ).to_values()
         )
         live = sup.phase is not Phase.DETECTED and not (
-            active and t < sup.current_t0 + sup.duration - RECORD_LIVE_S
+            active and t < sup.current_t0 + sup.injection_s - RECORD_LIVE_S
         )
         return self.add(row, sup.phase is not Phase.NOMINAL, live)

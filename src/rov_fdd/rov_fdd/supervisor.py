@@ -64,6 +64,7 @@ import math
 from typing import Sequence
 
 import numpy as np
+from rov_fdd.afd_timing import Steadiness, SteadyRule
 from rov_fdd.sampling import GRID_TOLERANCE_S
 from rov_msgs_py.codecs import FddCommand
 
@@ -220,6 +221,8 @@ class Supervisor:
         rearm_max_s: float = math.inf,
         rearm_rise_window_s: float = math.inf,
         max_gap_s: float = math.inf,
+        check_points: Sequence[float] | None = None,
+        steady: SteadyRule | None = None,
     ) -> None:
         """
         Set the supervisor's timing and thresholds (see the module docstring).
@@ -230,6 +233,9 @@ class Supervisor:
         of the detector's observer (it restarts on such a gap in its input), so the warm-up
         starts again, whether or not its invalid sample arrived (max_gap_s = inf: only that
         sample counts). rov_fdd.config.build_supervisor passes the values of fdd.yaml.
+        check_points: the injection lengths (s) at which the isolator judges a sequential window
+        (rov_fdd.afd_timing), the last Delta t; None: Delta t only (the paper). steady: the
+        steady settle's rule (None: settle_s always, the paper); `note_motion` feeds it.
         """
         w_hat0 = np.asarray(w_hat0, dtype=float)
         _check_arguments(
@@ -268,6 +274,13 @@ class Supervisor:
         self._t_released = -math.inf
         self.rearm_rise_n = float(rearm_rise_n)
         self.decision_timeout_s = float(decision_timeout_s)
+        points = (self.duration,) if check_points is None else tuple(map(float, check_points))
+        if not points or abs(points[-1] - self.duration) > 1e-9 or list(points) != sorted(points):
+            raise ValueError(
+                f'supervisor: check points must increase to Delta t {self.duration}, got {points}'
+            )
+        self.check_points = points
+        self._steadiness = Steadiness(steady) if steady is not None else None
         self._init_state()
 
     def _init_state(self) -> None:
@@ -290,6 +303,7 @@ class Supervisor:
         self.last_isolated: int | None = None
         self._t_enter = 0.0
         self._t0 = math.nan
+        self._point = 0  # the check point the injection runs to (check_points)
         self._exceed_since: float | None = None
         self._below_since: float | None = None
         # (t, excess) of the samples since the release, from the last at or before t - 2 W on
@@ -324,7 +338,7 @@ class Supervisor:
                 t0 if math.isfinite(t0) else 0.0,
                 self.amplitude,
                 self.frequency,
-                self.duration,
+                self.check_points[self._point],
             )
         t0 = self._t0 if phase is _DECIDING or phase is _IDENTIFYING else 0.0
         return FddCommand(t, True, False, t0 if math.isfinite(t0) else 0.0, 0.0, 0.0, 0.0)
@@ -425,6 +439,16 @@ class Supervisor:
     def current_t0(self) -> float:
         return self._t0
 
+    @property
+    def injection_s(self) -> float:
+        """Return the injection length (s from t0) now commanded: the current check point."""
+        return self.check_points[self._point]
+
+    def note_motion(self, t: float, x2: Vector) -> None:
+        """Take a measured velocity (x_dot, y_dot, psi_dot) for the steady settle, if used."""
+        if self._steadiness is not None:
+            self._steadiness.note(t, x2)
+
     # --- inputs ---
     def step(
         self, t: float, norm: float, threshold: float, valid: bool = True
@@ -438,7 +462,7 @@ class Supervisor:
         """
         if self.phase is _DECIDING:
             self._pending.append((t, norm, threshold, valid, False))
-            if t - (self._t0 + self.duration) > self.decision_timeout_s:
+            if t - (self._t0 + self.injection_s) > self.decision_timeout_s:
                 self._undecided(
                     self._pending[0][0],
                     [math.nan] * 3,
@@ -512,8 +536,11 @@ class Supervisor:
             elif valid and self.detection_enabled:
                 self._nominal(t, norm, threshold)
         elif self.phase is Phase.DETECTED:
-            if t - self._t_enter >= self.settle_s - 1e-9:
+            held = t - self._t_enter
+            steady = self._steadiness is not None and self._steadiness.settled(t, held)
+            if held >= self.settle_s - 1e-9 or steady:
                 self._t0 = t
+                self._point = 0
                 self.phases[-1].t_start = t
                 self._enter(
                     t,
@@ -522,7 +549,7 @@ class Supervisor:
                     f'f = {self.frequency:g} Hz for {self.duration:g} s',
                 )
         elif self.phase is _INJECTING:
-            if t >= self._t0 + self.duration - 1e-9:
+            if t >= self._t0 + self.check_points[self._point] - 1e-9:
                 self.phases[-1].t_end = t
                 self._enter(t, Phase.DECIDING, 'injection over; waiting for the isolation result')
         elif self.phase is _IDENTIFYING:
@@ -620,7 +647,18 @@ class Supervisor:
         t = self._pending[0][0] if self._pending else (self._last_t or t0 + self.duration)
         r = [float(v) for v in r]
         w_new = np.asarray(w_hat, dtype=float)
-        if not valid or decision not in ('fault', 'disturbance'):
+        if not valid and self._point < len(self.check_points) - 1:
+            # a sequential window undecided at a check point: inject on to the next one
+            self._point += 1
+            self.phases[-1].t_end = math.nan
+            self._enter(
+                t,
+                Phase.INJECTING,
+                f'undecided after {self.check_points[self._point - 1]:g} s '
+                f'({reason or "no reason given"}); injecting on to '
+                f'{self.check_points[self._point]:g} s',
+            )
+        elif not valid or decision not in ('fault', 'disturbance'):
             self._undecided(t, r, reason or 'the isolator gave no reason')
         elif decision == 'disturbance':
             self._log(t, 'info', f'decision: disturbance (r = {r}); W_hat unchanged')
@@ -712,6 +750,7 @@ class Supervisor:
                 'afd_retry',
             )
             self._t0 = t
+            self._point = 0
             rec.t_start, rec.t_end = t, math.nan
             self._enter(
                 t, Phase.INJECTING, f'repeated injection u_aux (11) for {self.duration:g} s'

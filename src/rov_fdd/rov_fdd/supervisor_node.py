@@ -96,6 +96,15 @@ PARAMETERS = (
     'supervisor.afd_tries',
     'supervisor.rearm_max_s',
     'supervisor.rearm_rise_window_s',
+    'identification.skip_s',
+    'afd_timing.window',
+    'afd_timing.agree_tol',
+    'afd_timing.quiet_ratio',
+    'afd_timing.settle',
+    'afd_timing.min_settle_s',
+    'afd_timing.steady_hold_s',
+    'afd_timing.steady_speed_mps',
+    'afd_timing.steady_yaw_rate',
 )
 __all__ = ['main', 'STALE_RESIDUAL', 'SupervisorNode']
 W_HAT_LABELS = ('w1', 'w2', 'w3', 'w4')

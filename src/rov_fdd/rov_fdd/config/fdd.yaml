@@ -185,3 +185,28 @@
       # injections in all; after the last its decision is "invalid". 3 = two repeats, 20 s more hold at
       # most. Chosen, not from the paper.
       afd_tries: 3
+    # A shorter AFD phase than the paper's (issue 27; rov_fdd/afd_timing.py). `paper` for both keeps the
+    # paper's fixed settle_s and Delta t exactly; config/fdd_short_afd.yaml selects the shorter ones.
+    afd_timing:
+      # paper | sequential; sequential: the injection is judged every period 1/f from identification.skip_s
+      # + 1/f on (4, 6, 8 s, then Delta t = 10 s) and stops when two successive check points agree. Chosen.
+      window: paper
+      # 1; the health estimates of two successive check points (the same thruster) agree within this: a
+      # third of issue 27's |w_hat - w| p95 target of 0.03. Chosen.
+      agree_tol: 0.01
+      # 1; two successive 'disturbance' check points stop the injection when each has ||R r||_inf at most
+      # this share of c3, or a force response at f beyond W_hat at most this share of
+      # identification.min_response_n. Chosen: half, a margin for the shorter window's larger noise.
+      quiet_ratio: 0.5
+      # paper | steady; steady: the injection starts after min_settle_s once the vehicle is steady (below).
+      settle: paper
+      # s; shortest hold before the injection. Chosen: the frozen reference's hard braking takes about 1 s
+      # from 1.5 m/s (closed loop, paper scenario, speed 0.15-0.23 m/s 1 s after each of its detections).
+      min_settle_s: 1.0
+      # s; the vehicle must have been steady this long. Chosen: 100 samples at 200 Hz.
+      steady_hold_s: 0.5
+      # m/s; planar speed at most this is steady. Chosen: over the 0.28 m/s of the return to the held
+      # position after the braking (same runs), which the identification's regressor models.
+      steady_speed_mps: 0.3
+      # rad/s; yaw rate at most this is steady. Chosen: over the 0.05 rad/s of the same runs.
+      steady_yaw_rate: 0.1
