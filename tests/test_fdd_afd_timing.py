@@ -146,3 +146,63 @@ def test_the_paper_scenario_in_the_short_configuration_same_decisions_shorter_ph
     np.testing.assert_allclose(short['w_hat_final'], paper['w_hat_final'], atol=0.02)
     for p, s in zip(paper['afd_phases'], short['afd_phases']):
         assert s['t_end'] - s['t_detect'] < p['t_end'] - p['t_detect'] - 2.0
+
+
+class _Outbox:
+    """The supervisor step's outputs, kept (rov_fdd.supervisor_io.Outbox)."""
+
+    def __init__(self):
+        self.commands, self.logs, self.statuses = [], [], []
+
+    def command(self, cmd):
+        self.commands.append(cmd)
+
+    def w_hat(self, w_hat):
+        pass
+
+    def status(self, report):
+        self.statuses.append(report)
+
+    def record_rows(self, rows):
+        pass
+
+    def diagnostics(self):
+        pass
+
+    def log(self, level, text):
+        self.logs.append((level, text))
+
+
+def test_the_node_step_injects_on_at_an_undecided_check_point_without_an_error():
+    from rov_fdd.supervisor_io import ERROR, OK, StepSettings
+    from rov_fdd.supervisor_step import SupervisorStep
+    from rov_msgs_py.codecs import Isolation, Residual
+
+    out = _Outbox()
+    step = SupervisorStep(
+        lambda: build_supervisor(SHORT), StepSettings(1.0, 1.0, 1.0, 1.0, 10.0, 5.0, 100),
+        lambda w: 'healthy', out, 0.0,
+    )
+    step.on_control_w_hat([1.0] * 4, 0.0)
+    sup = step.supervisor
+    k = 0
+    while sup.phase is not Phase.DECIDING:
+        t = k * DT
+        level = 900.0 if t >= 20.0 else 100.0
+        step.on_residual(Residual((0.0, 0.0, 0.0), level, 400.0, t).to_values(), 0.0)
+        k += 1
+    t0 = sup.current_t0
+    undecided_result = Isolation(k * DT, t0, None, (0.0,) * 3, None, (1.0,) * 4, False)
+    step.on_isolation(undecided_result.to_values(), 0.0)
+    assert sup.phase is Phase.INJECTING and sup.current_t0 == t0
+    assert sup.injection_s == sup.check_points[1]
+    assert step.level == OK and out.commands[-1].duration == sup.check_points[1]
+    # at Delta t an invalid result is the paper's: a problem, and the injection is repeated
+    while sup.injection_s < sup.check_points[-1] or sup.phase is not Phase.DECIDING:
+        if sup.phase is Phase.DECIDING:
+            step.on_isolation(undecided_result.to_values(), 0.0)
+            continue
+        step.on_residual(Residual((0.0,) * 3, 900.0, 400.0, k * DT).to_values(), 0.0)
+        k += 1
+    step.on_isolation(undecided_result.to_values(), 0.0)
+    assert step.level == ERROR and sup.current_t0 != t0

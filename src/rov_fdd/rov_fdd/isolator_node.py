@@ -10,7 +10,9 @@ send only while a phase is pending or running, from the hold at detection: first
 rows in batches, and every step near the end of the injection; so outside AFD phases this node
 receives nothing. Rows are paired by stamp, in stamp order (a row without its partner is dropped);
 u = u_c + u_aux clipped to +-u_max as the thrusters are. At the first sample with t >= t0 + Delta t
-it publishes /rov/fdd/isolation (ISOLATION_LAYOUT). A window with a non-finite or missing sample
+it publishes /rov/fdd/isolation (ISOLATION_LAYOUT); with afd_timing.window sequential also at each
+check point the supervisor commands as the phase's end, invalid while undecided (afd_timing.py;
+logged at info, not a result for the diagnostics). A window with a non-finite or missing sample
 gives valid = 0 (no decision); an identification record with one gives no new W_hat.
 /diagnostics (rov_msgs_py.diagnostics): 'isolation' (the last result, samples paired and rows
 dropped; WARN after a result without a valid decision; published at once with each result).
@@ -191,6 +193,10 @@ class IsolatorNode(ros.Node):
         u = np.clip(np.array(c[5:9]) + np.array(c[9:13]), -self.u_max, self.u_max)
         result = self.isolator.step(key * 1e-9, c[2:5], c[1], u, c[13:16], r[1:4])
         if result is None:
+            return
+        if self.isolator.active:  # a sequential window's undecided check point: it injects on
+            self.get_logger().info(f'AFD phase t0 = {result.t0:.3f} s: {result.reason}')
+            self._pub.publish(array_msg(result.message().to_values(), ISOLATION_LAYOUT))
             return
         self.results.append(result)
         ident = result.identification

@@ -18,7 +18,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 from rov_fdd.residual_record import ResidualRecord
-from rov_fdd.supervisor import Supervisor
+from rov_fdd.supervisor import Phase, Supervisor
 from rov_fdd.supervisor_io import (
     ERROR,
     OK,
@@ -189,7 +189,9 @@ class SupervisorStep:
             iso.valid,
             '' if iso.valid else 'isolator reported invalid samples in the window',
         )
-        if not iso.valid or iso.decision is None:
+        # a sequential window's undecided check point goes on with the same injection: no problem
+        injecting_on = sup.phase is Phase.INJECTING and sup.current_t0 == iso.t0
+        if (not iso.valid or iso.decision is None) and not injecting_on:
             self.set_problem(ERROR, f'AFD phase t0 = {iso.t0:.3f} s without a valid decision')
         return out
 
