@@ -79,7 +79,7 @@ def undecided(sup, t):
 def test_an_undecided_check_point_injects_on_with_the_same_t0_then_a_fault_ends_it_early():
     sup = build_supervisor(SHORT)
     points = sup.check_points
-    assert points == pytest.approx((4.0, 6.0, 8.0, 10.0))
+    assert points == pytest.approx((3.0, 5.0, 7.0, 9.0, 10.0))  # afd_timing.skip_s 1 s
     answers = [undecided, fault_on_3]
 
     def on_deciding(s, t):
@@ -101,7 +101,7 @@ def test_the_last_check_point_decides_as_the_paper_does():
     sup = build_supervisor(SHORT)
     script = Script(sup)
     # detection at 20.1 s, injection from 28.1 s (no motion fed: the full settle), check points
-    # to 38.1 s; the retry's first check point would come at 42.1 s
+    # to 38.1 s; the retry's first check point would come at 41.1 s
     script.run(40.0, lambda t: 900.0 if 20.0 <= t < 21.0 else 100.0, on_deciding=undecided)
     ph = sup.phases[0]
     # undecided at Delta t is an invalid result: the paper's repeat (afd_tries) starts

@@ -5,9 +5,11 @@ The paper (5.1) injects u_aux (11) for a fixed Delta t = 10 s after a fixed sett
 holds the two rules of the `sequential` window and the `steady` settle (fdd.yaml `afd_timing`):
 
 Sequential window. The injection is judged at check points T_k = skip_s + k / f (k = 1, 2, ...,
-whole periods of f in the identification's DFT window [t0 + skip_s, t0 + T_k)) and at Delta t,
-the last. At each the isolator evaluates (15) and the identification on the window so far; the
-phase stops at T_k when the two last check points agree (`SequentialRule.accepts`):
+whole periods of f in the identification's DFT window [t0 + skip_s, t0 + T_k); skip_s of
+afd_timing, shorter than the identification's) and at Delta t, the last (the paper's window).
+At each the isolator evaluates (15) on the last window_s (or the injection so far, if shorter)
+and the identification on the window so far; the phase stops at T_k when the two last check
+points agree (`SequentialRule.accepts`):
   - fault: both identified the same thruster(s) and their health estimates differ by at most
     `agree_tol` (the estimate is the Goertzel least-squares value of identification.py, so the
     difference of two nested windows bounds how far the shorter one is from the longer);
@@ -58,12 +60,13 @@ class SequentialRule:
 
     agree_tol: float
     quiet_ratio: float
+    skip_s: float = 0.0
 
     def __post_init__(self) -> None:
-        if not (self.agree_tol > 0.0 and 0.0 < self.quiet_ratio <= 1.0):
+        if not (self.agree_tol > 0.0 and 0.0 < self.quiet_ratio <= 1.0 and self.skip_s >= 0.0):
             raise ValueError(
-                f'afd_timing: need agree_tol > 0 and 0 < quiet_ratio <= 1, got {self.agree_tol}, '
-                f'{self.quiet_ratio}'
+                f'afd_timing: need agree_tol > 0, 0 < quiet_ratio <= 1 and skip_s >= 0, got '
+                f'{self.agree_tol}, {self.quiet_ratio}, {self.skip_s}'
             )
 
     def accepts(

@@ -91,6 +91,7 @@ def sequential_rule(p: dict[str, Any]) -> SequentialRule | None:
     return SequentialRule(
         agree_tol=_float(p, 'afd_timing.agree_tol'),
         quiet_ratio=_float(p, 'afd_timing.quiet_ratio'),
+        skip_s=_float(p, 'afd_timing.skip_s'),
     )
 
 
@@ -108,12 +109,10 @@ def steady_rule(p: dict[str, Any]) -> SteadyRule | None:
 
 def _check_points(p: dict[str, Any]) -> tuple[float, ...] | None:
     """Return the supervisor's check points: None (Delta t only) for the paper's window."""
-    if sequential_rule(p) is None:
+    rule = sequential_rule(p)
+    if rule is None:
         return None
-    return check_points(
-        _float(p, 'identification.skip_s'), _float(p, 'afd.frequency_hz'),
-        _float(p, 'afd.duration_s'),
-    )
+    return check_points(rule.skip_s, _float(p, 'afd.frequency_hz'), _float(p, 'afd.duration_s'))
 
 
 def _vector(p: dict[str, Any], name: str, n: int) -> np.ndarray:

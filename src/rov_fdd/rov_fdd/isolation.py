@@ -199,7 +199,8 @@ class ActiveFaultIsolator:
         if self.last_result is not None and self.last_result.t0 == t0:
             return  # that phase is decided already (its commands may still be arriving)
         w_hat = np.asarray(w_hat, dtype=float)
-        if not (math.isfinite(t0) and duration_s >= self.window_s):
+        shortest = self.window_s if self.sequential is None else 0.0  # check points may be shorter
+        if not (math.isfinite(t0) and duration_s >= shortest and duration_s > 0.0):
             raise ValueError(
                 f'isolation: phase t0 {t0} must be finite and Delta t {duration_s} >= window '
                 f'{self.window_s}'
@@ -319,11 +320,17 @@ class ActiveFaultIsolator:
         return result
 
     def _evaluate(self, t: float, ph: _Phase, end: float) -> IsolationResult:
-        """Decide (15) on the velocities of [end - window_s, end), then identify on [t0, end)."""
+        """
+        Decide (15) on the velocities of [end - window_s, end), then identify on [t0, end).
+
+        A sequential window's check point shorter than window_s takes the injection so far.
+        """
         stamps = np.array(ph.stamps, dtype=float)
         velocities = np.array(ph.velocities, dtype=float).reshape(-1, 3)
+        window_s = self.window_s
         if self.sequential is not None:  # the whole injection is kept: its last window_s
-            keep = stamps >= end - self.window_s - 0.5 * self.dt
+            window_s = min(window_s, end - ph.t0)
+            keep = stamps >= end - window_s - 0.5 * self.dt
             stamps, velocities = stamps[keep], velocities[keep]
         excluded = ', '.join(
             f'{count} {what} samples left out'
@@ -332,7 +339,7 @@ class ActiveFaultIsolator:
         )
         period = nominal_period([row[0] for row in self._buffer])
         check = check_window(
-            stamps, end - self.window_s, end, period, self.frequency_hz, self.rule, excluded
+            stamps, end - window_s, end, period, self.frequency_hz, self.rule, excluded
         )
         r = np.full(3, math.nan)
         noise_gain = math.nan
@@ -401,6 +408,10 @@ class ActiveFaultIsolator:
         assert self.identifier is not None, 'called with an identifier'
         rec = np.array(self._buffer)
         t = rec[:, 0]
+        start = ph.t0
+        if self.sequential is not None and end < ph.t0 + self.duration_s - 0.5 * self.dt:
+            # a check point before Delta t: its DFT window starts afd_timing.skip_s after t0
+            start -= self.identifier.skip_s - self.sequential.skip_s
         return self.identifier.identify(
             t,
             rec[:, 1],
@@ -408,6 +419,6 @@ class ActiveFaultIsolator:
             rec[:, 6:9],
             rec[:, 9:12],
             ph.w_hat,
-            ph.t0,
+            start,
             end,
         )

@@ -71,6 +71,7 @@ PARAMETERS = (
     'afd_timing.window',
     'afd_timing.agree_tol',
     'afd_timing.quiet_ratio',
+    'afd_timing.skip_s',
 )
 _CTL_W = len(CONTROL_RECORD_LAYOUT)
 _RES_W = len(RESIDUAL_RECORD_LAYOUT)

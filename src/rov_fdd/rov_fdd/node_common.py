@@ -135,6 +135,7 @@ FDD_PARAMETERS = {
             'afd_timing.quiet_ratio',
             'sequential: a disturbance stops with r under this share of c3 (or of min_response_n)',
         ),
+        Param('afd_timing.skip_s', 'sequential: check points start this long after t0, s'),
         Param('afd_timing.settle', 'paper (fixed settle_s) | steady (start once steady)'),
         Param('afd_timing.min_settle_s', 'steady settle: shortest hold before injecting, s'),
         Param('afd_timing.steady_hold_s', 'steady settle: steady this long before injecting, s'),

@@ -100,6 +100,7 @@ PARAMETERS = (
     'afd_timing.window',
     'afd_timing.agree_tol',
     'afd_timing.quiet_ratio',
+    'afd_timing.skip_s',
     'afd_timing.settle',
     'afd_timing.min_settle_s',
     'afd_timing.steady_hold_s',

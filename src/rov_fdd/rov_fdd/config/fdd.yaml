@@ -188,8 +188,8 @@
     # A shorter AFD phase than the paper's (issue 27; rov_fdd/afd_timing.py). `paper` for both keeps the
     # paper's fixed settle_s and Delta t exactly; config/fdd_short_afd.yaml selects the shorter ones.
     afd_timing:
-      # paper | sequential; sequential: the injection is judged every period 1/f from identification.skip_s
-      # + 1/f on (4, 6, 8 s, then Delta t = 10 s) and stops when two successive check points agree. Chosen.
+      # paper | sequential; sequential: the injection is judged every period 1/f from skip_s + 1/f on
+      # (3, 5, 7, 9 s, then Delta t = 10 s) and stops when two successive check points agree. Chosen.
       window: paper
       # 1; the health estimates of two successive check points (the same thruster) agree within this: a
       # third of issue 27's |w_hat - w| p95 target of 0.03. Chosen.
@@ -198,11 +198,18 @@
       # this share of c3, or a force response at f beyond W_hat at most this share of
       # identification.min_response_n. Chosen: half, a margin for the shorter window's larger noise.
       quiet_ratio: 0.5
+      # s; the check points' DFT windows start this long after t0 (identification.skip_s, 2 s, at Delta t):
+      # check points 3, 5, 7, 9 s, the earliest stop at 5 s. Chosen: with the steady settle the fault began
+      # about 3 s (detection delay and settle) before t0, and the LPF (9) holds the pre-fault past for
+      # about 2 s; 1 s is half the paper's skip.
+      skip_s: 1.0
       # paper | steady; steady: the injection starts after min_settle_s once the vehicle is steady (below).
       settle: paper
       # s; shortest hold before the injection. Chosen: the frozen reference's hard braking takes about 1 s
-      # from 1.5 m/s (closed loop, paper scenario, speed 0.15-0.23 m/s 1 s after each of its detections).
-      min_settle_s: 1.0
+      # from 1.5 m/s (closed loop, paper scenario, speed 0.15-0.23 m/s 1 s after each of its detections),
+      # but with plant/model error an injection from 1 s on made false fault decisions on healthy thrusters
+      # (probe, campaign seed 99: 3 of 10 phases of 6 runs, w_hat 0.96-0.98) and from 3 s on none.
+      min_settle_s: 3.0
       # s; the vehicle must have been steady this long. Chosen: 100 samples at 200 Hz.
       steady_hold_s: 0.5
       # m/s; planar speed at most this is steady. Chosen: over the 0.28 m/s of the return to the held
