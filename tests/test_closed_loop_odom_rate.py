@@ -4,14 +4,14 @@ import argparse
 
 import numpy as np
 import pytest
-from rov_bringup import calibration, campaign
-from rov_bringup.closed_loop import main as closed_loop_main
-from rov_bringup.closed_loop import run
+from rov_eval import calibration, campaign
+from rov_eval.closed_loop import main as closed_loop_main
+from rov_eval.closed_loop import run
 
 
 def short(scenario: str, duration_s: float) -> dict:
     """Return a bundled scenario's document cut to duration_s (no event in it happens sooner)."""
-    from rov_sim.scenario import SCENARIO_DIR
+    from rov_scenario.scenario import SCENARIO_DIR
     import yaml
 
     doc = yaml.safe_load((SCENARIO_DIR / f'{scenario}.yaml').read_text())

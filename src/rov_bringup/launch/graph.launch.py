@@ -9,6 +9,7 @@ record -a`), restarts no crashed node and pins no CPU. The nodes are rov_bringup
 package, executable, node name, parameter file). Each node gets its package's parameter file, then
 params:= (a user's file over it), then the launch arguments (vehicle:= as `vehicle_file`;
 odom_rate:= as the simulator's `odom_rate_hz` and the controller's `realtime_rate_hz`;
+plant_error:= as the simulator's `plant_error`;
 discovery:= sets ROS_AUTOMATIC_DISCOVERY_RANGE: run_graph's options); the controller gets the
 scenario's reference and nominal current as parameters (rov_bringup.graph.controller_parameters),
 the simulator the scenario itself. As in
@@ -18,11 +19,11 @@ the scenario. With sim:=false the simulator is left out and a vehicle driver pro
 as run_graph --no-sim, that implies realtime mode and use_sim_time false unless mode:= or
 use_sim_time:= is given (rov_bringup.graph.launch_timing; mode:=lockstep with sim:=false is for a
 lockstep simulator started elsewhere that publishes /clock), and the launch runs until Ctrl-C.
-driver:= picks the vehicle side as run_graph --driver does: sim (the simulator), vehicle (rov_sim
-vehicle_driver_node) or ardusub (rov_sim ardusub_driver_node on mavlink:=, as run_graph
---driver ardusub --mavlink URL; with vehicle:=ardusub_sitl it applies the scenario's events to
-SITL), each driver with its package's parameter file, params:= and vehicle:=, realtime and wall
-time like sim:=false (rov_bringup.graph.launch_driver, driver_parameters).
+driver:= picks the vehicle side as run_graph --driver does: sim (the simulator), vehicle
+(rov_driver vehicle_driver_node) or ardusub (rov_driver ardusub_driver_node on mavlink:=, as
+run_graph --driver ardusub --mavlink URL; with vehicle:=ardusub_sitl it applies the scenario's
+events to SITL), each driver with its package's parameter file, params:= and vehicle:=, realtime
+and wall time like sim:=false (rov_bringup.graph.launch_driver, driver_parameters).
 record:=true records every topic with `ros2 bag record` (MCAP) where rosbag2 is installed, and is
 refused with a clear error where it is not; scripts/run_graph.sh writes its own MCAP recording.
 
@@ -76,6 +77,8 @@ from rov_bringup.graph import (
     odom_rate,
     odom_rate_parameters,
     params_overlay,
+    plant_error,
+    plant_error_parameters,
     profile_params,
     reads_vehicle,
     ros_argument,
@@ -85,7 +88,7 @@ from rov_bringup.graph import (
     VEHICLE_PARAMETER,
     vehicle_profile,
 )
-from rov_sim.scenario import load_scenario
+from rov_scenario.scenario import load_scenario
 
 
 def _config(package: str, name: str) -> str:
@@ -168,17 +171,20 @@ def _driver(context) -> str | None:
 
 def _rates(context, n) -> dict:
     """
-    Return the parameters odom_rate:= sets on node `n` (rov_bringup.graph.odom_rate_parameters).
+    Return the parameters odom_rate:= and plant_error:= set on node `n` (rov_bringup.graph).
 
-    Checked as run_graph checks --odom-rate: RuntimeError in one line.
+    Checked as run_graph checks --odom-rate and --plant-error: RuntimeError in one line.
     """
     try:
         rate = odom_rate(LaunchConfiguration('odom_rate').perform(context))
+        bound = plant_error(LaunchConfiguration('plant_error').perform(context))
     except ValueError as exc:
-        raise RuntimeError(f'odom_rate:= {exc}') from None
-    if rate is not None and not _timing(context)[0]:
-        raise RuntimeError("odom_rate:= is the simulator's odometry rate: not with sim:=false")
-    return odom_rate_parameters(n, rate)
+        raise RuntimeError(f'odom_rate:= / plant_error:= {exc}') from None
+    if (rate is not None or bound is not None) and not _timing(context)[0]:
+        raise RuntimeError(
+            "odom_rate:= and plant_error:= are the simulator's: not with sim:=false"
+        )
+    return {**odom_rate_parameters(n, rate), **plant_error_parameters(n, bound)}
 
 
 def _timing(context) -> tuple:
@@ -378,7 +384,7 @@ def generate_launch_description() -> LaunchDescription:
 
 
 def _run_arguments() -> list:
-    """Return the launch arguments scenario, mode, seed, vehicle, params, odom_rate, discovery."""
+    """Return the arguments scenario, mode, seed, vehicle, params, odom_rate, plant_error, ..."""
     return [
         DeclareLaunchArgument(
             'scenario', default_value='paper', description='scenario name or YAML path'
@@ -411,6 +417,12 @@ def _run_arguments() -> list:
             "(10, 25, 50, 100, 200: it must divide sim.yaml rate_hz; '': odom_rate_hz, 200)",
         ),
         DeclareLaunchArgument(
+            'plant_error',
+            default_value='',
+            description="the simulated plant's plant/model error bound, as run_graph "
+            "--plant-error (e.g. 0.15; '': the profile exactly)",
+        ),
+        DeclareLaunchArgument(
             'discovery',
             default_value='',
             description=f'{DISCOVERY_VARIABLE}: ' + ' or '.join(DISCOVERY)
@@ -432,7 +444,7 @@ def _vehicle_side_arguments() -> list:
             'driver',
             default_value='',
             description='the vehicle side, as run_graph --driver: sim (the simulator), '
-            'vehicle (rov_sim vehicle_driver_node) or ardusub (rov_sim ardusub_driver_node, '
+            'vehicle (rov_driver vehicle_driver_node) or ardusub (rov_driver ardusub_driver_node, '
             "MAVLink on mavlink:=), realtime unless mode:= says otherwise ('': follows sim:=)",
         ),
         DeclareLaunchArgument(

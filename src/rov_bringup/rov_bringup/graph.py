@@ -110,7 +110,7 @@ def controller_parameters(scenario) -> dict[str, Any]:
     Return the controller's `reference.*` and `current_estimate.*` parameters for a scenario.
 
     Return the controller's `reference.*` and `current_estimate.*` parameters for a scenario
-    (`rov_sim.scenario.Scenario`): each key of its `reference` block (keys it leaves out keep
+    (`rov_scenario.scenario.Scenario`): each key of its `reference` block (keys it leaves out keep
     controller.yaml's values) and its nominal current. Numbers are given as doubles, the type the
     controller declares them with. A reference key the controller does not declare is an error
     (ValueError), as the controller itself would reject it.
@@ -244,6 +244,33 @@ def odom_rate_parameters(n: GraphNode, rate: float | None) -> dict[str, float]:
     return {name: float(rate)} if name and rate is not None else {}
 
 
+PLANT_ERROR_PARAMETER = 'plant_error'
+"""run_graph --plant-error, launch plant_error:=: the simulator's plant/model error bound (sim.yaml
+plant_error; rov_sim.plant_error). The other nodes keep the profile: the model."""
+
+
+def plant_error(option: str | float | None) -> float | None:
+    """
+    Return the bound of run_graph --plant-error / launch plant_error:= (None or '': not given).
+
+    ValueError in one line unless it is a fraction in [0, 1).
+    """
+    if option is None or option == '':
+        return None
+    try:
+        bound = float(option)
+    except (TypeError, ValueError):
+        raise ValueError(f'plant error {option!r}: expected a fraction, e.g. 0.15') from None
+    if not (math.isfinite(bound) and 0.0 <= bound < 1.0):
+        raise ValueError(f'plant error {option!r}: expected a fraction in [0, 1)')
+    return bound
+
+
+def plant_error_parameters(n: GraphNode, bound: float | None) -> dict[str, float]:
+    """Return the parameter --plant-error sets on node `n` (the simulator's; {} otherwise)."""
+    return {PLANT_ERROR_PARAMETER: bound} if n.executable == SIMULATOR and bound else {}
+
+
 DISCOVERY_VARIABLE = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
 DISCOVERY = {'localhost': 'LOCALHOST', 'subnet': 'SUBNET'}
 """run_graph --discovery, launch discovery:=: the ROS_AUTOMATIC_DISCOVERY_RANGE of the graph."""
@@ -367,27 +394,27 @@ def run_mode(sim: bool, mode: str | None = None) -> str:
 
 VEHICLE_DRIVERS = {
     'vehicle': GraphNode(
-        'rov_sim',
+        'rov_driver',
         'vehicle_driver_node',
         'rov_vehicle_driver',
         'vehicle_driver.yaml',
-        'rov_sim.vehicle_driver_node:VehicleDriverNode',
+        'rov_driver.vehicle_driver_node:VehicleDriverNode',
     ),
     'ardusub': GraphNode(
-        'rov_sim',
+        'rov_driver',
         'ardusub_driver_node',
         'rov_ardusub_driver',
         'ardusub_driver.yaml',
-        'rov_sim.ardusub_driver_node:ArduSubDriverNode',
+        'rov_driver.ardusub_driver_node:ArduSubDriverNode',
     ),
 }
 """The vehicle drivers that run in place of the simulator: the project's own (a lab's navigation
-and thruster outputs: rov_sim vehicle_driver_node) and the ArduSub one (MAVLink); started by
+and thruster outputs: rov_driver vehicle_driver_node) and the ArduSub one (MAVLink); started by
 run_graph --driver ardusub and launch driver:=vehicle | ardusub."""
 LAUNCH_DRIVERS = ('sim', *VEHICLE_DRIVERS)
 SITL_VEHICLE = 'ardusub_sitl'
 """The vehicle profile of ArduSub SITL: with it the ArduSub driver applies the scenario's events
-to SITL (rov_sim.sitl_events)."""
+to SITL (rov_driver.sitl_events)."""
 
 
 def driver_parameters(
