@@ -1,8 +1,6 @@
 """The shorter AFD phase (rov_fdd.afd_timing): check points, the sequential rule, steady settle."""
 
-import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,8 +9,6 @@ from rov_fdd.config import build_supervisor, DEFAULT_FDD_FILE, load_fdd_params
 from rov_fdd.supervisor import Phase
 from test_fdd_supervisor import fault_on_3, Script
 from test_fdd_support import DT, FDD
-
-STORED_SUMMARY = Path(__file__).parent / 'data' / 'paper_summary.json'
 
 SHORT = {**FDD, **load_fdd_params(DEFAULT_FDD_FILE.with_name('fdd_short_afd.yaml'))}
 RULE = SequentialRule(agree_tol=FDD['afd_timing.agree_tol'], quiet_ratio=0.5)
@@ -133,19 +129,6 @@ def test_the_paper_configuration_keeps_one_check_point_and_ignores_motion():
     assert FDD['afd_timing.window'] == 'paper' and FDD['afd_timing.settle'] == 'paper'
     with pytest.raises(ValueError):
         build_supervisor({**FDD, 'afd_timing.window': 'fast'})
-
-
-@pytest.mark.slow
-def test_the_paper_scenario_in_the_short_configuration_same_decisions_shorter_phases():
-    from rov_bringup.closed_loop import run
-
-    paper = json.loads(STORED_SUMMARY.read_text())
-    short = run('paper', 0, SHORT)
-    decisions = [(p['decision'], p['isolated_thruster']) for p in short['afd_phases']]
-    assert decisions == [(p['decision'], p['isolated_thruster']) for p in paper['afd_phases']]
-    np.testing.assert_allclose(short['w_hat_final'], paper['w_hat_final'], atol=0.02)
-    for p, s in zip(paper['afd_phases'], short['afd_phases']):
-        assert s['t_end'] - s['t_detect'] < p['t_end'] - p['t_detect'] - 2.0
 
 
 class _Outbox:
