@@ -22,6 +22,11 @@ BIN = Path(sys.executable).parent
             ['--ros-args', '-p', 'nav_frame_convention:=up'],
             'nav_frame_convention',
         ),
+        (
+            'fault_emulator_node',
+            ['--ros-args', '-p', 'thruster_efficiency:=[1.0, 1.0, 1.5, 1.0]'],
+            'thruster 3: 1.5 is outside',
+        ),
     ],
 )
 def test_bad_start_up_input_is_one_clear_line(executable, args, needle):

@@ -17,6 +17,8 @@
   <exec_depend>python3-scipy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <!-- test/test_control_allocation.py -->
+  <test_depend>python3-hypothesis</test_depend>
   <!-- the linter pytest marker of the lint tests -->
   <test_depend>ament_lint</test_depend>
   <!-- test/test_flake8.py, test_pep257.py, test_mypy.py: ruff and mypy,

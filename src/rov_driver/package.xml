@@ -24,6 +24,8 @@
   <exec_depend>python3-pymavlink-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <!-- test/test_driver_algorithms.py (scipy.spatial.transform) -->
+  <test_depend>python3-scipy</test_depend>
   <!-- the linter pytest marker of the lint tests -->
   <test_depend>ament_lint</test_depend>
   <!-- test/test_flake8.py, test_pep257.py: ruff,

@@ -21,6 +21,9 @@
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <!-- test/test_sim_model.py, test/test_sim_plant.py -->
+  <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-scipy</test_depend>
   <!-- the linter pytest marker of the lint tests -->
   <test_depend>ament_lint</test_depend>
   <!-- test/test_flake8.py, test_pep257.py: ruff,

@@ -174,13 +174,15 @@ def test_the_documented_wiring_feeds_the_driver_the_scaled_commands(context, spi
 
 
 def test_a_loop_or_a_bad_start_value_stops_it_with_one_line():
-    exe = Path(sys.executable).parent / 'fault_emulator_node'
+    # the console script's main, run as a module: colcon installs the script in lib/rov_driver,
+    # not beside the interpreter as pip does (tests/test_node_main.py runs the script itself)
+    exe = [sys.executable, '-m', 'rov_driver.fault_emulator_node']
     for args, needle in (
         (['-p', 'output_topic:=/rov/thrusters/cmd'], 'a loop'),
         (['-p', 'thruster_efficiency:=[1.0, 1.0, 1.5, 1.0]'], 'thruster 3: 1.5 is outside'),
     ):
         proc = subprocess.run(
-            [str(exe), '--ros-args', *args], capture_output=True, text=True, timeout=60
+            [*exe, '--ros-args', *args], capture_output=True, text=True, timeout=60
         )
         assert proc.returncode == 2, proc.stderr
         assert needle in proc.stderr and 'Traceback' not in proc.stderr
