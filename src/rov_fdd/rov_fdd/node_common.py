@@ -129,6 +129,12 @@ FDD_PARAMETERS = {
             'AFD phases tried before a window without a decision is reported invalid',
             range=(1, 100),
         ),
+        Param(
+            'sequential.test',
+            'the detector: paper = (10) alone. The CUSUM beside it (cusum) runs in the closed '
+            'loop and the campaign only (rov_eval): the nodes have no thrust input for it yet',
+            choices=('paper',),
+        ),
         Param('afd_timing.window', 'paper (fixed Delta t) | sequential (stop when decided)'),
         Param('afd_timing.agree_tol', 'sequential: two check points agree on W_hat within this'),
         Param(

@@ -106,6 +106,7 @@ PARAMETERS = (
     'afd_timing.steady_hold_s',
     'afd_timing.steady_speed_mps',
     'afd_timing.steady_yaw_rate',
+    'sequential.test',
 )
 __all__ = ['main', 'STALE_RESIDUAL', 'SupervisorNode']
 W_HAT_LABELS = ('w1', 'w2', 'w3', 'w4')

@@ -625,3 +625,10 @@ def test_supervisor_node_stale_residual_is_error_until_the_next_one(context, spi
     )
     assert all(s.status[0].level == msg.DiagnosticStatus.OK for s in status[errors:])
     dr.close()
+
+
+def test_the_supervisor_node_refuses_the_closed_loop_only_cusum(context):
+    """sequential.test: cusum runs in the closed loop only: the node says so, never ignores it."""
+    with pytest.raises(ValueError) as exc:
+        SupervisorNode(context=context, cli_args=['--ros-args', '-p', 'sequential.test:=cusum'])
+    assert 'sequential.test' in str(exc.value) and 'paper' in str(exc.value)
