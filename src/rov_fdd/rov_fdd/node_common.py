@@ -142,7 +142,12 @@ FDD_PARAMETERS = {
             'sequential: a disturbance stops with r under this share of c3 (or of min_response_n)',
         ),
         Param('afd_timing.skip_s', 'sequential: check points start this long after t0, s'),
-        Param('afd_timing.settle', 'paper (fixed settle_s) | steady (start once steady)'),
+        Param(
+            'afd_timing.settle',
+            'paper (fixed settle_s). The steady settle (steady) runs in the closed loop and the '
+            'campaign only (rov_eval): the supervisor node has no velocity input for it yet',
+            choices=('paper',),
+        ),
         Param('afd_timing.min_settle_s', 'steady settle: shortest hold before injecting, s'),
         Param('afd_timing.steady_hold_s', 'steady settle: steady this long before injecting, s'),
         Param('afd_timing.steady_speed_mps', 'steady settle: planar speed at most this, m/s'),

@@ -632,3 +632,10 @@ def test_the_supervisor_node_refuses_the_closed_loop_only_cusum(context):
     with pytest.raises(ValueError) as exc:
         SupervisorNode(context=context, cli_args=['--ros-args', '-p', 'sequential.test:=cusum'])
     assert 'sequential.test' in str(exc.value) and 'paper' in str(exc.value)
+
+
+def test_the_supervisor_node_refuses_the_closed_loop_only_steady_settle(context):
+    """afd_timing.settle: steady needs the velocity, which the node does not get: a clear error."""
+    with pytest.raises(ValueError) as exc:
+        SupervisorNode(context=context, cli_args=['--ros-args', '-p', 'afd_timing.settle:=steady'])
+    assert 'afd_timing.settle' in str(exc.value) and 'paper' in str(exc.value)
