@@ -17,7 +17,8 @@ component 1, a TCP server like SITL's SERIAL0):
   PARAM_SET received (name, value), dropped or not;
 * SITL's fault and push parameters (SIM_ENGINE_FAIL/MUL, SIM_SHOVE_*, SIM_TWIST_*): each PARAM_SET
   of one is recorded in `sim_sets` (time_boot s, name, value); output SIM_ENGINE_FAIL + 1 gives
-  (pwm - 1000) * SIM_ENGINE_MUL + 1000 (MUL 1: unchanged), as SITL 4.5 does.
+  (pwm - 1000) * SIM_ENGINE_MUL + 1000 (MUL 1: unchanged), as SITL 4.5 does; `engine_fail='mask'`:
+  SIM_ENGINE_FAIL is an INT32 bitmask of outputs (bit n - 1 = output n), as ArduPilot 4.6+ has it.
 `drop(seconds)` closes the link and refuses connections that long, then boots again (time_boot_ms
 from 0, disarmed, parameters kept as saved). The servo outputs are logged for the tests.
 `udp_peer=PORT`: datagrams to the driver's udpin port instead, as BlueOS sends them.
@@ -69,12 +70,19 @@ class StandIn:
     """The autopilot of the module docstring; `start()`, then `stop()`."""
 
     def __init__(
-        self, ekf_delay_s: float = 0.0, failsafe_s: float = 2.5, udp_peer: int | None = None
+        self,
+        ekf_delay_s: float = 0.0,
+        failsafe_s: float = 2.5,
+        udp_peer: int | None = None,
+        engine_fail: str = 'index',
     ) -> None:
         self.udp_peer = udp_peer
         self.ekf_delay_s = ekf_delay_s
         self.failsafe_s = failsafe_s
         self.params = {k: list(v) for k, v in DEFAULT_PARAMS.items()}
+        self.engine_fail = engine_fail
+        if engine_fail == 'mask':
+            self.params['SIM_ENGINE_FAIL'][1] = MAV.MAV_PARAM_TYPE_INT32
         self.position = (3.0, -2.0, 0.5, 0.0, 1.0, 0.0)  # NED: x north, y east, z down; m/s
         self.attitude = (0.0, 0.0, math.pi / 2, 0.0, 0.0, 0.1)  # heading east, turning clockwise
         self.lock = threading.Lock()
@@ -158,7 +166,8 @@ class StandIn:
         if 51 <= func <= 66:
             value, t = self.rc.get(func - 50, (0, -math.inf))
             value = value if now - t <= self.param('RC_OVERRIDE_TIME') else 0
-        if n - 1 == int(self.param('SIM_ENGINE_FAIL')):
+        fail = int(self.param('SIM_ENGINE_FAIL'))
+        if (fail >> (n - 1)) & 1 if self.engine_fail == 'mask' else n - 1 == fail:
             value = int(round((value - 1000) * self.param('SIM_ENGINE_MUL') + 1000))
         return value
 

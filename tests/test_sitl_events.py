@@ -9,6 +9,10 @@ from ros_param_file import params_for_node, section
 from rov_model.model import ModelParameters, VEHICLE_PROFILES
 from rov_sim.scenario import load_scenario, scenario_from_dict
 from rov_sim.sitl_events import (
+    encoding_of,
+    engine_fail_param,
+    MAV_PARAM_TYPE_INT8,
+    MAV_PARAM_TYPE_INT32,
     SitlEventApplier,
     SOURCE_EMULATE,
     SOURCE_ENGINE_FAIL,
@@ -30,11 +34,11 @@ BASE = {
 }
 
 
-def _applier(name_or_doc) -> SitlEventApplier:
+def _applier(name_or_doc, encoding: str = 'index') -> SitlEventApplier:
     sc = load_scenario(name_or_doc) if isinstance(name_or_doc, str) else scenario_from_dict(
         {**BASE, **name_or_doc}
     )
-    return SitlEventApplier(sc, MOTORS, VEHICLE.p1, VEHICLE.p6)
+    return SitlEventApplier(sc, MOTORS, VEHICLE.p1, VEHICLE.p6, encoding)
 
 
 def _params(applied) -> dict[str, float]:
@@ -187,3 +191,47 @@ def test_ardusub_engine_mul_is_sitls_own_partial_fault_on_its_output():
         ('SIM_ENGINE_MUL', 0.5),
     ]
     assert fault.efficiency is None and fault.row[1:] == (1.0, 0.5, 1.0, 1.0, 0.0, 3.0)
+
+
+def test_sim_engine_fail_is_an_index_in_4_5_and_a_bitmask_from_4_6():
+    # ArduSub 4.5: AP_Int8 output index; ArduPilot 4.6+ (the 4.7.0-dev SITL measured): AP_Int32
+    # mask, bit n - 1 fails output n, so 4.5's index 0 would fail nothing there
+    assert encoding_of(MAV_PARAM_TYPE_INT8) == 'index'
+    assert encoding_of(MAV_PARAM_TYPE_INT32) == 'mask'
+    assert engine_fail_param(4, 'index').value == 3.0
+    assert engine_fail_param(4, 'mask').value == 8.0
+    assert engine_fail_param(1, 'mask').param_type == MAV_PARAM_TYPE_INT32
+    with pytest.raises(ValueError, match='index | mask'):
+        engine_fail_param(1, 'bits')
+    [off] = _applier('ardusub_failure', 'mask').due(50.0, 0.0)  # thruster 4 = SITL motor 1
+    assert [(p.name, p.value) for p in off.params] == [
+        ('SIM_ENGINE_FAIL', 1.0),
+        ('SIM_ENGINE_MUL', 0.0),
+    ]
+    [mul] = _applier('ardusub_engine_mul', 'mask').due(60.0, 0.0)  # thruster 2 = SITL motor 3
+    assert _params(mul)['SIM_ENGINE_FAIL'] == 4.0
+
+
+FAILURE_ONLY = """
+name: sitl_mask_test
+duration_s: 5.0
+initial_state: {x1: [0.0, 0.0, 0.0], x2: [0.0, 0.0, 0.0]}
+faults:
+  - {thruster: 4, t: 0.3, kind: failure}
+"""
+
+
+@pytest.mark.parametrize('engine_fail', ['index', 'mask'])
+def test_the_driver_reads_sim_engine_fail_and_fails_the_right_output(make, tmp_path, engine_fail):
+    path = tmp_path / 'mask.yaml'
+    path.write_text(FAILURE_ONLY)
+    rig = make(f'sitl_scenario:={path}', engine_fail=engine_fail)
+    ap = rig.autopilot
+    assert rig.wait(lambda: rig.running() and len(ap.sim_sets) == 2, timeout=8.0), ap.sim_sets
+    want = 1.0 if engine_fail == 'mask' else 0.0  # SITL motor 1 (thruster 4)
+    assert ap.param('SIM_ENGINE_FAIL') == want
+    rig.send([5.0, 5.0, 5.0, 5.0])
+    assert rig.wait(lambda: ap.servo(2, time.monotonic()) not in (0, 1500), timeout=2.0)
+    now = time.monotonic()
+    assert ap.servo(1, now) == 1000  # (pwm - 1000) * 0 + 1000: no thrust in SITL
+    assert ap.servo(2, now) != 1000 and ap.servo(3, now) != 1000 and ap.servo(4, now) != 1000

@@ -63,6 +63,8 @@ class ArduSubDriverNode(ros.Node):
         self.log = ThrottledLog(self._emit, float(v['log_throttle_s']))
         self.link = ArduSubLink(config, self.log)
         self.events = ScenarioEvents.from_values(v, [t.motor for t in config.thrusters], self.log)
+        if self.events.needs_engine_fail_type:
+            self.link.reads.append('SIM_ENGINE_FAIL')
         self.conn = None
         self._results: queue.SimpleQueue = queue.SimpleQueue()
         self._connecting = False
@@ -170,6 +172,8 @@ class ArduSubDriverNode(ros.Node):
     def _apply_events(self) -> None:
         """Apply the scenario's due events (scenario time from the first odometry)."""
         t = self.link.odometry.now(self._ros_now())
+        if 'SIM_ENGINE_FAIL' in self.link.param_types:
+            self.events.engine_fail_type(self.link.param_types['SIM_ENGINE_FAIL'])
         for a in self.events.due(t):
             for p in a.params:
                 self.link.confirmations.request(p)

@@ -9,7 +9,8 @@ The ArduSub driver's per-step logic on one autopilot link, without ROS.
   returned and the node closes the link; on UDP the session starts over); the set-up, retried
   every request_retry_s: SET_MESSAGE_INTERVAL, the parameters (confirmed by PARAM_VALUE within
   param_attempts, else ERROR: no mode, no arming, neutral PWM until a new link), the mode, arming;
-  neutral MANUAL_CONTROL; the RC override.
+  neutral MANUAL_CONTROL; the RC override; PARAM_REQUEST_READ of each name in `reads` until its
+  PARAM_VALUE (`param_types`: the MAV_PARAM_TYPE of each parameter seen, e.g. SIM_ENGINE_FAIL's).
 * `command(forces, now)` -> PWM; `commanded_pwm(now)` is neutral while the command is older than
   command_timeout_s, the link is not live, not configured or disarmed.
 * `begin_exit` / `exit_step`: neutral, disarm if the driver armed, each restore confirmed.
@@ -57,6 +58,8 @@ class ArduSubLink:
         self._disarm_seen = False
         self.pwm = self.pwm_map.neutral()
         self.sent_pwm: dict[int, int] | None = None
+        self.reads: list[str] = []
+        self.param_types: dict[str, int] = {}
 
     # ------------------------------------------------------------------ the link
     def opened(self) -> None:
@@ -159,6 +162,7 @@ class ArduSubLink:
     def _on_param_value(self, m: Any) -> None:
         name = m.param_id if isinstance(m.param_id, str) else m.param_id.decode()
         name, value = name.rstrip('\x00'), float(m.param_value)
+        self.param_types[name] = int(m.param_type)
         warning = self.book.observe(name, value, m.param_type)
         if warning:
             self.log('warn', warning)
@@ -213,6 +217,9 @@ class ArduSubLink:
                 cmd = MAV.MAV_CMD_SET_MESSAGE_INTERVAL
                 command_long(mav, self.target, cmd, msg_id, interval_us)
         self._set_params(mav, now)
+        for name in self.reads:
+            if name not in self.param_types and self._every(f'read {name}', now, retry):
+                mav.param_request_read_send(*self.target, name.encode(), -1)
         if not self.session.params_applied:
             return
         if self.mode is not None and self.session.custom_mode != self.mode:

@@ -8,7 +8,9 @@ The ArduSub driver's odometry and SITL-event steps, without middleware.
   (`SampleGate`: NaN/inf, out of order, stale). Nothing comes out while the session may not
   publish (no live link, not configured, disarmed).
 * `ScenarioEvents`: a scenario's events applied to SITL (`SitlEventApplier`: SIM_* PARAM_SETs,
-  emulated losses of effectiveness) at their times, scenario time 0 at the first odometry out.
+  emulated losses of effectiveness) at their times, scenario time 0 at the first odometry out;
+  SIM_ENGINE_FAIL's encoding (`sitl_engine_fail`: index, mask, or auto = from the type of its
+  PARAM_VALUE, `engine_fail_type`).
 After ../shared/ardusub/README.md (ArduSub 4.5.0 SITL, measured).
 """
 
@@ -28,7 +30,7 @@ from rov_sim.ardusub import (
 from rov_sim.ardusub_mavlink import Log
 from rov_sim.fault_injection import EfficiencyRamp
 from rov_sim.scenario import load_scenario
-from rov_sim.sitl_events import Applied, ParamSet, SitlEventApplier
+from rov_sim.sitl_events import Applied, encoding_of, ParamSet, SitlEventApplier
 from rov_sim.vehicle_driver import NavConverter, PlanarState, SampleGate, WorldOrigin
 
 
@@ -127,8 +129,10 @@ class OdometryStep:
 class ScenarioEvents:
     """A scenario's events on SITL (module docstring); `applier` None: no scenario."""
 
-    def __init__(self, applier: SitlEventApplier | None) -> None:
+    def __init__(self, applier: SitlEventApplier | None, engine_fail: str = 'index') -> None:
         self.applier = applier
+        self.engine_fail = engine_fail
+        self.log: Log | None = None
         self.t0: float | None = None
         self.psi = 0.0
         self.efficiency = EfficiencyRamp()
@@ -142,13 +146,37 @@ class ScenarioEvents:
         scenario = load_scenario(str(v['sitl_scenario']))
         profile = vehicle_file(str(v['vehicle_file']) or 'ardusub_sitl')
         vehicle = ModelParameters.from_yaml(profile)
-        applier = SitlEventApplier(scenario, motors, vehicle.p1, vehicle.p6)
+        encoding = str(v['sitl_engine_fail'])
+        fixed = 'index' if encoding == 'auto' else encoding
+        applier = SitlEventApplier(scenario, motors, vehicle.p1, vehicle.p6, fixed)
         for reason in applier.unsupported:
             log('warn', f'scenario {scenario.name}: not applied to SITL: {reason}')
         n = len(applier.events)
         when = 'from the first odometry on'
         log('info', f'scenario {scenario.name}: {n} events applied to SITL {when}')
-        return cls(applier)
+        events = cls(applier, encoding)
+        events.log = log
+        return events
+
+    @property
+    def needs_engine_fail_type(self) -> bool:
+        """Whether SIM_ENGINE_FAIL's PARAM_VALUE is to be read (auto, an engine event, unknown)."""
+        return self.applier is not None and self.engine_fail == 'auto' and (
+            self.applier.uses_engine_fail
+        )
+
+    def engine_fail_type(self, param_type: int) -> None:
+        """SIM_ENGINE_FAIL's PARAM_VALUE had this MAV_PARAM_TYPE: auto picks its encoding."""
+        if not self.needs_engine_fail_type or self.applier is None:
+            return
+        self.applier.engine_encoding = encoding_of(param_type)
+        self.engine_fail = self.applier.engine_encoding
+        if self.log is not None:
+            self.log(
+                'info',
+                f'SIM_ENGINE_FAIL is MAV_PARAM_TYPE {param_type}: an output '
+                f'{self.engine_fail} (4.5: index, 4.6+: mask)',
+            )
 
     def on_odometry(self, psi: float, t: float) -> None:
         """Odometry went out at t (s) with heading psi (rad): scenario time starts at the first."""
@@ -160,6 +188,9 @@ class ScenarioEvents:
         """Return the events due at graph time t (s), their emulated losses in force from now."""
         if self.applier is None or self.t0 is None:
             return []
+        if self.needs_engine_fail_type and self.applier.pending and self.log is not None:
+            if self.applier.pending[0].t <= t - self.t0 + 1e-9:
+                self.log('warn', 'SIM_ENGINE_FAIL not read yet: its 4.5 meaning (index) assumed')
         applied = self.applier.due(t - self.t0, self.psi)
         for a in applied:
             if a.efficiency is not None:

@@ -15,6 +15,7 @@ from typing import Any
 from rov_msgs_py.node_main import Param
 from rov_sim.ardusub import MODES, MOTOR_FUNCTION_BASE, MotorChannel, PwmMap
 from rov_sim.ardusub_params import ParamLedger
+from rov_sim.sitl_events import ENCODINGS
 from rov_sim.vehicle_driver import THRUSTER_COUNT
 
 THRUST_CURVES = ('sitl', 't200_16v')
@@ -74,6 +75,11 @@ PARAMETERS = (
     Param('neutral_pwm_us', 'us; the no-thrust PWM', range=(800, 2200)),
     Param('sitl_scenario', "scenario whose events are applied to SITL ('' = none)"),
     Param('vehicle_file', "vehicle profile of the pushes' p1, p6 ('' = ardusub_sitl)"),
+    Param(
+        'sitl_engine_fail',
+        "SIM_ENGINE_FAIL's encoding: index (4.5), mask (4.6+), auto (from its PARAM_VALUE type)",
+        choices=('auto', *ENCODINGS),
+    ),
     Param('thrust_curve.profile', 'the thrust curve of force -> PWM', choices=THRUST_CURVES),
     *_curve_rows('thrust_curve', 'profile sitl'),
     *_curve_rows('thrust_curve.t200_16v', 'profile t200_16v'),

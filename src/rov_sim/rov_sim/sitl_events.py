@@ -6,8 +6,11 @@ measured) and ArduPilot's libraries/SITL (SIM_Aircraft.cpp add_shove_forces / ad
 each event of a scenario goes to SITL by its `sitl:` method (rov_sim.scenario), or by default
 engine_fail for a failure, emulate for a partial fault, shove for an impulse:
 
-* engine_fail (w = 0): SIM_ENGINE_FAIL = the thruster's 0-based output index (SITL motor - 1; an
-  INT8 index in 4.5, a bitmask in newer ArduPilot), then SIM_ENGINE_MUL = 0: a thruster off.
+* engine_fail (w = 0): SIM_ENGINE_FAIL = the thruster's output, then SIM_ENGINE_MUL = 0: a
+  thruster off. ArduSub 4.5 takes the 0-based output index (SITL motor - 1, AP_Int8 [README]);
+  4.6 and later a bitmask of outputs (AP_Int32, bit motor - 1: libraries/SITL/SITL.cpp
+  ENGINE_FAIL, AP_HAL_SITL/SITL_State.cpp `engine_fail & (1<<i)`). `ENCODINGS`, `encoding_of`:
+  which one, from the MAV_PARAM_TYPE of SIM_ENGINE_FAIL's PARAM_VALUE (INT8: index, else mask).
 * engine_mul (0 < w < 1): the same with SIM_ENGINE_MUL = w; SITL then also shifts the output's
   neutral (pwm' = (pwm - 1000) MUL + 1000): a fault outside the paper's model, on purpose.
   SITL fails one output at a time: a second engine_* event on another thruster is refused.
@@ -37,6 +40,23 @@ MAV_PARAM_TYPE_INT32 = 6
 MAV_PARAM_TYPE_REAL32 = 9
 """MAVLink MAV_PARAM_TYPE of SIM_ENGINE_FAIL (AP_Int8 in 4.5), SIM_*_TIME, the rest (AP_Float)."""
 
+ENCODINGS = ('index', 'mask')
+"""SIM_ENGINE_FAIL's meaning: 'index' (ArduSub 4.5: the 0-based output) or 'mask' (4.6+: bits)."""
+
+
+def encoding_of(param_type: int) -> str:
+    """Return SIM_ENGINE_FAIL's encoding from its PARAM_VALUE type (AP_Int8 = 4.5's index)."""
+    return 'index' if int(param_type) == MAV_PARAM_TYPE_INT8 else 'mask'
+
+
+def engine_fail_param(motor: int, encoding: str) -> 'ParamSet':
+    """Return the SIM_ENGINE_FAIL PARAM_SET that fails SITL motor (1..16) in this encoding."""
+    if encoding not in ENCODINGS:
+        raise ValueError(f'SIM_ENGINE_FAIL encoding: expected index | mask, got {encoding!r}')
+    if encoding == 'index':
+        return ParamSet('SIM_ENGINE_FAIL', float(motor - 1), MAV_PARAM_TYPE_INT8)
+    return ParamSet('SIM_ENGINE_FAIL', float(1 << (motor - 1)), MAV_PARAM_TYPE_INT32)
+
 SOURCE_ENGINE_FAIL = 2.0
 SOURCE_ENGINE_MUL = 3.0
 SOURCE_EMULATE = 4.0
@@ -53,11 +73,13 @@ METHOD_SOURCES = {
 
 RESTORE = (
     ('SIM_ENGINE_MUL', 1.0, MAV_PARAM_TYPE_REAL32),
+    ('SIM_ENGINE_FAIL', 0.0, MAV_PARAM_TYPE_INT32),
     ('SIM_SHOVE_X', 0.0, MAV_PARAM_TYPE_REAL32),
     ('SIM_SHOVE_Y', 0.0, MAV_PARAM_TYPE_REAL32),
     ('SIM_TWIST_Z', 0.0, MAV_PARAM_TYPE_REAL32),
 )
-"""SITL's defaults for what the events change (MUL 1 = no fault, no push)."""
+"""What undoes the events: MUL 1 first (no change to any output, either encoding), then FAIL 0
+(no output in 4.6+; output 0 unchanged at MUL 1 in 4.5), no push."""
 
 
 @dataclass(frozen=True)
@@ -135,10 +157,18 @@ class SitlEventApplier:
     The scenario's events, applied once each when due: `due(t, psi)` -> what to apply now.
 
     motors: SITL motor (1..8 = SERVOn) of thrusters 1..4 of Fig. 2 (the driver's map); p1, p6 the
-    model's mass and yaw inertia (the vehicle profile) for the pushes.
+    model's mass and yaw inertia (the vehicle profile) for the pushes; `engine_encoding`: how
+    SIM_ENGINE_FAIL names the output (ENCODINGS; the driver sets it once SITL has told it).
     """
 
-    def __init__(self, scenario: Scenario, motors: Sequence[int], p1: float, p6: float) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        motors: Sequence[int],
+        p1: float,
+        p6: float,
+        engine_encoding: str = 'index',
+    ) -> None:
         if len(motors) != 4 or any(not 1 <= int(m) <= 16 for m in motors):
             raise ValueError(f'motors: expected 4 SITL motors 1..16, got {list(motors)!r}')
         if not (p1 > 0.0 and p6 > 0.0):
@@ -146,6 +176,8 @@ class SitlEventApplier:
         self.events, self.unsupported = plan(scenario)
         self.motors = tuple(int(m) for m in motors)
         self.p1, self.p6 = float(p1), float(p6)
+        engine_fail_param(1, engine_encoding)  # ValueError for an unknown encoding
+        self.engine_encoding = engine_encoding
         self.applied: list[Applied] = []
         self._w = list(HEALTHY)
         self._efficiency = list(HEALTHY)
@@ -154,6 +186,11 @@ class SitlEventApplier:
     @property
     def pending(self) -> list[Planned]:
         return self.events[self._next:]
+
+    @property
+    def uses_engine_fail(self) -> bool:
+        """Whether an event sets SIM_ENGINE_FAIL (its encoding then matters)."""
+        return any(e.method in ('engine_fail', 'engine_mul') for e in self.events)
 
     def due(self, t: float, psi: float) -> list[Applied]:
         """Apply every event with time <= t (scenario time, s) at heading psi (rad, world)."""
@@ -186,9 +223,8 @@ class SitlEventApplier:
                 self._efficiency[e.thruster - 1] = e.w
                 efficiency = (*self._efficiency,)
             else:
-                output = float(self.motors[e.thruster - 1] - 1)
                 params = (
-                    ParamSet('SIM_ENGINE_FAIL', output, MAV_PARAM_TYPE_INT8),
+                    engine_fail_param(self.motors[e.thruster - 1], self.engine_encoding),
                     ParamSet('SIM_ENGINE_MUL', e.w, MAV_PARAM_TYPE_REAL32),
                 )
         row = event_row(t, self._w, ramp, METHOD_SOURCES[e.method])

@@ -46,6 +46,7 @@
     # parameters set back to no fault on exit. Never on a real vehicle: SIM_* exist only in SITL.
     sitl_scenario: ''            # a bundled scenario name or a YAML path; '' = apply nothing
     vehicle_file: ''             # the vehicle profile of the pushes' p1, p6; '' = ardusub_sitl (run_graph --vehicle sets it)
+    sitl_engine_fail: auto       # SIM_ENGINE_FAIL's meaning: index = the 0-based output (ArduSub 4.5, AP_Int8 [README]), mask = a bitmask of outputs (ArduPilot 4.6+, AP_Int32: libraries/SITL/SITL.cpp), auto = from the MAV_PARAM_TYPE of its PARAM_VALUE (INT8: index), read before the first event; chosen
     # One thrust curve for the four T200-class thrusters, in each thruster's own positive direction,
     # chosen by thrust_curve.profile: `sitl` = thrust_curve.{deadband_n,pwm_us,force_n} below
     # (ArduSub SITL's model, or a table of your own there), `t200_16v` = thrust_curve.t200_16v.*
