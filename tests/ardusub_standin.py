@@ -19,8 +19,10 @@ component 1, a TCP server like SITL's SERIAL0):
   of one is recorded in `sim_sets` (time_boot s, name, value); output SIM_ENGINE_FAIL + 1 gives
   (pwm - 1000) * SIM_ENGINE_MUL + 1000 (MUL 1: unchanged), as SITL 4.5 does; `engine_fail='mask'`:
   SIM_ENGINE_FAIL is an INT32 bitmask of outputs (bit n - 1 = output n), as ArduPilot 4.6+ has it.
-`drop(seconds)` closes the link and refuses connections that long, then boots again (time_boot_ms
-from 0, disarmed, parameters kept as saved). The servo outputs are logged for the tests.
+On TCP its clock (time_boot_ms, the EKF delay) starts when the first client connects, as SITL's
+simulation waits for a client on SERIAL0 [README]. `drop(seconds)` closes the link and refuses
+connections that long, then boots again at the next connection (time_boot_ms from 0, disarmed,
+parameters kept as saved). The servo outputs are logged for the tests.
 `udp_peer=PORT`: datagrams to the driver's udpin port instead, as BlueOS sends them.
 
 `Rig` / `rigs`: the driver node in-process on a stand-in's URL, with a peer node for the
@@ -106,6 +108,7 @@ class StandIn:
         self._stop = threading.Event()
         self._down_until = 0.0
         self._boot()
+        self._boot_at_connect = udp_peer is None
         self._thread = threading.Thread(target=self._run, name='ardusub-standin', daemon=True)
 
     @property
@@ -225,13 +228,16 @@ class StandIn:
                     self._listen.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
                     self._listen.bind(('127.0.0.1', self.port))
                     self._listen.listen(1)
-                    self._boot()
+                    self._boot_at_connect = True
             socks = [self._listen] + ([self._client] if self._client else [])
             readable, _, _ = select.select(socks, [], [], 0.002)
             with self.lock:
                 for s in readable:
                     if s is self._listen:
                         client, _ = self._listen.accept()
+                        if self._boot_at_connect:
+                            self._boot()
+                            self._boot_at_connect = False
                         self._close_client()
                         self._client = client
                         self._writer.sock = client
