@@ -47,19 +47,16 @@ def _params(applied) -> dict[str, float]:
 
 def test_ardusub_fault_pushes_sitl_then_the_emulator_takes_the_partial_loss():
     app = _applier('ardusub_fault')
-    assert app.due(39.99, 0.0) == [] and app.unsupported == []
+    assert app.due(39.99, 0.0) == []
+    # SITL's Submarine has no SIM_TWIST (measured, SIM_Submarine.cpp): the moment is not applied
+    [moment] = app.unsupported
+    assert 'moment 0.3 N m' in moment and 'SIM_TWIST' in moment
     [push] = app.due(40.0, math.pi / 2)  # heading north: world -Y (south) is body backwards
     assert _params(push) == pytest.approx(
-        {
-            'SIM_SHOVE_X': -10.0 / VEHICLE.p1,
-            'SIM_SHOVE_Y': 0.0,
-            'SIM_TWIST_Z': -0.3 / VEHICLE.p6,  # counter-clockwise = negative about FRD's z (down)
-            'SIM_SHOVE_TIME': 500.0,
-            'SIM_TWIST_TIME': 500.0,
-        },
+        {'SIM_SHOVE_X': -10.0 / VEHICLE.p1, 'SIM_SHOVE_Y': 0.0, 'SIM_SHOVE_TIME': 500.0},
         abs=1e-12,
     )
-    assert [p.name for p in push.params][-2:] == ['SIM_SHOVE_TIME', 'SIM_TWIST_TIME']  # last
+    assert [p.name for p in push.params][-1] == 'SIM_SHOVE_TIME'  # last: it starts the push
     assert push.efficiency is None and push.row == (40.0, 1.0, 1.0, 1.0, 1.0, 0.5, SOURCE_SHOVE)
     [loss] = app.due(70.02, 0.3)
     assert loss.params == () and loss.efficiency == (1.0, 1.0, 0.5, 1.0)
@@ -163,12 +160,11 @@ def test_the_driver_applies_the_events_from_its_first_odometry_and_undoes_them(m
         qos.FAULT_EVENTS_QOS,
     )
     ap = rig.autopilot
-    done = lambda: rig.running() and len(rows) == 3 and len(ap.sim_sets) == 7  # noqa: E731
+    done = lambda: rig.running() and len(rows) == 3 and len(ap.sim_sets) == 5  # noqa: E731
     assert rig.wait(done, timeout=8.0), (rows, ap.sim_sets)
     names = [n for _, n, _ in ap.sim_sets]
     assert names == [
-        'SIM_SHOVE_X', 'SIM_SHOVE_Y', 'SIM_TWIST_Z', 'SIM_SHOVE_TIME', 'SIM_TWIST_TIME',
-        'SIM_ENGINE_FAIL', 'SIM_ENGINE_MUL',
+        'SIM_SHOVE_X', 'SIM_SHOVE_Y', 'SIM_SHOVE_TIME', 'SIM_ENGINE_FAIL', 'SIM_ENGINE_MUL',
     ]
     assert ap.param('SIM_ENGINE_FAIL') == 0.0 and ap.param('SIM_ENGINE_MUL') == 0.0
     assert [r[-1] for r in rows] == [SOURCE_SHOVE, SOURCE_EMULATE, SOURCE_ENGINE_FAIL]

@@ -2,7 +2,7 @@
 A scenario's events on ArduSub SITL (issue 25): which PARAM_SET or emulated efficiency, and when.
 
 Pure (no middleware, no pymavlink). After ../shared/ardusub/README.md (ArduSub 4.5.0 SITL,
-measured) and ArduPilot's libraries/SITL (SIM_Aircraft.cpp add_shove_forces / add_twist_forces),
+measured) and ArduPilot's libraries/SITL (SIM_Aircraft.cpp add_shove_forces, SIM_Submarine.cpp),
 each event of a scenario goes to SITL by its `sitl:` method (rov_sim.scenario), or by default
 engine_fail for a failure, emulate for a partial fault, shove for an impulse:
 
@@ -18,9 +18,12 @@ engine_fail for a failure, emulate for a partial fault, shove for an impulse:
   thruster_efficiency_ramp_s for a ramp), between the controller and the driver.
 * shove (an impulse of force [Tx, Ty, Mz] in the world frame, for its duration): SIM_SHOVE_X/Y
   (m/s^2, body FRD) = the force rotated into the body at the heading psi when applied, divided by
-  the model's p1, SIM_TWIST_Z (rad/s^2, FRD) = -Mz / p6, then SIM_SHOVE_TIME and SIM_TWIST_TIME
-  (ms; setting a time starts the push, SITL sets it back to 0 when done). p1, p6: the vehicle
-  profile's (ardusub_sitl.yaml), so the push accelerates SITL as the model's force would.
+  the model's p1 (the vehicle profile's, ardusub_sitl.yaml, so the push accelerates SITL as the
+  model's force would), then SIM_SHOVE_TIME (ms; setting it starts the push, SITL sets it back to
+  0 when done). Measured on SITL (4.7.0-dev, 2026-12-25): SHOVE_X 2 m/s^2 for 1000 ms moved the
+  floating sub 1.0 m. The moment Mz is NOT applied and is listed in `unsupported`: SITL's
+  Submarine calls add_shove_forces but never add_twist_forces (SIM_Submarine.cpp, since 2019):
+  SIM_TWIST_Z 2 rad/s^2 for 1000 ms turned it 0.16 deg and SIM_TWIST_TIME stayed 1000.
 
 Steps, sinusoids and current changes have no SITL counterpart (no water current in SITL):
 `unsupported` lists them. Every applied event is a FAULT_EVENTS_LAYOUT row (`Applied.row`) with
@@ -76,7 +79,6 @@ RESTORE = (
     ('SIM_ENGINE_FAIL', 0.0, MAV_PARAM_TYPE_INT32),
     ('SIM_SHOVE_X', 0.0, MAV_PARAM_TYPE_REAL32),
     ('SIM_SHOVE_Y', 0.0, MAV_PARAM_TYPE_REAL32),
-    ('SIM_TWIST_Z', 0.0, MAV_PARAM_TYPE_REAL32),
 )
 """What undoes the events: MUL 1 first (no change to any output, either encoding), then FAIL 0
 (no output in 4.6+; output 0 unchanged at MUL 1 in 4.5), no push."""
@@ -144,6 +146,11 @@ def plan(scenario: Scenario) -> tuple[list[Planned], list[str]]:
         if d.kind == 'impulse':
             span = d.t_end - d.t_start
             events.append(Planned(d.t_start, 'shove', force=d.force, duration_s=span))
+            if d.force[2]:
+                unsupported.append(
+                    f'disturbance impulse at {d.t_start:g} s: its moment {d.force[2]:g} N m '
+                    "(SITL's Submarine applies no SIM_TWIST); its force is applied"
+                )
         else:
             unsupported.append(f'disturbance {d.kind} at {d.t_start:g} s: SITL has only pushes')
     for c in scenario.current_changes:
@@ -207,14 +214,12 @@ class SitlEventApplier:
         ramp = e.ramp_s
         if e.method == 'shove':
             c, s = math.cos(psi), math.sin(psi)
-            fx, fy, mz = e.force
+            fx, fy, _ = e.force
             ms = float(round(1000.0 * e.duration_s))
             params = (
                 ParamSet('SIM_SHOVE_X', (c * fx + s * fy) / self.p1, MAV_PARAM_TYPE_REAL32),
                 ParamSet('SIM_SHOVE_Y', -(-s * fx + c * fy) / self.p1, MAV_PARAM_TYPE_REAL32),
-                ParamSet('SIM_TWIST_Z', -mz / self.p6, MAV_PARAM_TYPE_REAL32),
                 ParamSet('SIM_SHOVE_TIME', ms, MAV_PARAM_TYPE_INT32),
-                ParamSet('SIM_TWIST_TIME', ms if mz else 0.0, MAV_PARAM_TYPE_INT32),
             )
             ramp = e.duration_s
         else:

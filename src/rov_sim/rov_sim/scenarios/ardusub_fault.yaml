@@ -1,7 +1,7 @@
 # ArduSub SITL (issue 25; run_graph --vehicle ardusub_sitl --driver ardusub): a push, then a loss of
 # effectiveness of thruster 3 (rear left, SITL motor 4) to w = 0.5. How each event reaches SITL
 # (`sitl:`, rov_sim.sitl_events, ../shared/ardusub/README.md): the push by SIM_SHOVE_X/Y +
-# SIM_TWIST_Z for its duration (SITL has no water current); the partial loss by the fault emulator
+# (SITL has no water current; its Submarine applies no SIM_TWIST, so the moment is not applied); the partial loss by the fault emulator
 # between the controller and the driver (SITL's partial SIM_ENGINE_MUL also shifts the neutral PWM).
 # Times from the start of the mission (the driver's first odometry, after the EKF origin). Forces
 # in the model's terms (ardusub_sitl.yaml): SITL gets force / p1 and moment / p6. Chosen values.
