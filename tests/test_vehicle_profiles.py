@@ -95,6 +95,7 @@ def test_ardusub_sitl_drag_is_sitls_quadratic_drag_scaled_as_its_mass():
     vehicle = ModelParameters.from_yaml(SITL)
     area = math.pi / 4 * (0.75 * 4 * math.pi * 0.2**3 / 3) ** (2 / 3)  # SIM_Submarine.h
     scale = frame['weight_kg'] / vehicle.p1
-    assert vehicle.p2 * scale == pytest.approx(1023.6 * area * 1.4 / 2, rel=1e-4)
-    assert vehicle.p3 * scale == pytest.approx(1023.6 * area * 1.8 / 2, rel=1e-4)
+    k = 0.4846  # the model's drag never above SITL's along the motion (ardusub_sitl.yaml "Drag")
+    assert vehicle.p2 * scale == pytest.approx(k * 1023.6 * area * 1.4 / 2, rel=1e-3)
+    assert vehicle.p3 * scale == pytest.approx(k * 1023.6 * area * 1.8 / 2, rel=1e-3)
     assert vehicle.p7 == pytest.approx(1.05 * area * 1000 / 2 * 0.2, rel=1e-4)

@@ -33,15 +33,23 @@
 #   motion along a body axis with the body axes along the world axes (psi = 0, pi/2, ...), and an
 #   approximation otherwise (the coefficient interpolates X and Y; |V_r| replaces the per-axis
 #   |u|, |v|); SITL's drag acts on the velocity through the water, which with no current is the
-#   velocity over ground.
+#   velocity over ground. The model's drag is scaled by k = 0.4846 so that it never exceeds SITL's
+#   along the motion: k = min over heading psi and body direction theta of SITL's drag . V/|V|
+#   (p2' cos^2 theta |cos theta| + p3' sin^2 theta |sin theta|, p2', p3' SITL's scaled) over the
+#   model's (p2' |cos psi| + p3' |sin psi|), both at |V| = 1 (derivation). Why: with p2', p3'
+#   themselves the controller's drag compensation, up to 2x SITL's at an oblique heading, pushed
+#   the vehicle on: measured on SITL (ardusub_fault, 2026-12-25) at psi 125 deg, 1.96 m/s the
+#   model's drag was 213 N against SITL's 105 N (scaled), the wrench ran away with the motion
+#   (9 s: 0.3 m ahead, 17 N along it; 11 s: saturated at 51.5 N per thruster, 1.5 m/s away from
+#   the frozen reference) while the same scenario on the model tracked within 0.21 m.
 # * No tether and no current [R]: p4 = p5 = p8 = p9 = 0. Roll and pitch (buoyancy torque, motors
 #   5..8) are ArduSub's (ALT_HOLD); SITL's depth, roll and pitch are outside the model.
 /**:
   ros__parameters:
     vehicle:
       p1: 7.4246          # kg; weight 10.5 kg [H:65] / sqrt(2) (see "Thrust" above); SITL has no added mass [C]
-      p2: 34.143          # N s^2/m^2; surge: rho A Cd_x / 2 = 1023.6 * 0.06739 * 1.4 / 2 = 48.285 [H:59,78,86] / sqrt(2)
-      p3: 43.898          # N s^2/m^2; sway: 1023.6 * 0.06739 * 1.8 / 2 = 62.081 [H:59,78,86] / sqrt(2)
+      p2: 16.546          # N s^2/m^2; k x surge 48.285 [H:59,78,86] / sqrt(2) = k x 34.143, k = 0.4846 ("Drag" above: never above SITL's)
+      p3: 21.274          # N s^2/m^2; k x sway 62.081 [H:59,78,86] / sqrt(2) = k x 43.898, k = 0.4846 ("Drag" above)
       p4: 0.0             # N/m; no tether in SITL [R]
       p5: 0.0             # N s^2/m^2; no current in SITL [R]
       p6: 0.26808         # kg m^2; yaw moment_of_inertia 2 * 16.755 kg * (0.2 m)^2 / 5 [H:70-75]; no added inertia [C]
