@@ -8,7 +8,8 @@ t0, Delta t and the W_hat in force, which the phase's identification starts from
 send only while a phase is pending or running, from the hold at detection: first their ring buffer
 (the samples of the identification record before it, which reaches back before the detection), then
 rows in batches, and every step near the end of the injection; so outside AFD phases this node
-receives nothing. Rows are paired by stamp, in stamp order (a row without its partner is dropped);
+receives nothing. Rows are paired by stamp (within node_common.PAIR_TOLERANCE_NS, 1 us), in stamp
+order (a row without its partner is dropped);
 u = u_c + u_aux clipped to +-u_max as the thrusters are. At the first sample with t >= t0 + Delta t
 it publishes /rov/fdd/isolation (ISOLATION_LAYOUT); with afd_timing.window sequential also at each
 check point the supervisor commands as the phase's end, invalid while undecided (afd_timing.py;
@@ -25,7 +26,13 @@ import math
 import numpy as np
 from rov_fdd.config import build_isolator
 from rov_fdd.isolation import IsolationResult
-from rov_fdd.node_common import declare_parameters, record_samples, stamp_key, vehicle_model
+from rov_fdd.node_common import (
+    declare_parameters,
+    PAIR_TOLERANCE_NS,
+    record_samples,
+    stamp_key,
+    vehicle_model,
+)
 from rov_msgs_py import diagnostics, ros
 from rov_msgs_py.codecs import CodecError, ResidualRecordRow
 from rov_msgs_py.convert import array_msg
@@ -178,15 +185,15 @@ class IsolatorNode(ros.Node):
         ctl, res = self._ctl, self._res
         while ctl and res:
             kc, kr = ctl[0][0], res[0][0]
-            if kc < kr:
-                ctl.popleft()
-                self.dropped += 1
-            elif kr < kc:
-                res.popleft()
-                self.dropped += 1
-            else:
+            if abs(kc - kr) <= PAIR_TOLERANCE_NS:  # one sample (float64 seconds of its stamp)
                 c, r = ctl.popleft()[1], res.popleft()[1]
                 self._step(kc, c, r)
+            elif kc < kr:
+                ctl.popleft()
+                self.dropped += 1
+            else:
+                res.popleft()
+                self.dropped += 1
 
     def _step(self, key: int, c: tuple, r: tuple) -> None:
         self.last_key = key

@@ -271,6 +271,15 @@ def stamp_key(t: float) -> int:
     return int(round(t * 1e9))
 
 
+PAIR_TOLERANCE_NS = 1000
+"""Keys of one sample in two AFD records may differ by this much (ns). The records carry stamps
+as float64 seconds, and on a vehicle's wall clock (~1.8e9 s) float64 seconds are 2^-22 s = 238 ns
+apart: the controller's and the supervisor's rows of one odometry sample, converted on two paths,
+came one such step apart on ArduSub SITL (1798193538.0579934 and ...37), and were dropped as
+unpaired. Derivation: 4 steps of 238 ns, and 1/1000 of the 1 ms period of a 1 kHz source, so two
+samples never pair."""
+
+
 class StampSync:
     """
     Pairs the messages of several topics by stamp; emits each complete set once, in stamp order.

@@ -639,3 +639,20 @@ def test_the_supervisor_node_refuses_the_closed_loop_only_steady_settle(context)
     with pytest.raises(ValueError) as exc:
         SupervisorNode(context=context, cli_args=['--ros-args', '-p', 'afd_timing.settle:=steady'])
     assert 'afd_timing.settle' in str(exc.value) and 'paper' in str(exc.value)
+
+
+def test_isolator_node_pairs_wall_clock_stamps_one_float_step_apart(context):
+    """On a vehicle's wall clock, one sample's rows in the two records may be 238 ns apart."""
+    from rov_fdd.node_common import stamp_key
+
+    node = IsolatorNode(context=context, cli_args=ISO_PARAMS)
+    t = 1798193538.0579934  # the controller's row of one sample on ArduSub SITL
+    t_res = math.nextafter(t, math.inf)  # the supervisor's row of it (1798193538.0579937)
+    assert 0 < stamp_key(t_res) - stamp_key(t) <= 300  # one float64 step: no longer equal keys
+    ctl_w, res_w = len(CONTROL_RECORD_LAYOUT), len(RESIDUAL_RECORD_LAYOUT)
+    node._queue(node._ctl, [(t, *[0.0] * (ctl_w - 1)), (t + 0.02, *[0.0] * (ctl_w - 1))])
+    node._queue(node._res, [(t_res, *[0.0] * (res_w - 1)), (t + 0.021, *[0.0] * (res_w - 1))])
+    node._pair()
+    assert node.samples == 1  # the first sample paired; 1 ms apart are two samples: never paired
+    assert node.dropped == 1 and len(node._res) == 1
+    node.destroy_node()
