@@ -52,6 +52,7 @@ import numpy as np
 from rov_fdd.lowpass import SosFilter
 from rov_fdd.observer import SlidingModeObserver
 from rov_fdd.sampling import GRID_TOLERANCE_S
+from rov_fdd.thruster_lag import ThrusterLag
 from rov_model.model import ContinuousHeading
 from rov_msgs_py.codecs import Residual
 
@@ -145,10 +146,7 @@ class FaultDetector:
         self.observer = observer
         self.lowpass = lowpass
         self.thruster_time_constant_s = float(thruster_time_constant_s)
-        h, tc = observer.dt, self.thruster_time_constant_s
-        # (decay over a step, weight of the initial gap in the step's mean) of the lag;
-        # None: no lag
-        self._lag = (math.exp(-h / tc), tc / h * (1.0 - math.exp(-h / tc))) if tc > 0.0 else None
+        self._lag = ThrusterLag(observer.dt, self.thruster_time_constant_s)
         self.xi_scale = tuple(float(v) for v in xi_scale)
         self.c1 = float(c1)
         self.c2 = float(c2)
@@ -168,7 +166,7 @@ class FaultDetector:
         self._t_last: float | None = None
         self._armed_at: float | None = None
         self._last: tuple | None = None
-        self._thrust: tuple[float, float, float] | None = None
+        self._lag.reset()
         self.unwrap_heading = ContinuousHeading()
         self.filled = 0
 
@@ -177,7 +175,7 @@ class FaultDetector:
         self.lowpass.reset()
         self._armed_at = None
         self._last = None
-        self._thrust = None
+        self._lag.reset()
         return _no_residual(t, reason, np.full(3, math.nan))
 
     def step(
@@ -260,13 +258,6 @@ class FaultDetector:
             self.lowpass.step(self.observer.step_values(x, y, psi, xd, yd, psid, tx, ty, mz))
         self.filled += missing
 
-    def _delivered(self, tau_c: tuple[float, float, float]) -> tuple[float, float, float]:
+    def _delivered(self, tau_c: tuple[float, float, float]) -> tuple[float, ...]:
         """Return the observer's input for a step with tau_c held: tau_c, or its lagged mean."""
-        if self._lag is None:
-            return tau_c
-        decay, mean = self._lag
-        f = self._thrust or tau_c
-        a0, a1, a2 = tau_c
-        g0, g1, g2 = f[0] - a0, f[1] - a1, f[2] - a2
-        self._thrust = (a0 + g0 * decay, a1 + g1 * decay, a2 + g2 * decay)
-        return a0 + g0 * mean, a1 + g1 * mean, a2 + g2 * mean
+        return self._lag.step(tau_c)

@@ -47,6 +47,7 @@ from typing import Sequence
 
 import numpy as np
 from rov_fdd.lowpass import SosFilter
+from rov_fdd.thruster_lag import ThrusterLag
 
 Vector = Sequence[float] | np.ndarray
 """A vector of floats: a sequence or a 1-d array."""
@@ -109,14 +110,13 @@ class SequentialTest:
             tuple(float(v) for v in saturation_fraction * upper),
         )
         self.warmup_s = float(warmup_s)
-        tc = float(thruster_time_constant_s)
-        self._lag = (math.exp(-dt / tc), tc / dt * (1.0 - math.exp(-dt / tc))) if tc > 0 else None
+        self._lag = ThrusterLag(self.dt, float(thruster_time_constant_s))
         self.reset()
 
     def reset(self) -> None:
         """Forget everything: filters, nuisance, CUSUM, warm-up."""
         self.lowpass.reset()
-        self._thrust: list[float] | None = None
+        self._lag.reset()
         # exponentially weighted sums per body axis: 1, n, n^2, r, r n
         self._sums = [[1e-9, 0.0, 1e-9, 0.0, 0.0] for _ in range(3)]
         self._nuisance = [(0.0, 0.0)] * 3  # (D_a, c_a)
@@ -126,16 +126,6 @@ class SequentialTest:
         self._injecting = False
         self.statistic = 0.0
         self.residual = [0.0, 0.0, 0.0]
-
-    def _delivered(self, u: Vector) -> list[float]:
-        """Return u through the thruster lag, mean over the step (detector.py "Thruster lag")."""
-        u = [float(v) for v in u]
-        if self._lag is None:
-            return u
-        decay, mean = self._lag
-        f = self._thrust or u
-        self._thrust = [a + (b - a) * decay for a, b in zip(u, f)]
-        return [a + (b - a) * mean for a, b in zip(u, f)]
 
     def step(
         self,
@@ -164,7 +154,7 @@ class SequentialTest:
         if (self._injecting and not injecting) or released:
             self.cusum = [0.0] * 4
         self._held, self._injecting = bool(hold), bool(injecting)
-        ub = self.lowpass.step(self._delivered(u))
+        ub = self.lowpass.step(self._lag.step([float(v) for v in u]))
         c, s = math.cos(psi), math.sin(psi)
         rb = (c * residual[0] + s * residual[1], -s * residual[0] + c * residual[1], residual[2])
         g = [[col[a] * ub[i] for a in range(3)] for i, col in enumerate(self.columns)]
