@@ -43,13 +43,13 @@ def test_the_plant_parameters_are_the_closed_loops_draw_for_the_seed():
     thrusters = ThrusterParameters.from_yaml(DEFAULT_VEHICLE_FILE)
     exact = plant_parameters(DEFAULT_VEHICLE_FILE, 0.0, 4)
     assert exact[0] == model and exact[1] == thrusters and exact[2] is None
-    plant_model, plant_thrusters, gain = plant_parameters(DEFAULT_VEHICLE_FILE, 0.15, 4)
+    plant_model, plant_thrusters, gain, factors = plant_parameters(DEFAULT_VEHICLE_FILE, 0.15, 4)
     f = draw_plant_error(0.15, 4)
     assert plant_model.p1 == pytest.approx(model.p1 * f['p1'])
     lag = thrusters.time_constant * f['time_constant']
     assert plant_thrusters.time_constant == pytest.approx(lag)
     np.testing.assert_allclose(gain, f['gain'])
-    assert f'p1 x{f["p1"]:.3f}' in format_factors(0.15, 4)
+    assert factors == f and f'p1 x{f["p1"]:.3f}' in format_factors(factors)
 
 
 @pytest.fixture

@@ -93,19 +93,20 @@ def resolve_plant_error(plant_error: float | dict | None, seed: int) -> dict[str
 
 def plant_parameters(
     vehicle_file: str | Path, bound: float, seed: int
-) -> tuple[ModelParameters, ThrusterParameters, np.ndarray | None]:
-    """Return the simulated plant's (vehicle, thrusters, gain) of a profile: bound 0 = exact."""
+) -> tuple[ModelParameters, ThrusterParameters, np.ndarray | None, dict[str, Any] | None]:
+    """Return the simulated plant's (vehicle, thrusters, gain, factors); bound 0: exact, Nones."""
     vehicle, thrusters = (
         ModelParameters.from_yaml(vehicle_file),
         ThrusterParameters.from_yaml(vehicle_file),
     )
     if not bound:
-        return vehicle, thrusters, None
-    return perturbed_plant(vehicle, thrusters, draw_plant_error(bound, seed))
-
-
-def format_factors(bound: float, seed: int) -> str:
-    """Return the factors a bound and a seed draw, as 'name x1.023, ...' for a log line."""
+        return vehicle, thrusters, None, None
     factors = draw_plant_error(bound, seed)
-    gain = factors.pop(GAIN)[0]
-    return ', '.join(f'{n} x{f:.3f}' for n, f in {**factors, GAIN: gain}.items())
+    return (*perturbed_plant(vehicle, thrusters, factors), factors)
+
+
+def format_factors(factors: dict[str, Any]) -> str:
+    """Return plant error factors as 'name x1.023, ...' for a log line (the gain once)."""
+    return ', '.join(
+        f'{n} x{(f[0] if n == GAIN else f):.3f}' for n, f in factors.items()
+    )

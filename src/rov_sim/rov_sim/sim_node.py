@@ -108,11 +108,13 @@ class SimNode(ros.Node):
         vehicle = Path(values['vehicle_file']) if values['vehicle_file'] else DEFAULT_VEHICLE_FILE
         self.scenario = load_scenario(values['scenario'])
         noise = NoiseParameters.from_dict({n: values['noise.' + n] for n in NOISE_NAMES})
-        model, thrusters, gain = plant_parameters(vehicle, values['plant_error'], values['seed'])
-        if gain is not None:
+        model, thrusters, gain, factors = plant_parameters(
+            vehicle, values['plant_error'], values['seed']
+        )
+        if factors is not None:
             self.get_logger().info(
                 f'plant error +-{values["plant_error"]:g}: the plant is not the model '
-                f'({format_factors(values["plant_error"], values["seed"])})'
+                f'({format_factors(factors)})'
             )
         plant = Plant(
             model,
