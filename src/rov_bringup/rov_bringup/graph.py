@@ -227,15 +227,22 @@ def odom_rate(option: str | float | None) -> float | None:
     ValueError in one line unless it is a finite number > 0 (the simulator checks that it divides
     its physics rate_hz).
     """
+    return _number_option(
+        option, 'odometry rate', 'a rate in Hz', 'a rate > 0 Hz', lambda rate: rate > 0.0
+    )
+
+
+def _number_option(option, what: str, expected: str, in_range: str, ok) -> float | None:
+    """Return an option's finite number with ok(number) (None or '': None); else ValueError."""
     if option is None or option == '':
         return None
     try:
-        rate = float(option)
+        value = float(option)
     except (TypeError, ValueError):
-        raise ValueError(f'odometry rate {option!r}: expected a rate in Hz') from None
-    if not (math.isfinite(rate) and rate > 0.0):
-        raise ValueError(f'odometry rate {option!r}: expected a rate > 0 Hz')
-    return rate
+        raise ValueError(f'{what} {option!r}: expected {expected}') from None
+    if not (math.isfinite(value) and ok(value)):
+        raise ValueError(f'{what} {option!r}: expected {in_range}')
+    return value
 
 
 def odom_rate_parameters(n: GraphNode, rate: float | None) -> dict[str, float]:
@@ -255,15 +262,13 @@ def plant_error(option: str | float | None) -> float | None:
 
     ValueError in one line unless it is a fraction in [0, 1).
     """
-    if option is None or option == '':
-        return None
-    try:
-        bound = float(option)
-    except (TypeError, ValueError):
-        raise ValueError(f'plant error {option!r}: expected a fraction, e.g. 0.15') from None
-    if not (math.isfinite(bound) and 0.0 <= bound < 1.0):
-        raise ValueError(f'plant error {option!r}: expected a fraction in [0, 1)')
-    return bound
+    return _number_option(
+        option,
+        'plant error',
+        'a fraction, e.g. 0.15',
+        'a fraction in [0, 1)',
+        lambda bound: 0.0 <= bound < 1.0,
+    )
 
 
 def plant_error_parameters(n: GraphNode, bound: float | None) -> dict[str, float]:
