@@ -46,7 +46,7 @@ from rov_control.allocation import AllocationResult, ControlAllocator
 from rov_control.allocation_active_set import ActiveSetAllocator
 from rov_control.allocation_qpsolvers import QpsolversAllocator
 from rov_control.core import ControllerCore
-from rov_control.reference import wrap_angle
+from rov_model.heading import wrap_angle
 from rov_model.model import (
     effectiveness_matrix,
     generalized_force_trig,

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 from rov_control.backstepping import BacksteppingController, BacksteppingGains
 from rov_control.core import ControllerCore
-from rov_control.reference import EllipseReference, HoldableReference, ReferenceSample, wrap_angle
+from rov_control.reference import EllipseReference, HoldableReference, ReferenceSample
+from rov_model.heading import wrap_angle
 from rov_model.model import (
     drift,
     inertia_matrix,

@@ -25,7 +25,8 @@ import math
 from typing import Any, Sequence
 
 import numpy as np
-from rov_control.reference import ReferenceSample, wrap_angle
+from rov_control.reference import ReferenceSample
+from rov_model.heading import wrap_angle
 from rov_model.model import drift_terms, drift_trig, inertia_matrix, MarineCurrent, ModelParameters
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any, Protocol, TYPE_CHECKING
 
 import numpy as np
+from rov_model.heading import wrap_angle
 
 
 @dataclass(frozen=True)
@@ -57,11 +58,6 @@ def smoothstep(u: float) -> tuple[float, float, float, float]:
     ds = 30.0 * u2 * (1.0 - u) * (1.0 - u)
     dds = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u)
     return integral, s, ds, dds
-
-
-def wrap_angle(angle: float) -> float:
-    """Angle wrapped to [-pi, pi)."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 _ELLIPSE_KEYS = (

@@ -4,7 +4,8 @@ import math
 
 import numpy as np
 import pytest
-from rov_control.reference import EllipseReference, HoldableReference, smoothstep, wrap_angle
+from rov_control.reference import EllipseReference, HoldableReference, smoothstep
+from rov_model.heading import wrap_angle
 
 PAPER = {
     'type': 'ellipse',
