@@ -52,6 +52,7 @@ setup(
             'closed_loop = rov_eval.closed_loop:main',
             'campaign = rov_eval.campaign:main',
             'calibrate = rov_eval.calibration:main',
+            'campaign_compare = rov_eval.compare:main',
         ],
     },
 )

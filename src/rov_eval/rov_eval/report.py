@@ -10,17 +10,17 @@ import numpy as np
 from rov_eval.scoring import DECISIONS, DELAY_TARGET_S, TRUTH
 
 
-def _pct(x) -> str:
+def fmt_pct(x) -> str:
     return 'invalid' if x is None else f'{100.0 * x:.1f} %'
 
 
-def _stat(s: dict, fmt: str = '{:.3f}') -> str:
+def fmt_stat(s: dict, fmt: str = '{:.3f}') -> str:
     if not s['n']:
         return '-'
     return f'{fmt.format(s["median"])} / {fmt.format(s["p95"])}'
 
 
-def _rate(x) -> str:
+def fmt_rate(x) -> str:
     return 'invalid' if x is None else f'{x:.2f}'
 
 
@@ -58,14 +58,15 @@ def _category_table(summary: dict) -> list[str]:
         iso = (
             '-'
             if not m['faults']
-            else f'{m["isolated"]}/{m["faults"]} ({_pct(m["isolation_rate"])})'
+            else f'{m["isolated"]}/{m["faults"]} ({fmt_pct(m["isolation_rate"])})'
         )
         lines.append(
-            f'| {name} | {m["runs"]} | {m["correct"]} ({_pct(m["correct_rate"])}) | {iso} | '
-            f'{_stat(m["abs_w_error"])} | {_stat(m["detection_delay_s"], "{:.2f}")} | '
-            f'{_stat(m["detection_delay_abrupt_s"], "{:.2f}")} | '
-            f'{_stat(m["diagnosis_delay_s"], "{:.2f}")} | {_rate(m["false_alarms_per_hour"])} | '
-            f'{_stat(m["rmse_excess_m"])} | {m["invalid"]} |'
+            f'| {name} | {m["runs"]} | {m["correct"]} ({fmt_pct(m["correct_rate"])}) | {iso} | '
+            f'{fmt_stat(m["abs_w_error"])} | {fmt_stat(m["detection_delay_s"], "{:.2f}")} | '
+            f'{fmt_stat(m["detection_delay_abrupt_s"], "{:.2f}")} | '
+            f'{fmt_stat(m["diagnosis_delay_s"], "{:.2f}")} | '
+            f'{fmt_rate(m["false_alarms_per_hour"])} | '
+            f'{fmt_stat(m["rmse_excess_m"])} | {m["invalid"]} |'
         )
     return lines
 
@@ -77,9 +78,9 @@ def _overall_notes(meta: dict, o: dict) -> list[str]:
     lines += [
         '',
         f'Abrupt faults with w <= 0.8: detection delay median / p95 '
-        f'{_stat(o["detection_delay_abrupt_s"], "{:.2f}")} s '
+        f'{fmt_stat(o["detection_delay_abrupt_s"], "{:.2f}")} s '
         f'({o["detection_delay_abrupt_s"]["n"]} faults). Single-fault runs (single, failure): '
-        f'abs(w_hat - w) median / p95 {_stat(o["abs_w_error_single"])}. '
+        f'abs(w_hat - w) median / p95 {fmt_stat(o["abs_w_error_single"])}. '
         f'Fault decisions without a fault: {o["false_fault_decisions"]}. Phases that named a '
         f'known faulty thruster again (refinements): {o.get("refinements", 0)}.',
     ]
@@ -98,7 +99,7 @@ def _overall_notes(meta: dict, o: dict) -> list[str]:
                 'detector filters it (rov_eval.detection_bound: no detector on this residual '
                 'and threshold sees them sooner); the others were late for what the supervisor, '
                 'the noise or a disturbance added. Detection-delay bound of these faults, median '
-                f'/ p95: {_stat(o["detection_bound_abrupt_s"], "{:.2f}")} s.'
+                f'/ p95: {fmt_stat(o["detection_bound_abrupt_s"], "{:.2f}")} s.'
             )
     if rate is not None:
         lines += [
