@@ -147,7 +147,7 @@ def test_float64_multiarray_one_layout():
     values = rng.normal(size=(300, 6))
     values[3, 2] = float('nan')
     values[4] = [float('inf'), -float('inf'), -0.0, 5e-324, 1.7976931348623157e308, 0.0]
-    samples = [array_sample(v, topics.RESIDUAL_LAYOUT) for v in values]
+    samples = [array_sample(v, topics.LEGACY_RESIDUAL_LAYOUT) for v in values]
     out = cdr_columns.float64_multiarray_data(samples, DECODE_ARRAY)
     assert_bits_equal(out, np.array([list(DECODE_ARRAY(s).data) for s in samples]), 'data')
     assert_bits_equal(out, values, 'values')
@@ -161,7 +161,7 @@ def test_float64_multiarray_mixed_layouts_keep_the_order():
         n = 6 if kind != 3 else 4
         v = rng.normal(size=n).tolist()
         if kind == 0:
-            s = array_sample(v, topics.RESIDUAL_LAYOUT)
+            s = array_sample(v, topics.LEGACY_RESIDUAL_LAYOUT)
         elif kind == 1:
             s = array_sample(
                 v, [f'label_{j}' * (i % 3 + 1) for j in range(n)]
@@ -171,7 +171,7 @@ def test_float64_multiarray_mixed_layouts_keep_the_order():
         elif kind == 3:
             s = array_sample(v)  # another length
         else:
-            m = convert.array_msg(v, topics.RESIDUAL_LAYOUT)
+            m = convert.array_msg(v, topics.LEGACY_RESIDUAL_LAYOUT)
             s = big_endian(m) if HAVE_BIG_ENDIAN else serialize_message(m)
         samples.append(s)
         expected.append(v)
@@ -386,7 +386,7 @@ class PerMessageRows:
             odom=series('odom', 6),
             reference=series('reference', 3),
             thrust=series('thrust', 4),
-            residual=series('residual', 5),
+            residual=series('residual', len(topics.RESIDUAL_LAYOUT) - 1),
             command=series('command', n_cmd, shift_columns=(2,)),
             isolation=series('isolation', n_iso, shift_columns=(0,)),
             w_hat=series('w_hat', 4),

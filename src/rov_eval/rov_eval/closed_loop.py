@@ -41,7 +41,7 @@ from rov_eval.detection_bound import BoundInputs, detection_bounds
 from rov_fdd.config import (
     build_detector,
     build_isolator,
-    build_sequential_test,
+    build_sequential_step,
     build_supervisor,
     DEFAULT_FDD_FILE,
     filter_spec,
@@ -206,11 +206,10 @@ class _ClosedLoop:
         self.isolator = build_isolator(self.p, self.model)
         self.supervisor = build_supervisor(self.p)
         bounds = self.thrusters.bounds
-        self.sequential = build_sequential_test(
+        # the sequential test beside (10), as the supervisor node sets it (rov_fdd.sequential_step)
+        self.supervisor.sequential = build_sequential_step(
             self.p, self.model, (bounds.lower, bounds.upper)
         )
-        self.command_in_force = (False, False)  # (hold, afd_active) of the newest command
-        self.sequential_peak = 0.0  # largest statistic where its alarm counts
         self.forced = sorted(forced_afd)
         if self.forced:
             self.supervisor.detection_enabled = False
@@ -268,26 +267,12 @@ class _ClosedLoop:
         iso = self.isolator.step(t, x2, psi, out.u, out.tau_c, res.xi_eq)
         if iso is not None:
             self.results[iso.t0] = iso
-        supervisor.note_motion(t, x2)  # the steady settle's velocity (rov_fdd.afd_timing)
         if self.forced and supervisor.phase.value == 'nominal' and self.forced[0] <= t:
             supervisor.request_afd(self.forced.pop(0))
-        alarm = False
-        if self.sequential is not None:  # sequential.test: cusum, beside (10)
-            xi = self.detector.xi_scale
-            hold, injecting = self.command_in_force
-            alarm = self.sequential.step(
-                t,
-                [xi[0] * res.xi_eq[0], xi[1] * res.xi_eq[1], xi[2] * res.xi_eq[2]],
-                psi,
-                out.u,
-                supervisor.w_hat,
-                hold,
-                injecting,
-                res.valid,
-            )
-            if supervisor.phase.value not in ('detected', 'injecting'):
-                self.sequential_peak = max(self.sequential_peak, self.sequential.statistic)
-        cmds = supervisor.step(t, res.norm, res.threshold, res.valid, alarm)
+        # the residual message with its sample's heading, velocity (the steady settle) and thrust
+        # (the sequential test), as the detector node publishes it
+        sample = res.message().with_sample(psi, x2.tolist(), out.u.tolist())
+        cmds = supervisor.step(t, res.norm, res.threshold, res.valid, sample=sample)
         if supervisor.waiting_for_isolation and supervisor.current_t0 in self.results:
             r = self.results.pop(supervisor.current_t0)
             cmds += supervisor.on_isolation(
@@ -300,8 +285,6 @@ class _ClosedLoop:
         w_hat = tuple(supervisor.w_hat.tolist())
         for c in cmds:
             self.controller.on_command(c.with_w_hat(w_hat), t)
-        if cmds:
-            self.command_in_force = (cmds[-1].hold, cmds[-1].afd_active)
         return res
 
     def _record(
@@ -360,8 +343,8 @@ class _ClosedLoop:
         safe_state = self.core.safe_state.summary() if self.core.safe_state is not None else None
         if safe_state is not None:
             summary['safe_state'] = safe_state  # only when entered: summary.json keys as before
-        if self.sequential is not None:  # only with sequential.test cusum: keys as before
-            summary['sequential'] = {'max_statistic_ns': self.sequential_peak}
+        if supervisor.sequential is not None:  # only with sequential.test cusum: keys as before
+            summary['sequential'] = {'max_statistic_ns': supervisor.sequential.peak}
         if self.factors is not None:  # only with plant error: summary.json keys as before
             summary['plant_error'] = self.factors
         if self.record:

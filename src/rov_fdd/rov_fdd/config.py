@@ -24,6 +24,7 @@ from rov_fdd.isolation import ActiveFaultIsolator
 from rov_fdd.lowpass import design_residual_filter, FilterSpec, SosFilter
 from rov_fdd.observer import SlidingModeObserver
 from rov_fdd.sampling import WindowRule
+from rov_fdd.sequential_step import SequentialStep
 from rov_fdd.sequential_test import SequentialTest
 from rov_fdd.supervisor import Supervisor
 from rov_model.model import MarineCurrent, ModelParameters, thruster_geometry
@@ -139,6 +140,11 @@ def filter_spec(p: dict[str, Any]) -> FilterSpec:
     )
 
 
+def xi_scale(p: dict[str, Any], vehicle: ModelParameters) -> np.ndarray:
+    """Return diag(Xi) of (10): Xi = diag(detection.xi_gain) M, M's diagonal (p1, p1, p6)."""
+    return _vector(p, 'detection.xi_gain', 3) * np.array([vehicle.p1, vehicle.p1, vehicle.p6])
+
+
 def build_detector(p: dict[str, Any], vehicle: ModelParameters) -> FaultDetector:
     """SMO (6)-(7) + LPF (9) + threshold (10)."""
     rate = _float(p, 'fdd.rate_hz')
@@ -152,7 +158,7 @@ def build_detector(p: dict[str, Any], vehicle: ModelParameters) -> FaultDetector
         1.0 / rate,
     )
     sos, _order, _fc = design_residual_filter(filter_spec(p))
-    xi = _vector(p, 'detection.xi_gain', 3) * np.array([vehicle.p1, vehicle.p1, vehicle.p6])
+    xi = xi_scale(p, vehicle)
     return FaultDetector(
         observer,
         SosFilter(sos, 3),
@@ -198,6 +204,19 @@ def build_sequential_test(
         warmup_s=_float(p, 'detection.warmup_s'),
         thruster_time_constant_s=_float(p, 'identification.thruster_time_constant_s'),
     )
+
+
+def build_sequential_step(
+    p: dict[str, Any], vehicle: ModelParameters, limits: tuple
+) -> SequentialStep | None:
+    """
+    Return the supervisor's sequential step of `sequential.test` (None for paper).
+
+    The test of `build_sequential_test` on Xi xi_eq (rov_fdd.sequential_step); the caller sets it
+    as the Supervisor's `sequential`. limits: (lower, upper) thrust per thruster, N.
+    """
+    test = build_sequential_test(p, vehicle, limits)
+    return None if test is None else SequentialStep(test, xi_scale(p, vehicle))
 
 
 def window_rule(p: dict[str, Any]) -> WindowRule:

@@ -79,7 +79,7 @@ class DetectorOutput:
         return Residual((x, y, psi), self.norm, self.threshold, self.t)
 
     def as_list(self) -> list[float]:
-        """Values in RESIDUAL_LAYOUT order: xi_eq (3), ||Xi xi_eq||, threshold, stamp."""
+        """Values in RESIDUAL_LAYOUT order: xi_eq (3), ||Xi xi_eq||, threshold, NaN..., stamp."""
         return self.message().to_values()
 
 

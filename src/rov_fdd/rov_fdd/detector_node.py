@@ -6,10 +6,13 @@ The SMO (6)-(7), LPF (9) and threshold (10) on the graph.
 Subscribes /rov/odom (x1, x2) and /rov/wrench/cmd (tau_c), pairs them by stamp (lockstep step 3;
 `mode` lockstep: reliable inputs, realtime: sensor-data QoS on odometry; an odometry sample the
 real-time controller dropped as late is paired with the tau_c in force, `detection.hold_s`) and
-publishes /rov/fdd/residual (RESIDUAL_LAYOUT: xi_eq, ||Xi xi_eq||, threshold, stamp) for every
-pair. Bad input (unreadable or non-finite values, stale odometry) gives a residual of NaN for that
-stamp, so the supervisor answers the step and reports it, never a detection; the observer restarts
-on the next valid sample (after `detection.warmup_s`). Parameters: config/fdd.yaml (+
+publishes /rov/fdd/residual (RESIDUAL_LAYOUT: xi_eq, ||Xi xi_eq||, threshold, the sample's heading,
+world-frame rates and thrust u, stamp) for every pair. With `sequential.test` cusum it also pairs
+/rov/control/allocation by stamp (held as tau_c is: a dropped sample's thrusters kept the last
+command), u = u_c + u_aux within the thrust limits, for the supervisor's sequential test; else u
+is NaN. Bad input (unreadable or non-finite values, stale odometry) gives a residual of NaN for
+that stamp, so the supervisor answers the step and reports it, never a detection; the observer
+restarts on the next valid sample (after `detection.warmup_s`). Parameters: config/fdd.yaml (+
 `vehicle_file`). /diagnostics (rov_msgs_py.diagnostics): 'residual' (the inputs' rates and ages,
 samples, invalid samples; WARN on an invalid sample, at once, or a stale input).
 """
@@ -18,6 +21,7 @@ import math
 
 from rov_fdd.config import build_detector
 from rov_fdd.node_common import (
+    applied_thrust,
     declare_parameters,
     input_qos,
     read_wrench,
@@ -25,11 +29,12 @@ from rov_fdd.node_common import (
     vehicle_model,
 )
 from rov_msgs_py import diagnostics, ros
+from rov_msgs_py.codecs import Allocation, CodecError
 from rov_msgs_py.convert import ArrayPublisher, odometry_to_state
 from rov_msgs_py.msg import Float64MultiArray, Odometry, WrenchStamped
 from rov_msgs_py.node_main import run_node, tunable_parameters
 from rov_msgs_py.qos import COMMAND_QOS
-from rov_msgs_py.topics import ODOM, RESIDUAL, RESIDUAL_LAYOUT, WRENCH_CMD
+from rov_msgs_py.topics import ALLOCATION, ODOM, RESIDUAL, RESIDUAL_LAYOUT, WRENCH_CMD
 
 PARAMETERS = (
     'fdd.rate_hz',
@@ -48,7 +53,9 @@ PARAMETERS = (
     'detection.max_gap_s',
     'detection.hold_s',
     'identification.thruster_time_constant_s',
+    'sequential.test',
 )
+NO_THRUST = (math.nan,) * 4
 
 
 class DetectorNode(ros.Node):
@@ -57,14 +64,18 @@ class DetectorNode(ros.Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('rov_fdd_detector', **kwargs)
         settings = declare_parameters(self, PARAMETERS, 'DetectorSettings')
-        vehicle, _ = vehicle_model(settings.vehicle_file)
+        vehicle, thrusters = vehicle_model(settings.vehicle_file)
         self.detector = build_detector(settings.as_dict(), vehicle)
         self.stale_timeout_s = settings.stale_timeout_s
         self.log_throttle_s = settings.log_throttle_s
+        self.limits = thrusters.bounds
+        # the thrust u of each sample for the supervisor's sequential test (cusum only)
+        self.thrust_input = settings.sequential_test == 'cusum'
+        held = ('wrench', 'allocation') if self.thrust_input else ('wrench',)
         self.sync = StampSync(
-            ('odom', 'wrench'),
+            ('odom', *held),
             resync_s=settings.stamp_resync_s,
-            held=('wrench',),
+            held=held,
             hold_s=settings.detection_hold_s,
         )
         self.samples = 0
@@ -82,6 +93,10 @@ class DetectorNode(ros.Node):
         self.create_subscription(
             WrenchStamped, WRENCH_CMD, self._on_wrench, input_qos(mode, depth)
         )
+        if self.thrust_input:
+            self.create_subscription(
+                Float64MultiArray, ALLOCATION, self._on_allocation, input_qos(mode, depth)
+            )
         tunable_parameters(self, {'detection.c1': self._tune_c1, 'detection.c2': self._tune_c2})
         self._inputs = {
             'odom': diagnostics.InputMonitor('odometry'),
@@ -132,6 +147,16 @@ class DetectorNode(ros.Node):
             return
         self._emit(self.sync.add('wrench', t, tau))
 
+    def _on_allocation(self, msg) -> None:
+        try:
+            a = Allocation.from_values(msg.data)
+        except CodecError as exc:
+            self._error(f'unreadable allocation ({exc}); sample dropped')
+            return
+        self._emit(
+            self.sync.add('allocation', a.stamp, applied_thrust(a.u_c, a.u_aux, self.limits))
+        )
+
     def _emit(self, pairs) -> None:
         if self.sync.resyncs != self._resyncs:
             self._resyncs = self.sync.resyncs
@@ -174,7 +199,8 @@ class DetectorNode(ros.Node):
                 )
             if out.detected:
                 self.detections += 1
-            self._pub.publish(out.message().to_values())
+            u = parts.get('allocation', NO_THRUST)
+            self._pub.publish(out.message().with_sample(x1[2], x2, u).to_values())
 
     def _residual_diagnostics(self, st: diagnostics.Status) -> None:
         stale = [m.name for m in self._inputs.values() if m.fill(st)]

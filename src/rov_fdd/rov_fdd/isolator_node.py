@@ -9,9 +9,9 @@ send only while a phase is pending or running, from the hold at detection: first
 (the samples of the identification record before it, which reaches back before the detection), then
 rows in batches, and every step near the end of the injection; so outside AFD phases this node
 receives nothing. Rows are paired by stamp (within node_common.PAIR_TOLERANCE_NS, 1 us), in stamp
-order (a row without its partner is dropped);
-u = u_c + u_aux clipped to +-u_max as the thrusters are. At the first sample with t >= t0 + Delta t
-it publishes /rov/fdd/isolation (ISOLATION_LAYOUT); with afd_timing.window sequential also at each
+order (a row without its partner is dropped); u = u_c + u_aux within the thrust limits, as the
+controller clips it (node_common.applied_thrust). At the first sample with t >= t0 + Delta t it
+publishes /rov/fdd/isolation (ISOLATION_LAYOUT); with afd_timing.window sequential also at each
 check point the supervisor commands as the phase's end, invalid while undecided (afd_timing.py;
 logged at info, not a result for the diagnostics). A window with a non-finite or missing sample
 gives valid = 0 (no decision); an identification record with one gives no new W_hat.
@@ -27,6 +27,7 @@ import numpy as np
 from rov_fdd.config import build_isolator
 from rov_fdd.isolation import IsolationResult
 from rov_fdd.node_common import (
+    applied_thrust,
     declare_parameters,
     PAIR_TOLERANCE_NS,
     record_samples,
@@ -92,7 +93,7 @@ class IsolatorNode(ros.Node):
         settings = declare_parameters(self, PARAMETERS, 'IsolatorSettings')
         depth = settings.queue_depth_isolator
         vehicle, thrusters = vehicle_model(settings.vehicle_file)
-        self.u_max = thrusters.u_max
+        self.limits = thrusters.bounds
         self.isolator = build_isolator(settings.as_dict(), vehicle)
         self.log_throttle_s = settings.log_throttle_s
         self.record_samples = record_samples(settings)
@@ -198,7 +199,7 @@ class IsolatorNode(ros.Node):
     def _step(self, key: int, c: tuple, r: tuple) -> None:
         self.last_key = key
         self.samples += 1
-        u = np.clip(np.array(c[5:9]) + np.array(c[9:13]), -self.u_max, self.u_max)
+        u = np.array(applied_thrust(c[5:9], c[9:13], self.limits))
         result = self.isolator.step(key * 1e-9, c[2:5], c[1], u, c[13:16], r[1:4])
         if result is None:
             return

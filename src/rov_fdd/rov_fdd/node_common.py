@@ -10,8 +10,9 @@ import math
 from pathlib import Path
 
 import numpy as np
-from rov_fdd.config import DEFAULT_FDD_FILE
-from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters, ThrusterParameters
+from rov_fdd.afd_timing import PAPER, STEADY
+from rov_fdd.config import DEFAULT_FDD_FILE, SEQUENTIAL_TESTS
+from rov_model.model import DEFAULT_VEHICLE_FILE, ModelParameters, ThrusterParameters, ThrustLimits
 from rov_msgs_py import ros
 from rov_msgs_py.convert import stamp_to_sec
 from rov_msgs_py.node_main import declare_settings, Param
@@ -131,9 +132,21 @@ FDD_PARAMETERS = {
         ),
         Param(
             'sequential.test',
-            'the detector: paper = (10) alone. The CUSUM beside it (cusum) runs in the closed '
-            'loop and the campaign only (rov_eval): the nodes have no thrust input for it yet',
-            choices=('paper',),
+            'the detector: paper = (10) alone; cusum = (10) and the CUSUM beside it (the '
+            'supervisor runs it on the residual, the detector pairs the thrust u into it)',
+            choices=SEQUENTIAL_TESTS,
+        ),
+        Param(
+            'sequential.kappa', 'CUSUM: half the smallest loss of effectiveness it is built for'
+        ),
+        Param('sequential.floor_n', 'CUSUM: noise floor of the projection z_i, N'),
+        Param('sequential.threshold_ns', 'CUSUM: alarm when max_i C_i exceeds this, N s'),
+        Param('sequential.nuisance_s', 'CUSUM: time constant of the model-error nuisance fit, s'),
+        Param('sequential.nuisance_max', 'CUSUM: bound on each axis gain D_a of the nuisance fit'),
+        Param('sequential.nuisance_spread_n', 'CUSUM: ridge of the nuisance fit, N'),
+        Param(
+            'sequential.saturation_fraction',
+            'CUSUM: C_i does not grow while thruster i is beyond this fraction of its limit',
         ),
         Param('afd_timing.window', 'paper (fixed Delta t) | sequential (stop when decided)'),
         Param('afd_timing.agree_tol', 'sequential: two check points agree on W_hat within this'),
@@ -144,9 +157,9 @@ FDD_PARAMETERS = {
         Param('afd_timing.skip_s', 'sequential: check points start this long after t0, s'),
         Param(
             'afd_timing.settle',
-            'paper (fixed settle_s). The steady settle (steady) runs in the closed loop and the '
-            'campaign only (rov_eval): the supervisor node has no velocity input for it yet',
-            choices=('paper',),
+            'paper (fixed settle_s) | steady (inject once the vehicle is steady: the velocity '
+            'comes with each residual sample)',
+            choices=(PAPER, STEADY),
         ),
         Param('afd_timing.min_settle_s', 'steady settle: shortest hold before injecting, s'),
         Param('afd_timing.steady_hold_s', 'steady settle: steady this long before injecting, s'),
@@ -207,6 +220,27 @@ NODE_PARAMETERS = (
         range=(0.001, 3600.0),
     ),
 )
+
+
+SEQUENTIAL_PARAMETERS = (
+    'sequential.test',
+    'sequential.kappa',
+    'sequential.floor_n',
+    'sequential.threshold_ns',
+    'sequential.nuisance_s',
+    'sequential.nuisance_max',
+    'sequential.nuisance_spread_n',
+    'sequential.saturation_fraction',
+    'detection.xi_gain',
+    'lowpass.passband_hz',
+    'lowpass.passband_attenuation_db',
+    'lowpass.stopband_hz',
+    'lowpass.stopband_attenuation_db',
+    'identification.thruster_time_constant_s',
+)
+"""What rov_fdd.config.build_sequential_step reads besides fdd.rate_hz and detection.warmup_s:
+the supervisor node declares them (rov_fdd/test/test_fdd_sequential_step.py checks that every
+`sequential.*` key of fdd.yaml is here)."""
 
 
 def record_samples(settings) -> int:
@@ -363,6 +397,22 @@ class StampSync:
         for n in self.held:
             if n in entry:
                 self._last_held[n] = (key, entry[n])
+
+
+def applied_thrust(u_c, u_aux, limits: ThrustLimits) -> tuple[float, float, float, float]:
+    """
+    Return u = u_c + u_aux clipped to the thrust limits, N: what the controller commanded.
+
+    From the controller's allocation or AFD record (rov_control.core: the same sum and clip).
+    """
+    (a0, a1, a2, a3), (b0, b1, b2, b3) = limits.lower, limits.upper
+    u = [float(c) + float(x) for c, x in zip(u_c, u_aux)]
+    return (
+        min(max(u[0], a0), b0),
+        min(max(u[1], a1), b1),
+        min(max(u[2], a2), b2),
+        min(max(u[3], a3), b3),
+    )
 
 
 def read_wrench(msg):

@@ -42,6 +42,10 @@ Sequential test (fdd.yaml sequential.test: cusum; rov_fdd.sequential_test): its 
 itself at each release, so it is never disarmed); an alarm after the injection (deciding,
 identifying) starts a new phase at the release, its t_detect the alarm's time. In the settle and
 the injection the phase under way covers a new fault. alarm = False throughout is (10) alone.
+With `sequential` set (rov_fdd.sequential_step, rov_fdd.config.build_sequential_step) the
+supervisor runs the test itself on each `sample` of `step` as it answers it (a deferred sample
+after the decision), with its last command (hold, u_aux on) and W_hat; the sample's velocity
+feeds the steady settle the same way.
 
 Warm-up: no detection for `warmup_s` from the first valid residual sample, and again from the
 first valid one after invalid samples (the detector restarts its observer and LPF on bad input
@@ -72,7 +76,8 @@ from typing import Sequence
 import numpy as np
 from rov_fdd.afd_timing import Steadiness, SteadyRule
 from rov_fdd.sampling import GRID_TOLERANCE_S
-from rov_msgs_py.codecs import FddCommand
+from rov_fdd.sequential_step import SequentialStep
+from rov_msgs_py.codecs import FddCommand, Residual
 
 Vector = Sequence[float] | np.ndarray
 """A vector of floats: a sequence or a 1-d array."""
@@ -287,6 +292,8 @@ class Supervisor:
             )
         self.check_points = points
         self._steadiness = Steadiness(steady) if steady is not None else None
+        # the sequential test beside (10), run on step's samples (None: (10) alone, the paper)
+        self.sequential: SequentialStep | None = None
         self._init_state()
 
     def _init_state(self) -> None:
@@ -314,8 +321,9 @@ class Supervisor:
         self._below_since: float | None = None
         # (t, excess) of the samples since the release, from the last at or before t - 2 W on
         self._recent: deque[tuple[float, float]] = deque()
-        # (t, norm, threshold, valid, answered by the decision, sequential test alarm)
-        self._pending: list[tuple[float, float, float, bool, bool, bool]] = []
+        # (t, norm, threshold, valid, answered by the decision, sequential test alarm, sample)
+        self._pending: list[tuple[float, float, float, bool, bool, bool, Residual | None]] = []
+        self._in_force = (False, False)  # (hold, afd_active) of the last command made
         self._last_t: float | None = None
         self._alarm_at: float | None = None  # a sequential test alarm during a phase
 
@@ -335,9 +343,12 @@ class Supervisor:
     def _command(self, t: float) -> FddCommand:
         phase = self.phase
         if phase is _NOMINAL:
-            return FddCommand(t, self.paused and t >= self._paused_from, False, 0.0, 0.0, 0.0, 0.0)
+            hold = self.paused and t >= self._paused_from
+            self._in_force = (hold, False)
+            return FddCommand(t, hold, False, 0.0, 0.0, 0.0, 0.0)
         if phase is _INJECTING:
             t0 = self._t0
+            self._in_force = (True, True)
             return FddCommand(
                 t,
                 True,
@@ -348,6 +359,7 @@ class Supervisor:
                 self.check_points[self._point],
             )
         t0 = self._t0 if phase is _DECIDING or phase is _IDENTIFYING else 0.0
+        self._in_force = (True, False)
         return FddCommand(t, True, False, t0 if math.isfinite(t0) else 0.0, 0.0, 0.0, 0.0)
 
     def request_afd(self, t: float) -> None:
@@ -451,6 +463,16 @@ class Supervisor:
         """Return the injection length (s from t0) now commanded: the current check point."""
         return self.check_points[self._point]
 
+    @property
+    def steady_settle(self) -> bool:
+        """Return whether the settle is the steady one (it needs the samples' velocity)."""
+        return self._steadiness is not None
+
+    @property
+    def uses_samples(self) -> bool:
+        """Return whether `step` uses its samples (the sequential test or the steady settle)."""
+        return self.sequential is not None or self._steadiness is not None
+
     def note_motion(self, t: float, x2: Vector) -> None:
         """Take a measured velocity (x_dot, y_dot, psi_dot) for the steady settle, if used."""
         if self._steadiness is not None:
@@ -458,18 +480,26 @@ class Supervisor:
 
     # --- inputs ---
     def step(
-        self, t: float, norm: float, threshold: float, valid: bool = True, alarm: bool = False
+        self,
+        t: float,
+        norm: float,
+        threshold: float,
+        valid: bool = True,
+        alarm: bool = False,
+        sample: Residual | None = None,
     ) -> list[FddCommand]:
         """
         One residual sample (time s, ||Xi xi_eq|| N, threshold N, validity).
 
-        alarm: the sequential test's (rov_fdd.sequential_test) on this sample; see the module
-        docstring, "Sequential test". The commands it answers.
+        alarm: a sequential test's (rov_fdd.sequential_test) on this sample; see the module
+        docstring, "Sequential test". sample: the residual message with its heading, velocity and
+        thrust (rov_msgs_py.codecs.Residual) for `sequential` and the steady settle. The commands
+        it answers.
 
         Empty while deferring for the isolation result; the commands then come from `on_isolation`.
         """
         if self.phase is _DECIDING:
-            self._pending.append((t, norm, threshold, valid, False, alarm))
+            self._pending.append((t, norm, threshold, valid, False, alarm, sample))
             if t - (self._t0 + self.injection_s) > self.decision_timeout_s:
                 self._undecided(
                     self._pending[0][0],
@@ -479,21 +509,38 @@ class Supervisor:
                 )
                 return self._flush()
             return []
-        command = self._process(t, norm, threshold, valid, alarm)
+        command = self._process(t, norm, threshold, valid, alarm, sample)
         if self.phase is _DECIDING:
             # the sample that ended the injection is answered with the decision (deferred)
-            self._pending.append((t, norm, threshold, valid, True, alarm))
+            self._pending.append((t, norm, threshold, valid, True, alarm, None))
             return []
         return [command]
 
     def _flush(self) -> list[FddCommand]:
         pending, self._pending = self._pending, []
         return [
-            self._command(p[0]) if p[4] else self._process(*p[:4], alarm=p[5]) for p in pending
+            self._command(p[0]) if p[4] else self._process(*p[:4], alarm=p[5], sample=p[6])
+            for p in pending
         ]
 
+    def _sample(self, t: float, valid: bool, sample: Residual | None) -> bool:
+        """Take a sample's velocity (steady settle) and run `sequential` on it; its alarm."""
+        if sample is not None and self._steadiness is not None:
+            self._steadiness.note(t, sample.x2)
+        seq = self.sequential
+        if seq is None:
+            return False
+        counts = self.phase is not Phase.DETECTED and self.phase is not _INJECTING
+        return seq.step(t, sample, valid, self._in_force, self.w_hat, counts)
+
     def _process(
-        self, t: float, norm: float, threshold: float, valid: bool, alarm: bool = False
+        self,
+        t: float,
+        norm: float,
+        threshold: float,
+        valid: bool,
+        alarm: bool = False,
+        sample: Residual | None = None,
     ) -> FddCommand:
         if self._last_t is not None and t <= self._last_t:
             self._log(
@@ -504,6 +551,8 @@ class Supervisor:
             return self._command(t)
         gap = t - self._last_t if self._last_t is not None else 0.0
         self._last_t = t
+        if self.sequential is not None or (sample is not None and self._steadiness is not None):
+            alarm = self._sample(t, valid, sample) or alarm
         valid = bool(valid) and math.isfinite(norm) and math.isfinite(threshold)
         if valid and self.input_ok and gap > self.max_gap_s + GRID_TOLERANCE_S:
             self._log(

@@ -38,8 +38,14 @@ warning.
 
 import time
 
-from rov_fdd.config import build_supervisor
-from rov_fdd.node_common import declare_parameters, input_qos, record_samples
+from rov_fdd.config import build_sequential_step, build_supervisor
+from rov_fdd.node_common import (
+    declare_parameters,
+    input_qos,
+    record_samples,
+    SEQUENTIAL_PARAMETERS,
+    vehicle_model,
+)
 from rov_fdd.supervisor_io import (
     ERROR,
     fdd_report,
@@ -106,7 +112,7 @@ PARAMETERS = (
     'afd_timing.steady_hold_s',
     'afd_timing.steady_speed_mps',
     'afd_timing.steady_yaw_rate',
-    'sequential.test',
+    *SEQUENTIAL_PARAMETERS,
 )
 __all__ = ['main', 'STALE_RESIDUAL', 'SupervisorNode']
 W_HAT_LABELS = ('w1', 'w2', 'w3', 'w4')
@@ -150,6 +156,19 @@ class _Outbox:
         self.node._status_pub.publish(arr)
 
 
+def _builder(p: dict, vehicle_file: str):
+    """Return the supervisor's builder: fdd.yaml's machine, with the sequential test if set."""
+    vehicle, thrusters = vehicle_model(vehicle_file)
+    bounds = thrusters.bounds
+
+    def build():
+        sup = build_supervisor(p)
+        sup.sequential = build_sequential_step(p, vehicle, (bounds.lower, bounds.upper))
+        return sup
+
+    return build
+
+
 class SupervisorNode(ros.Node):
     """Thin node around `rov_fdd.supervisor_step.SupervisorStep`; see the module docstring."""
 
@@ -159,7 +178,7 @@ class SupervisorNode(ros.Node):
         d = diagnostics.settings()
         limits = (d['diagnostics.healthy_w_min'], d['diagnostics.failed_w_max'])
         self.step = SupervisorStep(
-            lambda: build_supervisor(settings.as_dict()),
+            _builder(settings.as_dict(), settings.vehicle_file),
             StepSettings(
                 settings.w_hat_restore_wall_s,
                 settings.stale_timeout_s,

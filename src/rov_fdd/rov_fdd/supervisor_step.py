@@ -139,14 +139,27 @@ class SupervisorStep:
             self.set_problem(WARN, f'invalid residual at t = {t:.3f} s: detection suspended')
         elif self.level == WARN and sup.input_ok:
             self.set_problem(OK, '')
+        if valid and sup.uses_samples:
+            self._check_sample(res, now)
         was_deciding = sup.waiting_for_isolation
-        commands = sup.step(t, res.norm, res.threshold, valid)
+        commands = sup.step(t, res.norm, res.threshold, valid, sample=res)
         if sup.waiting_for_isolation and not was_deciding:
             self._deciding_since = now
         commands += self._try_isolation()
         self.flush(commands, t)
         for rows in self.record.add_sample(sup, t, res.xi_eq):
             self.out.record_rows(rows)
+
+    def _check_sample(self, res: Residual, now: float) -> None:
+        """Log a valid residual without the heading, thrust or velocity the supervisor uses."""
+        sup = self.supervisor
+        if sup.sequential is not None and not all(map(math.isfinite, (res.psi, *res.u))):
+            what = "heading and thrust u (sequential.test cusum: the detector's too?)"
+        elif sup.steady_settle and not all(map(math.isfinite, res.x2)):
+            what = 'velocity (afd_timing.settle steady: the settle is settle_s)'
+        else:
+            return
+        self._log_throttled('sample', now, f'residual at t = {res.stamp:.3f} s without its {what}')
 
     def _resync(self, t: float) -> None:
         """Start the machine again on a new time base (a stamp far behind the newest)."""
@@ -292,4 +305,3 @@ class SupervisorStep:
                 status_values(sup),
             )
         )
-

@@ -38,7 +38,7 @@ def test_no_detection_fault_free_and_a_detection_after_a_large_disturbance():
         FDD['detection.c1'] + FDD['detection.c2'] * np.linalg.norm([1500.0, -800.0, 400.0]),
         rel=0.1,
     )
-    assert o.as_list()[3:] == [o.norm, o.threshold, o.t]
+    assert o.as_list()[3:5] == [o.norm, o.threshold] and o.as_list()[-1] == o.t
 
 
 def test_nan_input_is_invalid_never_a_detection_and_restarts_with_warmup():

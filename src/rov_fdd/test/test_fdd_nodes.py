@@ -21,6 +21,7 @@ from rov_msgs_py.topics import (
     FDD_COMMAND_LAYOUT,
     ISOLATION,
     ISOLATION_LAYOUT,
+    LEGACY_RESIDUAL_LAYOUT,
     ODOM,
     RESIDUAL,
     RESIDUAL_LAYOUT,
@@ -101,7 +102,11 @@ def test_detector_node_pairs_by_stamp_and_reports_bad_input_as_nan(context, spin
     assert residuals[0].layout.dim[0].label == ','.join(RESIDUAL_LAYOUT)
     stamps = [v[-1] for v in values]
     assert stamps == pytest.approx([t0 + k * DT for k in range(n + 1)], abs=1e-6)
-    assert all(np.all(np.isfinite(v)) for i, v in enumerate(values) if i != 40)
+    # the sample's heading and rates ride along; u is NaN without the thrust input (paper)
+    u = slice(RESIDUAL_LAYOUT.index('u1'), RESIDUAL_LAYOUT.index('u4') + 1)
+    assert all(np.all(np.isfinite(v[: u.start])) for i, v in enumerate(values) if i != 40)
+    assert all(np.all(np.isnan(v[u])) for v in values) and not node.thrust_input
+    assert values[39][5] == pytest.approx(0.3) and list(values[39][6:9]) == [0.0, 0.0, 0.0]
     assert np.all(np.isnan(values[40][:5]))
     # an unmodelled 3000 N force: the residual rises towards it and crosses c1 + c2 ||tau_c||
     assert values[39][3] > 0.0 and values[39][4] == pytest.approx(300.0 + 3000.0 / 15.0, rel=1e-6)
@@ -122,7 +127,7 @@ def test_detector_node_rejects_stale_odometry(context, spin_until):
     wr.publish(wrench(t, [0.0, 0.0, 0.0]))
     assert spin_until(dr.ex, lambda: len(residuals) >= 1, timeout=10.0)
     v = convert.array_values(residuals[0], len(RESIDUAL_LAYOUT))
-    assert np.all(np.isnan(v[:5])) and v[5] == pytest.approx(t, abs=1e-6)
+    assert np.all(np.isnan(v[:5])) and v[-1] == pytest.approx(t, abs=1e-6)
     assert node.invalid_samples == 1
     dr.close()
 
@@ -159,7 +164,7 @@ def test_supervisor_node_commands_w_hat_status_and_deferral(context, spin_until)
     def residual(t, norm, valid=True):
         xi = [0.0, 0.0, 0.0] if valid else [math.nan] * 3
         res.publish(
-            convert.array_msg(xi + [norm if valid else math.nan, 400.0, t], RESIDUAL_LAYOUT)
+            convert.array_msg(xi + [norm if valid else math.nan, 400.0, t], LEGACY_RESIDUAL_LAYOUT)
         )
 
     k = 0
@@ -196,8 +201,8 @@ def test_supervisor_node_commands_w_hat_status_and_deferral(context, spin_until)
     # the commands carry the W_hat in force: the new one from the first command the decision
     # released
     w_col = FDD_COMMAND_LAYOUT.index('w1')
-    assert all(list(v[w_col:w_col + 4]) == [1.0, 1.0, 1.0, 1.0] for v in values[:answered])
-    assert all(list(v[w_col:w_col + 4]) == [1.0, 1.0, 0.7, 1.0] for v in values[answered:])
+    assert all(list(v[w_col : w_col + 4]) == [1.0, 1.0, 1.0, 1.0] for v in values[:answered])
+    assert all(list(v[w_col : w_col + 4]) == [1.0, 1.0, 0.7, 1.0] for v in values[answered:])
     assert spin_until(dr.ex, lambda: list(w_hat[-1].data) == [1.0, 1.0, 0.7, 1.0], timeout=5.0)
     assert node.supervisor.phases[0].isolated_thruster == 3
     # status carries phase, decision, r, isolated thruster
@@ -257,7 +262,7 @@ def test_supervisor_node_sends_the_residual_record_only_around_a_phase(context, 
 
     def residual(k, norm):
         res.publish(
-            convert.array_msg([1e-3 * k, 2e-3, 3e-3, norm, 400.0, k * DT], RESIDUAL_LAYOUT)
+            convert.array_msg([1e-3 * k, 2e-3, 3e-3, norm, 400.0, k * DT], LEGACY_RESIDUAL_LAYOUT)
         )
         assert spin_until(
             dr.ex,
@@ -475,7 +480,7 @@ def _sent_records(ctl, res, hold, ring_ctl, ring_res, lag, batch=40):
             if not recording:
                 recording = True
                 msgs.extend(
-                    (k, m) for m in rows_msgs(rows[max(0, k - ring_n + 1):k + 1], layout)
+                    (k, m) for m in rows_msgs(rows[max(0, k - ring_n + 1) : k + 1], layout)
                 )
                 continue
             pending.append(rows[k])
@@ -602,7 +607,9 @@ def test_supervisor_node_stale_residual_is_error_until_the_next_one(context, spi
     assert spin_until(dr.ex, lambda: commands, timeout=10.0)  # started (W_hat restored)
 
     def residual(k):
-        res.publish(convert.array_msg([0.0, 0.0, 0.0, 100.0, 400.0, k * DT], RESIDUAL_LAYOUT))
+        res.publish(
+            convert.array_msg([0.0, 0.0, 0.0, 100.0, 400.0, k * DT], LEGACY_RESIDUAL_LAYOUT)
+        )
 
     for k in range(5):
         residual(k)
@@ -625,20 +632,6 @@ def test_supervisor_node_stale_residual_is_error_until_the_next_one(context, spi
     )
     assert all(s.status[0].level == msg.DiagnosticStatus.OK for s in status[errors:])
     dr.close()
-
-
-def test_the_supervisor_node_refuses_the_closed_loop_only_cusum(context):
-    """sequential.test: cusum runs in the closed loop only: the node says so, never ignores it."""
-    with pytest.raises(ValueError) as exc:
-        SupervisorNode(context=context, cli_args=['--ros-args', '-p', 'sequential.test:=cusum'])
-    assert 'sequential.test' in str(exc.value) and 'paper' in str(exc.value)
-
-
-def test_the_supervisor_node_refuses_the_closed_loop_only_steady_settle(context):
-    """afd_timing.settle: steady needs the velocity, which the node does not get: a clear error."""
-    with pytest.raises(ValueError) as exc:
-        SupervisorNode(context=context, cli_args=['--ros-args', '-p', 'afd_timing.settle:=steady'])
-    assert 'afd_timing.settle' in str(exc.value) and 'paper' in str(exc.value)
 
 
 def test_isolator_node_pairs_wall_clock_stamps_one_float_step_apart(context):

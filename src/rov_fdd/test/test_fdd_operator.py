@@ -15,10 +15,10 @@ from rov_msgs_py import convert, msg, qos, srv
 from rov_msgs_py.codecs import FddCommand
 from rov_msgs_py.topics import (
     FDD_COMMAND,
+    LEGACY_RESIDUAL_LAYOUT,
     PAUSE_MISSION,
     RESET_W_HAT,
     RESIDUAL,
-    RESIDUAL_LAYOUT,
     RUN_DIAGNOSIS,
     SAFE_STATE,
     STATUS,
@@ -103,7 +103,9 @@ def test_the_supervisor_node_answers_the_three_services(context, spin_until):
     assert not r.success and r.message == 'refused: no residual yet'
     t = 100.0
     for k in range(3):
-        res.publish(convert.array_msg([0.0, 0.0, 0.0, 100.0, 400.0, t + k * DT], RESIDUAL_LAYOUT))
+        res.publish(
+            convert.array_msg([0.0, 0.0, 0.0, 100.0, 400.0, t + k * DT], LEGACY_RESIDUAL_LAYOUT)
+        )
     assert spin_until(dr.ex, lambda: node.step.order.newest >= t + 2 * DT - 1e-9, timeout=5.0)
     r = call(PAUSE_MISSION, srv.SetBool.Request(data=True))
     assert r.success and r.message == 'mission paused: reference frozen'
@@ -113,7 +115,9 @@ def test_the_supervisor_node_answers_the_three_services(context, spin_until):
 
     assert spin_until(dr.ex, lambda: paused_in_status() == 'True', timeout=5.0)  # for the report
     commands.clear()
-    res.publish(convert.array_msg([0.0, 0.0, 0.0, 100.0, 400.0, t + 3 * DT], RESIDUAL_LAYOUT))
+    res.publish(
+        convert.array_msg([0.0, 0.0, 0.0, 100.0, 400.0, t + 3 * DT], LEGACY_RESIDUAL_LAYOUT)
+    )
     assert spin_until(dr.ex, lambda: commands, timeout=5.0)
     held = FddCommand.from_values(commands[-1].data)
     assert held.hold and math.isclose(held.stamp, t + 3 * DT, abs_tol=1e-6)
@@ -124,7 +128,9 @@ def test_the_supervisor_node_answers_the_three_services(context, spin_until):
     assert r.success and 'AFD phase' in r.message
     r = call(RUN_DIAGNOSIS, srv.Trigger.Request())
     assert not r.success and 'already requested' in r.message
-    res.publish(convert.array_msg([0.0, 0.0, 0.0, 100.0, 400.0, t + 4 * DT], RESIDUAL_LAYOUT))
+    res.publish(
+        convert.array_msg([0.0, 0.0, 0.0, 100.0, 400.0, t + 4 * DT], LEGACY_RESIDUAL_LAYOUT)
+    )
     assert spin_until(dr.ex, lambda: node.supervisor.phase is Phase.DETECTED, timeout=5.0)
     dr.close()
 
@@ -170,7 +176,7 @@ def test_the_supervisor_node_holds_on_the_controllers_safe_state(context, spin_u
     safe = dr.pub(msg.DiagnosticArray, SAFE_STATE, qos.LATCHED_QOS)
     dr.connected(res, safe)
     t = 50.0
-    res.publish(convert.array_msg([0.0, 0.0, 0.0, 100.0, 400.0, t], RESIDUAL_LAYOUT))
+    res.publish(convert.array_msg([0.0, 0.0, 0.0, 100.0, 400.0, t], LEGACY_RESIDUAL_LAYOUT))
     assert spin_until(dr.ex, lambda: node.step.order.newest >= t - 1e-9, timeout=5.0)
     arr = msg.DiagnosticArray()
     st = msg.DiagnosticStatus()
@@ -183,7 +189,7 @@ def test_the_supervisor_node_holds_on_the_controllers_safe_state(context, spin_u
     safe.publish(arr)
     assert spin_until(dr.ex, lambda: node.supervisor.mission_ended, timeout=5.0)
     commands.clear()
-    res.publish(convert.array_msg([0.0, 0.0, 0.0, 100.0, 400.0, t + DT], RESIDUAL_LAYOUT))
+    res.publish(convert.array_msg([0.0, 0.0, 0.0, 100.0, 400.0, t + DT], LEGACY_RESIDUAL_LAYOUT))
     assert spin_until(dr.ex, lambda: commands, timeout=5.0)
     assert FddCommand.from_values(commands[-1].data).hold
     client = dr.d.create_client(srv.SetBool, PAUSE_MISSION)

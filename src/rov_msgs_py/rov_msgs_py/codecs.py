@@ -23,6 +23,7 @@ from .topics import (
     ALLOCATION_LAYOUT,
     FDD_COMMAND_LAYOUT,
     ISOLATION_LAYOUT,
+    LEGACY_RESIDUAL_LAYOUT,
     RESIDUAL_LAYOUT,
     RESIDUAL_RECORD_LAYOUT,
 )
@@ -163,6 +164,10 @@ class FddCommand(_Layout):
         return cls(v[0], _flag(v[1]), _flag(v[2]), v[3], v[4], v[5], v[6], tuple(v[7:11]))
 
 
+_NAN3 = (math.nan,) * 3
+_NAN4 = (math.nan,) * 4
+
+
 @dataclass(frozen=True)
 class Residual(_Layout):
     """
@@ -170,7 +175,10 @@ class Residual(_Layout):
 
     xi_eq of (9), ||Xi xi_eq|| (N) and the threshold of (10) (N) at sample `stamp` (s). xi_eq,
     norm and threshold are NaN for a sample the detector could not evaluate (`valid` False);
-    the stamp is always finite.
+    the stamp is always finite. The same sample's heading psi (rad), world-frame rates x2 and
+    thrust u in force (N) follow (`with_sample`; NaN when not known: u without the detector's
+    thrust input, all three in a LEGACY_RESIDUAL_LAYOUT message of 6 values, which
+    `from_values` still reads).
     """
 
     LAYOUT: ClassVar[tuple[str, ...]] = RESIDUAL_LAYOUT
@@ -178,6 +186,9 @@ class Residual(_Layout):
     norm: float
     threshold: float
     stamp: float
+    psi: float = math.nan
+    x2: tuple[float, float, float] = _NAN3
+    u: tuple[float, float, float, float] = _NAN4
 
     @property
     def valid(self) -> bool:
@@ -187,6 +198,22 @@ class Residual(_Layout):
             and math.isfinite(self.threshold)
         )
 
+    def with_sample(self, psi: float, x2: Iterable[float], u: Iterable[float]) -> 'Residual':
+        """Return this residual with its sample's heading (rad), rates x2 (3) and thrust u (4)."""
+        x = [float(v) for v in x2]
+        f = [float(v) for v in u]
+        if len(x) != 3 or len(f) != 4:
+            raise CodecError(f'residual: x2 needs 3 values and u 4, got {x}, {f}')
+        return Residual(
+            self.xi_eq,
+            self.norm,
+            self.threshold,
+            self.stamp,
+            float(psi),
+            (x[0], x[1], x[2]),
+            (f[0], f[1], f[2], f[3]),
+        )
+
     def to_values(self) -> list[float]:
         return [
             float(self.xi_eq[0]),
@@ -194,14 +221,29 @@ class Residual(_Layout):
             float(self.xi_eq[2]),
             float(self.norm),
             float(self.threshold),
+            float(self.psi),
+            *map(float, self.x2),
+            *map(float, self.u),
             float(self.stamp),
         ]
 
     @classmethod
     def from_values(cls, values: Sequence) -> 'Residual':
+        if len(values) == len(LEGACY_RESIDUAL_LAYOUT):
+            v = _floats('residual', values, LEGACY_RESIDUAL_LAYOUT)
+            _require_finite('residual', v, LEGACY_RESIDUAL_LAYOUT, (5,))
+            return cls((v[0], v[1], v[2]), v[3], v[4], v[5])
         v = _floats('residual', values, RESIDUAL_LAYOUT)
-        _require_finite('residual', v, RESIDUAL_LAYOUT, (5,))
-        return cls((v[0], v[1], v[2]), v[3], v[4], v[5])
+        _require_finite('residual', v, RESIDUAL_LAYOUT, (13,))
+        return cls(
+            (v[0], v[1], v[2]),
+            v[3],
+            v[4],
+            v[13],
+            v[5],
+            (v[6], v[7], v[8]),
+            (v[9], v[10], v[11], v[12]),
+        )
 
 
 @dataclass(frozen=True)

@@ -58,10 +58,35 @@ SAFE_STATE = '/rov/control/safe_state'
 FRAME_WORLD = 'world'
 FRAME_BODY = 'base_link'
 
-RESIDUAL_LAYOUT = ('xi_eq_x', 'xi_eq_y', 'xi_eq_psi', 'norm_Xi_xi_eq', 'threshold', 'stamp_s')
+LEGACY_RESIDUAL_LAYOUT = (
+    'xi_eq_x',
+    'xi_eq_y',
+    'xi_eq_psi',
+    'norm_Xi_xi_eq',
+    'threshold',
+    'stamp_s',
+)
+"""The residual before issue 27's sample fields: codecs.Residual still reads it (the sample's
+fields NaN), so older recordings and publishers of 6 values are understood."""
+
+RESIDUAL_LAYOUT = (
+    *LEGACY_RESIDUAL_LAYOUT[:5],
+    'psi',
+    'x_dot',
+    'y_dot',
+    'psi_dot',
+    'u1',
+    'u2',
+    'u3',
+    'u4',
+    'stamp_s',
+)
 """
-xi_eq of (9) (m/s^2, m/s^2, rad/s^2), ||Xi xi_eq|| (N), c1 + c2||tau_c|| of (10) (N), sample time
-(s).
+xi_eq of (9) (m/s^2, m/s^2, rad/s^2), ||Xi xi_eq|| (N), c1 + c2||tau_c|| of (10) (N); of the same
+odometry sample the heading psi (rad), the world-frame rates x2 (m/s, m/s, rad/s) and the thrust u
+= u_c + u_aux in force (4, N; NaN unless the detector pairs /rov/control/allocation, which it does
+with sequential.test cusum); sample time (s), last as before. The supervisor's sequential test and
+steady settle read psi, x2 and u (rov_fdd.sequential_step).
 """
 
 TRUTH_LAYOUT = (

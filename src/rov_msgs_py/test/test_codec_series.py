@@ -11,7 +11,8 @@ from rov_msgs_py.topics import ALLOCATION_LAYOUT, ISOLATION_LAYOUT, RESIDUAL_LAY
 def test_residual_rows_put_the_stamp_first():
     rows = np.array([Residual((1.0, 2.0, 3.0), 4.0, 5.0, 0.25).to_values()])
     got = Residual.stamp_first(rows)
-    assert got.tolist() == [[0.25, 1.0, 2.0, 3.0, 4.0, 5.0]]
+    assert got[:, :6].tolist() == [[0.25, 1.0, 2.0, 3.0, 4.0, 5.0]]
+    assert got.shape == (1, len(RESIDUAL_LAYOUT)) and np.all(np.isnan(got[0, 6:]))
     assert Residual.column('norm_Xi_xi_eq') == 3 and Residual.column('threshold') == 4
 
 
