@@ -1,0 +1,72 @@
+"""
+The CUSUM and the steady settle of issue 27 in the node graph, as in the closed loop.
+
+The supervisor node runs the sequential test on the residual's sample (the detector pairs the
+controller's allocation into it) and the steady settle on its velocity (rov_fdd.sequential_step);
+run_graph --params selects them as `closed_loop --params` does. On a small loss (w = 0.85, which
+(10) alone does not see) with `sequential.test: cusum` and on a fault with `afd_timing.settle:
+steady`, the graph in lockstep must take the closed loop's decisions at the same times with the
+same W_hat (tolerances of tests/test_graph_closed_loop.py). Each scenario also shows that the
+parameter changes the closed loop's result, so a graph that ignored it would fail.
+"""
+
+from pathlib import Path
+
+import pytest
+from rov_eval.closed_loop import overlaid_fdd_params, run
+from rov_scenario.scenario import SCENARIO_DIR
+from test_graph_closed_loop import assert_same_diagnosis, decisions, graph_summary
+import yaml
+
+pytestmark = pytest.mark.slow
+
+
+def scenario(tmp_path: Path, name: str, duration_s: float, fault: dict) -> tuple[dict, Path]:
+    doc = yaml.safe_load((SCENARIO_DIR / 'fault_only.yaml').read_text())
+    doc.update(name=name, duration_s=duration_s, faults=[fault])
+    doc['description'] = f'Ellipse, {fault}'
+    path = tmp_path / f'{name}.yaml'
+    path.write_text(yaml.safe_dump(doc))
+    return doc, path
+
+
+def params_file(tmp_path: Path, section: str, key: str, value: str) -> Path:
+    path = tmp_path / f'{key}.yaml'
+    path.write_text(yaml.safe_dump({'/**': {'ros__parameters': {section: {key: value}}}}))
+    return path
+
+
+def test_a_small_loss_with_the_cusum_same_diagnosis(tmp_path):
+    fault = {'thruster': 2, 't': 40.0, 'kind': 'abrupt', 'w': 0.85}
+    doc, path = scenario(tmp_path, 'small_loss', 70.0, fault)
+    params = params_file(tmp_path, 'sequential', 'test', 'cusum')
+    loop = run(doc, 0, overlaid_fdd_params(params))
+    assert run(doc, 0)['afd_phases'] == []  # (10) alone does not see a 15 % loss
+    assert decisions(loop) == [('fault', 2)]
+    assert 40.0 < loop['afd_phases'][0]['t_detect'] < 43.0
+    graph = graph_summary(tmp_path, path, '--params', str(params))
+    assert_same_diagnosis(graph, loop)
+
+
+def test_a_fault_with_the_steady_settle_same_diagnosis(tmp_path):
+    fault = {'thruster': 3, 't': 30.0, 'kind': 'abrupt', 'w': 0.7}
+    doc, path = scenario(tmp_path, 'steady_settle', 50.0, fault)
+    params = params_file(tmp_path, 'afd_timing', 'settle', 'steady')
+    loop = run(doc, 0, overlaid_fdd_params(params))
+    paper = run(doc, 0)
+    assert decisions(loop) == decisions(paper) == [('fault', 3)]
+    settle = [
+        p['t_start'] - p['t_detect'] for p in (loop['afd_phases'][0], paper['afd_phases'][0])
+    ]
+    p = overlaid_fdd_params()
+    assert (
+        settle[0]
+        < p['afd_timing.min_settle_s'] + 1.0
+        < settle[1]
+        == pytest.approx(p['supervisor.settle_s'], abs=0.01)
+    )
+    graph = graph_summary(tmp_path, path, '--params', str(params))
+    assert_same_diagnosis(graph, loop)
+    assert graph['afd_phases'][0]['t_start'] == pytest.approx(
+        loop['afd_phases'][0]['t_start'], abs=1e-6
+    )
