@@ -18,7 +18,10 @@ phase (no decision, W_hat unchanged). /diagnostics (rov_msgs_py.diagnostics, eve
 `diagnostic_updater.period` and at once on a transition or a change of level): 'fdd' (phase, the
 reason of the last transition, the residual input's rate and age) and 'thruster 1'..'thruster 4'
 (w_hat, healthy OK / degraded WARN / failed ERROR, since which residual stamp). Parameters:
-config/fdd.yaml.
+config/fdd.yaml (+ `vehicle_file`, for the sequential test's B_alpha and thrust limits). With
+`sequential.test` cusum it runs the CUSUM on each residual sample's Xi xi_eq, heading and thrust u,
+and with `afd_timing.settle` steady the settle on its velocity (rov_fdd.sequential_step); a valid
+residual without them is logged (throttled).
 
 Services for the mission layer (std_srvs, rov_msgs_py.topics; each call logged, a refusal with
 its reason): RUN_DIAGNOSIS (Trigger: an AFD phase from the next residual sample, between phases

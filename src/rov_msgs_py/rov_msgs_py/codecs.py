@@ -190,6 +190,21 @@ class Residual(_Layout):
     x2: tuple[float, float, float] = _NAN3
     u: tuple[float, float, float, float] = _NAN4
 
+    def __init__(
+        self,
+        xi_eq: tuple[float, float, float],
+        norm: float,
+        threshold: float,
+        stamp: float,
+        psi: float = math.nan,
+        x2: tuple[float, float, float] = _NAN3,
+        u: tuple[float, float, float, float] = _NAN4,
+    ) -> None:
+        # one per sample on both ends: as FddCommand, the instance dict filled at once
+        self.__dict__.update(
+            xi_eq=xi_eq, norm=norm, threshold=threshold, stamp=stamp, psi=psi, x2=x2, u=u
+        )
+
     @property
     def valid(self) -> bool:
         return (

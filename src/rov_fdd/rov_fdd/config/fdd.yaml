@@ -191,8 +191,9 @@
       # issue 27), which also starts a phase after an injection and from every release on. paper stays the
       # default: on 29 campaign scenarios (docs/CAMPAIGN.md, issue 27) cusum isolated 10/10 losses of
       # 0.8 < w <= 0.9 against 6/10 and made no fault decision without a fault, but started 21 phases on
-      # no-fault runs against 16 (currents); a >= 1000-run campaign decides. cusum runs in the closed loop
-      # and the campaign only: the supervisor node refuses it (its detector has no thrust input yet).
+      # no-fault runs against 16 (currents); a >= 1000-run campaign decides. The supervisor runs it, in the
+      # node graph and the closed loop alike (rov_fdd/sequential_step.py); with cusum the detector node
+      # pairs the controller's allocation into each residual sample for its thrust u.
       test: paper
       # 1; kappa: half the smallest loss the CUSUM is built for (a loss theta > kappa + floor_n / ||g_i||
       # makes C_i grow). Chosen, not from the paper: 0.03, so a loss of 0.1 (w = 0.9) grows at

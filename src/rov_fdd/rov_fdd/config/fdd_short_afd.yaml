@@ -1,7 +1,6 @@
-# The shorter AFD phase of issue 27 over config/fdd.yaml (closed_loop --params, campaign --fdd-params):
-# the sequential window and the steady settle (rov_fdd/afd_timing.py; numbers in fdd.yaml afd_timing).
-# The node graph has the sequential window only (run_graph --params with `window: sequential`): the
-# supervisor node refuses `settle: steady`, for it has no velocity input yet.
+# The shorter AFD phase of issue 27 over config/fdd.yaml (closed_loop --params, campaign --fdd-params,
+# run_graph --params): the sequential window and the steady settle (rov_fdd/afd_timing.py; numbers in
+# fdd.yaml afd_timing). The supervisor node takes the steady settle's velocity from each residual sample.
 /**:
   ros__parameters:
     afd_timing:
