@@ -270,8 +270,12 @@ class _ClosedLoop:
         if self.forced and supervisor.phase.value == 'nominal' and self.forced[0] <= t:
             supervisor.request_afd(self.forced.pop(0))
         # the residual message with its sample's heading, velocity (the steady settle) and thrust
-        # (the sequential test), as the detector node publishes it
-        sample = res.message().with_sample(psi, x2.tolist(), out.u.tolist())
+        # (the sequential test), as the detector node publishes it; not made when unused (paper)
+        sample = (
+            res.message().with_sample(psi, x2.tolist(), out.u.tolist())
+            if supervisor.uses_samples
+            else None
+        )
         cmds = supervisor.step(t, res.norm, res.threshold, res.valid, sample=sample)
         if supervisor.waiting_for_isolation and supervisor.current_t0 in self.results:
             r = self.results.pop(supervisor.current_t0)
