@@ -110,6 +110,9 @@ def fdd_report(step: SupervisorStep, input_stale: bool) -> Report:
         ('started', step.started),
         ('mission ended', sup.mission_ended or 'no'),
     ]
+    if sup.sequential is not None:  # sequential.test cusum: max_i C_i now and its peak
+        items.append(('sequential statistic (N s)', f'{sup.sequential.statistic:.1f}'))
+        items.append(('sequential peak (N s)', f'{sup.sequential.peak:.1f}'))
     return level, message, items
 
 

@@ -13,6 +13,7 @@ from rov_fdd.config import build_sequential_step, build_supervisor, xi_scale
 from rov_fdd.detector_node import DetectorNode
 from rov_fdd.node_common import SEQUENTIAL_PARAMETERS
 from rov_fdd.supervisor import Phase
+from rov_fdd.supervisor_io import fdd_report
 from rov_fdd.supervisor_node import PARAMETERS, SupervisorNode
 from rov_model.model import thruster_geometry
 from rov_msgs_py import convert
@@ -78,6 +79,8 @@ def test_the_supervisor_node_runs_the_cusum_it_is_set_to(context, test):
             assert k is not None and 3.0 < k * DT < 4.0
             assert node.supervisor.phases[0].t_detect == pytest.approx(k * DT)
             assert node.supervisor.sequential.peak > FDD['sequential.threshold_ns']
+        items = dict(fdd_report(node.step, False)[2])
+        assert ('sequential peak (N s)' in items) == (test == 'cusum')
     finally:
         node.destroy_node()
 
