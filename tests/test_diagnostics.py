@@ -16,9 +16,9 @@ from rov_msgs_py.topics import (
     DIAGNOSTICS,
     ISOLATION,
     ISOLATION_LAYOUT,
+    LEGACY_RESIDUAL_LAYOUT,
     ODOM,
     RESIDUAL,
-    RESIDUAL_LAYOUT,
     THRUSTER_CMD,
     WRENCH_CMD,
 )
@@ -147,7 +147,7 @@ def test_supervisor_reports_phase_and_thrusters_at_once(context, spin_until):
         assert values(s) == {'w_hat': '1.0000', 'state': 'healthy', 'since (s)': 'start-up'}
 
     def residual(t, norm):
-        res.publish(convert.array_msg([0.0, 0.0, 0.0, norm, 400.0, t], RESIDUAL_LAYOUT))
+        res.publish(convert.array_msg([0.0, 0.0, 0.0, norm, 400.0, t], LEGACY_RESIDUAL_LAYOUT))
 
     k = 0
     while node.supervisor.phase.value != 'deciding' and k < 200:
@@ -188,7 +188,7 @@ def test_supervisor_reports_phase_and_thrusters_at_once(context, spin_until):
     assert not math.isnan(float(last['r'].split(',')[0]))
     # an invalid residual: WARN at once
     k += 1
-    res.publish(convert.array_msg([math.nan] * 4 + [400.0, k * DT], RESIDUAL_LAYOUT))
+    res.publish(convert.array_msg([math.nan] * 4 + [400.0, k * DT], LEGACY_RESIDUAL_LAYOUT))
     fdd = 'rov_fdd_supervisor: fdd'
     assert spin_until(
         dr.ex, lambda: statuses(diag, fdd)[-1].level == diagnostics.WARN, timeout=1.0

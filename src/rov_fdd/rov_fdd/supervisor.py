@@ -213,6 +213,9 @@ def _check_arguments(
 class Supervisor:
     """State machine of the module docstring. Feed residual samples in time order with `step`."""
 
+    sequential: SequentialStep | None = None
+    """The sequential test beside (10), run on `step`'s samples; None: (10) alone (the paper)."""
+
     def __init__(
         self,
         w_hat0: Vector,
@@ -292,8 +295,6 @@ class Supervisor:
             )
         self.check_points = points
         self._steadiness = Steadiness(steady) if steady is not None else None
-        # the sequential test beside (10), run on step's samples (None: (10) alone, the paper)
-        self.sequential: SequentialStep | None = None
         self._init_state()
 
     def _init_state(self) -> None:
@@ -525,7 +526,7 @@ class Supervisor:
 
     def _sample(self, t: float, valid: bool, sample: Residual | None) -> bool:
         """Take a sample's velocity (steady settle) and run `sequential` on it; its alarm."""
-        if sample is not None and self._steadiness is not None:
+        if self._steadiness is not None and sample is not None:
             self._steadiness.note(t, sample.x2)
         seq = self.sequential
         if seq is None:
@@ -534,14 +535,9 @@ class Supervisor:
         return seq.step(t, sample, valid, self._in_force, self.w_hat, counts)
 
     def _process(
-        self,
-        t: float,
-        norm: float,
-        threshold: float,
-        valid: bool,
-        alarm: bool = False,
+        self, t: float, norm: float, threshold: float, valid: bool, alarm: bool = False,
         sample: Residual | None = None,
-    ) -> FddCommand:
+    ) -> FddCommand:  # fmt: skip
         if self._last_t is not None and t <= self._last_t:
             self._log(
                 t,
@@ -551,8 +547,7 @@ class Supervisor:
             return self._command(t)
         gap = t - self._last_t if self._last_t is not None else 0.0
         self._last_t = t
-        if self.sequential is not None or (sample is not None and self._steadiness is not None):
-            alarm = self._sample(t, valid, sample) or alarm
+        alarm = self._sample(t, valid, sample) or alarm
         valid = bool(valid) and math.isfinite(norm) and math.isfinite(threshold)
         if valid and self.input_ok and gap > self.max_gap_s + GRID_TOLERANCE_S:
             self._log(

@@ -104,7 +104,7 @@ def test_detector_node_pairs_by_stamp_and_reports_bad_input_as_nan(context, spin
     assert stamps == pytest.approx([t0 + k * DT for k in range(n + 1)], abs=1e-6)
     # the sample's heading and rates ride along; u is NaN without the thrust input (paper)
     u = slice(RESIDUAL_LAYOUT.index('u1'), RESIDUAL_LAYOUT.index('u4') + 1)
-    assert all(np.all(np.isfinite(v[: u.start])) for i, v in enumerate(values) if i != 40)
+    assert all(np.all(np.isfinite(v[:u.start])) for i, v in enumerate(values) if i != 40)
     assert all(np.all(np.isnan(v[u])) for v in values) and not node.thrust_input
     assert values[39][5] == pytest.approx(0.3) and list(values[39][6:9]) == [0.0, 0.0, 0.0]
     assert np.all(np.isnan(values[40][:5]))
@@ -201,8 +201,8 @@ def test_supervisor_node_commands_w_hat_status_and_deferral(context, spin_until)
     # the commands carry the W_hat in force: the new one from the first command the decision
     # released
     w_col = FDD_COMMAND_LAYOUT.index('w1')
-    assert all(list(v[w_col : w_col + 4]) == [1.0, 1.0, 1.0, 1.0] for v in values[:answered])
-    assert all(list(v[w_col : w_col + 4]) == [1.0, 1.0, 0.7, 1.0] for v in values[answered:])
+    assert all(list(v[w_col:w_col + 4]) == [1.0, 1.0, 1.0, 1.0] for v in values[:answered])
+    assert all(list(v[w_col:w_col + 4]) == [1.0, 1.0, 0.7, 1.0] for v in values[answered:])
     assert spin_until(dr.ex, lambda: list(w_hat[-1].data) == [1.0, 1.0, 0.7, 1.0], timeout=5.0)
     assert node.supervisor.phases[0].isolated_thruster == 3
     # status carries phase, decision, r, isolated thruster
@@ -480,7 +480,7 @@ def _sent_records(ctl, res, hold, ring_ctl, ring_res, lag, batch=40):
             if not recording:
                 recording = True
                 msgs.extend(
-                    (k, m) for m in rows_msgs(rows[max(0, k - ring_n + 1) : k + 1], layout)
+                    (k, m) for m in rows_msgs(rows[max(0, k - ring_n + 1):k + 1], layout)
                 )
                 continue
             pending.append(rows[k])
