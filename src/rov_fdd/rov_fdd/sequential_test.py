@@ -40,6 +40,12 @@ not a new fault), and at a release (the phase has just decided what the residual
 taken as a baseline at the release was tried and dropped: the 1 s identify hold leaves the LPF's
 0.5 Hz response to the injection in it (up to 120 N m), which then looked like a new fault.
 Invalid input resets the test; no alarm for `warmup_s` after the first valid sample.
+
+Odometry rate. The lag and the LPF run on the FDD's grid dt = 1 / fdd.rate_hz, as the detector's
+(detector.py "Real timing"): a sample m > 1 grid periods after the last (a 25 Hz source: m = 8)
+first steps them through the m - 1 grid samples between, with the last u held (the thrusters kept
+it), so g_i is filtered as the residual is. The CUSUM then adds h = m dt, the time the sample
+stands for, and the nuisance forgets over m dt: C_i grows at the same rate in N s at any rate.
 """
 
 import math
@@ -122,10 +128,12 @@ class SequentialTest:
         self._nuisance = [(0.0, 0.0)] * 3  # (D_a, c_a)
         self.cusum = [0.0] * 4
         self._armed_at: float | None = None
+        self._last: tuple[float, list[float]] | None = None  # (t, u) of the last sample
         self._held = False
         self._injecting = False
         self.statistic = 0.0
         self.residual = [0.0, 0.0, 0.0]
+        self.z = [0.0] * 4
 
     def step(
         self,
@@ -150,6 +158,7 @@ class SequentialTest:
             return False
         if self._armed_at is None:
             self._armed_at = float(t) + self.warmup_s
+        periods = self._bridge(float(t), [float(v) for v in u])
         released = self._held and not hold
         if (self._injecting and not injecting) or released:
             self.cusum = [0.0] * 4
@@ -164,13 +173,14 @@ class SequentialTest:
         lo, hi = self.saturation
         limited = [v <= a or v >= b for v, a, b in zip(u, lo, hi)]
         if not hold and not any(limited):
-            self._learn(rb, n)
-        h, kappa, floor = self.dt, self.kappa, self.floor_n
+            self._learn(rb, n, periods)
+        h, kappa, floor = periods * self.dt, self.kappa, self.floor_n
         norms = [math.sqrt(gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]) for gi in g]
         z = [
             -(e[0] * gi[0] + e[1] * gi[1] + e[2] * gi[2]) / ni if ni > 0.0 else 0.0
             for gi, ni in zip(g, norms)
         ]
+        self.z = z  # N; the projections of this sample (for a trace and the calibration)
         # the single-thruster hypothesis that explains most of e (largest z_i^2) must be a loss
         loss = max(z, key=abs) > 0.0
         for i in range(4):
@@ -183,9 +193,24 @@ class SequentialTest:
         self.statistic = max(self.cusum)
         return t >= self._armed_at and self.statistic > self.threshold_ns
 
-    def _learn(self, rb: tuple[float, float, float], n: list[float]) -> None:
+    def _bridge(self, t: float, u: list[float]) -> int:
+        """
+        Step the lag and the LPF through the grid samples since the last sample, u held.
+
+        Return the grid periods m this sample stands for (1 at fdd.rate_hz; rounded, as the
+        detector's bridge; at least 1).
+        """
+        last, self._last = self._last, (t, u)
+        if last is None:
+            return 1
+        periods = max(1, int(round((t - last[0]) / self.dt)))
+        for _ in range(periods - 1):
+            self.lowpass.step(self._lag.step(last[1]))
+        return periods
+
+    def _learn(self, rb: tuple[float, float, float], n: list[float], periods: int) -> None:
         """Update the nuisance r_a ~ D_a n_a + c_a (exponentially weighted least squares)."""
-        lam, dmax, v0 = self.forget, self.nuisance_max, self.spread2
+        lam, dmax, v0 = self.forget**periods, self.nuisance_max, self.spread2
         out = []
         for a in range(3):
             s = self._sums[a]

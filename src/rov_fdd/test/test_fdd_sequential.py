@@ -25,10 +25,10 @@ def thrust(t):
     return np.array([a, 0.9 * a, 1.3 * a, 1.2 * a])
 
 
-def run(test, until, residual, u=thrust, hold=lambda t: (False, False), psi=0.3):
+def run(test, until, residual, u=thrust, hold=lambda t: (False, False), psi=0.3, every=1):
     """Feed the test; return the first alarm time (None: no alarm) and the largest statistic."""
     first, peak = None, 0.0
-    for k in range(int(round(until / DT))):
+    for k in range(0, int(round(until / DT)), every):
         t = k * DT
         held, injecting = hold(t)
         alarm = test.step(t, residual(t, u(t), psi), psi, u(t), [1.0] * 4, held, injecting)
@@ -62,6 +62,20 @@ def test_a_ten_percent_loss_alarms_within_seconds_and_none_without(thruster):
     assert t_alarm is not None and 15.0 < t_alarm < 20.0
     t_none, peak = run(cusum_test(), 30.0, lambda t, u, psi: np.zeros(3))
     assert t_none is None and peak == 0.0
+
+
+@pytest.mark.parametrize('every', [8, 20])
+def test_a_slower_odometry_grows_the_statistic_as_fast_in_seconds(every):
+    """25 Hz and 10 Hz samples (every 8th, 20th of 200 Hz): the same alarm time, the same C_i."""
+    residual = loss(1, 0.2, 8.0)
+    fast = cusum_test(**{'sequential.threshold_ns': 1000.0})
+    t_fast, _ = run(fast, 25.0, residual)
+    slow = cusum_test(**{'sequential.threshold_ns': 1000.0})
+    t_slow, _ = run(slow, 25.0, residual, every=every)
+    assert t_fast is not None and t_slow is not None
+    assert abs(t_slow - t_fast) <= every * DT + 0.05
+    assert fast.cusum[1] > 0.0
+    assert slow.cusum[1] == pytest.approx(fast.cusum[1], rel=0.05)
 
 
 def test_a_loss_under_kappa_does_not_grow_the_statistic():
