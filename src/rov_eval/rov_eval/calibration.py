@@ -17,7 +17,12 @@ plant error, and derives, each by the rule of its function:
 - c3 of (15) from the noise floor of r over forced AFD phases without a fault (`rayleigh_c3`,
   closed_loop --noise-floor's argument), with the isolation margin of the known fault;
 - the identification's thruster lag = the profile's thrusters.time_constant; min_response_n and
-  supervisor.rearm_rise_n follow a and c1 as fdd.yaml derives them for the paper.
+  supervisor.rearm_rise_n follow a and c1 as fdd.yaml derives them for the paper;
+- the sequential test's (CUSUM, rov_fdd.sequential_test) nuisance ridge from the thrust
+  (`sequential_ridge_fraction`, the paper's 300 N of 3500 N), its floor from the fault-free
+  projections and its threshold from the false-alarm budget of the fault-free runs, exact and with
+  plant error (`sequential_floor`, `sequential_threshold`; the recorded runs replayed through the
+  test, `sequential_replay`), with the disturbance runs' peaks and the known fault's delay as margins.
 
 The result is a ROS 2 parameter file (`/**: ros__parameters:` with the fdd keys, each commented
 with its unit, the measured value and the margin) that run_graph --params overlays.
@@ -152,6 +157,34 @@ def rayleigh_c3(r, false_alarm: float) -> tuple[list[float], float]:
     return scale, round_up(c3)
 
 
+def sequential_replay(test, replay: dict[str, np.ndarray], xi_scale) -> tuple[np.ndarray, ...]:
+    """
+    Feed a recorded run (Trace.replay, (10) off: no phase) through a sequential test.
+
+    Return per sample t, the statistic max_i C_i and max_i z_i (N). The test's inputs are the
+    closed loop's (Xi xi_eq, the measured heading, u, W_hat = I): without an alarm fed back and
+    without a phase the replay is the closed loop's test itself.
+    """
+    test.reset()
+    t, xi_eq = replay['t'], np.asarray(replay['xi_eq'], float) * np.asarray(xi_scale, float)
+    stat, z = np.zeros(t.shape[0]), np.zeros(t.shape[0])
+    for k in range(t.shape[0]):
+        psi = float(replay['psi'][k])
+        test.step(float(t[k]), xi_eq[k].tolist(), psi, replay['u'][k], [1.0] * 4)
+        stat[k], z[k] = test.statistic, max(test.z)
+    return t, stat, z
+
+
+def sequential_floor(z, quantile: float) -> float:
+    """floor_n: the `quantile` of max_i z_i on fault-free samples (N), rounded up (2 digits)."""
+    return round_up(max(float(np.quantile(np.asarray(z, float), quantile)), 1e-9))
+
+
+def sequential_threshold(peak: float, floor_n: float, margin: float, min_alarm_s: float) -> float:
+    """threshold_ns: margin x the largest fault-free statistic, at least floor_n min_alarm_s."""
+    return round_up(max(margin * float(peak), floor_n * min_alarm_s))
+
+
 # ------------------------------------------------------------------ settings
 @dataclass
 class Settings:
@@ -165,6 +198,11 @@ class Settings:
     afd_headroom_fraction: float
     min_response_fraction: float
     false_alarm: float
+    sequential_seeds: int
+    sequential_ridge_fraction: float
+    sequential_floor_quantile: float
+    sequential_margin: float
+    sequential_min_alarm_s: float
     missions: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     @classmethod
@@ -181,14 +219,17 @@ class Settings:
         )
         if missing:
             raise CalibrationError(f'{path}: missing {", ".join(missing)}')
-        values = {}
+        values: dict[str, Any] = {}
         for n in names:
             v = p[n]
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise CalibrationError(f'{path}: {n} must be a number, got {v!r}')
-            values[n] = int(v) if n == 'seeds' else float(v)
-        if values['seeds'] < 1:
-            raise CalibrationError(f'{path}: seeds must be >= 1, got {values["seeds"]}')
+            values[n] = int(v) if n in ('seeds', 'sequential_seeds') else float(v)
+        for n in ('seeds', 'sequential_seeds'):
+            if values[n] < 1:
+                raise CalibrationError(f'{path}: {n} must be >= 1, got {values[n]}')
+        if not 0.0 < values['sequential_floor_quantile'] < 1.0:
+            raise CalibrationError(f'{path}: sequential_floor_quantile must be in (0, 1)')
         return cls(**values, missions=missions)
 
     def missions_for(self, vehicle: str) -> dict[str, Any]:
@@ -214,6 +255,8 @@ class Trace:
     xi_eq: np.ndarray
     phase: np.ndarray
     summary: dict
+    replay: dict[str, np.ndarray] = field(default_factory=dict)
+    """The whole run from t = 0 (t, xi_eq, psi measured, u) for the sequential test's replay."""
 
     @classmethod
     def of(cls, summary: dict, warmup_s: float) -> 'Trace':
@@ -221,14 +264,17 @@ class Trace:
         t = np.asarray(tr['t'], float)
         keep = t >= warmup_s
         tau_c = np.array([row[3] for row in tr['detector_input']], float)
+        u, xi_eq = np.asarray(tr['u'], float), np.asarray(tr['xi_eq'], float)
+        psi = np.array([row[1][2] for row in tr['detector_input']], float)
         return cls(
             t[keep],
             np.asarray(tr['norm'], float)[keep],
             np.linalg.norm(tau_c, axis=1)[keep],
-            np.asarray(tr['u'], float)[keep],
-            np.asarray(tr['xi_eq'], float)[keep],
+            u[keep],
+            xi_eq[keep],
             np.asarray(tr['phase'])[keep],
             summary,
+            {'t': t, 'xi_eq': xi_eq, 'psi': psi, 'u': u},
         )
 
 
@@ -307,12 +353,17 @@ class _Calibration:
         self.p['fdd.current_estimate'] = self.values['fdd.current_estimate']
 
     def runs(
-        self, role: str, plant: float | None, forced: tuple = (), record: bool = True
+        self,
+        role: str,
+        plant: float | None,
+        forced: tuple = (),
+        record: bool = True,
+        seeds: range | None = None,
     ) -> Iterator[tuple[int, Any]]:
         """Run a mission on each seed with the current parameters; yield (seed, Trace/summary)."""
         from rov_eval.closed_loop import run
 
-        for s in self.seeds:
+        for s in self.seeds if seeds is None else seeds:
             out = run(
                 self.scenarios[role],
                 s,
@@ -436,6 +487,113 @@ class _Calibration:
                 f'||tau_c|| median {demand_ref:.3g}, max {n_ff.max():.3g} N',
                 '(with c1)',
                 'slope of that line',
+            )
+        )
+
+    def _sequential_runs(self) -> tuple[list, list]:
+        """Return the fault-free traces (every plant; more seeds with plant error), the others."""
+        free = [tr for (role, _p, _s), tr in self.recorded.items() if role == 'fault_free']
+        if self.bound > 0.0:
+            n = self.settings.sequential_seeds
+            extra = range(self.seeds.stop, self.seeds.stop + n)
+            self.say(f'sequential test: {n} more fault-free runs, plant error {self.bound:g}')
+            free += [tr for _s, tr in self.runs('fault_free', self.bound, seeds=extra)]
+        events = [(k, tr) for k, tr in self.recorded.items() if k[0] != 'fault_free']
+        return free, events
+
+    def sequential(self) -> None:
+        """Set the CUSUM's ridge, floor and threshold (rov_fdd.sequential_test) by their rules."""
+        from rov_fdd.config import build_detector, build_sequential_test
+
+        settings, values = self.settings, self.values
+        spread = round_up(settings.sequential_ridge_fraction * self.veh['thrust_max'])
+        p = {**self.p, 'sequential.test': 'cusum', 'sequential.nuisance_spread_n': spread}
+        p['sequential.threshold_ns'] = DISABLED_C1  # never alarms: the runs are (10)'s, off
+        bounds = self.thrusters.bounds
+        test = build_sequential_test(p, self.model, (bounds.lower, bounds.upper))
+        assert test is not None  # sequential.test cusum
+        xi = build_detector(p, self.model).xi_scale
+        free, events = self._sequential_runs()
+        counts = [sequential_replay(test, tr.replay, xi) for tr in free]
+        z = np.concatenate([zk[tk >= tk[0] + self.warmup] for tk, _s, zk in counts])
+        floor = sequential_floor(z, settings.sequential_floor_quantile)
+        test.floor_n = floor
+        peaks = []
+        for tr in free:
+            tk, stat, _z = sequential_replay(test, tr.replay, xi)
+            peaks.append(float(np.max(stat[tk >= tk[0] + self.warmup])))
+        threshold = sequential_threshold(
+            max(peaks), floor, settings.sequential_margin, settings.sequential_min_alarm_s
+        )
+        values['sequential.nuisance_spread_n'] = spread
+        values['sequential.floor_n'] = floor
+        values['sequential.threshold_ns'] = threshold
+        test.threshold_ns = threshold
+        self.seq_z, self.seq_peaks, self.seq_runs = z, peaks, len(free)
+        self.seq_events = self._sequential_events(test, xi, events)
+
+    def _sequential_events(self, test, xi, events: list) -> str:
+        """Return the statistic over the threshold on the event runs: peak ratio, fault delay."""
+        out: dict[tuple, list[float]] = {}
+        fault_t = self.scenarios['fault'].faults[0].t
+        for (role, plant, _s), tr in events:
+            tk, stat, _z = sequential_replay(test, tr.replay, xi)
+            start, _end = event_window(self.scenarios[role])
+            after = tk >= start
+            if role == 'fault':
+                over = tk[after & (stat > test.threshold_ns)]
+                out.setdefault((role, plant), []).append(
+                    float(over[0] - fault_t) if over.size else math.inf
+                )
+            else:
+                peak = float(np.max(stat[after])) if after.any() else 0.0
+                out.setdefault((role, plant), []).append(peak / test.threshold_ns)
+        parts = []
+        for (role, plant), v in out.items():
+            kind = 'plant error' if plant else 'exact'
+            if role == 'fault':
+                parts.append(f'fault {kind} delay {", ".join(f"{d:.1f}" for d in v)} s')
+            else:
+                parts.append(f'{role} {kind} peak x{min(v):.2f}-x{max(v):.2f}')
+        return '; '.join(parts)
+
+    def sequential_rows(self) -> None:
+        """Append the rows of the sequential test's three keys."""
+        settings, values = self.settings, self.values
+        floor, threshold = values['sequential.floor_n'], values['sequential.threshold_ns']
+        z, peak = self.seq_z, max(self.seq_peaks)
+        self.rows.append(
+            (
+                'sequential.nuisance_spread_n',
+                values['sequential.nuisance_spread_n'],
+                'N (N m)',
+                f'largest thrust of a thruster {self.veh["thrust_max"]:.3g} N',
+                '-',
+                f'{settings.sequential_ridge_fraction:.4g} x the largest thrust '
+                '(fdd.yaml: 300 N of 3500 N)',
+            )
+        )
+        self.rows.append(
+            (
+                'sequential.floor_n',
+                floor,
+                'N',
+                f'{self.seq_runs} fault-free runs: max_i z_i median {np.median(z):.3g}, '
+                f'max {np.max(z):.3g} N',
+                f'{np.mean(z <= floor) * 100:.1f} % of samples under it',
+                f'quantile {settings.sequential_floor_quantile:g} of max_i z_i, fault-free',
+            )
+        )
+        self.rows.append(
+            (
+                'sequential.threshold_ns',
+                threshold,
+                'N s',
+                f'largest fault-free statistic {peak:.3g} N s (per run max '
+                f'{", ".join(f"{v:.3g}" for v in sorted(self.seq_peaks)[-3:])})',
+                f'x{threshold / max(peak, 1e-9):.2f} fault-free; {self.seq_events}',
+                f'{settings.sequential_margin:g} x largest fault-free statistic, at least '
+                f'floor_n x {settings.sequential_min_alarm_s:g} s',
             )
         )
 
@@ -589,6 +747,8 @@ def calibrate(
     cal.record()  # (10) disabled
     cal.observer()
     cal.detection()
+    cal.sequential()
+    cal.sequential_rows()
     cal.afd()
     cal.noise_floor()
     cal.known_fault()
@@ -610,7 +770,16 @@ def calibrate(
 
 
 # ------------------------------------------------------------------ output
-SECTIONS = ('fdd', 'observer', 'detection', 'afd', 'isolation', 'identification', 'supervisor')
+SECTIONS = (
+    'fdd',
+    'observer',
+    'detection',
+    'afd',
+    'isolation',
+    'identification',
+    'supervisor',
+    'sequential',
+)
 
 
 def _odometry_text(result: dict[str, Any]) -> str:

@@ -198,3 +198,53 @@ def test_calibration_smoke_run_on_the_pool_missions(tmp_path):
     assert load_fdd_params(f)['isolation.c3'] == v['isolation.c3']
     fault = [c for c in result['checks'] if c[0] == 'fault'][0]
     assert any(d == 'fault' and i == 2 for d, i, _ in fault[3])
+
+
+def test_sequential_rules_floor_is_a_quantile_threshold_a_margin_over_the_budget():
+    z = np.linspace(0.0, 2.0, 201)  # N; max_i z_i of fault-free samples
+    assert cal.sequential_floor(z, 0.95) == 1.9
+    assert cal.sequential_floor(z, 0.5) == 1.0
+    # 2 x the largest fault-free statistic, rounded up; at least floor x 2 s
+    assert cal.sequential_threshold(6.98, 1.4, 2.0, 2.0) == 14.0
+    assert cal.sequential_threshold(0.0, 1.4, 2.0, 2.0) == 2.8
+    # the paper's ridge: 300 N of 3500 N, in the vehicle's units
+    s = cal.Settings.load()
+    assert cal.round_up(s.sequential_ridge_fraction * 3500.0) == 300.0
+    assert s.sequential_seeds >= 1 and 0.0 < s.sequential_floor_quantile < 1.0
+
+
+def test_settings_refuse_a_floor_quantile_outside_0_1(tmp_path):
+    text = cal.DEFAULT_CALIBRATION_FILE.read_text().replace(
+        'sequential_floor_quantile: 0.95', 'sequential_floor_quantile: 1.5'
+    )
+    bad = tmp_path / 'c.yaml'
+    bad.write_text(text)
+    with pytest.raises(cal.CalibrationError, match='sequential_floor_quantile'):
+        cal.Settings.load(bad)
+
+
+def test_sequential_replay_is_the_closed_loops_test():
+    """A recorded run (no phase) replayed gives the statistic the closed loop's test had."""
+    p = overlaid_fdd_params(vehicle='bluerov2_heavy')
+    p.update({'sequential.test': 'cusum', 'sequential.threshold_ns': 1e12, 'detection.c1': 1e12})
+    out = run('pool_fault', 1, p, record=True, vehicle='bluerov2_heavy', odom_rate=25.0)
+    assert out['afd_phases'] == []
+    trace = cal.Trace.of(out, 0.0)
+    veh = cal.vehicle_numbers('bluerov2_heavy')
+    bounds = veh['thrusters'].bounds
+    test = rov_fdd.config.build_sequential_test(p, veh['model'], (bounds.lower, bounds.upper))
+    xi = build_detector(p, veh['model']).xi_scale
+    t, stat, z = cal.sequential_replay(test, trace.replay, xi)
+    assert t.shape == stat.shape == z.shape and t.shape[0] == trace.t.shape[0]
+    assert out['sequential']['max_statistic_ns'] > 0.0
+    assert np.max(stat) == pytest.approx(out['sequential']['max_statistic_ns'], rel=1e-9)
+
+
+def test_the_bundled_bluerov2_file_has_the_sequential_numbers_in_its_units():
+    own = load_fdd_params(BLUEROV2_FDD)
+    th = ThrusterParameters.from_yaml(VEHICLE_PROFILES['bluerov2_heavy'])
+    paper = load_fdd_params()
+    for key in ('sequential.floor_n', 'sequential.threshold_ns', 'sequential.nuisance_spread_n'):
+        assert 0.0 < own[key] < paper[key]
+    assert own['sequential.floor_n'] < th.u_max and own['sequential.nuisance_spread_n'] < th.u_max
+    assert 'measured:' in BLUEROV2_FDD.read_text().split('threshold_ns:')[0].rsplit('\n', 2)[-2]

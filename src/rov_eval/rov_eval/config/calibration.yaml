@@ -21,6 +21,23 @@
     min_response_fraction: 0.04
     # 1 (per AFD phase); the false-alarm probability that sets c3 (fdd.yaml's c3 argument: 1e-6)
     false_alarm: 1.0e-6
+    # The sequential test's vehicle-dependent numbers (rov_fdd/sequential_test.py; rules in
+    # rov_eval/calibration.py, measured on the fault-free runs above, with and without plant error, replayed
+    # through the test with (10) off, never on the exact model alone):
+    # 1 (runs); fault-free runs with plant error added for the false-alarm budget (seeds after `seeds`).
+    # Chosen: a budget from 3 runs is one draw of the model error; ~1 s per pool run
+    sequential_seeds: 20
+    # 1; nuisance_spread_n (the ridge) = this x the largest thrust of a thruster: fdd.yaml's 300 N of the
+    # paper vehicle's 3500 N. Derivation (the paper's value in the vehicle's force units)
+    sequential_ridge_fraction: 0.08571428571428572
+    # 1; floor_n = this quantile of max_i z_i over the fault-free samples (noise floor of the projection).
+    # Chosen
+    sequential_floor_quantile: 0.95
+    # 1; threshold_ns = this x the largest fault-free statistic. Chosen: fdd.yaml's 300 N s was 1.9 x
+    sequential_margin: 2.0
+    # s; threshold_ns at least floor_n x this (a statistic of 0 on every fault-free run gives no threshold).
+    # Chosen
+    sequential_min_alarm_s: 2.0
     # Missions per vehicle profile (a bundled scenario name, or a file in config/calibration/): a
     # fault-free one, a disturbance-only one and a known-fault one, and the times (s) of the forced AFD
     # phases of the noise floor of r (fault-free and disturbance missions; the disturbance mission's

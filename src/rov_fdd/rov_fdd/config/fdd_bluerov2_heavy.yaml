@@ -3,12 +3,15 @@
 # value; the margin; the rule (rov_eval/calibration.py).
 # Source: calibration run: scripts/calibrate.py --vehicle bluerov2_heavy --seed 0 --plant-error 0.05, 2026-12-25
 # Plant/model error of the calibration runs: +-5 %; seeds 0..2; missions fault_free pool_nominal, disturbance pool_current, fault pool_thruster_fault.
-# Why +-5 % and not the issue's +-15 %: calibrated at +-15 % (same command, --plant-error 0.15) the
-# fault-free residual with plant error reaches 12.7 N and the lowest line is c1 0.9 N, c2 0.37: a
-# w2 = 0.6 loss on the pool mission then peaks at 0.28 of the threshold (exact plant) and (10) never
-# sees it. At +-5 % the same loss peaks at 1.19 of the threshold on the exact plant (0.90 with +-5 %
-# plant error: missed), and the disturbance at 3.2. Per-thruster gain errors are faults (W), not
-# model error (rov_sim/plant_error.py).
+# Why +-5 % and not the issue's +-15 %: calibrated at +-15 % (fdd_bluerov2_heavy_pe15.yaml, same
+# command with --plant-error 0.15 --odom-rate 25) the fault-free residual with plant error reaches 13.1 N
+# and the lowest line is c1 0.94 N, c2 0.35: the w2 = 0.6 loss of pool_fault then peaks at 0.31 of the
+# threshold (exact plant) and neither (10) nor the CUSUM sees it (the pool_fault tests of the closed loop
+# and the graph need it isolated). At +-5 % the same loss peaks at 1.19 of (10)'s threshold on the exact
+# plant (0.90 with +-5 % plant error: missed), and the CUSUM below detects it in 1.6-1.8 s with and
+# without plant error. Per-thruster gain errors are faults (W), not model error (rov_sim/plant_error.py).
+# sequential.test stays `paper` (fdd.yaml): the supervisor node cannot run the CUSUM yet; the closed loop
+# and the campaign select it with a --fdd-params file that sets sequential.test: cusum.
 /**:
   ros__parameters:
     fdd:
@@ -38,3 +41,10 @@
     supervisor:
       # N; c1 (fdd.yaml: c1 of Table 1); measured: -; margin: -
       rearm_rise_n: 2.9
+    sequential:
+      # N (N m); 0.08571 x the largest thrust (fdd.yaml: 300 N of 3500 N); measured: largest thrust of a thruster 51.5 N; margin: -
+      nuisance_spread_n: 4.5
+      # N; quantile 0.95 of max_i z_i, fault-free; measured: 26 fault-free runs: max_i z_i median 0.122, max 1.07 N; margin: 95.0 % of samples under it
+      floor_n: 0.57
+      # N s; 2 x largest fault-free statistic, at least floor_n x 2 s; measured: largest fault-free statistic 0.0474 N s (per run max 0.0113, 0.0121, 0.0474); margin: x25.33 fault-free; disturbance exact peak x18.51-x18.66; disturbance plant error peak x18.71-x20.25; fault exact delay 1.8, 1.8, 1.8 s; fault plant error delay 1.8, 1.6, 1.6 s
+      threshold_ns: 1.2
