@@ -53,7 +53,10 @@
       t_s: [10.0, 40.0]              # s; start of the trigger
       duration_s: [30.0, 50.0]       # s; trigger length (long enough for a whole AFD phase)
       delta_m_s: [0.04, 0.1]         # m/s; current trigger: large enough to be detected (pool_fault's 0.05 m/s was)
-      step_force_n: [5.0, 10.0]      # N; step trigger: over c1 = 2.9 N of fdd_bluerov2_heavy.yaml
+      # N; step trigger: over c1 = 2.9 N of fdd_bluerov2_heavy.yaml (+-5 %), but under the 12.6 N of
+      # fdd_bluerov2_heavy_pe15.yaml's (10) at the median ||tau_c|| (33.4 N): with that file a step trigger
+      # starts its phase only at a low demand or through the CUSUM. Kept: a tether's drag (disturbance.step_force_n)
+      step_force_n: [5.0, 10.0]
       w: [0.2, 0.8]                  # 1; as campaign.yaml
       # s after the trigger start, as campaign.yaml (the same settle and injection times)
       during_offset_s: [2.0, 28.0]
