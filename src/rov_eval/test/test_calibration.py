@@ -248,3 +248,18 @@ def test_the_bundled_bluerov2_file_has_the_sequential_numbers_in_its_units():
         assert 0.0 < own[key] < paper[key]
     assert own['sequential.floor_n'] < th.u_max and own['sequential.nuisance_spread_n'] < th.u_max
     assert 'measured:' in BLUEROV2_FDD.read_text().split('threshold_ns:')[0].rsplit('\n', 2)[-2]
+
+
+def test_the_15_percent_calibration_sits_over_the_5_percent_one():
+    """fdd_bluerov2_heavy_pe15.yaml (+-15 %, 25 Hz) lies over the profile's own (+-5 %)."""
+    own = load_fdd_params(BLUEROV2_FDD)
+    pe15 = load_fdd_params(BLUEROV2_FDD.with_name('fdd_bluerov2_heavy_pe15.yaml'))
+    assert set(own) == set(pe15)
+    line = lambda p, n: p['detection.c1'] + p['detection.c2'] * n  # noqa: E731
+    assert line(pe15, 33.0) > line(own, 33.0)
+    assert pe15['sequential.floor_n'] > own['sequential.floor_n']
+    assert pe15['sequential.threshold_ns'] > own['sequential.threshold_ns']
+    assert (
+        '--plant-error 0.15 --odom-rate 25'
+        in BLUEROV2_FDD.with_name('fdd_bluerov2_heavy_pe15.yaml').read_text()
+    )
