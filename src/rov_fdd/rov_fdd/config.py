@@ -162,6 +162,7 @@ def build_detector(p: dict[str, Any], vehicle: ModelParameters) -> FaultDetector
         _float(p, 'detection.warmup_s'),
         _float(p, 'detection.max_gap_s'),
         _float(p, 'identification.thruster_time_constant_s'),
+        _float(p, 'detection.max_gap_periods'),
     )
 
 
@@ -217,7 +218,7 @@ def build_identifier(p: dict[str, Any], vehicle: ModelParameters) -> FaultIdenti
     """
     Identification on the stamped record.
 
-    Gaps longer than detection.max_gap_s (where the detector restarts) make it invalid.
+    Gaps over the detector's gap limit (detection.max_gap_s, max_gap_periods) make it invalid.
     """
     sos, _order, _fc = design_residual_filter(filter_spec(p))
     return FaultIdentifier(
@@ -232,6 +233,7 @@ def build_identifier(p: dict[str, Any], vehicle: ModelParameters) -> FaultIdenti
         _float(p, 'identification.min_response_n'),
         rule=window_rule(p),
         max_gap_s=_float(p, 'detection.max_gap_s'),
+        max_gap_periods=_float(p, 'detection.max_gap_periods'),
         max_drift=_float(p, 'identification.max_drift'),
         pair_margin=_float(p, 'identification.pair_margin'),
         consistent_fit=_float(p, 'identification.consistent_fit'),
@@ -275,6 +277,7 @@ def build_supervisor(p: dict[str, Any]) -> Supervisor:
         rearm_max_s=_float(p, 'supervisor.rearm_max_s'),
         rearm_rise_window_s=_float(p, 'supervisor.rearm_rise_window_s'),
         max_gap_s=_float(p, 'detection.max_gap_s'),
+        max_gap_periods=_float(p, 'detection.max_gap_periods'),
         check_points=_check_points(p),
         steady=steady_rule(p),
     )

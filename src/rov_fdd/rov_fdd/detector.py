@@ -14,8 +14,9 @@ Real timing. The SMO (6)-(7) is discretized at the sample time h = 1 / rate_hz a
 a discrete filter designed at that rate (paper 5.1), so both run on the nominal grid: fdd.rate_hz
 is the FDD's processing rate, not the odometry's. Samples arrive at whatever rate the source has
 (200 Hz from the simulator by default, 10-50 Hz from a navigation source): an interval of
-m > 1 grid periods (rounded; a slower source, lost or late samples) up to `max_gap_s` (within
-sampling.GRID_TOLERANCE_S, so that a 10 Hz source's 0.1 s is bridged) is bridged: the m - 1
+m > 1 grid periods (rounded; a slower source, lost or late samples) up to the gap limit
+max(`max_gap_s`, `max_gap_periods` T), T the source's period (sampling.SourcePeriod; within
+sampling.GRID_TOLERANCE_S) is bridged: the m - 1
 missing grid samples are taken on the straight line between the previous sample and this one
 (x1 with the continuous heading, x2), with the previous tau_c (the controller had not answered
 them, so the thrusters held it), and stepped through the observer and the filter before this
@@ -35,7 +36,7 @@ lag with tau_c held over [t_k, t_k+1):
 in the world frame (B(psi) turns by psi' T ~ 0.02 rad over one time constant: neglected). F starts
 at the first tau_c (thrusters settled) and after every restart. T = 0 is the plain tau_c of (7).
 
-Bad input (a non-finite value, time not advancing, or a gap longer than `max_gap_s`) never
+Bad input (a non-finite value, time not advancing, or a gap over the gap limit) never
 produces a detection: the sample is reported invalid, the observer and the filter are reset,
 and detection stays off for `warmup_s` after the next valid sample while the filter settles. A
 restart after a long gap starts the observer at this sample, which is reported invalid (reason
@@ -51,7 +52,7 @@ from typing import Any, Sequence
 import numpy as np
 from rov_fdd.lowpass import SosFilter
 from rov_fdd.observer import SlidingModeObserver
-from rov_fdd.sampling import GRID_TOLERANCE_S
+from rov_fdd.sampling import SourcePeriod
 from rov_fdd.thruster_lag import ThrusterLag
 from rov_model.model import ContinuousHeading
 from rov_msgs_py.codecs import Residual
@@ -126,8 +127,13 @@ class FaultDetector:
         warmup_s: float,
         max_gap_s: float,
         thruster_time_constant_s: float = 0.0,
+        max_gap_periods: float = 0.0,
     ) -> None:
-        """thruster_time_constant_s: T of the module docstring's thruster lag, s (0: none)."""
+        """
+        thruster_time_constant_s: T of the module docstring's thruster lag, s (0: none).
+
+        max_gap_periods: the gap limit in periods of the source (0: max_gap_s alone).
+        """
         xi_scale = np.asarray(xi_scale, dtype=float)
         if xi_scale.shape != (3,) or not np.all(xi_scale > 0.0):
             raise ValueError(
@@ -152,6 +158,7 @@ class FaultDetector:
         self.c2 = float(c2)
         self.warmup_s = float(warmup_s)
         self.max_gap_s = float(max_gap_s)
+        self.gaps = SourcePeriod(max_gap_s, max_gap_periods)
         self.reset()
 
     def set_threshold(self, c1: float, c2: float) -> None:
@@ -167,6 +174,7 @@ class FaultDetector:
         self._armed_at: float | None = None
         self._last: tuple | None = None
         self._lag.reset()
+        self.gaps.reset()
         self.unwrap_heading = ContinuousHeading()
         self.filled = 0
 
@@ -210,7 +218,7 @@ class FaultDetector:
             gap = t - self._t_last
             if gap <= 0.0:
                 return _no_residual(t, 'time did not advance', np.full(3, math.nan))
-            if gap > self.max_gap_s + GRID_TOLERANCE_S:
+            if self.gaps.long(gap):
                 self._invalid(t, 'gap')
                 restart = f'restarted after a {gap:.3f} s gap in the input'
             else:

@@ -46,6 +46,7 @@ PARAMETERS = (
     'detection.c2',
     'detection.warmup_s',
     'detection.max_gap_s',
+    'detection.max_gap_periods',
     'detection.hold_s',
     'identification.thruster_time_constant_s',
 )

@@ -59,8 +59,9 @@ Assumptions, and what happens when they fail:
   observer hold them between commands; psi and xi_eq interpolated linearly). A record already on
   the grid is used unchanged. The result is invalid when the DFT window fails the window rule
   (sampling.WindowRule: coverage, longest gap, minimum samples) or when the injection has a gap
-  longer than `max_gap_s` (the detector restarts its observer there, and a linear interpolation
-  of the 0.5 Hz response over 0.1 s is already 1.2 % off: (2 pi f g)^2 / 8).
+  over the gap limit max(`max_gap_s`, `max_gap_periods` T) of the detector (sampling.gap_limit;
+  the detector restarts its observer there, and a linear interpolation of the 0.5 Hz response
+  over 0.1 s is already 1.2 % off: (2 pi f g)^2 / 8).
 """
 
 from dataclasses import dataclass, field
@@ -70,7 +71,14 @@ from typing import Sequence
 
 import numpy as np
 from rov_fdd.goertzel import goertzel
-from rov_fdd.sampling import check_window, nominal_period, on_grid, resample_on_grid, WindowRule
+from rov_fdd.sampling import (
+    check_window,
+    gap_limit,
+    nominal_period,
+    on_grid,
+    resample_on_grid,
+    WindowRule,
+)
 from rov_model.model import effectiveness_matrices, ModelParameters
 import scipy.signal
 
@@ -131,6 +139,7 @@ class FaultIdentifier:
         *,
         rule: WindowRule,
         max_gap_s: float,
+        max_gap_periods: float = 0.0,
         max_drift: float = math.inf,
         pair_margin: float = 0.05,
         consistent_fit: float | None = None,
@@ -141,7 +150,9 @@ class FaultIdentifier:
 
         max_drift = inf (no stationarity check), pair_margin = 0.05 and consistent_fit = min_fit
         (the keyword defaults) are the behaviour before they were parameters;
-        rov_fdd.config.build_identifier passes fdd.yaml's values. lagged_tau_c: the detector's
+        rov_fdd.config.build_identifier passes fdd.yaml's values. max_gap_periods: the gap
+        limit in periods of the record's source as the detector's (sampling.gap_limit; 0:
+        max_gap_s alone). lagged_tau_c: the detector's
         observer takes tau_c through the lag.
         """
         if not (sample_rate_hz > 0.0 and 0.0 < frequency_hz < sample_rate_hz / 2.0):
@@ -171,6 +182,7 @@ class FaultIdentifier:
         self.sample_rate_hz = float(sample_rate_hz)
         self.rule = rule
         self.max_gap_s = float(max_gap_s)
+        self.max_gap_periods = float(max_gap_periods)
         self.params = params
         self.sos = np.asarray(sos, dtype=float)
         self.dt = 1.0 / sample_rate_hz
@@ -295,11 +307,12 @@ class FaultIdentifier:
         if window_end_s - (window_start_s + self.skip_s) < 1.0 / self.frequency_hz - half:
             return 'identification window shorter than one period of f'
         in_dft = t[(t >= window_start_s + self.skip_s - half) & (t < window_end_s - half)]
+        period = nominal_period(t)
         check = check_window(
             in_dft,
             window_start_s + self.skip_s,
             window_end_s,
-            nominal_period(t),
+            period,
             self.frequency_hz,
             self.rule,
             excluded,
@@ -308,10 +321,11 @@ class FaultIdentifier:
             return f'identification window: {check.reason}'
         injection = t[(t >= window_start_s - half) & (t < window_end_s - half)]
         gap = float(np.max(np.diff(np.concatenate(([window_start_s], injection, [window_end_s])))))
-        if gap > self.max_gap_s + 1e-9:
+        limit = gap_limit(self.max_gap_s, self.max_gap_periods, period)
+        if gap > limit + 1e-9:
             return (
-                f'{gap:.3f} s without a sample during the injection, longer than max_gap_s '
-                f'{self.max_gap_s:g} s' + (f' ({excluded})' if excluded else '')
+                f'{gap:.3f} s without a sample during the injection, longer than the gap limit '
+                f'{limit:g} s' + (f' ({excluded})' if excluded else '')
             )
         if not on_grid(t, self.dt):
             t, arrays = resample_on_grid(

@@ -72,6 +72,7 @@ PARAMETERS = (
     'isolation.max_gap_periods',
     'isolation.min_samples',
     'detection.max_gap_s',
+    'detection.max_gap_periods',
     'identification.max_drift',
     'identification.pair_margin',
     'identification.consistent_fit',

@@ -47,6 +47,10 @@ FDD_PARAMETERS = {
             'a gap between samples longer than this restarts the observer, s',
         ),
         Param(
+            'detection.max_gap_periods',
+            'a gap over max_gap_s is bridged up to this many periods of the source',
+        ),
+        Param(
             'detection.hold_s',
             'an unanswered odometry sample is paired with the tau_c in force up to this long, s',
         ),

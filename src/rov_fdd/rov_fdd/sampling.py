@@ -25,6 +25,11 @@ samples >= min_coverage * round(window_s * 200) exactly.
 
 `check_window` returns a `WindowCheck` (valid or not, with the reason and the measured numbers).
 
+`gap_limit` is the longest interval between samples the detector bridges, the supervisor takes
+as no restart and the identification accepts: max(detection.max_gap_s, detection.max_gap_periods
+T), T the source's period (`SourcePeriod` on a stream, `nominal_period` on a record). A 200 Hz
+source keeps max_gap_s; a 10 Hz one with MAVLink's jitter gets periods of its own.
+
 `resample_on_grid` puts a record onto the uniform grid t_0 + j / fdd.rate_hz (the FDD's processing
 rate, whatever the source's) for the algorithms that are discrete filters at that rate (the LPF
 (9) and the thruster lag in the identification regressor): levels (a zero-order-held command)
@@ -32,6 +37,7 @@ are held, smooth signals are interpolated linearly. A record already on the grid
 unchanged (bit for bit), so uniform data gives the uniform result.
 """
 
+from collections import deque
 from dataclasses import dataclass
 import math
 from typing import Sequence
@@ -45,6 +51,12 @@ GRID_TOLERANCE_S = 1e-9
 """
 s; a stamp this close to its grid point is on the grid (stamps computed as k * (1/200) differ by
 ~1e-14).
+"""
+
+PERIOD_INTERVALS = 15
+"""
+Intervals `SourcePeriod` takes the median of (odd: the median is one of them). Chosen: 1.5 s at
+10 Hz, 75 ms at 200 Hz; the median is the period while fewer than 8 of the 15 are lost or late.
 """
 
 
@@ -100,6 +112,56 @@ def nominal_period(t: Vector) -> float:
     steps = np.diff(np.asarray(t, dtype=float))
     steps = steps[steps > 0.0]
     return float(np.median(steps)) if steps.shape[0] else math.nan
+
+
+def gap_limit(max_gap_s: float, max_gap_periods: float, period_s: float) -> float:
+    """
+    Return the longest interval between samples that is bridged, s (the module docstring).
+
+    max(max_gap_s, max_gap_periods period_s); max_gap_s alone for a period_s that is not a
+    finite positive number (a source that has not said its period yet).
+    """
+    if math.isfinite(period_s) and period_s > 0.0:
+        return max(max_gap_s, max_gap_periods * period_s)
+    return max_gap_s
+
+
+class SourcePeriod:
+    """
+    A stream's gap rule: `long(gap)` notes each interval and says if it is over `gap_limit`.
+
+    T is the median of the last PERIOD_INTERVALS intervals before this one (none yet:
+    max_gap_s alone); it is computed only for an interval over max_gap_s, so a fast source pays
+    one append per sample.
+    """
+
+    def __init__(self, max_gap_s: float, max_gap_periods: float = 0.0) -> None:
+        if not max_gap_s > 0.0:  # inf: no gap is long
+            raise ValueError(f'gap rule: max_gap_s must be > 0, got {max_gap_s}')
+        if not (math.isfinite(max_gap_periods) and max_gap_periods >= 0.0):
+            raise ValueError(f'gap rule: max_gap_periods must be >= 0, got {max_gap_periods}')
+        self.max_gap_s = float(max_gap_s)
+        self.max_gap_periods = float(max_gap_periods)
+        self._steps: deque[float] = deque(maxlen=PERIOD_INTERVALS)
+
+    def reset(self) -> None:
+        """Forget the source's intervals."""
+        self._steps.clear()
+
+    def limit_s(self) -> float:
+        """Return the gap limit now, s (`gap_limit` with the period of the intervals noted)."""
+        return gap_limit(self.max_gap_s, self.max_gap_periods, self.period_s())
+
+    def period_s(self) -> float:
+        """Return T, s: the median of the intervals noted (NaN before the first)."""
+        steps = sorted(self._steps)
+        return steps[len(steps) // 2] if steps else math.nan
+
+    def long(self, gap: float) -> bool:
+        """Note the interval gap (s); return True if it is longer than the gap limit."""
+        over = gap > self.max_gap_s + GRID_TOLERANCE_S and gap > self.limit_s() + GRID_TOLERANCE_S
+        self._steps.append(gap)
+        return over
 
 
 def check_window(

@@ -71,7 +71,7 @@ from typing import Sequence
 
 import numpy as np
 from rov_fdd.afd_timing import Steadiness, SteadyRule
-from rov_fdd.sampling import GRID_TOLERANCE_S
+from rov_fdd.sampling import SourcePeriod
 from rov_msgs_py.codecs import FddCommand
 
 Vector = Sequence[float] | np.ndarray
@@ -227,6 +227,7 @@ class Supervisor:
         rearm_max_s: float = math.inf,
         rearm_rise_window_s: float = math.inf,
         max_gap_s: float = math.inf,
+        max_gap_periods: float = 0.0,
         check_points: Sequence[float] | None = None,
         steady: SteadyRule | None = None,
     ) -> None:
@@ -238,7 +239,8 @@ class Supervisor:
         after the release. max_gap_s: a gap between residual stamps longer than this is a restart
         of the detector's observer (it restarts on such a gap in its input), so the warm-up
         starts again, whether or not its invalid sample arrived (max_gap_s = inf: only that
-        sample counts). rov_fdd.config.build_supervisor passes the values of fdd.yaml.
+        sample counts); max_gap_periods: the limit in periods of the source as the detector's
+        (sampling.gap_limit). rov_fdd.config.build_supervisor passes the values of fdd.yaml.
         check_points: the injection lengths (s) at which the isolator judges a sequential window
         (rov_fdd.afd_timing), the last Delta t; None: Delta t only (the paper). steady: the
         steady settle's rule (None: settle_s always, the paper); `note_motion` feeds it.
@@ -265,6 +267,7 @@ class Supervisor:
         self.rearm_max_s = float(rearm_max_s)
         self.rearm_rise_window_s = float(rearm_rise_window_s)
         self.max_gap_s = float(max_gap_s)
+        self.gaps = SourcePeriod(max_gap_s, max_gap_periods)
         self.warmup_s = float(warmup_s)
         self.afd_tries = int(afd_tries)
         self._valid_since: float | None = None
@@ -503,13 +506,15 @@ class Supervisor:
             )
             return self._command(t)
         gap = t - self._last_t if self._last_t is not None else 0.0
+        long_gap = self._last_t is not None and self.gaps.long(gap)
         self._last_t = t
         valid = bool(valid) and math.isfinite(norm) and math.isfinite(threshold)
-        if valid and self.input_ok and gap > self.max_gap_s + GRID_TOLERANCE_S:
+        if valid and self.input_ok and long_gap:
             self._log(
                 t,
                 'warn',
-                f'{gap:.3f} s without a residual sample (> {self.max_gap_s:g} s): the detector '
+                f'{gap:.3f} s without a residual sample (> {self.gaps.limit_s():g} s): the '
+                'detector '
                 f'restarted its observer; detection resumes after a {self.warmup_s:g} s warm-up',
             )
             self._exceed_since = None

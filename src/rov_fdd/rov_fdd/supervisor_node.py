@@ -93,6 +93,7 @@ PARAMETERS = (
     'identification.preroll_s',
     'detection.warmup_s',
     'detection.max_gap_s',
+    'detection.max_gap_periods',
     'supervisor.afd_tries',
     'supervisor.rearm_max_s',
     'supervisor.rearm_rise_window_s',

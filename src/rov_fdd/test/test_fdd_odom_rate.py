@@ -10,8 +10,14 @@ import math
 
 import numpy as np
 import pytest
-from rov_fdd.config import build_detector, build_isolator, load_fdd_params, window_rule
-from rov_fdd.sampling import check_window, nominal_period
+from rov_fdd.config import (
+    build_detector,
+    build_isolator,
+    build_supervisor,
+    load_fdd_params,
+    window_rule,
+)
+from rov_fdd.sampling import check_window, gap_limit, nominal_period, SourcePeriod
 from rov_model.model import ModelParameters
 
 FDD = load_fdd_params()
@@ -127,3 +133,61 @@ def test_the_detector_bridges_a_10_hz_source_without_restarting():
     assert invalid == []
     assert det.filled == (t.shape[0] - 1) * 19  # 19 grid steps of 5 ms bridged per 0.1 s
     assert out.reason == '' and math.isfinite(out.norm)
+
+
+def mavlink_10_hz(n: int, seed: int = 0) -> np.ndarray:
+    """
+    Return n stamps of ArduSub's 10 Hz odometry: 10.3 Hz, jitter up to +35 ms, 1 in 20 lost.
+
+    The intervals over 0.1 s are what restarted the detector 52 times on SITL (issue 25).
+    """
+    rng = np.random.default_rng(seed)
+    steps = 1.0 / 10.3 + rng.uniform(-0.02, 0.035, n)
+    steps[0] = 1.0 / 10.3
+    t = np.cumsum(steps)
+    return t[rng.random(n) >= 0.05]
+
+
+def test_the_gap_limit_is_max_gap_s_or_periods_of_the_source():
+    max_gap, periods = FDD['detection.max_gap_s'], FDD['detection.max_gap_periods']
+    assert gap_limit(max_gap, periods, 0.005) == max_gap  # 200 Hz: the paper's 0.1 s
+    assert gap_limit(max_gap, periods, 0.097) == pytest.approx(periods * 0.097)
+    assert gap_limit(max_gap, periods, math.nan) == max_gap
+    rule = SourcePeriod(max_gap, periods)
+    assert rule.long(0.12)  # no period known yet: max_gap_s
+    for _ in range(10):
+        rule.long(0.097)
+    assert not rule.long(0.2) and rule.long(periods * 0.097 + 0.01)
+
+
+def test_the_detector_bridges_jittered_10_hz_mavlink_odometry():
+    """Intervals of 0.06..0.23 s, many over max_gap_s: no restart; a 1 s outage still restarts."""
+    t = mavlink_10_hz(300)
+    assert np.max(np.diff(t)) > 2.0 * FDD['detection.max_gap_s']
+    det = build_detector(FDD, VEHICLE)
+    invalid = []
+    for k, tk in enumerate(t):
+        out = det.step(tk, [0.1 * tk, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.0, 0.0])
+        if not out.valid:
+            invalid.append((k, out.reason))
+    assert invalid == []
+    late = t[-1] + 1.0
+    out = det.step(late, [0.1 * late, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.0, 0.0])
+    assert not out.valid and 'restarted after a 1.000 s gap' in out.reason
+
+
+def test_the_detector_at_200_hz_keeps_max_gap_s():
+    """At 200 Hz the limit is max_gap_s: a 0.1 s gap is bridged, 0.12 s restarts."""
+    det = build_detector(FDD, VEHICLE)
+    x1, x2, tau = [0.0, 0.0, 0.3], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
+    t = stamps(200.0, 0.0, 1.0)
+    assert all(det.step(tk, x1, x2, tau).valid for tk in t)
+    assert det.step(t[-1] + 0.1, x1, x2, tau).valid
+    assert not det.step(t[-1] + 0.22, x1, x2, tau).valid
+
+
+def test_the_supervisor_takes_jittered_10_hz_residuals_as_no_restart():
+    sup = build_supervisor(FDD)
+    for tk in mavlink_10_hz(300):
+        sup.step(float(tk), 0.1, 1.0, True)
+    assert not any('without a residual sample' in e.message for e in sup.drain_events())

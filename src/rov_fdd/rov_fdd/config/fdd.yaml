@@ -73,6 +73,14 @@
       # sinusoid at f by at most (2 pi f g)^2 / 8 of its amplitude: 1.2 % at f = 0.5 Hz (the injection)
       # and 2.2 % at the LPF's 0.66 Hz corner for g = 0.1 s (20 samples at 200 Hz). Chosen, not from the paper.
       max_gap_s: 0.1
+      # 1 (periods of the source); a slower source's gaps are bridged up to this many of its own periods
+      # T when that is longer than max_gap_s: the limit is max(max_gap_s, max_gap_periods T), T the
+      # median of the source's last 15 intervals (sampling.SourcePeriod; the record's median interval
+      # in the identification). Derivation: one lost sample is a gap of 2 periods, plus half a period of
+      # jitter. Measured on ArduSub SITL (issue 25) at 10 Hz odometry (10.3 Hz, T = 0.097 s): with the
+      # limit at max_gap_s 0.1 s MAVLink's jitter restarted the detector 52 times in 110 s; 2.5 T =
+      # 0.24 s. At 200 Hz 2.5 T = 12.5 ms and max_gap_s rules (the paper unchanged). Chosen, not from the paper.
+      max_gap_periods: 2.5
       # s; an odometry sample the real-time controller did not answer (dropped as late, rov_control
       # freshness) is paired with the last tau_c before it, which the thrusters kept, if that tau_c is
       # at most this much older (node_common.StampSync); an older one leaves a gap. Derivation: the
