@@ -17,6 +17,7 @@ import sys
 from rov_bringup.graph import (
     CONTROLLER,
     driver_parameters,
+    effective_parameters,
     GraphNode,
     NODES,
     odom_rate_parameters,
@@ -136,7 +137,23 @@ def ardusub_command(a: argparse.Namespace) -> list[str]:
     profile = (a.vehicle_file or vehicle_profile(a.vehicle)) if a.vehicle else None
     for name, value in driver_parameters('ardusub', a.mavlink, profile, a.scenario).items():
         args += ['-p', ros_argument(name, value)]
+    speedup = getattr(a, 'sitl_speedup', None)
+    if speedup is not None and speedup != 1.0:  # SITL's time is not the wall's: /clock is it
+        args += ['-p', 'publish_clock:=true']
     return node_command(ARDUSUB_DRIVER.package, ARDUSUB_DRIVER.executable, args)
+
+
+def ardusub_clock(a: argparse.Namespace) -> bool:
+    """
+    Return True if --driver ardusub publishes /clock (publish_clock; true at --sitl-speedup N).
+
+    The graph then runs on the autopilot's time (use_sim_time) from the start: the driver is
+    started with the graph, so no /clock can be heard before it.
+    """
+    if getattr(a, 'driver', None) != 'ardusub':
+        return False
+    own = effective_parameters(ardusub_command(a), ARDUSUB_DRIVER.name)
+    return bool(own.get('publish_clock', False))
 
 
 def restart_command(name: str, cmd: list[str], a: argparse.Namespace, recorder) -> list[str]:

@@ -27,6 +27,7 @@ import sys
 
 from rov_bringup.graph import default_layout
 from rov_bringup.process_layout import (  # noqa: F401 (run_graph's names before the split)
+    ardusub_clock,
     ardusub_command,
     ARDUSUB_DRIVER,
     build_in_process_nodes,
@@ -95,7 +96,9 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
     executor = ros.executors.SingleThreadedExecutor()
     executor.add_node(recorder)
     cpus = place_on_cpus(a)
-    use_sim_time = not a.no_sim or wait_for_clock(executor, recorder, CLOCK_WAIT_S)
+    use_sim_time = (
+        not a.no_sim or ardusub_clock(a) or wait_for_clock(executor, recorder, CLOCK_WAIT_S)
+    )
     if a.no_sim and a.mode == 'lockstep' and not use_sim_time:
         return refuse_lockstep_without_clock(executor, recorder)
     if a.no_sim and not a.quiet:
@@ -158,7 +161,11 @@ def say_no_sim_time(a: argparse.Namespace, use_sim_time: bool) -> None:
     print(
         'run_graph: --no-sim: '
         + (
-            '/clock found, nodes on its time'
+            (
+                "the ArduSub driver's /clock (the autopilot's time), nodes on it"
+                if ardusub_clock(a)
+                else '/clock found, nodes on its time'
+            )
             if use_sim_time
             else 'no /clock, nodes on wall time'
         )

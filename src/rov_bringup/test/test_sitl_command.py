@@ -58,3 +58,23 @@ def test_run_graph_sitl_builds_the_command_and_points_the_driver_at_it(tmp_path,
         with pytest.raises(SystemExit):
             parse_args(argv)
         assert why in capsys.readouterr().err
+
+
+def test_at_a_sitl_speedup_the_graph_runs_on_the_drivers_clock(tmp_path):
+    """
+    --sitl-speedup N != 1: the driver publishes /clock and the graph takes use_sim_time at once.
+
+    run_graph starts the driver with the graph, so listening for /clock before it heard none.
+    """
+    from rov_bringup.process_layout import ardusub_clock, ardusub_command
+    from rov_bringup.run_graph import parse_args
+
+    binary = _tree(tmp_path)
+    fast = parse_args(['--driver', 'ardusub', '--sitl', str(binary), '--sitl-speedup', '4'])
+    assert 'publish_clock:=true' in ardusub_command(fast) and ardusub_clock(fast)
+    for argv in (['--sitl', str(binary)], ['--sitl', str(binary), '--sitl-speedup', '1'], []):
+        assert not ardusub_clock(parse_args(['--driver', 'ardusub', *argv]))
+    own = tmp_path / 'clock.yaml'
+    own.write_text('rov_ardusub_driver:\n  ros__parameters:\n    publish_clock: true\n')
+    assert ardusub_clock(parse_args(['--driver', 'ardusub', '--params', str(own)]))
+    assert not ardusub_clock(parse_args([]))  # the simulator: its own /clock
