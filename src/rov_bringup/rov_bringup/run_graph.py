@@ -92,6 +92,7 @@ def run(a: argparse.Namespace, results: Path = Path('results')) -> int:
         None if a.no_mcap else setup.out / 'recording.mcap',
         on_status=progress.status,
         record_truth=not a.no_sim,
+        origin_at_odometry=ardusub_clock(a),  # SITL's clock starts at boot, the mission later
     )
     executor = ros.executors.SingleThreadedExecutor()
     executor.add_node(recorder)

@@ -81,10 +81,16 @@ class RunLog:
         """Time since the first stamp seen (simulated or wall), s."""
         return 0.0 if self.time_origin is None else self.sim_time - self.time_origin
 
-    def advance(self, t: float, wall: float) -> None:
-        """Take a stamp t (s) of the run's time, at wall clock `wall` (s)."""
-        if self.time_origin is None:
-            self.time_origin = 0.0 if t < EPOCH_S else t
+    def advance(self, t: float, wall: float, origin: str = 'first') -> None:
+        """
+        Take a stamp t (s) of the run's time, at wall clock `wall` (s).
+
+        origin: 'first' (the first stamp is the origin: 0 in simulation, wall on a vehicle),
+        'this' (this stamp exactly: a driver's first odometry on its autopilot's /clock, the
+        mission's start) or 'none' (a /clock tick before that odometry: no origin).
+        """
+        if self.time_origin is None and origin != 'none':
+            self.time_origin = t if origin == 'this' or t >= EPOCH_S else 0.0
             self.first_sample_wall = wall
         if t > self.sim_time:
             self.sim_time = t

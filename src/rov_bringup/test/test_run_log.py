@@ -26,6 +26,16 @@ def test_the_first_stamp_sets_the_origin_sim_or_wall():
     assert vehicle.time_origin == 1.7e9 and vehicle.elapsed == 0.0
 
 
+def test_on_an_autopilots_clock_the_first_odometry_is_the_origin():
+    """SITL's /clock starts at its boot, the mission at the first odometry (~40 s later)."""
+    log = RunLog(DECODERS)
+    log.advance(1.5, wall=1.0, origin='none')  # /clock before the EKF origin
+    assert log.time_origin is None and log.elapsed == 0.0
+    log.advance(41.125, wall=11.0, origin='this')  # the first odometry
+    log.advance(51.125, wall=13.5, origin='none')
+    assert log.time_origin == 41.125 and log.elapsed == 10.0 and log.first_sample_wall == 11.0
+
+
 def test_phase_changes_and_pauses_from_the_supervisor_status():
     log = RunLog(DECODERS)
     values = {'phase': 'nominal', 'paused': 'False'}
