@@ -30,7 +30,10 @@ from rov_model.model import MarineCurrent, ModelParameters, thruster_geometry
 
 DEFAULT_FDD_FILE = Path(__file__).with_name('config') / 'fdd.yaml'
 
-VEHICLE_FDD_FILES = {'bluerov2_heavy': DEFAULT_FDD_FILE.with_name('fdd_bluerov2_heavy.yaml')}
+VEHICLE_FDD_FILES = {
+    'bluerov2_heavy': DEFAULT_FDD_FILE.with_name('fdd_bluerov2_heavy.yaml'),
+    'ardusub_sitl': DEFAULT_FDD_FILE.with_name('fdd_ardusub_sitl.yaml'),  # measured on SITL
+}
 """The calibrated FDD numbers of bundled vehicle profiles (scripts/calibrate.py), by profile
 name: run_graph, the launch file and the closed loop overlay them on fdd.yaml for --vehicle NAME
 (before --params). `paper` keeps Table 1's numbers; a lab's own profile file passes its
