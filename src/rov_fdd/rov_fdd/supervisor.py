@@ -236,11 +236,9 @@ class Supervisor:
 
         warmup_s = 0, afd_tries = 1 and rearm_max_s = inf (the keyword defaults) are the behaviour
         before they existed; rearm_rise_window_s = inf takes the rise against the first sample
-        after the release. max_gap_s: a gap between residual stamps longer than this is a restart
-        of the detector's observer (it restarts on such a gap in its input), so the warm-up
-        starts again, whether or not its invalid sample arrived (max_gap_s = inf: only that
-        sample counts); max_gap_periods: the limit in periods of the source as the detector's
-        (sampling.gap_limit). rov_fdd.config.build_supervisor passes the values of fdd.yaml.
+        after the release. max_gap_s, max_gap_periods: a residual gap over the detector's limit
+        (sampling.gap_limit) restarts the warm-up, with or without the detector's invalid sample
+        (inf: only that sample). rov_fdd.config.build_supervisor passes fdd.yaml's values.
         check_points: the injection lengths (s) at which the isolator judges a sequential window
         (rov_fdd.afd_timing), the last Delta t; None: Delta t only (the paper). steady: the
         steady settle's rule (None: settle_s always, the paper); `note_motion` feeds it.
@@ -266,7 +264,6 @@ class Supervisor:
         )
         self.rearm_max_s = float(rearm_max_s)
         self.rearm_rise_window_s = float(rearm_rise_window_s)
-        self.max_gap_s = float(max_gap_s)
         self.gaps = SourcePeriod(max_gap_s, max_gap_periods)
         self.warmup_s = float(warmup_s)
         self.afd_tries = int(afd_tries)
