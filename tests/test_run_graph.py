@@ -392,18 +392,20 @@ def test_params_and_vehicle_reach_the_running_nodes_through_their_parameter_serv
             n.destroy_node()
 
 
-def test_a_bundled_vehicle_brings_its_calibrated_fdd_numbers_before_params(tmp_path):
-    """--vehicle bluerov2_heavy: fdd_bluerov2_heavy.yaml on the FDD nodes, before --params."""
+@pytest.mark.parametrize('vehicle', ['bluerov2_heavy', 'ardusub_sitl'])
+def test_a_bundled_vehicle_brings_its_calibrated_fdd_numbers_before_params(tmp_path, vehicle):
+    """A bundled profile (bluerov2_heavy, ardusub_sitl): its fdd_*.yaml on the FDD nodes first."""
     from rov_bringup.graph import effective_parameters, NODES
     from rov_eval.closed_loop import overlaid_fdd_params
     from rov_fdd.config import load_fdd_params, VEHICLE_FDD_FILES
 
-    calibrated = VEHICLE_FDD_FILES['bluerov2_heavy']
+    calibrated = VEHICLE_FDD_FILES[vehicle]
+    assert calibrated.name == f'fdd_{vehicle}.yaml'
     c1 = load_fdd_params(calibrated)['detection.c1']
-    assert c1 < 10.0  # N: sized for a 20 kg vehicle (Table 1: 300 N)
+    assert c1 < 10.0  # N: sized for a 10-20 kg vehicle (Table 1: 300 N)
     overlay = tmp_path / 'mine.yaml'
     overlay.write_text(OVERLAY)
-    argv = ['--vehicle', 'bluerov2_heavy', '--params', str(overlay)]
+    argv = ['--vehicle', vehicle, '--params', str(overlay)]
     for name, args in _node_args(argv).items():
         n = next(n for n in NODES if n.name == name)
         files = [v for f, v in zip(args, args[1:]) if f == '--params-file']
@@ -414,7 +416,7 @@ def test_a_bundled_vehicle_brings_its_calibrated_fdd_numbers_before_params(tmp_p
             assert files == [str(n.params_path()), str(overlay)], args
     for argv in ([], ['--vehicle', 'paper']):
         assert all(str(calibrated) not in args for args in _node_args(argv).values())
-    assert overlaid_fdd_params(vehicle='bluerov2_heavy')['detection.c1'] == c1
+    assert overlaid_fdd_params(vehicle=vehicle)['detection.c1'] == c1
     assert overlaid_fdd_params(vehicle='paper')['detection.c1'] == 300.0
 
 
