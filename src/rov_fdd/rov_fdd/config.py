@@ -31,7 +31,10 @@ from rov_model.model import MarineCurrent, ModelParameters, thruster_geometry
 
 DEFAULT_FDD_FILE = Path(__file__).with_name('config') / 'fdd.yaml'
 
-VEHICLE_FDD_FILES = {'bluerov2_heavy': DEFAULT_FDD_FILE.with_name('fdd_bluerov2_heavy.yaml')}
+VEHICLE_FDD_FILES = {
+    'bluerov2_heavy': DEFAULT_FDD_FILE.with_name('fdd_bluerov2_heavy.yaml'),
+    'ardusub_sitl': DEFAULT_FDD_FILE.with_name('fdd_ardusub_sitl.yaml'),  # measured on SITL
+}
 """The calibrated FDD numbers of bundled vehicle profiles (scripts/calibrate.py), by profile
 name: run_graph, the launch file and the closed loop overlay them on fdd.yaml for --vehicle NAME
 (before --params). `paper` keeps Table 1's numbers; a lab's own profile file passes its
@@ -168,6 +171,7 @@ def build_detector(p: dict[str, Any], vehicle: ModelParameters) -> FaultDetector
         _float(p, 'detection.warmup_s'),
         _float(p, 'detection.max_gap_s'),
         _float(p, 'identification.thruster_time_constant_s'),
+        _float(p, 'detection.max_gap_periods'),
     )
 
 
@@ -236,7 +240,7 @@ def build_identifier(p: dict[str, Any], vehicle: ModelParameters) -> FaultIdenti
     """
     Identification on the stamped record.
 
-    Gaps longer than detection.max_gap_s (where the detector restarts) make it invalid.
+    Gaps over the detector's gap limit (detection.max_gap_s, max_gap_periods) make it invalid.
     """
     sos, _order, _fc = design_residual_filter(filter_spec(p))
     return FaultIdentifier(
@@ -251,6 +255,7 @@ def build_identifier(p: dict[str, Any], vehicle: ModelParameters) -> FaultIdenti
         _float(p, 'identification.min_response_n'),
         rule=window_rule(p),
         max_gap_s=_float(p, 'detection.max_gap_s'),
+        max_gap_periods=_float(p, 'detection.max_gap_periods'),
         max_drift=_float(p, 'identification.max_drift'),
         pair_margin=_float(p, 'identification.pair_margin'),
         consistent_fit=_float(p, 'identification.consistent_fit'),
@@ -294,6 +299,7 @@ def build_supervisor(p: dict[str, Any]) -> Supervisor:
         rearm_max_s=_float(p, 'supervisor.rearm_max_s'),
         rearm_rise_window_s=_float(p, 'supervisor.rearm_rise_window_s'),
         max_gap_s=_float(p, 'detection.max_gap_s'),
+        max_gap_periods=_float(p, 'detection.max_gap_periods'),
         check_points=_check_points(p),
         steady=steady_rule(p),
     )

@@ -102,6 +102,7 @@ PARAMETERS = (
     'identification.preroll_s',
     'detection.warmup_s',
     'detection.max_gap_s',
+    'detection.max_gap_periods',
     'supervisor.afd_tries',
     'supervisor.rearm_max_s',
     'supervisor.rearm_rise_window_s',
