@@ -550,39 +550,7 @@ class Supervisor:
         self._last_t = t
         alarm = self._sample(t, valid, sample) or alarm
         valid = bool(valid) and math.isfinite(norm) and math.isfinite(threshold)
-        if valid and self.input_ok and long_gap:
-            self._log(
-                t,
-                'warn',
-                f'{gap:.3f} s without a residual sample (> {self.gaps.limit_s():g} s): the '
-                'detector '
-                f'restarted its observer; detection resumes after a {self.warmup_s:g} s warm-up',
-            )
-            self._exceed_since = None
-            self._below_since = None
-            self._valid_since = None
-        if not valid:
-            if self.input_ok:
-                self._log(
-                    t,
-                    'error',
-                    'invalid residual sample (non-finite or flagged by the detector): '
-                    'detection suspended',
-                )
-            self.input_ok = False
-            self._exceed_since = None
-            self._below_since = None
-            self._valid_since = None
-        else:
-            if not self.input_ok:
-                self.input_ok = True
-                self._log(
-                    t,
-                    'info',
-                    f'residual valid again: detection resumed after a {self.warmup_s:g} s warm-up',
-                )
-            if self._valid_since is None:
-                self._valid_since = t
+        self._check_input(t, gap, long_gap, valid)
         if alarm and valid and (self.phase is _DECIDING or self.phase is _IDENTIFYING):
             self._latch_alarm(t)
         if self.phase is _NOMINAL:
@@ -616,6 +584,42 @@ class Supervisor:
             if t - self._t_enter >= self.identify_hold_s - 1e-9:
                 self._resume(t, 'new W_hat in the allocation')
         return self._command(t)
+
+    def _check_input(self, t: float, gap: float, long_gap: bool, valid: bool) -> None:
+        """Restart the warm-up after a residual gap or an invalid sample; log the changes."""
+        if valid and self.input_ok and long_gap:
+            self._log(
+                t,
+                'warn',
+                f'{gap:.3f} s without a residual sample (> {self.gaps.limit_s():g} s): the '
+                'detector '
+                f'restarted its observer; detection resumes after a {self.warmup_s:g} s warm-up',
+            )
+            self._exceed_since = None
+            self._below_since = None
+            self._valid_since = None
+        if not valid:
+            if self.input_ok:
+                self._log(
+                    t,
+                    'error',
+                    'invalid residual sample (non-finite or flagged by the detector): '
+                    'detection suspended',
+                )
+            self.input_ok = False
+            self._exceed_since = None
+            self._below_since = None
+            self._valid_since = None
+        else:
+            if not self.input_ok:
+                self.input_ok = True
+                self._log(
+                    t,
+                    'info',
+                    f'residual valid again: detection resumed after a {self.warmup_s:g} s warm-up',
+                )
+            if self._valid_since is None:
+                self._valid_since = t
 
     def _nominal(self, t: float, norm: float, threshold: float, alarm: bool = False) -> None:
         assert self._valid_since is not None, 'called on a valid sample'
