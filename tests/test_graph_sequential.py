@@ -46,6 +46,9 @@ def test_a_small_loss_with_the_cusum_same_diagnosis(tmp_path):
     assert 40.0 < loop['afd_phases'][0]['t_detect'] < 43.0
     graph = graph_summary(tmp_path, path, '--params', str(params))
     assert_same_diagnosis(graph, loop)
+    threshold = overlaid_fdd_params(params)['sequential.threshold_ns']
+    assert graph['sequential']['max_statistic_ns'] > threshold  # the alarm's peak, as the loop's
+    assert loop['sequential']['max_statistic_ns'] > threshold
 
 
 def test_a_fault_with_the_steady_settle_same_diagnosis(tmp_path):

@@ -72,6 +72,8 @@ class RunLog:
         self._last_status = ''
         # (stamp s, paused) at each change of the supervisor's `paused` (an operator's pause)
         self._pauses: list[tuple[float, bool]] = []
+        # the sequential test's peak statistic (N s; statuses carry it with sequential.test cusum)
+        self._sequential_peak: float | None = None
         self._truth_stamp = cdr_columns.Float64MultiArrayLastValue(
             len(topics.TRUTH_LAYOUT), decoders.array
         )
@@ -132,6 +134,9 @@ class RunLog:
         paused = values.get('paused') == 'True'
         if paused != (bool(self._pauses) and self._pauses[-1][1]):
             self._pauses.append((stamp, paused))
+        if 'sequential_peak_ns' in values:  # a running peak: the largest one received is the last
+            peak = float(values['sequential_peak_ns'])
+            self._sequential_peak = max(peak, self._sequential_peak or 0.0)
         phase = values.get('phase', message)
         if phase == self._last_status:
             return ''
@@ -211,6 +216,7 @@ class RunLog:
             extra={
                 'safe_state': self.safe_state_decisions(),
                 'pauses': [(t - t0, paused) for t, paused in self._pauses],
+                'sequential_peak_ns': self._sequential_peak,
             },
         )
 

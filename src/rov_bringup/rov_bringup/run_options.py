@@ -122,6 +122,12 @@ def _driver_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         '--sitl-speedup', type=float, default=None, help='--sitl: --speedup N (default 1)'
     )
+    p.add_argument(
+        '--sitl-instance',
+        type=int,
+        default=None,
+        help="--sitl: -I N, SITL's ports move by 10 per instance (default: sitl.yaml's 0)",
+    )
 
 
 def _output_options(p: argparse.ArgumentParser) -> None:
@@ -214,7 +220,7 @@ def _checked(p: argparse.ArgumentParser, a: argparse.Namespace) -> argparse.Name
         if a.no_sim:
             p.error("--plant-error is the simulated plant's: not with --no-sim")
     a.sitl_command = None
-    if a.sitl is not None or a.sitl_defaults is not None or a.sitl_speedup is not None:
+    if any(x is not None for x in (a.sitl, a.sitl_defaults, a.sitl_speedup, a.sitl_instance)):
         a.sitl_command = _sitl_options(p, a)
     a.mode_given = a.mode is not None
     a.mode = run_mode(sim=not a.no_sim, mode=a.mode)
@@ -227,14 +233,14 @@ def _sitl_options(p: argparse.ArgumentParser, a: argparse.Namespace) -> list[str
     from rov_bringup.sitl import find_defaults, sitl_command, sitl_url, SitlSettings
 
     if a.sitl is None:
-        p.error('--sitl-defaults and --sitl-speedup go with --sitl PATH')
+        p.error('--sitl-defaults, --sitl-speedup and --sitl-instance go with --sitl PATH')
     if a.driver != 'ardusub':
         p.error('--sitl starts ArduSub SITL for the ArduSub driver: add --driver ardusub')
     if not a.sitl.is_file():
         p.error(f'--sitl {a.sitl}: no such file (an ArduSub SITL binary, e.g. build/sitl/bin/'
                 'ardusub)')
     try:
-        settings = SitlSettings.from_yaml().with_options(a.sitl_speedup, None)
+        settings = SitlSettings.from_yaml().with_options(a.sitl_speedup, a.sitl_instance)
         defaults = a.sitl_defaults or find_defaults(a.sitl, settings.defaults)
     except ValueError as exc:
         p.error(str(exc))

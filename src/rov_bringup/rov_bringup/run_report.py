@@ -257,11 +257,12 @@ def tracking_error(rec: RunRecord) -> Series:
 
 def build_summary(rec: RunRecord) -> dict:
     """
-    summary.json: SUMMARY_KEYS, then `safe_state` and `plant_error` only when they apply.
+    summary.json: SUMMARY_KEYS, then `safe_state`, `sequential` and `plant_error` when they apply.
 
     `safe_state` if the mission ended in one; `plant_error` (the plant's factors) only with
-    run_graph --plant-error. rec.extra['safe_state']: the controller's decisions
-    (rov_control.safe_state.summarise).
+    run_graph --plant-error; `sequential` (max_statistic_ns: the CUSUM's peak where an alarm
+    counts, N s) only with sequential.test cusum. rec.extra['safe_state']: the controller's
+    decisions (rov_control.safe_state.summarise).
     """
     err = tracking_error(rec)
     pos = np.hypot(err.v[:, 0], err.v[:, 1]) if len(err) else np.zeros(0)
@@ -284,6 +285,8 @@ def build_summary(rec: RunRecord) -> dict:
     safe = summarise(rec.extra.get('safe_state', []))
     if safe is not None:
         summary['safe_state'] = safe
+    if rec.extra.get('sequential_peak_ns') is not None:  # only with sequential.test cusum, as the
+        summary['sequential'] = {'max_statistic_ns': rec.extra['sequential_peak_ns']}  # loop's
     if rec.extra.get('plant_error'):  # only with run_graph --plant-error, as the closed loop's
         summary['plant_error'] = rec.extra['plant_error']
     return summary

@@ -48,6 +48,21 @@ def test_phase_changes_and_pauses_from_the_supervisor_status():
     assert log.record('x', 1.0, 0.1, (1.0, 1.0, 1.0)).extra['pauses'] == [(2.0, True)]
 
 
+def test_the_sequential_peak_of_the_statuses_reaches_the_summary_only_when_sent():
+    from rov_bringup.run_report import build_summary, SUMMARY_KEYS
+
+    log = RunLog(DECODERS)
+    for t, peak in ((0.0, '0.25'), (1.0, '3.5'), (2.0, '3.5')):  # a running peak, repeated
+        log.on_supervisor_status(t, '', {'phase': 'nominal', 'sequential_peak_ns': peak})
+    log.on_supervisor_status(2.5, '', {'phase': 'settle', 'sequential_peak_ns': '4.125'})
+    rec = log.record('x', 1.0, 0.1, (1.0, 1.0, 1.0))
+    assert rec.extra['sequential_peak_ns'] == 4.125  # the phase change carries the last one
+    assert build_summary(rec)['sequential'] == {'max_statistic_ns': 4.125}
+    paper = RunLog(DECODERS)  # sequential.test paper: the statuses carry no peak
+    paper.on_supervisor_status(0.0, '', {'phase': 'nominal'})
+    assert tuple(build_summary(paper.record('x', 1.0, 0.1, (1.0, 1.0, 1.0)))) == SUMMARY_KEYS
+
+
 def test_safe_state_decisions_are_kept_once_and_in_time_order():
     log = RunLog(DECODERS)
     values = {

@@ -49,11 +49,15 @@ def test_run_graph_sitl_builds_the_command_and_points_the_driver_at_it(tmp_path,
         '--speedup', '4'
     ]
     assert a.mavlink == 'tcp:127.0.0.1:5760'
+    other = parse_args(['--driver', 'ardusub', '--sitl', str(binary), '--sitl-instance', '2'])
+    assert other.sitl_command[-2:] == ['-I', '2'] and other.mavlink == 'tcp:127.0.0.1:5780'
     assert parse_args(['--driver', 'ardusub']).sitl_command is None
     for argv, why in (
         (['--sitl', str(binary)], '--driver ardusub'),
         (['--driver', 'ardusub', '--sitl', str(tmp_path / 'nope')], 'no such file'),
         (['--driver', 'ardusub', '--sitl-speedup', '4'], 'go with --sitl PATH'),
+        (['--driver', 'ardusub', '--sitl-instance', '1'], 'go with --sitl PATH'),
+        (['--driver', 'ardusub', '--sitl', str(binary), '--sitl-instance', '100'], '0..99'),
     ):
         with pytest.raises(SystemExit):
             parse_args(argv)

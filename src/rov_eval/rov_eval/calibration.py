@@ -22,7 +22,8 @@ plant error, and derives, each by the rule of its function:
   (`sequential_ridge_fraction`, the paper's 300 N of 3500 N), its floor from the fault-free
   projections and its threshold from the false-alarm budget of the fault-free runs, exact and with
   plant error (`sequential_floor`, `sequential_threshold`; the recorded runs replayed through the
-  test, `sequential_replay`), with the disturbance runs' peaks and the known fault's delay as margins.
+  test, `sequential_replay`), with the disturbance runs' peaks and the known fault's delay as
+  margins.
 
 The result is a ROS 2 parameter file (`/**: ros__parameters:` with the fdd keys, each commented
 with its unit, the measured value and the margin) that run_graph --params overlays.

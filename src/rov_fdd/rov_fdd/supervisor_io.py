@@ -68,7 +68,7 @@ class StepSettings:
 def status_values(sup: Supervisor) -> dict[str, str]:
     """Return the values of a /rov/fdd/status status (the recorder's phase log reads them)."""
     r = sup.last_r
-    return {
+    values = {
         'phase': sup.phase.value,
         'decision': str(sup.last_decision),
         'r1': f'{r[0]:.6e}',
@@ -83,6 +83,9 @@ def status_values(sup: Supervisor) -> dict[str, str]:
         # the operator's pause (or the safe state's hold for good): a hold that is no phase
         'paused': str(sup.paused),
     }
+    if sup.sequential is not None:  # sequential.test cusum: the peak where an alarm counts, N s
+        values['sequential_peak_ns'] = repr(float(sup.sequential.peak))
+    return values
 
 
 Report = tuple[int, str, list[tuple[str, object]]]

@@ -13,7 +13,7 @@ from rov_fdd.config import build_sequential_step, build_supervisor, xi_scale
 from rov_fdd.detector_node import DetectorNode
 from rov_fdd.node_common import SEQUENTIAL_PARAMETERS
 from rov_fdd.supervisor import Phase
-from rov_fdd.supervisor_io import fdd_report
+from rov_fdd.supervisor_io import fdd_report, status_values
 from rov_fdd.supervisor_node import PARAMETERS, SupervisorNode
 from rov_model.model import thruster_geometry
 from rov_msgs_py import convert
@@ -81,6 +81,10 @@ def test_the_supervisor_node_runs_the_cusum_it_is_set_to(context, test):
             assert node.supervisor.sequential.peak > FDD['sequential.threshold_ns']
         items = dict(fdd_report(node.step, False)[2])
         assert ('sequential peak (N s)' in items) == (test == 'cusum')
+        values = status_values(node.supervisor)  # the recorder's summary reads the peak here
+        assert ('sequential_peak_ns' in values) == (test == 'cusum')
+        if test == 'cusum':
+            assert float(values['sequential_peak_ns']) == node.supervisor.sequential.peak
     finally:
         node.destroy_node()
 
