@@ -43,3 +43,23 @@
     supervisor:
       # N; c1 (fdd.yaml: c1 of Table 1); measured: -; margin: -
       rearm_rise_n: 1.9
+    sequential:
+      # cusum: the CUSUM beside (10) (fdd.yaml sequential.test). Calibration run on ArduSub SITL 4.7.0-dev
+      # (speedup 1, 50 Hz; runs cs_ff 600 s, cs_fault, cs_t1 with sequential.test cusum, threshold 1e9,
+      # the recorded residual replayed through the test for each floor): it sees w1 = 0.35 (x2.60 of
+      # the threshold, 6.7 s after onset), which (10) misses (x0.94); w3 = 0.5 it misses too (x0.07)
+      test: cusum
+      # N (N m); 0.08571 x the largest thrust (fdd.yaml: 300 N of 3500 N; calibration.yaml
+      # sequential_ridge_fraction); measured: largest thrust of a thruster 51.48 N (SIM_Submarine); margin: -
+      nuisance_spread_n: 4.5
+      # N; quantile 0.95 of max_i z_i, fault-free (calibration.yaml sequential_floor_quantile). Calibration
+      # run on ArduSub SITL 4.7.0-dev: measured 19301 fault-free samples (cs_ff 5-460 s, cs_fault and
+      # cs_t1 before their faults, pushes and AFD phases +10 s left out): max_i z_i median 0.285, q95 0.915,
+      # max 1.155 N; margin: 95 % of samples under it
+      floor_n: 0.92
+      # N s; 2 x largest fault-free statistic, at least floor_n x 2 s (calibration.yaml sequential_margin,
+      # sequential_min_alarm_s). Calibration run on ArduSub SITL 4.7.0-dev: measured largest fault-free
+      # statistic 0.340 N s (cs_ff 0.194, cs_fault 0.016, cs_t1 0.340), so floor_n x 2 s = 1.84 decides;
+      # margin: x5.6 fault-free; pushes (8-15 N) peak at x1.06-x3.53 (as (10), the AFD decides them);
+      # w1 = 0.35 x2.60 (detected 6.7 s after onset), w3 = 0.5 x0.07 (missed)
+      threshold_ns: 1.9
