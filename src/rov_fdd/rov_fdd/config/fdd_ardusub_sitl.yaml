@@ -14,6 +14,7 @@
 # Known limit, measured: SITL's fault-free residual is a model mismatch of about 0.45 ||tau_c||
 # (2.6 N at ||tau_c|| 5.3 N on the 4 x 3 m ellipse), larger than what the partial losses add: w3 =
 # 0.5 peaks at 0.52 of this threshold, w1 = 0.35 at 0.94, so (10) misses both on this mission.
+# The CUSUM (sequential below, beside (10)) sees w1 = 0.35 on SITL; w3 = 0.5 neither test sees.
 /**:
   ros__parameters:
     fdd:
