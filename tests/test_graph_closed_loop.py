@@ -83,5 +83,5 @@ def test_the_pool_mission_at_25_hz_same_diagnosis(tmp_path):
     path = SCENARIO_DIR / 'pool_fault.yaml'
     graph = graph_summary(tmp_path, path, '--vehicle', 'bluerov2_heavy', '--odom-rate', '25')
     loop = run('pool_fault', 0, vehicle='bluerov2_heavy', odom_rate=25.0)
-    assert decisions(loop) == [('disturbance', None), ('fault', 2)]
+    assert decisions(loop) == [('disturbance', None), ('fault', 2), ('disturbance', None)]
     assert_same_diagnosis(graph, loop)

@@ -73,3 +73,33 @@ def test_a_fault_with_the_steady_settle_same_diagnosis(tmp_path):
     assert graph['afd_phases'][0]['t_start'] == pytest.approx(
         loop['afd_phases'][0]['t_start'], abs=1e-6
     )
+
+
+def test_a_phase_a_latched_alarm_starts_at_a_release_is_a_phase_of_its_own(tmp_path):
+    """
+    A phase started at a release by a latched alarm is reported as the closed loop has it.
+
+    pool_fault on bluerov2_heavy at 25 Hz with the CUSUM: an alarm latched during the fault's phase
+    starts a third phase at its release, within the same hold of the command stream; the graph's
+    report (rov_bringup.run_report, from the supervisor's status) has it as the closed loop does.
+    """
+    params = params_file(tmp_path, 'sequential', 'test', 'cusum')
+    fdd = overlaid_fdd_params(params, 'bluerov2_heavy')
+    loop = run('pool_fault', 0, fdd, vehicle='bluerov2_heavy', odom_rate=25.0)
+    assert decisions(loop) == [('disturbance', None), ('fault', 2), ('disturbance', None)]
+    third = loop['afd_phases'][2]  # detected before the release that started its hold
+    assert third['t_detect'] < third['t_start'] - fdd['supervisor.settle_s'] + 1e-6
+    graph = graph_summary(
+        tmp_path,
+        SCENARIO_DIR / 'pool_fault.yaml',
+        '--vehicle',
+        'bluerov2_heavy',
+        '--odom-rate',
+        '25',
+        '--params',
+        str(params),
+    )
+    assert_same_diagnosis(graph, loop)
+    assert [p['t_start'] for p in graph['afd_phases']] == pytest.approx(
+        [p['t_start'] for p in loop['afd_phases']], abs=1e-6
+    )

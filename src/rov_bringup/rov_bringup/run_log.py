@@ -74,6 +74,8 @@ class RunLog:
         self._pauses: list[tuple[float, bool]] = []
         # the sequential test's peak statistic (N s; statuses carry it with sequential.test cusum)
         self._sequential_peak: float | None = None
+        # phase number -> its detection time (stamp s), from statuses with sequential.test cusum
+        self._phase_detects: dict[str, float] = {}
         self._truth_stamp = cdr_columns.Float64MultiArrayLastValue(
             len(topics.TRUTH_LAYOUT), decoders.array
         )
@@ -137,6 +139,8 @@ class RunLog:
         if 'sequential_peak_ns' in values:  # a running peak: the largest one received is the last
             peak = float(values['sequential_peak_ns'])
             self._sequential_peak = max(peak, self._sequential_peak or 0.0)
+        if 'phase_t_detect' in values and 'afd_phases' in values:
+            self._phase_detects.setdefault(values['afd_phases'], float(values['phase_t_detect']))
         phase = values.get('phase', message)
         if phase == self._last_status:
             return ''
@@ -217,6 +221,7 @@ class RunLog:
                 'safe_state': self.safe_state_decisions(),
                 'pauses': [(t - t0, paused) for t, paused in self._pauses],
                 'sequential_peak_ns': self._sequential_peak,
+                'phase_detects': sorted(t - t0 for t in self._phase_detects.values()),
             },
         )
 

@@ -97,7 +97,11 @@ def afd_phases(rec: RunRecord) -> list[dict]:
     """
     Return the AFD phases of a run, in the summary.json form.
 
-    One phase per hold (detection to release). An invalid window is repeated by the supervisor
+    One phase per hold (detection to release), and one more for each phase that a latched
+    sequential-test alarm starts at a release within the hold (the supervisor goes from the
+    release into the new hold in one command; rec.extra['phase_detects'], the phases' detection
+    times from its statuses, says when): the injections from its detection on are its own.
+    An invalid window is repeated by the supervisor
     within the same hold, so a phase may hold several injections (`tries`): its t_start, t_end, r
     and decision are those of the last one. `decision` is 'fault' or 'disturbance' from a valid
     isolation result, and 'invalid' otherwise, with `reason`: the isolator found the window
@@ -121,6 +125,7 @@ def afd_phases(rec: RunRecord) -> list[dict]:
     hold = cmd.v[:, c_hold] > 0.5
     onsets = np.flatnonzero(hold & ~np.concatenate(([False], hold[:-1])))
     releases = np.flatnonzero(~hold & np.concatenate(([False], hold[:-1])))
+    detects = rec.extra.get('phase_detects') or []
     for i in onsets:
         t_detect = float(cmd.t[i])
         later = releases[releases > i]
@@ -132,36 +137,45 @@ def afd_phases(rec: RunRecord) -> list[dict]:
         for j in active:
             if not starts or not math.isclose(cmd.v[j, c_t0], starts[-1][0], abs_tol=1e-6):
                 starts.append((float(cmd.v[j, c_t0]), float(cmd.v[j, c_duration])))
-        t_start, duration = starts[-1] if starts else (None, None)
-        result, t_result = _isolation_for(rec, t_start), t_detect
-        if result is not None:
-            t_result = result.stamp
-        valid = result is not None and result.valid
-        if t_start is None:
-            reason = 'no AFD injection recorded for this detection'
-        elif result is None:
-            reason = f'no isolation result recorded for the injection from t0 = {t_start:.3f} s'
-        elif not valid:
-            reason = (
-                'the isolator found the window invalid (too few samples or a gap without samples; '
-                'its log has the numbers)'
-            )
-        else:
-            reason = ''
-        phases.append(
-            {
-                't_detect': t_detect,
-                't_start': t_start,
-                't_end': (t_start + duration) if t_start is not None else None,
-                'decision': result.decision if result is not None and valid else 'invalid',
-                'r': None if result is None else list(result.r),
-                'isolated_thruster': result.isolated_thruster if result is not None else None,
-                'w_hat': _w_hat_after(rec, t_result),
-                'reason': reason,
-                'tries': max(len(starts), 1),
-            }
-        )
+        t_stop = float(cmd.t[stop]) if stop < len(cmd) else math.inf
+        # a phase a latched sequential-test alarm started within this hold (its status says when)
+        inner = [t for t in detects if t_detect + 1e-6 < t < t_stop]
+        for k, t_phase in enumerate([t_detect, *inner]):
+            t_next = inner[k] if k < len(inner) else math.inf
+            mine = [st for st in starts if t_phase - 1e-6 <= st[0] < t_next] if inner else starts
+            phases.append(_phase_entry(rec, t_phase, mine))
     return phases
+
+
+def _phase_entry(rec: RunRecord, t_detect: float, starts: list[tuple[float, float]]) -> dict:
+    """Return one summary.json phase: detected at t_detect (s), its injections (t0, duration)."""
+    t_start, duration = starts[-1] if starts else (None, None)
+    result, t_result = _isolation_for(rec, t_start), t_detect
+    if result is not None:
+        t_result = result.stamp
+    valid = result is not None and result.valid
+    if t_start is None:
+        reason = 'no AFD injection recorded for this detection'
+    elif result is None:
+        reason = f'no isolation result recorded for the injection from t0 = {t_start:.3f} s'
+    elif not valid:
+        reason = (
+            'the isolator found the window invalid (too few samples or a gap without samples; '
+            'its log has the numbers)'
+        )
+    else:
+        reason = ''
+    return {
+        't_detect': t_detect,
+        't_start': t_start,
+        't_end': (t_start + duration) if t_start is not None and duration is not None else None,
+        'decision': result.decision if result is not None and valid else 'invalid',
+        'r': None if result is None else list(result.r),
+        'isolated_thruster': result.isolated_thruster if result is not None else None,
+        'w_hat': _w_hat_after(rec, t_result),
+        'reason': reason,
+        'tries': max(len(starts), 1),
+    }
 
 
 def _isolation_for(rec: RunRecord, t_start: float | None) -> Isolation | None:

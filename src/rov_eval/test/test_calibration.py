@@ -254,7 +254,7 @@ def test_the_15_percent_calibration_sits_over_the_5_percent_one():
     """fdd_bluerov2_heavy_pe15.yaml (+-15 %, 25 Hz) lies over the profile's own (+-5 %)."""
     own = load_fdd_params(BLUEROV2_FDD)
     pe15 = load_fdd_params(BLUEROV2_FDD.with_name('fdd_bluerov2_heavy_pe15.yaml'))
-    assert set(own) == set(pe15)
+    assert set(own) - {'sequential.test'} == set(pe15)  # the test is chosen, not calibrated
     line = lambda p, n: p['detection.c1'] + p['detection.c2'] * n  # noqa: E731
     assert line(pe15, 33.0) > line(own, 33.0)
     assert pe15['sequential.floor_n'] > own['sequential.floor_n']

@@ -85,6 +85,10 @@ def status_values(sup: Supervisor) -> dict[str, str]:
     }
     if sup.sequential is not None:  # sequential.test cusum: the peak where an alarm counts, N s
         values['sequential_peak_ns'] = repr(float(sup.sequential.peak))
+        # the newest phase's detection time (s): a latched alarm starts a phase at a release,
+        # within the hold, which the command stream does not show (rov_bringup.run_report)
+        if sup.phases:
+            values['phase_t_detect'] = repr(float(sup.phases[-1].t_detect))
     return values
 
 

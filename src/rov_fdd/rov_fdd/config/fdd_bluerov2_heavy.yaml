@@ -10,8 +10,10 @@
 # and the graph need it isolated). At +-5 % the same loss peaks at 1.19 of (10)'s threshold on the exact
 # plant (0.90 with +-5 % plant error: missed), and the CUSUM below detects it in 1.6-1.8 s with and
 # without plant error. Per-thruster gain errors are faults (W), not model error (rov_sim/plant_error.py).
-# sequential.test stays `paper` (fdd.yaml): the supervisor node cannot run the CUSUM yet; the closed loop
-# and the campaign select it with a --fdd-params file that sets sequential.test: cusum.
+# sequential.test: cusum (chosen from a campaign, not written by the calibration): the CUSUM below runs
+# beside (10). campaign --vehicle bluerov2_heavy --odom-rate 25 --plant-error 0.05 --runs 60 --seed 23
+# (not tuned on), this file with test paper against cusum: 49/60 against 58/60 correct, 49 against 53
+# of 55 faults isolated, no fault decision without a fault in either (docs/CAMPAIGN.md).
 /**:
   ros__parameters:
     fdd:
@@ -42,6 +44,8 @@
       # N; c1 (fdd.yaml: c1 of Table 1); measured: -; margin: -
       rearm_rise_n: 2.9
     sequential:
+      # (10) and the CUSUM (rov_fdd.sequential_test); chosen: the campaign in the header
+      test: cusum
       # N (N m); 0.08571 x the largest thrust (fdd.yaml: 300 N of 3500 N); measured: largest thrust of a thruster 51.5 N; margin: -
       nuisance_spread_n: 4.5
       # N; quantile 0.95 of max_i z_i, fault-free; measured: 26 fault-free runs: max_i z_i median 0.122, max 1.07 N; margin: 95.0 % of samples under it
