@@ -1,9 +1,27 @@
 """Helpers of the tests that run the graph with run_graph (tests/test_graph_layouts.py, ...)."""
 
 import json
+import os
 from pathlib import Path
 import re
 import subprocess
+import sys
+
+from rov_msgs_py.pytest_fixtures import next_domain_id
+
+RUN_GRAPH = Path(__file__).resolve().parent.parent / 'scripts' / 'run_graph.py'
+
+
+def run_graph_lockstep(scenario: Path, out: Path, *options: str, expect: str) -> dict[str, int]:
+    """
+    Run scripts/run_graph.py on a scenario into out, without figures, on a domain of its own.
+
+    Localhost-only discovery; `options` are run_graph's own; see run_graph_recorded.
+    """
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    cmd = [sys.executable, str(RUN_GRAPH), '--scenario', str(scenario), '--out', str(out)]
+    cmd += ['--no-figures', '--domain', str(next_domain_id()), *options]
+    return run_graph_recorded(cmd, env, expect)
 
 
 def run_graph_recorded(cmd: list[str], env: dict, expect: str) -> dict[str, int]:

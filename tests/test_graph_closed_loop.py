@@ -10,14 +10,11 @@ stamps are whole nanoseconds and its W_hat differs from the closed loop's in the
 """
 
 import json
-import os
 from pathlib import Path
-import sys
 
-from graph_runs import run_graph_recorded
+from graph_runs import run_graph_lockstep
 import pytest
 from rov_eval.closed_loop import run
-from rov_msgs_py.pytest_fixtures import next_domain_id
 from rov_scenario.scenario import SCENARIO_DIR
 import yaml
 
@@ -43,21 +40,7 @@ def assert_same_diagnosis(graph: dict, loop: dict) -> None:
 
 
 def graph_summary(tmp_path: Path, scenario: Path, *options: str) -> dict:
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    cmd = [
-        sys.executable,
-        str(ROOT / 'scripts/run_graph.py'),
-        '--scenario',
-        str(scenario),
-        '--out',
-        str(tmp_path / 'out'),
-        '--no-figures',
-        '--no-mcap',
-        '--domain',
-        str(next_domain_id()),
-        *options,
-    ]
-    run_graph_recorded(cmd, env, 'lockstep')
+    run_graph_lockstep(scenario, tmp_path / 'out', '--no-mcap', *options, expect='lockstep')
     return json.loads((tmp_path / 'out' / 'summary.json').read_text())
 
 

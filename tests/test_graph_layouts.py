@@ -13,17 +13,14 @@ and the MCAP every sample the recorder counted. How samples of different
 topics interleave in the file follows arrival, which the layout changes.
 """
 
-import os
 from pathlib import Path
-import sys
 
-from graph_runs import run_graph_recorded, summary_but_wall_time
+from graph_runs import run_graph_lockstep, summary_but_wall_time
 import pytest
 from rov_bringup.container import parse_command_line
 from rov_bringup.graph import default_layout, layout_groups, LAYOUTS, NODES, RUNNER, SIMULATOR
 from rov_fdd.supervisor_node import STALE_RESIDUAL
 from rov_msgs_py import topics
-from rov_msgs_py.pytest_fixtures import next_domain_id
 import yaml
 
 pytestmark = pytest.mark.slow
@@ -89,21 +86,8 @@ def runs(tmp_path_factory):
     out = {}
     for layout in LAYOUTS:
         folder = base / layout
-        env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-        cmd = [
-            sys.executable,
-            str(ROOT / 'scripts/run_graph.py'),
-            '--scenario',
-            str(path),
-            '--layout',
-            layout,
-            '--out',
-            str(folder),
-            '--no-figures',
-            '--domain',
-            str(next_domain_id()),
-        ]
-        out[layout] = (folder, run_graph_recorded(cmd, env, f'layout {layout}'))
+        recorded = run_graph_lockstep(path, folder, '--layout', layout, expect=f'layout {layout}')
+        out[layout] = (folder, recorded)
     return out
 
 
