@@ -9,10 +9,12 @@
       # and duration; every generated scenario and its fault-free twin share them
       base_scenario: paper
       # the default mix, drawn round-robin (scenario i is category i mod len): equal shares. sensor_timing
-      # (odometry dropout / jitter, rov_sim.sensor_link's timing.odometry block) is in it since issue 15;
-      # it is last, so scenarios 0..10 of every cycle are the categories of the mix before it.
+      # (odometry dropout / jitter, rov_sim.sensor_link's timing.odometry block) is in it since issue 15,
+      # the four model_error_* categories since issue 27; each addition went last, so scenarios 0..10 of
+      # every cycle of 16 are the categories of the first mix (compare older runs with --categories).
       categories: [fault_free, single, incipient, failure, two_faults, three_faults, current, disturbance,
-                   fault_in_disturbance, fault_in_afd, fault_in_rearm, sensor_timing]
+                   fault_in_disturbance, fault_in_afd, fault_in_rearm, sensor_timing,
+                   model_error_fault_free, model_error_single, model_error_current, model_error_disturbance]
       # 1; the sensor noise seed of a run is drawn from 0 .. noise_seeds - 1, so the fault-free twins (the
       # tracking RMSE reference, one per noise seed) are shared: a campaign runs N + noise_seeds
       # scenarios, not 2 N. Chosen, not from the paper: 100 noise realizations against 1000 scenarios.
@@ -25,25 +27,25 @@
       bound: 0.15
     fault:
       t_s: [1.0, 110.0]              # s; onset of a single fault: from inside the 5 s detection warm-up to 40 s before the end
-      # 1; health after an abrupt loss of effectiveness (0.1: severe, may saturate). Upper bound 0.8 (a
-      # loss of at least 20 %): the detection threshold (10) with Table 1's c1 = 300 N does not see
-      # smaller ones at this mission's thrust (closed-loop sweep, 4 thrusters x onsets 20, 45, 80 s:
-      # isolated 12/12 at w = 0.75, 10/12 at 0.8, 7/12 at 0.85, 0/12 at 0.9; the 1000-run campaign with
-      # 0.9 missed 17 faults, all w > 0.8). A limit of (10), not of the diagnosis; chosen, not from the paper.
-      w: [0.1, 0.8]
+      # 1; health after an abrupt loss of effectiveness (0.1: severe, may saturate). Upper bound 0.9, a
+      # loss of 10 % (issue 27). The threshold (10) with Table 1's c1 = 300 N alone does not see losses
+      # under 20 % at this mission's thrust (closed-loop sweep, 4 thrusters x onsets 20, 45, 80 s:
+      # isolated 12/12 at w = 0.75, 10/12 at 0.8, 7/12 at 0.85, 0/12 at 0.9): the bound up to issue 27 was
+      # 0.8 for that reason; the CUSUM beside (10) is what sees the rest. Chosen, not from the paper.
+      w: [0.1, 0.9]
     incipient:
       t_s: [1.0, 90.0]               # s; start of the ramp
       ramp_s: [5.0, 30.0]            # s; ramp length (w goes linearly from 1 to its final value)
-      w: [0.2, 0.8]                  # 1; final health
+      w: [0.2, 0.9]                  # 1; final health (upper bound: fault.w)
     failure:
       t_s: [1.0, 110.0]              # s; onset of w = 0
     sequential:
       first_t_s: [5.0, 30.0]         # s; onset of the first of two or three faults
       gap_s: [25.0, 40.0]            # s; between onsets: more than one AFD cycle (detection + 8 s settle + 10 s injection + re-arm)
       # 1; health of each (distinct) thruster: three faults at 0.1 leave no controllable vehicle. Upper
-      # bound 0.8 as for fault.w: a smaller loss stays under the threshold (10) of Table 1 (campaign seed
-      # 1 run 4: w4 = 0.895 at 52.4 s, never detected), a limit of (10), not of the diagnosis
-      w: [0.3, 0.8]
+      # bound 0.9 as for fault.w (up to issue 27 0.8: campaign seed 1 run 4, w4 = 0.895 at 52.4 s, was
+      # never detected by (10) alone)
+      w: [0.3, 0.9]
     current:
       t_s: [1.0, 120.0]              # s; start of the unmeasured change (C1 of the paper: 30 s)
       duration_s: [2.0, 60.0]        # s; how long it lasts (C1: 30 s); short ones end inside an AFD phase
@@ -67,7 +69,7 @@
       duration_s: [30.0, 60.0]       # s; trigger length (long enough for a whole AFD phase)
       delta_m_s: [0.1, 0.3]          # m/s; current trigger: large enough to be detected
       step_force_n: [400.0, 800.0]   # N; step trigger: large enough to be detected
-      w: [0.2, 0.8]                  # 1; health after the (abrupt) fault (upper bound: fault.w)
+      w: [0.2, 0.9]                  # 1; health after the (abrupt) fault (upper bound: fault.w)
       # s after the trigger start. during: anywhere while it acts, [2, 28] s; afd: detection (~1 s) + settle
       # (8 s) puts the injection at ~[9, 19] s; rearm: after the disturbance decision (~19-20 s), before
       # re-arming (release + rearm_delay_s 10 s). Aimed, not guaranteed: the scoring does not rely on it.
