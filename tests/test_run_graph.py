@@ -394,8 +394,9 @@ def test_params_and_vehicle_reach_the_running_nodes_through_their_parameter_serv
 
 @pytest.mark.parametrize('vehicle', ['bluerov2_heavy', 'ardusub_sitl'])
 def test_a_bundled_vehicle_brings_its_calibrated_fdd_numbers_before_params(tmp_path, vehicle):
-    """A bundled profile (bluerov2_heavy, ardusub_sitl): its fdd_*.yaml on the FDD nodes first."""
+    """A bundled profile: its fdd_*.yaml on the FDD nodes, its controller_*.yaml (if any) first."""
     from rov_bringup.graph import effective_parameters, NODES
+    from rov_control.controller_settings import VEHICLE_CONTROLLER_FILES
     from rov_eval.closed_loop import overlaid_fdd_params
     from rov_fdd.config import load_fdd_params, VEHICLE_FDD_FILES
 
@@ -412,10 +413,15 @@ def test_a_bundled_vehicle_brings_its_calibrated_fdd_numbers_before_params(tmp_p
         if n.package == 'rov_fdd':
             assert files == [str(n.params_path()), str(calibrated), str(overlay)], args
             assert effective_parameters(args, name)['detection.c1'] == c1
+        elif n.package == 'rov_control' and vehicle in VEHICLE_CONTROLLER_FILES:
+            own = VEHICLE_CONTROLLER_FILES[vehicle]
+            assert files == [str(n.params_path()), str(own), str(overlay)], args
+            assert effective_parameters(args, name)['allocation.min_load_n'] > 0.0
         else:
             assert files == [str(n.params_path()), str(overlay)], args
     for argv in ([], ['--vehicle', 'paper']):
         assert all(str(calibrated) not in args for args in _node_args(argv).values())
+        assert all('controller_' not in ' '.join(args) for args in _node_args(argv).values())
     assert overlaid_fdd_params(vehicle=vehicle)['detection.c1'] == c1
     assert overlaid_fdd_params(vehicle='paper')['detection.c1'] == 300.0
 

@@ -165,15 +165,19 @@ def profile_params(n: GraphNode, vehicle: str | Path | None) -> list[str]:
     Return the parameter files --vehicle adds to node n after its own, before --params.
 
     A bundled profile's calibrated FDD numbers for the FDD nodes (rov_fdd.config
-    VEHICLE_FDD_FILES: `--vehicle bluerov2_heavy` runs with fdd_bluerov2_heavy.yaml); none for the
-    others, for `paper` and for a lab's own file (its calibration comes with --params).
+    VEHICLE_FDD_FILES: `--vehicle bluerov2_heavy` runs with fdd_bluerov2_heavy.yaml) and its
+    controller values for the controller (rov_control.controller_settings
+    VEHICLE_CONTROLLER_FILES); none for the others, for `paper` and for a lab's own file (its
+    calibration comes with --params).
     """
-    if n.package != 'rov_fdd' or not vehicle:
+    if not vehicle or n.package not in ('rov_fdd', 'rov_control'):
         return []
-    from rov_fdd.config import vehicle_fdd_file
-
-    calibrated = vehicle_fdd_file(vehicle)
-    return [str(calibrated)] if calibrated is not None else []
+    if n.package == 'rov_fdd':
+        from rov_fdd.config import vehicle_fdd_file as profile_file
+    else:
+        from rov_control.controller_settings import vehicle_controller_file as profile_file
+    path = profile_file(vehicle)
+    return [str(path)] if path is not None else []
 
 
 def params_overlay(path: str | Path) -> list[str]:

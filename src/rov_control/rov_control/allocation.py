@@ -13,6 +13,17 @@ with W_v = diag(1, 1, k_m) (k_m: moment_error_weight, N per N m) and q the thrus
 tau_c is attainable, e* = 0 and stage 2 is the weighted minimum-norm solution of (4) inside the
 bounds.
 
+Minimum load (not in the paper; `min_load_n` beta, default 0: off). Along the stage-2 line
+v = v* + s n every s gives the same B(psi) W_hat u; with beta > 0 stage 2 takes the s closest
+to its minimizer s_0 (within the box) at which every working thruster has |u_i| >= beta, when
+there is one (s outside each band |s + v*_i / n_i| < w_i beta / |n_i|: among s_0, the bands'
+ends and the box's, the nearest admissible; else s_0). Why: a loss of effectiveness on
+thruster i leaves the residual (1 - w_i) b_i u_i, so a thruster the loop hardly asks to push (a
+pool mission's station keeping, or the weak one after a fault, whose demand the minimum-norm
+allocation moves to the others) hides its loss from every passive test. Its cost: thrusters
+pushing against each other (power) and, when s jumps across a band (2 beta / |n_i| at most), a
+step of the command along n that adds no force in the model.
+
 Conditioning. The problem is solved in the scaled variable v = W_hat u ("delivered thrust"):
 B(psi) W_hat u = B_psi(psi) B_alpha v with the *constant*, well-conditioned B_alpha, and the bounds
 become |v_i| <= w_hat_i b_i. A small w_hat_i therefore only shrinks thruster i's box; no inverse of
@@ -149,6 +160,7 @@ class ControlAllocator(ABC):
         thrust_weights: Sequence[float] = (1.0, 1.0, 1.0, 1.0),
         moment_error_weight: float = 1.0,
         w_floor: float = 1e-6,
+        min_load_n: float = 0.0,
     ) -> None:
         if isinstance(geometry, ModelParameters):
             # the form (ModelParameters, u_max) of callers not yet moved to ThrusterGeometry; only
@@ -177,12 +189,19 @@ class ControlAllocator(ABC):
         w_floor = _number('allocation.w_floor', w_floor)
         if not (math.isfinite(w_floor) and 0.0 < w_floor < 1.0):
             raise ValueError(f'allocation.w_floor must be in (0, 1), got {w_floor}')
+        min_load_n = _number('allocation.min_load_n', min_load_n)
+        if not (math.isfinite(min_load_n) and 0.0 <= min_load_n <= 0.5 * geometry.u_max):
+            raise ValueError(
+                f'allocation.min_load_n must be a force in [0, u_max / 2 = '
+                f'{0.5 * geometry.u_max}] N, got {min_load_n}'
+            )
         self.geometry = geometry
         self.u_max = geometry.u_max
         self.limits = geometry.bounds
         self.thrust_weights = q
         self.moment_error_weight = float(moment_error_weight)
         self.w_floor = float(w_floor)
+        self.min_load_n = float(min_load_n)
         self.b_alpha = geometry.matrix
 
     def effectiveness(self, psi: float, w_hat: Sequence[float] | np.ndarray) -> np.ndarray:
@@ -258,3 +277,27 @@ def four_w(w_hat: Sequence[float]) -> tuple[float, float, float, float]:
     if not (0.0 <= a <= 1.0 and 0.0 <= b <= 1.0 and 0.0 <= c <= 1.0 and 0.0 <= d <= 1.0):
         raise ValueError(f'w_hat must be 4 numbers in [0, 1], got {[a, b, c, d]}')
     return a, b, c, d
+
+
+def min_load_step(
+    v: Sequence[float], n: Sequence[float], loads: Sequence[float], s0: float, lo: float, hi: float
+) -> float:
+    """
+    Return the s in [lo, hi] nearest s0 with |v_i + s n_i| >= loads_i for all i, else s0.
+
+    The minimum-load rule of stage 2 (module docstring): v the delivered thrust on the stage-2
+    line, n its direction, loads_i = w_i beta (0 for a failed thruster: no condition).
+    """
+    bands = [(-v[i] / n[i], loads[i] / abs(n[i])) for i in range(4) if n[i] and loads[i] > 0.0]
+    candidates = [s0]
+    for c, h in bands:
+        candidates += (c - h, c + h)
+    best = s0
+    best_gap = math.inf
+    for s in candidates:
+        if lo <= s <= hi and abs(s - s0) < best_gap:
+            # the ends of a band are admissible: roundoff of c +- h tolerated
+            if all(abs(s - c) >= h * (1.0 - 1e-12) for c, h in bands):
+                best, best_gap = s, abs(s - s0)
+    return best
+

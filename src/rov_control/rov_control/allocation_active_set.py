@@ -12,7 +12,14 @@ import math
 from typing import Sequence
 
 import numpy as np
-from rov_control.allocation import AllocationResult, Bounds, ControlAllocator, Four, four_w
+from rov_control.allocation import (
+    AllocationResult,
+    Bounds,
+    ControlAllocator,
+    Four,
+    four_w,
+    min_load_step,
+)
 from rov_model.model import ModelParameters, ThrusterGeometry
 
 
@@ -31,8 +38,11 @@ class ActiveSetAllocator(ControlAllocator):
         moment_error_weight: float = 1.0,
         w_floor: float = 1e-6,
         max_iterations: int = 20,
+        min_load_n: float = 0.0,
     ) -> None:
-        super().__init__(geometry, u_max, thrust_weights, moment_error_weight, w_floor)
+        super().__init__(
+            geometry, u_max, thrust_weights, moment_error_weight, w_floor, min_load_n
+        )
         if not (isinstance(max_iterations, int) and max_iterations >= 1):
             raise ValueError(
                 f'allocation.max_iterations must be an integer >= 1, got {max_iterations!r}'
@@ -92,6 +102,7 @@ class ActiveSetAllocator(ControlAllocator):
         o2 = q2 / (w2 * w2 if w2 > fl else fl * fl)
         o3 = q3 / (w3 * w3 if w3 > fl else fl * fl)
         n0, n1, n2, n3 = self._n
+        self._loads = tuple(wi * self.min_load_n for wi in w)
         self._omega = (o0, o1, o2, o3)
         self._omega_nn = o0 * n0 * n0 + o1 * n1 * n1 + o2 * n2 * n2 + o3 * n3 * n3
 
@@ -202,6 +213,8 @@ class ActiveSetAllocator(ControlAllocator):
         v0, v1, v2, v3 = v
         st = -(o0 * v0 * n0 + o1 * v1 * n1 + o2 * v2 * n2 + o3 * v3 * n3) / self._omega_nn
         st = lo if st < lo else (hi if st > hi else st)
+        if self.min_load_n:  # every working thruster loaded (module rov_control.allocation)
+            st = min_load_step(v, n, self._loads, st, lo, hi)
         d0, d1, d2, d3 = v0 + st * n0, v1 + st * n1, v2 + st * n2, v3 + st * n3
         # a failed thruster (w_i = 0) has the box |v_i| <= 0 and is commanded 0
         u0 = d0 / w0 if w0 else 0.0

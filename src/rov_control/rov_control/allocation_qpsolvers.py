@@ -12,7 +12,13 @@ from typing import Any, Sequence
 import warnings
 
 import numpy as np
-from rov_control.allocation import AllocationResult, Bounds, ControlAllocator, four_w
+from rov_control.allocation import (
+    AllocationResult,
+    Bounds,
+    ControlAllocator,
+    four_w,
+    min_load_step,
+)
 from rov_model.model import ModelParameters, ThrusterGeometry
 import scipy.sparse as sp
 
@@ -30,8 +36,11 @@ class QpsolversAllocator(ControlAllocator):
         eps: float = 1e-10,
         regularization: float = 1e-9,
         max_iter: int = 20000,
+        min_load_n: float = 0.0,
     ) -> None:
-        super().__init__(geometry, u_max, thrust_weights, moment_error_weight, w_floor)
+        super().__init__(
+            geometry, u_max, thrust_weights, moment_error_weight, w_floor, min_load_n
+        )
         import qpsolvers  # imported here: the default allocator must not need it
 
         if 'osqp' not in qpsolvers.available_solvers:
@@ -129,6 +138,24 @@ class QpsolversAllocator(ControlAllocator):
         x = np.clip(np.asarray(sol.x, dtype=float), lb, ub)
         x[w == 0.0] = 0.0  # a failed thruster's command is free in stage 1: command 0
         self._warm = x
-        u = x * scale
+        u = self._loaded(x * scale, w, lower, upper)
         attained = amat @ u
         return AllocationResult(u, attained, tau - attained, feasible, iterations, result_status)
+
+    def _loaded(
+        self, u: np.ndarray, w: np.ndarray, lower: Sequence[float], upper: Sequence[float]
+    ) -> np.ndarray:
+        """Return u moved along the stage-2 line by the minimum-load rule (allocation.py)."""
+        if not self.min_load_n:
+            return u
+        n = self.geometry.null_space
+        v = w * u
+        ends = [
+            sorted(((w[i] * lower[i] - v[i]) / n[i], (w[i] * upper[i] - v[i]) / n[i]))
+            for i in range(4)
+            if n[i]
+        ]
+        lo, hi = max(e[0] for e in ends), min(e[1] for e in ends)
+        s = min_load_step(v.tolist(), n.tolist(), (w * self.min_load_n).tolist(), 0.0, lo, hi)
+        return np.divide(v + s * n, w, out=np.zeros(4), where=w > 0.0)
+

@@ -15,6 +15,21 @@ from rov_control.safe_state import POLICIES as SAFE_STATE_POLICIES
 from rov_msgs_py.node_main import Param
 
 DEFAULT_CONTROLLER_FILE = Path(__file__).with_name('config') / 'controller.yaml'
+VEHICLE_CONTROLLER_FILES = {
+    'bluerov2_heavy': DEFAULT_CONTROLLER_FILE.with_name('controller_bluerov2_heavy.yaml'),
+}
+"""The controller values of bundled vehicle profiles over controller.yaml, by profile name:
+run_graph, the launch file and the closed loop pass them for --vehicle NAME (before --params),
+as rov_fdd.config.VEHICLE_FDD_FILES for the FDD nodes."""
+
+
+def vehicle_controller_file(vehicle: str | Path | None) -> Path | None:
+    """Return the controller file of a bundled profile (by name or its file), else None."""
+    from rov_model.vehicle_files import bundled_profile_name
+
+    return VEHICLE_CONTROLLER_FILES.get(bundled_profile_name(vehicle) or '')
+
+
 MODES = ('lockstep', 'realtime')
 PARAMETERS = (
     Param(
@@ -100,6 +115,11 @@ PARAMETERS = (
         'allocation.moment_error_weight', 'k_m of the allocation-error weight diag(1, 1, k_m), 1/m'
     ),
     Param('allocation.w_floor', 'w_hat floor in the stage-2 cost weights'),
+    Param(
+        'allocation.min_load_n',
+        "each working thruster's command at least this where the null space allows, N",
+        range=(0.0, 1.0e6),
+    ),
     Param('allocation.max_iterations', 'active-set iteration cap', range=(1, 1000)),
     Param(
         'capability.membership_tolerance',

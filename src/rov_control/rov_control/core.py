@@ -148,14 +148,21 @@ def make_allocator(
 
     limits: the vehicle's per-thruster thrust limits (None: |u_i| <= u_max).
     """
-    known = {'solver', 'thrust_weights', 'moment_error_weight', 'w_floor', 'max_iterations'}
+    known = {
+        'solver',
+        'thrust_weights',
+        'moment_error_weight',
+        'w_floor',
+        'max_iterations',
+        'min_load_n',
+    }
     unknown = sorted(set(settings) - known)
     if unknown:
         raise ValueError(f'allocation: unknown keys {unknown}; expected some of {sorted(known)}')
     solver = settings.get('solver', 'active_set')
     geometry = params.thrusters(u_max, limits)
     common: dict[str, Any] = {}
-    for key in ('thrust_weights', 'moment_error_weight', 'w_floor'):
+    for key in ('thrust_weights', 'moment_error_weight', 'w_floor', 'min_load_n'):
         if key in settings:
             common[key] = settings[key]
     if solver == 'active_set':

@@ -397,3 +397,61 @@ def test_the_model_parameters_form_keeps_only_the_geometry():
     assert np.array_equal(
         legacy.allocate(tau, 0.3, w).u_c, ActiveSetAllocator(GEOMETRY).allocate(tau, 0.3, w).u_c
     )
+
+
+
+LOADED = ActiveSetAllocator(GEOMETRY, min_load_n=0.1 * U_MAX)
+LOADED_REFERENCE = QpsolversAllocator(GEOMETRY, min_load_n=0.1 * U_MAX)
+
+
+@HYP
+@given(psi=psis, w=healths, z=demands)
+def test_the_minimum_load_moves_u_along_the_null_space_to_the_nearest_loaded_point(psi, w, z):
+    """The same attained wrench; every |u_i| >= beta when some s allows it, else the plain u."""
+    tau = demand(psi, w, z)
+    plain, loaded = ACTIVE.allocate(tau, psi, w), LOADED.allocate(tau, psi, w)
+    assert loaded.feasible == plain.feasible
+    np.testing.assert_allclose(loaded.attained, plain.attained, atol=1e-6)
+    assert np.all(np.abs(loaded.u_c) <= U_MAX + 1e-9)
+    n, wv = GEOMETRY.null_space, np.asarray(w)
+    shift = (loaded.u_c - plain.u_c) * wv  # in the delivered thrust: along n only
+    s = (shift @ n) / (n @ n)
+    np.testing.assert_allclose(shift, s * n, atol=1e-6)
+    # brute force over the box's segment of the line: the nearest s with every thruster loaded
+    v = wv * plain.u_c
+    grid = np.linspace(-2 * U_MAX, 2 * U_MAX, 40001)
+    inside = np.all(np.abs(v[None, :] + grid[:, None] * n) <= wv * U_MAX + 1e-9, axis=1)
+    ok = inside & np.all(np.abs(v[None, :] + grid[:, None] * n) >= wv * 0.1 * U_MAX - 1e-9, axis=1)
+    if ok.any():
+        assert np.all(np.abs(loaded.u_c) >= 0.1 * U_MAX - 1e-6)
+        assert abs(s) <= np.min(np.abs(grid[ok])) + 4 * U_MAX / 40000
+    else:
+        assert s == 0.0
+    ref = LOADED_REFERENCE.allocate(tau, psi, w)
+    if ref.status == 'attained' and np.all(np.abs(loaded.u_c) >= 0.1 * U_MAX + 1e-3):
+        np.testing.assert_allclose(loaded.u_c, ref.u_c, atol=1e-6 * U_MAX)
+
+
+def test_the_minimum_load_loads_a_thruster_the_demand_hardly_uses():
+    """Minimum norm [0.02, 0.3, 0.22, 0.5] u_max (no n part): beta 0.05 u_max moves s by 0.03."""
+    n = GEOMETRY.null_space
+    u0 = np.array([0.02, 0.3, 0.22, 0.5]) * U_MAX
+    assert abs(u0 @ n) < 1e-9
+    tau = effectiveness_matrix(0.3, PARAMS) @ u0
+    plain = ACTIVE.allocate(tau, 0.3, (1.0, 1.0, 1.0, 1.0))
+    np.testing.assert_allclose(plain.u_c, u0, atol=1e-9)
+    np.testing.assert_allclose(LOADED.allocate(tau, 0.3, (1.0,) * 4).u_c, u0 + 0.08 * U_MAX * n)
+    tight = ActiveSetAllocator(GEOMETRY, min_load_n=0.05 * U_MAX)
+    moved = tight.allocate(tau, 0.3, (1.0, 1.0, 1.0, 1.0))
+    # the bands |s + u0_i / n_i| < 0.05 u_max: s = +0.03 u_max is the nearest end (-0.07 the other)
+    np.testing.assert_allclose(moved.u_c, u0 + 0.03 * U_MAX * n, atol=1e-9)
+    np.testing.assert_allclose(moved.attained, tau, atol=1e-6)
+
+
+def test_a_zero_minimum_load_is_the_plain_allocation_and_bad_values_are_rejected():
+    tau = demand(0.4, (1.0, 0.6, 1.0, 1.0), (0.2, -0.1, 0.4, 0.3))
+    zero = ActiveSetAllocator(GEOMETRY, min_load_n=0.0).allocate(tau, 0.4, (1.0, 0.6, 1.0, 1.0))
+    assert zero.u_c.tolist() == ACTIVE.allocate(tau, 0.4, (1.0, 0.6, 1.0, 1.0)).u_c.tolist()
+    for bad in (0.51 * U_MAX, -1.0, math.nan, 'ten'):
+        with pytest.raises(ValueError, match='min_load_n'):
+            ActiveSetAllocator(GEOMETRY, min_load_n=bad)

@@ -35,6 +35,7 @@ from ros_param_file import ParamFileError, params_for_node
 from rov_bringup.graph import vehicle_profile
 import rov_control
 from rov_control.controller_io import ends_mission, Sample
+from rov_control.controller_settings import vehicle_controller_file
 from rov_control.controller_step import controller_step, ControllerStep
 from rov_control.core import ControllerCore, ControlOutput
 from rov_eval.detection_bound import BoundInputs, detection_bounds
@@ -149,6 +150,7 @@ class _ClosedLoop:
         odom_rate: float | None = None,
     ) -> None:
         vehicle_path = DEFAULT_VEHICLE_FILE if vehicle is None else vehicle_profile(str(vehicle))
+        self.vehicle = vehicle
         self.model = ModelParameters.from_yaml(vehicle_path)  # the controller's and observer's
         self.thrusters = ThrusterParameters.from_yaml(vehicle_path)
         self.sc = as_scenario(scenario)
@@ -176,6 +178,9 @@ class _ClosedLoop:
     def set_up_controller(self, supervisor_lag: int | None) -> None:
         """Build the controller core and the controller node's step (lockstep, never waiting)."""
         controller_params = params_for_node(CONTROLLER_FILE)
+        profile = vehicle_controller_file(self.vehicle)
+        if profile is not None:  # as run_graph --vehicle NAME passes it to the controller node
+            controller_params.update(params_for_node(profile))
         self.core = ControllerCore.from_param_dict(
             controller_params,
             self.model,

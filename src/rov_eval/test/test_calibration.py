@@ -263,3 +263,17 @@ def test_the_15_percent_calibration_sits_over_the_5_percent_one():
         '--plant-error 0.15 --odom-rate 25'
         in BLUEROV2_FDD.with_name('fdd_bluerov2_heavy_pe15.yaml').read_text()
     )
+
+
+def test_a_bundled_profile_brings_its_controller_values_to_the_closed_loop():
+    """bluerov2_heavy's controller_bluerov2_heavy.yaml (minimum load) as run_graph passes it."""
+    from rov_control.controller_settings import VEHICLE_CONTROLLER_FILES
+    from rov_eval.closed_loop import _ClosedLoop
+    from ros_param_file import params_for_node
+
+    own = params_for_node(VEHICLE_CONTROLLER_FILES['bluerov2_heavy'])['allocation.min_load_n']
+    assert own > 0.0
+    for vehicle, expected in (('bluerov2_heavy', own), ('paper', 0.0), (None, 0.0)):
+        loop = _ClosedLoop('pool_station', 0, None, vehicle, None)
+        loop.set_up_controller(None)
+        assert loop.core.allocator.min_load_n == expected

@@ -43,18 +43,9 @@ calibration with --params."""
 
 def vehicle_fdd_file(vehicle: str | Path | None) -> Path | None:
     """Return the calibrated FDD file of a bundled profile (by name or its file), else None."""
-    if vehicle is None:
-        return None
-    from rov_model.model import VEHICLE_PROFILES
+    from rov_model.vehicle_files import bundled_profile_name
 
-    text = str(vehicle)
-    if text in VEHICLE_FDD_FILES:
-        return VEHICLE_FDD_FILES[text]
-    path = Path(text).resolve()
-    for name, profile in VEHICLE_PROFILES.items():
-        if name in VEHICLE_FDD_FILES and profile.resolve() == path:
-            return VEHICLE_FDD_FILES[name]
-    return None
+    return VEHICLE_FDD_FILES.get(bundled_profile_name(vehicle) or '')
 
 
 def load_fdd_params(path: str | Path = DEFAULT_FDD_FILE) -> dict[str, Any]:

@@ -38,3 +38,14 @@ def vehicle_file(name_or_path: str | Path) -> Path:
             + ' or a path to a YAML file'
         )
     return VEHICLE_PROFILES[text]
+
+
+def bundled_profile_name(vehicle: str | Path | None) -> str | None:
+    """Return the name of the bundled profile `vehicle` is (a name or its file), else None."""
+    if vehicle is None:
+        return None
+    text = str(vehicle)
+    if text in VEHICLE_PROFILES:
+        return text
+    path = Path(text).resolve()
+    return next((n for n, p in VEHICLE_PROFILES.items() if p.resolve() == path), None)

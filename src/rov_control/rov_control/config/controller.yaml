@@ -86,6 +86,11 @@
       moment_error_weight: 1.0  # 1/m; k_m in W_v = diag(1, 1, k_m): 1 N m of yaw error costs as 1 N of force; chosen
       w_floor: 1.0e-6           # -; w_hat floor inside the stage-2 cost weights only (keeps them finite); numerics
       max_iterations: 20        # active-set iterations cap (4 variables, 8 bounds: typically 1-4 are needed)
+      # N; beta: stage 2 moves the command along the null space of B_alpha (no force) to the nearest point
+      # where every working thruster has |u_i| >= beta, so that a loss on any of them leaves a residual
+      # (rov_control.allocation, "Minimum load"). 0: off, the paper's minimum-norm allocation (4). Chosen;
+      # a vehicle profile sets its own (controller_<profile>.yaml).
+      min_load_n: 0.0
     capability:
       # What the vehicle can still do (rov_control.capability, /rov/control/capability): the attainable set of
       # B W_hat u within the thrust limits, computed at start and on every W_hat change.
