@@ -252,6 +252,48 @@ def test_a_bad_ros_domain_id_is_a_clear_error_not_a_traceback(tmp_path, domain):
     assert 'Traceback' not in proc.stderr + proc.stdout
 
 
+def test_a_domain_another_process_holds_is_refused_and_a_callers_own_is_taken(tmp_path):
+    """A test's (or another run_graph's) claimed domain: exit 2 with the reason; ours: runs."""
+    from rov_msgs_py.domain_claims import ENV, next_domain_id, release
+
+    holder = subprocess.Popen(
+        [sys.executable, '-c', HOLD_A_DOMAIN], stdout=subprocess.PIPE, text=True
+    )
+    try:
+        held = holder.stdout.readline().strip()  # the id the other process now holds
+        assert held.isdigit()
+        env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', **{ENV: ''})
+        cmd = [sys.executable, '-m', 'rov_bringup.run_graph', '--duration', '1', '--domain']
+        proc = subprocess.run(
+            cmd + [held, '--out', str(tmp_path)], env=env, capture_output=True, text=True,
+            timeout=120,
+        )
+        assert proc.returncode == 2, proc.stdout + proc.stderr
+        assert f'ROS_DOMAIN_ID {held} is in use by another process on this host' in proc.stderr
+        assert 'Traceback' not in proc.stderr + proc.stdout
+    finally:
+        holder.kill()
+        holder.wait()
+    mine = next_domain_id()  # claimed here: a child run_graph on it is this test's own run
+    try:
+        proc = subprocess.run(
+            cmd + [str(mine), '--out', str(tmp_path / 'own'), '--no-figures', '--no-mcap'],
+            env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST'),
+            capture_output=True, text=True, timeout=300,
+        )
+        assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    finally:
+        release(mine)
+
+
+HOLD_A_DOMAIN = """
+import sys, time
+from rov_msgs_py.domain_claims import next_domain_id
+print(next_domain_id(), flush=True)
+time.sleep(300)
+"""
+
+
 def test_fifo_priority_of_a_process_is_the_highest_of_its_nodes():
     fifo = run_graph.fifo_priority
     assert fifo(['sim_node'], 50) == 50 and fifo(['detector_node'], 50) == 49

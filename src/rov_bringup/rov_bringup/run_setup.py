@@ -98,6 +98,16 @@ def network_settings(a: argparse.Namespace) -> tuple[str, str] | int:
             file=sys.stderr,
         )
         return 2
+    from rov_msgs_py.domain_claims import claim, CLAIMS, held_by_caller
+
+    if not (held_by_caller(int(domain)) or claim(int(domain))):
+        # a test's or another run_graph's domain on this host: their traffic would mix with ours
+        print(
+            f'run_graph: ROS_DOMAIN_ID {domain} is in use by another process on this host (a test '
+            f'or another run_graph holds {CLAIMS / domain}); choose another with --domain N',
+            file=sys.stderr,
+        )
+        return 2
     return domain, discovery
 
 

@@ -137,6 +137,9 @@ def execute(run: dict, graph_script: str | None = None) -> dict:
 
 
 def _execute_graph(run: dict, script: Path) -> dict:
+    from rov_msgs_py.domain_claims import next_domain_id
+    from rov_msgs_py.domain_claims import release as release_domain
+
     if not script.is_file():
         return {'error': f'no graph script {script}'}
     if run.get('plant_error') is not None or run.get('fdd_params') is not None:
@@ -144,8 +147,9 @@ def _execute_graph(run: dict, script: Path) -> dict:
     with tempfile.TemporaryDirectory(prefix='campaign-graph-') as tmp:
         scenario = Path(tmp) / 'scenario.yaml'
         scenario.write_text(yaml.safe_dump(run['scenario'], sort_keys=False))
-        # a domain per run (1..232) keeps concurrent graphs on one host apart
-        domain = 1 + int(hashlib.sha256(tmp.encode()).hexdigest(), 16) % 232
+        # a domain per run, claimed on this host (rov_msgs_py.domain_claims), keeps concurrent
+        # graphs and tests apart
+        domain = next_domain_id()
         cmd = [
             sys.executable,
             str(script),
@@ -170,6 +174,8 @@ def _execute_graph(run: dict, script: Path) -> dict:
             proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
         except subprocess.TimeoutExpired:
             return {'error': f'graph run did not finish within {timeout:.0f} s'}
+        finally:
+            release_domain(domain)
         summary_file = Path(tmp) / 'out' / 'summary.json'
         if proc.returncode != 0 or not summary_file.is_file():
             tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]

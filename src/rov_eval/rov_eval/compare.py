@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
 import sys
 
@@ -122,7 +123,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f'campaign_compare: {exc}', file=sys.stderr)
         return 2
     if args.out is None:
-        print(text)
+        try:
+            print(text, flush=True)
+        except BrokenPipeError:  # a reader that stopped early (| head): no traceback
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     else:
         args.out.write_text(text)
     return 0

@@ -267,9 +267,9 @@ def test_the_15_percent_calibration_sits_over_the_5_percent_one():
 
 def test_a_bundled_profile_brings_its_controller_values_to_the_closed_loop():
     """bluerov2_heavy's controller_bluerov2_heavy.yaml (minimum load) as run_graph passes it."""
+    from ros_param_file import params_for_node
     from rov_control.controller_settings import VEHICLE_CONTROLLER_FILES
     from rov_eval.closed_loop import _ClosedLoop
-    from ros_param_file import params_for_node
 
     own = params_for_node(VEHICLE_CONTROLLER_FILES['bluerov2_heavy'])['allocation.min_load_n']
     assert own > 0.0

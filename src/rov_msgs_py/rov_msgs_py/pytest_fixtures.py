@@ -12,53 +12,13 @@ The ROS test fixtures of the suite and of each package's test/ (their conftest.p
 Only tests import this module (it imports pytest).
 """
 
-import fcntl
-import itertools
-import os
-from pathlib import Path
-import random
-import tempfile
 import time
 
 import pytest
+from rov_msgs_py.domain_claims import next_domain_id
+from rov_msgs_py.domain_claims import release as release_domain_id
 
-# Spread concurrent pytest processes over the domain id range (0..232, 0 left to the user).
-_IDS = range(1, 230)
-_DOMAINS = itertools.cycle(_IDS)
-for _ in range(random.Random(os.getpid()).randrange(len(_IDS))):
-    next(_DOMAINS)
-_CLAIMS = Path(tempfile.gettempdir()) / 'rov_aftc-ros-domain-ids'
-_held = {}  # domain id -> its open, flock'ed claim file
-
-
-def next_domain_id() -> int:
-    """
-    Return a domain id that no other process on this host has claimed.
-
-    Return a domain id that no other process on this host has claimed (an exclusive flock on a file
-    per id, held until release_domain_id or the end of this process: the test subprocesses do not
-    inherit it); the next id in turn if every id is claimed.
-    """
-    _CLAIMS.mkdir(exist_ok=True)
-    for _ in _IDS:
-        domain = next(_DOMAINS)
-        if domain in _held:
-            continue
-        claim = open(_CLAIMS / str(domain), 'w')
-        try:
-            fcntl.flock(claim, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            claim.close()
-            continue
-        _held[domain] = claim
-        return domain
-    return next(_DOMAINS)
-
-
-def release_domain_id(domain: int) -> None:
-    claim = _held.pop(domain, None)
-    if claim is not None:
-        claim.close()
+__all__ = ['next_domain_id', 'release_domain_id']
 
 
 @pytest.fixture(autouse=True)
