@@ -254,7 +254,7 @@ def test_a_bad_ros_domain_id_is_a_clear_error_not_a_traceback(tmp_path, domain):
 
 def test_a_domain_another_process_holds_is_refused_and_a_callers_own_is_taken(tmp_path):
     """A test's (or another run_graph's) claimed domain: exit 2 with the reason; ours: runs."""
-    from rov_msgs_py.domain_claims import ENV, next_domain_id, release
+    from rov_msgs_py.domain_claims import next_domain_id, release
 
     holder = subprocess.Popen(
         [sys.executable, '-c', HOLD_A_DOMAIN], stdout=subprocess.PIPE, text=True
@@ -262,7 +262,7 @@ def test_a_domain_another_process_holds_is_refused_and_a_callers_own_is_taken(tm
     try:
         held = holder.stdout.readline().strip()  # the id the other process now holds
         assert held.isdigit()
-        env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', **{ENV: ''})
+        env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
         cmd = [sys.executable, '-m', 'rov_bringup.run_graph', '--duration', '1', '--domain']
         proc = subprocess.run(
             cmd + [held, '--out', str(tmp_path)], env=env, capture_output=True, text=True,
@@ -513,3 +513,21 @@ def test_discovery_option_takes_only_localhost_or_subnet(capsys):
     with pytest.raises(SystemExit) as exc:
         run_graph.parse_args(['--discovery', 'everywhere'])
     assert exc.value.code == 2 and 'localhost' in capsys.readouterr().err
+
+
+def test_odom_rate_with_the_ardusub_driver_is_the_rate_it_asks_for_and_params_may_name_it(
+    tmp_path,
+):
+    """--odom-rate reaches the ArduSub driver (SET_MESSAGE_INTERVAL); a --params just for it."""
+    from rov_bringup.graph import effective_parameters, params_overlay, VEHICLE_DRIVERS
+
+    driver = VEHICLE_DRIVERS['ardusub']
+    a = run_graph.parse_args(['--driver', 'ardusub', '--odom-rate', '25'])
+    a.vehicle_file = None
+    args = run_graph.node_arguments(driver, a, False, {})
+    assert effective_parameters(args, driver.name)['odometry_rate_hz'] == 25.0
+    own = tmp_path / 'driver.yaml'
+    own.write_text(f'{driver.name}:\n  ros__parameters:\n    odometry_rate_hz: 10.0\n')
+    assert params_overlay(own) == [driver.name]
+    with pytest.raises(SystemExit):
+        run_graph.parse_args(['--no-sim', '--odom-rate', '25'])  # a lab's driver: its own rate

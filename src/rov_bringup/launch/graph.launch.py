@@ -180,9 +180,12 @@ def _rates(context, n) -> dict:
         bound = plant_error(LaunchConfiguration('plant_error').perform(context))
     except ValueError as exc:
         raise RuntimeError(f'odom_rate:= / plant_error:= {exc}') from None
-    if (rate is not None or bound is not None) and not _timing(context)[0]:
+    sim = _timing(context)[0]
+    ardusub = _driver(context) == 'ardusub'  # odom_rate:= is the rate it asks the autopilot for
+    if not sim and (bound is not None or (rate is not None and not ardusub)):
         raise RuntimeError(
-            "odom_rate:= and plant_error:= are the simulator's: not with sim:=false"
+            "plant_error:= is the simulator's, odom_rate:= the simulator's or the ArduSub "
+            "driver's: not with sim:=false otherwise"
         )
     return {**odom_rate_parameters(n, rate), **plant_error_parameters(n, bound)}
 

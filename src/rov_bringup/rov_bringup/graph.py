@@ -191,12 +191,15 @@ def params_overlay(path: str | Path) -> list[str]:
     for name, params in read_param_file(path).items():  # ParamFileError (a ValueError): why
         overrides.add(name, params)
     named = [n.name for n in NODES if overrides.for_node('/' + n.name)]
-    if not named:
+    # a file for a vehicle driver alone (its node takes it when run_graph --driver starts it)
+    drivers = [n.name for n in VEHICLE_DRIVERS.values() if overrides.for_node('/' + n.name)]
+    if not (named or drivers):
+        nodes = [*NODES, *VEHICLE_DRIVERS.values()]
         raise ValueError(
-            f"{path}: names none of the graph's nodes ({', '.join(n.name for n in NODES)}, "
+            f"{path}: names none of the graph's nodes ({', '.join(n.name for n in nodes)}, "
             "or '/**' for all)"
         )
-    return named
+    return named or drivers
 
 
 def effective_parameters(ros_args: list[str], node_name: str) -> dict[str, Any]:
@@ -218,10 +221,16 @@ def effective_parameters(ros_args: list[str], node_name: str) -> dict[str, Any]:
     return overrides.for_node('/' + node_name)
 
 
-ODOM_RATE_PARAMETERS = {SIMULATOR: 'odom_rate_hz', CONTROLLER: 'realtime_rate_hz'}
+ODOM_RATE_PARAMETERS = {
+    SIMULATOR: 'odom_rate_hz',
+    CONTROLLER: 'realtime_rate_hz',
+    'ardusub_driver_node': 'odometry_rate_hz',
+}
 """run_graph --odom-rate, launch odom_rate:=: the simulator's /rov/odom rate (sim.yaml
-odom_rate_hz) and the rate the controller expects (controller.yaml realtime_rate_hz, its gap
-statistic). The FDD nodes take no rate: they work on the stamps that arrive (rov_fdd.sampling)."""
+odom_rate_hz), the rate the ArduSub driver asks the autopilot for (SET_MESSAGE_INTERVAL,
+ardusub_driver.yaml odometry_rate_hz) and the rate the controller expects (controller.yaml
+realtime_rate_hz, its gap statistic). The FDD nodes take no rate: they work on the stamps that
+arrive (rov_fdd.sampling). A lab's own driver publishes at its source's rate."""
 
 
 def odom_rate(option: str | float | None) -> float | None:

@@ -69,7 +69,8 @@ def _run_options(p: argparse.ArgumentParser) -> None:
         default=None,
         metavar='HZ',
         help="the simulator's /rov/odom rate, Hz (default: sim.yaml odom_rate_hz, 200): every "
-        'n-th physics step, n = rate_hz / HZ whole (10, 25, 50, 100, 200); the controller and '
+        'n-th physics step, n = rate_hz / HZ whole (10, 25, 50, 100, 200); with --driver '
+        'ardusub the rate it asks the autopilot for (SET_MESSAGE_INTERVAL); the controller and '
         'the FDD chain follow the rate that arrives',
     )
     p.add_argument(
@@ -209,9 +210,9 @@ def _checked(p: argparse.ArgumentParser, a: argparse.Namespace) -> argparse.Name
             a.odom_rate = odom_rate(a.odom_rate)
         except ValueError as exc:
             p.error(f'--odom-rate: {exc}')
-        if a.no_sim:
-            p.error("--odom-rate is the simulator's odometry rate: not with --no-sim (the "
-                    "vehicle driver's rate is what arrives)")
+        if a.no_sim and a.driver != 'ardusub':
+            p.error("--odom-rate is the simulator's or the ArduSub driver's odometry rate: not "
+                    "with --no-sim (the vehicle driver's rate is what arrives)")
     if a.plant_error is not None:
         try:
             a.plant_error = plant_error(a.plant_error)
