@@ -520,12 +520,15 @@ def test_odom_rate_with_the_ardusub_driver_is_the_rate_it_asks_for_and_params_ma
 ):
     """--odom-rate reaches the ArduSub driver (SET_MESSAGE_INTERVAL); a --params just for it."""
     from rov_bringup.graph import effective_parameters, params_overlay, VEHICLE_DRIVERS
+    from rov_bringup.process_layout import ardusub_command
 
     driver = VEHICLE_DRIVERS['ardusub']
     a = run_graph.parse_args(['--driver', 'ardusub', '--odom-rate', '25'])
     a.vehicle_file = None
-    args = run_graph.node_arguments(driver, a, False, {})
-    assert effective_parameters(args, driver.name)['odometry_rate_hz'] == 25.0
+    assert effective_parameters(ardusub_command(a), driver.name)['odometry_rate_hz'] == 25.0
+    a = run_graph.parse_args(['--driver', 'ardusub'])
+    a.vehicle_file = None
+    assert not any('odometry_rate_hz' in x for x in ardusub_command(a))  # its file's rate
     own = tmp_path / 'driver.yaml'
     own.write_text(f'{driver.name}:\n  ros__parameters:\n    odometry_rate_hz: 10.0\n')
     assert params_overlay(own) == [driver.name]

@@ -215,6 +215,7 @@ def _vehicle_driver(context) -> list:
         Path(vehicle[VEHICLE_PARAMETER]) if vehicle else None,
         LaunchConfiguration('scenario').perform(context),
     )
+    overrides.update(_rates(context, n))  # odom_rate:= is the ArduSub driver's requested rate
     return [
         Node(
             package=n.package,

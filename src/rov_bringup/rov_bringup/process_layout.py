@@ -137,6 +137,8 @@ def ardusub_command(a: argparse.Namespace) -> list[str]:
     profile = (a.vehicle_file or vehicle_profile(a.vehicle)) if a.vehicle else None
     for name, value in driver_parameters('ardusub', a.mavlink, profile, a.scenario).items():
         args += ['-p', ros_argument(name, value)]
+    for name, value in odom_rate_parameters(ARDUSUB_DRIVER, getattr(a, 'odom_rate', None)).items():
+        args += ['-p', ros_argument(name, value)]  # the rate it asks ArduSub for
     speedup = getattr(a, 'sitl_speedup', None)
     if speedup is not None and speedup != 1.0:  # SITL's time is not the wall's: /clock is it
         args += ['-p', 'publish_clock:=true']

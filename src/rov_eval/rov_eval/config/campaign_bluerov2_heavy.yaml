@@ -23,17 +23,17 @@
       bound: 0.15                    # 1; +-15 % (issues 24 and 27), as campaign.yaml
     fault:
       t_s: [1.0, 80.0]               # s; onset of a single fault: 40 s before the 120 s mission ends
-      w: [0.1, 0.8]                  # 1; health after an abrupt loss, as campaign.yaml
+      w: [0.1, 0.8]                  # 1; health after an abrupt loss: campaign.yaml up to issue 27 (issue 24)
     incipient:
       t_s: [1.0, 60.0]               # s; start of the ramp
       ramp_s: [5.0, 30.0]            # s; ramp length, as campaign.yaml
-      w: [0.2, 0.8]                  # 1; final health, as campaign.yaml
+      w: [0.2, 0.8]                  # 1; final health: campaign.yaml up to issue 27 (issue 24)
     failure:
       t_s: [1.0, 80.0]               # s; onset of w = 0
     sequential:
       first_t_s: [5.0, 20.0]         # s; onset of the first of two or three faults (three end by 100 s)
       gap_s: [25.0, 40.0]            # s; between onsets: more than one AFD cycle, as campaign.yaml
-      w: [0.3, 0.8]                  # 1; as campaign.yaml
+      w: [0.3, 0.8]                  # 1; campaign.yaml up to issue 27 (issue 24)
     current:
       t_s: [1.0, 90.0]               # s; start of the unmeasured change
       duration_s: [2.0, 40.0]        # s; how long it lasts
@@ -57,7 +57,7 @@
       # fdd_bluerov2_heavy_pe15.yaml's (10) at the median ||tau_c|| (33.4 N): with that file a step trigger
       # starts its phase only at a low demand or through the CUSUM. Kept: a tether's drag (disturbance.step_force_n)
       step_force_n: [5.0, 10.0]
-      w: [0.2, 0.8]                  # 1; as campaign.yaml
+      w: [0.2, 0.8]                  # 1; campaign.yaml up to issue 27 (issue 24)
       # s after the trigger start, as campaign.yaml (the same settle and injection times)
       during_offset_s: [2.0, 28.0]
       afd_offset_s: [10.0, 18.0]
