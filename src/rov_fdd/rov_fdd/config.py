@@ -293,4 +293,5 @@ def build_supervisor(p: dict[str, Any]) -> Supervisor:
         max_gap_periods=_float(p, 'detection.max_gap_periods'),
         check_points=_check_points(p),
         steady=steady_rule(p),
+        scheduled_s=_float(p, 'supervisor.scheduled_s'),
     )

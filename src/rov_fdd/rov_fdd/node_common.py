@@ -130,6 +130,12 @@ FDD_PARAMETERS = {
             'detection re-arms at the latest this long after a release, s',
         ),
         Param(
+            'supervisor.scheduled_s',
+            'a scheduled AFD phase once detection has been armed this long without one, s (0: '
+            'off)',
+            range=(0.0, 86400.0),
+        ),
+        Param(
             'supervisor.afd_tries',
             'AFD phases tried before a window without a decision is reported invalid',
             range=(1, 100),

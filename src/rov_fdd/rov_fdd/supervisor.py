@@ -238,6 +238,7 @@ class Supervisor:
         max_gap_periods: float = 0.0,
         check_points: Sequence[float] | None = None,
         steady: SteadyRule | None = None,
+        scheduled_s: float = 0.0,
     ) -> None:
         """
         Set the supervisor's timing and thresholds (see the module docstring).
@@ -250,6 +251,9 @@ class Supervisor:
         check_points: the injection lengths (s) at which the isolator judges a sequential window
         (rov_fdd.afd_timing), the last Delta t; None: Delta t only (the paper). steady: the
         steady settle's rule (None: settle_s always, the paper); `note_motion` feeds it.
+        scheduled_s: a scheduled test (not in the paper; 0: none): an AFD phase starts by itself
+        once detection has been armed this long with no phase (a loss the loop hides from every
+        passive test, on a thruster it hardly asks to push, is seen by the injection (11)).
         """
         w_hat0 = np.asarray(w_hat0, dtype=float)
         _check_arguments(
@@ -270,6 +274,12 @@ class Supervisor:
             rearm_rise_window_s=rearm_rise_window_s,
             max_gap_s=max_gap_s,
         )
+        if not (math.isfinite(scheduled_s) and scheduled_s >= 0.0):
+            raise ValueError(
+                f'supervisor: scheduled_s must be a time >= 0 s (0: off), got {scheduled_s}'
+            )
+        self.scheduled_s = float(scheduled_s)
+        self._armed_since: float | None = None  # the scheduled test's clock
         self.rearm_max_s = float(rearm_max_s)
         self.rearm_rise_window_s = float(rearm_rise_window_s)
         self.gaps = SourcePeriod(max_gap_s, max_gap_periods)
@@ -635,6 +645,11 @@ class Supervisor:
             self._rearm(t, excess)
             if not self.armed:
                 return
+        if self.scheduled_s:
+            self._armed_since = t if self._armed_since is None else self._armed_since
+            if t - self._armed_since >= self.scheduled_s - 1e-9 and self.afd_possible:
+                self._detect(t, f'scheduled test: no phase for {self.scheduled_s:g} s')
+                return
         if excess > 0.0:
             self._exceed_since = t if self._exceed_since is None else self._exceed_since
             if t - self._exceed_since >= self.persistence_s - 1e-9:
@@ -657,6 +672,7 @@ class Supervisor:
         """Start an AFD phase detected at t_detect (default t): hold, or no AFD possible."""
         self.phases.append(AfdPhaseRecord(t_detect=t if t_detect is None else t_detect))
         self._exceed_since = None
+        self._armed_since = None
         if self.afd_possible:
             self._enter(t, Phase.DETECTED, f'{why}; reference frozen')
         else:

@@ -105,6 +105,7 @@ PARAMETERS = (
     'detection.max_gap_periods',
     'supervisor.afd_tries',
     'supervisor.rearm_max_s',
+    'supervisor.scheduled_s',
     'supervisor.rearm_rise_window_s',
     'identification.skip_s',
     'afd_timing.window',

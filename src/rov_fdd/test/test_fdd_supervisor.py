@@ -549,3 +549,22 @@ def test_a_failed_thruster_is_taken_and_stops_afd():
     late = [c for c in s.commands if c.stamp > second.t_detect]
     assert late and not any(c.hold or c.afd_active for c in late)
     assert any(e.code == 'afd_unavailable' for e in sup.drain_events())
+
+
+def test_a_scheduled_test_starts_a_phase_after_that_long_armed_without_one():
+    """supervisor.scheduled_s: a phase with no detection once armed that long; 0 (paper): none."""
+    quiet = lambda t: 100.0  # noqa: E731 (the residual stays under the threshold)
+    sup = build_supervisor({**FDD, 'supervisor.scheduled_s': 20.0})
+    s = Script(sup)
+    s.run(80.0, quiet, on_deciding=disturbance)
+    warmup = FDD['detection.warmup_s']
+    assert sup.phases[0].t_detect == pytest.approx(warmup + 20.0, abs=2 * DT)
+    assert sup.phases[0].decision == 'disturbance'  # the last may still be under way at 80 s
+    # the next one 20 s after detection re-armed following the release
+    released = sup.phases[0].t_resume
+    assert len(sup.phases) >= 2 and sup.phases[1].t_detect >= released + 20.0 - 2 * DT
+    paper = build_supervisor(FDD)
+    Script(paper).run(80.0, quiet, on_deciding=disturbance)
+    assert FDD['supervisor.scheduled_s'] == 0.0 and paper.phases == []
+    with pytest.raises(ValueError, match='scheduled_s'):
+        build_supervisor({**FDD, 'supervisor.scheduled_s': -1.0})

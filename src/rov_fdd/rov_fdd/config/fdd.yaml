@@ -186,6 +186,11 @@
       # under-threshold rule sees. A persistent disturbance then costs one more AFD phase (decided
       # disturbance). Chosen, not from the paper: rearm_delay_s (10 s) + 10 s for the under-threshold rule.
       rearm_max_s: 20.0
+      # s; a scheduled test (not in the paper): an AFD phase starts by itself once detection has been
+      # armed this long with no phase, so that a loss the loop hides from the passive tests (a thruster it
+      # hardly asks to push, whose residual (1 - w) b_i u_i stays under thresholds sized for model error)
+      # is seen by the injection (11), whose DFT rejects what is constant. 0: off (the paper). Chosen.
+      scheduled_s: 0.0
       # s (simulation time); give up on an isolation result this late after the injection ended. Chosen.
       decision_timeout_s: 1.0
       # 1 (injections); an AFD phase whose isolation result is invalid (isolation.min_coverage,
