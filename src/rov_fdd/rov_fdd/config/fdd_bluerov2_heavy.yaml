@@ -43,6 +43,13 @@
     supervisor:
       # N; c1 (fdd.yaml: c1 of Table 1); measured: -; margin: -
       rearm_rise_n: 2.9
+      # s; the scheduled test (fdd.yaml supervisor.scheduled_s; chosen from a campaign, not written by the
+      # calibration). On the pool the loop moves the demand off a weakened thruster, and no passive test
+      # sees a loss of (1 - w) b_i u_i at a few N. campaign --vehicle bluerov2_heavy --odom-rate 25
+      # --plant-error 0.15 --runs 500 --seed 41 (fdd_bluerov2_heavy_pe15.yaml, cusum): faults isolated
+      # 344 -> 437 of 459, correct 346 -> 429 of 500 with 30 s, fault decisions without a fault 6 -> 9
+      # (docs/CAMPAIGN.md, issue 24). 30 s: a phase (8 s settle, 10 s injection) at most every ~50 s.
+      scheduled_s: 30.0
     sequential:
       # (10) and the CUSUM (rov_fdd.sequential_test); chosen: the campaign in the header
       test: cusum
