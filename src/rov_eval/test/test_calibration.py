@@ -227,6 +227,7 @@ def test_sequential_replay_is_the_closed_loops_test():
     """A recorded run (no phase) replayed gives the statistic the closed loop's test had."""
     p = overlaid_fdd_params(vehicle='bluerov2_heavy')
     p.update({'sequential.test': 'cusum', 'sequential.threshold_ns': 1e12, 'detection.c1': 1e12})
+    p['supervisor.scheduled_s'] = 0.0  # no phase at all: the profile's scheduled test off
     out = run('pool_fault', 1, p, record=True, vehicle='bluerov2_heavy', odom_rate=25.0)
     assert out['afd_phases'] == []
     trace = cal.Trace.of(out, 0.0)
@@ -254,7 +255,8 @@ def test_the_15_percent_calibration_sits_over_the_5_percent_one():
     """fdd_bluerov2_heavy_pe15.yaml (+-15 %, 25 Hz) lies over the profile's own (+-5 %)."""
     own = load_fdd_params(BLUEROV2_FDD)
     pe15 = load_fdd_params(BLUEROV2_FDD.with_name('fdd_bluerov2_heavy_pe15.yaml'))
-    assert set(own) - {'sequential.test'} == set(pe15)  # the test is chosen, not calibrated
+    chosen = {'sequential.test', 'supervisor.scheduled_s'}  # chosen from campaigns, not calibrated
+    assert set(own) - chosen == set(pe15)
     line = lambda p, n: p['detection.c1'] + p['detection.c2'] * n  # noqa: E731
     assert line(pe15, 33.0) > line(own, 33.0)
     assert pe15['sequential.floor_n'] > own['sequential.floor_n']
