@@ -7,8 +7,11 @@
       # N; beta of the minimum-load rule (rov_control.allocation): every working thruster commanded at
       # least 5 N where the null space allows. Why: on a pool mission the loop asks little of some
       # thrusters, and after a loss the minimum-norm allocation moves the demand off the weak one
-      # (issue 24's +-15 % campaign: median command of the faulty thruster 12.8 N before the onset,
-      # 2.3 N 5-20 s after), so the loss leaves no residual (1 - w) b_i u_i: 98 of 500 faults were
-      # never detected. Chosen: 1/8 of the weaker T200 limit 40.2 N; a loss 1 - w then leaves at least
-      # 5 (1 - w) N along b_i, over the CUSUM floor (fdd_bluerov2_heavy.yaml) from 1 - w ~ 0.3.
+      # (issue 24's +-15 % campaign, seed 11: median command of the faulty thruster 12.8 N before the
+      # onset, 2.3 N 5-20 s after), so the loss leaves little residual (1 - w) b_i u_i. Chosen: 1/8 of
+      # the weaker T200 limit 40.2 N. Measured (campaign --vehicle bluerov2_heavy --odom-rate 25
+      # --plant-error 0.15 --runs 500 --seed 41, CUSUM, before the scheduled test): faults isolated
+      # 311 -> 344 of 459, correct 327 -> 346 of 500, but fault decisions without a fault 1 -> 6; at
+      # 5 N a loss stays under thresholds sized for +-15 % model error (run 49: w2 = 0.128, u_2 held
+      # at 5 N, the CUSUM at 4.2 of 14 N s), which the scheduled test (fdd_bluerov2_heavy.yaml) covers.
       min_load_n: 5.0
