@@ -29,10 +29,11 @@ SHORT_S = 6.0  # simulated seconds per run in the execution tests (a run is then
 
 
 def test_distribution_is_seeded_and_reproducible():
-    a = draw_scenarios(PARAMS, 12, seed=3)
-    assert draw_scenarios(PARAMS, 12, seed=3) == a
+    n = len(PARAMS.categories()) + 2
+    a = draw_scenarios(PARAMS, n, seed=3)
+    assert draw_scenarios(PARAMS, n, seed=3) == a
     assert draw_scenarios(PARAMS, 5, seed=3) == a[:5]  # scenario i does not depend on N
-    b = draw_scenarios(PARAMS, 12, seed=4)
+    b = draw_scenarios(PARAMS, n, seed=4)
     assert [s['scenario'] for s in b] != [s['scenario'] for s in a]
     pool = PARAMS.number('campaign.noise_seeds')
     assert all(0 <= s['seed'] < pool for s in a) and len({s['seed'] for s in a}) > 1
@@ -108,7 +109,7 @@ def test_bad_parameter_files_and_options_give_clear_errors(tmp_path, capsys):
     bad.write_text('/**:\n  ros__parameters:\n    fault: {t_s: [1.0\n')
     with pytest.raises(CampaignError, match='malformed YAML'):
         Params.load(bad)
-    text = DEFAULT_CAMPAIGN_FILE.read_text().replace('w: [0.1, 0.8]', 'w: [0.8, 0.1]', 1)
+    text = DEFAULT_CAMPAIGN_FILE.read_text().replace('w: [0.1, 0.9]', 'w: [0.9, 0.1]', 1)
     bad.write_text(text)
     with pytest.raises(CampaignError, match="'fault.w'"):
         Params.load(bad)

@@ -328,6 +328,7 @@ def test_launch_keeps_a_mode_given_with_sim_false_and_lockstep_with_the_simulato
 
 
 def test_launch_params_and_vehicle_reach_every_node_after_the_bundled_files(launch_file, tmp_path):
+    from rov_control.controller_settings import VEHICLE_CONTROLLER_FILES
     from rov_fdd.config import VEHICLE_FDD_FILES
     from rov_model.model import VEHICLE_PROFILES
 
@@ -338,10 +339,11 @@ def test_launch_params_and_vehicle_reach_every_node_after_the_bundled_files(laun
     nodes = [a for a in actions + _started_later(actions) if type(a).__name__ == 'Node']
     assert {a.kwargs['name'] for a in nodes} == {n.name for n in graph.NODES}
     calibrated = str(VEHICLE_FDD_FILES['bluerov2_heavy'])  # the FDD nodes': between the two
+    controller = str(VEHICLE_CONTROLLER_FILES['bluerov2_heavy'])  # the controller's
     for a in nodes:
         files = [p for p in a.kwargs['parameters'] if isinstance(p, str)]
-        fdd = a.kwargs['package'] == 'rov_fdd'
-        assert files[1:] == ([calibrated] if fdd else []) + [str(overlay)], files
+        own = {'rov_fdd': [calibrated], 'rov_control': [controller]}.get(a.kwargs['package'], [])
+        assert files[1:] == own + [str(overlay)], files
     assert all(p['vehicle_file'] == vehicle for p in _node_parameters(nodes).values())
     actions = _launch(launch_file, params=str(overlay), vehicle='bluerov2_heavy', layout='single')
     (container,) = [a for a in actions + _started_later(actions) if type(a).__name__ != 'Node']
@@ -349,6 +351,7 @@ def test_launch_params_and_vehicle_reach_every_node_after_the_bundled_files(laun
     assert cmd.count(f'--params-file {overlay}') == len(graph.NODES)
     assert cmd.count(f'vehicle_file:="{vehicle}"') == len(graph.NODES)
     assert cmd.count(f'--params-file {calibrated}') == 3  # detector, isolator, supervisor
+    assert cmd.count(f'--params-file {controller}') == 1
     with pytest.raises(RuntimeError, match='no such bundled profile'):
         _launch(launch_file, vehicle='nautilus')
     with pytest.raises(RuntimeError, match='cannot read parameter file'):

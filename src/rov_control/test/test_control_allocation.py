@@ -422,10 +422,11 @@ def test_the_minimum_load_moves_u_along_the_null_space_to_the_nearest_loaded_poi
     grid = np.linspace(-2 * U_MAX, 2 * U_MAX, 40001)
     inside = np.all(np.abs(v[None, :] + grid[:, None] * n) <= wv * U_MAX + 1e-9, axis=1)
     ok = inside & np.all(np.abs(v[None, :] + grid[:, None] * n) >= wv * 0.1 * U_MAX - 1e-9, axis=1)
-    if ok.any():
-        assert np.all(np.abs(loaded.u_c) >= 0.1 * U_MAX - 1e-6)
+    all_loaded = bool(np.all(np.abs(loaded.u_c) >= 0.1 * U_MAX - 1e-6))
+    if ok.any():  # some s loads every thruster: the rule found one, no farther than the nearest
+        assert all_loaded
         assert abs(s) <= np.min(np.abs(grid[ok])) + 4 * U_MAX / 40000
-    else:
+    elif not all_loaded:  # none at all (an admissible stretch narrower than the grid may exist)
         assert s == 0.0
     ref = LOADED_REFERENCE.allocate(tau, psi, w)
     if ref.status == 'attained' and np.all(np.abs(loaded.u_c) >= 0.1 * U_MAX + 1e-3):

@@ -47,6 +47,12 @@ supervisor runs the test itself on each `sample` of `step` as it answers it (a d
 after the decision), with its last command (hold, u_aux on) and W_hat; the sample's velocity
 feeds the steady settle the same way.
 
+Scheduled test (fdd.yaml supervisor.scheduled_s, not in the paper; 0: off): once detection has
+been armed that long with no phase, a phase starts by itself. A loss the loop hides from every
+passive test (a thruster it hardly asks to push leaves (1 - w) b_i u_i of a few newtons, under
+thresholds sized for model error) is then seen by the injection (11), whose DFT at f rejects what
+is constant.
+
 Warm-up: no detection for `warmup_s` from the first valid residual sample, and again from the
 first valid one after invalid samples (the detector restarts its observer and LPF on bad input
 and signals a restart with an invalid sample): the observer and the 8th-order LPF settle first.
@@ -171,6 +177,7 @@ def _check_arguments(
     rearm_max_s: float,
     rearm_rise_window_s: float,
     max_gap_s: float,
+    scheduled_s: float,
 ) -> None:
     """Raise ValueError for an argument of `Supervisor` out of its range."""
     if w_hat0.shape != (4,) or not np.all((w_hat0 > 0.0) & (w_hat0 <= 1.0)):
@@ -190,6 +197,7 @@ def _check_arguments(
         ('persistence_s', persistence_s),
         ('rearm_s', rearm_s),
         ('rearm_delay_s', rearm_delay_s),
+        ('scheduled_s', scheduled_s),
     ):
         if not (math.isfinite(value) and value >= 0.0):
             raise ValueError(f'supervisor: {name} must be >= 0, got {value}')
@@ -208,6 +216,16 @@ def _check_arguments(
         )
     if not (max_gap_s > 0.0):
         raise ValueError(f'supervisor: max_gap_s must be > 0, got {max_gap_s}')
+
+
+def _checked_points(check_points: Sequence[float] | None, duration: float) -> tuple[float, ...]:
+    """Return the injection's check points, increasing to Delta t (ValueError otherwise)."""
+    points = (duration,) if check_points is None else tuple(map(float, check_points))
+    if not points or abs(points[-1] - duration) > 1e-9 or list(points) != sorted(points):
+        raise ValueError(
+            f'supervisor: check points must increase to Delta t {duration}, got {points}'
+        )
+    return points
 
 
 class Supervisor:
@@ -251,9 +269,7 @@ class Supervisor:
         check_points: the injection lengths (s) at which the isolator judges a sequential window
         (rov_fdd.afd_timing), the last Delta t; None: Delta t only (the paper). steady: the
         steady settle's rule (None: settle_s always, the paper); `note_motion` feeds it.
-        scheduled_s: a scheduled test (not in the paper; 0: none): an AFD phase starts by itself
-        once detection has been armed this long with no phase (a loss the loop hides from every
-        passive test, on a thruster it hardly asks to push, is seen by the injection (11)).
+        scheduled_s: the scheduled test's period (module docstring; 0: none, the paper).
         """
         w_hat0 = np.asarray(w_hat0, dtype=float)
         _check_arguments(
@@ -273,13 +289,9 @@ class Supervisor:
             rearm_max_s=rearm_max_s,
             rearm_rise_window_s=rearm_rise_window_s,
             max_gap_s=max_gap_s,
+            scheduled_s=scheduled_s,
         )
-        if not (math.isfinite(scheduled_s) and scheduled_s >= 0.0):
-            raise ValueError(
-                f'supervisor: scheduled_s must be a time >= 0 s (0: off), got {scheduled_s}'
-            )
         self.scheduled_s = float(scheduled_s)
-        self._armed_since: float | None = None  # the scheduled test's clock
         self.rearm_max_s = float(rearm_max_s)
         self.rearm_rise_window_s = float(rearm_rise_window_s)
         self.gaps = SourcePeriod(max_gap_s, max_gap_periods)
@@ -298,12 +310,7 @@ class Supervisor:
         self._t_released = -math.inf
         self.rearm_rise_n = float(rearm_rise_n)
         self.decision_timeout_s = float(decision_timeout_s)
-        points = (self.duration,) if check_points is None else tuple(map(float, check_points))
-        if not points or abs(points[-1] - self.duration) > 1e-9 or list(points) != sorted(points):
-            raise ValueError(
-                f'supervisor: check points must increase to Delta t {self.duration}, got {points}'
-            )
-        self.check_points = points
+        self.check_points = _checked_points(check_points, self.duration)
         self._steadiness = Steadiness(steady) if steady is not None else None
         self._init_state()
 
@@ -311,6 +318,7 @@ class Supervisor:
         """Set the state machine's state at its start: nominal, armed, nothing recorded."""
         self.phase = Phase.NOMINAL
         self.armed = True
+        self._armed_since: float | None = None  # the scheduled test's clock
         self.detection_enabled = True
         self._requested: float | None = None
         self.paused = False  # the operator's pause: the reference frozen between phases
