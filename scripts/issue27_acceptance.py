@@ -11,7 +11,9 @@ faults and of all, and every run that is not correct with its reason.
 
 import argparse
 import json
+import os
 from pathlib import Path
+import sys
 
 import numpy as np
 
@@ -63,4 +65,8 @@ def main() -> int:
 
 
 if __name__ == '__main__':
-    raise SystemExit(main())
+    try:
+        raise SystemExit(main())
+    except BrokenPipeError:  # a reader that stopped early (| head): no traceback
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        raise SystemExit(0) from None
