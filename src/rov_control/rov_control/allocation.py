@@ -301,3 +301,28 @@ def min_load_step(
                 best, best_gap = s, abs(s - s0)
     return best
 
+
+def line_interval(
+    v: Sequence[float], n: Sequence[float], lows: Sequence[float], caps: Sequence[float]
+) -> tuple[float, float]:
+    """
+    Return [lo, hi]: the s with lows_i <= v_i + s n_i <= caps_i for all i (n_i != 0).
+
+    Empty if lo > hi.
+    """
+    lo = -math.inf
+    hi = math.inf
+    for i in (0, 1, 2, 3):
+        ni = n[i]
+        vi = v[i]
+        ci = caps[i]
+        li = lows[i]
+        if ni > 0.0:
+            a, b = (li - vi) / ni, (ci - vi) / ni
+        else:
+            a, b = (ci - vi) / ni, (li - vi) / ni
+        if a > lo:
+            lo = a
+        if b < hi:
+            hi = b
+    return lo, hi

@@ -18,6 +18,7 @@ from rov_control.allocation import (
     ControlAllocator,
     Four,
     four_w,
+    line_interval,
     min_load_step,
 )
 from rov_model.model import ModelParameters, ThrusterGeometry
@@ -156,7 +157,7 @@ class ActiveSetAllocator(ControlAllocator):
         tol = self._tol
         bx, by, mz = tau_b
         v, iterations, converged = self._stage1(vp, n, lo, hi, lows, caps, tau_b)
-        lo, hi = _interval(v, n, lows, caps)
+        lo, hi = line_interval(v, n, lows, caps)
         if lo > hi:  # roundoff: v is in the box up to ~1e-12 N, the segment is {v}
             lo = hi = 0.0
         # attainable after all when stage 1 leaves no error (demand on the boundary, roundoff)
@@ -196,7 +197,7 @@ class ActiveSetAllocator(ControlAllocator):
         n = self._n
         n0, n1, n2, n3 = n
         iterations = 0
-        lo, hi = _interval(vp, n, lows, caps)
+        lo, hi = line_interval(vp, n, lows, caps)
         tol = self._tol
         if lo <= hi + tol:
             feasible = True
@@ -415,29 +416,3 @@ def _three(x: Sequence[float]) -> tuple[float, float, float]:
         return float(a), float(b), float(c)
     except (TypeError, ValueError):
         raise ValueError(f'tau_c must be 3 numbers [T_x, T_y, M_z], got {x!r}') from None
-
-
-def _interval(
-    v: Sequence[float], n: tuple[float, ...], lows: tuple[float, ...], caps: tuple[float, ...]
-) -> tuple[float, float]:
-    """
-    Return [lo, hi]: the s with lows_i <= v_i + s n_i <= caps_i for all i (n_i != 0).
-
-    Empty if lo > hi.
-    """
-    lo = -math.inf
-    hi = math.inf
-    for i in (0, 1, 2, 3):
-        ni = n[i]
-        vi = v[i]
-        ci = caps[i]
-        li = lows[i]
-        if ni > 0.0:
-            a, b = (li - vi) / ni, (ci - vi) / ni
-        else:
-            a, b = (ci - vi) / ni, (li - vi) / ni
-        if a > lo:
-            lo = a
-        if b < hi:
-            hi = b
-    return lo, hi

@@ -17,6 +17,7 @@ from rov_control.allocation import (
     Bounds,
     ControlAllocator,
     four_w,
+    line_interval,
     min_load_step,
 )
 from rov_model.model import ModelParameters, ThrusterGeometry
@@ -150,12 +151,7 @@ class QpsolversAllocator(ControlAllocator):
             return u
         n = self.geometry.null_space
         v = w * u
-        ends = [
-            sorted(((w[i] * lower[i] - v[i]) / n[i], (w[i] * upper[i] - v[i]) / n[i]))
-            for i in range(4)
-            if n[i]
-        ]
-        lo, hi = max(e[0] for e in ends), min(e[1] for e in ends)
+        lo, hi = line_interval(v.tolist(), n.tolist(), (w * lower).tolist(), (w * upper).tolist())
         s = min_load_step(v.tolist(), n.tolist(), (w * self.min_load_n).tolist(), 0.0, lo, hi)
         return np.divide(v + s * n, w, out=np.zeros(4), where=w > 0.0)
 
